@@ -1,0 +1,27 @@
+#include "harness.hpp"
+
+#include <chrono>
+
+#include "handsight/core/stats.hpp"
+
+namespace handsight {
+
+nlohmann::json time_ms(int warmup, int reps, const std::function<void()>& fn) {
+  for (int i = 0; i < warmup; ++i) fn();
+  std::vector<double> ms;
+  ms.reserve(reps);
+  for (int i = 0; i < reps; ++i) {
+    const auto a = std::chrono::steady_clock::now();
+    fn();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+  }
+  return {{"median", median(ms)}, {"p90", quantile(ms, 0.9)}};
+}
+
+const std::vector<RunEntry>& bench_entries() {
+  static const std::vector<RunEntry> entries = {
+  };
+  return entries;
+}
+
+}  // namespace handsight

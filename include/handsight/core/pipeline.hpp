@@ -1,0 +1,44 @@
+#pragma once
+// capture -> process -> output on three threads joined by bounded queues.
+// Live sources use DropOldest between capture and process (stay current, count drops);
+// files and the simulator use Block (never drop a frame).
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "handsight/core/app.hpp"
+#include "handsight/core/source.hpp"
+
+namespace handsight {
+
+class SinkSet;
+
+struct PipelineOptions {
+  int64_t max_frames = -1;     ///< stop after this many frames (-1 = until the source ends)
+  size_t queue_capacity = 4;   ///< per queue
+  int live_override = -1;      ///< -1: from the source; 0: treat as file; 1: treat as live
+  bool progress = true;        ///< progress bar on stderr (when it is a terminal)
+  /// Called on the output thread for each processed frame (annotated video, snapshots).
+  std::function<void(const Frame&, const AppOutput&)> on_output;
+};
+
+struct PipelineStats {
+  int64_t frames_read = 0;
+  int64_t frames_processed = 0;
+  int64_t frames_dropped = 0;  ///< dropped between capture and processing (live only)
+  double wall_seconds = 0;
+  double fps = 0;              ///< processed frames per wall second
+  double process_ms_median = 0, process_ms_p90 = 0;   ///< App::process time
+  double latency_ms_median = 0, latency_ms_p90 = 0, latency_ms_max = 0;  ///< capture→output
+  std::string error;           ///< non-empty when a stage failed (the run stopped there)
+  nlohmann::json to_json() const;
+  std::string describe() const;
+};
+
+/// Runs until the source ends, max_frames is reached, or a stage throws (the error is
+/// recorded in stats.error and the other stages stop cleanly; sinks are closed).
+PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const PipelineOptions& opt);
+
+}  // namespace handsight

@@ -1,0 +1,256 @@
+// camera:N — V4L2 through OpenCV. Settings come from the per-camera YAML file, then the
+// source options (camera:0?width=1280&height=720&exposure=150&settings=FILE); they are
+// applied, read back from the device, reported and saved (what the device gave).
+#include <cstdlib>
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "handsight/core/error.hpp"
+#include "handsight/core/fs.hpp"
+#include "handsight/core/log.hpp"
+#include "handsight/io/camera.hpp"
+#include "handsight/io/file_sources.hpp"
+
+namespace fs = std::filesystem;
+
+namespace handsight {
+
+void CameraSettings::write(cv::FileStorage& f) const {
+  f << "width" << width << "height" << height << "fps" << fps;
+  f << "auto_exposure" << static_cast<int>(auto_exposure) << "exposure" << exposure << "gain" << gain;
+  f << "auto_white_balance" << static_cast<int>(auto_white_balance) << "white_balance" << white_balance;
+  f << "brightness" << brightness << "contrast" << contrast << "saturation" << saturation;
+  f << "flip_horizontal" << static_cast<int>(flip_horizontal) << "flip_vertical"
+    << static_cast<int>(flip_vertical);
+}
+
+CameraSettings CameraSettings::read(const cv::FileNode& n, const std::string& path) {
+  CameraSettings s;
+  auto num = [&](const char* key, double& v) {
+    const auto k = n[key];
+    if (k.empty()) return;
+    if (!k.isReal() && !k.isInt())
+      throw InputError("camera settings '" + path + "': '" + key + "' must be a number");
+    v = static_cast<double>(k);
+  };
+  auto integer = [&](const char* key, int& v) {
+    double d = v;
+    num(key, d);
+    v = static_cast<int>(d);
+  };
+  auto flag = [&](const char* key, bool& v) {
+    double d = v;
+    num(key, d);
+    v = d != 0;
+  };
+  integer("width", s.width);
+  integer("height", s.height);
+  num("fps", s.fps);
+  flag("auto_exposure", s.auto_exposure);
+  num("exposure", s.exposure);
+  num("gain", s.gain);
+  flag("auto_white_balance", s.auto_white_balance);
+  num("white_balance", s.white_balance);
+  num("brightness", s.brightness);
+  num("contrast", s.contrast);
+  num("saturation", s.saturation);
+  flag("flip_horizontal", s.flip_horizontal);
+  flag("flip_vertical", s.flip_vertical);
+  if (s.width <= 0 || s.height <= 0 || s.fps <= 0)
+    throw InputError("camera settings '" + path + "': width, height and fps must be positive");
+  return s;
+}
+
+void CameraSettings::save(const std::string& path) const {
+  cv::FileStorage f(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  write(f);
+  write_file_atomic(path, f.releaseAndGetString());
+}
+
+CameraSettings CameraSettings::load(const std::string& path) {
+  require_file(path, "camera settings");
+  try {
+    cv::FileStorage f(path, cv::FileStorage::READ);
+    if (!f.isOpened()) throw InputError("camera settings '" + path + "': cannot be opened");
+    return read(f.root(), path);
+  } catch (const cv::Exception& e) {
+    throw InputError("camera settings '" + path + "': malformed YAML (" + e.err + ")");
+  }
+}
+
+std::string default_camera_settings_path(int index) {
+  fs::path base;
+  if (const char* h = std::getenv("HANDSIGHT_HOME")) base = h;
+  else if (const char* home = std::getenv("HOME")) base = fs::path(home) / ".config" / "handsight";
+  else base = ".";
+  return (base / ("camera-" + std::to_string(index) + ".yaml")).string();
+}
+
+namespace {
+
+class CameraSource final : public Source {
+ public:
+  explicit CameraSource(const SourceSpec& spec) : spec_(spec) {
+    char* end = nullptr;
+    index_ = static_cast<int>(std::strtol(spec.arg.c_str(), &end, 10));
+    if (spec.arg.empty() || *end != '\0' || index_ < 0)
+      throw InputError("camera '" + spec.arg + "': expected a device number, e.g. camera:0");
+    settings_path_ = spec.option("settings", default_camera_settings_path(index_));
+    if (fs::exists(settings_path_)) settings_ = CameraSettings::load(settings_path_);
+    settings_.width = static_cast<int>(spec.option_number("width", settings_.width));
+    settings_.height = static_cast<int>(spec.option_number("height", settings_.height));
+    settings_.fps = spec.option_number("fps", settings_.fps);
+    settings_.exposure = spec.option_number("exposure", settings_.exposure);
+    settings_.gain = spec.option_number("gain", settings_.gain);
+    settings_.white_balance = spec.option_number("white_balance", settings_.white_balance);
+    settings_.auto_exposure = spec.option_number("auto_exposure", settings_.auto_exposure) != 0;
+    settings_.auto_white_balance =
+        spec.option_number("auto_white_balance", settings_.auto_white_balance) != 0;
+
+    const std::string dev = "/dev/video" + std::to_string(index_);
+    if (!fs::exists(dev))
+      throw SourceError("camera " + std::to_string(index_) + ": " + dev + " does not exist (no camera attached?)");
+    if (!cap_.open(index_, cv::CAP_V4L2) || !cap_.isOpened())
+      throw SourceError("camera " + std::to_string(index_) + ": " + dev + " could not be opened (busy or not a capture device)");
+    apply();
+    read_back();
+    try {
+      settings_.save(settings_path_);
+    } catch (const Error& e) {
+      spdlog::warn("camera {}: settings not saved: {}", index_, e.what());
+    }
+  }
+
+  bool read(Frame& out) override {
+    cv::Mat img;
+    if (!cap_.read(img) || img.empty()) {
+      if (++failures_ >= 10)
+        throw SourceError("camera " + std::to_string(index_) + " stopped delivering frames (unplugged?)");
+      return read(out);
+    }
+    failures_ = 0;
+    if (settings_.flip_horizontal || settings_.flip_vertical)
+      cv::flip(img, img, settings_.flip_horizontal && settings_.flip_vertical ? -1 : settings_.flip_horizontal ? 1 : 0);
+    const double now = static_cast<double>(cv::getTickCount()) / cv::getTickFrequency();
+    if (index_counter_ == 0) t0_ = now;
+    out = Frame{};
+    out.kind = FrameKind::Color;
+    out.index = index_counter_++;
+    out.timestamp = now - t0_;
+    out.color = img;
+    return true;
+  }
+
+  SourceInfo info() const override {
+    return {"camera:" + spec_.arg, "camera", {settings_.width, settings_.height}, settings_.fps,
+            true, -1, details_};
+  }
+
+ private:
+  void apply() {
+    cap_.set(cv::CAP_PROP_FRAME_WIDTH, settings_.width);
+    cap_.set(cv::CAP_PROP_FRAME_HEIGHT, settings_.height);
+    cap_.set(cv::CAP_PROP_FPS, settings_.fps);
+    // V4L2: 1 = manual, 3 = aperture priority (auto).
+    cap_.set(cv::CAP_PROP_AUTO_EXPOSURE, settings_.auto_exposure ? 3 : 1);
+    if (!settings_.auto_exposure && settings_.exposure >= 0) cap_.set(cv::CAP_PROP_EXPOSURE, settings_.exposure);
+    if (settings_.gain >= 0) cap_.set(cv::CAP_PROP_GAIN, settings_.gain);
+    cap_.set(cv::CAP_PROP_AUTO_WB, settings_.auto_white_balance ? 1 : 0);
+    if (!settings_.auto_white_balance) cap_.set(cv::CAP_PROP_WB_TEMPERATURE, settings_.white_balance);
+    if (settings_.brightness >= 0) cap_.set(cv::CAP_PROP_BRIGHTNESS, settings_.brightness);
+    if (settings_.contrast >= 0) cap_.set(cv::CAP_PROP_CONTRAST, settings_.contrast);
+    if (settings_.saturation >= 0) cap_.set(cv::CAP_PROP_SATURATION, settings_.saturation);
+  }
+  void read_back() {
+    const CameraSettings asked = settings_;
+    settings_.width = static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_WIDTH));
+    settings_.height = static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_HEIGHT));
+    const double fps = cap_.get(cv::CAP_PROP_FPS);
+    if (fps > 0) settings_.fps = fps;
+    const double wb_auto = cap_.get(cv::CAP_PROP_AUTO_WB);
+    settings_.auto_white_balance = wb_auto > 0;
+    settings_.exposure = cap_.get(cv::CAP_PROP_EXPOSURE);
+    settings_.gain = cap_.get(cv::CAP_PROP_GAIN);
+    settings_.white_balance = cap_.get(cv::CAP_PROP_WB_TEMPERATURE);
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%dx%d @ %.1f fps (asked %dx%d @ %.1f), exposure %.0f%s, gain %.0f, WB %.0f K%s",
+                  settings_.width, settings_.height, settings_.fps, asked.width, asked.height, asked.fps,
+                  settings_.exposure, settings_.auto_exposure ? " auto" : " locked", settings_.gain,
+                  settings_.white_balance, settings_.auto_white_balance ? " auto" : " locked");
+    details_ = buf;
+    spdlog::info("camera {}: {}", index_, details_);
+  }
+
+  SourceSpec spec_;
+  int index_ = 0;
+  std::string settings_path_, details_;
+  CameraSettings settings_;
+  cv::VideoCapture cap_;
+  int failures_ = 0;
+  int64_t index_counter_ = 0;
+  double t0_ = 0;
+};
+
+/// stereo:LEFT,RIGHT — two sources grabbed together; frames pair up by order.
+class StereoSource final : public Source {
+ public:
+  explicit StereoSource(const SourceSpec& spec) : spec_(spec) {
+    const auto split = find_split(spec.arg);
+    if (split == std::string::npos)
+      throw InputError("stereo '" + spec.arg + "': expected stereo:LEFT,RIGHT (two source strings)");
+    left_ = open_source(spec.arg.substr(0, split));
+    right_ = open_source(spec.arg.substr(split + 1));
+  }
+  bool read(Frame& out) override {
+    Frame l, r;
+    const bool hl = left_->read(l);
+    const bool hr = right_->read(r);
+    if (!hl || !hr) {
+      if (hl != hr)
+        spdlog::warn("stereo: {} view ended first at frame {}", hl ? "right" : "left", index_);
+      return false;
+    }
+    if (l.color.empty() || r.color.empty()) throw SourceError("stereo: both views must be colour sources");
+    if (l.color.size() != r.color.size())
+      throw SourceError("stereo: left and right views differ in size (" + std::to_string(l.color.cols) + "x" +
+                        std::to_string(l.color.rows) + " vs " + std::to_string(r.color.cols) + "x" +
+                        std::to_string(r.color.rows) + ")");
+    out = Frame{};
+    out.kind = FrameKind::Stereo;
+    out.index = index_++;
+    out.timestamp = l.timestamp;
+    out.color = l.color;
+    out.right = r.color;
+    if (!l.truth.is_null()) out.truth = l.truth;
+    return true;
+  }
+  SourceInfo info() const override {
+    SourceInfo a = left_->info(), b = right_->info();
+    int64_t n = (a.frame_count >= 0 && b.frame_count >= 0) ? std::min(a.frame_count, b.frame_count) : -1;
+    return {"stereo:" + spec_.arg, "stereo", a.size, a.fps, a.live || b.live, n,
+            "left: " + a.details + "; right: " + b.details};
+  }
+
+ private:
+  /// The comma that starts the right source: one followed by "scheme:".
+  static size_t find_split(const std::string& s) {
+    for (size_t i = s.find(','); i != std::string::npos; i = s.find(',', i + 1)) {
+      size_t j = i + 1;
+      while (j < s.size() && std::isalpha(static_cast<unsigned char>(s[j]))) ++j;
+      if (j > i + 1 && j < s.size() && s[j] == ':') return i;
+    }
+    return std::string::npos;
+  }
+  SourceSpec spec_;
+  std::unique_ptr<Source> left_, right_;
+  int64_t index_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Source> open_camera_source(const SourceSpec& s) { return std::make_unique<CameraSource>(s); }
+std::unique_ptr<Source> open_stereo_source(const SourceSpec& s) { return std::make_unique<StereoSource>(s); }
+
+}  // namespace handsight

@@ -1,0 +1,186 @@
+// Sources that read files: video:PATH, images:DIR, depth:DIR.
+#include "handsight/io/file_sources.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "handsight/core/error.hpp"
+#include "handsight/core/fs.hpp"
+
+namespace fs = std::filesystem;
+
+namespace handsight {
+namespace {
+
+bool has_image_extension(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" ||
+         e == ".tiff" || e == ".ppm" || e == ".pgm" || e == ".webp";
+}
+
+std::vector<fs::path> sorted_images(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_regular_file() && has_image_extension(entry.path())) files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+class VideoSource final : public Source {
+ public:
+  explicit VideoSource(const SourceSpec& spec) : spec_(spec) {
+    require_file(spec.arg, "video");
+    if (!cap_.open(spec.arg, cv::CAP_ANY) || !cap_.isOpened())
+      throw SourceError("video '" + spec.arg + "': cannot be decoded (not a video, or corrupt)");
+    fps_ = cap_.get(cv::CAP_PROP_FPS);
+    if (!(fps_ > 0 && fps_ < 1000)) fps_ = 30;
+    count_ = static_cast<int64_t>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
+    size_ = {static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_WIDTH)),
+             static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_HEIGHT))};
+  }
+  bool read(Frame& out) override {
+    cv::Mat img;
+    if (!cap_.read(img) || img.empty()) {
+      if (index_ == 0) throw SourceError("video '" + spec_.arg + "': no frame could be decoded");
+      return false;
+    }
+    out = Frame{};
+    out.kind = FrameKind::Color;
+    out.index = index_;
+    out.timestamp = index_ / fps_;
+    out.color = img.channels() == 3 ? img : to_bgr(img);
+    ++index_;
+    return true;
+  }
+  SourceInfo info() const override {
+    return {spec_.arg.empty() ? "" : "video:" + spec_.arg, "video", size_, fps_, false,
+            count_ > 0 ? count_ : -1, "video file"};
+  }
+
+ private:
+  static cv::Mat to_bgr(const cv::Mat& m);
+  SourceSpec spec_;
+  cv::VideoCapture cap_;
+  double fps_ = 30;
+  int64_t count_ = -1, index_ = 0;
+  cv::Size size_;
+};
+
+cv::Mat VideoSource::to_bgr(const cv::Mat& m) {
+  cv::Mat out;
+  cv::cvtColor(m, out, m.channels() == 1 ? cv::COLOR_GRAY2BGR : cv::COLOR_BGRA2BGR);
+  return out;
+}
+
+class ImagesSource final : public Source {
+ public:
+  explicit ImagesSource(const SourceSpec& spec) : spec_(spec) {
+    require_dir(spec.arg, "image folder");
+    files_ = sorted_images(spec.arg);
+    if (files_.empty()) throw SourceError("image folder '" + spec.arg + "': holds no image files");
+    fps_ = spec.option_number("fps", 30);
+    if (fps_ <= 0) throw InputError("images: fps must be positive");
+    const cv::Mat first = cv::imread(files_[0].string(), cv::IMREAD_COLOR);
+    if (first.empty()) throw SourceError("image '" + files_[0].string() + "': cannot be decoded (corrupt?)");
+    size_ = first.size();
+  }
+  bool read(Frame& out) override {
+    if (index_ >= static_cast<int64_t>(files_.size())) return false;
+    const auto& f = files_[index_];
+    cv::Mat img = cv::imread(f.string(), cv::IMREAD_COLOR);
+    if (img.empty()) throw SourceError("image '" + f.string() + "': cannot be decoded (corrupt?)");
+    out = Frame{};
+    out.kind = FrameKind::Color;
+    out.index = index_;
+    out.timestamp = index_ / fps_;
+    out.color = img;
+    ++index_;
+    return true;
+  }
+  SourceInfo info() const override {
+    return {"images:" + spec_.arg, "images", size_, fps_, false,
+            static_cast<int64_t>(files_.size()), std::to_string(files_.size()) + " images"};
+  }
+
+ private:
+  SourceSpec spec_;
+  std::vector<fs::path> files_;
+  double fps_;
+  int64_t index_ = 0;
+  cv::Size size_;
+};
+
+/// depth:DIR — 16-bit PNG depth maps in millimetres (0 = no reading). Files whose name
+/// contains "depth" are depth maps; the registered colour image, when present, has the
+/// same name with "depth" replaced by "color" (.png or .jpg). If no name contains
+/// "depth", every PNG in DIR is a depth map.
+class DepthSource final : public Source {
+ public:
+  explicit DepthSource(const SourceSpec& spec) : spec_(spec) {
+    require_dir(spec.arg, "depth folder");
+    std::vector<fs::path> all = sorted_images(spec.arg), named;
+    for (const auto& p : all)
+      if (p.extension() == ".png" && p.filename().string().find("depth") != std::string::npos)
+        named.push_back(p);
+    if (named.empty())
+      for (const auto& p : all)
+        if (p.extension() == ".png") named.push_back(p);
+    files_ = named;
+    if (files_.empty()) throw SourceError("depth folder '" + spec.arg + "': holds no PNG depth maps");
+    fps_ = spec.option_number("fps", 30);
+    if (fps_ <= 0) throw InputError("depth: fps must be positive");
+  }
+  bool read(Frame& out) override {
+    if (index_ >= static_cast<int64_t>(files_.size())) return false;
+    const auto& f = files_[index_];
+    cv::Mat d = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
+    if (d.empty()) throw SourceError("depth map '" + f.string() + "': cannot be decoded (corrupt?)");
+    if (d.type() != CV_16UC1)
+      throw SourceError("depth map '" + f.string() + "': expected a 16-bit single-channel PNG (mm)");
+    out = Frame{};
+    out.kind = FrameKind::Depth;
+    out.index = index_;
+    out.timestamp = index_ / fps_;
+    out.depth = d;
+    std::string name = f.filename().string();
+    const auto pos = name.find("depth");
+    if (pos != std::string::npos) {
+      const std::string stem = name.substr(0, pos) + "color" + name.substr(pos + 5);
+      for (const char* ext : {".png", ".jpg"}) {
+        fs::path c = f.parent_path() / fs::path(stem).replace_extension(ext);
+        if (fs::exists(c)) {
+          out.color = cv::imread(c.string(), cv::IMREAD_COLOR);
+          if (out.color.empty()) throw SourceError("colour image '" + c.string() + "': cannot be decoded");
+          if (out.color.size() != d.size())
+            throw SourceError("colour image '" + c.string() + "': size differs from its depth map");
+          break;
+        }
+      }
+    }
+    ++index_;
+    return true;
+  }
+  SourceInfo info() const override {
+    return {"depth:" + spec_.arg, "depth", {}, fps_, false, static_cast<int64_t>(files_.size()),
+            std::to_string(files_.size()) + " depth maps"};
+  }
+
+ private:
+  SourceSpec spec_;
+  std::vector<fs::path> files_;
+  double fps_;
+  int64_t index_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Source> open_video_source(const SourceSpec& s) { return std::make_unique<VideoSource>(s); }
+std::unique_ptr<Source> open_images_source(const SourceSpec& s) { return std::make_unique<ImagesSource>(s); }
+std::unique_ptr<Source> open_depth_source(const SourceSpec& s) { return std::make_unique<DepthSource>(s); }
+
+}  // namespace handsight

@@ -1,0 +1,36 @@
+// The one table of source schemes.
+#include "handsight/core/error.hpp"
+#include "handsight/core/source.hpp"
+#include "handsight/io/file_sources.hpp"
+#include "handsight/sim/sim_source.hpp"
+
+namespace handsight {
+
+const std::vector<SourceScheme>& source_schemes() {
+  static const std::vector<SourceScheme> schemes = {
+      {"camera", "camera:N[?width=W&height=H&fps=F&exposure=E&gain=G&settings=FILE]",
+       "V4L2 camera N; settings loaded from/saved to a per-camera YAML file, auto white balance off",
+       open_camera_source},
+      {"video", "video:PATH", "a video file (any format FFmpeg decodes)", open_video_source},
+      {"images", "images:DIR[?fps=F]", "the images in DIR, in sorted name order", open_images_source},
+      {"stereo", "stereo:LEFT,RIGHT", "two sources grabbed together as a stereo pair", open_stereo_source},
+      {"depth", "depth:DIR[?fps=F]",
+       "16-bit PNG depth maps in mm (*depth*.png), registered colour beside them (*color*.png)",
+       open_depth_source},
+      {"sim", "sim:SCENE[?frames=N&seed=S]", "the synthetic camera: a rendered scene with exact ground truth",
+       open_sim_source},
+  };
+  return schemes;
+}
+
+std::unique_ptr<Source> open_source(const std::string& spec) {
+  const SourceSpec s = SourceSpec::parse(spec);
+  std::string known;
+  for (const auto& sc : source_schemes()) {
+    if (sc.scheme == s.scheme) return sc.open(s);
+    known += (known.empty() ? "" : ", ") + sc.scheme;
+  }
+  throw InputError("source '" + spec + "': unknown scheme '" + s.scheme + "' (known: " + known + ")");
+}
+
+}  // namespace handsight
