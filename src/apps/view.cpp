@@ -53,7 +53,7 @@ class ViewApp final : public App {
 }  // namespace
 
 AppSpec view_app_spec() {
-  return {"view", "report each frame of any source (size, timestamp, fps, dropped frames)", "sim:glove", 120,
+  return {"view", "report each frame of any source (size, timestamp, fps, dropped frames)", "sim:testpattern", 120,
           [](const Config&) { return std::make_unique<ViewApp>(); }};
 }
 

@@ -1,51 +1,51 @@
-// Placeholder synthetic camera until the simulator lands: a moving test pattern, so every
-// pipeline can run without hardware. The simulator issue replaces this file.
+// sim:SCENE[?frames=N&seed=S&width=W&height=H&...] — the synthetic camera.
 #include "handsight/sim/sim_source.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include "handsight/core/error.hpp"
+#include "handsight/sim/scene.hpp"
 
 namespace handsight {
 namespace {
-class TestPatternSource final : public Source {
+
+class SimSource final : public Source {
  public:
-  explicit TestPatternSource(const SourceSpec& s) : spec_(s) {
-    frames_ = static_cast<int64_t>(s.option_number("frames", 300));
-    size_ = {static_cast<int>(s.option_number("width", 640)), static_cast<int>(s.option_number("height", 480))};
-    if (size_.width <= 0 || size_.height <= 0) throw InputError("sim: width and height must be positive");
+  explicit SimSource(const SourceSpec& spec) : spec_(spec) {
+    const auto& info = sim::find_scene(spec.arg);
+    opt_.spec = spec;
+    opt_.frames = static_cast<int64_t>(spec.option_number("frames", 300));
+    const double seed = spec.option_number("seed", 1);
+    if (seed < 0) throw InputError("sim: seed must be >= 0");
+    opt_.seed = static_cast<uint64_t>(seed);
+    opt_.size = {static_cast<int>(spec.option_number("width", 640)), static_cast<int>(spec.option_number("height", 480))};
+    if (opt_.frames == 0 || opt_.frames < -1) throw InputError("sim: frames must be positive (or -1 for endless)");
+    if (opt_.size.width < 16 || opt_.size.height < 16 || opt_.size.width > 8192 || opt_.size.height > 8192)
+      throw InputError("sim: width and height must be within 16..8192");
+    scene_ = info.create(opt_);
   }
   bool read(Frame& out) override {
-    if (frames_ >= 0 && index_ >= frames_) return false;
+    if (opt_.frames >= 0 && index_ >= opt_.frames) return false;
     out = Frame{};
-    out.kind = FrameKind::Color;
+    scene_->render(index_, out);
     out.index = index_;
-    out.timestamp = index_ / 30.0;
-    out.color.create(size_, CV_8UC3);
-    for (int y = 0; y < size_.height; ++y) {
-      auto* row = out.color.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < size_.width; ++x)
-        row[x] = cv::Vec3b(static_cast<uchar>(x + index_), static_cast<uchar>(y), static_cast<uchar>(128));
-    }
-    const cv::Point c(static_cast<int>(size_.width / 2 + size_.width / 3 * std::sin(index_ * 0.05)), size_.height / 2);
-    cv::circle(out.color, c, 30, cv::Scalar(255, 255, 255), cv::FILLED);
-    out.truth = {{"scene", "testpattern"}, {"circle", {c.x, c.y}}};
+    out.timestamp = index_ / scene_->fps();
     ++index_;
     return true;
   }
   SourceInfo info() const override {
-    return {"sim:" + spec_.arg, "sim", size_, 30.0, false, frames_, "test pattern"};
+    return {"sim:" + spec_.arg, "sim", opt_.size, scene_->fps(), false, opt_.frames,
+            "simulated scene '" + spec_.arg + "', seed " + std::to_string(opt_.seed)};
   }
+  const sim::Scene& scene() const { return *scene_; }
 
  private:
   SourceSpec spec_;
-  int64_t frames_, index_ = 0;
-  cv::Size size_;
+  sim::SceneOptions opt_;
+  std::unique_ptr<sim::Scene> scene_;
+  int64_t index_ = 0;
 };
+
 }  // namespace
 
-std::unique_ptr<Source> open_sim_source(const SourceSpec& spec) {
-  return std::make_unique<TestPatternSource>(spec);
-}
+std::unique_ptr<Source> open_sim_source(const SourceSpec& spec) { return std::make_unique<SimSource>(spec); }
 
 }  // namespace handsight

@@ -1,0 +1,62 @@
+// The one list of simulator scenes. Each scene module adds its SceneInfo here.
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/core/error.hpp"
+#include "handsight/geometry/camera_model.hpp"
+#include "handsight/sim/scene.hpp"
+
+namespace handsight::sim {
+
+namespace {
+/// A moving test pattern: the smoke test for every pipeline, with a trivially checkable truth.
+class TestPatternScene final : public Scene {
+ public:
+  explicit TestPatternScene(const SceneOptions& o) : opt_(o), cam_(CameraModel::from_hfov(o.size, 60)) {}
+  FrameKind kind() const override { return FrameKind::Color; }
+  void render(int64_t index, Frame& out) override {
+    out.kind = FrameKind::Color;
+    out.color.create(opt_.size, CV_8UC3);
+    for (int y = 0; y < opt_.size.height; ++y) {
+      auto* row = out.color.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < opt_.size.width; ++x)
+        row[x] = cv::Vec3b(static_cast<uchar>(x + index), static_cast<uchar>(y), 128);
+    }
+    const cv::Point c(static_cast<int>(opt_.size.width / 2 + opt_.size.width / 3 * std::sin(index * 0.05)),
+                      opt_.size.height / 2);
+    cv::circle(out.color, c, 30, cv::Scalar(255, 255, 255), cv::FILLED);
+    out.truth = {{"scene", "testpattern"}, {"circle", {c.x, c.y}}, {"radius", 30}};
+  }
+  void write_camera(cv::FileStorage& fs) const override { cam_.write(fs); }
+
+ private:
+  SceneOptions opt_;
+  CameraModel cam_;
+};
+}  // namespace
+
+const std::vector<SceneInfo>& scenes() {
+  static const std::vector<SceneInfo> list = {
+      {"testpattern", "a moving white disc over a gradient (truth: its centre)",
+       [](const SceneOptions& o) { return std::make_unique<TestPatternScene>(o); }},
+  };
+  return list;
+}
+
+const SceneInfo& find_scene(const std::string& name) {
+  std::string known;
+  for (const auto& s : scenes()) {
+    if (s.name == name) return s;
+    known += (known.empty() ? "" : ", ") + s.name;
+  }
+  throw InputError("sim: unknown scene '" + name + "' (known: " + known + ")");
+}
+
+uint64_t frame_seed(uint64_t seed, int64_t index) {
+  // splitmix64 of (seed, index): independent, well-mixed streams per frame.
+  uint64_t z = seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(index) + 0x632BE59BD9B4E019ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+}  // namespace handsight::sim
