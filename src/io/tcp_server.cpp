@@ -1,6 +1,7 @@
 #include "handsight/io/tcp_server.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <utility>
 #include <deque>
 #include <map>
@@ -21,8 +22,9 @@ namespace {
 class Session : public std::enable_shared_from_this<Session> {
  public:
   Session(tcp::socket s, int id, const TcpServer::Options& opt, TcpServer::LineHandler* on_line,
-          std::function<void(int)> on_close)
-      : socket_(std::move(s)), id_(id), opt_(opt), on_line_(on_line), on_close_(std::move(on_close)) {}
+          std::function<void(int)> on_close, std::atomic<int64_t>& pending)
+      : socket_(std::move(s)), id_(id), opt_(opt), on_line_(on_line), on_close_(std::move(on_close)),
+        pending_(pending) {}
 
   void start() { read_more(); }
 
@@ -36,6 +38,7 @@ class Session : public std::enable_shared_from_this<Session> {
       return;
     }
     const bool idle = out_.empty();
+    pending_ += static_cast<int64_t>(msg->size());
     out_.push_back(std::move(msg));
     if (idle) write_next();
   }
@@ -43,6 +46,8 @@ class Session : public std::enable_shared_from_this<Session> {
   void close() {
     if (closed_) return;
     closed_ = true;
+    for (const auto& m : out_) pending_ -= static_cast<int64_t>(m->size());
+    out_.clear();
     boost::system::error_code ec;
     socket_.shutdown(tcp::socket::shutdown_both, ec);
     socket_.close(ec);
@@ -81,7 +86,9 @@ class Session : public std::enable_shared_from_this<Session> {
         close();
         return;
       }
+      if (out_.empty()) return;  // closed meanwhile
       backlog_ -= out_.front()->size();
+      pending_ -= static_cast<int64_t>(out_.front()->size());
       out_.pop_front();
       if (!out_.empty()) write_next();
     });
@@ -96,6 +103,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::deque<std::shared_ptr<const std::string>> out_;
   size_t backlog_ = 0;
   bool closed_ = false;
+  std::atomic<int64_t>& pending_;  // bytes queued over all sessions (for a draining stop)
 };
 }  // namespace
 
@@ -106,6 +114,8 @@ struct TcpServer::Impl {
   tcp::acceptor acceptor{io};
   std::map<int, std::shared_ptr<Session>> sessions;  // io thread only
   std::atomic<size_t> count{0};
+  std::atomic<int64_t> pending{0};
+  std::atomic<int64_t> posted{0};  // broadcasts posted but not yet queued to sessions
   int next_id = 1;
   std::thread thread;
   std::atomic<bool> stopped{false};
@@ -123,7 +133,7 @@ struct TcpServer::Impl {
         auto sess = std::make_shared<Session>(std::move(s), id, opt, &on_line, [this](int cid) {
           sessions.erase(cid);
           count = sessions.size();
-        });
+        }, pending);
         sessions[id] = sess;
         count = sessions.size();
         sess->start();
@@ -156,6 +166,9 @@ TcpServer::~TcpServer() { stop(); }
 
 void TcpServer::stop() {
   if (impl_->stopped.exchange(true)) return;
+  // Let what was already broadcast reach the clients (bounded: a stuck client cannot hold us).
+  for (int i = 0; i < 200 && (impl_->posted > 0 || impl_->pending > 0); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   asio::post(impl_->io, [this] {
     boost::system::error_code ec;
     impl_->acceptor.close(ec);
@@ -173,9 +186,11 @@ size_t TcpServer::client_count() const { return impl_->count; }
 void TcpServer::broadcast(const std::string& line) {
   if (impl_->stopped) return;
   auto msg = std::make_shared<const std::string>(line + "\n");
+  ++impl_->posted;
   asio::post(impl_->io, [this, msg] {
     auto sessions = impl_->sessions;
     for (auto& [id, s] : sessions) s->enqueue(msg);
+    --impl_->posted;
   });
 }
 

@@ -1,0 +1,167 @@
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "handsight/core/error.hpp"
+#include "handsight/io/sink.hpp"
+#include "handsight/io/tcp_server.hpp"
+#include "test_files.hpp"
+
+using namespace handsight;
+using namespace handsight::testing;
+
+namespace {
+/// A plain blocking TCP client (the way a game or `nc` reads the events).
+class Client {
+ public:
+  explicit Client(unsigned short port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(port);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+    timeval tv{5, 0};
+    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  }
+  ~Client() { ::close(fd_); }
+  bool connected() const { return connected_; }
+  void send(const std::string& s) { (void)::write(fd_, s.data(), s.size()); }
+  /// Next line without '\n', or "" on timeout / close.
+  std::string line() {
+    while (true) {
+      const auto nl = buf_.find('\n');
+      if (nl != std::string::npos) {
+        std::string l = buf_.substr(0, nl);
+        buf_.erase(0, nl + 1);
+        return l;
+      }
+      char tmp[4096];
+      const ssize_t n = ::read(fd_, tmp, sizeof tmp);
+      if (n <= 0) return "";
+      buf_.append(tmp, static_cast<size_t>(n));
+    }
+  }
+
+ private:
+  int fd_;
+  bool connected_ = false;
+  std::string buf_;
+};
+
+void wait_for_clients(const TcpServer& s, size_t n) {
+  for (int i = 0; i < 500 && s.client_count() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+}
+}  // namespace
+
+TEST(TcpServer, EveryClientReadsEveryLineInOrder) {
+  TcpServer server(TcpServer::Options{});
+  ASSERT_GT(server.port(), 0);
+  Client a(server.port()), b(server.port());
+  ASSERT_TRUE(a.connected());
+  ASSERT_TRUE(b.connected());
+  wait_for_clients(server, 2);
+  ASSERT_EQ(server.client_count(), 2u);
+  for (int i = 0; i < 100; ++i) server.broadcast("line " + std::to_string(i));
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_EQ(a.line(), "line " + std::to_string(i));
+    EXPECT_EQ(b.line(), "line " + std::to_string(i));
+  }
+}
+
+TEST(TcpServer, LinesFromAClientReachTheHandlerAndCanBeAnswered) {
+  std::mutex m;
+  std::vector<std::pair<int, std::string>> got;
+  TcpServer* self = nullptr;
+  TcpServer server(TcpServer::Options{}, [&](int id, const std::string& l) {
+    std::lock_guard<std::mutex> lk(m);
+    got.emplace_back(id, l);
+    self->send_to(id, "ack " + l);
+  });
+  self = &server;
+  Client c(server.port());
+  wait_for_clients(server, 1);
+  c.send("{\"haptic\":\"heartbeat\"}\r\nsecond\n");
+  EXPECT_EQ(c.line(), "ack {\"haptic\":\"heartbeat\"}");
+  EXPECT_EQ(c.line(), "ack second");
+  std::lock_guard<std::mutex> lk(m);
+  ASSERT_EQ(got.size(), 2u);
+}
+
+TEST(TcpServer, AHostileOverlongLineDropsOnlyThatClient) {
+  TcpServer::Options o;
+  o.max_line_bytes = 1024;
+  TcpServer server(o);
+  Client bad(server.port()), good(server.port());
+  wait_for_clients(server, 2);
+  bad.send(std::string(5000, 'x'));  // no newline, over the bound
+  for (int i = 0; i < 500 && server.client_count() > 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  EXPECT_EQ(server.client_count(), 1u);
+  server.broadcast("still here");
+  EXPECT_EQ(good.line(), "still here");
+}
+
+TEST(TcpServer, APortInUseIsAClearError) {
+  TcpServer first(TcpServer::Options{});
+  TcpServer::Options o;
+  o.port = first.port();
+  try {
+    TcpServer second(o);
+    FAIL() << "bound the same port twice";
+  } catch (const SinkError& e) {
+    EXPECT_NE(std::string(e.what()).find(std::to_string(first.port())), std::string::npos);
+  }
+}
+
+TEST(Sinks, TcpSinkSendsJsonLinesAndTextLines) {
+  // Find a free port, then open the sink on it.
+  unsigned short port;
+  {
+    TcpServer probe(TcpServer::Options{});
+    port = probe.port();
+  }
+  auto sink = open_sink("tcp:" + std::to_string(port));
+  Client c(port);
+  ASSERT_TRUE(c.connected());
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  Event e = Event::make(EventType::Pose, "glove", 3, 0.1);
+  e.label = "fist";
+  sink->write(e);
+  sink->write_text("0 1 1.5708");
+  sink->close();  // drains what was queued before closing
+  const auto j = nlohmann::json::parse(c.line());
+  EXPECT_EQ(j["label"], "fist");
+  EXPECT_EQ(c.line(), "0 1 1.5708");
+}
+
+TEST(Sinks, FileSinkAppearsOnlyWhenClosed) {
+  const auto d = fresh_dir("filesink");
+  const auto path = d / "sub" / "events.jsonl";
+  auto sink = open_sink("file:" + path.string());
+  for (int i = 0; i < 3; ++i) sink->write(Event::make(EventType::Frame, "view", i, i / 30.0));
+  EXPECT_FALSE(std::filesystem::exists(path));
+  sink->close();
+  std::ifstream in(path);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    EXPECT_EQ(event_from_json(nlohmann::json::parse(line)).frame, n);
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+}
+
+TEST(Sinks, BadSinkStringsAreClearErrors) {
+  EXPECT_THROW(open_sink("udp:9000"), InputError);
+  EXPECT_THROW(open_sink("tcp:port"), InputError);
+  EXPECT_THROW(open_sink("tcp:70000"), InputError);
+  EXPECT_THROW(open_sink("file:"), InputError);
+  EXPECT_THROW(open_sink("file:/proc/nonexistent/dir/x.jsonl"), SinkError);
+}
