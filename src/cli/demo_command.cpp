@@ -40,10 +40,10 @@ void register_demo_command(Cli& cli) {
     }
     const std::string report = (fs::path(a->out) / "report.html").string();
     write_report(report, results);
-    std::printf("\n%-10s %-12s %7s %8s %12s %12s %8s\n", "app", "source", "frames", "fps", "process ms", "latency ms",
+    std::printf("\n%-10s %-18s %7s %8s %12s %12s %8s\n", "app", "source", "frames", "fps", "process ms", "latency ms",
                 "events");
     for (const auto& r : results)
-      std::printf("%-10s %-12s %7lld %8.1f %12.2f %12.2f %8lld\n", r.app.c_str(), r.source.c_str(),
+      std::printf("%-10s %-18s %7lld %8.1f %12.2f %12.2f %8lld\n", r.app.c_str(), r.source.c_str(),
                   static_cast<long long>(r.stats.frames_processed), r.stats.fps, r.stats.process_ms_median,
                   r.stats.latency_ms_median, static_cast<long long>(r.events));
     for (const auto& r : results)
