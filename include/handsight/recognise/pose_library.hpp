@@ -1,0 +1,116 @@
+#pragma once
+// The glove's pose library and matcher (seed 000 §3.3.3, appendix B, §3.1).
+//
+// Distance (the seed's rule, appendix B, with angles compared on the circle):
+//   for the library entry L and the current identifier Q, over pairs i < j,
+//     S_L = sum over pairs in L of  d^2   (d = wrap(L - Q) to (-pi, pi]; pi if Q lacks it)
+//     S_Q = sum over pairs in Q of  d^2   (pi if L lacks it)
+//     D   = S_L / |L| + S_Q / |Q|
+//   (a side with no pairs at all contributes pi^2, the maximum, instead of 0/0).
+// The seed subtracts raw angles; we wrap, so 179 deg and -179 deg differ by 2 deg.
+//
+// Placement (seed §3.1 "2-D projection constraints", plus the seed's future-work
+// orientation): the matched entry's stored centroids are mapped onto the observed ones by
+// the least-squares similarity transform (scale, in-plane rotation, translation) over the
+// colours both have; the entry's stored hand centre mapped the same way is the hand centre.
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "handsight/recognise/pose_identifier.hpp"
+
+namespace handsight {
+
+struct PoseLibraryEntry {
+  std::string pose;                    ///< pose (solid model) name
+  cv::Vec3d rotation{0, 0, 0};         ///< rx, ry, rz of the model, degrees
+  std::vector<double> angles;          ///< per pair (PoseIdentifier::pair_index), NaN = missing
+  uint64_t pair_mask = 0;              ///< derived from angles
+  std::vector<cv::Point2d> centroids;  ///< per colour, in the capture image
+  std::vector<uint8_t> color_present;  ///< per colour
+  cv::Point2d center{0, 0};            ///< hand centre in the capture image
+  double scale = 1.0;                  ///< hand scale at capture (1 when unknown)
+  int samples = 1;                     ///< frames averaged into this entry
+
+  int pairs_present() const;
+  /// Recomputes pair_mask from angles.
+  void update_mask();
+  /// An entry from a live identifier (centre: given, e.g. sim truth, else the centroid mean).
+  static PoseLibraryEntry from_identifier(const PoseIdentifier& id, const std::string& pose, cv::Vec3d rotation,
+                                          const cv::Point2d* center = nullptr, double scale = 1.0);
+};
+
+class PoseLibrary {
+ public:
+  std::vector<std::string> color_names;  ///< the palette order the angles refer to
+  std::vector<PoseLibraryEntry> entries;
+
+  int num_colors() const { return static_cast<int>(color_names.size()); }
+  int num_pairs() const { return PoseIdentifier::pair_count(num_colors()); }
+  /// Throws InputError when the entry's sizes do not fit the colour list.
+  void add(PoseLibraryEntry e);
+  /// Appends `other`'s entries; throws InputError when the colour lists differ.
+  void merge(const PoseLibrary& other);
+  /// YAML (.yaml/.yml) or JSON (.json), chosen by extension; atomic write.
+  void save(const std::string& path) const;
+  /// Throws InputError naming the file and the reason (missing, malformed, wrong angle count...).
+  static PoseLibrary load(const std::string& path);
+  /// Entries per pose name (for `library show`).
+  std::vector<std::pair<std::string, int>> pose_counts() const;
+};
+
+struct PoseMatch {
+  int entry = -1;  ///< -1: empty library / nothing to match
+  double distance = std::numeric_limits<double>::infinity();
+  bool valid() const { return entry >= 0; }
+};
+
+/// The distance above, in double precision, directly from the definition.
+double symmetric_distance(const PoseIdentifier& q, const PoseLibraryEntry& e);
+/// Exact linear scan over every entry (tests and the oracle for PoseIndex).
+PoseMatch match_brute_force(const PoseLibrary& lib, const PoseIdentifier& q);
+
+/// The fast matcher: pair-major float arrays (missing = NaN, so one SIMD max() turns a
+/// missing term into 0), blocks of entries kept in L1, AVX2 when the CPU has it.
+/// Same rule as symmetric_distance; returns the same best entry (float rounding aside).
+class PoseIndex {
+ public:
+  void build(const PoseLibrary& lib);
+  PoseMatch match(const PoseIdentifier& q) const;
+  /// The best entry and the best entry of a different pose (for a margin / confidence).
+  PoseMatch match(const PoseIdentifier& q, PoseMatch* runner_up_other_pose) const;
+  size_t size() const { return n_; }
+  int num_pairs() const { return pairs_; }
+
+ private:
+  template <bool kAvx2>
+  void scan(const PoseIdentifier& q, float* dist) const;
+  size_t n_ = 0, stride_ = 0;
+  int pairs_ = 0;
+  std::vector<float> angles_;     ///< [pair][stride_], NaN = missing
+  std::vector<uint64_t> masks_;   ///< per entry
+  std::vector<float> counts_;     ///< per entry: pairs present
+  std::vector<int> pose_id_;      ///< per entry: index into distinct pose names
+  mutable std::vector<float> dist_;  ///< scratch, one per entry
+  bool avx2_ = false;
+};
+
+struct HandPlacement {
+  bool valid = false;
+  cv::Point2d center;     ///< hand centre in the image
+  double scale = 1.0;     ///< observed size / entry size (times the entry's stored scale)
+  double angle_deg = 0;   ///< in-plane rotation of the hand relative to the entry, degrees
+  int colors_used = 0;
+  double rms_px = 0;      ///< residual of the centroid fit
+};
+
+/// Least-squares similarity transform entry -> observed over the common colours (>= 2;
+/// with 1 common colour a translation only). Colours whose residual is far above the
+/// others (a centroid pulled by clutter) are dropped once and the fit repeated when
+/// `robust` and at least 4 colours remain.
+HandPlacement place_hand(const PoseLibraryEntry& e, const PoseIdentifier& q, bool robust = true);
+
+}  // namespace handsight

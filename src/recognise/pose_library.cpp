@@ -1,0 +1,458 @@
+// Seed 000 §3.3.3 / appendix B: the pose library, its files, the matcher and the placement.
+#include "handsight/recognise/pose_library.hpp"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include <opencv2/core.hpp>
+
+#include "handsight/core/error.hpp"
+#include "handsight/core/fs.hpp"
+
+namespace handsight {
+
+namespace {
+constexpr double kPi2 = M_PI * M_PI;
+constexpr char kFormat[] = "handsight-glove-library";
+constexpr int kVersion = 1;
+
+uint64_t mask_of(const std::vector<double>& angles) {
+  uint64_t m = 0;
+  for (size_t p = 0; p < angles.size(); ++p)
+    if (!std::isnan(angles[p])) m |= uint64_t{1} << p;
+  return m;
+}
+}  // namespace
+
+// ----------------------------------------------------------------------------- entries
+
+int PoseLibraryEntry::pairs_present() const { return std::popcount(pair_mask); }
+
+void PoseLibraryEntry::update_mask() { pair_mask = mask_of(angles); }
+
+PoseLibraryEntry PoseLibraryEntry::from_identifier(const PoseIdentifier& id, const std::string& pose,
+                                                   cv::Vec3d rotation, const cv::Point2d* center, double scale) {
+  PoseLibraryEntry e;
+  e.pose = pose;
+  e.rotation = rotation;
+  e.angles = id.angles;
+  e.centroids = id.centroids;
+  e.color_present = id.color_present;
+  for (int c = 0; c < id.num_colors; ++c)
+    if (!e.color_present[c]) e.centroids[c] = {0, 0};
+  e.update_mask();
+  if (center) {
+    e.center = *center;
+  } else {
+    cv::Point2d sum{0, 0};
+    int n = 0;
+    for (int c = 0; c < id.num_colors; ++c)
+      if (id.color_present[c]) sum += id.centroids[c], ++n;
+    e.center = n ? sum * (1.0 / n) : cv::Point2d{0, 0};
+  }
+  e.scale = scale;
+  return e;
+}
+
+// ----------------------------------------------------------------------------- library
+
+void PoseLibrary::add(PoseLibraryEntry e) {
+  const int n = num_colors();
+  if (static_cast<int>(e.angles.size()) != num_pairs() || static_cast<int>(e.centroids.size()) != n ||
+      static_cast<int>(e.color_present.size()) != n)
+    throw InputError("pose library: entry '" + e.pose + "' has " + std::to_string(e.angles.size()) + " angles and " +
+                     std::to_string(e.centroids.size()) + " centroids; the library's " + std::to_string(n) +
+                     " colours need " + std::to_string(num_pairs()) + " and " + std::to_string(n));
+  e.update_mask();
+  entries.push_back(std::move(e));
+}
+
+void PoseLibrary::merge(const PoseLibrary& other) {
+  if (entries.empty() && color_names.empty()) color_names = other.color_names;
+  if (other.color_names != color_names) {
+    auto join = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
+      return s;
+    };
+    throw InputError("pose library merge: colour lists differ (" + join(color_names) + " vs " +
+                     join(other.color_names) + ")");
+  }
+  for (const auto& e : other.entries) entries.push_back(e);
+}
+
+std::vector<std::pair<std::string, int>> PoseLibrary::pose_counts() const {
+  std::vector<std::pair<std::string, int>> out;
+  for (const auto& e : entries) {
+    auto it = std::find_if(out.begin(), out.end(), [&](const auto& p) { return p.first == e.pose; });
+    if (it == out.end())
+      out.emplace_back(e.pose, 1);
+    else
+      ++it->second;
+  }
+  return out;
+}
+
+void PoseLibrary::save(const std::string& path) const {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  int flags = cv::FileStorage::WRITE | cv::FileStorage::MEMORY;
+  if (ext == ".json")
+    flags |= cv::FileStorage::FORMAT_JSON;
+  else if (ext == ".yaml" || ext == ".yml")
+    flags |= cv::FileStorage::FORMAT_YAML;
+  else
+    throw InputError("pose library '" + path + "': use a .yaml, .yml or .json name");
+  cv::FileStorage fs(ext, flags);
+  fs << "format" << kFormat << "version" << kVersion;
+  fs << "colors" << "[:";
+  for (const auto& c : color_names) fs << c;
+  fs << "]";
+  fs << "missing_angle" << kSeedMissingAngle;
+  fs << "entries" << "[";
+  for (const auto& e : entries) {
+    fs << "{";
+    fs << "pose" << e.pose;
+    fs << "rotation" << "[:" << e.rotation[0] << e.rotation[1] << e.rotation[2] << "]";
+    fs << "center" << "[:" << e.center.x << e.center.y << "]";
+    fs << "scale" << e.scale << "samples" << e.samples;
+    fs << "angles" << "[:";
+    for (double a : e.angles) fs << (std::isnan(a) ? kSeedMissingAngle : std::round(a * 1e6) / 1e6);
+    fs << "]";
+    fs << "present" << "[:";
+    for (uint8_t p : e.color_present) fs << static_cast<int>(p);
+    fs << "]";
+    fs << "centroids" << "[:";
+    for (const auto& c : e.centroids) fs << std::round(c.x * 1e3) / 1e3 << std::round(c.y * 1e3) / 1e3;
+    fs << "]";
+    fs << "}";
+  }
+  fs << "]";
+  write_file_atomic(path, fs.releaseAndGetString());
+}
+
+namespace {
+std::vector<double> read_numbers(const cv::FileNode& n, const std::string& what, const std::string& where) {
+  if (n.empty() || !n.isSeq()) throw InputError(where + ": '" + what + "' must be a list of numbers");
+  std::vector<double> v;
+  v.reserve(n.size());
+  for (const auto& x : n) {
+    if (!x.isReal() && !x.isInt()) throw InputError(where + ": '" + what + "' must contain numbers only");
+    v.push_back(static_cast<double>(x));
+  }
+  return v;
+}
+}  // namespace
+
+PoseLibrary PoseLibrary::load(const std::string& path) {
+  require_file(path, "pose library");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) throw InputError("pose library '" + path + "': cannot be opened");
+  } catch (const cv::Exception& ex) {
+    throw InputError("pose library '" + path + "': malformed (" + ex.err + ")");
+  }
+  const std::string where = "pose library '" + path + "'";
+  try {
+    PoseLibrary lib;
+    if (fs["format"].empty() || !fs["format"].isString() || static_cast<std::string>(fs["format"]) != kFormat)
+      throw InputError(where + ": not a glove pose library (expected 'format: " + std::string(kFormat) + "')");
+    const cv::FileNode colors = fs["colors"];
+    if (colors.empty() || !colors.isSeq() || colors.size() < 2)
+      throw InputError(where + ": 'colors' must list at least 2 colour names");
+    for (const auto& c : colors) {
+      if (!c.isString()) throw InputError(where + ": 'colors' must be names");
+      lib.color_names.push_back(static_cast<std::string>(c));
+    }
+    if (lib.num_colors() > kMaxGloveColors)
+      throw InputError(where + ": " + std::to_string(lib.num_colors()) + " colours, at most " +
+                       std::to_string(kMaxGloveColors));
+    const cv::FileNode entries = fs["entries"];
+    if (entries.empty() || !entries.isSeq()) throw InputError(where + ": 'entries' must be a list");
+    const int n = lib.num_colors(), pairs = lib.num_pairs();
+    int k = 0;
+    for (const auto& en : entries) {
+      const std::string ew = where + " entry " + std::to_string(k++);
+      if (!en.isMap()) throw InputError(ew + ": must be a mapping");
+      PoseLibraryEntry e;
+      if (en["pose"].empty() || !en["pose"].isString() || static_cast<std::string>(en["pose"]).empty())
+        throw InputError(ew + ": 'pose' must be a non-empty name");
+      e.pose = static_cast<std::string>(en["pose"]);
+      const auto rot = read_numbers(en["rotation"], "rotation", ew);
+      if (rot.size() != 3) throw InputError(ew + ": 'rotation' needs 3 numbers (rx, ry, rz degrees)");
+      e.rotation = {rot[0], rot[1], rot[2]};
+      const auto ctr = read_numbers(en["center"], "center", ew);
+      if (ctr.size() != 2) throw InputError(ew + ": 'center' needs 2 numbers");
+      e.center = {ctr[0], ctr[1]};
+      if (!en["scale"].empty()) e.scale = static_cast<double>(en["scale"]);
+      if (!en["samples"].empty()) e.samples = static_cast<int>(en["samples"]);
+      const auto ang = read_numbers(en["angles"], "angles", ew);
+      if (static_cast<int>(ang.size()) != pairs)
+        throw InputError(ew + ": 'angles' has " + std::to_string(ang.size()) + " values, " + std::to_string(n) +
+                         " colours need " + std::to_string(pairs));
+      e.angles.resize(pairs);
+      for (int p = 0; p < pairs; ++p) {
+        if (ang[p] == kSeedMissingAngle) {
+          e.angles[p] = std::numeric_limits<double>::quiet_NaN();
+        } else if (!(ang[p] >= -M_PI - 1e-5 && ang[p] <= M_PI + 1e-5)) {
+          throw InputError(ew + ": angle " + std::to_string(p) + " = " + std::to_string(ang[p]) +
+                           " is outside [-pi, pi] (missing pairs are " + std::to_string(kSeedMissingAngle) + ")");
+        } else {
+          e.angles[p] = ang[p];
+        }
+      }
+      const auto pres = read_numbers(en["present"], "present", ew);
+      if (static_cast<int>(pres.size()) != n) throw InputError(ew + ": 'present' needs one flag per colour");
+      const auto cen = read_numbers(en["centroids"], "centroids", ew);
+      if (static_cast<int>(cen.size()) != 2 * n) throw InputError(ew + ": 'centroids' needs x,y per colour");
+      for (int c = 0; c < n; ++c) {
+        e.color_present.push_back(pres[c] != 0);
+        e.centroids.emplace_back(cen[2 * c], cen[2 * c + 1]);
+      }
+      lib.add(std::move(e));
+    }
+    return lib;
+  } catch (const cv::Exception& ex) {
+    throw InputError(where + ": malformed (" + ex.err + ")");
+  }
+}
+
+// ----------------------------------------------------------------------------- matching
+
+double symmetric_distance(const PoseIdentifier& q, const PoseLibraryEntry& e) {
+  const int pairs = static_cast<int>(std::min(q.angles.size(), e.angles.size()));
+  double s_lib = 0, s_cur = 0;
+  int n_lib = 0, n_cur = 0;
+  for (int p = 0; p < pairs; ++p) {
+    const bool in_lib = !std::isnan(e.angles[p]), in_cur = q.has_pair(p);
+    if (in_lib && in_cur) {
+      const double d = angle_difference(e.angles[p], q.angles[p]);
+      s_lib += d * d;
+      s_cur += d * d;
+    } else if (in_lib) {
+      s_lib += kPi2;  // "assumed to be 180 degrees, the maximum possible"
+    } else if (in_cur) {
+      s_cur += kPi2;
+    }
+    n_lib += in_lib;
+    n_cur += in_cur;
+  }
+  return (n_lib ? s_lib / n_lib : kPi2) + (n_cur ? s_cur / n_cur : kPi2);
+}
+
+PoseMatch match_brute_force(const PoseLibrary& lib, const PoseIdentifier& q) {
+  PoseMatch best;
+  for (size_t i = 0; i < lib.entries.size(); ++i) {
+    const double d = symmetric_distance(q, lib.entries[i]);
+    if (d < best.distance) best = {static_cast<int>(i), d};
+  }
+  return best;
+}
+
+namespace {
+constexpr size_t kBlock = 1024;  // entries per block: the partial sums stay in L1
+
+// C[e] += max(min(|a-q|, 2pi-|a-q|)^2, 0) with NaN (missing) -> 0: x86 max returns the
+// second operand when the first is NaN.
+void accumulate_sse(const float* a, float q, float* c, size_t n) {
+  const __m128 vq = _mm_set1_ps(q), two_pi = _mm_set1_ps(static_cast<float>(2 * M_PI)), zero = _mm_setzero_ps();
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  for (size_t e = 0; e < n; e += 4) {
+    __m128 d = _mm_and_ps(_mm_sub_ps(_mm_load_ps(a + e), vq), abs_mask);
+    d = _mm_min_ps(d, _mm_sub_ps(two_pi, d));
+    _mm_store_ps(c + e, _mm_add_ps(_mm_load_ps(c + e), _mm_max_ps(_mm_mul_ps(d, d), zero)));
+  }
+}
+
+__attribute__((target("avx2"))) void accumulate_avx2(const float* a, float q, float* c, size_t n) {
+  const __m256 vq = _mm256_set1_ps(q), two_pi = _mm256_set1_ps(static_cast<float>(2 * M_PI)),
+               zero = _mm256_setzero_ps();
+  const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+  for (size_t e = 0; e < n; e += 8) {
+    __m256 d = _mm256_and_ps(_mm256_sub_ps(_mm256_load_ps(a + e), vq), abs_mask);
+    d = _mm256_min_ps(d, _mm256_sub_ps(two_pi, d));
+    _mm256_store_ps(c + e, _mm256_add_ps(_mm256_load_ps(c + e), _mm256_max_ps(_mm256_mul_ps(d, d), zero)));
+  }
+}
+}  // namespace
+
+void PoseIndex::build(const PoseLibrary& lib) {
+  n_ = lib.entries.size();
+  pairs_ = lib.num_pairs();
+  stride_ = (n_ + kBlock - 1) / kBlock * kBlock;
+  angles_.assign(static_cast<size_t>(pairs_) * stride_ + 16, std::numeric_limits<float>::quiet_NaN());
+  // 32-byte aligned view into angles_ (load_ps needs alignment).
+  masks_.assign(n_, 0);
+  counts_.assign(n_, 0);
+  pose_id_.assign(n_, 0);
+  std::map<std::string, int> pose_ids;
+  // Rows start at the first 32-byte boundary of the buffer (match() reads from there).
+  const size_t offset = (32 - reinterpret_cast<uintptr_t>(angles_.data()) % 32) % 32 / sizeof(float);
+  for (size_t i = 0; i < n_; ++i) {
+    const auto& e = lib.entries[i];
+    for (int p = 0; p < pairs_; ++p)
+      if (!std::isnan(e.angles[p])) angles_[offset + p * stride_ + i] = static_cast<float>(e.angles[p]);
+    masks_[i] = e.pair_mask;
+    counts_[i] = static_cast<float>(std::popcount(e.pair_mask));
+    pose_id_[i] = pose_ids.emplace(e.pose, static_cast<int>(pose_ids.size())).first->second;
+  }
+  dist_.assign(stride_ + 16, 0.f);
+  avx2_ = __builtin_cpu_supports("avx2");
+}
+
+namespace {
+template <typename T>
+T* align32(std::vector<T>& v) {
+  auto p = reinterpret_cast<uintptr_t>(v.data());
+  return reinterpret_cast<T*>((p + 31) & ~uintptr_t{31});
+}
+template <typename T>
+const T* align32(const std::vector<T>& v) {
+  auto p = reinterpret_cast<uintptr_t>(v.data());
+  return reinterpret_cast<const T*>((p + 31) & ~uintptr_t{31});
+}
+}  // namespace
+
+PoseMatch PoseIndex::match(const PoseIdentifier& q) const { return match(q, nullptr); }
+
+PoseMatch PoseIndex::match(const PoseIdentifier& q, PoseMatch* runner_up) const {
+  PoseMatch best;
+  if (runner_up) *runner_up = {};
+  if (n_ == 0) return best;
+  if (static_cast<int>(q.angles.size()) != pairs_)
+    throw InputError("pose index: identifier has " + std::to_string(q.angles.size()) + " pairs, library " +
+                     std::to_string(pairs_));
+  // The aligned base moves with the vector's allocation; the offset is < 8 floats, and the
+  // vectors were given 16 floats of slack.
+  const float* base = align32(angles_);
+  float* c_all = const_cast<PoseIndex*>(this)->dist_.data();
+  c_all = reinterpret_cast<float*>((reinterpret_cast<uintptr_t>(c_all) + 31) & ~uintptr_t{31});
+  const uint64_t qmask = q.pair_mask;
+  const float nq = static_cast<float>(q.pairs_present);
+  const float pi2 = static_cast<float>(kPi2);
+  int best_pose = -1;
+  float best_d = std::numeric_limits<float>::infinity(), second_d = best_d;
+  int second_i = -1;
+  for (size_t b = 0; b < n_; b += kBlock) {
+    const size_t len = std::min(kBlock, stride_ - b);
+    float* c = c_all + b;
+    std::fill(c, c + len, 0.f);
+    for (int p = 0; p < pairs_; ++p) {
+      if (!((qmask >> p) & 1u)) continue;
+      // angles_ rows are stride_ long and stride_ is a multiple of kBlock (a multiple of
+      // 8), so row starts keep the base's 32-byte alignment.
+      const float* a = base + static_cast<size_t>(p) * stride_ + b;
+      const float qa = static_cast<float>(q.angles[p]);
+      if (avx2_)
+        accumulate_avx2(a, qa, c, len);
+      else
+        accumulate_sse(a, qa, c, len);
+    }
+    const size_t end = std::min(n_, b + kBlock);
+    for (size_t i = b; i < end; ++i) {
+      const float k = static_cast<float>(std::popcount(masks_[i] & qmask));
+      const float ne = counts_[i], s = c[i - b];
+      const float d = (ne > 0 ? (s + (ne - k) * pi2) / ne : pi2) + (nq > 0 ? (s + (nq - k) * pi2) / nq : pi2);
+      if (d < best_d) {
+        if (runner_up && best_pose >= 0 && pose_id_[i] != best_pose) second_d = best_d, second_i = best.entry;
+        best_d = d;
+        best = {static_cast<int>(i), d};
+        best_pose = pose_id_[i];
+      } else if (runner_up && d < second_d && pose_id_[i] != best_pose) {
+        second_d = d;
+        second_i = static_cast<int>(i);
+      }
+    }
+  }
+  if (runner_up && second_i >= 0) *runner_up = {second_i, second_d};
+  return best;
+}
+
+// ----------------------------------------------------------------------------- placement
+
+namespace {
+struct Fit {
+  double a = 1, b = 0;  // scale * (cos, sin)
+  cv::Point2d t;        // observed = R s x + t
+  double rms = 0;
+};
+Fit fit_similarity(const std::vector<cv::Point2d>& src, const std::vector<cv::Point2d>& dst) {
+  Fit f;
+  const size_t n = src.size();
+  cv::Point2d ms{0, 0}, md{0, 0};
+  for (size_t i = 0; i < n; ++i) ms += src[i], md += dst[i];
+  ms *= 1.0 / n;
+  md *= 1.0 / n;
+  if (n >= 2) {
+    // Complex least squares: (a + ib) = sum conj(z) w / sum |z|^2 over centred points.
+    double num_re = 0, num_im = 0, den = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const cv::Point2d z = src[i] - ms, w = dst[i] - md;
+      num_re += z.x * w.x + z.y * w.y;
+      num_im += z.x * w.y - z.y * w.x;
+      den += z.x * z.x + z.y * z.y;
+    }
+    if (den > 1e-12) f.a = num_re / den, f.b = num_im / den;
+  }
+  f.t = md - cv::Point2d(f.a * ms.x - f.b * ms.y, f.b * ms.x + f.a * ms.y);
+  double ss = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Point2d p(f.a * src[i].x - f.b * src[i].y + f.t.x, f.b * src[i].x + f.a * src[i].y + f.t.y);
+    const cv::Point2d r = p - dst[i];
+    ss += r.dot(r);
+  }
+  f.rms = std::sqrt(ss / n);
+  return f;
+}
+}  // namespace
+
+HandPlacement place_hand(const PoseLibraryEntry& e, const PoseIdentifier& q, bool robust) {
+  HandPlacement h;
+  std::vector<cv::Point2d> src, dst;
+  const int n = std::min<int>(q.num_colors, static_cast<int>(e.centroids.size()));
+  for (int c = 0; c < n; ++c)
+    if (q.color_present[c] && e.color_present[c]) src.push_back(e.centroids[c]), dst.push_back(q.centroids[c]);
+  if (src.empty()) return h;
+  Fit f = fit_similarity(src, dst);
+  if (robust && src.size() >= 4) {
+    // One outlier-rejection round (a centroid dragged by glove-coloured clutter or a partly
+    // hidden patch): refit without each colour in turn; drop the colour whose removal
+    // shrinks the residual the most, when the rest then fit at least 3x better and the
+    // dropped centroid is > 4 px from where the refit puts it.
+    size_t best_k = src.size();
+    Fit best_fit;
+    double best_rms = f.rms;
+    std::vector<cv::Point2d> s2, d2;
+    for (size_t k = 0; k < src.size(); ++k) {
+      s2.clear();
+      d2.clear();
+      for (size_t i = 0; i < src.size(); ++i)
+        if (i != k) s2.push_back(src[i]), d2.push_back(dst[i]);
+      const Fit g = fit_similarity(s2, d2);
+      if (g.rms < best_rms) best_rms = g.rms, best_k = k, best_fit = g;
+    }
+    if (best_k < src.size() && best_rms * 3.0 < f.rms) {
+      const cv::Point2d& z = src[best_k];
+      const cv::Point2d p(best_fit.a * z.x - best_fit.b * z.y + best_fit.t.x,
+                          best_fit.b * z.x + best_fit.a * z.y + best_fit.t.y);
+      if (cv::norm(p - dst[best_k]) > 4.0) {
+        src.erase(src.begin() + best_k);
+        dst.erase(dst.begin() + best_k);
+        f = best_fit;
+      }
+    }
+  }
+  h.valid = true;
+  h.colors_used = static_cast<int>(src.size());
+  h.center = {f.a * e.center.x - f.b * e.center.y + f.t.x, f.b * e.center.x + f.a * e.center.y + f.t.y};
+  h.scale = std::hypot(f.a, f.b) * e.scale;
+  h.angle_deg = std::atan2(f.b, f.a) * 180.0 / M_PI;
+  h.rms_px = f.rms;
+  return h;
+}
+
+}  // namespace handsight

@@ -1,0 +1,299 @@
+// Seed 000 §3.3.3 / appendix B matcher rules, the fast index against brute force, library
+// files (round trip, merge, bad files) and the §3.1 placement recovery.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "glove_seed_matcher.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/recognise/pose_library.hpp"
+
+using namespace handsight;
+namespace fs = std::filesystem;
+
+namespace {
+PoseIdentifier identifier_of(const std::vector<cv::Point2d>& pts, std::vector<int64_t> areas = {}) {
+  std::vector<ColorObservation> obs(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) obs[i] = {pts[i], areas.empty() ? 100 : areas[i]};
+  PoseIdentifier id;
+  compute_identifier(obs, 50, id);
+  return id;
+}
+PoseLibrary library_of(int n) {
+  PoseLibrary lib;
+  for (int i = 0; i < n; ++i) lib.color_names.push_back("c" + std::to_string(i));
+  return lib;
+}
+std::vector<cv::Point2d> random_points(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<double> u(50, 450);
+  std::vector<cv::Point2d> p(n);
+  for (auto& x : p) x = {u(rng), u(rng)};
+  return p;
+}
+fs::path temp_dir() {
+  auto d = fs::temp_directory_path() / ("handsight_poselib_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST(PoseMatcher, IdenticalIsZero) {
+  std::mt19937 rng(1);
+  const auto pts = random_points(rng, 6);
+  const auto q = identifier_of(pts);
+  const auto e = PoseLibraryEntry::from_identifier(q, "a", {0, 0, 0});
+  EXPECT_DOUBLE_EQ(symmetric_distance(q, e), 0.0);
+}
+
+TEST(PoseMatcher, MissingPairCostsPiSquared) {
+  // 4 colours, all present in the entry (6 pairs); colour 3 missing in the query (3 pairs).
+  const std::vector<cv::Point2d> pts = {{0, 0}, {100, 0}, {0, 100}, {100, 100}};
+  const auto e = PoseLibraryEntry::from_identifier(identifier_of(pts), "a", {0, 0, 0});
+  const auto q = identifier_of(pts, {100, 100, 100, 0});
+  // Library side: 3 pairs absent from the query at pi^2 each over 6; query side: all 3 match.
+  EXPECT_NEAR(symmetric_distance(q, e), 3 * M_PI * M_PI / 6 + 0.0, 1e-12);
+  // And the other way round (the rule is symmetric).
+  const auto e2 = PoseLibraryEntry::from_identifier(q, "b", {0, 0, 0});
+  const auto q2 = identifier_of(pts);
+  EXPECT_NEAR(symmetric_distance(q2, e2), 0.0 + 3 * M_PI * M_PI / 6, 1e-12);
+}
+
+TEST(PoseMatcher, MatchesTheSeedFormulaWrittenDirectly) {
+  // Away from the +-pi seam our rule must equal appendix B's arithmetic (without the seed's
+  // self keys, which only change its divisors): check against a direct re-computation.
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 50; ++trial) {
+    auto pa = random_points(rng, 5), pb = random_points(rng, 5);
+    std::vector<int64_t> aa(5, 100), ab(5, 100);
+    aa[trial % 5] = 0;
+    ab[(trial / 5) % 5] = 0;
+    const auto qa = identifier_of(pa, aa), qb = identifier_of(pb, ab);
+    const auto e = PoseLibraryEntry::from_identifier(qb, "x", {0, 0, 0});
+    double sl = 0, sc = 0;
+    int nl = 0, nc = 0;
+    for (int p = 0; p < 10; ++p) {
+      const bool inl = qb.has_pair(p), inc = qa.has_pair(p);
+      double d = M_PI;
+      if (inl && inc) {
+        d = qb.angles[p] - qa.angles[p];
+        while (d > M_PI) d -= 2 * M_PI;
+        while (d <= -M_PI) d += 2 * M_PI;
+      }
+      if (inl) sl += d * d, ++nl;
+      if (inc) sc += d * d, ++nc;
+    }
+    EXPECT_NEAR(symmetric_distance(qa, e), sl / nl + sc / nc, 1e-12);
+  }
+}
+
+TEST(PoseMatcher, WrapAroundAtPlusMinusPi) {
+  // Two colours: the angle of 0 -> 1 is 179 deg in one, -179 deg in the other.
+  const double deg = M_PI / 180;
+  const auto qa = identifier_of({{100, 100}, {100 + 100 * std::cos(179 * deg), 100 + 100 * std::sin(179 * deg)}});
+  const auto qb = identifier_of({{100, 100}, {100 + 100 * std::cos(-179 * deg), 100 + 100 * std::sin(-179 * deg)}});
+  const auto e = PoseLibraryEntry::from_identifier(qb, "b", {0, 0, 0});
+  const double d2 = (2 * deg) * (2 * deg);
+  EXPECT_NEAR(symmetric_distance(qa, e), d2 + d2, 1e-12);
+  // The seed's literal matcher subtracts raw angles: 358 deg apart.
+  using namespace handsight::reference;
+  SeedAngleMap a{{{0, 1}, 179 * deg}}, b{{{0, 1}, -179 * deg}};
+  EXPECT_NEAR(seed_distance(a, b), 2 * std::pow(358 * deg, 2), 1e-9);
+}
+
+TEST(PoseMatcher, EmptyQueryCostsTheMaximum) {
+  const auto e = PoseLibraryEntry::from_identifier(identifier_of({{0, 0}, {10, 0}, {0, 10}}), "a", {0, 0, 0});
+  const auto q = identifier_of({{0, 0}, {10, 0}, {0, 10}}, {0, 0, 0});
+  EXPECT_NEAR(symmetric_distance(q, e), 2 * M_PI * M_PI, 1e-12);
+}
+
+TEST(PoseIndex, ReturnsTheBruteForceBestOnRandomLibraries) {
+  std::mt19937 rng(11);
+  for (int n_colors : {3, 6, 8, 11}) {
+    PoseLibrary lib = library_of(n_colors);
+    std::bernoulli_distribution drop(0.1);
+    for (int k = 0; k < 3000; ++k) {
+      auto pts = random_points(rng, n_colors);
+      std::vector<int64_t> areas(n_colors, 100);
+      for (auto& a : areas)
+        if (drop(rng)) a = 0;
+      lib.add(PoseLibraryEntry::from_identifier(identifier_of(pts, areas), "p" + std::to_string(k % 17), {0, 0, 0}));
+    }
+    PoseIndex index;
+    index.build(lib);
+    ASSERT_EQ(index.size(), lib.entries.size());
+    for (int t = 0; t < 40; ++t) {
+      // Half the queries are perturbed library entries (a clear winner), half random.
+      PoseIdentifier q;
+      if (t % 2 == 0) {
+        const auto& e = lib.entries[rng() % lib.entries.size()];
+        std::vector<cv::Point2d> pts = e.centroids;
+        std::normal_distribution<double> jitter(0, 3);
+        std::vector<int64_t> areas(n_colors);
+        for (int c = 0; c < n_colors; ++c) pts[c] += cv::Point2d(jitter(rng), jitter(rng)), areas[c] = e.color_present[c] ? 100 : 0;
+        q = identifier_of(pts, areas);
+      } else {
+        std::vector<int64_t> areas(n_colors, 100);
+        for (auto& a : areas)
+          if (drop(rng)) a = 0;
+        q = identifier_of(random_points(rng, n_colors), areas);
+      }
+      const PoseMatch brute = match_brute_force(lib, q);
+      PoseMatch other;
+      const PoseMatch fast = index.match(q, &other);
+      ASSERT_TRUE(fast.valid());
+      if (fast.entry != brute.entry) {
+        // Only a float-rounding tie may differ: the distances must agree to float precision.
+        EXPECT_NEAR(symmetric_distance(q, lib.entries[fast.entry]), brute.distance, 1e-5) << n_colors << " " << t;
+      }
+      EXPECT_NEAR(fast.distance, brute.distance, 1e-4 * (1 + brute.distance));
+      // Runner-up of another pose = brute-force best among the other poses.
+      double best_other = INFINITY;
+      for (const auto& e : lib.entries)
+        if (e.pose != lib.entries[fast.entry].pose) best_other = std::min(best_other, symmetric_distance(q, e));
+      ASSERT_TRUE(other.valid());
+      EXPECT_NEAR(other.distance, best_other, 1e-4 * (1 + best_other));
+    }
+  }
+}
+
+TEST(PoseLibraryFile, RoundTripYamlAndJson) {
+  std::mt19937 rng(5);
+  PoseLibrary lib = library_of(5);
+  for (int k = 0; k < 12; ++k) {
+    std::vector<int64_t> areas(5, 100);
+    areas[k % 5] = k % 3 == 0 ? 0 : 100;
+    cv::Point2d c(300 + k, 200 - k);
+    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 5), areas), "pose" + std::to_string(k % 4),
+                                              {10.0 * k, -5.0, 2.5}, &c, 1.25));
+  }
+  const auto dir = temp_dir();
+  for (const char* name : {"lib.yaml", "lib.json"}) {
+    const std::string path = (dir / name).string();
+    lib.save(path);
+    const PoseLibrary back = PoseLibrary::load(path);
+    ASSERT_EQ(back.color_names, lib.color_names);
+    ASSERT_EQ(back.entries.size(), lib.entries.size());
+    for (size_t i = 0; i < lib.entries.size(); ++i) {
+      const auto &a = lib.entries[i], &b = back.entries[i];
+      EXPECT_EQ(a.pose, b.pose);
+      EXPECT_EQ(a.pair_mask, b.pair_mask);
+      EXPECT_EQ(a.color_present, b.color_present);
+      for (int r = 0; r < 3; ++r) EXPECT_DOUBLE_EQ(a.rotation[r], b.rotation[r]);
+      for (size_t p = 0; p < a.angles.size(); ++p)
+        if (!std::isnan(a.angles[p])) {
+          EXPECT_NEAR(a.angles[p], b.angles[p], 1e-6);
+        }
+      EXPECT_NEAR(a.center.x, b.center.x, 1e-9);
+      EXPECT_NEAR(a.scale, b.scale, 1e-12);
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(PoseLibraryFile, MergeConcatenatesAndChecksColours) {
+  std::mt19937 rng(9);
+  PoseLibrary a = library_of(4), b = library_of(4);
+  a.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 4)), "fist", {0, 0, 0}));
+  b.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 4)), "open", {0, 0, 0}));
+  b.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 4)), "open", {0, 30, 0}));
+  a.merge(b);
+  ASSERT_EQ(a.entries.size(), 3u);
+  EXPECT_EQ(a.entries[2].rotation[1], 30);
+  EXPECT_EQ(a.pose_counts().size(), 2u);
+  PoseLibrary c = library_of(5);
+  EXPECT_THROW(a.merge(c), InputError);
+}
+
+TEST(PoseLibraryFile, BadFilesAreInputErrors) {
+  const auto dir = temp_dir();
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  auto expect_error = [](const std::string& path, const std::string& fragment) {
+    try {
+      PoseLibrary::load(path);
+      ADD_FAILURE() << path << " loaded";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+  };
+  expect_error((dir / "missing.yaml").string(), "does not exist");
+  expect_error(write("garbage.yaml", "%YAML:1.0\n---\n: : [ {\n"), "pose library");
+  expect_error(write("notlib.yaml", "%YAML:1.0\n---\nfoo: 1\n"), "not a glove pose library");
+  const std::string head = "%YAML:1.0\n---\nformat: handsight-glove-library\nversion: 1\ncolors: [a, b, c]\n";
+  expect_error(write("count.yaml", head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2],"
+                                          " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
+               "'angles' has 2 values");
+  expect_error(write("range.yaml", head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 9],"
+                                          " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
+               "outside");
+  expect_error(write("rot.yaml", head + "entries:\n  - { pose: x, rotation: [0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
+                                        " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
+               "'rotation' needs 3");
+  expect_error(write("json.json", "{ \"format\": \"handsight-glove-library\", \"colors\": [\"a\",\"b\"], \"entries\": [ {\"pose\": 3} ] }"),
+               "'pose'");
+  fs::remove_all(dir);
+}
+
+TEST(HandPlacement, RecoversAnExactSimilarityTransform) {
+  std::mt19937 rng(13);
+  const auto pts = random_points(rng, 7);
+  const cv::Point2d center(260, 240);
+  const auto e = PoseLibraryEntry::from_identifier(identifier_of(pts), "a", {0, 0, 0}, &center, 1.0);
+  const double s = 0.8, th = 12.0 * M_PI / 180;
+  const cv::Point2d t(40, -25);
+  auto xf = [&](cv::Point2d p) {
+    return cv::Point2d(s * (std::cos(th) * p.x - std::sin(th) * p.y) + t.x, s * (std::sin(th) * p.x + std::cos(th) * p.y) + t.y);
+  };
+  std::vector<cv::Point2d> moved;
+  for (const auto& p : pts) moved.push_back(xf(p));
+  std::vector<int64_t> areas(7, 100);
+  areas[2] = 0;  // one colour hidden: fit on the others
+  const auto q = identifier_of(moved, areas);
+  const HandPlacement h = place_hand(e, q);
+  ASSERT_TRUE(h.valid);
+  EXPECT_EQ(h.colors_used, 6);
+  EXPECT_NEAR(h.scale, s, 1e-9);
+  EXPECT_NEAR(h.angle_deg, 12.0, 1e-9);
+  EXPECT_NEAR(h.center.x, xf(center).x, 1e-9);
+  EXPECT_NEAR(h.center.y, xf(center).y, 1e-9);
+  EXPECT_NEAR(h.rms_px, 0.0, 1e-9);
+}
+
+TEST(HandPlacement, DropsOneCentroidPulledByClutter) {
+  std::mt19937 rng(17);
+  const auto pts = random_points(rng, 7);
+  const cv::Point2d center(250, 250);
+  const auto e = PoseLibraryEntry::from_identifier(identifier_of(pts), "a", {0, 0, 0}, &center, 1.0);
+  auto moved = pts;
+  for (auto& p : moved) p += cv::Point2d(30, 10);
+  moved[4] += cv::Point2d(60, -80);  // a wrong centroid
+  const HandPlacement h = place_hand(e, identifier_of(moved));
+  EXPECT_EQ(h.colors_used, 6);
+  EXPECT_NEAR(h.center.x, 280, 1e-6);
+  EXPECT_NEAR(h.center.y, 260, 1e-6);
+}
+
+TEST(SeedMatcher, IdentifierStringAndSelfKeysAsInAppendixA) {
+  using namespace handsight::reference;
+  std::vector<SeedColor> c = {{{10.7, 20.2}, 100}, {{30.1, 20.9}, 100}, {{0, 0}, 0}, {{5, 5}, 10}};
+  const SeedAngleMap m = seed_identifier(c);
+  // keys: {0},{0,1},{0,3},{1},{1,3},{3} -> 6 entries; -1000 wherever colour 3 (10 px) takes part.
+  EXPECT_EQ(m.size(), 6u);
+  EXPECT_DOUBLE_EQ(m.at({0, 1}), std::atan2(30 - 10, 20 - 20));
+  EXPECT_DOUBLE_EQ(m.at({0, 3}), -1000.0);
+  EXPECT_DOUBLE_EQ(m.at({3}), -1000.0);
+  EXPECT_DOUBLE_EQ(m.at({0}), 0.0);
+  EXPECT_EQ(seed_identifier_string(m).substr(0, 6), "0 0 0\n");
+  // Appendix B divides by the map sizes including the self keys: identical maps -> 0,
+  // one pair missing on one side -> pi^2 / size.
+  EXPECT_DOUBLE_EQ(seed_distance(m, m), 0.0);
+  SeedAngleMap less = m;
+  less.erase({0, 1});
+  EXPECT_NEAR(seed_distance(m, less), M_PI * M_PI / 6, 1e-12);
+}
