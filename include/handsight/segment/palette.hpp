@@ -1,0 +1,92 @@
+#pragma once
+// Glove palette (seed 000 §3.4: "drag a box over a coloured region ... the average and standard
+// deviation are calculated and saved") and the RGB -> colour-index look-up table that makes the
+// per-pixel classification one memory load (seed 000 §3.3.1 converts every pixel to HSV and
+// compares the hue against the palette; here that comparison is precomputed for all 2^24 colours).
+//
+// Colour model: HSV hexcone (the one cv::cvtColor uses for float images): V = max/255,
+// S = (max-min)/max, H in degrees [0,360). A pixel belongs to colour i when
+//   circular |H - hue_mean_i| <= hue_sigmas * hue_std_i  and  sat_min_i <= S <= sat_max_i
+//   and  val_min_i <= V <= val_max_i.
+// When several colours accept a pixel, the one with the smallest |dH| / hue_std wins (ties: the
+// lower index). Grey pixels (max == min) have S = 0 and no hue: they never match a colour with
+// sat_min > 0, and with sat_min == 0 they are compared with H = 0.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace handsight {
+
+struct PaletteColor {
+  std::string name;
+  double hue_mean = 0;   // degrees [0,360)
+  double hue_std = 5;    // degrees
+  double sat_min = 0.25, sat_max = 1.0;  // [0,1]
+  double val_min = 0.15, val_max = 1.0;  // [0,1]
+};
+
+struct Palette {
+  std::vector<PaletteColor> colors;  // index = colour id used everywhere
+  double hue_sigmas = 2.5;           // accept |hue - mean| <= hue_sigmas * std (on the circle)
+
+  void save(const std::string& path) const;          // OpenCV FileStorage YAML, atomic
+  static Palette load(const std::string& path);      // throws InputError naming the file
+  /// Throws InputError (prefixed with `what`) when a value is out of range, a name is empty or
+  /// repeated, or there are more than ColorLut::kMaxColors colours.
+  void validate(const std::string& what = "palette") const;
+  /// Index of the colour called `name`, or -1.
+  int find(const std::string& name) const;
+  /// Adds `c`, or replaces the colour with the same name; returns its index.
+  int add_or_replace(const PaletteColor& c);
+
+  // Seed 000 calibration: mean/std of the box's hue (+ s/v bounds) -> a colour.
+  // Only "coloured" pixels of the box take part (S >= kCalibrationMinSat, V >= kCalibrationMinVal),
+  // so a box that also covers white glove cloth still measures the patch. Hue mean/std are
+  // circular (atan2 of the mean unit vector; std = RMS of the wrapped differences, at least 1.5
+  // degrees). sat_min / val_min = half the 5th percentile of the box's S / V (at least 0.1 /
+  // 0.08): darker, less saturated renderings of the same colour (seed §3.2.1, Fig. 3-1) still match.
+  // Throws InputError when the box leaves the image or holds no coloured pixel.
+  static PaletteColor from_region(const cv::Mat& bgr, const cv::Rect& box, const std::string& name);
+  static constexpr double kCalibrationMinSat = 0.2;
+  static constexpr double kCalibrationMinVal = 0.1;
+};
+
+/// HSV of one 8-bit pixel in the model above (h degrees [0,360), s and v in [0,1]).
+void bgr_to_hsv(uint8_t b, uint8_t g, uint8_t r, double& h, double& s, double& v);
+
+/// The palette rule applied directly (no table): 0 = no glove colour, else 1 + colour index.
+uint8_t classify_direct(const Palette& p, uint8_t b, uint8_t g, uint8_t r);
+
+/// RGB -> colour index LUT: classify(b,g,r) returns 0 for "no glove colour", else 1 + colour index.
+/// bits = quantisation per channel: 8 = exact (2^24 entries, 16 MiB), 7 = 2 MiB, 6 = 256 KiB
+/// (the cell is classified by its centre colour). Default: 8 (chosen by measurement, see
+/// bench/glove_segment.cpp: glove frames touch few distinct colours, so the big table stays hot).
+class ColorLut {
+ public:
+  static constexpr int kMaxColors = 254;
+  ColorLut() = default;
+  explicit ColorLut(const Palette& p, int bits = 8) { build(p, bits); }
+  void build(const Palette& p) { build(p, 8); }
+  void build(const Palette& p, int bits);
+  uint8_t classify(uint8_t b, uint8_t g, uint8_t r) const {
+    return table_[index(b, g, r)];
+  }
+  size_t index(uint8_t b, uint8_t g, uint8_t r) const {
+    return (size_t(b >> shift_) << (2 * bits_)) | (size_t(g >> shift_) << bits_) | size_t(r >> shift_);
+  }
+  int bits() const { return bits_; }
+  int num_colors() const { return num_colors_; }
+  size_t size_bytes() const { return table_.size(); }
+  bool empty() const { return table_.empty(); }
+  const uint8_t* data() const { return table_.data(); }
+  /// Classifies a whole BGR image into a CV_8U class image (0 = none, 1 + colour index).
+  void classify_image(const cv::Mat& bgr, cv::Mat& classes) const;
+
+ private:
+  std::vector<uint8_t> table_;
+  int bits_ = 8, shift_ = 0, num_colors_ = 0;
+};
+
+}  // namespace handsight

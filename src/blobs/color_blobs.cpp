@@ -1,0 +1,184 @@
+#include "handsight/blobs/color_blobs.hpp"
+
+#include <algorithm>
+
+#include "handsight/core/error.hpp"
+
+namespace handsight {
+
+ColorBlobExtractor::ColorBlobExtractor(const ColorLut& lut, ColorBlobsConfig cfg) : lut_(&lut), cfg_(cfg) {
+  prev_.reserve(1024);
+  cur_.reserve(1024);
+  comps_.reserve(8192);
+}
+
+int ColorBlobExtractor::find(int a) {
+  int r = a;
+  while (comps_[size_t(r)].parent != r) r = comps_[size_t(r)].parent;
+  while (comps_[size_t(a)].parent != r) {  // path compression
+    const int next = comps_[size_t(a)].parent;
+    comps_[size_t(a)].parent = r;
+    a = next;
+  }
+  return r;
+}
+
+void ColorBlobExtractor::unite(int a, int b) {
+  a = find(a);
+  b = find(b);
+  if (a == b) return;
+  if (b < a) std::swap(a, b);  // the lower number survives (seed §3.3.1)
+  Comp& ca = comps_[size_t(a)];
+  const Comp& cb = comps_[size_t(b)];
+  ca.area += cb.area;
+  ca.sum_x += cb.sum_x;
+  ca.sum_y += cb.sum_y;
+  ca.min_x = std::min(ca.min_x, cb.min_x);
+  ca.max_x = std::max(ca.max_x, cb.max_x);
+  ca.min_y = std::min(ca.min_y, cb.min_y);
+  ca.max_y = std::max(ca.max_y, cb.max_y);
+  comps_[size_t(b)].parent = a;
+}
+
+// Joins the runs of row y (cur_) to the overlapping same-class runs of row y-1 (prev_), creates
+// components for the unconnected ones and adds each run's area/moments/bbox to its root.
+void ColorBlobExtractor::add_run_row(int y, std::vector<Run>* all_runs) {
+  size_t j = 0;
+  const size_t np = prev_.size();
+  for (Run& r : cur_) {
+    while (j < np && prev_[j].x1 < r.x0) ++j;  // prev runs left of r can not touch later runs either
+    int label = -1;
+    for (size_t k = j; k < np && prev_[k].x0 <= r.x1; ++k) {
+      if (prev_[k].cls != r.cls) continue;
+      if (label < 0)
+        label = find(prev_[k].label);
+      else
+        unite(label, prev_[k].label), label = find(label);
+    }
+    if (label < 0) {
+      label = int(comps_.size());
+      comps_.push_back(Comp{0, 0, 0, r.x0, r.x1, y, y, label, r.cls});
+    }
+    r.label = label;
+    Comp& c = comps_[size_t(label)];
+    const int64_t len = r.x1 - r.x0 + 1;
+    c.area += len;
+    c.sum_x += (int64_t(r.x0) + r.x1) * len / 2;
+    c.sum_y += int64_t(y) * len;
+    c.min_x = std::min(c.min_x, r.x0);
+    c.max_x = std::max(c.max_x, r.x1);
+    c.max_y = std::max(c.max_y, y);
+    if (all_runs) all_runs->push_back(Run{r.x0, r.x1, label, y});  // cls field reused as row for painting
+  }
+  run_count_ += cur_.size();
+  std::swap(prev_, cur_);
+}
+
+ColorBlob ColorBlobExtractor::blob_of(const Comp& c, int width, int height) const {
+  ColorBlob b;
+  b.color = c.cls - 1;
+  b.area = c.area;
+  b.centroid = {double(c.sum_x) / double(c.area), double(c.sum_y) / double(c.area)};
+  b.bbox = cv::Rect(c.min_x, c.min_y, c.max_x - c.min_x + 1, c.max_y - c.min_y + 1);
+  b.touches_edge = c.min_x == 0 || c.min_y == 0 || c.max_x == width - 1 || c.max_y == height - 1;
+  return b;
+}
+
+namespace {
+
+// Cuts one row of classes into runs of equal non-zero class. class_at(x) is inlined.
+template <class Run, class ClassAt>
+inline void scan_runs(int width, std::vector<Run>& out, ClassAt&& class_at) {
+  out.clear();
+  int cur = 0, start = 0;
+  for (int x = 0; x < width; ++x) {
+    const int c = class_at(x);
+    if (c != cur) {
+      if (cur) out.push_back(Run{start, x - 1, -1, cur});
+      cur = c;
+      start = x;
+    }
+  }
+  if (cur) out.push_back(Run{start, width - 1, -1, cur});
+}
+
+}  // namespace
+
+void ColorBlobExtractor::process(const cv::Mat& bgr, std::vector<ColorBlob>& largest, const cv::Mat& mask) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("colour blobs: expected a non-empty 8-bit BGR frame");
+  if (!mask.empty() && (mask.type() != CV_8U || mask.size() != bgr.size()))
+    throw InputError("colour blobs: the mask must be CV_8U and the size of the frame");
+  if (lut_->empty()) throw InputError("colour blobs: the colour LUT is not built");
+  const int w = bgr.cols, h = bgr.rows;
+  comps_.clear();
+  prev_.clear();
+  run_count_ = 0;
+  const uint8_t* table = lut_->data();
+  const int bits = lut_->bits();
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* px = bgr.ptr<uint8_t>(y);
+    const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
+    if (bits == 8) {
+      if (m)
+        scan_runs(w, cur_, [&](int x) {
+          const uint8_t* p = px + 3 * x;
+          return m[x] ? int(table[(size_t(p[0]) << 16) | (size_t(p[1]) << 8) | p[2]]) : 0;
+        });
+      else
+        scan_runs(w, cur_, [&](int x) {
+          const uint8_t* p = px + 3 * x;
+          return int(table[(size_t(p[0]) << 16) | (size_t(p[1]) << 8) | p[2]]);
+        });
+    } else {
+      const ColorLut& lut = *lut_;
+      scan_runs(w, cur_, [&](int x) {
+        const uint8_t* p = px + 3 * x;
+        return (m && !m[x]) ? 0 : int(lut.classify(p[0], p[1], p[2]));
+      });
+    }
+    add_run_row(y, nullptr);
+  }
+  const int n = lut_->num_colors();
+  largest.resize(size_t(n));
+  for (int i = 0; i < n; ++i) largest[size_t(i)] = ColorBlob{i, 0, {}, {}, false};
+  for (size_t i = 0; i < comps_.size(); ++i) {
+    const Comp& c = comps_[i];
+    if (c.parent != int(i)) continue;
+    ColorBlob& best = largest[size_t(c.cls - 1)];
+    if (c.area > best.area) best = blob_of(c, w, h);
+  }
+  for (ColorBlob& b : largest)
+    if (b.area > 0 && b.area < cfg_.min_area) b = ColorBlob{b.color, 0, {}, {}, false};
+}
+
+void ColorBlobExtractor::label_all(const cv::Mat& class_image, std::vector<ColorBlob>& components, cv::Mat* labels) {
+  if (class_image.empty() || class_image.type() != CV_8U) throw InputError("colour blobs: label_all expects a CV_8U class image");
+  const int w = class_image.cols, h = class_image.rows;
+  comps_.clear();
+  prev_.clear();
+  all_runs_.clear();
+  run_count_ = 0;
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* row = class_image.ptr<uint8_t>(y);
+    scan_runs(w, cur_, [&](int x) { return int(row[x]); });
+    add_run_row(y, labels ? &all_runs_ : nullptr);
+  }
+  components.clear();
+  std::vector<int> compact(comps_.size(), 0);
+  for (size_t i = 0; i < comps_.size(); ++i) {
+    if (comps_[i].parent != int(i)) continue;
+    components.push_back(blob_of(comps_[i], w, h));
+    compact[i] = int(components.size());
+  }
+  if (labels) {
+    labels->create(h, w, CV_32S);
+    labels->setTo(0);
+    for (const Run& r : all_runs_) {
+      int* row = labels->ptr<int>(r.cls);
+      const int id = compact[size_t(find(r.label))];
+      for (int x = r.x0; x <= r.x1; ++x) row[x] = id;
+    }
+  }
+}
+
+}  // namespace handsight

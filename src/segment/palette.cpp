@@ -1,0 +1,310 @@
+#include "handsight/segment/palette.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/core/error.hpp"
+#include "handsight/core/fs.hpp"
+
+namespace handsight {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Wrapped difference a - b in degrees, in (-180, 180].
+double hue_diff(double a, double b) {
+  double d = std::fmod(a - b, 360.0);
+  if (d > 180.0) d -= 360.0;
+  if (d <= -180.0) d += 360.0;
+  return d;
+}
+
+/// Classification of one HSV triple; the single definition used by the LUT and classify_direct.
+uint8_t classify_hsv(const Palette& p, double h, double s, double v) {
+  int best = -1;
+  double best_score = 0;
+  for (size_t i = 0; i < p.colors.size(); ++i) {
+    const PaletteColor& c = p.colors[i];
+    if (s < c.sat_min || s > c.sat_max || v < c.val_min || v > c.val_max) continue;
+    const double d = std::abs(hue_diff(h, c.hue_mean));
+    if (d > p.hue_sigmas * c.hue_std) continue;
+    const double score = d / c.hue_std;
+    if (best < 0 || score < best_score) {
+      best = int(i);
+      best_score = score;
+    }
+  }
+  return uint8_t(best + 1);
+}
+
+double read_real(const cv::FileNode& n, const std::string& key, double fallback, const std::string& where) {
+  const cv::FileNode v = n[key];
+  if (v.empty() || v.isNone()) return fallback;
+  if (!v.isReal() && !v.isInt()) throw InputError(where + ": '" + key + "' must be a number");
+  return double(v);
+}
+
+}  // namespace
+
+void bgr_to_hsv(uint8_t b, uint8_t g, uint8_t r, double& h, double& s, double& v) {
+  const int mx = std::max({int(b), int(g), int(r)});
+  const int mn = std::min({int(b), int(g), int(r)});
+  const int c = mx - mn;
+  v = mx / 255.0;
+  s = mx > 0 ? double(c) / mx : 0.0;
+  if (c == 0) {
+    h = 0;
+    return;
+  }
+  if (mx == r)
+    h = 60.0 * double(int(g) - int(b)) / c;
+  else if (mx == g)
+    h = 120.0 + 60.0 * double(int(b) - int(r)) / c;
+  else
+    h = 240.0 + 60.0 * double(int(r) - int(g)) / c;
+  if (h < 0) h += 360.0;
+  if (h >= 360.0) h -= 360.0;
+}
+
+uint8_t classify_direct(const Palette& p, uint8_t b, uint8_t g, uint8_t r) {
+  double h, s, v;
+  bgr_to_hsv(b, g, r, h, s, v);
+  return classify_hsv(p, h, s, v);
+}
+
+// ---------------------------------------------------------------- Palette
+
+int Palette::find(const std::string& name) const {
+  for (size_t i = 0; i < colors.size(); ++i)
+    if (colors[i].name == name) return int(i);
+  return -1;
+}
+
+int Palette::add_or_replace(const PaletteColor& c) {
+  const int i = find(c.name);
+  if (i >= 0) {
+    colors[size_t(i)] = c;
+    return i;
+  }
+  colors.push_back(c);
+  return int(colors.size()) - 1;
+}
+
+void Palette::validate(const std::string& what) const {
+  if (!(hue_sigmas > 0 && hue_sigmas <= 36)) throw InputError(what + ": hue_sigmas must be in (0, 36], got " + std::to_string(hue_sigmas));
+  if (colors.size() > size_t(ColorLut::kMaxColors))
+    throw InputError(what + ": at most " + std::to_string(ColorLut::kMaxColors) + " colours, got " + std::to_string(colors.size()));
+  std::set<std::string> names;
+  for (size_t i = 0; i < colors.size(); ++i) {
+    const PaletteColor& c = colors[i];
+    const std::string w = what + ": colour " + std::to_string(i) + " ('" + c.name + "')";
+    if (c.name.empty()) throw InputError(what + ": colour " + std::to_string(i) + " has no name");
+    if (!names.insert(c.name).second) throw InputError(w + ": name used twice");
+    if (!(c.hue_mean >= 0 && c.hue_mean < 360)) throw InputError(w + ": hue_mean must be in [0, 360), got " + std::to_string(c.hue_mean));
+    if (!(c.hue_std > 0 && c.hue_std <= 180)) throw InputError(w + ": hue_std must be in (0, 180], got " + std::to_string(c.hue_std));
+    auto check_range = [&](double lo, double hi, const char* key) {
+      if (!(lo >= 0 && lo <= 1 && hi >= 0 && hi <= 1 && lo <= hi))
+        throw InputError(w + ": " + key + "_min/" + key + "_max must satisfy 0 <= min <= max <= 1, got " + std::to_string(lo) +
+                         ", " + std::to_string(hi));
+    };
+    check_range(c.sat_min, c.sat_max, "sat");
+    check_range(c.val_min, c.val_max, "val");
+  }
+}
+
+void Palette::save(const std::string& path) const {
+  validate("palette '" + path + "'");
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs.writeComment("Handsight glove palette (seed 000 §3.4): per colour hue mean/std (degrees), S/V bounds [0,1].");
+  fs << "hue_sigmas" << hue_sigmas;
+  fs << "colors" << "[";
+  for (const PaletteColor& c : colors) {
+    fs << "{:" << "name" << c.name << "hue_mean" << c.hue_mean << "hue_std" << c.hue_std << "sat_min" << c.sat_min << "sat_max"
+       << c.sat_max << "val_min" << c.val_min << "val_max" << c.val_max << "}";
+  }
+  fs << "]";
+  write_file_atomic(path, fs.releaseAndGetString());
+}
+
+Palette Palette::load(const std::string& path) {
+  const std::string what = "palette '" + path + "'";
+  if (!std::filesystem::exists(path)) throw InputError(what + ": does not exist");
+  const std::string text = read_file(path);
+  cv::FileStorage fs;
+  try {
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);
+  } catch (const cv::Exception& e) {
+    throw InputError(what + ": not valid YAML/JSON (" + std::string(e.err) + ")");
+  }
+  if (!fs.isOpened()) throw InputError(what + ": not valid YAML/JSON");
+  Palette p;
+  try {
+    p.hue_sigmas = read_real(fs.root(), "hue_sigmas", p.hue_sigmas, what);
+    const cv::FileNode cs = fs["colors"];
+    if (cs.empty() || cs.isNone()) throw InputError(what + ": no 'colors' list");
+    if (!cs.isSeq()) throw InputError(what + ": 'colors' must be a list");
+    int i = 0;
+    for (const cv::FileNode n : cs) {
+      const std::string w = what + ": colour " + std::to_string(i++);
+      if (!n.isMap()) throw InputError(w + ": must be a map with name, hue_mean, hue_std, ...");
+      PaletteColor c;
+      if (!n["name"].isString()) throw InputError(w + ": 'name' must be a string");
+      c.name = std::string(n["name"]);
+      if (n["hue_mean"].empty()) throw InputError(w + " ('" + c.name + "'): 'hue_mean' is missing");
+      c.hue_mean = read_real(n, "hue_mean", c.hue_mean, w);
+      c.hue_std = read_real(n, "hue_std", c.hue_std, w);
+      c.sat_min = read_real(n, "sat_min", c.sat_min, w);
+      c.sat_max = read_real(n, "sat_max", c.sat_max, w);
+      c.val_min = read_real(n, "val_min", c.val_min, w);
+      c.val_max = read_real(n, "val_max", c.val_max, w);
+      p.colors.push_back(c);
+    }
+  } catch (const cv::Exception& e) {
+    throw InputError(what + ": " + std::string(e.err));
+  }
+  p.validate(what);
+  return p;
+}
+
+PaletteColor Palette::from_region(const cv::Mat& bgr, const cv::Rect& box, const std::string& name) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("palette calibration: image must be a non-empty 8-bit BGR image");
+  if (name.empty()) throw InputError("palette calibration: the colour needs a name");
+  const cv::Rect full(0, 0, bgr.cols, bgr.rows);
+  if (box.width <= 0 || box.height <= 0 || (box & full) != box)
+    throw InputError("palette calibration: box " + std::to_string(box.x) + "," + std::to_string(box.y) + "," +
+                     std::to_string(box.width) + "," + std::to_string(box.height) + " is not inside the " +
+                     std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + " image");
+  std::vector<double> hues, sats, vals;
+  double sx = 0, sy = 0;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const uint8_t* row = bgr.ptr<uint8_t>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      double h, s, v;
+      bgr_to_hsv(row[3 * x], row[3 * x + 1], row[3 * x + 2], h, s, v);
+      if (s < kCalibrationMinSat || v < kCalibrationMinVal) continue;
+      hues.push_back(h);
+      sats.push_back(s);
+      vals.push_back(v);
+      sx += std::cos(h * kPi / 180);
+      sy += std::sin(h * kPi / 180);
+    }
+  }
+  if (hues.empty())
+    throw InputError("palette calibration: box " + std::to_string(box.x) + "," + std::to_string(box.y) + "," +
+                     std::to_string(box.width) + "," + std::to_string(box.height) + " holds no saturated pixel (S >= " +
+                     std::to_string(kCalibrationMinSat) + ") for colour '" + name + "'");
+  PaletteColor c;
+  c.name = name;
+  double mean = std::atan2(sy, sx) * 180 / kPi;
+  if (mean < 0) mean += 360;
+  if (mean >= 360) mean -= 360;
+  c.hue_mean = mean;
+  double ss = 0;
+  for (double h : hues) ss += hue_diff(h, mean) * hue_diff(h, mean);
+  c.hue_std = std::max(1.5, std::sqrt(ss / double(hues.size())));
+  auto percentile = [](std::vector<double> v, double q) {
+    const size_t k = std::min(v.size() - 1, size_t(q * double(v.size())));
+    std::nth_element(v.begin(), v.begin() + long(k), v.end());
+    return v[k];
+  };
+  c.sat_min = std::max(0.1, 0.5 * percentile(sats, 0.05));
+  c.sat_max = 1.0;
+  c.val_min = std::max(0.08, 0.5 * percentile(vals, 0.05));
+  c.val_max = 1.0;
+  return c;
+}
+
+// ---------------------------------------------------------------- ColorLut
+
+void ColorLut::build(const Palette& p, int bits) {
+  if (bits < 4 || bits > 8) throw InputError("colour LUT: bits per channel must be in [4, 8], got " + std::to_string(bits));
+  p.validate();
+  bits_ = bits;
+  shift_ = 8 - bits;
+  num_colors_ = int(p.colors.size());
+  const int n = 1 << bits;
+  table_.assign(size_t(1) << (3 * bits), 0);
+  if (p.colors.empty()) return;
+  const int half = shift_ > 0 ? (1 << (shift_ - 1)) : 0;  // a quantised cell is classified by its centre
+  uint8_t* out = table_.data();
+  if (p.colors.size() > 64) {  // rare: no bit masks, classify every entry directly
+    for (int qb = 0; qb < n; ++qb)
+      for (int qg = 0; qg < n; ++qg)
+        for (int qr = 0; qr < n; ++qr)
+          *out++ = classify_direct(p, uint8_t((qb << shift_) + half), uint8_t((qg << shift_) + half), uint8_t((qr << shift_) + half));
+    return;
+  }
+  // The rule is separable: S and V depend only on (max, min); H depends only on which channel is
+  // the max, the signed numerator and the chroma (bgr_to_hsv). Bit masks of the colours that
+  // accept each part are tabulated with the same arithmetic as classify_direct, so the table is
+  // identical to it; only entries that two colours accept fall back to classify_direct (nearest).
+  std::vector<uint64_t> sv_ok(256 * 256, 0);  // [max * 256 + min]
+  for (int mx = 0; mx < 256; ++mx)
+    for (int mn = 0; mn <= mx; ++mn) {
+      const double v = mx / 255.0, s = mx > 0 ? double(mx - mn) / mx : 0.0;
+      uint64_t m = 0;
+      for (size_t i = 0; i < p.colors.size(); ++i) {
+        const PaletteColor& c = p.colors[i];
+        if (s >= c.sat_min && s <= c.sat_max && v >= c.val_min && v <= c.val_max) m |= uint64_t(1) << i;
+      }
+      sv_ok[size_t(mx) * 256 + size_t(mn)] = m;
+    }
+  // hue_ok[(which * 511 + numerator + 255) * 256 + chroma], which: 0 = r max, 1 = g max, 2 = b max.
+  std::vector<uint64_t> hue_ok(size_t(3) * 511 * 256, 0);
+  for (int which = 0; which < 3; ++which)
+    for (int num = -255; num <= 255; ++num)
+      for (int chroma = 0; chroma < 256; ++chroma) {
+        if (std::abs(num) > chroma) continue;
+        double h = 0;
+        if (chroma > 0) {
+          h = 120.0 * which + 60.0 * double(num) / chroma;  // as bgr_to_hsv (0.0 + x == x exactly)
+          if (h < 0) h += 360.0;
+          if (h >= 360.0) h -= 360.0;
+        }
+        uint64_t m = 0;
+        for (size_t i = 0; i < p.colors.size(); ++i) {
+          const PaletteColor& c = p.colors[i];
+          if (std::abs(hue_diff(h, c.hue_mean)) <= p.hue_sigmas * c.hue_std) m |= uint64_t(1) << i;
+        }
+        hue_ok[(size_t(which) * 511 + size_t(num + 255)) * 256 + size_t(chroma)] = m;
+      }
+  for (int qb = 0; qb < n; ++qb) {
+    const int b = (qb << shift_) + half;
+    for (int qg = 0; qg < n; ++qg) {
+      const int g = (qg << shift_) + half;
+      for (int qr = 0; qr < n; ++qr, ++out) {
+        const int r = (qr << shift_) + half;
+        const int mx = std::max({b, g, r}), mn = std::min({b, g, r});
+        const uint64_t sv = sv_ok[size_t(mx) * 256 + size_t(mn)];
+        if (sv == 0) continue;
+        int which, num;
+        if (mx == r) which = 0, num = g - b;
+        else if (mx == g) which = 1, num = b - r;
+        else which = 2, num = r - g;
+        const uint64_t m = sv & hue_ok[(size_t(which) * 511 + size_t(num + 255)) * 256 + size_t(mx - mn)];
+        if (m == 0) continue;
+        if ((m & (m - 1)) == 0)
+          *out = uint8_t(1 + __builtin_ctzll(m));
+        else
+          *out = classify_direct(p, uint8_t(b), uint8_t(g), uint8_t(r));
+      }
+    }
+  }
+}
+
+void ColorLut::classify_image(const cv::Mat& bgr, cv::Mat& classes) const {
+  if (bgr.type() != CV_8UC3) throw InputError("colour LUT: expected an 8-bit BGR image");
+  classes.create(bgr.size(), CV_8U);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uint8_t* in = bgr.ptr<uint8_t>(y);
+    uint8_t* o = classes.ptr<uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x, in += 3) o[x] = classify(in[0], in[1], in[2]);
+  }
+}
+
+}  // namespace handsight

@@ -1,0 +1,192 @@
+// The one-pass run labeller against cv::connectedComponentsWithStats (4-connectivity, the seed's
+// top + left neighbours), and the per-colour largest blob on drawn frames.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/blobs/color_blobs.hpp"
+#include "handsight/core/error.hpp"
+
+using namespace handsight;
+
+namespace {
+
+Palette four_colors() {
+  Palette p;
+  p.colors = {{"red", 0, 5, 0.3, 1, 0.2, 1}, {"green", 120, 5, 0.3, 1, 0.2, 1},
+              {"blue", 240, 5, 0.3, 1, 0.2, 1}, {"yellow", 60, 5, 0.3, 1, 0.2, 1}};
+  return p;
+}
+
+// Random class image: smooth noise cut into `classes` levels (blob-like regions with holes and
+// spirals) or, with smooth = false, independent pixels (many tiny components).
+cv::Mat random_classes(cv::Size size, int classes, bool smooth, uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat noise(size, CV_32F);
+  rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
+  if (smooth) cv::GaussianBlur(noise, noise, cv::Size(0, 0), 3.0);
+  cv::normalize(noise, noise, 0, 1, cv::NORM_MINMAX);
+  cv::Mat cls(size, CV_8U);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x) {
+      const int level = std::min(int(noise.at<float>(y, x) * (2 * classes)), 2 * classes - 1);
+      cls.at<uint8_t>(y, x) = uint8_t(level % 2 == 1 ? (level / 2) + 1 : 0);  // every other band is background
+    }
+  return cls;
+}
+
+void expect_equals_opencv(const cv::Mat& cls, int classes) {
+  const ColorLut lut(four_colors());
+  ColorBlobExtractor ex(lut);
+  std::vector<ColorBlob> comps;
+  cv::Mat labels;
+  ex.label_all(cls, comps, &labels);
+  size_t total_cv = 0;
+  for (int c = 1; c <= classes; ++c) {
+    cv::Mat cv_labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(cls == c, cv_labels, stats, centroids, 4, CV_32S);
+    total_cv += size_t(n - 1);
+    // Labels equal up to renumbering: a bijection between our ids and OpenCV's on class c.
+    std::map<int, int> ours_to_cv, cv_to_ours;
+    for (int y = 0; y < cls.rows; ++y)
+      for (int x = 0; x < cls.cols; ++x) {
+        if (cls.at<uint8_t>(y, x) != c) continue;
+        const int a = labels.at<int>(y, x), b = cv_labels.at<int>(y, x);
+        ASSERT_GT(a, 0);
+        auto [i1, new1] = ours_to_cv.emplace(a, b);
+        auto [i2, new2] = cv_to_ours.emplace(b, a);
+        ASSERT_EQ(i1->second, b) << "pixel " << x << "," << y;
+        ASSERT_EQ(i2->second, a) << "pixel " << x << "," << y;
+      }
+    ASSERT_EQ(ours_to_cv.size(), size_t(n - 1));
+    for (const auto& [a, b] : ours_to_cv) {
+      const ColorBlob& blob = comps[size_t(a - 1)];
+      EXPECT_EQ(blob.color, c - 1);
+      EXPECT_EQ(blob.area, stats.at<int>(b, cv::CC_STAT_AREA));
+      EXPECT_EQ(blob.bbox, cv::Rect(stats.at<int>(b, cv::CC_STAT_LEFT), stats.at<int>(b, cv::CC_STAT_TOP),
+                                    stats.at<int>(b, cv::CC_STAT_WIDTH), stats.at<int>(b, cv::CC_STAT_HEIGHT)));
+      EXPECT_NEAR(blob.centroid.x, centroids.at<double>(b, 0), 1e-9);
+      EXPECT_NEAR(blob.centroid.y, centroids.at<double>(b, 1), 1e-9);
+    }
+  }
+  EXPECT_EQ(comps.size(), total_cv);
+  for (int y = 0; y < cls.rows; ++y) {
+    for (int x = 0; x < cls.cols; ++x) {
+      if (cls.at<uint8_t>(y, x) == 0) {
+        ASSERT_EQ(labels.at<int>(y, x), 0);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+TEST(RunLabeller, EqualsConnectedComponentsWithStatsOnSmoothRandomMasks) {
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE(seed);
+    expect_equals_opencv(random_classes({160 + int(seed) * 7, 120}, 1, true, seed), 1);
+    expect_equals_opencv(random_classes({97, 131}, 3, true, seed + 100), 3);
+  }
+}
+
+TEST(RunLabeller, EqualsConnectedComponentsWithStatsOnPixelNoise) {
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE(seed);
+    expect_equals_opencv(random_classes({64, 48}, 1, false, seed), 1);
+    expect_equals_opencv(random_classes({80, 33}, 4, false, seed + 50), 4);
+  }
+}
+
+TEST(RunLabeller, DiagonalPixelsAreSeparateComponents) {
+  // 4-connectivity (seed §3.3.1 checks the top and left pixel only): a diagonal is not connected.
+  cv::Mat cls = cv::Mat::zeros(4, 4, CV_8U);
+  for (int i = 0; i < 4; ++i) cls.at<uint8_t>(i, i) = 1;
+  const ColorLut lut(four_colors());
+  ColorBlobExtractor ex(lut);
+  std::vector<ColorBlob> comps;
+  ex.label_all(cls, comps);
+  EXPECT_EQ(comps.size(), 4u);
+  // A U shape merges two provisional labels into one component (the seed's third case).
+  cv::Mat u = cv::Mat::zeros(5, 5, CV_8U);
+  u(cv::Rect(0, 0, 1, 5)).setTo(2);
+  u(cv::Rect(4, 0, 1, 5)).setTo(2);
+  u(cv::Rect(0, 4, 5, 1)).setTo(2);
+  ex.label_all(u, comps);
+  ASSERT_EQ(comps.size(), 1u);
+  EXPECT_EQ(comps[0].area, 13);
+  EXPECT_EQ(comps[0].color, 1);
+  EXPECT_NEAR(comps[0].centroid.x, 2.0, 1e-12);
+}
+
+TEST(ColorBlobs, LargestPerColourOnADrawnGlove) {
+  const Palette p = four_colors();
+  const ColorLut lut(p);
+  cv::Mat frame(240, 320, CV_8UC3, cv::Scalar(90, 90, 90));
+  cv::ellipse(frame, {160, 120}, {90, 70}, 0, 0, 360, cv::Scalar(245, 245, 245), cv::FILLED);  // white glove
+  cv::circle(frame, {120, 100}, 12, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_8);    // red
+  cv::circle(frame, {200, 90}, 9, cv::Scalar(0, 255, 0), cv::FILLED, cv::LINE_8);      // green
+  cv::circle(frame, {300, 20}, 3, cv::Scalar(0, 255, 0), cv::FILLED, cv::LINE_8);      // small green clutter
+  cv::rectangle(frame, cv::Rect(150, 150, 20, 10), cv::Scalar(255, 0, 0), cv::FILLED); // blue
+  cv::rectangle(frame, cv::Rect(0, 200, 30, 40), cv::Scalar(0, 255, 255), cv::FILLED); // yellow at the corner
+  cv::circle(frame, {60, 40}, 3, cv::Scalar(255, 0, 0), cv::FILLED);                   // blue, 29 px < 50
+  ColorBlobExtractor ex(lut);
+  std::vector<ColorBlob> blobs;
+  for (int rep = 0; rep < 2; ++rep) {  // the second call reuses every buffer
+    ex.process(frame, blobs);
+    ASSERT_EQ(blobs.size(), 4u);
+    // Oracle: moments of each colour's drawn mask.
+    auto moments_of = [&](const cv::Scalar& bgr, const cv::Rect& roi) {
+      cv::Mat m;
+      cv::inRange(frame, bgr, bgr, m);
+      cv::Mat only = cv::Mat::zeros(m.size(), CV_8U);
+      m(roi).copyTo(only(roi));
+      return cv::moments(only, true);
+    };
+    const cv::Moments red = moments_of({0, 0, 255}, {0, 0, 320, 240});
+    EXPECT_EQ(blobs[0].area, int64_t(red.m00));
+    EXPECT_NEAR(blobs[0].centroid.x, red.m10 / red.m00, 1e-9);
+    EXPECT_NEAR(blobs[0].centroid.y, red.m01 / red.m00, 1e-9);
+    const cv::Moments green = moments_of({0, 255, 0}, {150, 50, 100, 100});
+    EXPECT_EQ(blobs[1].area, int64_t(green.m00));
+    EXPECT_NEAR(blobs[1].centroid.x, 200.0, 1e-9);
+    EXPECT_EQ(blobs[2].area, 200);
+    EXPECT_EQ(blobs[2].bbox, cv::Rect(150, 150, 20, 10));
+    EXPECT_NEAR(blobs[2].centroid.x, 159.5, 1e-12);
+    EXPECT_NEAR(blobs[2].centroid.y, 154.5, 1e-12);
+    EXPECT_FALSE(blobs[2].touches_edge);
+    EXPECT_EQ(blobs[3].area, 1200);
+    EXPECT_TRUE(blobs[3].touches_edge);
+  }
+  // A mask removes the red patch; min_area raised above the green patch makes it missing.
+  cv::Mat mask(frame.size(), CV_8U, cv::Scalar(255));
+  cv::circle(mask, {120, 100}, 14, cv::Scalar(0), cv::FILLED);
+  ColorBlobExtractor strict(lut, ColorBlobsConfig{300});
+  strict.process(frame, blobs, mask);
+  EXPECT_EQ(blobs[0].area, 0);
+  EXPECT_EQ(blobs[1].area, 0);  // 253 px < 300
+  EXPECT_EQ(blobs[3].area, 1200);
+  EXPECT_THROW(strict.process(frame, blobs, cv::Mat(10, 10, CV_8U)), InputError);
+  EXPECT_THROW(strict.process(cv::Mat(), blobs), InputError);
+}
+
+TEST(ColorBlobs, QuantisedLutGivesTheSameBlobsOnSaturatedPatches) {
+  const Palette p = four_colors();
+  const ColorLut full(p, 8), q6(p, 6);
+  cv::Mat frame(120, 160, CV_8UC3, cv::Scalar(250, 250, 250));
+  cv::circle(frame, {40, 60}, 15, cv::Scalar(10, 10, 230), cv::FILLED, cv::LINE_8);
+  cv::circle(frame, {110, 50}, 20, cv::Scalar(200, 20, 30), cv::FILLED, cv::LINE_8);
+  ColorBlobExtractor a(full), b(q6);
+  std::vector<ColorBlob> ba, bb;
+  a.process(frame, ba);
+  b.process(frame, bb);
+  ASSERT_EQ(ba.size(), bb.size());
+  for (size_t i = 0; i < ba.size(); ++i) {
+    EXPECT_EQ(ba[i].area, bb[i].area);
+    EXPECT_EQ(ba[i].centroid, bb[i].centroid);
+  }
+  EXPECT_GT(ba[0].area, 0);
+  EXPECT_GT(ba[2].area, 0);
+}
