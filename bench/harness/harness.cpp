@@ -1,4 +1,5 @@
 #include "harness.hpp"
+#include "geometry_bench.hpp"
 
 #include <chrono>
 
@@ -20,6 +21,7 @@ nlohmann::json time_ms(int warmup, int reps, const std::function<void()>& fn) {
 
 const std::vector<RunEntry>& bench_entries() {
   static const std::vector<RunEntry> entries = {
+      {"stereo_calib", "stereo calibration RMS/epipolar on opencv-doc left/right01-14: ours vs the stereo_calib sample", bench_stereo_calib},
   };
   return entries;
 }

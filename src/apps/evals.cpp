@@ -1,10 +1,12 @@
 // The one list of evaluations behind `handsight eval NAME`. Each module adds its entry.
 #include "handsight/core/registry.hpp"
+#include "handsight/geometry/evals.hpp"
 
 namespace handsight {
 
 const std::vector<RunEntry>& eval_entries() {
   static const std::vector<RunEntry> entries = {
+      {"disparity", "disparity bad-1/bad-2/density/ms on Middlebury Aloe: default vs StereoBM/StereoSGBM defaults", geometry::eval_disparity},
   };
   return entries;
 }

@@ -5,6 +5,7 @@ namespace handsight::cli {
 
 void register_calibrate_commands(Cli& cli) {
   cli.calibrate->description("calibrate cameras, stereo rigs, screens and palettes (subcommands below)");
+  register_geometry_calibrate_commands(cli);
 }
 
 }  // namespace handsight::cli

@@ -26,7 +26,9 @@ void register_demo_command(Cli& cli);
 void register_eval_bench_commands(Cli& cli);
 void register_sim_commands(Cli& cli);
 void register_calibrate_commands(Cli& cli);
+void register_geometry_calibrate_commands(Cli& cli);  ///< calibrate camera / stereo (src/cli/calibrate_geometry.cpp)
 void register_studio_command(Cli& cli);
+void register_glove_commands(Cli& cli);
 
 /// Writes `j` (pretty) to PATH atomically, or does nothing when PATH is empty.
 void write_json_output(const std::string& path, const nlohmann::json& j);

@@ -4,6 +4,9 @@
 #include "handsight/core/error.hpp"
 #include "handsight/geometry/camera_model.hpp"
 #include "handsight/sim/scene.hpp"
+#include "handsight/sim/glove.hpp"
+#include "handsight/sim/rig_scenes.hpp"
+#include "chessboard_scene.hpp"
 
 namespace handsight::sim {
 
@@ -38,6 +41,11 @@ const std::vector<SceneInfo>& scenes() {
   static const std::vector<SceneInfo> list = {
       {"testpattern", "a moving white disc over a gradient (truth: its centre)",
        [](const SceneOptions& o) { return std::make_unique<TestPatternScene>(o); }},
+      {"glove", "white glove with coloured patches posing over clutter (pose=NAME rotation=rx,ry,rz poses=a,b rotations=default clutter=0|1 drift=0|1 noise=0|1 blur=0|1 jpeg=Q palette=FILE subject=N side=right|left hold=8 transition=4; truth: pose, rotation, keypoints, patches)", make_glove_scene},
+      {"skin", "one or two bare hands (skin tones, subjects) over photos with wood/skin distractors (pose=NAME poses=a,b hands=1|2 tone=0..5 subject=N clutter drift noise blur jpeg segment=150; truth: hands[] keypoints, bbox, pixels)", make_skin_scene},
+      {"chessboard", "calibration chessboard at random poses through a distorting camera (board=9x6 square=25 stereo=0|1 hold=1 noise=2; truth: pose, corners)", make_chessboard_scene},
+      {"mocap", "a person (real face, two bare hands) in front of a stereo rig (baseline=90 face=0|1 skin=0..5 noise=2.5 jpeg=0 blur=1; truth: head, hands 2-D/3-D)", make_mocap_scene},
+      {"desk", "a stereo rig with slight toe-in over a bright desk screen; a hand points, hovers and taps (circles=1 circle_frames=10 hand=0|1 baseline=120 screen_width=1024 screen_height=768 skin=0..5; truth: screen plane, fingertip, touch, circle)", make_desk_scene},
   };
   return list;
 }
