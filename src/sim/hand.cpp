@@ -191,10 +191,16 @@ PosedHand HandModel::pose(const HandPose& pose_in, const HandTransform& where, b
   }
   // Palm: four metacarpals from the carpus to the MCPs, the knuckle bar, the heel of the hand,
   // and the thenar web between the thumb metacarpal and the index metacarpal.
+  std::array<cv::Vec3d, 5> carpus;
   for (int f = 1; f < 5; ++f) {
     const cv::Vec3d m = k[1 + 4 * f];
-    const cv::Vec3d base{m[0] * 0.55, 0.30 * L, 0};
-    add(base, m, palm_r * (f == 4 ? 0.95 : 1.0), kPartPalm);
+    carpus[f] = {m[0] * 0.55, 0.30 * L, 0};
+    add(carpus[f], m, palm_r * (f == 4 ? 0.95 : 1.0), kPartPalm);
+  }
+  // Cross bars fill the spaces between the metacarpals so the palm is one solid slab.
+  for (double f : {0.15, 0.4, 0.65, 0.88}) {
+    const cv::Vec3d a = k[5] + (carpus[1] - k[5]) * f, b = k[17] + (carpus[4] - k[17]) * f;
+    add(a, b, palm_r * 0.97, kPartPalm);
   }
   add(k[5], k[17], palm_r * 0.9, kPartPalm);
   add(cv::Vec3d{0.22 * W, 0.36 * L, 0}, cv::Vec3d{-0.26 * W, 0.33 * L, 0}, palm_r * 1.15, kPartPalm);

@@ -134,6 +134,12 @@ void Rasterizer::fill(RenderTarget& t, cv::Rect box, const Surface& s, std::span
       }
       dep[x] = z;
       lab[x] = surf->label;
+      if (surf->flatten > 0) {
+        const cv::Vec3d ax(surf->flatten_axis[0], surf->flatten_axis[1], surf->flatten_axis[2]);
+        const double side = n.dot(ax) >= 0 ? surf->flatten : -surf->flatten;
+        n += ax * side;
+        n *= 1.0 / std::max(1e-9, cv::norm(n));
+      }
       const double ndl = std::max(0.0, n.dot(L));
       double lum = light_.ambient + light_.diffuse * ndl;
       double spec = 0;
@@ -236,11 +242,11 @@ HandAppearance HandAppearance::skin(int tone_index) {
   HandAppearance a;
   a.base = tones[tone_index].bgr;
   // Palms are lighter and pinker than the back of the hand, more so for darker skin.
-  const double k = 0.12 + 0.25 * tone_index / 5.0;
+  const double k = 0.08 + 0.18 * tone_index / 5.0;
   for (int c = 0; c < 3; ++c) a.palm_side[c] = static_cast<uint8_t>(std::min(255.0, a.base[c] + k * (235 - a.base[c])));
   a.palm_side[2] = static_cast<uint8_t>(std::min(255, a.palm_side[2] + 6));
   a.glove = false;
-  a.specular = 0.12f;
+  a.specular = 0.05f;
   a.sleeve = {90, 70, 60};
   return a;
 }
@@ -284,6 +290,11 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
   std::array<std::vector<Decal>, kPartCount> decals;
   std::array<Surface, kPartCount> base;
   for (int p = 0; p < kPartCount; ++p) base[p] = surface(look.base, p);
+  auto flatten_palm = [&](Surface& s) {
+    s.flatten_axis = cv::Vec3f(static_cast<float>(N[0]), static_cast<float>(N[1]), static_cast<float>(N[2]));
+    s.flatten = 1.3f;
+  };
+  flatten_palm(base[kPartPalm]);
   base[kPartForearm] = surface(look.bare_forearm ? look.base : look.sleeve, kPartForearm);
   if (look.glove) {
     const int n = static_cast<int>(look.patches.size());
@@ -291,8 +302,13 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
       const Surface ps = surface(look.patches[i].bgr, kLabelPatch + i);
       switch (i) {
         case 0: case 1: case 2: case 3: case 4: base[phalanx_part(i, 2)] = ps; break;
-        case 5: decals[kPartPalm].push_back({P + N * palm_r, 1.9 * palm_r, N, 0.3, ps}); break;
-        case 6: decals[kPartPalm].push_back({P - N * palm_r, 2.1 * palm_r, -N, 0.3, ps}); break;
+        case 5: case 6: {
+          Surface flat = ps;
+          flatten_palm(flat);
+          if (i == 5) decals[kPartPalm].push_back({P + N * palm_r, 1.9 * palm_r, N, 0.3, flat});
+          else decals[kPartPalm].push_back({P - N * palm_r, 2.1 * palm_r, -N, 0.3, flat});
+          break;
+        }
         case 7: {
           const Decal d{forearm_a + forearm_dir * 8.0, std::sqrt(forearm_r * forearm_r + 14.0 * 14.0), {0, 0, 0}, -2, ps};
           decals[kPartForearm].push_back(d);
@@ -322,13 +338,14 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
     }
     // The glove's white cuff over the first ~7 cm of the forearm.
     decals[kPartForearm].push_back(
-        {forearm_a + forearm_dir * 20.0, std::sqrt(forearm_r * forearm_r + 50.0 * 50.0), {0, 0, 0}, -2, base[kPartPalm]});
+        {forearm_a + forearm_dir * 20.0, std::sqrt(forearm_r * forearm_r + 50.0 * 50.0), {0, 0, 0}, -2, surface(look.base, kPartForearm)});
   } else {
     if (look.palm_side != cv::Vec3b(0, 0, 0))
       for (int p = 0; p < kPartCount; ++p)
         if (p != kPartForearm) {
           Surface s = surface(look.palm_side, p);
-          decals[p].push_back({P, 1e4, N, 0.35, s});
+          if (p == kPartPalm) flatten_palm(s);
+          decals[p].push_back({P, 1e4, N, 0.1, s});
         }
     if (!look.bare_forearm)  // skin shows between the wrist and the sleeve
       decals[kPartForearm].push_back(
