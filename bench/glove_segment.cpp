@@ -42,6 +42,8 @@ const ColorLut& lut(int bits) {
   return bits == 8 ? l8 : bits == 7 ? l7 : l6;
 }
 
+double min_of(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
 double p90(const std::vector<double>& v) {
   std::vector<double> s = v;
   std::sort(s.begin(), s.end());
@@ -101,10 +103,10 @@ void BM_LutBuild(benchmark::State& st) {
 
 }  // namespace
 
-BENCHMARK(BM_FastPath)->Arg(8)->Arg(7)->Arg(6)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90);
-BENCHMARK(BM_FastPathMasked)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90);
-BENCHMARK(BM_OpenCvChain)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90);
-BENCHMARK(BM_AppendixAReference)->Unit(benchmark::kMillisecond)->Iterations(8)->ComputeStatistics("p90", p90);
+BENCHMARK(BM_FastPath)->Arg(8)->Arg(7)->Arg(6)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_FastPathMasked)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_OpenCvChain)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_AppendixAReference)->Unit(benchmark::kMillisecond)->Iterations(8)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
 BENCHMARK(BM_LutBuild)->Arg(8)->Arg(7)->Arg(6)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 BENCHMARK_MAIN();

@@ -1,6 +1,9 @@
 #include "handsight/blobs/color_blobs.hpp"
 
 #include <algorithm>
+#include <cstring>
+
+#include <emmintrin.h>  // SSE2 (baseline x86-64): the background pre-filter
 
 #include "handsight/core/error.hpp"
 
@@ -102,6 +105,60 @@ inline void scan_runs(int width, std::vector<Run>& out, ClassAt&& class_at) {
   if (cur) out.push_back(Run{start, width - 1, -1, cur});
 }
 
+// True when none of the 5 pixels at p (reads 18 bytes) has chroma max - min >= thr, i.e. all five
+// are certainly class 0 (ColorLut::min_chroma). Bytes 0,3,6,9,12 of max/min over (p, p+1, p+2)
+// are exactly the per-pixel max/min.
+inline bool five_pixels_background(const uint8_t* p, __m128i thr) {
+  const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 1));
+  const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 2));
+  const __m128i chroma = _mm_subs_epu8(_mm_max_epu8(_mm_max_epu8(a, b), c), _mm_min_epu8(_mm_min_epu8(a, b), c));
+  const __m128i ge = _mm_cmpeq_epi8(_mm_max_epu8(chroma, thr), chroma);  // chroma >= thr
+  return (_mm_movemask_epi8(ge) & 0x1249) == 0;  // bits 0, 3, 6, 9, 12
+}
+
+// The 8-bit-LUT row scan: a pixel's table index is its 3 bytes read as one word (masked), and
+// runs of background are skipped 5 pixels at a time by the chroma pre-filter.
+template <bool kMasked, class Run>
+inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint8_t* table, int min_chroma,
+                          std::vector<Run>& out) {
+  out.clear();
+  int cur = 0, start = 0, x = 0;
+  auto step = [&](int xx, int c) {
+    if (c != cur) {
+      if (cur) out.push_back(Run{start, xx - 1, -1, cur});
+      cur = c;
+      start = xx;
+    }
+  };
+  auto class_word = [&](int xx) {
+    uint32_t v;
+    std::memcpy(&v, px + 3 * xx, 4);  // reads one byte of the next pixel: only for xx < w - 1
+    const int c = table[v & 0xFFFFFFu];
+    if constexpr (kMasked) return m[xx] ? c : 0;
+    return c;
+  };
+  if (min_chroma > 0) {
+    const __m128i thr = _mm_set1_epi8(char(uint8_t(std::min(min_chroma, 255))));
+    while (x + 6 <= w) {
+      if (five_pixels_background(px + 3 * x, thr)) {
+        step(x, 0);
+        x += 5;
+        continue;
+      }
+      for (const int end = x + 5; x < end; ++x) step(x, class_word(x));
+    }
+  }
+  for (; x < w - 1; ++x) step(x, class_word(x));
+  for (; x < w; ++x) {
+    const uint8_t* p = px + 3 * x;
+    int c = table[size_t(p[0]) | (size_t(p[1]) << 8) | (size_t(p[2]) << 16)];
+    if constexpr (kMasked) c = m[x] ? c : 0;
+    step(x, c);
+  }
+  if (cur) out.push_back(Run{start, w - 1, -1, cur});
+}
+
 }  // namespace
 
 void ColorBlobExtractor::process(const cv::Mat& bgr, std::vector<ColorBlob>& largest, const cv::Mat& mask) {
@@ -115,20 +172,15 @@ void ColorBlobExtractor::process(const cv::Mat& bgr, std::vector<ColorBlob>& lar
   run_count_ = 0;
   const uint8_t* table = lut_->data();
   const int bits = lut_->bits();
+  const int min_chroma = lut_->min_chroma();
   for (int y = 0; y < h; ++y) {
     const uint8_t* px = bgr.ptr<uint8_t>(y);
     const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
     if (bits == 8) {
       if (m)
-        scan_runs(w, cur_, [&](int x) {
-          const uint8_t* p = px + 3 * x;
-          return m[x] ? int(table[(size_t(p[0]) << 16) | (size_t(p[1]) << 8) | p[2]]) : 0;
-        });
+        scan_row_lut8<true>(px, m, w, table, min_chroma, cur_);
       else
-        scan_runs(w, cur_, [&](int x) {
-          const uint8_t* p = px + 3 * x;
-          return int(table[(size_t(p[0]) << 16) | (size_t(p[1]) << 8) | p[2]]);
-        });
+        scan_row_lut8<false>(px, m, w, table, min_chroma, cur_);
     } else {
       const ColorLut& lut = *lut_;
       scan_runs(w, cur_, [&](int x) {

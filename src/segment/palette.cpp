@@ -229,14 +229,24 @@ void ColorLut::build(const Palette& p, int bits) {
   num_colors_ = int(p.colors.size());
   const int n = 1 << bits;
   table_.assign(size_t(1) << (3 * bits), 0);
+  min_chroma_ = 256;
   if (p.colors.empty()) return;
   const int half = shift_ > 0 ? (1 << (shift_ - 1)) : 0;  // a quantised cell is classified by its centre
   uint8_t* out = table_.data();
+  // Smallest chroma of any pixel whose entry is non-zero: a cell of side 2^shift holds pixels
+  // whose chroma is up to 2^shift - 1 below (or above) the centre's.
+  auto note_chroma = [&](int b, int g, int r) {
+    const int c = std::max({b, g, r}) - std::min({b, g, r}) - ((1 << shift_) - 1);
+    min_chroma_ = std::min(min_chroma_, std::max(0, c));
+  };
   if (p.colors.size() > 64) {  // rare: no bit masks, classify every entry directly
-    for (int qb = 0; qb < n; ++qb)
+    for (int qr = 0; qr < n; ++qr)
       for (int qg = 0; qg < n; ++qg)
-        for (int qr = 0; qr < n; ++qr)
-          *out++ = classify_direct(p, uint8_t((qb << shift_) + half), uint8_t((qg << shift_) + half), uint8_t((qr << shift_) + half));
+        for (int qb = 0; qb < n; ++qb, ++out) {
+          const int b = (qb << shift_) + half, g = (qg << shift_) + half, r = (qr << shift_) + half;
+          *out = classify_direct(p, uint8_t(b), uint8_t(g), uint8_t(r));
+          if (*out) note_chroma(b, g, r);
+        }
     return;
   }
   // The rule is separable: S and V depend only on (max, min); H depends only on which channel is
@@ -273,12 +283,12 @@ void ColorLut::build(const Palette& p, int bits) {
         }
         hue_ok[(size_t(which) * 511 + size_t(num + 255)) * 256 + size_t(chroma)] = m;
       }
-  for (int qb = 0; qb < n; ++qb) {
-    const int b = (qb << shift_) + half;
+  for (int qr = 0; qr < n; ++qr) {
+    const int r = (qr << shift_) + half;
     for (int qg = 0; qg < n; ++qg) {
       const int g = (qg << shift_) + half;
-      for (int qr = 0; qr < n; ++qr, ++out) {
-        const int r = (qr << shift_) + half;
+      for (int qb = 0; qb < n; ++qb, ++out) {
+        const int b = (qb << shift_) + half;
         const int mx = std::max({b, g, r}), mn = std::min({b, g, r});
         const uint64_t sv = sv_ok[size_t(mx) * 256 + size_t(mn)];
         if (sv == 0) continue;
@@ -292,6 +302,7 @@ void ColorLut::build(const Palette& p, int bits) {
           *out = uint8_t(1 + __builtin_ctzll(m));
         else
           *out = classify_direct(p, uint8_t(b), uint8_t(g), uint8_t(r));
+        if (*out) note_chroma(b, g, r);
       }
     }
   }

@@ -190,3 +190,64 @@ TEST(ColorBlobs, QuantisedLutGivesTheSameBlobsOnSaturatedPatches) {
   EXPECT_GT(ba[0].area, 0);
   EXPECT_GT(ba[2].area, 0);
 }
+
+TEST(ColorBlobs, FastScanEqualsLabellingTheClassImage) {
+  // process() (word loads + chroma pre-filter, with and without a mask) must give exactly the
+  // blobs of label_all() on the LUT's class image, for odd widths and tiny images too.
+  Palette p = four_colors();
+  p.colors[0].sat_min = 0.15;  // low floors: many pixels near the pre-filter threshold
+  p.colors[1].val_min = 0.05;
+  for (int bits : {8, 6}) {
+    const ColorLut lut(p, bits);
+    ColorBlobExtractor ex(lut, ColorBlobsConfig{1});
+    for (const cv::Size size : {cv::Size(1, 1), cv::Size(5, 3), cv::Size(7, 9), cv::Size(131, 77), cv::Size(640, 48)}) {
+      SCOPED_TRACE(size);
+      cv::Mat frame(size, CV_8UC3);
+      cv::RNG rng(size.area() + bits);
+      rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+      cv::Mat flat(size, CV_8UC3, cv::Scalar(128, 120, 125));
+      if (size.width >= 2) flat(cv::Rect(0, 0, size.width / 2, size.height)).copyTo(frame(cv::Rect(0, 0, size.width / 2, size.height)));  // half low-chroma background
+      cv::Mat mask(size, CV_8U);
+      rng.fill(mask, cv::RNG::UNIFORM, 0, 2);
+      for (bool masked : {false, true}) {
+        cv::Mat cls;
+        lut.classify_image(frame, cls);
+        if (masked) cls.setTo(0, mask == 0);
+        std::vector<ColorBlob> all, largest;
+        ex.label_all(cls, all);
+        ex.process(frame, largest, masked ? mask : cv::Mat());
+        for (int c = 0; c < 4; ++c) {
+          const ColorBlob* best = nullptr;
+          for (const ColorBlob& b : all)
+            if (b.color == c && (!best || b.area > best->area)) best = &b;
+          if (!best) {
+            EXPECT_EQ(largest[size_t(c)].area, 0);
+            continue;
+          }
+          EXPECT_EQ(largest[size_t(c)].area, best->area);
+          EXPECT_EQ(largest[size_t(c)].centroid, best->centroid);
+          EXPECT_EQ(largest[size_t(c)].bbox, best->bbox);
+        }
+      }
+    }
+  }
+}
+
+TEST(ColorLut, MinChromaIsAnExactPrefilter) {
+  Palette p = four_colors();
+  p.colors[2].sat_min = 0.2;
+  p.colors[2].val_min = 0.1;
+  for (int bits : {8, 7, 5}) {
+    const ColorLut lut(p, bits);
+    EXPECT_GT(lut.min_chroma(), 0);
+    // The bound is tight to within one quantisation cell.
+    EXPECT_LE(lut.min_chroma(), int(0.2 * 0.1 * 255) + 1);
+    cv::RNG rng(bits);
+    for (int i = 0; i < 200000; ++i) {
+      const int b = rng.uniform(0, 256), g = rng.uniform(0, 256), r = rng.uniform(0, 256);
+      if (std::max({b, g, r}) - std::min({b, g, r}) < lut.min_chroma()) {
+        ASSERT_EQ(lut.classify(uint8_t(b), uint8_t(g), uint8_t(r)), 0) << b << "," << g << "," << r;
+      }
+    }
+  }
+}

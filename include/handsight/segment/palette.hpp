@@ -73,9 +73,14 @@ class ColorLut {
   uint8_t classify(uint8_t b, uint8_t g, uint8_t r) const {
     return table_[index(b, g, r)];
   }
+  /// Layout: b in the low bits, r in the high bits, so at 8 bits the index of a pixel is its
+  /// three bytes read as one little-endian word (masked to 24 bits).
   size_t index(uint8_t b, uint8_t g, uint8_t r) const {
-    return (size_t(b >> shift_) << (2 * bits_)) | (size_t(g >> shift_) << bits_) | size_t(r >> shift_);
+    return (size_t(r >> shift_) << (2 * bits_)) | (size_t(g >> shift_) << bits_) | size_t(b >> shift_);
   }
+  /// Every pixel whose chroma max(b,g,r) - min(b,g,r) is below this maps to 0 (a cheap
+  /// exact pre-filter used to skip background pixels 5 at a time).
+  int min_chroma() const { return min_chroma_; }
   int bits() const { return bits_; }
   int num_colors() const { return num_colors_; }
   size_t size_bytes() const { return table_.size(); }
@@ -86,7 +91,7 @@ class ColorLut {
 
  private:
   std::vector<uint8_t> table_;
-  int bits_ = 8, shift_ = 0, num_colors_ = 0;
+  int bits_ = 8, shift_ = 0, num_colors_ = 0, min_chroma_ = 256;
 };
 
 }  // namespace handsight
