@@ -46,6 +46,8 @@ const std::vector<SceneInfo>& scenes() {
       {"chessboard", "calibration chessboard at random poses through a distorting camera (board=9x6 square=25 stereo=0|1 hold=1 noise=2; truth: pose, corners)", make_chessboard_scene},
       {"mocap", "a person (real face, two bare hands) in front of a stereo rig (baseline=90 face=0|1 skin=0..5 noise=2.5 jpeg=0 blur=1; truth: head, hands 2-D/3-D)", make_mocap_scene},
       {"desk", "a stereo rig with slight toe-in over a bright desk screen; a hand points, hovers and taps (circles=1 circle_frames=10 hand=0|1 baseline=120 screen_width=1024 screen_height=768 skin=0..5; truth: screen plane, fingertip, touch, circle)", make_desk_scene},
+      {"board", "a projector picture on a wall with a hand moving and clicking over it (variant=mono|stereo|ir baseline=120 skin=0..5; truth: picture corners, gesture, fingertip, screen point, touch, LED)", make_board_scene},
+      {"depth", "Kinect-like 640x480 depth (mm, quantised, holes, noise) + registered colour of a person making 10 gestures (subject=0..9 gesture=0..9 variation=0..9, default: all cycle; depth_noise=0.05; truth: hand keypoints, fingertips, nearest depth)", make_depth_scene},
   };
   return list;
 }

@@ -1,0 +1,80 @@
+// RigCamera: one camera of a rig scene (view, hand rasteriser, sensor, backdrop).
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/sim/rig_scenes.hpp"
+
+namespace handsight::sim {
+
+void RigCamera::init(const CameraModel& cam, const RigidPose& pose, uint64_t noise_seed) {
+  view.reset(cam);
+  from_world = pose;
+  sensor = SensorPipeline(cam.size, noise_seed);
+  raster_.emplace(cam);
+  bg_color = cv::Mat(cam.size, CV_8UC3, cv::Scalar(60, 60, 60));
+  bg_z = cv::Mat::zeros(cam.size, CV_32FC1);
+  bg_label = cv::Mat::zeros(cam.size, CV_8UC1);
+}
+
+void RigCamera::set_backdrop(const cv::Mat& photo, double distance, double brightness, const cv::Vec3f& tint) {
+  const double W = 2 * distance, mm_per_px = W / photo.cols, H = photo.rows * mm_per_px;
+  const cv::Point3d origin_world(-W / 2, -H / 2, distance);
+  const cv::Point3d origin = from_world.apply(origin_world);
+  const cv::Vec3d au = from_world.R * cv::Vec3d(mm_per_px, 0, 0), av = from_world.R * cv::Vec3d(0, mm_per_px, 0);
+  const PlaneMap m = map_plane(view, origin, au, av);
+  cv::Mat lit;
+  photo.convertTo(lit, CV_8UC3, brightness);
+  cv::remap(lit, bg_color, m.u, m.v, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(50, 50, 50));
+  if (tint != cv::Vec3f(1, 1, 1)) cv::transform(bg_color, bg_color, cv::Matx33f(tint[0], 0, 0, 0, tint[1], 0, 0, 0, tint[2]));
+  bg_z = m.z.clone();
+  bg_label = cv::Mat::zeros(view.size(), CV_8UC1);
+}
+
+void RigCamera::begin() {
+  bg_color.copyTo(view.color);
+  bg_z.copyTo(view.z);
+  bg_label.copyTo(view.label);
+}
+
+void RigCamera::finish(const SensorModel& m, cv::RNG& rng) { sensor.apply(view.color, m, rng); }
+
+bool RigCamera::sees(const cv::Point3d& X, double tol) const {
+  const cv::Point3d p = from_world.apply(X);
+  if (p.z <= 0) return false;
+  const cv::Point2d px = view.camera().project(p);
+  const int x = cvRound(px.x), y = cvRound(px.y);
+  if (x < 0 || y < 0 || x >= view.size().width || y >= view.size().height) return false;
+  const float z = view.z.at<float>(y, x);
+  return z <= 0 || z > p.z - tol;
+}
+
+cv::Rect RigCamera::label_bounds(int lo, int hi) const {
+  cv::Mat mask;
+  cv::inRange(view.label, cv::Scalar(lo), cv::Scalar(hi), mask);
+  return cv::boundingRect(mask);
+}
+
+cv::Matx33d hand_rotation(const cv::Vec3d& finger_dir, const cv::Vec3d& palm_dir) {
+  const cv::Vec3d y = -cv::normalize(finger_dir);
+  cv::Vec3d z = -palm_dir;
+  z = cv::normalize(z - y * z.dot(y));
+  const cv::Vec3d x = y.cross(z);
+  return cv::Matx33d(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]);
+}
+
+HandTransform place_keypoint(const HandModel& model, const HandPose& pose, const cv::Matx33d& R, const cv::Point3d& target,
+                             int keypoint) {
+  HandTransform w;
+  w.R = R;
+  w.t = {0, 0, 0};
+  const cv::Point3d k = model.keypoints3d(pose, w)[static_cast<size_t>(keypoint)];
+  w.t = cv::Vec3d(target.x - k.x, target.y - k.y, target.z - k.z);
+  return w;
+}
+
+nlohmann::json keypoints_json(const PosedHand& h) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& k : h.keypoints) a.push_back(jxyz(k));
+  return a;
+}
+
+}  // namespace handsight::sim
