@@ -151,7 +151,15 @@ void run_camera(const CommonArgs& a, const std::string& images, const std::strin
                              {"camera", camera_json(c.camera)}, {"views", jv}, {"output", a.out}});
 }
 
-void run_stereo(const CommonArgs& a, const std::string& left, const std::string& right, const std::string& list) {
+void run_stereo(const CommonArgs& a, const std::string& left, const std::string& right, const std::string& list,
+                const std::vector<std::string>& disparity_kv) {
+  std::map<std::string, std::string> disparity;
+  for (const auto& kv : disparity_kv) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw InputError("--disparity '" + kv + "': expected KEY=VALUE");
+    disparity[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  DisparityParams{}.set_all(disparity);  // fail early on a bad key
   const BoardSpec board = BoardSpec::parse(a.board, a.square);
   const DetectOptions det = detect_options(a);
   std::vector<BoardView> lv, rv;
@@ -211,7 +219,8 @@ void run_stereo(const CommonArgs& a, const std::string& left, const std::string&
   }
   write_annotations(a.annotate, lv, lp, "corners_");
   write_annotations(a.annotate, rv, rp, "corners_");
-  const StereoCalibration c = calibrate_stereo(lv, rv, size, board);
+  StereoCalibration c = calibrate_stereo(lv, rv, size, board);
+  c.disparity.set_all(disparity);
   write_stereo_calibration(a.out, c);
   if (!a.annotate.empty() && !l_images.empty()) {
     cv::Mat rl, rr, both;
@@ -275,7 +284,10 @@ void register_geometry_calibrate_commands(Cli& cli) {
     c->add_option("--left", *left, "left images: a folder or a glob such as data/left*.jpg");
     c->add_option("--right", *right, "right images: a folder or a glob (paired with --left in sorted order)");
     c->add_option("--list", *list, "OpenCV image list alternating left/right (e.g. stereo_calib.xml)");
-    c->callback([a, left, right, list] { run_stereo(*a, *left, *right, *list); });
+    auto disparity = std::make_shared<std::vector<std::string>>();
+    c->add_option("--disparity", *disparity,
+                  "disparity parameter KEY=VALUE saved with the rig (repeatable; e.g. num_disparities=64)");
+    c->callback([a, left, right, list, disparity] { run_stereo(*a, *left, *right, *list, *disparity); });
   }
 }
 

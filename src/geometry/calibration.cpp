@@ -313,6 +313,7 @@ void write_stereo_calibration(const std::string& path, const StereoCalibration& 
        << "epipolar_px" << p.epipolar_px << "}";
   }
   fs << "]";
+  c.disparity.write(fs);
   write_file_atomic(path, fs.releaseAndGetString());
 }
 
@@ -337,6 +338,7 @@ StereoCalibration read_stereo_calibration(const std::string& path) {
     p.epipolar_px = static_cast<double>(n["epipolar_px"]);
     c.pairs.push_back(p);
   }
+  if (!fs["disparity"].empty()) c.disparity = DisparityParams::read(fs.root(), what);
   c.rect = rectify(c.rig, 0);
   return c;
 }

@@ -126,7 +126,7 @@ class ChessboardScene final : public Scene {
       const double z = f * board_w / (frac * W);
       rvec = cv::Vec3d(rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-0.35, 0.35)) * shrink;
       cv::Rodrigues(rvec, R);
-      const double u = rng.uniform(0.3, 0.7) * W, v = rng.uniform(0.3, 0.7) * H;
+      const double u = rng.uniform(0.15, 0.85) * W, v = rng.uniform(0.15, 0.85) * H;
       const cv::Vec3d ray((u - rig_.left.K(0, 2)) / f, (v - rig_.left.K(1, 2)) / rig_.left.fy(), 1.0);
       t = z * ray - R * centre;
       if (visible(rig_.left, R, t) && (!stereo_ || visible(rig_.right, rig_.R * R, rig_.R * t + rig_.T))) return;

@@ -34,7 +34,7 @@ struct CaptureOptions {
   int views = 20;              ///< views to collect
   int64_t max_frames = 3000;   ///< give up after this many frames
   double steady_px = 1.0;      ///< mean corner motion between consecutive frames, at most
-  int steady_frames = 2;       ///< consecutive steady frames before a capture
+  int steady_frames = 1;       ///< consecutive steady frame pairs before a capture
   int min_new_cells = 4;       ///< coverage grid cells (8x6) the view must add...
   double min_pose_change = 0.15;  ///< ...or a change of board outline shape (relative)
 };

@@ -10,6 +10,7 @@
 
 #include "handsight/geometry/camera_model.hpp"
 #include "handsight/geometry/chessboard.hpp"
+#include "handsight/geometry/disparity.hpp"
 
 namespace handsight::geometry {
 
@@ -91,6 +92,7 @@ struct StereoCalibration {
   std::string recipe;         ///< which stereo recipe won (see calibrate_stereo)
   std::vector<StereoPairReport> pairs;
   Rectification rect;
+  DisparityParams disparity;  ///< the rig's matcher settings, saved with it ("disparity" map)
 };
 
 /// Recipe: each camera is calibrated alone (outlier views dropped, rerun), then the pair
@@ -112,7 +114,8 @@ double epipolar_error(const StereoRig& rig, const cv::Matx33d& F, const std::vec
 
 /// Writes the calibration as OpenCV FileStorage (YAML when the path ends .yaml/.yml, XML for
 /// .xml): M1 D1 M2 D2 R T E F R1 R2 P1 P2 Q image_width image_height (the stereo_calib and
-/// stereo_match samples' keys), plus rms and epipolar error. Atomic.
+/// stereo_match samples' keys), plus rms, epipolar error, the per-pair report and the
+/// disparity parameters. Atomic.
 void write_stereo_calibration(const std::string& path, const StereoCalibration& c);
 /// Reads a file written by write_stereo_calibration (or any file with M1 D1 M2 D2 R T);
 /// recomputes E, F and the rectification. Throws InputError naming the file and the reason.
