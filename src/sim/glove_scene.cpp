@@ -1,6 +1,7 @@
 // sim:glove — a white glove with coloured patches (seed 000) moving and posing in front of a
 // cluttered photo background that contains glove-like colours, seen by a drifting webcam.
 #include <cmath>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
@@ -28,7 +29,7 @@ constexpr const char* kScene = "glove";
 
 class GloveScene final : public Scene {
  public:
-  explicit GloveScene(const SceneOptions& o) : opt_(o), cam_(util::webcam(o.size)), raster_(cam_), imager_(o.seed) {
+  explicit GloveScene(const SceneOptions& o) : opt_(o), cam_(util::webcam(o.size)) {
     const SourceSpec& s = o.spec;
     util::check_options(s, kScene, {"pose", "rotation", "poses", "rotations", "clutter", "drift", "noise", "blur",
                                     "palette", "jpeg", "subject", "side", "hold", "transition"});
@@ -71,6 +72,8 @@ class GloveScene final : public Scene {
     if (side != "right" && side != "left") throw InputError("sim:glove: side must be right or left, got '" + side + "'");
     model_ = HandModel(HandSubject::make(subject_id_, side == "right" ? HandSide::Right : HandSide::Left));
     build_backdrop();
+    raster_.emplace(cam_);
+    imager_.emplace(o.seed);
   }
 
   FrameKind kind() const override { return FrameKind::Color; }
@@ -144,17 +147,17 @@ class GloveScene final : public Scene {
       light.tint = {1 - warm, 1, 1 + warm};
       light.ambient = 0.38 + 0.06 * std::sin(kTwoPi * tsec / 13 + 0.3);
     }
-    raster_.set_lighting(light);
+    raster_->set_lighting(light);
 
     // Background: the backdrop canvas panned slowly (the camera is hand-held-steady).
     const int mx = (canvas_.cols - opt_.size.width) / 2, my = (canvas_.rows - opt_.size.height) / 2;
     const int ox = mx + static_cast<int>(std::lround(mx * 0.8 * std::sin(kTwoPi * tsec / 31)));
     const int oy = my + static_cast<int>(std::lround(my * 0.8 * std::sin(kTwoPi * tsec / 37 + 1)));
-    raster_.clear(target_, canvas_(cv::Rect(ox, oy, opt_.size.width, opt_.size.height)));
+    raster_->clear(target_, canvas_(cv::Rect(ox, oy, opt_.size.width, opt_.size.height)));
     if (blur_) target_.color.copyTo(still_);
 
     const PosedHand hand = model_.pose(jittered, where, true);
-    draw_hand(raster_, target_, hand, look_, 1);
+    draw_hand(*raster_, target_, hand, look_, 1);
 
     // Truth from the geometry and the label buffer (before blur and noise).
     nlohmann::json truth = make_truth(hand, pose, rot, rot_index, transition);
@@ -169,7 +172,7 @@ class GloveScene final : public Scene {
     }
     ImagingParams img = drifting_imaging(opt_.seed, tsec, drift_, noise_);
     img.jpeg_quality = jpeg_;
-    imager_.apply(target_.color, img, rng());
+    imager_->apply(target_.color, img, rng());
     nlohmann::json lighting = img.to_json();
     lighting["light_direction"] = {light.direction[0], light.direction[1], light.direction[2]};
     lighting["ambient"] = light.ambient;
@@ -229,13 +232,10 @@ class GloveScene final : public Scene {
     for (int y = 0; y < H; ++y) {
       const auto* l = target_.label.ptr<uint8_t>(y);
       for (int x = 0; x < W; ++x) {
-        if (!l[x]) continue;
+        if (!l[x] || l[x] == 1 + kPartForearm) continue;  // the hand proper: glove, not sleeve/forearm
         ++hand_pixels;
         x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-        if (x == 0 || y == 0 || x == W - 1 || y == H - 1) {
-          // the forearm always leaves the image: only the hand proper counts as touching
-          if (l[x] != 1 + kPartForearm) edge = true;
-        }
+        if (x == 0 || y == 0 || x == W - 1 || y == H - 1) edge = true;  // (the forearm may leave the image)
         const int p = l[x] - 1 - kLabelPatch;
         if (p >= 0 && p < n) ++cnt[p], sx[p] += x, sy[p] += y;
       }
@@ -281,8 +281,8 @@ class GloveScene final : public Scene {
 
   SceneOptions opt_;
   CameraModel cam_;
-  Rasterizer raster_;
-  Imager imager_;
+  std::optional<Rasterizer> raster_;  // built after the options are checked (bad options fail fast)
+  std::optional<Imager> imager_;
   std::vector<GloveColor> palette_;
   HandAppearance look_;
   std::vector<HandPose> poses_;

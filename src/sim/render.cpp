@@ -121,6 +121,11 @@ void Rasterizer::fill(RenderTarget& t, cv::Rect box, const Surface& s, std::span
       if (!hit(d, tr, n)) continue;
       const float z = static_cast<float>(tr * d[2]);
       if (dep[x] != 0.f && z >= dep[x]) continue;
+      if (s.flatten > 0) {  // smooth-shading hint of the primitive (also used to pick decals)
+        const cv::Vec3d ax(s.flatten_axis[0], s.flatten_axis[1], s.flatten_axis[2]);
+        n += ax * (n.dot(ax) >= 0 ? s.flatten : -s.flatten);
+        n *= 1.0 / std::max(1e-9, cv::norm(n));
+      }
       const Surface* surf = &s;
       if (!decals.empty()) {
         const cv::Vec3d p = d * tr;
@@ -134,12 +139,6 @@ void Rasterizer::fill(RenderTarget& t, cv::Rect box, const Surface& s, std::span
       }
       dep[x] = z;
       lab[x] = surf->label;
-      if (surf->flatten > 0) {
-        const cv::Vec3d ax(surf->flatten_axis[0], surf->flatten_axis[1], surf->flatten_axis[2]);
-        const double side = n.dot(ax) >= 0 ? surf->flatten : -surf->flatten;
-        n += ax * side;
-        n *= 1.0 / std::max(1e-9, cv::norm(n));
-      }
       const double ndl = std::max(0.0, n.dot(L));
       double lum = light_.ambient + light_.diffuse * ndl;
       double spec = 0;
@@ -292,7 +291,7 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
   for (int p = 0; p < kPartCount; ++p) base[p] = surface(look.base, p);
   auto flatten_palm = [&](Surface& s) {
     s.flatten_axis = cv::Vec3f(static_cast<float>(N[0]), static_cast<float>(N[1]), static_cast<float>(N[2]));
-    s.flatten = 1.3f;
+    s.flatten = 3.0f;
   };
   flatten_palm(base[kPartPalm]);
   base[kPartForearm] = surface(look.bare_forearm ? look.base : look.sleeve, kPartForearm);

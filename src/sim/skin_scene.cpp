@@ -2,6 +2,7 @@
 // real photos (opencv-doc) with wood panels and skin-coloured distractors, seen by a drifting
 // webcam. Every `segment` frames a new person (tone, hand size, sleeves) and a new backdrop.
 #include <cmath>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
@@ -31,7 +32,7 @@ struct Person {
 
 class SkinScene final : public Scene {
  public:
-  explicit SkinScene(const SceneOptions& o) : opt_(o), cam_(util::webcam(o.size)), raster_(cam_), imager_(o.seed ^ 0x5C1Eull) {
+  explicit SkinScene(const SceneOptions& o) : opt_(o), cam_(util::webcam(o.size)) {
     const SourceSpec& s = o.spec;
     util::check_options(s, kScene, {"pose", "poses", "hands", "tone", "subject", "clutter", "drift", "noise", "blur", "jpeg",
                                     "hold", "transition", "segment"});
@@ -54,6 +55,8 @@ class SkinScene final : public Scene {
     transition_ = util::integer(s, kScene, "transition", 5, 0, 10000);
     segment_ = util::integer(s, kScene, "segment", 150, 1, 1000000000);
     (void)load_photo(skin_background_photos()[0]);  // fail early (SourceError) if the photos are missing
+    raster_.emplace(cam_);
+    imager_.emplace(o.seed ^ 0x5C1Eull);
   }
 
   FrameKind kind() const override { return FrameKind::Color; }
@@ -77,8 +80,8 @@ class SkinScene final : public Scene {
       const double warm = 0.08 * std::sin(kTwoPi * tsec / 27 + who.ph[22]);
       light.tint = {1 - warm, 1, 1 + warm};
     }
-    raster_.set_lighting(light);
-    raster_.clear(target_, canvas_);
+    raster_->set_lighting(light);
+    raster_->clear(target_, canvas_);
 
     nlohmann::json hands = nlohmann::json::array();
     for (int h = 0; h < hands_; ++h) {
@@ -111,7 +114,7 @@ class SkinScene final : public Scene {
       look.sleeve = who.sleeve;
       if (blur_) target_.color.copyTo(still_);
       const int base = 1 + kLabelsPerHand * h;
-      draw_hand(raster_, target_, posed, look, base);
+      draw_hand(*raster_, target_, posed, look, base);
 
       cv::inRange(target_.label, cv::Scalar(base), cv::Scalar(base + kLabelsPerHand - 1), mask_);
       double blur_px = 0;
@@ -123,18 +126,22 @@ class SkinScene final : public Scene {
       }
       hands.push_back(hand_truth(posed, pose, transition, base, blur_px));
     }
-    // Visible pixel counts after both hands are drawn (one may cover the other).
+    // Visible pixel counts after both hands are drawn (one may cover the other); the hand
+    // proper, without the forearm (counted apart as arm_pixels).
     for (int h = 0; h < hands_; ++h) {
       const int base = 1 + kLabelsPerHand * h;
       cv::inRange(target_.label, cv::Scalar(base), cv::Scalar(base + kLabelsPerHand - 1), mask_);
+      const int with_arm = cv::countNonZero(mask_);
+      mask_.setTo(0, target_.label == base + kPartForearm);
       hands[h]["pixels"] = cv::countNonZero(mask_);
+      hands[h]["arm_pixels"] = with_arm - hands[h]["pixels"].get<int>();
       const cv::Rect bb = cv::boundingRect(mask_);
       hands[h]["bbox"] = bb.empty() ? nlohmann::json(nullptr) : nlohmann::json{bb.x, bb.y, bb.width, bb.height};
     }
 
     ImagingParams img = drifting_imaging(opt_.seed, tsec, drift_, noise_);
     img.jpeg_quality = jpeg_;
-    imager_.apply(target_.color, img, rng());
+    imager_->apply(target_.color, img, rng());
     nlohmann::json lighting = img.to_json();
     lighting["light_direction"] = {light.direction[0], light.direction[1], light.direction[2]};
     lighting["tint"] = {light.tint[0], light.tint[1], light.tint[2]};
@@ -224,8 +231,8 @@ class SkinScene final : public Scene {
 
   SceneOptions opt_;
   CameraModel cam_;
-  Rasterizer raster_;
-  Imager imager_;
+  std::optional<Rasterizer> raster_;  // built after the options are checked (bad options fail fast)
+  std::optional<Imager> imager_;
   std::vector<HandPose> poses_;
   int hands_ = 2, tone_ = -1, subject_ = -1, jpeg_ = 0, hold_ = 10, transition_ = 5, segment_ = 150;
   bool clutter_ = true, drift_ = true, noise_ = true, blur_ = true;

@@ -36,8 +36,9 @@ struct Surface {
   uint8_t label = 1;
   float specular = 0.f;  ///< strength of a Blinn highlight (0 = matte)
   float emissive = 0.f;  ///< 0 = lit by the light; 1 = glows at its own colour (an LED)
-  /// Smooth-shading hint: the normal is pulled towards +-flatten_axis by flatten weight, so
-  /// a slab built of several capsules (the palm) shades as one smooth surface.
+  /// Smooth-shading hint (of the primitive's own surface; decals inherit it): the normal is
+  /// pulled towards +-flatten_axis by `flatten`, so a slab built of several capsules (the
+  /// palm) shades, and takes decals, as one smooth surface.
   cv::Vec3f flatten_axis{0, 0, 0};
   float flatten = 0.f;
 };
