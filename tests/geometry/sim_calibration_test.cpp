@@ -145,3 +145,28 @@ TEST(SimChessboard, StereoCalibrationRecoversBaseline) {
   std::printf("[sim stereo] right distortion reprojects within %.4f px\n", right_px);
   EXPECT_LT(right_px, 0.1);
 }
+
+TEST(SimChessboard, RejectionReasons) {
+  auto scene = make_scene("sim:chessboard");
+  Frame f;
+  scene->render(0, f);
+  const BoardSpec board = BoardSpec::parse("9x6", 25);
+  cv::Mat blurred;
+  cv::GaussianBlur(f.color, blurred, cv::Size(0, 0), 3.0);
+  const BoardDetection b = detect_board(blurred, board);
+  std::printf("[rejections] blurred: found %d, edge width %.2f px, reason '%s'\n", b.found, b.edge_width_px, b.reason.c_str());
+  EXPECT_FALSE(b.found);
+  EXPECT_EQ(b.reason.rfind("blurred", 0), 0u) << b.reason;
+  const BoardDetection sharp = detect_board(f.color, board);
+  ASSERT_TRUE(sharp.found);
+  EXPECT_LT(sharp.edge_width_px, b.edge_width_px);
+  // Cover the right half of the board: the detector sees only part of it.
+  cv::Mat covered = f.color.clone();
+  const float cut = 0.5f * (sharp.corners.front().x + sharp.corners.back().x);
+  cv::rectangle(covered, cv::Point(static_cast<int>(cut), 0), cv::Point(covered.cols, covered.rows), cv::Scalar::all(128),
+                cv::FILLED);
+  const BoardDetection part = detect_board(covered, board);
+  std::printf("[rejections] half covered: reason '%s'\n", part.reason.c_str());
+  EXPECT_FALSE(part.found);
+  EXPECT_FALSE(part.reason.empty());
+}
