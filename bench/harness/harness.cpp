@@ -1,5 +1,7 @@
 #include "harness.hpp"
+
 #include "geometry_bench.hpp"
+#include "glove_bench.hpp"
 
 #include <chrono>
 
@@ -21,6 +23,7 @@ nlohmann::json time_ms(int warmup, int reps, const std::function<void()>& fn) {
 
 const std::vector<RunEntry>& bench_entries() {
   static const std::vector<RunEntry> entries = {
+      {"glove", "glove per-frame path vs seed appendix A vs OpenCV chain on sim:glove 640x480; 100k-entry library query", bench_glove},
       {"stereo_calib", "stereo calibration RMS/epipolar on opencv-doc left/right01-14: ours vs the stereo_calib sample", bench_stereo_calib},
   };
   return entries;

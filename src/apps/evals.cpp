@@ -1,4 +1,5 @@
 // The one list of evaluations behind `handsight eval NAME`. Each module adds its entry.
+#include "handsight/apps/glove_eval.hpp"
 #include "handsight/core/registry.hpp"
 #include "handsight/geometry/evals.hpp"
 
@@ -6,6 +7,7 @@ namespace handsight {
 
 const std::vector<RunEntry>& eval_entries() {
   static const std::vector<RunEntry> entries = {
+      {"glove", "glove pose top-1 / hand position error on sim:glove (drift + clutter), ours vs the seed's matcher", run_glove_eval},
       {"disparity", "disparity bad-1/bad-2/density/ms on Middlebury Aloe: default vs StereoBM/StereoSGBM defaults", geometry::eval_disparity},
   };
   return entries;

@@ -1,5 +1,6 @@
 // The one list of apps. An app that is not built yet has no `create` and `run` says so.
 // When an app lands, replace its placeholder line with its spec function.
+#include "handsight/apps/glove.hpp"
 #include "handsight/apps/view.hpp"
 #include "handsight/core/app.hpp"
 
@@ -8,7 +9,7 @@ namespace handsight {
 const std::vector<AppSpec>& app_specs() {
   static const std::vector<AppSpec> specs = {
       view_app_spec(),
-      {"glove", "coloured-glove hand pose controller (seed 000)", "sim:glove", 300, nullptr},
+      glove_app_spec(),
       {"mocap", "stereo head-and-hands motion capture (seed 001)", "sim:mocap", 300, nullptr},
       {"board", "virtual smart board: hand over a projected screen drives the mouse (seed 002)", "sim:board", 300, nullptr},
       {"desk", "3-D fingertip pointing and touch on an augmented desk (seed 003)", "sim:desk", 300, nullptr},

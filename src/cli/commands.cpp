@@ -12,6 +12,7 @@ void register_all(Cli& cli) {
   register_sim_commands(cli);
   register_calibrate_commands(cli);
   register_studio_command(cli);
+  register_glove_commands(cli);
   register_haptics_commands(cli);
 }
 

@@ -2,10 +2,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
 #include "handsight/io/sink.hpp"
+#include "handsight/io/tcp_control.hpp"
 #include "handsight/io/tcp_server.hpp"
 
 namespace fs = std::filesystem;
@@ -58,17 +60,45 @@ class FileSink final : public EventSink {
 
 class TcpSink final : public EventSink {
  public:
-  explicit TcpSink(unsigned short port) : server_(TcpServer::Options{"127.0.0.1", port}) {}
+  // Lines clients send back go to the installed control handler (tcp_control.hpp); its
+  // reply goes to that client only.
+  explicit TcpSink(unsigned short port)
+      : control_(tcp_control_handler()),
+        server_(TcpServer::Options{"127.0.0.1", port}, [this](int client, const std::string& line) {
+          if (!control_) return;
+          const std::string reply = control_(line);
+          if (!reply.empty()) server_.send_to(client, reply);
+        }) {}
   void write(const Event& e) override { server_.broadcast(to_json_line(e)); }
   void write_text(const std::string& line) override { server_.broadcast(line); }
   void close() override { server_.stop(); }
   std::string describe() const override { return "tcp:" + std::to_string(server_.port()); }
 
  private:
+  TcpControlHandler control_;
   TcpServer server_;
 };
 
+std::mutex& control_mutex() {
+  static std::mutex m;
+  return m;
+}
+TcpControlHandler& control_slot() {
+  static TcpControlHandler h;
+  return h;
+}
+
 }  // namespace
+
+void set_tcp_control_handler(TcpControlHandler handler) {
+  std::lock_guard<std::mutex> lock(control_mutex());
+  control_slot() = std::move(handler);
+}
+
+TcpControlHandler tcp_control_handler() {
+  std::lock_guard<std::mutex> lock(control_mutex());
+  return control_slot();
+}
 
 std::unique_ptr<EventSink> open_sink(const std::string& spec) {
   if (spec == "stdout" || spec == "-") return std::make_unique<StdoutSink>();

@@ -319,32 +319,23 @@ const T* align32(const std::vector<T>& v) {
 
 PoseMatch PoseIndex::match(const PoseIdentifier& q) const { return match(q, nullptr); }
 
-PoseMatch PoseIndex::match(const PoseIdentifier& q, PoseMatch* runner_up) const {
-  PoseMatch best;
-  if (runner_up) *runner_up = {};
-  if (n_ == 0) return best;
+const float* PoseIndex::distances(const PoseIdentifier& q, uint64_t ignore) const {
   if (static_cast<int>(q.angles.size()) != pairs_)
     throw InputError("pose index: identifier has " + std::to_string(q.angles.size()) + " pairs, library " +
                      std::to_string(pairs_));
-  // The aligned base moves with the vector's allocation; the offset is < 8 floats, and the
-  // vectors were given 16 floats of slack.
+  // Rows start at the first 32-byte boundary of angles_ (see build()); rows are stride_
+  // long, a multiple of kBlock (itself a multiple of 8), so every row start is aligned.
   const float* base = align32(angles_);
-  float* c_all = const_cast<PoseIndex*>(this)->dist_.data();
-  c_all = reinterpret_cast<float*>((reinterpret_cast<uintptr_t>(c_all) + 31) & ~uintptr_t{31});
-  const uint64_t qmask = q.pair_mask;
-  const float nq = static_cast<float>(q.pairs_present);
+  float* c_all = align32(dist_);
+  const uint64_t qmask = q.pair_mask & ~ignore;
+  const float nq = static_cast<float>(std::popcount(qmask));
   const float pi2 = static_cast<float>(kPi2);
-  int best_pose = -1;
-  float best_d = std::numeric_limits<float>::infinity(), second_d = best_d;
-  int second_i = -1;
   for (size_t b = 0; b < n_; b += kBlock) {
     const size_t len = std::min(kBlock, stride_ - b);
     float* c = c_all + b;
     std::fill(c, c + len, 0.f);
     for (int p = 0; p < pairs_; ++p) {
       if (!((qmask >> p) & 1u)) continue;
-      // angles_ rows are stride_ long and stride_ is a multiple of kBlock (a multiple of
-      // 8), so row starts keep the base's 32-byte alignment.
       const float* a = base + static_cast<size_t>(p) * stride_ + b;
       const float qa = static_cast<float>(q.angles[p]);
       if (avx2_)
@@ -352,24 +343,58 @@ PoseMatch PoseIndex::match(const PoseIdentifier& q, PoseMatch* runner_up) const 
       else
         accumulate_sse(a, qa, c, len);
     }
+    // S_L = S_Q = C on the common pairs; each side adds pi^2 per pair only it has.
     const size_t end = std::min(n_, b + kBlock);
     for (size_t i = b; i < end; ++i) {
       const float k = static_cast<float>(std::popcount(masks_[i] & qmask));
-      const float ne = counts_[i], s = c[i - b];
-      const float d = (ne > 0 ? (s + (ne - k) * pi2) / ne : pi2) + (nq > 0 ? (s + (nq - k) * pi2) / nq : pi2);
-      if (d < best_d) {
-        if (runner_up && best_pose >= 0 && pose_id_[i] != best_pose) second_d = best_d, second_i = best.entry;
-        best_d = d;
-        best = {static_cast<int>(i), d};
-        best_pose = pose_id_[i];
-      } else if (runner_up && d < second_d && pose_id_[i] != best_pose) {
-        second_d = d;
-        second_i = static_cast<int>(i);
-      }
+      const float ne = ignore ? static_cast<float>(std::popcount(masks_[i] & ~ignore)) : counts_[i], s = c[i - b];
+      c[i - b] = (ne > 0 ? (s + (ne - k) * pi2) / ne : pi2) + (nq > 0 ? (s + (nq - k) * pi2) / nq : pi2);
+    }
+  }
+  return c_all;
+}
+
+PoseMatch PoseIndex::match(const PoseIdentifier& q, PoseMatch* runner_up) const {
+  PoseMatch best;
+  if (runner_up) *runner_up = {};
+  if (n_ == 0) return best;
+  const float* dist = distances(q);
+  int best_pose = -1;
+  float best_d = std::numeric_limits<float>::infinity(), second_d = best_d;
+  int second_i = -1;
+  for (size_t i = 0; i < n_; ++i) {
+    const float d = dist[i];
+    if (d < best_d) {
+      if (best_pose >= 0 && pose_id_[i] != best_pose) second_d = best_d, second_i = best.entry;
+      best_d = d;
+      best = {static_cast<int>(i), d};
+      best_pose = pose_id_[i];
+    } else if (d < second_d && pose_id_[i] != best_pose) {
+      second_d = d;
+      second_i = static_cast<int>(i);
     }
   }
   if (runner_up && second_i >= 0) *runner_up = {second_i, second_d};
   return best;
+}
+
+void PoseIndex::match_k(const PoseIdentifier& q, int k, std::vector<PoseMatch>& out, uint64_t ignore) const {
+  out.clear();
+  if (n_ == 0 || k <= 0) return;
+  k = std::min<int>({k, 64, static_cast<int>(n_)});
+  const float* dist = distances(q, ignore);
+  // Insertion into a small sorted list; only entries better than the k-th get there.
+  float worst = std::numeric_limits<float>::infinity();
+  for (size_t i = 0; i < n_; ++i) {
+    const float d = dist[i];
+    if (static_cast<int>(out.size()) == k && !(d < worst)) continue;
+    PoseMatch m{static_cast<int>(i), d};
+    auto it = std::upper_bound(out.begin(), out.end(), m,
+                               [](const PoseMatch& a, const PoseMatch& b) { return a.distance < b.distance; });
+    out.insert(it, m);
+    if (static_cast<int>(out.size()) > k) out.pop_back();
+    if (static_cast<int>(out.size()) == k) worst = static_cast<float>(out.back().distance);
+  }
 }
 
 // ----------------------------------------------------------------------------- placement

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
+#include <bit>
 #include <random>
 
 #include "glove_seed_matcher.hpp"
@@ -157,6 +159,40 @@ TEST(PoseIndex, ReturnsTheBruteForceBestOnRandomLibraries) {
       EXPECT_NEAR(other.distance, best_other, 1e-4 * (1 + best_other));
     }
   }
+}
+
+TEST(PoseIndex, KBestAndIgnoredPairsMatchBruteForce) {
+  std::mt19937 rng(21);
+  PoseLibrary lib = library_of(6);
+  for (int k = 0; k < 500; ++k)
+    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 6)), "p" + std::to_string(k), {0, 0, 0}));
+  PoseIndex index;
+  index.build(lib);
+  const auto q = identifier_of(random_points(rng, 6));
+  std::vector<PoseMatch> top;
+  index.match_k(q, 10, top);
+  std::vector<double> all;
+  for (const auto& e : lib.entries) all.push_back(symmetric_distance(q, e));
+  std::vector<double> sorted = all;
+  std::sort(sorted.begin(), sorted.end());
+  ASSERT_EQ(top.size(), 10u);
+  for (int i = 0; i < 10; ++i) EXPECT_NEAR(top[i].distance, sorted[i], 1e-4);
+  // Ignoring every pair of colour 2 = both sides without colour 2.
+  uint64_t ignore = 0;
+  for (int j = 0; j < 6; ++j)
+    if (j != 2) ignore |= uint64_t{1} << PoseIdentifier::pair_index(std::min(j, 2), std::max(j, 2), 6);
+  index.match_k(q, 1, top, ignore);
+  PoseIdentifier q2 = q;
+  q2.pair_mask &= ~ignore;
+  q2.pairs_present = std::popcount(q2.pair_mask);
+  double best = INFINITY;
+  for (auto e : lib.entries) {
+    for (int p = 0; p < 15; ++p)
+      if ((ignore >> p) & 1u) e.angles[p] = NAN;
+    e.update_mask();
+    best = std::min(best, symmetric_distance(q2, e));
+  }
+  EXPECT_NEAR(top[0].distance, best, 1e-4);
 }
 
 TEST(PoseLibraryFile, RoundTripYamlAndJson) {

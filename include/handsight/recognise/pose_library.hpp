@@ -82,12 +82,16 @@ class PoseIndex {
   PoseMatch match(const PoseIdentifier& q) const;
   /// The best entry and the best entry of a different pose (for a margin / confidence).
   PoseMatch match(const PoseIdentifier& q, PoseMatch* runner_up_other_pose) const;
+  /// The k best entries, best first (k <= 64). `out` is reused.
+  /// `ignore`: pairs left out on BOTH sides (e.g. every pair of one colour believed to be
+  /// clutter): they count neither as compared nor as missing.
+  void match_k(const PoseIdentifier& q, int k, std::vector<PoseMatch>& out, uint64_t ignore = 0) const;
   size_t size() const { return n_; }
   int num_pairs() const { return pairs_; }
 
  private:
-  template <bool kAvx2>
-  void scan(const PoseIdentifier& q, float* dist) const;
+  /// Fills the per-entry distances (dist_) and returns a pointer to them.
+  const float* distances(const PoseIdentifier& q, uint64_t ignore = 0) const;
   size_t n_ = 0, stride_ = 0;
   int pairs_ = 0;
   std::vector<float> angles_;     ///< [pair][stride_], NaN = missing

@@ -1,0 +1,140 @@
+#pragma once
+// `handsight run glove`: seed 000's coloured-glove pose controller.
+//   frame -> colour blobs (LUT + one-pass labelling, background mask) -> identifier (pairwise
+//   angles) -> library match (symmetric mean squared angle difference) -> placement (hand
+//   centre, scale, in-plane angle) -> Pose / Warning events + the seed's "i j angle" block.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "handsight/blobs/color_blobs.hpp"
+#include "handsight/core/app.hpp"
+#include "handsight/core/config.hpp"
+#include "handsight/core/source.hpp"
+#include "handsight/recognise/pose_identifier.hpp"
+#include "handsight/recognise/pose_library.hpp"
+#include "handsight/segment/palette.hpp"
+
+namespace handsight {
+
+/// `run glove` app spec (registered in src/apps/registry.cpp).
+AppSpec glove_app_spec();
+
+inline constexpr char kDefaultGlovePalette[] = "config/glove/sim_palette.yaml";
+inline constexpr char kDefaultGloveLibrary[] = "config/glove/sim_library.yaml";
+
+/// Resolves a path given relative to the source tree when it does not exist as given
+/// (so `handsight run glove` works from any folder).
+std::string glove_resolve_path(const std::string& path);
+
+/// The palette file at `path`; when it is the default and does not exist, a palette made
+/// from the simulator's glove colours (sim/glove.hpp). Throws InputError otherwise.
+Palette load_glove_palette(const std::string& path);
+
+/// A palette made from the simulator's painted colours: hue of the paint, hue std 6 deg,
+/// saturation/value floors well below the paint (shading, drift).
+Palette palette_from_sim_glove();
+
+struct GloveTrackerOptions {
+  int min_area = 50;              ///< seed: < 50 px = missing
+  int min_colors = 3;             ///< fewer visible colours = no glove in view
+  /// Frames learned as background at start (0 = off): static glove-coloured clutter is
+  /// masked, cells that change or move (motion gating) stay open (segment/background.hpp).
+  int background_frames = 30;
+  bool robust_placement = true;
+  /// Which component stands for a colour: "largest" (the seed's rule) or "glove" (the
+  /// largest after weighting each component by how much white glove cloth rings it, so a
+  /// patch on the glove beats a bigger patch of the same colour in the background).
+  std::string select = "glove";
+  int rerank = 8;                 ///< re-rank the k best by centroid-layout residual (0 = off)
+  double rerank_weight = 8.0;     ///< weight of (fit RMS / hand spread)^2 against the angle distance
+  /// Also match with each colour left out in turn (a patch lost in same-coloured background
+  /// or replaced by clutter), at this extra cost; < 0 = off.
+  double outlier_penalty = 0.05;
+};
+
+/// What the per-frame path found in one frame.
+struct GloveResult {
+  std::vector<ColorBlob> blobs;   ///< largest component per colour
+  PoseIdentifier identifier;
+  PoseMatch match;                ///< best library entry
+  PoseMatch runner_up;            ///< best entry of another pose
+  HandPlacement placement;
+  bool visible = false;           ///< >= min_colors colours seen
+  bool at_edge = false;           ///< a glove blob touches the image border
+  bool learning = false;          ///< still learning the background (no match this frame)
+};
+
+/// The whole per-frame path without events or drawing — shared by the app, `eval glove`
+/// and `bench glove`. No allocation per frame once warmed up (except the background model's
+/// first frames).
+class GloveTracker {
+ public:
+  GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOptions opt = {});
+  ~GloveTracker();
+  GloveTracker(GloveTracker&&) noexcept;
+  void process(const cv::Mat& bgr, GloveResult& r);
+  const Palette& palette() const { return palette_; }
+  const PoseLibrary& library() const { return library_; }
+  const GloveTrackerOptions& options() const { return opt_; }
+  /// Observations (centroid, area) for the identifier from a blob list.
+  static void observations(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs);
+
+ private:
+  struct Background;
+  Palette palette_;
+  PoseLibrary library_;
+  GloveTrackerOptions opt_;
+  std::unique_ptr<ColorLut> lut_;
+  std::unique_ptr<ColorBlobExtractor> extractor_;
+  PoseIndex index_;
+  std::vector<ColorObservation> obs_;
+  cv::Mat classes_;
+  std::vector<ColorBlob> components_;
+  std::vector<PoseMatch> top_, top_drop_;
+  void select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out);
+  std::unique_ptr<Background> background_;
+  int64_t frames_ = 0;
+};
+
+/// Builds the tracker from app config keys (palette, library, min_area, min_colors,
+/// background_frames). Throws InputError for bad files / colour mismatches.
+GloveTracker make_glove_tracker(const Config& c);
+
+/// Draws the annotated picture: centroids + colour names, hand centre, pose, and a small
+/// picture of the matched library entry's centroid layout.
+void draw_glove_annotation(const cv::Mat& bgr, const GloveResult& r, const GloveTracker& t, cv::Mat& out);
+
+// ----------------------------------------------------------------------------- library capture
+
+/// The identifier of what a source shows, averaged over `frames` frames (seed §3.4: "the
+/// developer ... holds her hand in front of the camera, and presses the capture button"):
+/// per pair the circular mean of the angles seen in at least half of the frames; per colour
+/// the mean centroid. Hand centre and scale come from the frames' simulator truth when they
+/// carry it, otherwise the centroid mean and 1. Throws InputError when the glove (>= 2
+/// colours) is never seen, SourceError when the source fails.
+/// `truth_centroids`: take the per-colour centroids and pixel counts from the frames'
+/// simulator truth (the rendered patches, i.e. a perfect capture on a plain backdrop)
+/// instead of the colour blobs; frames without truth fall back to the blobs.
+PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, const std::string& pose,
+                                       cv::Vec3d rotation, int frames, int min_area = 50,
+                                       bool truth_centroids = false);
+
+struct SimLibraryOptions {
+  std::vector<std::string> poses;      ///< empty = the sim:glove stream's poses (glove_default_poses)
+  std::vector<cv::Vec3d> rotations;    ///< empty = sim glove_rotation_set()
+  uint64_t seed = 1000;                ///< render seed (the eval stream uses others)
+  int frames_per_entry = 3;
+  int samples = 1;                     ///< separate renders (seed -> subject, place) per pose x rotation
+  bool truth_centroids = true;         ///< see capture_library_entry
+  std::string extra_options;           ///< appended to each sim:glove string ("k=v&k=v")
+  bool progress = false;
+};
+/// Renders every pose x rotation with sim:glove and captures one entry each.
+PoseLibrary build_sim_library(const Palette& palette, const SimLibraryOptions& opt);
+
+/// The sim:glove source string for one library entry.
+std::string sim_glove_entry_source(const std::string& pose, cv::Vec3d rotation, uint64_t seed, int frames,
+                                   const std::string& extra_options);
+
+}  // namespace handsight

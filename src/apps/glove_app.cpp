@@ -1,0 +1,457 @@
+// `handsight run glove` (seed 000): the coloured-glove pose controller as an app.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <atomic>
+#include <mutex>
+
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/apps/glove.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/core/log.hpp"
+#include "handsight/core/stats.hpp"
+#include "handsight/haptics/effects.hpp"
+#include "handsight/io/tcp_control.hpp"
+#include "handsight/io/tcp_server.hpp"
+#include "handsight/segment/background.hpp"
+#include "handsight/sim/glove.hpp"
+
+namespace fs = std::filesystem;
+
+namespace handsight {
+
+// ----------------------------------------------------------------------------- helpers
+
+std::string glove_resolve_path(const std::string& path) {
+  if (path.empty() || fs::exists(path) || fs::path(path).is_absolute()) return path;
+  const fs::path in_tree = fs::path(HANDSIGHT_SOURCE_DIR) / path;
+  return fs::exists(in_tree) ? in_tree.string() : path;
+}
+
+Palette palette_from_sim_glove() {
+  Palette p;
+  for (const auto& g : sim::default_glove_palette()) {
+    double h, s, v;
+    bgr_to_hsv(g.bgr[0], g.bgr[1], g.bgr[2], h, s, v);
+    PaletteColor c;
+    c.name = g.name;
+    c.hue_mean = h;
+    c.hue_std = 6.0;
+    c.sat_min = std::max(0.2, 0.45 * s);
+    c.sat_max = 1.0;
+    c.val_min = std::max(0.12, 0.3 * v);
+    c.val_max = 1.0;
+    p.colors.push_back(c);
+  }
+  p.hue_sigmas = 2.5;
+  return p;
+}
+
+Palette load_glove_palette(const std::string& path) {
+  const std::string resolved = glove_resolve_path(path);
+  if (!fs::exists(resolved) && path == kDefaultGlovePalette) {
+    spdlog::warn("glove: {} not found, using the simulator's glove colours", path);
+    return palette_from_sim_glove();
+  }
+  return Palette::load(resolved);
+}
+
+// ----------------------------------------------------------------------------- tracker
+
+struct GloveTracker::Background {
+  BackgroundModel model;
+  Background(const ColorLut& lut, const BackgroundConfig& c) : model(lut, c) {}
+};
+
+GloveTracker::GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOptions opt)
+    : palette_(std::move(palette)), library_(std::move(library)), opt_(opt) {
+  palette_.validate("glove palette");
+  std::vector<std::string> names;
+  for (const auto& c : palette_.colors) names.push_back(c.name);
+  if (library_.color_names != names) {
+    std::string a, b;
+    for (const auto& n : names) a += (a.empty() ? "" : ",") + n;
+    for (const auto& n : library_.color_names) b += (b.empty() ? "" : ",") + n;
+    throw InputError("glove: the library's colours (" + b + ") are not the palette's (" + a +
+                     "); rebuild the library with this palette");
+  }
+  if (library_.entries.empty()) throw InputError("glove: the pose library has no entries");
+  lut_ = std::make_unique<ColorLut>(palette_);
+  extractor_ = std::make_unique<ColorBlobExtractor>(*lut_, ColorBlobsConfig{opt_.min_area});
+  index_.build(library_);
+  if (opt_.background_frames > 0) {
+    BackgroundConfig bc;
+    bc.learn_frames = opt_.background_frames;
+    bc.validate();
+    background_ = std::make_unique<Background>(*lut_, bc);
+  }
+}
+
+GloveTracker::~GloveTracker() = default;
+GloveTracker::GloveTracker(GloveTracker&&) noexcept = default;
+
+void GloveTracker::observations(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs) {
+  obs.resize(blobs.size());
+  for (size_t i = 0; i < blobs.size(); ++i) obs[i] = {blobs[i].centroid, blobs[i].area};
+}
+
+void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("glove: needs 8-bit colour frames");
+  ++frames_;
+  r.learning = false;
+  if (background_) {
+    // Seed §4.2's first remedy: static glove-coloured clutter learned at start is masked out
+    // (the model re-opens cells the glove moves over). While learning the mask is all open.
+    background_->model.update(bgr);
+    r.learning = background_->model.learning();
+  }
+  if (opt_.select == "glove") {
+    lut_->classify_image(bgr, classes_);
+    if (background_) classes_.setTo(0, background_->model.mask() == 0);
+    select_glove_components(bgr, r.blobs);
+  } else if (background_) {
+    extractor_->process(bgr, r.blobs, background_->model.mask());
+  } else {
+    extractor_->process(bgr, r.blobs);
+  }
+  r.blobs.resize(palette_.colors.size());
+  observations(r.blobs, obs_);
+  compute_identifier(obs_, opt_.min_area, r.identifier);
+  r.at_edge = false;
+  for (size_t c = 0; c < r.blobs.size(); ++c)
+    if (r.identifier.color_present[c] && r.blobs[c].touches_edge) r.at_edge = true;
+  r.visible = r.identifier.colors_present() >= opt_.min_colors;
+  r.match = {};
+  r.runner_up = {};
+  r.placement = {};
+  if (!r.visible) return;
+  r.match = index_.match(r.identifier, &r.runner_up);
+  const int k_best = std::max(1, opt_.rerank);
+  index_.match_k(r.identifier, k_best, top_);
+  if (opt_.outlier_penalty >= 0 && r.identifier.colors_present() > opt_.min_colors) {
+    // One colour may be wrong: match again without each present colour (its pairs ignored on
+    // both sides) and let those candidates compete at a small extra cost.
+    const int n = r.identifier.num_colors;
+    for (int drop = 0; drop < n; ++drop) {
+      if (!r.identifier.color_present[drop]) continue;
+      uint64_t ignore = 0;
+      for (int j = 0; j < n; ++j)
+        if (j != drop) ignore |= uint64_t{1} << PoseIdentifier::pair_index(std::min(j, drop), std::max(j, drop), n);
+      index_.match_k(r.identifier, k_best, top_drop_, ignore);
+      for (auto m : top_drop_) {
+        m.distance += opt_.outlier_penalty;
+        auto it = std::find_if(top_.begin(), top_.end(), [&](const PoseMatch& x) { return x.entry == m.entry; });
+        if (it == top_.end())
+          top_.push_back(m);
+        else if (m.distance < it->distance)
+          *it = m;
+      }
+    }
+    std::sort(top_.begin(), top_.end(), [](const PoseMatch& a, const PoseMatch& b) { return a.distance < b.distance; });
+    if (static_cast<int>(top_.size()) > k_best) top_.resize(k_best);
+    if (!top_.empty()) r.match = top_.front();
+  }
+  if (opt_.rerank > 1 && r.match.valid()) {
+    // Angles alone ignore distances: re-rank the k best by how well each entry's centroid
+    // layout maps onto the observed one (similarity-fit RMS over the observed spread).
+    cv::Point2d m{0, 0};
+    int n = 0;
+    for (int c = 0; c < r.identifier.num_colors; ++c)
+      if (r.identifier.color_present[c]) m += r.identifier.centroids[c], ++n;
+    m *= 1.0 / n;
+    double spread = 0;
+    for (int c = 0; c < r.identifier.num_colors; ++c)
+      if (r.identifier.color_present[c]) spread += (r.identifier.centroids[c] - m).dot(r.identifier.centroids[c] - m);
+    spread = std::sqrt(spread / n) + 1e-9;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& cand : top_) {
+      const HandPlacement h = place_hand(library_.entries[cand.entry], r.identifier, false);
+      const double rel = h.rms_px / spread, score = cand.distance + opt_.rerank_weight * rel * rel;
+      if (score < best) best = score, r.match = cand;
+    }
+  }
+  if (r.match.valid()) r.placement = place_hand(library_.entries[r.match.entry], r.identifier, opt_.robust_placement);
+}
+
+void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out) {
+  extractor_->label_all(classes_, components_);
+  const int n = static_cast<int>(palette_.colors.size());
+  out.assign(n, ColorBlob{});
+  std::vector<double> best(n, -1.0);
+  const int W = bgr.cols, H = bgr.rows;
+  for (const auto& comp : components_) {
+    if (comp.area < opt_.min_area || comp.color < 0 || comp.color >= n) continue;
+    // White-glove ring: sample the border of the bbox grown by 3 px, every 2 px.
+    const cv::Rect g = cv::Rect(comp.bbox.x - 3, comp.bbox.y - 3, comp.bbox.width + 6, comp.bbox.height + 6) &
+                       cv::Rect(0, 0, W, H);
+    int samples = 0, white = 0;
+    auto test = [&](int x, int y) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      const int mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
+      ++samples;
+      white += mx > 110 && (mx - mn) * 4 < mx;  // bright, saturation < 0.25
+    };
+    for (int x = g.x; x < g.x + g.width; x += 2) test(x, g.y), test(x, g.y + g.height - 1);
+    for (int y = g.y; y < g.y + g.height; y += 2) test(g.x, y), test(g.x + g.width - 1, y);
+    const double frac = samples ? static_cast<double>(white) / samples : 0.0;
+    const double score = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
+    if (score > best[comp.color]) best[comp.color] = score, out[comp.color] = comp;
+  }
+}
+
+GloveTracker make_glove_tracker(const Config& c) {
+  Palette palette = load_glove_palette(c.get("palette", kDefaultGlovePalette));
+  const std::string lib_path = glove_resolve_path(c.get("library", kDefaultGloveLibrary));
+  if (!fs::exists(lib_path))
+    throw InputError("glove: pose library '" + lib_path +
+                     "' does not exist (make one with `handsight glove library build --library " + lib_path + "`)");
+  PoseLibrary library = PoseLibrary::load(lib_path);
+  GloveTrackerOptions o;
+  o.min_area = c.get("min_area", o.min_area);
+  o.min_colors = c.get("min_colors", o.min_colors);
+  o.background_frames = c.get("background_frames", o.background_frames);
+  o.robust_placement = c.get("robust_placement", o.robust_placement);
+  o.select = c.get("select", o.select);
+  if (o.select != "glove" && o.select != "largest")
+    throw InputError("glove: select must be 'glove' or 'largest', got '" + o.select + "'");
+  o.rerank = c.get("rerank", o.rerank);
+  o.rerank_weight = c.get("rerank_weight", o.rerank_weight);
+  o.outlier_penalty = c.get("outlier_penalty", o.outlier_penalty);
+  if (o.background_frames < 0) throw InputError("glove: background_frames must be >= 0 (0 = off)");
+  if (o.min_area < 1) throw InputError("glove: min_area must be >= 1");
+  if (o.min_colors < 2) throw InputError("glove: min_colors must be >= 2 (angles need two colours)");
+  return GloveTracker(std::move(palette), std::move(library), o);
+}
+
+// ----------------------------------------------------------------------------- drawing
+
+void draw_glove_annotation(const cv::Mat& bgr, const GloveResult& r, const GloveTracker& t, cv::Mat& out) {
+  bgr.copyTo(out);
+  const auto& pal = t.palette();
+  auto paint = [&](int c) {
+    // A saturated BGR for the colour's hue.
+    cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(pal.colors[c].hue_mean / 2, 255, 230)), rgb;
+    cv::cvtColor(hsv, rgb, cv::COLOR_HSV2BGR);
+    const auto v = rgb.at<cv::Vec3b>(0, 0);
+    return cv::Scalar(v[0], v[1], v[2]);
+  };
+  for (size_t c = 0; c < r.blobs.size(); ++c) {
+    if (!r.identifier.color_present[c]) continue;
+    const cv::Point p(cvRound(r.blobs[c].centroid.x), cvRound(r.blobs[c].centroid.y));
+    cv::circle(out, p, 6, {0, 0, 0}, 3, cv::LINE_AA);
+    cv::circle(out, p, 6, paint(static_cast<int>(c)), 2, cv::LINE_AA);
+    cv::putText(out, pal.colors[c].name, p + cv::Point(8, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 2, cv::LINE_AA);
+    cv::putText(out, pal.colors[c].name, p + cv::Point(8, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, {255, 255, 255}, 1,
+                cv::LINE_AA);
+  }
+  std::string text = r.learning ? "learning background" : (r.visible ? "" : "no glove");
+  if (r.match.valid()) {
+    const auto& e = t.library().entries[r.match.entry];
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%s  rot %.0f,%.0f,%.0f  d=%.3f  scale %.2f  angle %.1f", e.pose.c_str(),
+                  e.rotation[0], e.rotation[1], e.rotation[2], r.match.distance, r.placement.scale,
+                  r.placement.angle_deg);
+    text = buf;
+    if (r.placement.valid) {
+      const cv::Point c(cvRound(r.placement.center.x), cvRound(r.placement.center.y));
+      cv::drawMarker(out, c, {0, 0, 0}, cv::MARKER_CROSS, 22, 4);
+      cv::drawMarker(out, c, {0, 255, 255}, cv::MARKER_CROSS, 20, 2);
+    }
+    // The matched entry's centroid layout, in a 120x120 box in the top-right corner.
+    const int box = 120, x0 = out.cols - box - 8, y0 = 8;
+    if (x0 > 0 && out.rows > box + 16) {
+      cv::Rect roi(x0, y0, box, box);
+      cv::Mat sub = out(roi);
+      sub = sub * 0.35;
+      cv::rectangle(out, roi, {255, 255, 255}, 1);
+      double minx = 1e9, miny = 1e9, maxx = -1e9, maxy = -1e9;
+      for (size_t c = 0; c < e.centroids.size(); ++c)
+        if (e.color_present[c])
+          minx = std::min(minx, e.centroids[c].x), maxx = std::max(maxx, e.centroids[c].x),
+          miny = std::min(miny, e.centroids[c].y), maxy = std::max(maxy, e.centroids[c].y);
+      const double span = std::max({maxx - minx, maxy - miny, 1.0});
+      const double s = (box - 24) / span;
+      for (size_t c = 0; c < e.centroids.size(); ++c) {
+        if (!e.color_present[c]) continue;
+        const cv::Point p(x0 + 12 + cvRound((e.centroids[c].x - minx) * s), y0 + 12 + cvRound((e.centroids[c].y - miny) * s));
+        cv::circle(out, p, 5, paint(static_cast<int>(c)), cv::FILLED, cv::LINE_AA);
+      }
+      cv::putText(out, "library", {x0 + 4, y0 + box - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.35, {255, 255, 255}, 1,
+                  cv::LINE_AA);
+    }
+  }
+  if (r.at_edge) text += "  [at edge]";
+  cv::putText(out, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 3, cv::LINE_AA);
+  cv::putText(out, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {255, 255, 255}, 1, cv::LINE_AA);
+}
+
+// ----------------------------------------------------------------------------- the app
+
+namespace {
+
+nlohmann::json identifier_json(const PoseIdentifier& id) {
+  nlohmann::json a = nlohmann::json::array();
+  for (size_t p = 0; p < id.angles.size(); ++p)
+    a.push_back(id.has_pair(static_cast<int>(p)) ? nlohmann::json(std::round(id.angles[p] * 1e5) / 1e5)
+                                                 : nlohmann::json(nullptr));
+  return a;
+}
+
+/// A state that must hold for `frames` consecutive frames before it is reported.
+struct Debounced {
+  int frames = 3;
+  bool state = false;
+  int run = 0;
+  /// Returns true when the reported state flips to true this frame.
+  bool update(bool now) {
+    if (now == state) {
+      run = 0;
+      return false;
+    }
+    if (++run < frames) return false;
+    state = now;
+    run = 0;
+    return state;
+  }
+};
+
+class GloveApp final : public App {
+ public:
+  explicit GloveApp(const Config& c) : tracker_(make_glove_tracker(c)) {
+    const int debounce = c.get("warning_frames", 3);
+    if (debounce < 1) throw InputError("glove: warning_frames must be >= 1");
+    left_.frames = edge_.frames = debounce;
+    annotate_ = c.get("annotate", true);
+    // Seed §3.6: "a dedicated haptic control channel should be used to drive the haptics".
+    // A game sends {"haptic":"heartbeat",...} back on the events connection (tcp sinks opened
+    // after this app) or on haptic_port; each command gets a one-line JSON ack.
+    player_ = haptics::open_haptic_player(c.get("haptics", "none"));
+    set_tcp_control_handler([this](const std::string& line) { return handle_control(line); });
+    const int port = c.get("haptic_port", 0);
+    if (port < 0 || port > 65535) throw InputError("glove: haptic_port must be 0 (off) or 1-65535");
+    if (port > 0)
+      control_server_ = std::make_unique<TcpServer>(
+          TcpServer::Options{"127.0.0.1", static_cast<unsigned short>(port)},
+          [this](int client, const std::string& line) {
+            const std::string reply = handle_control(line);
+            if (!reply.empty() && control_server_) control_server_->send_to(client, reply);
+          });
+  }
+  ~GloveApp() override {
+    set_tcp_control_handler({});
+    if (control_server_) control_server_->stop();
+  }
+
+  /// One control-channel line -> its ack (thread: the TCP server's).
+  std::string handle_control(const std::string& line) {
+    nlohmann::json ack = {{"ack", "haptic"}};
+    try {
+      const haptics::Effect e = haptics::parse_haptic_command(line);
+      std::lock_guard<std::mutex> lock(haptic_mutex_);
+      player_->play(e);
+      ++haptic_played_;
+      ack["ok"] = true;
+      ack["effect"] = haptics::kind_name(e.kind);
+      ack["duration"] = e.duration;
+      ack["player"] = player_->describe();
+    } catch (const Error& ex) {
+      ack["ok"] = false;
+      ack["error"] = ex.what();
+    }
+    return ack.dump();
+  }
+
+  void process(const Frame& f, AppOutput& out) override {
+    if (f.color.empty()) throw InputError("glove: needs colour frames (got a frame without a colour image)");
+    tracker_.process(f.color, r_);
+    ++frames_;
+    identifier_text_lines(r_.identifier, out.text_lines);
+    if (r_.match.valid()) {
+      const auto& e = tracker_.library().entries[r_.match.entry];
+      Event ev = Event::make(EventType::Pose, "glove", f.index, f.timestamp);
+      ev.label = e.pose;
+      ev.score = r_.match.distance;
+      if (r_.placement.valid) ev.image = r_.placement.center;
+      ev.data = {{"rotation", {e.rotation[0], e.rotation[1], e.rotation[2]}},
+                 {"scale", r_.placement.scale},
+                 {"angle", r_.placement.angle_deg},
+                 {"entry", r_.match.entry},
+                 {"colors", r_.identifier.colors_present()},
+                 {"margin", r_.runner_up.valid() ? r_.runner_up.distance - r_.match.distance : 0.0},
+                 {"identifier", identifier_json(r_.identifier)}};
+      if (r_.at_edge) ev.data["at_edge"] = true;
+      out.events.push_back(std::move(ev));
+    }
+    // Seed §4.2: tell the user when the hand leaves the field of view or reaches its edge.
+    const bool seen_before = seen_;
+    seen_ = seen_ || r_.visible;
+    if (seen_before && left_.update(!r_.visible)) warn(f, "glove_left_frame", out);
+    if (edge_.update(r_.at_edge && r_.visible)) warn(f, "glove_at_edge", out);
+    if (annotate_) draw_glove_annotation(f.color, r_, tracker_, out.annotated);
+    score_against_truth(f);
+  }
+
+  nlohmann::json summary() const override {
+    nlohmann::json j = {{"frames", frames_}, {"warnings", warnings_}, {"haptic_effects", haptic_played_.load()}};
+    if (scored_ > 0) {
+      j["frames_scored"] = scored_;
+      j["top1_accuracy"] = static_cast<double>(correct_) / scored_;
+      j["rotation_accuracy"] = static_cast<double>(correct_rotation_) / scored_;
+      j["position_error_px"] = median(position_errors_);
+    }
+    return j;
+  }
+
+  GloveTracker& tracker() { return tracker_; }
+
+ private:
+  void warn(const Frame& f, const char* label, AppOutput& out) {
+    Event w = Event::make(EventType::Warning, "glove", f.index, f.timestamp);
+    w.label = label;
+    if (r_.placement.valid) w.image = r_.placement.center;
+    out.events.push_back(std::move(w));
+    ++warnings_;
+  }
+  void score_against_truth(const Frame& f) {
+    const auto& t = f.truth;
+    if (!t.is_object() || !t.contains("pose")) return;
+    if (t.value("transition", false) || !t.value("in_frame", true)) return;
+    ++scored_;
+    if (!r_.match.valid()) return;
+    const auto& e = tracker_.library().entries[r_.match.entry];
+    if (e.pose == t.value("pose", std::string())) {
+      ++correct_;
+      if (t.contains("rotation") && t["rotation"].is_array() && t["rotation"].size() == 3) {
+        bool same = true;
+        for (int k = 0; k < 3; ++k) same = same && std::abs(t["rotation"][k].get<double>() - e.rotation[k]) < 1e-6;
+        correct_rotation_ += same;
+      }
+    }
+    if (r_.placement.valid && t.contains("hand") && t["hand"].contains("center")) {
+      const auto& c = t["hand"]["center"];
+      position_errors_.push_back(std::hypot(r_.placement.center.x - c[0].get<double>(),
+                                            r_.placement.center.y - c[1].get<double>()));
+    }
+  }
+
+  GloveTracker tracker_;
+  GloveResult r_;
+  Debounced left_, edge_;
+  bool seen_ = false, annotate_ = true;
+  int64_t frames_ = 0, warnings_ = 0, scored_ = 0, correct_ = 0, correct_rotation_ = 0;
+  std::vector<double> position_errors_;
+  std::unique_ptr<haptics::HapticPlayer> player_;
+  std::mutex haptic_mutex_;
+  std::atomic<int64_t> haptic_played_{0};
+  std::unique_ptr<TcpServer> control_server_;
+};
+
+}  // namespace
+
+AppSpec glove_app_spec() {
+  return {"glove", "coloured-glove hand pose controller (seed 000)", "sim:glove", 300,
+          [](const Config& c) -> std::unique_ptr<App> { return std::make_unique<GloveApp>(c); }};
+}
+
+}  // namespace handsight

@@ -1,0 +1,268 @@
+// The glove app end to end: tracker on drawn frames (exact oracle), on sim:glove frames,
+// bad files, `handsight run glove --events tcp:PORT` read by a client socket with a haptic
+// command answered on the same connection, and the library CLI round trip.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/apps/glove.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/core/source.hpp"
+#include "handsight/sim/glove.hpp"
+
+using namespace handsight;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  auto d = fs::temp_directory_path() / ("handsight_glove_" + name + "_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+/// A white "glove" blob on a grey background with one disc per palette colour at `pts`.
+cv::Mat draw_glove(const std::vector<cv::Point2d>& pts, const std::vector<bool>& shown) {
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
+  cv::Point2d c{0, 0};
+  for (const auto& p : pts) c += p;
+  c *= 1.0 / pts.size();
+  cv::circle(img, c, 150, cv::Scalar(235, 235, 235), cv::FILLED);
+  const auto& pal = sim::default_glove_palette();
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (shown[i]) cv::circle(img, pts[i], 11, cv::Scalar(pal[i].bgr[0], pal[i].bgr[1], pal[i].bgr[2]), cv::FILLED);
+  return img;
+}
+
+std::vector<cv::Point2d> layout(int variant) {
+  // Distinct layouts ("poses") of the 8 patches around the centre (320, 240).
+  std::vector<cv::Point2d> p;
+  for (int i = 0; i < 8; ++i) {
+    const double a = i * 2 * M_PI / 8 + variant * 0.35 * (i % 3), r = 60 + 15 * ((i + variant) % 4);
+    p.emplace_back(320 + r * std::cos(a), 240 + r * std::sin(a));
+  }
+  return p;
+}
+
+std::vector<cv::Point2d> transformed(const std::vector<cv::Point2d>& p, double s, double deg, cv::Point2d t) {
+  const double th = deg * M_PI / 180;
+  std::vector<cv::Point2d> out;
+  for (const auto& q : p) {
+    const cv::Point2d d = q - cv::Point2d(320, 240);
+    out.emplace_back(320 + s * (std::cos(th) * d.x - std::sin(th) * d.y) + t.x,
+                     240 + s * (std::sin(th) * d.x + std::cos(th) * d.y) + t.y);
+  }
+  return out;
+}
+
+PoseLibrary drawn_library(const Palette& pal, GloveTrackerOptions o) {
+  // Library entries captured (through the real blob path) from drawn frames of 4 layouts.
+  PoseLibrary lib;
+  for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
+  ColorLut lut(pal);
+  ColorBlobExtractor ex(lut, ColorBlobsConfig{o.min_area});
+  std::vector<ColorBlob> blobs;
+  std::vector<ColorObservation> obs;
+  PoseIdentifier id;
+  for (int v = 0; v < 4; ++v) {
+    ex.process(draw_glove(layout(v), std::vector<bool>(8, true)), blobs);
+    GloveTracker::observations(blobs, obs);
+    compute_identifier(obs, o.min_area, id);
+    const cv::Point2d center(320, 240);
+    lib.add(PoseLibraryEntry::from_identifier(id, "layout" + std::to_string(v), {0, 0, 0}, &center));
+  }
+  return lib;
+}
+
+}  // namespace
+
+TEST(GloveTracker, DrawnFramesGiveTheirLayoutCentreScaleAndAngle) {
+  const Palette pal = palette_from_sim_glove();
+  GloveTrackerOptions o;
+  o.background_frames = 0;
+  GloveTracker tracker(pal, drawn_library(pal, o), o);
+  GloveResult r;
+  for (int v = 0; v < 4; ++v) {
+    // Moved, shrunk and slightly rolled; one patch hidden.
+    std::vector<bool> shown(8, true);
+    shown[(v + 3) % 8] = false;
+    const auto pts = transformed(layout(v), 0.8, 4.0, {-40, 25});
+    tracker.process(draw_glove(pts, shown), r);
+    ASSERT_TRUE(r.match.valid());
+    EXPECT_EQ(tracker.library().entries[r.match.entry].pose, "layout" + std::to_string(v));
+    EXPECT_EQ(r.identifier.colors_present(), 7);
+    ASSERT_TRUE(r.placement.valid);
+    EXPECT_NEAR(r.placement.center.x, 320 - 40, 1.0);
+    EXPECT_NEAR(r.placement.center.y, 240 + 25, 1.0);
+    EXPECT_NEAR(r.placement.scale, 0.8, 0.02);
+    EXPECT_NEAR(r.placement.angle_deg, 4.0, 0.5);
+  }
+}
+
+TEST(GloveTracker, NoGloveAndEdgeAreReported) {
+  const Palette pal = palette_from_sim_glove();
+  GloveTrackerOptions o;
+  o.background_frames = 0;
+  GloveTracker tracker(pal, drawn_library(pal, o), o);
+  GloveResult r;
+  tracker.process(cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 90, 90)), r);
+  EXPECT_FALSE(r.visible);
+  EXPECT_FALSE(r.match.valid());
+  tracker.process(draw_glove(transformed(layout(0), 1.0, 0, {-262, 0}), std::vector<bool>(8, true)), r);
+  EXPECT_TRUE(r.at_edge);
+}
+
+TEST(GloveTracker, PaletteAndLibraryColoursMustAgree) {
+  const Palette pal = palette_from_sim_glove();
+  PoseLibrary lib = drawn_library(pal, {});
+  lib.color_names[0] = "crimson";
+  EXPECT_THROW(GloveTracker(pal, lib, {}), InputError);
+}
+
+TEST(GloveTracker, BadConfigFilesAreInputErrors) {
+  const auto dir = temp_dir("badcfg");
+  Config c;
+  c.set_override("library", (dir / "nope.yaml").string());
+  EXPECT_THROW(make_glove_tracker(c), InputError);
+  std::ofstream(dir / "bad.yaml") << "%YAML:1.0\n---\nformat: handsight-glove-library\ncolors: [a]\n";
+  c.set_override("library", (dir / "bad.yaml").string());
+  EXPECT_THROW(make_glove_tracker(c), InputError);
+  std::ofstream(dir / "badpal.yaml") << "this is : not [ a palette\n";
+  c.set_override("library", kDefaultGloveLibrary);
+  c.set_override("palette", (dir / "badpal.yaml").string());
+  EXPECT_THROW(make_glove_tracker(c), InputError);
+  fs::remove_all(dir);
+}
+
+TEST(GloveTracker, SimFramesOfACleanStaticPoseGiveTheTruthPose) {
+  // The committed sim library (other seeds and subjects) on a plain-lit static pose; the
+  // backdrop photo is still there. Majority vote over 6 frames.
+  Config c;
+  c.set_override("background_frames", "0");
+  GloveTracker tracker = make_glove_tracker(c);
+  auto src = open_source("sim:glove?pose=point&frames=6&clutter=0&drift=0&noise=0&seed=7");
+  Frame f;
+  GloveResult r;
+  int right = 0, n = 0;
+  while (src->read(f)) {
+    tracker.process(f.color, r);
+    ++n;
+    right += r.match.valid() && tracker.library().entries[r.match.entry].pose == f.truth["pose"].get<std::string>();
+    if (r.placement.valid) {
+      const cv::Point2d t(f.truth["hand"]["center"][0].get<double>(), f.truth["hand"]["center"][1].get<double>());
+      EXPECT_LT(cv::norm(r.placement.center - t), 25.0);
+    }
+  }
+  EXPECT_EQ(n, 6);
+  EXPECT_GE(right, 4);
+}
+
+// ----------------------------------------------------------------------------- CLI
+
+namespace {
+int free_port() {
+  const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  ::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t len = sizeof a;
+  ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
+  const int port = ntohs(a.sin_port);
+  ::close(s);
+  return port;
+}
+int run_cli(const std::string& args) { return std::system((std::string(HANDSIGHT_CLI) + " " + args).c_str()); }
+}  // namespace
+
+TEST(GloveCli, RunStreamsTextBlocksAndPosesOverTcpAndAcksHaptics) {
+  const int port = free_port();
+  const auto dir = temp_dir("tcp");
+  const std::string cmd = std::string(HANDSIGHT_CLI) + " run glove --source 'sim:glove?frames=120' --events tcp:" +
+                          std::to_string(port) + " -q --set haptics=wav:" + (dir / "haptics").string() + " > " +
+                          (dir / "log.txt").string() + " 2>&1";
+  std::thread runner([&] { std::system(cmd.c_str()); });
+  int s = -1;
+  for (int tries = 0; tries < 400 && s < 0; ++tries) {
+    s = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = htons(static_cast<uint16_t>(port));
+    if (::connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+      ::close(s);
+      s = -1;
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    }
+  }
+  ASSERT_GE(s, 0) << "could not connect to the glove app on port " << port;
+  const std::string command = "{\"haptic\":\"heartbeat\",\"duration\":0.25}\n";
+  ASSERT_EQ(::send(s, command.data(), command.size(), 0), static_cast<ssize_t>(command.size()));
+  std::string all;
+  char buf[65536];
+  ssize_t got;
+  while ((got = ::recv(s, buf, sizeof buf, 0)) > 0) all.append(buf, static_cast<size_t>(got));
+  ::close(s);
+  runner.join();
+  int text_lines = 0, poses = 0, blocks = 0, acks = 0;
+  size_t a = 0;
+  while (a < all.size()) {
+    size_t b = all.find('\n', a);
+    if (b == std::string::npos) b = all.size();
+    const std::string line = all.substr(a, b - a);
+    a = b + 1;
+    if (line.empty()) {
+      ++blocks;
+    } else if (line[0] == '{') {
+      const auto j = nlohmann::json::parse(line);
+      if (j.contains("ack")) {
+        ++acks;
+        EXPECT_TRUE(j["ok"].get<bool>()) << line;
+        EXPECT_EQ(j["effect"], "heartbeat");
+      } else if (j.value("type", "") == "pose") {
+        ++poses;
+        EXPECT_TRUE(j.contains("label") && j.contains("image") && j["data"].contains("rotation"));
+      }
+    } else {
+      int i = -1, k = -1;
+      double ang = 0;
+      ASSERT_EQ(std::sscanf(line.c_str(), "%d %d %lf", &i, &k, &ang), 3) << line;
+      EXPECT_LT(i, k);
+      ++text_lines;
+    }
+  }
+  EXPECT_EQ(acks, 1);
+  EXPECT_GT(poses, 0);
+  EXPECT_GT(text_lines, poses);
+  EXPECT_GT(blocks, 0);
+  EXPECT_TRUE(fs::exists(dir / "haptics" / "haptics.jsonl"));
+  fs::remove_all(dir);
+}
+
+TEST(GloveCli, LibraryAddMergeShow) {
+  const auto dir = temp_dir("cli");
+  const std::string a = (dir / "a.yaml").string(), b = (dir / "b.json").string(), c = (dir / "c.yaml").string();
+  ASSERT_EQ(run_cli("glove library add --pose fist --rotation 0,0,0 --frames 1 --library " + a + " > /dev/null 2>&1"), 0);
+  ASSERT_EQ(run_cli("glove library add --pose point --rotation 0,35,0 --frames 1 --library " + b + " > /dev/null 2>&1"), 0);
+  ASSERT_EQ(run_cli("glove library merge " + a + " " + b + " --out " + c + " > /dev/null 2>&1"), 0);
+  const PoseLibrary lib = PoseLibrary::load(c);
+  ASSERT_EQ(lib.entries.size(), 2u);
+  EXPECT_EQ(lib.entries[0].pose, "fist");
+  EXPECT_EQ(lib.entries[1].rotation[1], 35);
+  EXPECT_EQ(run_cli("glove library show " + c + " > /dev/null 2>&1"), 0);
+  EXPECT_NE(run_cli("glove library show " + (dir / "missing.yaml").string() + " > /dev/null 2>&1"), 0);
+  EXPECT_NE(run_cli("glove library add --pose fist --rotation 1,2 --library " + a + " > /dev/null 2>&1"), 0);
+  fs::remove_all(dir);
+}
