@@ -26,6 +26,7 @@ nlohmann::json ImagingParams::to_json() const {
           {"gain", gain},
           {"noise_sigma", noise_sigma * gain},
           {"optics_blur_sigma", optics_blur_sigma},
+          {"vignetting", vignetting},
           {"jpeg_quality", jpeg_quality}};
 }
 
@@ -42,6 +43,7 @@ ImagingParams drifting_imaging(uint64_t seed, double t, bool drift, bool noise) 
   if (noise) {
     p.noise_sigma = 2.0;
     p.optics_blur_sigma = 0.65;
+    p.vignetting = 0.25;
   }
   return p;
 }
@@ -77,12 +79,26 @@ void Imager::apply(cv::Mat& bgr, const ImagingParams& p, uint64_t frame_seed) {
   }
   const size_t offset = s0 > 0 ? static_cast<size_t>(frame_seed % (noise_.size() - count + 1)) : 0;
   const int8_t* nz = noise_.data() + offset;
+  const bool vig = p.vignetting > 0;
+  if (vig && (vignette_.size() != bgr.size() || vignette_strength_ != p.vignetting)) {
+    // cos^4-like fall-off: linear gain 1 - v * (r / r_corner)^2, gamma-encoded, 8.8 fixed point.
+    vignette_.create(bgr.size(), CV_16UC1);
+    vignette_strength_ = p.vignetting;
+    const double cx = 0.5 * (bgr.cols - 1), cy = 0.5 * (bgr.rows - 1), rc2 = cx * cx + cy * cy;
+    for (int y = 0; y < bgr.rows; ++y)
+      for (int x = 0; x < bgr.cols; ++x) {
+        const double r2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / rc2;
+        vignette_.at<uint16_t>(y, x) = static_cast<uint16_t>(std::lround(256.0 * std::pow(1.0 - p.vignetting * r2, 1 / 2.2)));
+      }
+  }
   size_t i = 0;
   for (int y = 0; y < bgr.rows; ++y) {
     auto* row = bgr.ptr<uint8_t>(y);
+    const uint16_t* vg = vig ? vignette_.ptr<uint16_t>(y) : nullptr;
     for (int x = 0; x < bgr.cols * 3; x += 3) {
       for (int c = 0; c < 3; ++c) {
         int o = lut[c][row[x + c]];
+        if (vig) o = (o * vg[x / 3] + 128) >> 8;
         if (s0 > 0) o += (nz[i + c] * sig[o] + 128) >> 8;
         row[x + c] = static_cast<uint8_t>(std::clamp(o, 0, 255));
       }

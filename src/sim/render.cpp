@@ -291,7 +291,7 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
   for (int p = 0; p < kPartCount; ++p) base[p] = surface(look.base, p);
   auto flatten_palm = [&](Surface& s) {
     s.flatten_axis = cv::Vec3f(static_cast<float>(N[0]), static_cast<float>(N[1]), static_cast<float>(N[2]));
-    s.flatten = 3.0f;
+    s.flatten = 8.0f;
   };
   flatten_palm(base[kPartPalm]);
   base[kPartForearm] = surface(look.bare_forearm ? look.base : look.sleeve, kPartForearm);
@@ -346,6 +346,24 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
           if (p == kPartPalm) flatten_palm(s);
           decals[p].push_back({P, 1e4, N, 0.1, s});
         }
+    // Finger nails: a lighter, shinier oval on the back of each distal phalanx.
+    const cv::Vec3d lateral = hand.finger_axis.cross(N);  // the hand's x axis (flexion axis)
+    for (const auto& c : hand.capsules) {
+      if (c.part < kPartPhalanxBase || (c.part - kPartPhalanxBase) % 3 != 2) continue;
+      const cv::Vec3d a(c.a.x, c.a.y, c.a.z), b(c.b.x, c.b.y, c.b.z);
+      const double len = cv::norm(b - a);
+      if (len < 1e-6) continue;
+      const cv::Vec3d axis = (b - a) / len;
+      cv::Vec3d dorsal = axis.cross(lateral);
+      const double dn = cv::norm(dorsal);
+      if (dn < 1e-6) continue;
+      dorsal /= dn;
+      Surface nail = surface(look.base, c.part);
+      for (int k = 0; k < 3; ++k) nail.bgr[k] = 0.55f * look.base[k] + 0.45f * cv::Vec3f(205, 212, 238)[k];
+      nail.specular = 0.3f;
+      decals[c.part].insert(decals[c.part].begin(),
+                            Decal{b + dorsal * (0.8 * c.radius) - axis * (0.1 * len), 0.75 * c.radius, dorsal, 0.45, nail});
+    }
     if (!look.bare_forearm)  // skin shows between the wrist and the sleeve
       decals[kPartForearm].push_back(
           {forearm_a + forearm_dir * 10.0, std::sqrt(forearm_r * forearm_r + 45.0 * 45.0), {0, 0, 0}, -2, surface(look.base, kPartForearm)});

@@ -298,6 +298,18 @@ TEST(Imaging, NeutralChainIsIdentityAndNoiseHasTheStatedSigma) {
   EXPECT_NEAR(e.at<cv::Vec3b>(0, 0)[0], 255.0 * std::pow(2.0 * std::pow(128 / 255.0, 2.2), 1 / 2.2), 0.51);
 }
 
+TEST(Imaging, VignettingDarkensTheCornersByTheStatedFraction) {
+  cv::Mat img(121, 161, CV_8UC3, cv::Scalar::all(128));
+  ImagingParams p;
+  p.vignetting = 0.25;
+  Imager(3).apply(img, p, 5);
+  EXPECT_EQ(img.at<cv::Vec3b>(60, 80)[1], 128);  // centre untouched
+  const double corner = 255.0 * std::pow(0.75 * std::pow(128 / 255.0, 2.2), 1 / 2.2);
+  EXPECT_NEAR(img.at<cv::Vec3b>(0, 0)[1], corner, 1.01);
+  EXPECT_NEAR(img.at<cv::Vec3b>(120, 160)[2], corner, 1.01);
+  EXPECT_GT(img.at<cv::Vec3b>(60, 0)[0], img.at<cv::Vec3b>(0, 0)[0]);  // edge midpoints in between
+}
+
 TEST(Imaging, MotionBlurSpreadsTheObjectAndConservesItsLight) {
   cv::Mat still(100, 200, CV_8UC3, cv::Scalar::all(0)), color = still.clone(), mask(100, 200, CV_8UC1, cv::Scalar(0));
   color(cv::Rect(80, 40, 20, 20)).setTo(cv::Scalar::all(200));

@@ -18,13 +18,14 @@ struct ImagingParams {
   double gain = 1.0;                   ///< analogue gain: scales the noise
   double noise_sigma = 0.0;            ///< noise std dev in 8-bit levels at mid grey, gain 1
   double optics_blur_sigma = 0.0;      ///< Gaussian blur of the lens / demosaicing, px
+  double vignetting = 0.0;             ///< light fall-off at the image corners (0.25 = 25 % less light)
   int jpeg_quality = 0;                ///< 1..100: JPEG round trip; 0 = none
   nlohmann::json to_json() const;
 };
 
 /// Smoothly drifting camera settings (auto exposure hunting, white-balance drift, gain) at
 /// time `t_seconds` for a stream seeded with `seed`. drift=false: neutral exposure and white
-/// balance; noise=false: no noise and no optics blur.
+/// balance; noise=false: no noise, no optics blur and no vignetting.
 ImagingParams drifting_imaging(uint64_t seed, double t_seconds, bool drift, bool noise);
 
 /// Applies the chain in place. Reuses internal buffers and a noise table drawn once from the
@@ -36,6 +37,8 @@ class Imager {
 
  private:
   std::vector<int8_t> noise_;  ///< ~N(0, 32^2), clipped to +-127
+  cv::Mat vignette_;           ///< CV_16UC1 gain * 256 (gamma-encoded), cached per size/strength
+  double vignette_strength_ = -1;
   cv::Mat scratch_;
   std::vector<uint8_t> jpeg_;
 };
