@@ -85,7 +85,9 @@ class BoardScene final : public Scene {
     shadow_view_.clear();
     if (hand) {
       RenderTarget t = as_target(shadow_view_);
-      draw_hand(*shadow_raster_, t, transformed(*hand, projector_.cam_from_projector.inverse()), look_, 1);
+      const PosedHand seen = transformed(*hand, projector_.cam_from_projector.inverse());
+      draw_hand(*shadow_raster_, t, seen, look_, 1);
+      draw_arm_beyond(shadow_view_, *shadow_raster_, seen, look_.sleeve);
     }
     const bool ir = variant_ == "ir";
     const int ncam = variant_ == "stereo" ? 2 : 1;
@@ -102,7 +104,9 @@ class BoardScene final : public Scene {
         cv::add(cam.bg_color, light_, cam.view.color);
         if (hand) {
           RenderTarget t = as_target(cam.view);
-          draw_hand(cam.raster(), t, transformed(*hand, cam.from_world), look_, 1);
+          const PosedHand seen = transformed(*hand, cam.from_world);
+          draw_hand(cam.raster(), t, seen, look_, 1);
+          draw_arm_beyond(cam.view, cam.raster(), seen, look_.sleeve);
           light_the_hand(cam);
         }
       } else {

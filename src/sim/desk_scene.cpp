@@ -50,6 +50,7 @@ class DeskScene final : public Scene {
                           mm_w, mm_h);
     desk_up_ = left_from_desk_.R * cv::Vec3d(0, 0, 1);
     content_ = make_screen_content(screen_.pixels, o.seed);
+    desk_photo_ = load_sample_photo("stuff.jpg");
 
     cams_[0].init(rig_.left, RigidPose{}, o.seed * 2 + 11);
     cams_[1].init(rig_.right, right_from_left(rig_), o.seed * 2 + 12);
@@ -97,7 +98,9 @@ class DeskScene final : public Scene {
       cv::remap(picture_, cam.view.color, maps_u_[c], maps_v_[c], cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
       if (hand) {
         RenderTarget t = as_target(cam.view);
-        draw_hand(cam.raster(), t, transformed(*hand, cam.from_world), look_, 1);
+        const PosedHand seen = transformed(*hand, cam.from_world);
+        draw_hand(cam.raster(), t, seen, look_, 1);
+        draw_arm_beyond(cam.view, cam.raster(), seen, look_.sleeve);
         const cv::Rect box = cam.label_bounds(kLabelHandFirst, 32);
         motion_blur(cam.view.color, box, (cam.project_world(m.tip) - cam.project_world(prev.tip)) * 0.5);
       }
@@ -170,9 +173,11 @@ class DeskScene final : public Scene {
         if (u[x] >= 0 && u[x] < W && v[x] >= 0 && v[x] < H) {
           lab[x] = kLabelScreen;
           col[x] = cv::Vec3b(0, 0, 0);
-        } else if (on_desk) {  // dark desk top with a wood-like grain
-          const double g = 0.5 + 0.5 * std::sin(u[x] * 0.05 + 3 * std::sin(v[x] * 0.004));
-          col[x] = cv::Vec3b(static_cast<uchar>(28 + 8 * g), static_cast<uchar>(38 + 10 * g), static_cast<uchar>(52 + 14 * g));
+        } else if (on_desk) {  // the desk top (a photo of a wooden desk with things on it), dim
+          const cv::Vec3f p = sample_bilinear(desk_photo_, (u[x] + 0.6 * W) / (2.2 * W) * (desk_photo_.cols - 1),
+                                              (v[x] + 0.5 * H) / (2.4 * H) * (desk_photo_.rows - 1));
+          col[x] = cv::Vec3b(cv::saturate_cast<uchar>(p[0] * 0.3), cv::saturate_cast<uchar>(p[1] * 0.3),
+                             cv::saturate_cast<uchar>(p[2] * 0.3));
         } else {  // the room beyond
           col[x] = cv::Vec3b(22, 22, 24);
           c.bg_z.at<float>(y, x) = 0;
@@ -241,7 +246,7 @@ class DeskScene final : public Scene {
   RigidPose left_from_desk_;
   ScreenPlane screen_;
   cv::Vec3d desk_up_;
-  cv::Mat content_, picture_;
+  cv::Mat content_, picture_, desk_photo_;
   std::array<RigCamera, 2> cams_;
   std::array<cv::Mat, 2> maps_u_, maps_v_;
 };

@@ -34,8 +34,11 @@ class MocapScene final : public Scene {
     look_.shirt = shirts[o.seed % 5];
     cams_[0].init(rig_.left, RigidPose{}, o.seed * 2 + 1);
     cams_[1].init(rig_.right, right_from_left(rig_), o.seed * 2 + 2);
-    // The room behind the person: a photo on a wall 3.2 m away.
-    const cv::Mat room = load_sample_photo("home.jpg");
+    // Behind the person: a photo on a wall 3.2 m away (the cluttered, orange-rich one makes
+    // skin segmentation work for its living).
+    const char* backdrops[] = {"home.jpg", "rubberwhale1.png", "box_in_scene.png"};
+    backdrop_ = o.spec.option("backdrop", backdrops[o.seed % 3]);
+    const cv::Mat room = load_sample_photo(backdrop_);
     for (auto& c : cams_) c.set_backdrop(room, 3200, 1.0, cv::Vec3f(1, 1, 1));
   }
 
@@ -87,7 +90,7 @@ class MocapScene final : public Scene {
 
   void write_camera(cv::FileStorage& fs) const override {
     rig_.write(fs);
-    fs << "world_frame" << "left camera, mm";
+    fs << "world_frame" << "left camera, mm" << "backdrop" << backdrop_;
   }
 
  private:
@@ -153,6 +156,7 @@ class MocapScene final : public Scene {
   std::array<RigCamera, 2> cams_;
   cv::Vec3d to_light_ = cv::normalize(cv::Vec3d(-0.3, -0.6, -0.75));
   double head_yaw_ = 0;
+  std::string backdrop_;
 };
 
 }  // namespace

@@ -71,6 +71,21 @@ HandTransform place_keypoint(const HandModel& model, const HandPose& pose, const
   return w;
 }
 
+void draw_arm_beyond(View& v, const Rasterizer& r, const PosedHand& hand, const cv::Vec3b& sleeve, double length_mm) {
+  for (const auto& c : hand.capsules) {
+    if (c.part != kPartForearm) continue;
+    const cv::Vec3d w = to_vec(hand.keypoints[0]);
+    cv::Vec3d near = to_vec(c.a), far = to_vec(c.b);
+    if (cv::norm(near - w) > cv::norm(far - w)) std::swap(near, far);
+    const cv::Vec3d dir = cv::normalize(far - near);
+    const cv::Vec3d light = cv::normalize(r.lighting().direction);
+    const double ambient = r.lighting().ambient;
+    const cv::Vec3f albedo(sleeve);
+    draw_capsule(v, {to_point(far - dir * 10.0), to_point(far + dir * length_mm), c.radius * 1.12}, kLabelArm,
+                 [&](const cv::Vec3d&, const cv::Vec3d& n) { return lambert(albedo, n, light, ambient); });
+  }
+}
+
 nlohmann::json keypoints_json(const PosedHand& h) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& k : h.keypoints) a.push_back(jxyz(k));

@@ -79,16 +79,48 @@ void View::clear(const cv::Vec3b& bg) {
   label.setTo(0);
 }
 
+namespace {
+// Unclipped pixel box of a sphere; `full` when it reaches behind/near the camera.
+cv::Rect2d sphere_box(const CameraModel& cam, const cv::Point3d& c, double radius, bool& full) {
+  full = false;
+  if (c.z - radius < 20.0) {
+    full = true;
+    return {};
+  }
+  // Pinhole projection for the box (distortion within the frame moves points by less
+  // than the 30% margin; far outside it the polynomial is meaningless).
+  const double x = c.x / c.z, y = c.y / c.z;
+  const double r2 = x * x + y * y;
+  const cv::Point2d p = r2 < 1.0 ? cam.project(c) : cv::Point2d(cam.fx() * x + cam.K(0, 2), cam.fy() * y + cam.K(1, 2));
+  const double r = std::max(cam.fx(), cam.fy()) * radius / (c.z - radius) * 1.3 + 3.0;
+  if (!std::isfinite(p.x) || !std::isfinite(p.y)) {
+    full = true;
+    return {};
+  }
+  return {p.x - r, p.y - r, 2 * r + 1, 2 * r + 1};
+}
+cv::Rect clip_box(const cv::Rect2d& b, cv::Size s) {
+  const double x0 = std::max(0.0, std::floor(b.x)), y0 = std::max(0.0, std::floor(b.y));
+  const double x1 = std::min<double>(s.width, std::ceil(b.x + b.width) + 1), y1 = std::min<double>(s.height, std::ceil(b.y + b.height) + 1);
+  if (x1 <= x0 || y1 <= y0) return {};
+  return {static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1 - x0), static_cast<int>(y1 - y0)};
+}
+}  // namespace
+
 cv::Rect View::bounds_of_sphere(const cv::Point3d& c, double radius) const {
-  const cv::Rect full(0, 0, cam_.size.width, cam_.size.height);
   if (c.z + radius <= 1.0) return {};
-  if (c.z - radius < 20.0) return full;
-  const cv::Point2d p = cam_.project(c);
-  const double r = std::max(cam_.fx(), cam_.fy()) * radius / (c.z - radius) * 1.3 + 3.0;
-  if (!std::isfinite(p.x) || !std::isfinite(p.y)) return full;
-  const cv::Rect box(cv::Point(static_cast<int>(std::floor(p.x - r)), static_cast<int>(std::floor(p.y - r))),
-                     cv::Point(static_cast<int>(std::ceil(p.x + r)) + 1, static_cast<int>(std::ceil(p.y + r)) + 1));
-  return box & full;
+  bool full = false;
+  const cv::Rect2d b = sphere_box(cam_, c, radius, full);
+  if (full) return {0, 0, cam_.size.width, cam_.size.height};
+  return clip_box(b, cam_.size);
+}
+
+cv::Rect View::bounds_of_capsule(const cv::Point3d& a, const cv::Point3d& b, double radius) const {
+  if (a.z + radius <= 1.0 && b.z + radius <= 1.0) return {};
+  bool fa = false, fb = false;
+  const cv::Rect2d ba = sphere_box(cam_, a, radius, fa), bb = sphere_box(cam_, b, radius, fb);
+  if (fa || fb) return {0, 0, cam_.size.width, cam_.size.height};
+  return clip_box(ba | bb, cam_.size);
 }
 
 cv::Vec3f lambert(const cv::Vec3f& albedo, const cv::Vec3d& n, const cv::Vec3d& to_light, double ambient) {
@@ -139,7 +171,7 @@ int draw_ellipsoid(View& v, const Ellipsoid& e, uint8_t label, const Shader& sha
 }
 
 int draw_capsule(View& v, const Capsule& cap, uint8_t label, const Shader& shade) {
-  const cv::Rect box = v.bounds_of_sphere(cap.a, cap.radius) | v.bounds_of_sphere(cap.b, cap.radius);
+  const cv::Rect box = v.bounds_of_capsule(cap.a, cap.b, cap.radius);
   if (box.empty()) return 0;
   const cv::Vec3d A = to_vec(cap.a), B = to_vec(cap.b), ba = B - A;
   const double r = cap.radius, baba = ba.dot(ba);

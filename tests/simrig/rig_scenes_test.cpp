@@ -110,6 +110,23 @@ TEST(RigView, SphereDepthAndSilhouetteMatchGeometry) {
   EXPECT_EQ(v.label.at<uchar>(cvRound(out.y), cvRound(out.x)), 0);
 }
 
+TEST(RigView, CapsuleLeavingTheImageIsDrawnToTheEdge) {
+  View v(CameraModel::from_hfov({640, 480}, 56));
+  const Capsule c{{250, 300, 1300}, {250, 800, 900}, 30};  // the lower end projects below the image
+  draw_capsule(v, c, 9, [](const cv::Vec3d&, const cv::Vec3d&) { return cv::Vec3f(255, 255, 255); });
+  // The axis point where the capsule crosses the bottom row is drawn.
+  const cv::Point2d top = v.camera().project(c.a);
+  ASSERT_LT(top.y, 470);
+  int bottom_row = 0;
+  for (int x = 0; x < 640; ++x) bottom_row += v.label.at<uchar>(479, x) == 9;
+  EXPECT_GT(bottom_row, 20);
+  // Depth along the surface grows smoothly: the z at the end cap's pixel matches the sphere.
+  const cv::Vec3d A(250, 300, 1300);
+  const cv::Vec3d front = A - cv::normalize(A) * 30.0;
+  const cv::Point2d p = v.camera().project(to_point(front));
+  EXPECT_NEAR(v.z.at<float>(cvRound(p.y), cvRound(p.x)), front[2], 3.0);
+}
+
 TEST(DepthSensor, QuantisationFollowsDisparitySteps) {
   DepthSensorModel m;
   // Oracle: z = f b / (round(8 f b / z) / 8), written out.
@@ -266,18 +283,27 @@ TEST(Board, CornersLieOnThePictureEdge) {
   for (const char* variant : {"mono", "stereo"}) {
     auto scene = make(std::string("sim:board?variant=") + variant, 5);
     Frame f;
-    scene->render(3, f);
+    scene->render(7 * 75 + 10, f);  // every 8th 2.5 s segment the hand is away
+    ASSERT_TRUE(f.truth["hand"].is_null());
     const auto& c = f.truth["corners"];
     ASSERT_EQ(c.size(), 4u);
     cv::Point2d centre(0, 0);
     for (int i = 0; i < 4; ++i) centre += pt2(c[i]) * 0.25;
     for (int i = 0; i < 4; ++i) {
-      // Midpoint of each edge: 6 px inwards is lit by the projector, 6 px outwards is not.
-      const cv::Point2d a = pt2(c[i]), b = pt2(c[(i + 1) % 4]), mid = (a + b) * 0.5;
-      cv::Point2d n(-(b - a).y, (b - a).x);
-      n *= 1.0 / std::hypot(n.x, n.y);
-      if (n.dot(centre - mid) < 0) n = -n;
-      EXPECT_GT(grey_at(f.color, mid + n * 6, 1), grey_at(f.color, mid - n * 6, 1) + 40) << variant << " edge " << i;
+      // Along each edge: 5 px inwards is lit by the projector, 5 px outwards is not, and the
+      // step sits on the edge (2 px either side already differ by less than the full step).
+      const cv::Point2d a = pt2(c[i]), b = pt2(c[(i + 1) % 4]);
+      for (double s : {0.2, 0.35, 0.5, 0.65, 0.8}) {
+        const cv::Point2d mid = a + (b - a) * s;
+        cv::Point2d n(-(b - a).y, (b - a).x);
+        n *= 1.0 / std::hypot(n.x, n.y);
+        if (n.dot(centre - mid) < 0) n = -n;
+        const double in = grey_at(f.color, mid + n * 5, 1), out = grey_at(f.color, mid - n * 5, 1);
+        EXPECT_GT(in, out + 40) << variant << " edge " << i << " at " << s;
+        const double in2 = grey_at(f.color, mid + n * 2.5, 0), out2 = grey_at(f.color, mid - n * 2.5, 0);
+        EXPECT_GT(in2, out + 0.5 * (in - out)) << variant << " edge " << i << " at " << s;
+        EXPECT_LT(out2, out + 0.5 * (in - out)) << variant << " edge " << i << " at " << s;
+      }
     }
     // Clockwise from top-left in the image.
     EXPECT_LT(pt2(c[0]).x, pt2(c[1]).x);
@@ -380,7 +406,7 @@ TEST(Depth, HolesAtEdgesAndNoise) {
 }
 
 TEST(RigScenes, DeterministicAndFramesIndependent) {
-  for (const char* spec : {"sim:mocap", "sim:desk", "sim:board?variant=stereo", "sim:board?variant=ir", "sim:depth"}) {
+  for (const char* spec : {"sim:mocap?jpeg=80", "sim:desk", "sim:board?variant=stereo", "sim:board?variant=ir", "sim:depth"}) {
     auto s1 = make(spec, 11), s2 = make(spec, 11), s3 = make(spec, 12);
     Frame a, b, c, skip;
     s1->render(0, skip);
@@ -394,6 +420,24 @@ TEST(RigScenes, DeterministicAndFramesIndependent) {
     EXPECT_EQ(a.truth.dump(), b.truth.dump()) << spec;
     EXPECT_GT(cv::norm(pa, pc, cv::NORM_L1), 0) << spec << ": another seed gives another stream";
   }
+}
+
+TEST(RigScenes, SensorOptionsChangeTheImage) {
+  Frame clean, noisy, jpeg;
+  make("sim:board?noise=0")->render(5, clean);
+  make("sim:board?noise=6")->render(5, noisy);
+  make("sim:board?noise=0&jpeg=30")->render(5, jpeg);
+  // Noise: zero-mean, its spread as asked (differences of a flat wall's pixels).
+  cv::Mat d;
+  cv::subtract(noisy.color, clean.color, d, cv::noArray(), CV_32F);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(d.reshape(1), mean, sd);
+  EXPECT_NEAR(mean[0], 0, 0.6);
+  EXPECT_NEAR(sd[0], 6, 1.5);
+  // JPEG at quality 30 changes pixels but not the picture.
+  const double psnr = cv::PSNR(clean.color, jpeg.color);
+  EXPECT_GT(psnr, 25);
+  EXPECT_LT(psnr, 60);
 }
 
 TEST(RigScenes, BadOptionsAreInputErrors) {

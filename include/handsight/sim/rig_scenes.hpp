@@ -53,6 +53,11 @@ cv::Matx33d hand_rotation(const cv::Vec3d& finger_dir, const cv::Vec3d& palm_dir
 HandTransform place_keypoint(const HandModel& model, const HandPose& pose, const cv::Matx33d& R,
                              const cv::Point3d& target, int keypoint = 8);
 
+/// The rest of the arm beyond the hand model's forearm capsule (which is 260 mm long): a
+/// sleeve `length_mm` further along the forearm, so arms leave the image instead of ending
+/// in mid-air. Shaded with the rasteriser's lighting. No-op without a forearm capsule.
+void draw_arm_beyond(View& v, const Rasterizer& r, const PosedHand& hand, const cv::Vec3b& sleeve, double length_mm = 600);
+
 /// [[x,y,z] * 21] of a posed hand.
 nlohmann::json keypoints_json(const PosedHand& h);
 

@@ -75,6 +75,8 @@ class View {
   /// Pixel rectangle (clipped to the image) that surely holds a sphere of `radius` mm at
   /// `centre` (camera frame); empty when it is behind the camera or outside the image.
   cv::Rect bounds_of_sphere(const cv::Point3d& centre, double radius) const;
+  /// Same for a capsule (both end spheres' boxes joined before clipping).
+  cv::Rect bounds_of_capsule(const cv::Point3d& a, const cv::Point3d& b, double radius) const;
 
  private:
   CameraModel cam_;
