@@ -33,12 +33,14 @@ TEST_P(SceneDeterminism, Frame17IsByteIdentical) {
   render(*b, 3);
   render(*b, 160);
   expect_same(a17, render(*b, 17));
-  // Through the source interface: the 18th frame read.
-  auto src = open_source(spec);
-  Frame f;
+  // Through two sources: the 18th frame read from each.
+  auto src = open_source(spec), src2 = open_source(spec);
+  Frame f, g;
   for (int i = 0; i < 18; ++i) ASSERT_TRUE(src->read(f));
+  for (int i = 0; i < 18; ++i) ASSERT_TRUE(src2->read(g));
   EXPECT_EQ(f.index, 17);
   expect_same(a17, f);
+  expect_same(f, g);
   // Another seed gives another picture.
   auto c = open_scene("sim:" + GetParam() + "?seed=43&jpeg=80");
   EXPECT_GT(cv::norm(render(*c, 17).color, a17.color, cv::NORM_L1), 1e5);
