@@ -159,13 +159,13 @@ void DisparityMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Ma
   }
   const int pad = params_.pad_left ? params_.min_disparity + params_.num_disparities : 0;
   if (pad > 0) {
-    cv::Mat lp, rp;
-    cv::copyMakeBorder(*l, lp, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar::all(0));
-    cv::copyMakeBorder(*r, rp, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar::all(0));
-    matcher_->compute(lp, rp, raw_);
-    raw_ = raw_.colRange(pad, raw_.cols);
+    cv::copyMakeBorder(*l, left_pad_, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    cv::copyMakeBorder(*r, right_pad_, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    matcher_->compute(left_pad_, right_pad_, raw_padded_);
+    raw_ = raw_padded_.colRange(pad, raw_padded_.cols);  // a view: no copy
   } else {
-    matcher_->compute(*l, *r, raw_);
+    matcher_->compute(*l, *r, raw_padded_);
+    raw_ = raw_padded_;
   }
   // Fixed point (4 fractional bits) -> pixels; OpenCV marks misses with (min - 1) * 16.
   disparity.create(left.size(), CV_32FC1);

@@ -51,7 +51,7 @@ class DisparityMatcher {
  private:
   DisparityParams params_;
   cv::Ptr<cv::StereoMatcher> matcher_;
-  cv::Mat left_in_, right_in_, raw_;
+  cv::Mat left_in_, right_in_, left_pad_, right_pad_, raw_padded_, raw_;  // reused between calls
 };
 
 /// Disparity (px, invalid < min) -> 3-D points in the rectified left camera frame
