@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "handsight/geometry/evals.hpp"
 
@@ -74,10 +75,14 @@ TEST(CalibrateCli, BadInputsGiveClearErrors) {
             tmp("x.yaml").string());
     EXPECT_NE(r.code, 0);
     EXPECT_NE(r.out.find("mismatched left/right counts"), std::string::npos) << r.out;
-    r = run("calibrate camera --images '" + data + "/aloe*.jpg' -q -o " + tmp("x.yaml").string());
-    EXPECT_NE(r.code, 0);
-    EXPECT_NE(r.out.find("views show the whole board"), std::string::npos) << r.out;
   }
+  const fs::path blank_dir = tmp("blank");
+  fs::create_directories(blank_dir);
+  for (int i = 0; i < 3; ++i)
+    cv::imwrite((blank_dir / ("b" + std::to_string(i) + ".png")).string(), cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(90)));
+  r = run("calibrate camera --images " + blank_dir.string() + " -q -o " + tmp("x.yaml").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("only 0 of 3 views show the whole board"), std::string::npos) << r.out;
   r = run("calibrate camera --images /tmp --board 9by6");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("COLSxROWS"), std::string::npos) << r.out;
