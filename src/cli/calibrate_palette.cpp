@@ -45,6 +45,7 @@ void register_calibrate_palette(Cli& cli) {
   struct Args {
     std::string image, box, name, palette = "palette.yaml";
     double hue_sigmas = 0;
+    bool merge = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = cli.calibrate->add_subcommand(
@@ -54,6 +55,7 @@ void register_calibrate_palette(Cli& cli) {
   cmd->add_option("--name", a->name, "colour name (replaces a colour of the same name)")->required();
   cmd->add_option("--palette", a->palette, "palette YAML to create or update")->capture_default_str();
   cmd->add_option("--hue-sigmas", a->hue_sigmas, "accept |hue - mean| <= K * std (sets the palette's hue_sigmas)");
+  cmd->add_flag("--merge", a->merge, "widen an existing colour NAME to also accept this box (several lights) instead of replacing it");
   cmd->callback([a] {
     require_file(a->image, "image");
     const cv::Mat img = cv::imread(a->image, cv::IMREAD_COLOR);
@@ -66,7 +68,7 @@ void register_calibrate_palette(Cli& cli) {
       p.hue_sigmas = a->hue_sigmas;
     }
     const PaletteColor c = Palette::from_region(img, box, a->name);
-    const int index = p.add_or_replace(c);
+    const int index = a->merge ? p.add_or_merge(c) : p.add_or_replace(c);
     p.save(a->palette);
 
     // Coverage: pixels of the box and of the whole image the updated palette gives this colour.
@@ -75,8 +77,11 @@ void register_calibrate_palette(Cli& cli) {
     lut.classify_image(img, classes);
     const cv::Mat mine = classes == (index + 1);
     const int in_box = cv::countNonZero(mine(box)), in_image = cv::countNonZero(mine);
-    std::printf("colour %d '%s': hue %.2f +- %.2f deg (accepts +- %.2f), S [%.3f, %.3f], V [%.3f, %.3f]\n", index,
-                c.name.c_str(), c.hue_mean, c.hue_std, p.hue_sigmas * c.hue_std, c.sat_min, c.sat_max, c.val_min, c.val_max);
+    const PaletteColor& saved = p.colors[size_t(index)];
+    std::printf("box '%s': hue %.2f +- %.2f deg, S >= %.3f, V >= %.3f\n", c.name.c_str(), c.hue_mean, c.hue_std, c.sat_min, c.val_min);
+    std::printf("colour %d '%s'%s: hue %.2f +- %.2f deg (accepts +- %.2f), S [%.3f, %.3f], V [%.3f, %.3f]\n", index,
+                saved.name.c_str(), a->merge ? " (merged)" : "", saved.hue_mean, saved.hue_std, p.hue_sigmas * saved.hue_std,
+                saved.sat_min, saved.sat_max, saved.val_min, saved.val_max);
     std::printf("box %d,%d,%d,%d: %d of %d pixels classified '%s' (%.1f%%); whole image: %d pixels\n", box.x, box.y,
                 box.width, box.height, in_box, box.area(), c.name.c_str(), 100.0 * in_box / box.area(), in_image);
     std::printf("palette '%s': %zu colours\n", a->palette.c_str(), p.colors.size());

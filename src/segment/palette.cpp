@@ -95,6 +95,28 @@ int Palette::add_or_replace(const PaletteColor& c) {
   return int(colors.size()) - 1;
 }
 
+int Palette::add_or_merge(const PaletteColor& c) {
+  const int i = find(c.name);
+  if (i < 0) return add_or_replace(c);
+  PaletteColor& o = colors[size_t(i)];
+  // Intervals on the circle as (start, length) with length <= 360; the union arc starts at the
+  // one start from which the other interval's far end is nearest going counter-clockwise.
+  const double k = hue_sigmas;
+  const double a0 = o.hue_mean - k * o.hue_std, al = 2 * k * o.hue_std;
+  const double b0 = c.hue_mean - k * c.hue_std, bl = 2 * k * c.hue_std;
+  auto wrap = [](double x) { return std::fmod(std::fmod(x, 360.0) + 360.0, 360.0); };
+  const double from_a = std::max(al, wrap(b0 - a0) + bl);  // start at a0, cover b
+  const double from_b = std::max(bl, wrap(a0 - b0) + al);  // start at b0, cover a
+  const double start = from_a <= from_b ? a0 : b0, len = std::min({from_a, from_b, 360.0});
+  o.hue_mean = wrap(start + len / 2);
+  o.hue_std = std::min(180.0, len / (2 * k));
+  o.sat_min = std::min(o.sat_min, c.sat_min);
+  o.sat_max = std::max(o.sat_max, c.sat_max);
+  o.val_min = std::min(o.val_min, c.val_min);
+  o.val_max = std::max(o.val_max, c.val_max);
+  return i;
+}
+
 void Palette::validate(const std::string& what) const {
   if (!(hue_sigmas > 0 && hue_sigmas <= 36)) throw InputError(what + ": hue_sigmas must be in (0, 36], got " + std::to_string(hue_sigmas));
   if (colors.size() > size_t(ColorLut::kMaxColors))

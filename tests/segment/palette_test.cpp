@@ -212,3 +212,21 @@ TEST_F(PaletteFiles, BadFilesGiveClearErrors) {
   const std::string text = write("text.yaml", "%YAML:1.0\ncolors:\n  - {name: red, hue_mean: reddish}\n");
   EXPECT_NE(error_of(text).find("must be a number"), std::string::npos) << error_of(text);
 }
+
+TEST(Palette, MergeWidensTheHueArcAcrossTheWrap) {
+  Palette p;
+  p.hue_sigmas = 2;
+  p.add_or_merge(PaletteColor{"red", 356, 2, 0.4, 1, 0.3, 1});  // accepts [352, 360)
+  const int i = p.add_or_merge(PaletteColor{"red", 4, 1, 0.3, 1, 0.5, 1});  // accepts [2, 6]
+  ASSERT_EQ(i, 0);
+  ASSERT_EQ(p.colors.size(), 1u);
+  // Union arc [352, 6]: centre 359, half-width 7 = 2 * 3.5.
+  EXPECT_NEAR(p.colors[0].hue_mean, 359, 1e-9);
+  EXPECT_NEAR(p.colors[0].hue_std, 3.5, 1e-9);
+  EXPECT_DOUBLE_EQ(p.colors[0].sat_min, 0.3);
+  EXPECT_DOUBLE_EQ(p.colors[0].val_min, 0.3);
+  // A contained interval changes nothing.
+  p.add_or_merge(PaletteColor{"red", 0, 1, 0.5, 1, 0.5, 1});
+  EXPECT_NEAR(p.colors[0].hue_mean, 359, 1e-9);
+  EXPECT_NEAR(p.colors[0].hue_std, 3.5, 1e-9);
+}

@@ -40,6 +40,10 @@ struct Palette {
   int find(const std::string& name) const;
   /// Adds `c`, or replaces the colour with the same name; returns its index.
   int add_or_replace(const PaletteColor& c);
+  /// Adds `c`, or widens the colour with the same name so it accepts what either accepted:
+  /// the hue interval becomes the smallest arc covering both (+-hue_sigmas*std each), S/V
+  /// bounds the union. For calibrating one colour under several lights. Returns its index.
+  int add_or_merge(const PaletteColor& c);
 
   // Seed 000 calibration: mean/std of the box's hue (+ s/v bounds) -> a colour.
   // Only "coloured" pixels of the box take part (S >= kCalibrationMinSat, V >= kCalibrationMinVal),
