@@ -179,6 +179,7 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   const int n = static_cast<int>(palette_.colors.size());
   out.assign(n, ColorBlob{});
   std::vector<double> best(n, -1.0);
+  ring_score_.assign(components_.size(), -1.0);
   const int W = bgr.cols, H = bgr.rows;
   for (const auto& comp : components_) {
     if (comp.area < opt_.min_area || comp.color < 0 || comp.color >= n) continue;
@@ -196,6 +197,31 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
     for (int y = g.y; y < g.y + g.height; y += 2) test(g.x, y), test(g.x + g.width - 1, y);
     const double frac = samples ? static_cast<double>(white) / samples : 0.0;
     const double score = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
+    ring_score_[&comp - components_.data()] = score;
+    if (score > best[comp.color]) best[comp.color] = score, out[comp.color] = comp;
+  }
+  if (!opt_.compact) return;
+  // The patches of one glove lie within a hand's reach of each other: re-choose each colour
+  // with its score damped by the distance to the median of the first choices (radius: twice
+  // their median distance to it, at least 40 px), so a far blob of the same colour loses.
+  std::vector<double> xs, ys;
+  for (const auto& b : out)
+    if (b.area > 0) xs.push_back(b.centroid.x), ys.push_back(b.centroid.y);
+  if (xs.size() < 3) return;
+  std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+  std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
+  const cv::Point2d centre(xs[xs.size() / 2], ys[ys.size() / 2]);
+  std::vector<double> dist;
+  for (const auto& b : out)
+    if (b.area > 0) dist.push_back(cv::norm(b.centroid - centre));
+  std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());
+  const double radius = std::max(40.0, 2.0 * dist[dist.size() / 2]);
+  std::fill(best.begin(), best.end(), -1.0);
+  for (size_t i = 0; i < components_.size(); ++i) {
+    const auto& comp = components_[i];
+    if (ring_score_[i] < 0) continue;
+    const double d = cv::norm(comp.centroid - centre) / radius;
+    const double score = ring_score_[i] * std::exp(-d * d);
     if (score > best[comp.color]) best[comp.color] = score, out[comp.color] = comp;
   }
 }
@@ -218,6 +244,7 @@ GloveTracker make_glove_tracker(const Config& c) {
   o.rerank = c.get("rerank", o.rerank);
   o.rerank_weight = c.get("rerank_weight", o.rerank_weight);
   o.outlier_penalty = c.get("outlier_penalty", o.outlier_penalty);
+  o.compact = c.get("compact", o.compact);
   if (o.background_frames < 0) throw InputError("glove: background_frames must be >= 0 (0 = off)");
   if (o.min_area < 1) throw InputError("glove: min_area must be >= 1");
   if (o.min_colors < 2) throw InputError("glove: min_colors must be >= 2 (angles need two colours)");

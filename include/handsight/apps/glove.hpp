@@ -51,6 +51,7 @@ struct GloveTrackerOptions {
   /// Also match with each colour left out in turn (a patch lost in same-coloured background
   /// or replaced by clutter), at this extra cost; < 0 = off.
   double outlier_penalty = 0.05;
+  bool compact = false;           ///< "glove" selection: prefer blobs near the others' median (measured: no gain)
 };
 
 /// What the per-frame path found in one frame.
@@ -92,6 +93,7 @@ class GloveTracker {
   cv::Mat classes_;
   std::vector<ColorBlob> components_;
   std::vector<PoseMatch> top_, top_drop_;
+  std::vector<double> ring_score_;
   void select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out);
   std::unique_ptr<Background> background_;
   int64_t frames_ = 0;
