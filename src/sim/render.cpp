@@ -182,7 +182,11 @@ void Rasterizer::capsule(RenderTarget& t, const cv::Point3d& pa, const cv::Point
   const cv::Vec3d ba = B - A, oa = -A;
   const double baba = ba.dot(ba), baoa = ba.dot(oa), oaoa = oa.dot(oa), rr = radius * radius;
   const double ca = A.dot(A) - rr, cb = B.dot(B) - rr, inv_r = 1.0 / radius;
-  const cv::Rect box = bounds(pa, radius) | bounds(pb, radius);
+  // Union of the boxes of spheres along the axis: each box is clipped to the image, so the two
+  // end spheres alone would cut the capsule short where one end lies wholly off the image.
+  const int segments = std::clamp(static_cast<int>(std::ceil(cv::norm(pb - pa) / (2 * radius))), 1, 16);
+  cv::Rect box;
+  for (int i = 0; i <= segments; ++i) box |= bounds(pa + (pb - pa) * (double(i) / segments), radius);
   fill(t, box, s, decals, [&](const cv::Vec3d& d, double& tr, cv::Vec3d& n) {
     double best = std::numeric_limits<double>::infinity();
     // Cylinder body (inigo quilez's ray-capsule), ray origin at the camera centre.
