@@ -12,6 +12,9 @@
 #include "glove_appendix_a.hpp"
 #include "glove_test_frames.hpp"
 #include "handsight/blobs/color_blobs.hpp"
+#include "handsight/core/frame.hpp"
+#include "handsight/core/source.hpp"
+#include "handsight/segment/background.hpp"
 #include "opencv_glove_chain.hpp"
 
 using namespace handsight;
@@ -40,6 +43,78 @@ const Palette& palette() {
 const ColorLut& lut(int bits) {
   static const ColorLut l8(palette(), 8), l7(palette(), 7), l6(palette(), 6);
   return bits == 8 ? l8 : bits == 7 ? l7 : l6;
+}
+
+// sim:glove frames (mural background, clutter, drift) with config/glove/sim_palette.yaml.
+const std::vector<cv::Mat>& sim_frames() {
+  static const std::vector<cv::Mat> f = [] {
+    std::vector<cv::Mat> v;
+    auto src = open_source("sim:glove?frames=8&seed=3");
+    Frame fr;
+    while (src->read(fr)) v.push_back(fr.color.clone());
+    return v;
+  }();
+  return f;
+}
+const Palette& sim_palette() {
+  static const Palette p = Palette::load(std::string(HANDSIGHT_SOURCE_DIR) + "/config/glove/sim_palette.yaml");
+  return p;
+}
+
+void BM_FastPathSim(benchmark::State& st) {
+  (void)sim_frames();  // render outside the timed loop
+  static const ColorLut l(sim_palette());
+  ColorBlobExtractor ex(l);
+  std::vector<ColorBlob> blobs;
+  size_t i = 0;
+  for (auto _ : st) {
+    ex.process(sim_frames()[i++ % sim_frames().size()], blobs);
+    benchmark::DoNotOptimize(blobs.data());
+  }
+  st.counters["runs"] = double(ex.last_run_count());
+}
+
+// With the background model's mask (learned over the 8 frames, then frozen): mural clutter is
+// masked before the runs are cut.
+void BM_FastPathSimMasked(benchmark::State& st) {
+  (void)sim_frames();  // render outside the timed loop
+  static const ColorLut l(sim_palette());
+  BackgroundConfig cfg;
+  cfg.learn_frames = int(sim_frames().size());
+  cfg.static_ratio = 0.35;
+  BackgroundModel bg(l, cfg);
+  for (const cv::Mat& f : sim_frames()) bg.update(f);
+  bg.update(sim_frames()[0]);
+  const cv::Mat mask = bg.mask().clone();
+  ColorBlobExtractor ex(l);
+  std::vector<ColorBlob> blobs;
+  size_t i = 0;
+  for (auto _ : st) {
+    ex.process(sim_frames()[i++ % sim_frames().size()], blobs, mask);
+    benchmark::DoNotOptimize(blobs.data());
+  }
+  st.counters["runs"] = double(ex.last_run_count());
+}
+
+void BM_OpenCvChainSim(benchmark::State& st) {
+  (void)sim_frames();  // render outside the timed loop
+  OpenCvGloveChain chain(sim_palette());
+  std::vector<ColorBlob> blobs;
+  size_t i = 0;
+  for (auto _ : st) {
+    chain.process(sim_frames()[i++ % sim_frames().size()], blobs);
+    benchmark::DoNotOptimize(blobs.data());
+  }
+}
+
+void BM_AppendixAReferenceSim(benchmark::State& st) {
+  (void)sim_frames();  // render outside the timed loop
+  const AppendixAGlove seed(sim_palette());
+  size_t i = 0;
+  for (auto _ : st) {
+    auto blobs = seed.process(sim_frames()[i++ % sim_frames().size()]);
+    benchmark::DoNotOptimize(blobs.data());
+  }
 }
 
 double min_of(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
@@ -107,6 +182,10 @@ BENCHMARK(BM_FastPath)->Arg(8)->Arg(7)->Arg(6)->Unit(benchmark::kMillisecond)->C
 BENCHMARK(BM_FastPathMasked)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
 BENCHMARK(BM_OpenCvChain)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
 BENCHMARK(BM_AppendixAReference)->Unit(benchmark::kMillisecond)->Iterations(8)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_FastPathSim)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_FastPathSimMasked)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_OpenCvChainSim)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_AppendixAReferenceSim)->Unit(benchmark::kMillisecond)->Iterations(8)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
 BENCHMARK(BM_LutBuild)->Arg(8)->Arg(7)->Arg(6)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 BENCHMARK_MAIN();
