@@ -80,6 +80,8 @@ GloveTracker::GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOpt
   lut_ = std::make_unique<ColorLut>(palette_);
   extractor_ = std::make_unique<ColorBlobExtractor>(*lut_, ColorBlobsConfig{opt_.min_area});
   index_.build(library_);
+  if (opt_.glove_mask)
+    glove_mask_ = std::make_unique<GloveMask>(GloveMaskConfig{4, opt_.mask_min_value, opt_.mask_max_saturation});
   if (opt_.background_frames > 0) {
     BackgroundConfig bc;
     bc.learn_frames = opt_.background_frames;
@@ -180,25 +182,67 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   out.assign(n, ColorBlob{});
   std::vector<double> best(n, -1.0);
   ring_score_.assign(components_.size(), -1.0);
+  ring_labels_.assign(components_.size(), RingLabels{});
+  if (glove_mask_) glove_mask_->compute(bgr);
   const int W = bgr.cols, H = bgr.rows;
-  for (const auto& comp : components_) {
+  for (size_t ci = 0; ci < components_.size(); ++ci) {
+    const auto& comp = components_[ci];
     if (comp.area < opt_.min_area || comp.color < 0 || comp.color >= n) continue;
     // White-glove ring: sample the border of the bbox grown by 3 px, every 2 px.
     const cv::Rect g = cv::Rect(comp.bbox.x - 3, comp.bbox.y - 3, comp.bbox.width + 6, comp.bbox.height + 6) &
                        cv::Rect(0, 0, W, H);
     int samples = 0, white = 0;
+    RingLabels& rl = ring_labels_[ci];
     auto test = [&](int x, int y) {
-      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
-      const int mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
       ++samples;
-      white += mx > 110 && (mx - mn) * 4 < mx;  // bright, saturation < 0.25
+      if (!GloveMask::is_white(bgr.ptr<uint8_t>(y) + 3 * x, 110, 0.25)) return;  // bright, saturation < 0.25
+      ++white;
+      if (!glove_mask_) return;
+      const int label = glove_mask_->label_at(x, y);
+      if (label <= 0) return;
+      for (auto& [l, count] : rl.hits) {
+        if (l == label) return void(++count);
+        if (l == 0) return void((l = label, count = 1));
+      }
     };
     for (int x = g.x; x < g.x + g.width; x += 2) test(x, g.y), test(x, g.y + g.height - 1);
     for (int y = g.y; y < g.y + g.height; y += 2) test(g.x, y), test(g.x + g.width - 1, y);
     const double frac = samples ? static_cast<double>(white) / samples : 0.0;
-    const double score = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
-    ring_score_[&comp - components_.data()] = score;
-    if (score > best[comp.color]) best[comp.color] = score, out[comp.color] = comp;
+    rl.samples = samples;
+    ring_score_[ci] = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
+  }
+  int glove_label = 0;
+  if (glove_mask_ && glove_mask_->regions() > 0) {
+    // The glove is the white region ringing the most distinct palette colours: per region and
+    // colour the best ring fraction of a component of that colour, summed over colours.
+    const int regions = glove_mask_->regions();
+    region_evidence_.assign(static_cast<size_t>(regions + 1) * n, 0.0);
+    for (size_t ci = 0; ci < components_.size(); ++ci) {
+      if (ring_score_[ci] < 0) continue;
+      const auto& rl = ring_labels_[ci];
+      for (const auto& [l, count] : rl.hits) {
+        if (l <= 0) break;
+        double& e = region_evidence_[static_cast<size_t>(l) * n + components_[ci].color];
+        e = std::max(e, static_cast<double>(count) / std::max(1, rl.samples));
+      }
+    }
+    double best_evidence = 0;
+    for (int l = 1; l <= regions; ++l) {
+      double e = 0;
+      for (int c = 0; c < n; ++c) e += std::min(1.0, 4.0 * region_evidence_[static_cast<size_t>(l) * n + c]);
+      if (e > best_evidence) best_evidence = e, glove_label = l;
+    }
+    if (best_evidence < opt_.min_colors) glove_label = 0;  // no convincing glove: do not gate
+  }
+  for (size_t ci = 0; ci < components_.size(); ++ci) {
+    if (ring_score_[ci] < 0) continue;
+    if (glove_label > 0) {
+      bool touches = false;
+      for (const auto& [l, count] : ring_labels_[ci].hits) touches = touches || (l == glove_label && count > 0);
+      if (!touches) continue;
+    }
+    const auto& comp = components_[ci];
+    if (ring_score_[ci] > best[comp.color]) best[comp.color] = ring_score_[ci], out[comp.color] = comp;
   }
   if (!opt_.compact) return;
   // The patches of one glove lie within a hand's reach of each other: re-choose each colour
@@ -245,6 +289,9 @@ GloveTracker make_glove_tracker(const Config& c) {
   o.rerank_weight = c.get("rerank_weight", o.rerank_weight);
   o.outlier_penalty = c.get("outlier_penalty", o.outlier_penalty);
   o.compact = c.get("compact", o.compact);
+  o.glove_mask = c.get("glove_mask", o.glove_mask);
+  o.mask_min_value = c.get("mask_min_value", o.mask_min_value);
+  o.mask_max_saturation = c.get("mask_max_saturation", o.mask_max_saturation);
   if (o.background_frames < 0) throw InputError("glove: background_frames must be >= 0 (0 = off)");
   if (o.min_area < 1) throw InputError("glove: min_area must be >= 1");
   if (o.min_colors < 2) throw InputError("glove: min_colors must be >= 2 (angles need two colours)");

@@ -110,6 +110,53 @@ TEST(GloveTracker, DrawnFramesGiveTheirLayoutCentreScaleAndAngle) {
   }
 }
 
+TEST(GloveTracker, GloveMaskRejectsAWhiteRingedDecoyAwayFromTheGlove) {
+  // A bigger red disc on its own white card far from the glove: its ring is white cloth, so
+  // the ring score alone prefers it; the glove mask keeps the red patch on the glove region
+  // (the white region ringing the most colours).
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = transformed(layout(1), 0.6, 0.0, {-120, 0});
+  cv::Mat img = draw_glove(pts, std::vector<bool>(8, true));
+  cv::rectangle(img, cv::Rect(520, 180, 100, 120), cv::Scalar(235, 235, 235), cv::FILLED);
+  cv::circle(img, {570, 240}, 30, cv::Scalar(paint[0].bgr[0], paint[0].bgr[1], paint[0].bgr[2]), cv::FILLED);
+  for (const bool mask : {true, false}) {
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.glove_mask = mask;
+    GloveTracker tracker(pal, drawn_library(pal, o), o);
+    GloveResult r;
+    tracker.process(img, r);
+    ASSERT_GT(r.blobs[0].area, 0);
+    if (mask) {
+      EXPECT_NEAR(r.blobs[0].centroid.x, pts[0].x, 1.0);
+      EXPECT_NEAR(r.blobs[0].centroid.y, pts[0].y, 1.0);
+    } else {
+      EXPECT_NEAR(r.blobs[0].centroid.x, 570, 1.0);  // the control: without the mask the decoy wins
+    }
+  }
+}
+
+TEST(GloveMask, WhiteRegionsMatchAThresholdedDownsampledOracle) {
+  // Two white cards on grey: two regions at 1/4 resolution, labels looked up at full resolution.
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
+  cv::rectangle(img, cv::Rect(40, 40, 120, 80), cv::Scalar(230, 235, 240), cv::FILLED);
+  cv::rectangle(img, cv::Rect(400, 300, 160, 120), cv::Scalar(200, 200, 200), cv::FILLED);
+  cv::rectangle(img, cv::Rect(300, 40, 100, 100), cv::Scalar(40, 40, 220), cv::FILLED);  // saturated red: not white
+  GloveMask m;
+  m.compute(img);
+  EXPECT_EQ(m.regions(), 2);
+  const int a = m.label_at(100, 80), b = m.label_at(480, 360);
+  EXPECT_GT(a, 0);
+  EXPECT_GT(b, 0);
+  EXPECT_NE(a, b);
+  EXPECT_EQ(m.label_at(350, 90), 0);
+  EXPECT_EQ(m.label_at(250, 250), 0);
+  EXPECT_EQ(m.area(a), 30 * 20);
+  EXPECT_EQ(m.area(b), 40 * 30);
+  EXPECT_THROW(GloveMask(GloveMaskConfig{0}), InputError);
+}
+
 TEST(GloveTracker, NoGloveAndEdgeAreReported) {
   const Palette pal = palette_from_sim_glove();
   GloveTrackerOptions o;

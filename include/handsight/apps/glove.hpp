@@ -3,10 +3,12 @@
 //   frame -> colour blobs (LUT + one-pass labelling, background mask) -> identifier (pairwise
 //   angles) -> library match (symmetric mean squared angle difference) -> placement (hand
 //   centre, scale, in-plane angle) -> Pose / Warning events + the seed's "i j angle" block.
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "handsight/apps/glove_mask.hpp"
 #include "handsight/blobs/color_blobs.hpp"
 #include "handsight/core/app.hpp"
 #include "handsight/core/config.hpp"
@@ -46,12 +48,17 @@ struct GloveTrackerOptions {
   /// largest after weighting each component by how much white glove cloth rings it, so a
   /// patch on the glove beats a bigger patch of the same colour in the background).
   std::string select = "glove";
-  int rerank = 8;                 ///< re-rank the k best by centroid-layout residual (0 = off)
+  int rerank = 32;                ///< re-rank the k best by centroid-layout residual (0 = off)
   double rerank_weight = 8.0;     ///< weight of (fit RMS / hand spread)^2 against the angle distance
   /// Also match with each colour left out in turn (a patch lost in same-coloured background
   /// or replaced by clutter), at this extra cost; < 0 = off.
   double outlier_penalty = 0.05;
   bool compact = false;           ///< "glove" selection: prefer blobs near the others' median (measured: no gain)
+  /// "glove" selection: keep only components ringed by the white region that rings the most
+  /// distinct colours (apps/glove_mask.hpp).
+  bool glove_mask = true;
+  int mask_min_value = 110;          ///< glove mask: max(B,G,R) of white cloth
+  double mask_max_saturation = 0.3;  ///< glove mask: (max - min) / max of white cloth
 };
 
 /// What the per-frame path found in one frame.
@@ -94,6 +101,13 @@ class GloveTracker {
   std::vector<ColorBlob> components_;
   std::vector<PoseMatch> top_, top_drop_;
   std::vector<double> ring_score_;
+  struct RingLabels {
+    std::array<std::pair<int, int>, 4> hits{};  ///< (white region label, ring samples), 0 = unused
+    int samples = 0;
+  };
+  std::vector<RingLabels> ring_labels_;
+  std::vector<double> region_evidence_;
+  std::unique_ptr<GloveMask> glove_mask_;
   void select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out);
   std::unique_ptr<Background> background_;
   int64_t frames_ = 0;
