@@ -46,8 +46,18 @@ void register_demo_command(Cli& cli) {
       std::printf("%-10s %-18s %7lld %8.1f %12.2f %12.2f %8lld\n", r.app.c_str(), r.source.c_str(),
                   static_cast<long long>(r.stats.frames_processed), r.stats.fps, r.stats.process_ms_median,
                   r.stats.latency_ms_median, static_cast<long long>(r.events));
-    for (const auto& r : results)
-      if (!r.summary.empty()) std::printf("%s: %s\n", r.app.c_str(), r.summary.dump().c_str());
+    // One accuracy-and-speed line per app: its summary's numbers, then the speed.
+    for (const auto& r : results) {
+      std::string line;
+      for (auto it = r.summary.begin(); it != r.summary.end(); ++it) {
+        if (!it.value().is_number()) continue;
+        char v[64];
+        std::snprintf(v, sizeof v, it.value().is_number_integer() ? "%.0f" : "%.3g", it.value().get<double>());
+        line += (line.empty() ? "" : ", ") + it.key() + " " + v;
+      }
+      std::printf("%-10s %s%s%.2f ms/frame median, %.2f p90\n", r.app.c_str(), line.c_str(), line.empty() ? "" : "; ",
+                  r.stats.process_ms_median, r.stats.process_ms_p90);
+    }
     for (const auto& spec : app_specs())
       if (!spec.create) std::printf("%-10s not built yet\n", spec.name.c_str());
     std::printf("\nwrote %s and %s/<app>/{annotated.avi,events.jsonl,snapshot.png}\n", report.c_str(), a->out.c_str());
