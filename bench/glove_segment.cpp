@@ -11,6 +11,7 @@
 
 #include "glove_appendix_a.hpp"
 #include "glove_test_frames.hpp"
+#include "handsight/core/paths.hpp"
 #include "handsight/blobs/color_blobs.hpp"
 #include "handsight/core/frame.hpp"
 #include "handsight/core/source.hpp"
@@ -57,7 +58,7 @@ const std::vector<cv::Mat>& sim_frames() {
   return f;
 }
 const Palette& sim_palette() {
-  static const Palette p = Palette::load(std::string(HANDSIGHT_SOURCE_DIR) + "/config/glove/sim_palette.yaml");
+  static const Palette p = Palette::load(resolve_data_path("config/glove/sim_palette.yaml"));
   return p;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "glove_appendix_a.hpp"
+#include "handsight/core/paths.hpp"
 #include "handsight/blobs/color_blobs.hpp"
 #include "handsight/core/frame.hpp"
 #include "handsight/core/source.hpp"
@@ -17,7 +18,7 @@ using namespace handsight;
 
 namespace {
 
-Palette sim_palette() { return Palette::load(std::string(HANDSIGHT_SOURCE_DIR) + "/config/glove/sim_palette.yaml"); }
+Palette sim_palette() { return Palette::load(resolve_data_path("config/glove/sim_palette.yaml")); }
 
 struct Score {
   int patches = 0, within_3px = 0;
