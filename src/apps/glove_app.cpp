@@ -128,19 +128,27 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   r.runner_up = {};
   r.placement = {};
   if (!r.visible) return;
-  r.match = index_.match(r.identifier, &r.runner_up);
-  const int k_best = std::max(1, opt_.rerank);
-  index_.match_k(r.identifier, k_best, top_);
-  if (opt_.outlier_penalty >= 0 && r.identifier.colors_present() > opt_.min_colors) {
+  match_identifier(r.identifier, r);
+}
+
+void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) {
+  r.match = {};
+  r.runner_up = {};
+  r.placement = {};
+  if (id.colors_present() < 2) return;
+  r.match = index_.match(id, &r.runner_up);
+  const int k_best = std::clamp(opt_.rerank, 1, 64);
+  index_.match_k(id, k_best, top_);
+  const int n = id.num_colors;
+  if (opt_.outlier_penalty >= 0 && id.colors_present() > opt_.min_colors) {
     // One colour may be wrong: match again without each present colour (its pairs ignored on
     // both sides) and let those candidates compete at a small extra cost.
-    const int n = r.identifier.num_colors;
     for (int drop = 0; drop < n; ++drop) {
-      if (!r.identifier.color_present[drop]) continue;
+      if (!id.color_present[drop]) continue;
       uint64_t ignore = 0;
       for (int j = 0; j < n; ++j)
         if (j != drop) ignore |= uint64_t{1} << PoseIdentifier::pair_index(std::min(j, drop), std::max(j, drop), n);
-      index_.match_k(r.identifier, k_best, top_drop_, ignore);
+      index_.match_k(id, k_best, top_drop_, ignore);
       for (auto m : top_drop_) {
         m.distance += opt_.outlier_penalty;
         auto it = std::find_if(top_.begin(), top_.end(), [&](const PoseMatch& x) { return x.entry == m.entry; });
@@ -155,25 +163,32 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
     if (!top_.empty()) r.match = top_.front();
   }
   if (opt_.rerank > 1 && r.match.valid()) {
-    // Angles alone ignore distances: re-rank the k best by how well each entry's centroid
-    // layout maps onto the observed one (similarity-fit RMS over the observed spread).
-    cv::Point2d m{0, 0};
-    int n = 0;
-    for (int c = 0; c < r.identifier.num_colors; ++c)
-      if (r.identifier.color_present[c]) m += r.identifier.centroids[c], ++n;
-    m *= 1.0 / n;
-    double spread = 0;
-    for (int c = 0; c < r.identifier.num_colors; ++c)
-      if (r.identifier.color_present[c]) spread += (r.identifier.centroids[c] - m).dot(r.identifier.centroids[c] - m);
-    spread = std::sqrt(spread / n) + 1e-9;
-    double best = std::numeric_limits<double>::infinity();
-    for (const auto& cand : top_) {
-      const HandPlacement h = place_hand(library_.entries[cand.entry], r.identifier, false);
-      const double rel = h.rms_px / spread, score = cand.distance + opt_.rerank_weight * rel * rel;
-      if (score < best) best = score, r.match = cand;
+    // Angles alone ignore distances: re-rank the shortlist by the whole centroid layout —
+    // score = angle distance + w * Procrustes residual (best with at most one colour left
+    // out, + drop cost) + missing-colour penalty * (colours on one side only / colours seen).
+    const int seen = id.colors_present();
+    rerank_scores_.resize(top_.size());
+    size_t best = 0;
+    for (size_t i = 0; i < top_.size(); ++i) {
+      const auto& e = library_.entries[top_[i].entry];
+      const LayoutScore ls = layout_residual(e, id);
+      double res = ls.residual;
+      if (opt_.rerank_drop >= 0 && ls.common > 3)
+        for (int c = 0; c < n; ++c)
+          if (id.color_present[c] && e.color_present[c])
+            res = std::min(res, layout_residual(e, id, c).residual + opt_.rerank_drop);
+      rerank_scores_[i] = opt_.rerank_angle_weight * top_[i].distance + opt_.rerank_weight * res +
+                          opt_.rerank_missing * ls.missing / std::max(1, seen);
+      if (rerank_scores_[i] < rerank_scores_[best]) best = i;
     }
+    r.match = {top_[best].entry, rerank_scores_[best]};
+    r.runner_up = {};
+    const std::string& pose = library_.entries[r.match.entry].pose;
+    for (size_t i = 0; i < top_.size(); ++i)
+      if (library_.entries[top_[i].entry].pose != pose && rerank_scores_[i] < r.runner_up.distance)
+        r.runner_up = {top_[i].entry, rerank_scores_[i]};
   }
-  if (r.match.valid()) r.placement = place_hand(library_.entries[r.match.entry], r.identifier, opt_.robust_placement);
+  if (r.match.valid()) r.placement = place_hand(library_.entries[r.match.entry], id, opt_.robust_placement);
 }
 
 void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out) {
@@ -287,6 +302,9 @@ GloveTracker make_glove_tracker(const Config& c) {
     throw InputError("glove: select must be 'glove' or 'largest', got '" + o.select + "'");
   o.rerank = c.get("rerank", o.rerank);
   o.rerank_weight = c.get("rerank_weight", o.rerank_weight);
+  o.rerank_angle_weight = c.get("rerank_angle_weight", o.rerank_angle_weight);
+  o.rerank_missing = c.get("rerank_missing", o.rerank_missing);
+  o.rerank_drop = c.get("rerank_drop", o.rerank_drop);
   o.outlier_penalty = c.get("outlier_penalty", o.outlier_penalty);
   o.compact = c.get("compact", o.compact);
   o.glove_mask = c.get("glove_mask", o.glove_mask);

@@ -73,7 +73,8 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
   truth_index.build(lib);
   std::vector<ColorObservation> truth_obs;
   PoseIdentifier truth_id;
-  int64_t truth_correct = 0;
+  int64_t truth_correct = 0, truth_full_correct = 0;
+  GloveResult truth_result;
   int64_t n = 0, scored = 0, correct = 0, correct_rot = 0, seed_correct = 0, no_glove = 0, pictures = 0;
   std::vector<double> pos_err, seed_pos_err, ms;
   std::map<std::string, std::map<std::string, int>> confusion;
@@ -131,6 +132,8 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
       if (truth_id.colors_present() >= 2) {
         const PoseMatch m = truth_index.match(truth_id);
         truth_correct += m.valid() && lib.entries[m.entry].pose == truth_pose;
+        tracker.match_identifier(truth_id, truth_result);  // the whole matcher (with re-rank)
+        truth_full_correct += truth_result.match.valid() && lib.entries[truth_result.match.entry].pose == truth_pose;
       }
     }
     // The seed's: appendix A's string from the same blobs, appendix B's scan.
@@ -169,6 +172,7 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
           {"seed_top1_accuracy", static_cast<double>(seed_correct) / scored},
           {"seed_position_error_px", median(seed_pos_err)},
           {"truth_centroids_top1_accuracy", static_cast<double>(truth_correct) / scored},
+          {"truth_centroids_full_matcher_top1_accuracy", static_cast<double>(truth_full_correct) / scored},
           {"per_pose_top1", per_pose},
           {"confusions", conf},
           {"ms_per_frame_median", median(ms)},

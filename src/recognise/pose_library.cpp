@@ -435,6 +435,36 @@ Fit fit_similarity(const std::vector<cv::Point2d>& src, const std::vector<cv::Po
 }
 }  // namespace
 
+LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, int skip_color) {
+  LayoutScore out;
+  const int n = std::min<int>(q.num_colors, static_cast<int>(e.centroids.size()));
+  double sx = 0, sy = 0, dx = 0, dy = 0;
+  for (int c = 0; c < n; ++c) {
+    if (c == skip_color) continue;
+    const bool a = e.color_present[c], b = q.color_present[c];
+    if (a && b) {
+      ++out.common;
+      sx += e.centroids[c].x, sy += e.centroids[c].y, dx += q.centroids[c].x, dy += q.centroids[c].y;
+    } else if (a != b) {
+      ++out.missing;
+    }
+  }
+  if (out.common < 3) return out;
+  const double inv = 1.0 / out.common;
+  sx *= inv, sy *= inv, dx *= inv, dy *= inv;
+  double ss = 0, dd = 0, re = 0, im = 0;
+  for (int c = 0; c < n; ++c) {
+    if (c == skip_color || !e.color_present[c] || !q.color_present[c]) continue;
+    const double ax = e.centroids[c].x - sx, ay = e.centroids[c].y - sy;
+    const double bx = q.centroids[c].x - dx, by = q.centroids[c].y - dy;
+    ss += ax * ax + ay * ay, dd += bx * bx + by * by;
+    re += ax * bx + ay * by, im += ax * by - ay * bx;  // conj(s) * d
+  }
+  if (ss <= 1e-12 || dd <= 1e-12) return out;
+  out.residual = std::clamp(1.0 - (re * re + im * im) / (ss * dd), 0.0, 1.0);
+  return out;
+}
+
 HandPlacement place_hand(const PoseLibraryEntry& e, const PoseIdentifier& q, bool robust) {
   HandPlacement h;
   std::vector<cv::Point2d> src, dst;

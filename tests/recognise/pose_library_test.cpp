@@ -9,6 +9,8 @@
 #include <bit>
 #include <random>
 
+#include <opencv2/core.hpp>
+
 #include "glove_seed_matcher.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/recognise/pose_library.hpp"
@@ -299,6 +301,62 @@ TEST(HandPlacement, RecoversAnExactSimilarityTransform) {
   EXPECT_NEAR(h.center.x, xf(center).x, 1e-9);
   EXPECT_NEAR(h.center.y, xf(center).y, 1e-9);
   EXPECT_NEAR(h.rms_px, 0.0, 1e-9);
+}
+
+TEST(LayoutResidual, EqualsTheLeastSquaresSimilarityFitOverTheSpreadAndPrefersTheRightEntry) {
+  std::mt19937 rng(21);
+  const auto pts = random_points(rng, 8);
+  const double s = 0.7, th = -25.0 * M_PI / 180;
+  std::vector<cv::Point2d> moved;
+  std::normal_distribution<double> noise(0, 2.0);
+  for (const auto& p : pts)
+    moved.emplace_back(s * (std::cos(th) * p.x - std::sin(th) * p.y) + 30 + noise(rng),
+                       s * (std::sin(th) * p.x + std::cos(th) * p.y) - 15 + noise(rng));
+  std::vector<int64_t> areas(8, 100);
+  areas[5] = 0;
+  const auto q = identifier_of(moved, areas);
+  const auto right = PoseLibraryEntry::from_identifier(identifier_of(pts), "right", {0, 0, 0});
+  // Oracle: the 2n x 4 linear least-squares problem [x -y 1 0; y x 0 1] (a b tx ty) = (u v)
+  // solved by cv::solve (SVD), its residual sum over the observed points' spread about their mean.
+  cv::Mat A(14, 4, CV_64F), rhs(14, 1, CV_64F);
+  cv::Point2d mean(0, 0);
+  int row = 0;
+  for (int c = 0; c < 8; ++c) {
+    if (c == 5) continue;
+    const double x = pts[c].x, y = pts[c].y;
+    double* a0 = A.ptr<double>(row);
+    a0[0] = x, a0[1] = -y, a0[2] = 1, a0[3] = 0, rhs.at<double>(row++) = moved[c].x;
+    double* a1 = A.ptr<double>(row);
+    a1[0] = y, a1[1] = x, a1[2] = 0, a1[3] = 1, rhs.at<double>(row++) = moved[c].y;
+    mean += moved[c];
+  }
+  mean *= 1.0 / 7;
+  cv::Mat sol;
+  ASSERT_TRUE(cv::solve(A, rhs, sol, cv::DECOMP_SVD));
+  const double sse = cv::norm(A * sol - rhs, cv::NORM_L2SQR);
+  double spread = 0;
+  for (int c = 0; c < 8; ++c)
+    if (c != 5) spread += (moved[c] - mean).dot(moved[c] - mean);
+  const LayoutScore ls = layout_residual(right, q);
+  EXPECT_EQ(ls.common, 7);
+  EXPECT_EQ(ls.missing, 1);
+  EXPECT_NEAR(ls.residual, sse / spread, 1e-9);
+  EXPECT_GT(ls.residual, 0.0);
+  // Noise-free: exactly 0; the residual ignores the skipped colour.
+  std::vector<cv::Point2d> exact;
+  for (const auto& p : pts) exact.emplace_back(2 * p.y + 5, -2 * p.x + 7);  // scale 2, rotation -90 deg
+  EXPECT_NEAR(layout_residual(right, identifier_of(exact)).residual, 0.0, 1e-12);
+  auto one_off = exact;
+  one_off[3] += cv::Point2d(120, -80);
+  EXPECT_GT(layout_residual(right, identifier_of(one_off)).residual, 0.01);
+  EXPECT_NEAR(layout_residual(right, identifier_of(one_off), 3).residual, 0.0, 1e-12);
+  // A different layout scores worse than the right one under the similarity.
+  const auto wrong = PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 8)), "wrong", {0, 0, 0});
+  EXPECT_GT(layout_residual(wrong, q).residual, 10 * ls.residual);
+  // Fewer than 3 common colours: 1.
+  std::vector<int64_t> two(8, 0);
+  two[0] = two[1] = 100;
+  EXPECT_EQ(layout_residual(right, identifier_of(moved, two)).residual, 1.0);
 }
 
 TEST(HandPlacement, DropsOneCentroidPulledByClutter) {

@@ -49,7 +49,10 @@ struct GloveTrackerOptions {
   /// patch on the glove beats a bigger patch of the same colour in the background).
   std::string select = "glove";
   int rerank = 32;                ///< re-rank the k best by centroid-layout residual (0 = off)
-  double rerank_weight = 8.0;     ///< weight of (fit RMS / hand spread)^2 against the angle distance
+  double rerank_weight = 20.0;    ///< weight of the Procrustes residual (layout_residual) in the re-rank score
+  double rerank_angle_weight = 1.0;  ///< weight of the angle distance in the re-rank score
+  double rerank_missing = 1.0;    ///< re-rank: cost per colour seen on one side only, over the colours seen
+  double rerank_drop = -1.0;      ///< re-rank: residual may leave one colour out at this cost (< 0 = off)
   /// Also match with each colour left out in turn (a patch lost in same-coloured background
   /// or replaced by clutter), at this extra cost; < 0 = off.
   double outlier_penalty = 0.05;
@@ -82,6 +85,9 @@ class GloveTracker {
   ~GloveTracker();
   GloveTracker(GloveTracker&&) noexcept;
   void process(const cv::Mat& bgr, GloveResult& r);
+  /// Match + placement of an identifier (the second half of process(); fills r.match,
+  /// r.runner_up, r.placement). With re-ranking, match.distance is the re-rank score.
+  void match_identifier(const PoseIdentifier& id, GloveResult& r);
   const Palette& palette() const { return palette_; }
   const PoseLibrary& library() const { return library_; }
   const GloveTrackerOptions& options() const { return opt_; }
@@ -100,6 +106,7 @@ class GloveTracker {
   cv::Mat classes_;
   std::vector<ColorBlob> components_;
   std::vector<PoseMatch> top_, top_drop_;
+  std::vector<double> rerank_scores_;
   std::vector<double> ring_score_;
   struct RingLabels {
     std::array<std::pair<int, int>, 4> hits{};  ///< (white region label, ring samples), 0 = unused

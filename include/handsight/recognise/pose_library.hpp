@@ -111,6 +111,21 @@ struct HandPlacement {
   double rms_px = 0;      ///< residual of the centroid fit
 };
 
+/// How well the entry's centroid layout maps onto the observed one by a similarity transform
+/// (translation, scale, in-plane rotation; least squares, Procrustes) over the common colours.
+/// With s, d the centred entry / observed centroids as complex numbers,
+///   residual = 1 - |sum conj(s) d|^2 / (sum |s|^2 * sum |d|^2)   in [0, 1]
+/// = the fit's mean squared residual over the observed spread: 0 = the same layout up to a
+/// similarity, 1 = unrelated; invariant to scale, rotation and translation of either side.
+/// Fewer than 3 common colours: residual 1. `skip_color` is left out on both sides (-1 = none).
+/// No allocation.
+struct LayoutScore {
+  double residual = 1.0;
+  int common = 0;   ///< colours on both sides (without skip_color)
+  int missing = 0;  ///< colours on exactly one side (without skip_color)
+};
+LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, int skip_color = -1);
+
 /// Least-squares similarity transform entry -> observed over the common colours (>= 2;
 /// with 1 common colour a translation only). Colours whose residual is far above the
 /// others (a centroid pulled by clutter) are dropped once and the fit repeated when
