@@ -74,3 +74,17 @@ TEST(Stats, QuantilesMatchTheDefinition) {
   EXPECT_DOUBLE_EQ(quantile({}, 0.5), 0);
   EXPECT_NEAR(stddev({2, 4, 4, 4, 5, 5, 7, 9}), 2.138, 1e-3);
 }
+
+TEST(Config, JsonConfigsLoadAndMalformedJsonIsNamed) {
+  const auto ok = write_tmp("hs_cfg_ok.json", "{\"min_area\": 60, \"name\": \"ok\"}");
+  Config c = Config::load(ok.string());
+  EXPECT_EQ(c.get("min_area", 0), 60);
+  EXPECT_EQ(c.get("name", ""), "ok");
+  const auto bad = write_tmp("hs_cfg_bad.json", "{\"min_area\": 60, \"name\": ");
+  try {
+    Config::load(bad.string());
+    FAIL() << "malformed JSON accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("hs_cfg_bad.json"), std::string::npos) << e.what();
+  }
+}
