@@ -105,28 +105,14 @@ nlohmann::json bench_stereo_calib(const RunOptions& o) {
   const auto t1 = std::chrono::steady_clock::now();
   const auto c = geometry::calibrate_stereo(L.views, R.views, L.size, board);
   const double calib_ms = ms_since(t1);
-  nlohmann::json pairs = nlohmann::json::array();
-  int used = 0;
-  for (const auto& p : c.pairs) {
-    pairs.push_back({{"name", p.name}, {"used", p.used}, {"reason", p.reason}, {"rms_px", p.rms_px},
-                     {"epipolar_px", p.epipolar_px}});
-    used += p.used;
-  }
   const auto t2 = std::chrono::steady_clock::now();
   nlohmann::json sample = opencv_sample_recipe(lf, rf, board.inner, static_cast<float>(board.square_mm));
   sample["ms"] = ms_since(t2);
-  return {{"stereo_rms_px", c.rms_px},
-          {"epipolar_error_px", c.epipolar_px},
-          {"pairs_used", used},
-          {"pairs_total", c.pairs.size()},
-          {"left_rms_px", c.left_rms_px},
-          {"right_rms_px", c.right_rms_px},
-          {"baseline_mm", c.rig.baseline()},
-          {"recipe", c.recipe},
-          {"detect_ms", detect_ms},
-          {"calibrate_ms", calib_ms},
-          {"pairs", pairs},
-          {"opencv_stereo_calib_sample", sample}};
+  nlohmann::json out = geometry::stereo_report_json(c);
+  out["detect_ms"] = detect_ms;
+  out["calibrate_ms"] = calib_ms;
+  out["opencv_stereo_calib_sample"] = sample;
+  return out;
 }
 
 }  // namespace handsight

@@ -230,13 +230,10 @@ void run_stereo(const CommonArgs& a, const std::string& left, const std::string&
     write_png(fs::path(a.annotate) / "rectified_pair.png", both);
   }
   std::printf("%-34s %-5s %9s %11s  %s\n", "pair", "used", "rms px", "epipolar px", "reason");
-  nlohmann::json jp = nlohmann::json::array();
   int used = 0;
   for (const auto& p : c.pairs) {
     std::printf("%-34s %-5s %9.3f %11.3f  %s\n", p.name.c_str(), p.used ? "yes" : "no", p.rms_px, p.epipolar_px,
                 p.reason.c_str());
-    jp.push_back({{"name", p.name}, {"used", p.used}, {"reason", p.reason}, {"rms_px", p.rms_px},
-                  {"epipolar_px", p.epipolar_px}});
     used += p.used;
   }
   print_camera("left ", c.rig.left);
@@ -246,19 +243,12 @@ void run_stereo(const CommonArgs& a, const std::string& left, const std::string&
   std::printf("per-camera RMS: left %.4f px, right %.4f px\n", c.left_rms_px, c.right_rms_px);
   std::printf("stereo RMS reprojection error %.4f px, average epipolar error %.4f px, %d of %zu pairs; wrote %s\n",
               c.rms_px, c.epipolar_px, used, c.pairs.size(), a.out.c_str());
-  write_json_output(a.json, {{"stereo_rms_px", c.rms_px},
-                             {"epipolar_error_px", c.epipolar_px},
-                             {"pairs_used", used},
-                             {"pairs_total", c.pairs.size()},
-                             {"left_rms_px", c.left_rms_px},
-                             {"right_rms_px", c.right_rms_px},
-                             {"baseline_mm", c.rig.baseline()},
-                             {"recipe", c.recipe},
-                             {"left", camera_json(c.rig.left)},
-                             {"right", camera_json(c.rig.right)},
-                             {"T", {c.rig.T[0], c.rig.T[1], c.rig.T[2]}},
-                             {"pairs", jp},
-                             {"output", a.out}});
+  nlohmann::json report = geometry::stereo_report_json(c);
+  report["left"] = camera_json(c.rig.left);
+  report["right"] = camera_json(c.rig.right);
+  report["T"] = {c.rig.T[0], c.rig.T[1], c.rig.T[2]};
+  report["output"] = a.out;
+  write_json_output(a.json, report);
 }
 
 }  // namespace

@@ -124,12 +124,7 @@ class GloveScene final : public Scene {
     }
 
     // Tremor: small joint-angle and orientation jitter every frame.
-    HandPose jittered = pose;
-    for (auto& f : jittered.fingers) {
-      f.abduction += 0.8 * rnd::normal(rng);
-      for (auto& a : f.flex) a += 1.2 * rnd::normal(rng);
-    }
-    jittered = clamp_to_limits(jittered);
+    const HandPose jittered = util::with_tremor(pose, rng);
     const cv::Vec4d m = motion(tsec);
     const cv::Vec3d wob = wobble(tsec);
     double jit[6];

@@ -11,8 +11,21 @@
 #include "handsight/core/error.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/geometry/camera_model.hpp"
+#include "handsight/sim/hand.hpp"
+#include "sim_random.hpp"
 
 namespace handsight::sim::util {
+
+/// Tremor: small joint-angle jitter every frame (sigma 0.8 deg abduction, 1.2 deg flexion),
+/// kept within the joint limits. Draws 4 normals per finger, in finger order.
+inline HandPose with_tremor(const HandPose& pose, std::mt19937_64& rng) {
+  HandPose jittered = pose;
+  for (auto& f : jittered.fingers) {
+    f.abduction += 0.8 * rnd::normal(rng);
+    for (auto& a : f.flex) a += 1.2 * rnd::normal(rng);
+  }
+  return clamp_to_limits(jittered);
+}
 
 /// Throws InputError for an option key the scene does not know (frames/seed/width/height are
 /// always allowed).

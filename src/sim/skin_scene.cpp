@@ -100,12 +100,7 @@ class SkinScene final : public Scene {
         pose = interpolate(poses_[pa], poses_[pb], util::smoothstep((ph - hold_ + 1.0) / (transition_ + 1.0)));
         transition = true;
       }
-      HandPose jittered = pose;
-      for (auto& f : jittered.fingers) {
-        f.abduction += 0.8 * rnd::normal(rng);
-        for (auto& a : f.flex) a += 1.2 * rnd::normal(rng);
-      }
-      jittered = clamp_to_limits(jittered);
+      const HandPose jittered = util::with_tremor(pose, rng);
 
       const HandTransform where = placement(h, side, tsec, who);
       const PosedHand posed = model.pose(jittered, where, true);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "handsight/geometry/camera_model.hpp"
@@ -94,6 +95,11 @@ struct StereoCalibration {
   Rectification rect;
   DisparityParams disparity;  ///< the rig's matcher settings, saved with it ("disparity" map)
 };
+
+/// The figures of a stereo calibration as JSON (stereo_rms_px, epipolar_error_px,
+/// pairs_used, pairs_total, left_rms_px, right_rms_px, baseline_mm, recipe, pairs[]): the
+/// one shape `calibrate stereo --json` and `bench stereo_calib` both write.
+nlohmann::json stereo_report_json(const StereoCalibration& c);
 
 /// Recipe: each camera is calibrated alone (outlier views dropped, rerun), then the pair
 /// with those intrinsics fixed (CALIB_FIX_INTRINSIC) and, separately, refined jointly from
