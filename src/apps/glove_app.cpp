@@ -127,8 +127,49 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   r.match = {};
   r.runner_up = {};
   r.placement = {};
-  if (!r.visible) return;
+  if (!r.visible) {
+    if (++unseen_frames_ > opt_.hold_frames) held_entry_ = -1, challenger_pose_.clear(), challenger_run_ = 0;
+    return;
+  }
+  unseen_frames_ = 0;
   match_identifier(r.identifier, r);
+  if (opt_.hold_frames > 0) apply_hysteresis(r);
+}
+
+void GloveTracker::apply_hysteresis(GloveResult& r) {
+  // The user holds a pose for a while: keep the previous pose unless another wins by
+  // hold_margin (re-rank score) in hold_frames consecutive frames.
+  if (!r.match.valid()) return;
+  const std::string& best_pose = library_.entries[r.match.entry].pose;
+  if (held_entry_ < 0 || library_.entries[held_entry_].pose == best_pose) {
+    held_entry_ = r.match.entry;
+    challenger_pose_.clear(), challenger_run_ = 0;
+    return;
+  }
+  const std::string& held_pose = library_.entries[held_entry_].pose;
+  // The held pose's best candidate this frame.
+  PoseMatch held{};
+  for (size_t i = 0; i < top_.size(); ++i) {
+    const double score = i < rerank_scores_.size() && opt_.rerank > 1 ? rerank_scores_[i] : top_[i].distance;
+    if (library_.entries[top_[i].entry].pose == held_pose && score < held.distance) held = {top_[i].entry, score};
+  }
+  const bool wins = !held.valid() || held.distance - r.match.distance > opt_.hold_margin;
+  if (wins) {
+    challenger_run_ = challenger_pose_ == best_pose ? challenger_run_ + 1 : 1;
+    challenger_pose_ = best_pose;
+    if (challenger_run_ >= opt_.hold_frames) {
+      held_entry_ = r.match.entry;
+      challenger_pose_.clear(), challenger_run_ = 0;
+      return;
+    }
+  } else {
+    challenger_pose_.clear(), challenger_run_ = 0;
+  }
+  if (!held.valid()) return;  // nothing of the held pose to report this frame: report the best
+  r.runner_up = r.match;
+  r.match = held;
+  held_entry_ = held.entry;
+  r.placement = place_hand(library_.entries[held.entry], r.identifier, opt_.robust_placement);
 }
 
 void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) {
@@ -305,6 +346,9 @@ GloveTracker make_glove_tracker(const Config& c) {
   o.rerank_angle_weight = c.get("rerank_angle_weight", o.rerank_angle_weight);
   o.rerank_missing = c.get("rerank_missing", o.rerank_missing);
   o.rerank_drop = c.get("rerank_drop", o.rerank_drop);
+  o.hold_frames = c.get("hold_frames", o.hold_frames);
+  o.hold_margin = c.get("hold_margin", o.hold_margin);
+  if (o.hold_frames < 0) throw InputError("glove: hold_frames must be >= 0 (0 = off)");
   o.outlier_penalty = c.get("outlier_penalty", o.outlier_penalty);
   o.compact = c.get("compact", o.compact);
   o.glove_mask = c.get("glove_mask", o.glove_mask);

@@ -73,7 +73,7 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
   truth_index.build(lib);
   std::vector<ColorObservation> truth_obs;
   PoseIdentifier truth_id;
-  int64_t truth_correct = 0, truth_full_correct = 0;
+  int64_t truth_correct = 0, truth_full_correct = 0, blob_right = 0, blob_wrong = 0, blob_missing = 0, blob_extra = 0;
   GloveResult truth_result;
   int64_t n = 0, scored = 0, correct = 0, correct_rot = 0, seed_correct = 0, no_glove = 0, pictures = 0;
   std::vector<double> pos_err, seed_pos_err, ms;
@@ -129,6 +129,17 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
           truth_obs[c].centroid = {P[c]["centroid"][0].get<double>(), P[c]["centroid"][1].get<double>()};
       }
       compute_identifier(truth_obs, tracker.options().min_area, truth_id);
+      // Detection quality: per colour, is our blob on the true patch (centroid within 8 px),
+      // somewhere else (wrong component), or missing.
+      for (size_t c = 0; c < P.size(); ++c) {
+        const bool ours_present = r.identifier.color_present[c], truth_present = truth_obs[c].area >= tracker.options().min_area;
+        if (truth_present && ours_present)
+          (cv::norm(r.blobs[c].centroid - truth_obs[c].centroid) <= 8.0 ? blob_right : blob_wrong)++;
+        else if (truth_present)
+          ++blob_missing;
+        else if (ours_present)
+          ++blob_extra;
+      }
       if (truth_id.colors_present() >= 2) {
         const PoseMatch m = truth_index.match(truth_id);
         truth_correct += m.valid() && lib.entries[m.entry].pose == truth_pose;
@@ -173,6 +184,7 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
           {"seed_position_error_px", median(seed_pos_err)},
           {"truth_centroids_top1_accuracy", static_cast<double>(truth_correct) / scored},
           {"truth_centroids_full_matcher_top1_accuracy", static_cast<double>(truth_full_correct) / scored},
+          {"blobs", {{"on_patch", blob_right}, {"elsewhere", blob_wrong}, {"missed", blob_missing}, {"extra", blob_extra}}},
           {"per_pose_top1", per_pose},
           {"confusions", conf},
           {"ms_per_frame_median", median(ms)},

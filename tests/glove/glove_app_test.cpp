@@ -157,6 +157,29 @@ TEST(GloveMask, WhiteRegionsMatchAThresholdedDownsampledOracle) {
   EXPECT_THROW(GloveMask(GloveMaskConfig{0}), InputError);
 }
 
+TEST(GloveTracker, HysteresisKeepsThePoseUntilAnotherWinsForHoldFrames) {
+  const Palette pal = palette_from_sim_glove();
+  GloveTrackerOptions o;
+  o.background_frames = 0;
+  o.hold_frames = 2;
+  o.hold_margin = 0.01;
+  GloveTracker tracker(pal, drawn_library(pal, o), o);
+  GloveResult r;
+  const std::vector<bool> all(8, true);
+  auto pose = [&](int v) {
+    tracker.process(draw_glove(layout(v), all), r);
+    EXPECT_TRUE(r.match.valid());
+    return r.match.valid() ? tracker.library().entries[r.match.entry].pose : std::string();
+  };
+  EXPECT_EQ(pose(0), "layout0");
+  EXPECT_EQ(pose(0), "layout0");
+  EXPECT_EQ(pose(2), "layout0");  // one frame of another pose: held
+  EXPECT_EQ(pose(0), "layout0");
+  EXPECT_EQ(pose(2), "layout0");
+  EXPECT_EQ(pose(2), "layout2");  // the second consecutive win switches
+  EXPECT_EQ(pose(2), "layout2");
+}
+
 TEST(GloveTracker, NoGloveAndEdgeAreReported) {
   const Palette pal = palette_from_sim_glove();
   GloveTrackerOptions o;

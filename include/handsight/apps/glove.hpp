@@ -52,6 +52,10 @@ struct GloveTrackerOptions {
   double rerank_weight = 20.0;    ///< weight of the Procrustes residual (layout_residual) in the re-rank score
   double rerank_angle_weight = 1.0;  ///< weight of the angle distance in the re-rank score
   double rerank_missing = 1.0;    ///< re-rank: cost per colour seen on one side only, over the colours seen
+  /// Hysteresis: keep the previous pose unless another beats it by hold_margin (score) in
+  /// hold_frames consecutive frames (0 = off).
+  int hold_frames = 0;              ///< measured: +-1% top-1 on the sim stream, so off by default
+  double hold_margin = 0.1;
   double rerank_drop = -1.0;      ///< re-rank: residual may leave one colour out at this cost (< 0 = off)
   /// Also match with each colour left out in turn (a patch lost in same-coloured background
   /// or replaced by clutter), at this extra cost; < 0 = off.
@@ -107,6 +111,9 @@ class GloveTracker {
   std::vector<ColorBlob> components_;
   std::vector<PoseMatch> top_, top_drop_;
   std::vector<double> rerank_scores_;
+  void apply_hysteresis(GloveResult& r);
+  int held_entry_ = -1, challenger_run_ = 0, unseen_frames_ = 0;
+  std::string challenger_pose_;
   std::vector<double> ring_score_;
   struct RingLabels {
     std::array<std::pair<int, int>, 4> hits{};  ///< (white region label, ring samples), 0 = unused
