@@ -85,6 +85,7 @@ GloveTracker::GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOpt
   if (opt_.background_frames > 0) {
     BackgroundConfig bc;
     bc.learn_frames = opt_.background_frames;
+    bc.cell = std::max(1, bc.cell / opt_.background_scale);  // the same 8-px cells at full resolution
     bc.validate();
     background_ = std::make_unique<Background>(*lut_, bc);
   }
@@ -92,6 +93,10 @@ GloveTracker::GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOpt
 
 GloveTracker::~GloveTracker() = default;
 GloveTracker::GloveTracker(GloveTracker&&) noexcept = default;
+
+const cv::Mat& GloveTracker::background_mask() const {
+  return opt_.background_scale > 1 ? background_mask_ : background_->model.mask();
+}
 
 void GloveTracker::observations(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs) {
   obs.resize(blobs.size());
@@ -105,15 +110,22 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   if (background_) {
     // Seed §4.2's first remedy: static glove-coloured clutter learned at start is masked out
     // (the model re-opens cells the glove moves over). While learning the mask is all open.
-    background_->model.update(bgr);
+    if (opt_.background_scale > 1) {
+      cv::resize(bgr, background_small_, cv::Size(bgr.cols / opt_.background_scale, bgr.rows / opt_.background_scale), 0,
+                 0, cv::INTER_AREA);
+      background_->model.update(background_small_);
+      cv::resize(background_->model.mask(), background_mask_, bgr.size(), 0, 0, cv::INTER_NEAREST);
+    } else {
+      background_->model.update(bgr);
+    }
     r.learning = background_->model.learning();
   }
   if (opt_.select == "glove") {
     lut_->classify_image(bgr, classes_);
-    if (background_) classes_.setTo(0, background_->model.mask() == 0);
+    if (background_) classes_.setTo(0, background_mask() == 0);
     select_glove_components(bgr, r.blobs);
   } else if (background_) {
-    extractor_->process(bgr, r.blobs, background_->model.mask());
+    extractor_->process(bgr, r.blobs, background_mask());
   } else {
     extractor_->process(bgr, r.blobs);
   }
@@ -347,6 +359,8 @@ GloveTracker make_glove_tracker(const Config& c) {
   o.rerank_missing = c.get("rerank_missing", o.rerank_missing);
   o.rerank_drop = c.get("rerank_drop", o.rerank_drop);
   o.hold_frames = c.get("hold_frames", o.hold_frames);
+  o.background_scale = c.get("background_scale", o.background_scale);
+  if (o.background_scale < 1 || o.background_scale > 8) throw InputError("glove: background_scale must be 1..8");
   o.hold_margin = c.get("hold_margin", o.hold_margin);
   if (o.hold_frames < 0) throw InputError("glove: hold_frames must be >= 0 (0 = off)");
   o.outlier_penalty = c.get("outlier_penalty", o.outlier_penalty);

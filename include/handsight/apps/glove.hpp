@@ -43,6 +43,8 @@ struct GloveTrackerOptions {
   /// Frames learned as background at start (0 = off): static glove-coloured clutter is
   /// masked, cells that change or move (motion gating) stay open (segment/background.hpp).
   int background_frames = 30;
+  /// The background model runs on the frame shrunk by this factor (its mask scaled back up).
+  int background_scale = 4;
   bool robust_placement = true;
   /// Which component stands for a colour: "largest" (the seed's rule) or "glove" (the
   /// largest after weighting each component by how much white glove cloth rings it, so a
@@ -112,6 +114,8 @@ class GloveTracker {
   std::vector<PoseMatch> top_, top_drop_;
   std::vector<double> rerank_scores_;
   void apply_hysteresis(GloveResult& r);
+  const cv::Mat& background_mask() const;
+  cv::Mat background_small_, background_mask_;
   int held_entry_ = -1, challenger_run_ = 0, unseen_frames_ = 0;
   std::string challenger_pose_;
   std::vector<double> ring_score_;
