@@ -302,12 +302,15 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
     }
     if (best_evidence < opt_.min_colors) glove_label = 0;  // no convincing glove: do not gate
   }
+  const cv::Rect glove_box = glove_label > 0 ? glove_mask_->bbox(glove_label) : cv::Rect();
   for (size_t ci = 0; ci < components_.size(); ++ci) {
     if (ring_score_[ci] < 0) continue;
     if (glove_label > 0) {
       bool touches = false;
       for (const auto& [l, count] : ring_labels_[ci].hits) touches = touches || (l == glove_label && count > 0);
-      if (!touches) continue;
+      if (!touches && !(opt_.mask_bbox && glove_box.contains(cv::Point(cvRound(components_[ci].centroid.x),
+                                                                        cvRound(components_[ci].centroid.y)))))
+        continue;
     }
     const auto& comp = components_[ci];
     if (ring_score_[ci] > best[comp.color]) best[comp.color] = ring_score_[ci], out[comp.color] = comp;
@@ -367,6 +370,7 @@ GloveTracker make_glove_tracker(const Config& c) {
   o.compact = c.get("compact", o.compact);
   o.glove_mask = c.get("glove_mask", o.glove_mask);
   o.mask_min_value = c.get("mask_min_value", o.mask_min_value);
+  o.mask_bbox = c.get("mask_bbox", o.mask_bbox);
   o.mask_max_saturation = c.get("mask_max_saturation", o.mask_max_saturation);
   if (o.background_frames < 0) throw InputError("glove: background_frames must be >= 0 (0 = off)");
   if (o.min_area < 1) throw InputError("glove: min_area must be >= 1");

@@ -42,4 +42,11 @@ int GloveMask::area(int label) const {
   return label > 0 && label <= regions_ ? stats_.at<int>(label, cv::CC_STAT_AREA) : 0;
 }
 
+cv::Rect GloveMask::bbox(int label) const {
+  if (label <= 0 || label > regions_) return {};
+  const int f = cfg_.factor;
+  return {stats_.at<int>(label, cv::CC_STAT_LEFT) * f, stats_.at<int>(label, cv::CC_STAT_TOP) * f,
+          stats_.at<int>(label, cv::CC_STAT_WIDTH) * f, stats_.at<int>(label, cv::CC_STAT_HEIGHT) * f};
+}
+
 }  // namespace handsight

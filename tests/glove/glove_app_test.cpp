@@ -154,6 +154,9 @@ TEST(GloveMask, WhiteRegionsMatchAThresholdedDownsampledOracle) {
   EXPECT_EQ(m.label_at(250, 250), 0);
   EXPECT_EQ(m.area(a), 30 * 20);
   EXPECT_EQ(m.area(b), 40 * 30);
+  EXPECT_EQ(m.bbox(a), cv::Rect(40, 40, 120, 80));
+  EXPECT_EQ(m.bbox(b), cv::Rect(400, 300, 160, 120));
+  EXPECT_TRUE(m.bbox(0).empty());
   EXPECT_THROW(GloveMask(GloveMaskConfig{0}), InputError);
 }
 

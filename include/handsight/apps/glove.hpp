@@ -66,6 +66,7 @@ struct GloveTrackerOptions {
   /// "glove" selection: keep only components ringed by the white region that rings the most
   /// distinct colours (apps/glove_mask.hpp).
   bool glove_mask = true;
+  bool mask_bbox = false;            ///< glove mask: also keep components centred inside the glove region's bbox
   int mask_min_value = 110;          ///< glove mask: max(B,G,R) of white cloth
   double mask_max_saturation = 0.3;  ///< glove mask: (max - min) / max of white cloth
 };

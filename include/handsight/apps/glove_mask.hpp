@@ -32,6 +32,8 @@ class GloveMask {
   int regions() const { return regions_; }
   /// Low-resolution pixels of region `label`.
   int area(int label) const;
+  /// Bounding box of region `label` in full-resolution pixels (empty for no region).
+  cv::Rect bbox(int label) const;
   const cv::Mat& white() const { return white_; }  ///< CV_8U 0/255 at low resolution (after the close)
   const GloveMaskConfig& config() const { return cfg_; }
   /// The white test itself (shared with the full-resolution ring test).
