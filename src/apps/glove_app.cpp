@@ -107,13 +107,18 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("glove: needs 8-bit colour frames");
   ++frames_;
   r.learning = false;
+  if (glove_mask_ && opt_.select == "glove") glove_mask_->compute(bgr);
   if (background_) {
     // Seed §4.2's first remedy: static glove-coloured clutter learned at start is masked out
     // (the model re-opens cells the glove moves over). While learning the mask is all open.
     if (opt_.background_scale > 1) {
-      cv::resize(bgr, background_small_, cv::Size(bgr.cols / opt_.background_scale, bgr.rows / opt_.background_scale), 0,
-                 0, cv::INTER_AREA);
-      background_->model.update(background_small_);
+      const cv::Size small(bgr.cols / opt_.background_scale, bgr.rows / opt_.background_scale);
+      if (glove_mask_ && glove_mask_->small().size() == small) {
+        background_->model.update(glove_mask_->small());  // the same 1/4-size frame, resized once
+      } else {
+        cv::resize(bgr, background_small_, small, 0, 0, cv::INTER_AREA);
+        background_->model.update(background_small_);
+      }
       cv::resize(background_->model.mask(), background_mask_, bgr.size(), 0, 0, cv::INTER_NEAREST);
     } else {
       background_->model.update(bgr);
@@ -251,7 +256,6 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   std::vector<double> best(n, -1.0);
   ring_score_.assign(components_.size(), -1.0);
   ring_labels_.assign(components_.size(), RingLabels{});
-  if (glove_mask_) glove_mask_->compute(bgr);
   const int W = bgr.cols, H = bgr.rows;
   for (size_t ci = 0; ci < components_.size(); ++ci) {
     const auto& comp = components_[ci];

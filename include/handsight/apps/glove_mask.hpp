@@ -36,6 +36,7 @@ class GloveMask {
   cv::Rect bbox(int label) const;
   const cv::Mat& white() const { return white_; }  ///< CV_8U 0/255 at low resolution (after the close)
   const GloveMaskConfig& config() const { return cfg_; }
+  const cv::Mat& small() const { return small_; }  ///< the frame shrunk by `factor` (INTER_AREA)
   /// The white test itself (shared with the full-resolution ring test).
   static bool is_white(const uint8_t* bgr, int min_value, double max_saturation) {
     const int mx = std::max(bgr[0], std::max(bgr[1], bgr[2])), mn = std::min(bgr[0], std::min(bgr[1], bgr[2]));
