@@ -35,7 +35,6 @@ add_library(handsight STATIC ${HANDSIGHT_SOURCES})
 target_include_directories(handsight PUBLIC ${CMAKE_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::SNDFILE)
-target_compile_definitions(handsight PUBLIC HANDSIGHT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
   COMPILE_DEFINITIONS "HANDSIGHT_BUILD_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 

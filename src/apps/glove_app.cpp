@@ -12,6 +12,7 @@
 #include "handsight/core/log.hpp"
 #include "handsight/core/stats.hpp"
 #include "handsight/haptics/effects.hpp"
+#include "handsight/core/paths.hpp"
 #include "handsight/io/tcp_control.hpp"
 #include "handsight/io/tcp_server.hpp"
 #include "handsight/segment/background.hpp"
@@ -23,11 +24,7 @@ namespace handsight {
 
 // ----------------------------------------------------------------------------- helpers
 
-std::string glove_resolve_path(const std::string& path) {
-  if (path.empty() || fs::exists(path) || fs::path(path).is_absolute()) return path;
-  const fs::path in_tree = fs::path(HANDSIGHT_SOURCE_DIR) / path;
-  return fs::exists(in_tree) ? in_tree.string() : path;
-}
+std::string glove_resolve_path(const std::string& path) { return resolve_data_path(path); }
 
 Palette palette_from_sim_glove() {
   Palette p;
