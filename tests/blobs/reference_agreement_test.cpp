@@ -10,17 +10,31 @@
 using namespace handsight;
 using namespace handsight::reference;
 
-TEST(GloveReferences, HardEdgedFramesGiveIdenticalBlobsAndTheDrawnTruth) {
-  const Palette p = glove_test_palette();
-  const ColorLut lut(p);
-  ColorBlobExtractor fast(lut);
+namespace {
+/// The three implementations under comparison, built on the drawn frames' palette.
+struct ThreeWays {
   // The seed has no saturation test: with the default chroma floor (30) the drawn skin-coloured
   // ellipse (S = 0.27) is "orange" for appendix A. A floor of 60 keeps it out, as the fast path's
   // S >= 0.35 does.
-  AppendixAOptions seed_opt;
-  seed_opt.chroma_min = 60;
-  const AppendixAGlove seed(p, seed_opt);
-  OpenCvGloveChain chain(p);
+  static AppendixAOptions seed_options() {
+    AppendixAOptions o;
+    o.chroma_min = 60;
+    return o;
+  }
+  const Palette p = glove_test_palette();
+  const ColorLut lut{p};
+  ColorBlobExtractor fast{lut};
+  const AppendixAGlove seed{p, seed_options()};
+  OpenCvGloveChain chain{p};
+};
+}  // namespace
+
+TEST(GloveReferences, HardEdgedFramesGiveIdenticalBlobsAndTheDrawnTruth) {
+  ThreeWays w;
+  const Palette& p = w.p;
+  ColorBlobExtractor& fast = w.fast;
+  const AppendixAGlove& seed = w.seed;
+  OpenCvGloveChain& chain = w.chain;
   std::vector<ColorBlob> a, c;
   for (uint64_t s = 1; s <= 3; ++s) {
     SCOPED_TRACE(s);
@@ -50,16 +64,11 @@ TEST(GloveReferences, HardEdgedFramesGiveIdenticalBlobsAndTheDrawnTruth) {
 }
 
 TEST(GloveReferences, AntialiasedNoisyFramesAgreeWithinHalfAPixel) {
-  const Palette p = glove_test_palette();
-  const ColorLut lut(p);
-  ColorBlobExtractor fast(lut);
-  // The seed has no saturation test: with the default chroma floor (30) the drawn skin-coloured
-  // ellipse (S = 0.27) is "orange" for appendix A. A floor of 60 keeps it out, as the fast path's
-  // S >= 0.35 does.
-  AppendixAOptions seed_opt;
-  seed_opt.chroma_min = 60;
-  const AppendixAGlove seed(p, seed_opt);
-  OpenCvGloveChain chain(p);
+  ThreeWays w;
+  const Palette& p = w.p;
+  ColorBlobExtractor& fast = w.fast;
+  const AppendixAGlove& seed = w.seed;
+  OpenCvGloveChain& chain = w.chain;
   std::vector<ColorBlob> a, c;
   for (uint64_t s = 11; s <= 13; ++s) {
     SCOPED_TRACE(s);

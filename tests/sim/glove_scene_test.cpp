@@ -14,13 +14,9 @@
 using namespace handsight;
 using namespace handsight::sim;
 using simtest::open_scene;
+using simtest::render;
 
 namespace {
-Frame render(Scene& s, int64_t i) {
-  Frame f;
-  s.render(i, f);
-  return f;
-}
 int nearest_palette_colour(cv::Vec3b px) {
   const auto& p = default_glove_palette();
   const int h = simtest::hue_of(px);

@@ -21,6 +21,13 @@ inline std::unique_ptr<handsight::sim::Scene> open_scene(const std::string& spec
   return handsight::sim::find_scene(spec.arg).create(o);
 }
 
+/// Frame `i` of a scene, rendered alone.
+inline handsight::Frame render(handsight::sim::Scene& s, int64_t i) {
+  handsight::Frame f;
+  s.render(i, f);
+  return f;
+}
+
 inline handsight::CameraModel camera_of(const handsight::sim::Scene& s) {
   cv::FileStorage w(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   s.write_camera(w);

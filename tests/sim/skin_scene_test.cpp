@@ -11,14 +11,7 @@
 using namespace handsight;
 using namespace handsight::sim;
 using simtest::open_scene;
-
-namespace {
-Frame render(Scene& s, int64_t i) {
-  Frame f;
-  s.render(i, f);
-  return f;
-}
-}  // namespace
+using simtest::render;
 
 TEST(SkinScene, TwoHandsLeftAndRightWithConsistentTruth) {
   auto s = open_scene("sim:skin?seed=3");
