@@ -118,8 +118,15 @@ void write_report(const std::string& path, const std::vector<AppRunResult>& resu
     h << "<p>" << html_escape(r.stats.describe()) << "</p>";
     if (!r.summary.empty()) {
       h << "<h3>Accuracy and summary</h3><table>";
-      for (auto it = r.summary.begin(); it != r.summary.end(); ++it)
-        h << "<tr><td>" << html_escape(it.key()) << "</td><td>" << html_escape(it.value().dump()) << "</td></tr>";
+      for (auto it = r.summary.begin(); it != r.summary.end(); ++it) {
+        std::string v = it.value().dump();
+        if (it.value().is_number_float()) {  // readable figures: 4 significant digits
+          char buf[32];
+          std::snprintf(buf, sizeof buf, "%.4g", it.value().get<double>());
+          v = buf;
+        }
+        h << "<tr><td>" << html_escape(it.key()) << "</td><td>" << html_escape(v) << "</td></tr>";
+      }
       h << "</table>";
     }
     if (!r.snapshot.empty())
