@@ -26,24 +26,30 @@ struct ThreeWays {
   ColorBlobExtractor fast{lut};
   const AppendixAGlove seed{p, seed_options()};
   OpenCvGloveChain chain{p};
+
+  struct Blobs {
+    std::vector<ColorBlob> fast, seed, chain;
+  };
+  /// The largest blob per colour from each implementation, on the same frame.
+  Blobs run(const cv::Mat& bgr) {
+    Blobs r;
+    fast.process(bgr, r.fast);
+    r.seed = seed.process(bgr);
+    chain.process(bgr, r.chain);
+    return r;
+  }
 };
 }  // namespace
 
 TEST(GloveReferences, HardEdgedFramesGiveIdenticalBlobsAndTheDrawnTruth) {
   ThreeWays w;
   const Palette& p = w.p;
-  ColorBlobExtractor& fast = w.fast;
-  const AppendixAGlove& seed = w.seed;
-  OpenCvGloveChain& chain = w.chain;
-  std::vector<ColorBlob> a, c;
   for (uint64_t s = 1; s <= 3; ++s) {
     SCOPED_TRACE(s);
     GloveTestFrameOptions opt;
     opt.antialias = false;
     const GloveTestFrame f = draw_glove_test_frame(s, opt);
-    fast.process(f.bgr, a);
-    const std::vector<ColorBlob> b = seed.process(f.bgr);
-    chain.process(f.bgr, c);
+    const auto [a, b, c] = w.run(f.bgr);
     ASSERT_EQ(a.size(), p.colors.size());
     ASSERT_EQ(b.size(), a.size());
     ASSERT_EQ(c.size(), a.size());
@@ -66,18 +72,12 @@ TEST(GloveReferences, HardEdgedFramesGiveIdenticalBlobsAndTheDrawnTruth) {
 TEST(GloveReferences, AntialiasedNoisyFramesAgreeWithinHalfAPixel) {
   ThreeWays w;
   const Palette& p = w.p;
-  ColorBlobExtractor& fast = w.fast;
-  const AppendixAGlove& seed = w.seed;
-  OpenCvGloveChain& chain = w.chain;
-  std::vector<ColorBlob> a, c;
   for (uint64_t s = 11; s <= 13; ++s) {
     SCOPED_TRACE(s);
     GloveTestFrameOptions opt;
     opt.noise = true;
     const GloveTestFrame f = draw_glove_test_frame(s, opt);
-    fast.process(f.bgr, a);
-    const std::vector<ColorBlob> b = seed.process(f.bgr);
-    chain.process(f.bgr, c);
+    const auto [a, b, c] = w.run(f.bgr);
     for (size_t i = 0; i < a.size(); ++i) {
       SCOPED_TRACE(p.colors[i].name);
       ASSERT_GT(a[i].area, 0);
