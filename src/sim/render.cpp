@@ -292,6 +292,16 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
   // Per-part decal lists (glove patches / palm-side tint / cuff), then the part's own surface.
   std::array<std::vector<Decal>, kPartCount> decals;
   std::array<Surface, kPartCount> base;
+  // A patch band around the joint at keypoint k, on the two phalanges it joins; its radius
+  // follows the finger's thickness (from the capsule of `radius_part`, else `fallback_r`).
+  auto band = [&](int k, int radius_part, double fallback_r, int part_a, int part_b, const auto& surface_of_band) {
+    double r = fallback_r;
+    for (const auto& c : hand.capsules)
+      if (c.part == radius_part) r = c.radius;
+    const Decal d{at(k), std::sqrt(r * r + 8.0 * 8.0), {0, 0, 0}, -2, surface_of_band};
+    decals[part_a].push_back(d);
+    decals[part_b].push_back(d);
+  };
   for (int p = 0; p < kPartCount; ++p) base[p] = surface(look.base, p);
   auto flatten_palm = [&](Surface& s) {
     s.flatten_axis = cv::Vec3f(static_cast<float>(N[0]), static_cast<float>(N[1]), static_cast<float>(N[2]));
@@ -318,24 +328,8 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
           decals[kPartPalm].push_back(d);
           break;
         }
-        case 8: {
-          double ri = 9;
-          for (const auto& c : hand.capsules)
-            if (c.part == phalanx_part(1, 0)) ri = c.radius;
-          const Decal d{at(6), std::sqrt(ri * ri + 8.0 * 8.0), {0, 0, 0}, -2, ps};
-          decals[phalanx_part(1, 0)].push_back(d);
-          decals[phalanx_part(1, 1)].push_back(d);
-          break;
-        }
-        case 9: {
-          double rt = 11;
-          for (const auto& c : hand.capsules)
-            if (c.part == phalanx_part(0, 1)) rt = c.radius;
-          const Decal d{at(2), std::sqrt(rt * rt + 8.0 * 8.0), {0, 0, 0}, -2, ps};
-          decals[phalanx_part(0, 0)].push_back(d);
-          decals[phalanx_part(0, 1)].push_back(d);
-          break;
-        }
+        case 8: band(6, phalanx_part(1, 0), 9, phalanx_part(1, 0), phalanx_part(1, 1), ps); break;
+        case 9: band(2, phalanx_part(0, 1), 11, phalanx_part(0, 0), phalanx_part(0, 1), ps); break;
         default: break;
       }
     }
