@@ -5,6 +5,9 @@
 
 namespace handsight {
 
+/// `handsight eval NAME` entries (bench/harness/evals.cpp lists them).
+const std::vector<RunEntry>& eval_entries();
+
 /// `handsight bench NAME` entries (bench/harness/harness.cpp lists them).
 const std::vector<RunEntry>& bench_entries();
 

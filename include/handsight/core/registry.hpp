@@ -30,7 +30,5 @@ struct RunEntry {
   std::function<nlohmann::json(const RunOptions&)> run;
 };
 
-/// `handsight eval NAME` entries (src/apps/evals.cpp lists them).
-const std::vector<RunEntry>& eval_entries();
 
 }  // namespace handsight

@@ -1,6 +1,8 @@
 // The one list of evaluations behind `handsight eval NAME`. Each module adds its entry.
-#include "handsight/apps/glove_eval.hpp"
-#include "handsight/core/registry.hpp"
+// Evaluations live beside the benches because some run a seed's reference algorithm side
+// by side (reference/ is never linked into libhandsight).
+#include "glove_eval.hpp"
+#include "harness.hpp"
 #include "handsight/geometry/evals.hpp"
 
 namespace handsight {

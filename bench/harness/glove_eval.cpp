@@ -1,6 +1,6 @@
 // `handsight eval glove`: ours vs the seed's matcher on the same frames (seed 000 §4.1 tested
 // by eye on a 3-D model; here against exact simulator truth).
-#include "handsight/apps/glove_eval.hpp"
+#include "glove_eval.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "../../reference/glove_seed_matcher.hpp"
+#include "glove_seed_matcher.hpp"
 #include "handsight/apps/glove.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/progress.hpp"
