@@ -1,0 +1,106 @@
+// The glove tracker's detector half: which colour component stands for each glove colour
+// (the white-glove ring test, the glove region, optional compactness).
+#include <algorithm>
+#include <cmath>
+
+#include "handsight/apps/glove.hpp"
+
+namespace handsight {
+
+void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out) {
+  extractor_->label_all(classes_, components_);
+  const int n = static_cast<int>(palette_.colors.size());
+  out.assign(n, ColorBlob{});
+  std::vector<double> best(n, -1.0);
+  ring_score_.assign(components_.size(), -1.0);
+  ring_labels_.assign(components_.size(), RingLabels{});
+  const int W = bgr.cols, H = bgr.rows;
+  for (size_t ci = 0; ci < components_.size(); ++ci) {
+    const auto& comp = components_[ci];
+    if (comp.area < opt_.min_area || comp.color < 0 || comp.color >= n) continue;
+    // White-glove ring: sample the border of the bbox grown by 3 px, every 2 px.
+    const cv::Rect g = cv::Rect(comp.bbox.x - 3, comp.bbox.y - 3, comp.bbox.width + 6, comp.bbox.height + 6) &
+                       cv::Rect(0, 0, W, H);
+    int samples = 0, white = 0;
+    RingLabels& rl = ring_labels_[ci];
+    auto test = [&](int x, int y) {
+      ++samples;
+      if (!GloveMask::is_white(bgr.ptr<uint8_t>(y) + 3 * x, 110, 0.25)) return;  // bright, saturation < 0.25
+      ++white;
+      if (!glove_mask_) return;
+      const int label = glove_mask_->label_at(x, y);
+      if (label <= 0) return;
+      for (auto& [l, count] : rl.hits) {
+        if (l == label) return void(++count);
+        if (l == 0) return void((l = label, count = 1));
+      }
+    };
+    for (int x = g.x; x < g.x + g.width; x += 2) test(x, g.y), test(x, g.y + g.height - 1);
+    for (int y = g.y; y < g.y + g.height; y += 2) test(g.x, y), test(g.x + g.width - 1, y);
+    const double frac = samples ? static_cast<double>(white) / samples : 0.0;
+    rl.samples = samples;
+    ring_score_[ci] = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
+  }
+  int glove_label = 0;
+  if (glove_mask_ && glove_mask_->regions() > 0) {
+    // The glove is the white region ringing the most distinct palette colours: per region and
+    // colour the best ring fraction of a component of that colour, summed over colours.
+    const int regions = glove_mask_->regions();
+    region_evidence_.assign(static_cast<size_t>(regions + 1) * n, 0.0);
+    for (size_t ci = 0; ci < components_.size(); ++ci) {
+      if (ring_score_[ci] < 0) continue;
+      const auto& rl = ring_labels_[ci];
+      for (const auto& [l, count] : rl.hits) {
+        if (l <= 0) break;
+        double& e = region_evidence_[static_cast<size_t>(l) * n + components_[ci].color];
+        e = std::max(e, static_cast<double>(count) / std::max(1, rl.samples));
+      }
+    }
+    double best_evidence = 0;
+    for (int l = 1; l <= regions; ++l) {
+      double e = 0;
+      for (int c = 0; c < n; ++c) e += std::min(1.0, 4.0 * region_evidence_[static_cast<size_t>(l) * n + c]);
+      if (e > best_evidence) best_evidence = e, glove_label = l;
+    }
+    if (best_evidence < opt_.min_colors) glove_label = 0;  // no convincing glove: do not gate
+  }
+  const cv::Rect glove_box = glove_label > 0 ? glove_mask_->bbox(glove_label) : cv::Rect();
+  for (size_t ci = 0; ci < components_.size(); ++ci) {
+    if (ring_score_[ci] < 0) continue;
+    if (glove_label > 0) {
+      bool touches = false;
+      for (const auto& [l, count] : ring_labels_[ci].hits) touches = touches || (l == glove_label && count > 0);
+      if (!touches && !(opt_.mask_bbox && glove_box.contains(cv::Point(cvRound(components_[ci].centroid.x),
+                                                                        cvRound(components_[ci].centroid.y)))))
+        continue;
+    }
+    const auto& comp = components_[ci];
+    if (ring_score_[ci] > best[comp.color]) best[comp.color] = ring_score_[ci], out[comp.color] = comp;
+  }
+  if (!opt_.compact) return;
+  // The patches of one glove lie within a hand's reach of each other: re-choose each colour
+  // with its score damped by the distance to the median of the first choices (radius: twice
+  // their median distance to it, at least 40 px), so a far blob of the same colour loses.
+  std::vector<double> xs, ys;
+  for (const auto& b : out)
+    if (b.area > 0) xs.push_back(b.centroid.x), ys.push_back(b.centroid.y);
+  if (xs.size() < 3) return;
+  std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+  std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
+  const cv::Point2d centre(xs[xs.size() / 2], ys[ys.size() / 2]);
+  std::vector<double> dist;
+  for (const auto& b : out)
+    if (b.area > 0) dist.push_back(cv::norm(b.centroid - centre));
+  std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());
+  const double radius = std::max(40.0, 2.0 * dist[dist.size() / 2]);
+  std::fill(best.begin(), best.end(), -1.0);
+  for (size_t i = 0; i < components_.size(); ++i) {
+    const auto& comp = components_[i];
+    if (ring_score_[i] < 0) continue;
+    const double d = cv::norm(comp.centroid - centre) / radius;
+    const double score = ring_score_[i] * std::exp(-d * d);
+    if (score > best[comp.color]) best[comp.color] = score, out[comp.color] = comp;
+  }
+}
+
+}  // namespace handsight
