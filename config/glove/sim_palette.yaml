@@ -1,33 +1,33 @@
 %YAML:1.0
-# Glove palette for sim:glove, made by scripts/make_sim_palette.sh (8 + 45 merged boxes; clips of
-# 24 + 6 frames, seed 7, MIN_PIXELS=250, STRIDE=2, hue_sigmas=3) with
-# 'handsight calibrate palette [--merge]'. Colour order = the simulator's palette order.
+# Glove palette for sim:glove, made by scripts/make_sim_palette.sh (867 boxes pooled: clips of
+# 1500 frames, every 15th, seed 7, MIN_PIXELS=250, hue_sigmas=3) with
+# 'handsight calibrate palette --samples'. Colour order = the simulator's palette order.
 # Used by 'handsight run glove' / 'eval glove' / 'bench glove' (kDefaultGlovePalette).
 ---
 # Handsight glove palette (seed 000 §3.4): per colour hue mean/std (degrees), S/V bounds [0,1].
 hue_sigmas: 3.
 colors:
-   - { name:red, hue_mean:3.5752139262737785e+02,
-       hue_std:1.7176175472702748e+00, sat_min:4.1513761467889909e-01,
-       sat_max:1., val_min:3.2352941176470590e-01, val_max:1. }
-   - { name:green, hue_mean:1.2706627701533330e+02,
-       hue_std:1.6898116685644216e+00, sat_min:3.9130434782608697e-01,
-       sat_max:1., val_min:2.5098039215686274e-01, val_max:1. }
-   - { name:blue, hue_mean:2.1693687198031341e+02,
-       hue_std:1.6055611723328316e+00, sat_min:4.3301435406698563e-01,
-       sat_max:1., val_min:2.9803921568627451e-01, val_max:1. }
-   - { name:yellow, hue_mean:5.5776129305149531e+01,
-       hue_std:1.5000000000000000e+00, sat_min:4.5541401273885351e-01,
-       sat_max:1., val_min:2.9019607843137257e-01, val_max:1. }
-   - { name:magenta, hue_mean:3.0767929051919089e+02,
-       hue_std:1.6131326577035137e+00, sat_min:3.9090909090909093e-01,
-       sat_max:1., val_min:2.5686274509803919e-01, val_max:1. }
-   - { name:cyan, hue_mean:1.8133806914168167e+02,
-       hue_std:2.0264193461531654e+00, sat_min:4.0285714285714286e-01,
-       sat_max:1., val_min:3.4313725490196079e-01, val_max:1. }
-   - { name:orange, hue_mean:2.8042161964570482e+01,
-       hue_std:1.6569135129604906e+00, sat_min:4.5708154506437770e-01,
-       sat_max:1., val_min:4.3921568627450980e-01, val_max:1. }
-   - { name:purple, hue_mean:2.7235304651207468e+02,
-       hue_std:2.3145106409431420e+00, sat_min:3.4394904458598724e-01,
-       sat_max:1., val_min:2.0980392156862746e-01, val_max:1. }
+   - { name:red, hue_mean:3.5681134654818868e+02,
+       hue_std:2.3310549100022797e+00, sat_min:7.5295566502463052e-01,
+       sat_max:1., val_min:2.3529411764705885e-01, val_max:1. }
+   - { name:green, hue_mean:1.2762878787878788e+02,
+       hue_std:2.8459595959595938e+00, sat_min:7.0838926174496641e-01,
+       sat_max:1., val_min:2.7607843137254900e-01, val_max:1. }
+   - { name:blue, hue_mean:2.1732902418682238e+02,
+       hue_std:2.3520989713650238e+00, sat_min:7.8980582524271836e-01,
+       sat_max:1., val_min:2.1333333333333335e-01, val_max:1. }
+   - { name:yellow, hue_mean:5.6389610389610368e+01,
+       hue_std:3.0822510822510814e+00, sat_min:8.0576923076923068e-01,
+       sat_max:1., val_min:3.2000000000000006e-01, val_max:1. }
+   - { name:magenta, hue_mean:3.0415522388059696e+02,
+       hue_std:5.2517412935323380e+00, sat_min:7.1262626262626261e-01,
+       sat_max:1., val_min:3.0431372549019609e-01, val_max:1. }
+   - { name:cyan, hue_mean:1.8504310344827582e+02,
+       hue_std:4.8477011494252862e+00, sat_min:2.4050279329608942e-01,
+       sat_max:1., val_min:2.8235294117647064e-01, val_max:1. }
+   - { name:orange, hue_mean:2.8074866310160417e+01,
+       hue_std:2.2174688057040997e+00, sat_min:8.3412017167381969e-01,
+       sat_max:1., val_min:5.5215686274509801e-01, val_max:1. }
+   - { name:purple, hue_mean:2.7213352685050791e+02,
+       hue_std:5.3401064344460565e+00, sat_min:4.9878048780487810e-01,
+       sat_max:1., val_min:1.4745098039215687e-01, val_max:1. }

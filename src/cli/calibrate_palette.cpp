@@ -1,10 +1,13 @@
 // handsight calibrate palette --image IMG --box x,y,w,h --name NAME [--palette FILE] [--hue-sigmas K]
+// handsight calibrate palette --samples BOXES.tsv [--palette FILE] [--hue-sigmas K]
 // Seed 000 §3.4: "drag a box over a coloured region ... the average and standard deviation are
 // calculated and saved". Adds (or replaces) colour NAME in the palette YAML, prints its statistics
 // and writes <palette folder>/<palette stem>_<NAME>.png: the image with the box and every pixel
 // the updated palette assigns to NAME outlined.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -39,24 +42,98 @@ cv::Rect parse_box(const std::string& text) {
   return {v[0], v[1], v[2], v[3]};
 }
 
+/// `--samples FILE`: one box per line, "IMAGE NAME x,y,w,h" (tabs or spaces; '#' starts a
+/// comment). Every colour is calibrated from all its boxes pooled (Palette::from_regions), in
+/// the order the names first appear; images are read once each.
+void calibrate_from_samples(const std::string& path, Palette& p) {
+  require_file(path, "samples file");
+  std::ifstream in(path);
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<std::pair<cv::Mat, cv::Rect>>> boxes;
+  std::map<std::string, cv::Mat> images;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream ss(line);
+    std::string image, name, box, extra;
+    if (!(ss >> image)) continue;
+    const std::string where = "samples file '" + path + "' line " + std::to_string(line_no);
+    if (!(ss >> name >> box) || (ss >> extra)) throw InputError(where + ": expected 'IMAGE NAME x,y,w,h'");
+    cv::Mat& img = images[image];
+    if (img.empty()) {
+      const fs::path resolved = fs::path(image).is_absolute() ? fs::path(image) : fs::path(path).parent_path() / image;
+      require_file(resolved.string(), "image");
+      img = cv::imread(resolved.string(), cv::IMREAD_COLOR);
+      if (img.empty()) throw InputError(where + ": image '" + resolved.string() + "' cannot be decoded");
+    }
+    cv::Rect r;
+    try {
+      r = parse_box(box);
+    } catch (const InputError& e) {
+      throw InputError(where + ": " + e.what());
+    }
+    if ((r & cv::Rect(0, 0, img.cols, img.rows)) != r) throw InputError(where + ": box " + box + " leaves the image");
+    if (!boxes.count(name)) order.push_back(name);
+    boxes[name].emplace_back(img, r);
+  }
+  if (order.empty()) throw InputError("samples file '" + path + "' lists no box");
+  for (const auto& name : order) {
+    std::vector<std::pair<cv::Mat, cv::Rect>> kept;
+    for (const auto& b : boxes[name]) {
+      // A box with no coloured pixel (a patch hidden under the box centre) is skipped, not fatal.
+      try {
+        (void)Palette::from_region(b.first, b.second, name);
+        kept.push_back(b);
+      } catch (const InputError&) {
+      }
+    }
+    if (kept.empty()) throw InputError("samples file '" + path + "': no box of colour '" + name + "' holds a coloured pixel");
+    const PaletteColor c = Palette::from_regions(kept, name, p.hue_sigmas);
+    p.add_or_replace(c);
+    std::printf("colour '%s' from %zu of %zu boxes: hue %.2f (accepts +- %.2f deg), S >= %.3f, V >= %.3f\n", name.c_str(),
+                kept.size(), boxes[name].size(), c.hue_mean, p.hue_sigmas * c.hue_std, c.sat_min, c.val_min);
+  }
+}
+
 }  // namespace
 
 void register_calibrate_palette(Cli& cli) {
   struct Args {
-    std::string image, box, name, palette = "palette.yaml";
+    std::string image, box, name, samples, palette = "palette.yaml";
     double hue_sigmas = 0;
     bool merge = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = cli.calibrate->add_subcommand(
       "palette", "measure a glove colour inside a box of an image and add it to a palette YAML (seed 000 §3.4)");
-  cmd->add_option("--image", a->image, "image showing the glove (PNG/JPG)")->required();
-  cmd->add_option("--box", a->box, "x,y,w,h of a box over the coloured patch")->required();
-  cmd->add_option("--name", a->name, "colour name (replaces a colour of the same name)")->required();
+  cmd->add_option("--image", a->image, "image showing the glove (PNG/JPG)");
+  cmd->add_option("--box", a->box, "x,y,w,h of a box over the coloured patch");
+  cmd->add_option("--name", a->name, "colour name (replaces a colour of the same name)");
+  cmd->add_option("--samples", a->samples,
+                  "file of boxes, one per line 'IMAGE NAME x,y,w,h' (many frames and lights): each colour from all its boxes "
+                  "pooled, tails trimmed (instead of --image/--box/--name)");
   cmd->add_option("--palette", a->palette, "palette YAML to create or update")->capture_default_str();
   cmd->add_option("--hue-sigmas", a->hue_sigmas, "accept |hue - mean| <= K * std (sets the palette's hue_sigmas)");
   cmd->add_flag("--merge", a->merge, "widen an existing colour NAME to also accept this box (several lights) instead of replacing it");
   cmd->callback([a] {
+    if (!a->samples.empty()) {
+      if (!a->image.empty() || !a->box.empty() || !a->name.empty())
+        throw InputError("calibrate palette: give either --samples or --image/--box/--name, not both");
+      Palette p;
+      if (fs::exists(a->palette)) p = Palette::load(a->palette);
+      if (a->hue_sigmas != 0) {
+        if (!(a->hue_sigmas > 0 && a->hue_sigmas <= 36)) throw InputError("--hue-sigmas must be in (0, 36]");
+        p.hue_sigmas = a->hue_sigmas;
+      }
+      calibrate_from_samples(a->samples, p);
+      p.save(a->palette);
+      std::printf("palette '%s': %zu colours\n", a->palette.c_str(), p.colors.size());
+      return;
+    }
+    if (a->image.empty() || a->box.empty() || a->name.empty())
+      throw InputError("calibrate palette: --image, --box and --name are required (or --samples FILE)");
     require_file(a->image, "image");
     const cv::Mat img = cv::imread(a->image, cv::IMREAD_COLOR);
     if (img.empty()) throw InputError("image '" + a->image + "': cannot be decoded as an image");

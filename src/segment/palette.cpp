@@ -193,50 +193,115 @@ Palette Palette::load(const std::string& path) {
   return p;
 }
 
-PaletteColor Palette::from_region(const cv::Mat& bgr, const cv::Rect& box, const std::string& name) {
+namespace {
+
+void check_box(const cv::Mat& bgr, const cv::Rect& box) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("palette calibration: image must be a non-empty 8-bit BGR image");
-  if (name.empty()) throw InputError("palette calibration: the colour needs a name");
   const cv::Rect full(0, 0, bgr.cols, bgr.rows);
   if (box.width <= 0 || box.height <= 0 || (box & full) != box)
     throw InputError("palette calibration: box " + std::to_string(box.x) + "," + std::to_string(box.y) + "," +
                      std::to_string(box.width) + "," + std::to_string(box.height) + " is not inside the " +
                      std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + " image");
-  std::vector<double> hues, sats, vals;
-  double sx = 0, sy = 0;
+}
+
+/// HSV of the box's coloured pixels (S >= kCalibrationMinSat, V >= kCalibrationMinVal).
+void coloured_pixels(const cv::Mat& bgr, const cv::Rect& box, std::vector<double>& hues, std::vector<double>& sats,
+                     std::vector<double>& vals) {
   for (int y = box.y; y < box.y + box.height; ++y) {
     const uint8_t* row = bgr.ptr<uint8_t>(y);
     for (int x = box.x; x < box.x + box.width; ++x) {
       double h, s, v;
       bgr_to_hsv(row[3 * x], row[3 * x + 1], row[3 * x + 2], h, s, v);
-      if (s < kCalibrationMinSat || v < kCalibrationMinVal) continue;
+      if (s < Palette::kCalibrationMinSat || v < Palette::kCalibrationMinVal) continue;
       hues.push_back(h);
       sats.push_back(s);
       vals.push_back(v);
-      sx += std::cos(h * kPi / 180);
-      sy += std::sin(h * kPi / 180);
     }
   }
-  if (hues.empty())
-    throw InputError("palette calibration: box " + std::to_string(box.x) + "," + std::to_string(box.y) + "," +
-                     std::to_string(box.width) + "," + std::to_string(box.height) + " holds no saturated pixel (S >= " +
-                     std::to_string(kCalibrationMinSat) + ") for colour '" + name + "'");
-  PaletteColor c;
-  c.name = name;
+}
+
+double circular_mean_deg(const std::vector<double>& hues) {
+  double sx = 0, sy = 0;
+  for (double h : hues) sx += std::cos(h * kPi / 180), sy += std::sin(h * kPi / 180);
   double mean = std::atan2(sy, sx) * 180 / kPi;
   if (mean < 0) mean += 360;
   if (mean >= 360) mean -= 360;
-  c.hue_mean = mean;
+  return mean;
+}
+
+double percentile(std::vector<double> v, double q) {
+  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size())));
+  std::nth_element(v.begin(), v.begin() + long(k), v.end());
+  return v[k];
+}
+
+std::string no_pixel_message(const std::string& what, const std::string& name) {
+  return "palette calibration: " + what + " holds no saturated pixel (S >= " + std::to_string(Palette::kCalibrationMinSat) +
+         ") for colour '" + name + "'";
+}
+
+}  // namespace
+
+PaletteColor Palette::from_region(const cv::Mat& bgr, const cv::Rect& box, const std::string& name) {
+  check_box(bgr, box);
+  if (name.empty()) throw InputError("palette calibration: the colour needs a name");
+  std::vector<double> hues, sats, vals;
+  coloured_pixels(bgr, box, hues, sats, vals);
+  if (hues.empty())
+    throw InputError(no_pixel_message("box " + std::to_string(box.x) + "," + std::to_string(box.y) + "," +
+                                          std::to_string(box.width) + "," + std::to_string(box.height),
+                                      name));
+  PaletteColor c;
+  c.name = name;
+  c.hue_mean = circular_mean_deg(hues);
   double ss = 0;
-  for (double h : hues) ss += hue_diff(h, mean) * hue_diff(h, mean);
+  for (double h : hues) ss += hue_diff(h, c.hue_mean) * hue_diff(h, c.hue_mean);
   c.hue_std = std::max(1.5, std::sqrt(ss / double(hues.size())));
-  auto percentile = [](std::vector<double> v, double q) {
-    const size_t k = std::min(v.size() - 1, size_t(q * double(v.size())));
-    std::nth_element(v.begin(), v.begin() + long(k), v.end());
-    return v[k];
-  };
   c.sat_min = std::max(0.1, 0.5 * percentile(sats, 0.05));
   c.sat_max = 1.0;
   c.val_min = std::max(0.08, 0.5 * percentile(vals, 0.05));
+  c.val_max = 1.0;
+  return c;
+}
+
+PaletteColor Palette::from_regions(const std::vector<std::pair<cv::Mat, cv::Rect>>& boxes, const std::string& name,
+                                   double hue_sigmas) {
+  if (name.empty()) throw InputError("palette calibration: the colour needs a name");
+  if (!(hue_sigmas > 0 && hue_sigmas <= 36)) throw InputError("palette calibration: hue_sigmas must be in (0, 36]");
+  std::vector<double> hues, sats, vals;
+  for (const auto& [bgr, box] : boxes) {
+    check_box(bgr, box);
+    coloured_pixels(bgr, box, hues, sats, vals);
+  }
+  if (hues.empty()) throw InputError(no_pixel_message(std::to_string(boxes.size()) + " boxes", name));
+  // The colour's hue is the mode of the pooled hues (1-degree histogram smoothed over +-5
+  // degrees): boxes that landed on another colour are a minority and fall outside +-30 degrees
+  // of it. The window is then measured on the pixels within those 30 degrees only.
+  std::vector<double> hist(360, 0.0);
+  for (double h : hues) hist[static_cast<size_t>(std::min(359.0, std::floor(h)))] += 1;
+  int mode = 0;
+  double best = -1;
+  for (int b = 0; b < 360; ++b) {
+    double sum = 0;
+    for (int k = -5; k <= 5; ++k) sum += hist[static_cast<size_t>((b + k + 360) % 360)];
+    if (sum > best) best = sum, mode = b;
+  }
+  std::vector<double> kept_h, kept_s, kept_v;
+  for (size_t i = 0; i < hues.size(); ++i)
+    if (std::abs(hue_diff(hues[i], mode + 0.5)) <= 30.0)
+      kept_h.push_back(hues[i]), kept_s.push_back(sats[i]), kept_v.push_back(vals[i]);
+  hues.swap(kept_h), sats.swap(kept_s), vals.swap(kept_v);
+  const double mean = circular_mean_deg(hues);
+  std::vector<double> d(hues.size());
+  for (size_t i = 0; i < hues.size(); ++i) d[i] = hue_diff(hues[i], mean);
+  const double lo = percentile(d, 0.005) - 2.0, hi = percentile(d, 0.995) + 2.0;
+  PaletteColor c;
+  c.name = name;
+  c.hue_mean = std::fmod(mean + (lo + hi) / 2 + 360.0, 360.0);
+  c.hue_std = std::clamp((hi - lo) / 2 / hue_sigmas, 1e-3, 180.0);
+  c.sat_min = std::clamp(percentile(sats, 0.01) - 0.05, kCalibrationMinSat, 1.0);
+  c.sat_max = 1.0;
+  c.val_min = std::clamp(0.8 * percentile(vals, 0.01), 0.08, 1.0);
   c.val_max = 1.0;
   return c;
 }

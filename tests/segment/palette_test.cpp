@@ -141,6 +141,44 @@ TEST(Palette, FromRegionMeasuresThePatch) {
   EXPECT_NEAR(r.hue_std, 60.0 * 20 / 255, 1e-6);
 }
 
+TEST(Palette, FromRegionsPoolsBoxesAndIgnoresAStrayBox) {
+  // Ten boxes of one colour under ten lights (hue 200..218 deg, S 0.8, V 0.4..0.85), and one
+  // stray box that landed on a green patch (hue 120): the window covers the ten, not the stray.
+  std::vector<std::pair<cv::Mat, cv::Rect>> boxes;
+  std::vector<double> hues, sats, vals;
+  for (int k = 0; k < 10; ++k) {
+    cv::Mat hsv(6, 6, CV_32FC3, cv::Scalar(200 + 2 * k, 0.8, 0.4 + 0.05 * k)), bgr32, bgr;
+    cv::cvtColor(hsv, bgr32, cv::COLOR_HSV2BGR);
+    bgr32.convertTo(bgr, CV_8UC3, 255.0);
+    boxes.emplace_back(bgr, cv::Rect(0, 0, 6, 6));
+    const cv::Vec3b px = bgr.at<cv::Vec3b>(0, 0);
+    double h, s, v;
+    bgr_to_hsv(px[0], px[1], px[2], h, s, v);  // the oracle: the 8-bit pixels' own HSV
+    hues.push_back(h), sats.push_back(s), vals.push_back(v);
+  }
+  cv::Mat green(6, 6, CV_8UC3, cv::Scalar(30, 200, 40));
+  boxes.emplace_back(green, cv::Rect(0, 0, 3, 3));  // 9 of 369 pixels
+  const PaletteColor c = Palette::from_regions(boxes, "blue", 3.0);
+  const double lo = *std::min_element(hues.begin(), hues.end()), hi = *std::max_element(hues.begin(), hues.end());
+  // Window = [lo - 2, hi + 2] (0.5 / 99.5 percentiles of 360 pixels at 10 hues are the extremes).
+  EXPECT_NEAR(c.hue_mean, (lo + hi) / 2, 1e-6);
+  EXPECT_NEAR(3.0 * c.hue_std, (hi - lo) / 2 + 2.0, 1e-6);
+  EXPECT_NEAR(c.sat_min, *std::min_element(sats.begin(), sats.end()) - 0.05, 1e-9);
+  EXPECT_NEAR(c.val_min, 0.8 * *std::min_element(vals.begin(), vals.end()), 1e-9);
+  Palette p;
+  p.hue_sigmas = 3.0;
+  p.colors = {c};
+  EXPECT_EQ(classify_direct(p, 30, 200, 40), 0) << "the stray green box widened the window";
+  for (const auto& [img, box] : boxes)
+    if (img.data != green.data) {
+      const cv::Vec3b px = img.at<cv::Vec3b>(0, 0);
+      EXPECT_EQ(classify_direct(p, px[0], px[1], px[2]), 1);
+    }
+  EXPECT_THROW(Palette::from_regions({{green, cv::Rect(4, 4, 4, 4)}}, "x", 3.0), InputError);  // leaves the image
+  cv::Mat white(4, 4, CV_8UC3, cv::Scalar(250, 250, 250));
+  EXPECT_THROW(Palette::from_regions({{white, cv::Rect(0, 0, 4, 4)}}, "x", 3.0), InputError);  // no coloured pixel
+}
+
 TEST(Palette, FromRegionRejectsBadBoxes) {
   cv::Mat img(100, 100, CV_8UC3, cv::Scalar(250, 250, 250));
   EXPECT_THROW(Palette::from_region(img, cv::Rect(90, 90, 20, 20), "x"), InputError);

@@ -53,6 +53,17 @@ struct Palette {
   // 0.08): darker, less saturated renderings of the same colour (seed §3.2.1, Fig. 3-1) still match.
   // Throws InputError when the box leaves the image or holds no coloured pixel.
   static PaletteColor from_region(const cv::Mat& bgr, const cv::Rect& box, const std::string& name);
+  /// One colour calibrated from many boxes pooled (many frames, many lights; the single-box
+  /// statistics above describe one lighting only). Over the boxes' coloured pixels within 30
+  /// degrees of their hue mode (boxes that landed on another colour are a minority): hue window
+  /// = the 0.5th..99.5th percentile of the hue differences to their circular mean, widened by
+  /// 2 degrees each side (hue_mean = its centre, hue_std = its half width / hue_sigmas);
+  /// sat_min = 1st percentile of S - 0.05 (at least 0.2), val_min = 0.8 x 1st percentile of V
+  /// (at least 0.08); maxima 1. Trimming the tails makes a stray box (a patch half hidden, its
+  /// centre on white cloth or the backdrop) cost nothing, unlike widening by add_or_merge.
+  /// Throws InputError when a box leaves its image or no box holds a coloured pixel.
+  static PaletteColor from_regions(const std::vector<std::pair<cv::Mat, cv::Rect>>& boxes, const std::string& name,
+                                   double hue_sigmas);
   static constexpr double kCalibrationMinSat = 0.2;
   static constexpr double kCalibrationMinVal = 0.1;
 };
