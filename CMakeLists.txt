@@ -37,6 +37,11 @@ target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_js
   spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::SNDFILE)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
   COMPILE_DEFINITIONS "HANDSIGHT_BUILD_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
+# GCC's -O2 vectorises only loops that need no run-time checks; the row-sum loops of the box
+# downsampler need them (measured 0.64 -> 0.17 ms per 640x480 frame with the dynamic model).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/downsample.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+endif()
 
 # Faithful re-implementations of the seeds' algorithms: for tests and benchmarks only.
 file(GLOB REFERENCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/reference/*.cpp)

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "handsight/apps/glove.hpp"
+#include "handsight/core/downsample.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/log.hpp"
 #include "handsight/core/stats.hpp"
@@ -95,6 +96,10 @@ const cv::Mat& GloveTracker::background_mask() const {
   return opt_.background_scale > 1 ? background_mask_ : background_->model.mask();
 }
 
+const cv::Mat* GloveTracker::background_mask_small() const {
+  return background_ ? &background_->model.mask() : nullptr;
+}
+
 void GloveTracker::observations(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs) {
   obs.resize(blobs.size());
   for (size_t i = 0; i < blobs.size(); ++i) obs[i] = {blobs[i].centroid, blobs[i].area};
@@ -104,7 +109,7 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("glove: needs 8-bit colour frames");
   ++frames_;
   r.learning = false;
-  if (glove_mask_ && opt_.select == "glove") glove_mask_->compute(bgr);
+  if (glove_mask_ && opt_.select != "largest") glove_mask_->compute(bgr);
   if (background_) {
     // Seed §4.2's first remedy: static glove-coloured clutter learned at start is masked out
     // (the model re-opens cells the glove moves over). While learning the mask is all open.
@@ -113,22 +118,38 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
       if (glove_mask_ && glove_mask_->small().size() == small) {
         background_->model.update(glove_mask_->small());  // the same 1/4-size frame, resized once
       } else {
-        cv::resize(bgr, background_small_, small, 0, 0, cv::INTER_AREA);
+        box_downsample(bgr, opt_.background_scale, background_small_);
         background_->model.update(background_small_);
       }
-      cv::resize(background_->model.mask(), background_mask_, bgr.size(), 0, 0, cv::INTER_NEAREST);
+      if (opt_.select != "glove" || bgr.cols % opt_.background_scale || bgr.rows % opt_.background_scale)
+        cv::resize(background_->model.mask(), background_mask_, bgr.size(), 0, 0, cv::INTER_NEAREST);
     } else {
       background_->model.update(bgr);
     }
     r.learning = background_->model.learning();
   }
   if (opt_.select == "glove") {
-    lut_->classify_image(bgr, classes_);
-    if (background_) classes_.setTo(0, background_mask() == 0);
+    // Classify and label only around the glove (found at 1/4 resolution), the whole frame when
+    // no white region rings enough colours.
+    const cv::Rect roi = glove_roi(bgr.size());
+    static const cv::Mat kNoMask;
+    if (background_) {
+      const cv::Mat& small = *background_mask_small();
+      const int f = opt_.background_scale;
+      if (f > 1 && roi.x % f == 0 && roi.y % f == 0 && roi.width % f == 0 && roi.height % f == 0 &&
+          small.cols * f == bgr.cols && small.rows * f == bgr.rows)
+        cv::resize(small(cv::Rect(roi.x / f, roi.y / f, roi.width / f, roi.height / f)), roi_mask_, roi.size(), 0, 0,
+                   cv::INTER_NEAREST);
+      else
+        background_mask()(roi).copyTo(roi_mask_);
+    }
+    extractor_->components(bgr, roi, background_ ? roi_mask_ : kNoMask, components_);
     select_glove_components(bgr, r.blobs);
   } else if (background_) {
+    roi_ = cv::Rect(0, 0, bgr.cols, bgr.rows);
     extractor_->process(bgr, r.blobs, background_mask());
   } else {
+    roi_ = cv::Rect(0, 0, bgr.cols, bgr.rows);
     extractor_->process(bgr, r.blobs);
   }
   r.blobs.resize(palette_.colors.size());
@@ -165,6 +186,8 @@ GloveTracker make_glove_tracker(const Config& c) {
   o.select = c.get("select", o.select);
   if (o.select != "glove" && o.select != "largest")
     throw InputError("glove: select must be 'glove' or 'largest', got '" + o.select + "'");
+  o.roi_margin = c.get("roi_margin", o.roi_margin);
+  if (o.roi_margin < 0) throw InputError("glove: roi_margin must be >= 0 (pixels; the glove's box is grown by it)");
   o.rerank = c.get("rerank", o.rerank);
   o.rerank_weight = c.get("rerank_weight", o.rerank_weight);
   o.rerank_angle_weight = c.get("rerank_angle_weight", o.rerank_angle_weight);

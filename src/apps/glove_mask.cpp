@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "handsight/core/downsample.hpp"
 #include "handsight/core/error.hpp"
 
 namespace handsight {
@@ -22,7 +23,7 @@ void GloveMask::compute(const cv::Mat& bgr) {
   if (f == 1)
     small_ = bgr;
   else
-    cv::resize(bgr, small_, sz, 0, 0, cv::INTER_AREA);
+    box_downsample(bgr, f, small_);  // = cv::resize(INTER_AREA) for the integer factor, faster
   raw_.create(sz, CV_8U);
   // max - min < s * max  <=>  (max - min) * 256 < round(s * 256) * max, integer arithmetic.
   const int s256 = static_cast<int>(cfg_.max_saturation * 256 + 0.5), vmin = cfg_.min_value;

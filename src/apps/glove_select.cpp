@@ -3,12 +3,22 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 #include "handsight/apps/glove.hpp"
 
 namespace handsight {
 
+cv::Rect GloveTracker::glove_roi(cv::Size frame) {
+  const cv::Rect full(0, 0, frame.width, frame.height);
+  const int glove = glove_mask_ ? find_glove_region() : 0;
+  if (glove == 0) return roi_ = full;
+  const int f = glove_mask_->config().factor, m = (opt_.roi_margin + f - 1) / f * f;  // keep it on the 1/4 grid
+  const cv::Rect b = glove_mask_->bbox(glove);
+  return roi_ = cv::Rect(b.x - m, b.y - m, b.width + 2 * m, b.height + 2 * m) & full;
+}
+
 void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out) {
-  extractor_->label_all(classes_, components_);
   const int n = static_cast<int>(palette_.colors.size());
   out.assign(n, ColorBlob{});
   std::vector<double> best(n, -1.0);
@@ -101,6 +111,48 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
     const double score = ring_score_[i] * std::exp(-d * d);
     if (score > best[comp.color]) best[comp.color] = score, out[comp.color] = comp;
   }
+}
+
+
+int GloveTracker::find_glove_region() {
+  // The glove is the white region with the most distinct palette colours beside it (within 2
+  // low-resolution pixels = 8 px), each colour counted once it has >= 3 such pixels (about the
+  // seed's 50 px at full resolution); ties go to the larger region.
+  const int regions = glove_mask_->regions();
+  if (regions == 0) return 0;
+  const int n = static_cast<int>(palette_.colors.size());
+  lut_->classify_image(glove_mask_->small(), small_classes_);
+  const cv::Mat* back = background_mask_small();
+  if (back && back->size() != small_classes_.size()) back = nullptr;
+  const cv::Mat& labels = glove_mask_->labels();
+  region_evidence_.assign(static_cast<size_t>(regions + 1) * n, 0.0);
+  const int W = labels.cols, H = labels.rows, R = 2;
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* cls = small_classes_.ptr<uint8_t>(y);
+    const uint8_t* open = back ? back->ptr<uint8_t>(y) : nullptr;
+    for (int x = 0; x < W; ++x) {
+      if (cls[x] == 0 || (open && !open[x])) continue;
+      int seen[4] = {0, 0, 0, 0}, k = 0;
+      for (int yy = std::max(0, y - R); yy <= std::min(H - 1, y + R); ++yy) {
+        const int* l = labels.ptr<int>(yy);
+        for (int xx = std::max(0, x - R); xx <= std::min(W - 1, x + R); ++xx) {
+          const int label = l[xx];
+          if (label <= 0 || k == 4 || std::find(seen, seen + k, label) != seen + k) continue;
+          seen[k++] = label;
+        }
+      }
+      for (int i = 0; i < k; ++i) region_evidence_[static_cast<size_t>(seen[i]) * n + cls[x] - 1] += 1.0;
+    }
+  }
+  int best = 0;
+  double best_evidence = 0;
+  for (int l = 1; l <= regions; ++l) {
+    double e = 0;
+    for (int c = 0; c < n; ++c) e += std::min(1.0, region_evidence_[static_cast<size_t>(l) * n + c] / 3.0);
+    if (e > best_evidence || (e == best_evidence && best > 0 && glove_mask_->area(l) > glove_mask_->area(best)))
+      best_evidence = e, best = l;
+  }
+  return best_evidence >= opt_.min_colors ? best : 0;
 }
 
 }  // namespace handsight

@@ -161,7 +161,7 @@ inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint
 
 }  // namespace
 
-void ColorBlobExtractor::process(const cv::Mat& bgr, std::vector<ColorBlob>& largest, const cv::Mat& mask) {
+void ColorBlobExtractor::scan(const cv::Mat& bgr, const cv::Mat& mask) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("colour blobs: expected a non-empty 8-bit BGR frame");
   if (!mask.empty() && (mask.type() != CV_8U || mask.size() != bgr.size()))
     throw InputError("colour blobs: the mask must be CV_8U and the size of the frame");
@@ -190,6 +190,11 @@ void ColorBlobExtractor::process(const cv::Mat& bgr, std::vector<ColorBlob>& lar
     }
     add_run_row(y, nullptr);
   }
+}
+
+void ColorBlobExtractor::process(const cv::Mat& bgr, std::vector<ColorBlob>& largest, const cv::Mat& mask) {
+  scan(bgr, mask);
+  const int w = bgr.cols, h = bgr.rows;
   const int n = lut_->num_colors();
   largest.resize(size_t(n));
   for (int i = 0; i < n; ++i) largest[size_t(i)] = ColorBlob{i, 0, {}, {}, false};
@@ -201,6 +206,22 @@ void ColorBlobExtractor::process(const cv::Mat& bgr, std::vector<ColorBlob>& lar
   }
   for (ColorBlob& b : largest)
     if (b.area > 0 && b.area < cfg_.min_area) b = ColorBlob{b.color, 0, {}, {}, false};
+}
+
+void ColorBlobExtractor::components(const cv::Mat& bgr, const cv::Rect& roi, const cv::Mat& roi_mask,
+                                    std::vector<ColorBlob>& out) {
+  const cv::Rect r = roi & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  out.clear();
+  if (r.empty()) return;
+  scan(bgr(r), roi_mask);
+  for (size_t i = 0; i < comps_.size(); ++i) {
+    if (comps_[i].parent != int(i)) continue;
+    ColorBlob b = blob_of(comps_[i], r.width, r.height);
+    b.centroid += cv::Point2d(r.x, r.y);
+    b.bbox += r.tl();
+    b.touches_edge = b.bbox.x == 0 || b.bbox.y == 0 || b.bbox.br().x == bgr.cols || b.bbox.br().y == bgr.rows;
+    out.push_back(b);
+  }
 }
 
 void ColorBlobExtractor::label_all(const cv::Mat& class_image, std::vector<ColorBlob>& components, cv::Mat* labels) {

@@ -251,3 +251,42 @@ TEST(ColorLut, MinChromaIsAnExactPrefilter) {
     }
   }
 }
+
+TEST(ColorBlobs, ComponentsInABoxEqualOpenCvOnTheBoxsClassImage) {
+  // components(frame, roi, mask): every component of the box in frame coordinates. Oracle:
+  // cv::connectedComponentsWithStats (4-connectivity) per colour on the LUT's class image of the
+  // box, shifted by the box corner; touches_edge is the frame's border, not the box's.
+  const Palette p = four_colors();
+  const ColorLut lut(p);
+  ColorBlobExtractor ex(lut, ColorBlobsConfig{1});
+  cv::Mat frame(96, 160, CV_8UC3);
+  cv::RNG rng(11);
+  rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+  for (const cv::Rect roi : {cv::Rect(0, 0, 160, 96), cv::Rect(17, 9, 61, 40), cv::Rect(100, 50, 60, 46), cv::Rect(150, 90, 40, 40)}) {
+    SCOPED_TRACE(roi);
+    const cv::Rect box = roi & cv::Rect(0, 0, frame.cols, frame.rows);
+    cv::Mat mask(box.size(), CV_8U);
+    rng.fill(mask, cv::RNG::UNIFORM, 0, 2);
+    cv::Mat cls;
+    lut.classify_image(frame(box), cls);
+    cls.setTo(0, mask == 0);
+    std::vector<ColorBlob> ours;
+    ex.components(frame, roi, mask, ours);
+    size_t expected = 0;
+    for (int c = 0; c < 4; ++c) {
+      cv::Mat labels, stats, centroids;
+      const int n = cv::connectedComponentsWithStats(cls == c + 1, labels, stats, centroids, 4, CV_32S);
+      for (int k = 1; k < n; ++k) {
+        ++expected;
+        const cv::Rect bb(stats.at<int>(k, cv::CC_STAT_LEFT) + box.x, stats.at<int>(k, cv::CC_STAT_TOP) + box.y,
+                          stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
+        const auto it = std::find_if(ours.begin(), ours.end(), [&](const ColorBlob& b) { return b.color == c && b.bbox == bb && b.area == stats.at<int>(k, cv::CC_STAT_AREA); });
+        ASSERT_NE(it, ours.end()) << "colour " << c << " component " << k;
+        EXPECT_NEAR(it->centroid.x, centroids.at<double>(k, 0) + box.x, 1e-9);
+        EXPECT_NEAR(it->centroid.y, centroids.at<double>(k, 1) + box.y, 1e-9);
+        EXPECT_EQ(it->touches_edge, bb.x == 0 || bb.y == 0 || bb.br().x == frame.cols || bb.br().y == frame.rows);
+      }
+    }
+    EXPECT_EQ(ours.size(), expected);
+  }
+}

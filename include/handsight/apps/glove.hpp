@@ -66,6 +66,9 @@ struct GloveTrackerOptions {
   /// "glove" selection: keep only components ringed by the white region that rings the most
   /// distinct colours (apps/glove_mask.hpp).
   bool glove_mask = true;
+  /// "glove" selection: colours are classified and labelled only inside the glove region's box
+  /// (found at 1/4 resolution) grown by this many pixels; the whole frame when none is found.
+  int roi_margin = 24;
   bool mask_bbox = false;            ///< glove mask: also keep components centred inside the glove region's bbox
   int mask_min_value = 110;          ///< glove mask: max(B,G,R) of white cloth
   double mask_max_saturation = 0.3;  ///< glove mask: (max - min) / max of white cloth
@@ -98,6 +101,9 @@ class GloveTracker {
   const Palette& palette() const { return palette_; }
   const PoseLibrary& library() const { return library_; }
   const GloveTrackerOptions& options() const { return opt_; }
+  /// The box the last frame's colours were classified in (select=glove: around the glove; the
+  /// whole frame when no glove region was found) — for pictures and diagnostics.
+  cv::Rect searched_box() const { return roi_; }
   /// Observations (centroid, area) for the identifier from a blob list.
   static void observations(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs);
 
@@ -110,7 +116,6 @@ class GloveTracker {
   std::unique_ptr<ColorBlobExtractor> extractor_;
   PoseIndex index_;
   std::vector<ColorObservation> obs_;
-  cv::Mat classes_;
   std::vector<ColorBlob> components_;
   std::vector<PoseMatch> top_, top_drop_;
   std::vector<double> rerank_scores_;
@@ -128,6 +133,16 @@ class GloveTracker {
   std::vector<double> region_evidence_;
   std::unique_ptr<GloveMask> glove_mask_;
   void select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out);
+  /// The white region (glove mask label) with the most distinct colours beside it at 1/4
+  /// resolution, 0 when none has min_colors.
+  int find_glove_region();
+  cv::Mat small_classes_;
+  cv::Rect roi_;
+  cv::Mat roi_mask_;
+  /// The box the "glove" selection classifies (aligned to the glove mask's factor).
+  cv::Rect glove_roi(cv::Size frame);
+  /// The background model's mask at its own (reduced) resolution, or null when there is none.
+  const cv::Mat* background_mask_small() const;
   std::unique_ptr<Background> background_;
   int64_t frames_ = 0;
 };

@@ -30,6 +30,8 @@ class GloveMask {
     return labels_.at<int>(sy, sx);
   }
   int regions() const { return regions_; }
+  /// CV_32S region labels at low resolution (0 = not white).
+  const cv::Mat& labels() const { return labels_; }
   /// Low-resolution pixels of region `label`.
   int area(int label) const;
   /// Bounding box of region `label` in full-resolution pixels (empty for no region).

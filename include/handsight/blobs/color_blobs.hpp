@@ -35,6 +35,10 @@ class ColorBlobExtractor {
   /// largest[i] = largest component of colour i (area 0 => missing). No allocation per frame after the first.
   /// `mask` (optional, CV_8U, frame size): pixels where mask == 0 count as "no glove colour".
   void process(const cv::Mat& bgr, std::vector<ColorBlob>& largest, const cv::Mat& mask = cv::Mat());
+  /// Every component of the frame inside `roi` in one pass (LUT + labelling as process()), in
+  /// frame coordinates (touches_edge: the frame's border). `roi_mask` (optional, CV_8U, roi
+  /// size): 0 = "no glove colour". Components are in raster order of their first pixel.
+  void components(const cv::Mat& bgr, const cv::Rect& roi, const cv::Mat& roi_mask, std::vector<ColorBlob>& out);
   /// All components (for tests against cv::connectedComponentsWithStats).
   /// class_image: CV_8U, 0 = background, k > 0 = colour k - 1. components are in raster order of
   /// their first pixel; labels (optional) gets CV_32S with 0 = background, i + 1 = components[i].
@@ -58,6 +62,7 @@ class ColorBlobExtractor {
     int parent;
     int cls;
   };
+  void scan(const cv::Mat& bgr, const cv::Mat& mask);  // classify + label into comps_
   void add_run_row(int y, std::vector<Run>* all_runs);
   int find(int a);
   void unite(int a, int b);

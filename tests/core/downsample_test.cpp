@@ -1,0 +1,52 @@
+// box_downsample against OpenCV's own area resize (its integer-factor path) and the block mean
+// written directly.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/core/downsample.hpp"
+#include "handsight/core/error.hpp"
+
+using namespace handsight;
+
+TEST(BoxDownsample, EqualsOpenCvAreaResizeAndTheBlockMean) {
+  cv::RNG rng(7);
+  for (const int factor : {2, 3, 4, 5}) {
+    for (const int type : {CV_8UC3, CV_8UC1}) {
+      cv::Mat src(97, 131, type);  // not a multiple of the factor: the partial blocks are dropped
+      rng.fill(src, cv::RNG::UNIFORM, 0, 256);
+      cv::Mat ours, cv_area;
+      box_downsample(src, factor, ours);
+      ASSERT_EQ(ours.size(), cv::Size(131 / factor, 97 / factor));
+      ASSERT_EQ(ours.type(), type);
+      const cv::Rect whole(0, 0, ours.cols * factor, ours.rows * factor);
+      cv::resize(src(whole), cv_area, ours.size(), 0, 0, cv::INTER_AREA);
+      cv::Mat diff;
+      cv::absdiff(ours, cv_area, diff);
+      double worst = 0;
+      cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+      EXPECT_LE(worst, 1.0) << "factor " << factor;  // rounding of the mean only
+      // The block mean, rounded half up, written directly.
+      const int ch = src.channels();
+      for (int y = 0; y < ours.rows; y += 5)
+        for (int x = 0; x < ours.cols; x += 3)
+          for (int c = 0; c < ch; ++c) {
+            int sum = 0;
+            for (int dy = 0; dy < factor; ++dy)
+              for (int dx = 0; dx < factor; ++dx) sum += src.ptr<uint8_t>(y * factor + dy)[(x * factor + dx) * ch + c];
+            const int area = factor * factor;
+            ASSERT_EQ(ours.ptr<uint8_t>(y)[x * ch + c], (sum + area / 2) / area) << factor << " " << x << "," << y;
+          }
+    }
+  }
+}
+
+TEST(BoxDownsample, BadInputIsAnInputError) {
+  cv::Mat out;
+  EXPECT_THROW(box_downsample(cv::Mat(), 4, out), InputError);
+  EXPECT_THROW(box_downsample(cv::Mat(8, 8, CV_16UC1, cv::Scalar(0)), 4, out), InputError);
+  EXPECT_THROW(box_downsample(cv::Mat(8, 8, CV_8UC3, cv::Scalar(0)), 0, out), InputError);
+  EXPECT_THROW(box_downsample(cv::Mat(3, 8, CV_8UC3, cv::Scalar(0)), 4, out), InputError);
+  box_downsample(cv::Mat(8, 8, CV_8UC3, cv::Scalar(9, 8, 7)), 1, out);
+  EXPECT_EQ(out.at<cv::Vec3b>(7, 7), cv::Vec3b(9, 8, 7));
+}
