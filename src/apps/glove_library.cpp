@@ -24,6 +24,7 @@ PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, c
   std::vector<double> sin_sum(pairs, 0), cos_sum(pairs, 0);
   std::vector<int> pair_seen(pairs, 0), color_seen(n, 0);
   std::vector<cv::Point2d> centroid_sum(n, {0, 0});
+  std::vector<double> area_sum(n, 0.0);
   cv::Point2d center_sum{0, 0};
   double scale_sum = 0;
   int truth_frames = 0, used = 0;
@@ -53,7 +54,8 @@ PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, c
     for (int p = 0; p < pairs; ++p)
       if (id.has_pair(p)) sin_sum[p] += std::sin(id.angles[p]), cos_sum[p] += std::cos(id.angles[p]), ++pair_seen[p];
     for (int c = 0; c < n; ++c)
-      if (id.color_present[c]) centroid_sum[c] += id.centroids[c], ++color_seen[c];
+      if (id.color_present[c])
+        centroid_sum[c] += id.centroids[c], area_sum[c] += static_cast<double>(id.areas[c]), ++color_seen[c];
     const auto& t = f.truth;
     if (t.is_object() && t.contains("hand") && t["hand"].contains("center")) {
       center_sum += cv::Point2d(t["hand"]["center"][0].get<double>(), t["hand"]["center"][1].get<double>());
@@ -71,10 +73,12 @@ PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, c
   e.angles.assign(pairs, std::numeric_limits<double>::quiet_NaN());
   e.centroids.assign(n, {0, 0});
   e.color_present.assign(n, 0);
+  e.areas.assign(n, 0.0);
   for (int c = 0; c < n; ++c)
     if (2 * color_seen[c] >= used) {
       e.color_present[c] = 1;
       e.centroids[c] = centroid_sum[c] * (1.0 / color_seen[c]);
+      e.areas[c] = area_sum[c] / color_seen[c];
     }
   for (int i = 0, p = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j, ++p)
@@ -112,11 +116,17 @@ PoseLibrary build_sim_library(const Palette& palette, const SimLibraryOptions& o
   const auto rotations = opt.rotations.empty() ? sim::glove_rotation_set() : opt.rotations;
   if (opt.samples < 1) throw InputError("library build: samples must be >= 1");
   Progress progress("library", static_cast<int64_t>(poses.size() * rotations.size() * opt.samples), opt.progress);
+  // Each render is its own subject (hand proportions), numbered by its render seed (>= 1000
+  // by default) unless the options fix one: sim:glove's default subject is 1 + seed % 9, so
+  // without this the library would hold the very hands of the eval stream (subjects 1..9).
+  const bool fixed_subject = ("&" + opt.extra_options).find("&subject=") != std::string::npos;
   uint64_t seed = opt.seed;
   for (int sample = 0; sample < opt.samples; ++sample)
   for (const auto& pose : poses)
     for (const auto& rot : rotations) {
-      auto src = open_source(sim_glove_entry_source(pose, rot, seed++, opt.frames_per_entry, opt.extra_options));
+      std::string extra = opt.extra_options;
+      if (!fixed_subject) extra = "subject=" + std::to_string(seed % 1000000) + (extra.empty() ? "" : "&" + extra);
+      auto src = open_source(sim_glove_entry_source(pose, rot, seed++, opt.frames_per_entry, extra));
       lib.add(capture_library_entry(palette, *src, pose, rot, opt.frames_per_entry, 50, opt.truth_centroids));
       progress.tick();
     }

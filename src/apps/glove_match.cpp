@@ -49,36 +49,19 @@ void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) {
   r.placement = {};
   if (id.colors_present() < 2) return;
   r.match = index_.match(id, &r.runner_up);
-  const int k_best = std::clamp(opt_.rerank, 1, 64);
-  index_.match_k(id, k_best, top_);
-  const int n = id.num_colors;
-  if (opt_.outlier_penalty >= 0 && id.colors_present() > opt_.min_colors) {
-    // One colour may be wrong: match again without each present colour (its pairs ignored on
-    // both sides) and let those candidates compete at a small extra cost.
-    for (int drop = 0; drop < n; ++drop) {
-      if (!id.color_present[drop]) continue;
-      uint64_t ignore = 0;
-      for (int j = 0; j < n; ++j)
-        if (j != drop) ignore |= uint64_t{1} << PoseIdentifier::pair_index(std::min(j, drop), std::max(j, drop), n);
-      index_.match_k(id, k_best, top_drop_, ignore);
-      for (auto m : top_drop_) {
-        m.distance += opt_.outlier_penalty;
-        auto it = std::find_if(top_.begin(), top_.end(), [&](const PoseMatch& x) { return x.entry == m.entry; });
-        if (it == top_.end())
-          top_.push_back(m);
-        else if (m.distance < it->distance)
-          *it = m;
-      }
-    }
-    std::sort(top_.begin(), top_.end(), [](const PoseMatch& a, const PoseMatch& b) { return a.distance < b.distance; });
-    if (static_cast<int>(top_.size()) > k_best) top_.resize(k_best);
-    if (!top_.empty()) r.match = top_.front();
-  }
+  // The shortlist: the seed's distance (appendix B), each colour allowed to be left out once
+  // (its pairs ignored on both sides, + outlier_penalty) when more than min_colors are seen.
+  // rerank >= the library size re-ranks every entry: on imperfect blobs the right entry's
+  // angle distance can rank far down (one wrong patch) while its layout still fits best.
+  const int k_best = static_cast<int>(std::clamp<int64_t>(opt_.rerank, 1, std::max<int64_t>(1, index_.size())));
+  const bool leave_one_out = opt_.outlier_penalty >= 0 && id.colors_present() > opt_.min_colors;
+  index_.match_k_leave_one_out(id, k_best, leave_one_out ? opt_.outlier_penalty : -1.0, top_);
+  if (leave_one_out && !top_.empty()) r.match = top_.front();
   if (opt_.rerank > 1 && r.match.valid()) {
     // Angles alone ignore distances: re-rank the shortlist by the whole centroid layout —
     // score = angle distance + w * Procrustes residual (best with at most one colour left
     // out, + drop cost) + missing-colour penalty * (colours on one side only / colours seen).
-    const int seen = id.colors_present();
+    const int seen = id.colors_present(), n = id.num_colors;
     rerank_scores_.resize(top_.size());
     size_t best = 0;
     for (size_t i = 0; i < top_.size(); ++i) {

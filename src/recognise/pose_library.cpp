@@ -43,8 +43,11 @@ PoseLibraryEntry PoseLibraryEntry::from_identifier(const PoseIdentifier& id, con
   e.angles = id.angles;
   e.centroids = id.centroids;
   e.color_present = id.color_present;
-  for (int c = 0; c < id.num_colors; ++c)
+  e.areas.assign(id.num_colors, 0.0);
+  for (int c = 0; c < id.num_colors; ++c) {
     if (!e.color_present[c]) e.centroids[c] = {0, 0};
+    else if (c < static_cast<int>(id.areas.size())) e.areas[c] = static_cast<double>(id.areas[c]);
+  }
   e.update_mask();
   if (center) {
     e.center = *center;
@@ -64,10 +67,11 @@ PoseLibraryEntry PoseLibraryEntry::from_identifier(const PoseIdentifier& id, con
 void PoseLibrary::add(PoseLibraryEntry e) {
   const int n = num_colors();
   if (static_cast<int>(e.angles.size()) != num_pairs() || static_cast<int>(e.centroids.size()) != n ||
-      static_cast<int>(e.color_present.size()) != n)
+      static_cast<int>(e.color_present.size()) != n || (!e.areas.empty() && static_cast<int>(e.areas.size()) != n))
     throw InputError("pose library: entry '" + e.pose + "' has " + std::to_string(e.angles.size()) + " angles and " +
                      std::to_string(e.centroids.size()) + " centroids; the library's " + std::to_string(n) +
-                     " colours need " + std::to_string(num_pairs()) + " and " + std::to_string(n));
+                     " colours need " + std::to_string(num_pairs()) + " and " + std::to_string(n) +
+                     (e.areas.empty() ? "" : " (and " + std::to_string(n) + " areas, has " + std::to_string(e.areas.size()) + ")"));
   e.update_mask();
   entries.push_back(std::move(e));
 }
@@ -129,6 +133,11 @@ void PoseLibrary::save(const std::string& path) const {
     fs << "centroids" << "[:";
     for (const auto& c : e.centroids) fs << std::round(c.x * 1e3) / 1e3 << std::round(c.y * 1e3) / 1e3;
     fs << "]";
+    if (!e.areas.empty()) {
+      fs << "areas" << "[:";
+      for (double a : e.areas) fs << std::round(a * 10) / 10;
+      fs << "]";
+    }
     fs << "}";
   }
   fs << "]";
@@ -212,6 +221,12 @@ PoseLibrary PoseLibrary::load(const std::string& path) {
       for (int c = 0; c < n; ++c) {
         e.color_present.push_back(pres[c] != 0);
         e.centroids.emplace_back(cen[2 * c], cen[2 * c + 1]);
+      }
+      if (!en["areas"].empty()) {  // optional (version-1 files written before areas were kept)
+        e.areas = read_numbers(en["areas"], "areas", ew);
+        if (static_cast<int>(e.areas.size()) != n) throw InputError(ew + ": 'areas' needs one pixel count per colour");
+        for (double a : e.areas)
+          if (!(a >= 0)) throw InputError(ew + ": 'areas' must be pixel counts >= 0");
       }
       lib.add(std::move(e));
     }
@@ -381,20 +396,54 @@ PoseMatch PoseIndex::match(const PoseIdentifier& q, PoseMatch* runner_up) const 
 void PoseIndex::match_k(const PoseIdentifier& q, int k, std::vector<PoseMatch>& out, uint64_t ignore) const {
   out.clear();
   if (n_ == 0 || k <= 0) return;
-  k = std::min<int>({k, 64, static_cast<int>(n_)});
-  const float* dist = distances(q, ignore);
-  // Insertion into a small sorted list; only entries better than the k-th get there.
-  float worst = std::numeric_limits<float>::infinity();
-  for (size_t i = 0; i < n_; ++i) {
-    const float d = dist[i];
-    if (static_cast<int>(out.size()) == k && !(d < worst)) continue;
-    PoseMatch m{static_cast<int>(i), d};
-    auto it = std::upper_bound(out.begin(), out.end(), m,
-                               [](const PoseMatch& a, const PoseMatch& b) { return a.distance < b.distance; });
-    out.insert(it, m);
-    if (static_cast<int>(out.size()) > k) out.pop_back();
-    if (static_cast<int>(out.size()) == k) worst = static_cast<float>(out.back().distance);
+  select_k(distances(q, ignore), k, out);
+}
+
+void PoseIndex::match_k_leave_one_out(const PoseIdentifier& q, int k, double penalty,
+                                      std::vector<PoseMatch>& out) const {
+  out.clear();
+  if (n_ == 0 || k <= 0) return;
+  const float* d = distances(q);
+  if (penalty < 0) return select_k(d, k, out);
+  best_.assign(d, d + n_);
+  const int n = q.num_colors;
+  const float pen = static_cast<float>(penalty);
+  for (int drop = 0; drop < n; ++drop) {
+    if (!q.color_present[drop]) continue;
+    uint64_t ignore = 0;
+    for (int j = 0; j < n; ++j)
+      if (j != drop) ignore |= uint64_t{1} << PoseIdentifier::pair_index(std::min(j, drop), std::max(j, drop), n);
+    const float* dd = distances(q, ignore);
+    for (size_t i = 0; i < n_; ++i) best_[i] = std::min(best_[i], dd[i] + pen);
   }
+  select_k(best_.data(), k, out);
+}
+
+void PoseIndex::select_k(const float* dist, int k, std::vector<PoseMatch>& out) const {
+  out.clear();
+  k = std::min<int>(k, static_cast<int>(n_));
+  auto by_distance = [](const PoseMatch& a, const PoseMatch& b) {
+    return a.distance < b.distance || (a.distance == b.distance && a.entry < b.entry);
+  };
+  if (k <= 64) {
+    // Insertion into a small sorted list; only entries better than the k-th get there.
+    float worst = std::numeric_limits<float>::infinity();
+    for (size_t i = 0; i < n_; ++i) {
+      const float d = dist[i];
+      if (static_cast<int>(out.size()) == k && !(d < worst)) continue;
+      PoseMatch m{static_cast<int>(i), d};
+      out.insert(std::upper_bound(out.begin(), out.end(), m, by_distance), m);
+      if (static_cast<int>(out.size()) > k) out.pop_back();
+      if (static_cast<int>(out.size()) == k) worst = static_cast<float>(out.back().distance);
+    }
+    return;
+  }
+  order_.resize(n_);
+  for (size_t i = 0; i < n_; ++i) order_[i] = static_cast<int>(i);
+  auto by_dist = [&](int a, int b) { return dist[a] < dist[b] || (dist[a] == dist[b] && a < b); };
+  if (static_cast<size_t>(k) < n_) std::nth_element(order_.begin(), order_.begin() + k, order_.end(), by_dist);
+  std::sort(order_.begin(), order_.begin() + k, by_dist);
+  for (int j = 0; j < k; ++j) out.push_back({order_[j], dist[order_[j]]});
 }
 
 // ----------------------------------------------------------------------------- placement
@@ -463,6 +512,21 @@ LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, 
   if (ss <= 1e-12 || dd <= 1e-12) return out;
   out.residual = std::clamp(1.0 - (re * re + im * im) / (ss * dd), 0.0, 1.0);
   return out;
+}
+
+double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q) {
+  if (e.areas.empty()) return 0.0;
+  const int n = std::min({q.num_colors, static_cast<int>(e.areas.size()), static_cast<int>(q.areas.size())});
+  double sum = 0, sum2 = 0;
+  int k = 0;
+  for (int c = 0; c < n; ++c) {
+    if (!e.color_present[c] || !q.color_present[c] || !(e.areas[c] > 0) || q.areas[c] <= 0) continue;
+    const double l = std::log(static_cast<double>(q.areas[c]) / e.areas[c]);
+    sum += l, sum2 += l * l, ++k;
+  }
+  if (k < 2) return 0.0;
+  const double mean = sum / k;
+  return std::max(0.0, sum2 / k - mean * mean);
 }
 
 HandPlacement place_hand(const PoseLibraryEntry& e, const PoseIdentifier& q, bool robust) {

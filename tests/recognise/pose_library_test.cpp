@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <bit>
 #include <random>
+#include <tuple>
 
 #include <opencv2/core.hpp>
 
@@ -390,4 +391,161 @@ TEST(SeedMatcher, IdentifierStringAndSelfKeysAsInAppendixA) {
   SeedAngleMap less = m;
   less.erase({0, 1});
   EXPECT_NEAR(seed_distance(m, less), M_PI * M_PI / 6, 1e-12);
+}
+
+TEST(AreaLogSpread, IsTheVarianceOfTheLogAreaRatiosWrittenDirectly) {
+  // Entry areas a, observed areas b over 5 colours, colour 3 absent from the query.
+  const std::vector<cv::Point2d> pts = {{0, 0}, {100, 0}, {0, 100}, {100, 100}, {50, 160}};
+  const std::vector<int64_t> a = {400, 250, 900, 120, 60}, b = {200, 250, 300, 0, 90};
+  const auto e = PoseLibraryEntry::from_identifier(identifier_of(pts, a), "a", {0, 0, 0});
+  ASSERT_EQ(e.areas.size(), 5u);
+  EXPECT_DOUBLE_EQ(e.areas[2], 900.0);
+  const auto q = identifier_of(pts, b);
+  // Oracle: the definition, colour by colour.
+  const double l[4] = {std::log(200.0 / 400), std::log(250.0 / 250), std::log(300.0 / 900), std::log(90.0 / 60)};
+  const double mean = (l[0] + l[1] + l[2] + l[3]) / 4;
+  double var = 0;
+  for (double x : l) var += (x - mean) * (x - mean) / 4;
+  EXPECT_NEAR(area_log_spread(e, q), var, 1e-12);
+  // Scale invariant: the same hand 2x further away shows a quarter of every area.
+  std::vector<int64_t> quarter = b;
+  for (auto& x : quarter) x *= 4;
+  EXPECT_NEAR(area_log_spread(e, identifier_of(pts, quarter)), var, 1e-12);
+  // The same proportions: 0. No areas recorded (an older library file): 0. One colour: 0.
+  EXPECT_NEAR(area_log_spread(e, identifier_of(pts, {800, 500, 1800, 240, 120})), 0.0, 1e-12);
+  PoseLibraryEntry old = e;
+  old.areas.clear();
+  EXPECT_EQ(area_log_spread(old, q), 0.0);
+  EXPECT_EQ(area_log_spread(e, identifier_of(pts, {0, 0, 300, 0, 0})), 0.0);
+}
+
+TEST(PoseLibraryFile, AreasRoundTripAndOlderFilesLoadWithout) {
+  std::mt19937 rng(9);
+  PoseLibrary lib = library_of(4);
+  lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 4), {120, 0, 340, 75}), "p", {0, 0, 0}));
+  const auto dir = temp_dir();
+  const std::string path = (dir / "areas.yaml").string();
+  lib.save(path);
+  const PoseLibrary back = PoseLibrary::load(path);
+  ASSERT_EQ(back.entries.size(), 1u);
+  EXPECT_EQ(back.entries[0].areas, (std::vector<double>{120, 0, 340, 75}));
+  auto write = [&](const std::string& name, const std::string& text) {
+    const std::string p = (dir / name).string();
+    std::ofstream(p) << text;
+    return p;
+  };
+  const std::string head = "%YAML:1.0\n---\nformat: handsight-glove-library\nversion: 1\ncolors: [a, b, c]\n";
+  const std::string entry = "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
+                            " present: [1,1,1], centroids: [0,0,1,1,2,2]";
+  EXPECT_TRUE(PoseLibrary::load(write("old.yaml", head + entry + " }\n")).entries[0].areas.empty());
+  for (const auto& [name, areas, fragment] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{{"n.yaml", "[1, 2]", "one pixel count per colour"},
+                                                                    {"neg.yaml", "[1, -2, 3]", ">= 0"}}) {
+    const std::string p = write(name, head + entry + ", areas: " + areas + " }\n");
+    try {
+      PoseLibrary::load(p);
+      ADD_FAILURE() << p << " loaded";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    }
+  }
+  PoseLibraryEntry bad = lib.entries[0];
+  bad.areas.resize(2);
+  EXPECT_THROW(lib.add(bad), InputError);
+  fs::remove_all(dir);
+}
+
+namespace {
+// Brute force: the distance with every pair of colour `drop` left out on both sides.
+double distance_without_color(const PoseIdentifier& q, PoseLibraryEntry e, int drop) {
+  const int n = q.num_colors;
+  PoseIdentifier q2 = q;
+  for (int j = 0; j < n; ++j) {
+    if (j == drop) continue;
+    const int p = PoseIdentifier::pair_index(std::min(j, drop), std::max(j, drop), n);
+    e.angles[p] = NAN;
+    q2.pair_mask &= ~(uint64_t{1} << p);
+  }
+  e.update_mask();
+  q2.pairs_present = std::popcount(q2.pair_mask);
+  return symmetric_distance(q2, e);
+}
+}  // namespace
+
+TEST(PoseIndex, LargeKIsTheWholeSortedBruteForceList) {
+  std::mt19937 rng(31);
+  PoseLibrary lib = library_of(7);
+  std::bernoulli_distribution drop(0.15);
+  for (int k = 0; k < 700; ++k) {
+    std::vector<int64_t> areas(7, 100);
+    for (auto& a : areas)
+      if (drop(rng)) a = 0;
+    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 7), areas), "p" + std::to_string(k % 9), {0, 0, 0}));
+  }
+  PoseIndex index;
+  index.build(lib);
+  const auto q = identifier_of(random_points(rng, 7), {100, 100, 0, 100, 100, 100, 100});
+  std::vector<double> sorted;
+  for (const auto& e : lib.entries) sorted.push_back(symmetric_distance(q, e));
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<PoseMatch> top;
+  for (int k : {65, 300, 700, 5000}) {
+    index.match_k(q, k, top);
+    ASSERT_EQ(static_cast<int>(top.size()), std::min(k, 700)) << k;
+    std::vector<int> seen;
+    for (size_t i = 0; i < top.size(); ++i) {
+      EXPECT_NEAR(top[i].distance, sorted[i], 1e-4 * (1 + sorted[i])) << k << " " << i;
+      EXPECT_NEAR(symmetric_distance(q, lib.entries[top[i].entry]), top[i].distance, 1e-4 * (1 + sorted[i]));
+      if (i) EXPECT_LE(top[i - 1].distance, top[i].distance);
+      seen.push_back(top[i].entry);
+    }
+    std::sort(seen.begin(), seen.end());
+    EXPECT_EQ(std::adjacent_find(seen.begin(), seen.end()), seen.end()) << "an entry listed twice";
+  }
+}
+
+TEST(PoseIndex, LeaveOneOutIsTheMinimumOverDroppedColoursWrittenDirectly) {
+  std::mt19937 rng(41);
+  const int n = 6;
+  PoseLibrary lib = library_of(n);
+  for (int k = 0; k < 400; ++k) {
+    std::vector<int64_t> areas(n, 100);
+    areas[k % n] = k % 4 == 0 ? 0 : 100;
+    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, n), areas), "p" + std::to_string(k % 5), {0, 0, 0}));
+  }
+  PoseIndex index;
+  index.build(lib);
+  const double penalty = 0.05;
+  for (int t = 0; t < 6; ++t) {
+    // A library entry with one centroid moved far away (clutter), and random queries.
+    std::vector<cv::Point2d> pts = t % 2 ? random_points(rng, n) : lib.entries[rng() % 400].centroids;
+    std::vector<int64_t> areas(n, 100);
+    if (t % 2 == 0) pts[t % n] += cv::Point2d(150, -90);
+    if (t == 4) areas[1] = 0;
+    const auto q = identifier_of(pts, areas);
+    std::vector<double> oracle;
+    for (const auto& e : lib.entries) {
+      double d = symmetric_distance(q, e);
+      for (int c = 0; c < n; ++c)
+        if (q.color_present[c]) d = std::min(d, distance_without_color(q, e, c) + penalty);
+      oracle.push_back(d);
+    }
+    std::vector<double> sorted = oracle;
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<PoseMatch> top;
+    for (int k : {1, 20, 400}) {
+      index.match_k_leave_one_out(q, k, penalty, top);
+      ASSERT_EQ(static_cast<int>(top.size()), k);
+      for (int i = 0; i < k; ++i) {
+        EXPECT_NEAR(top[i].distance, sorted[i], 1e-4 * (1 + sorted[i])) << t << " " << k << " " << i;
+        EXPECT_NEAR(oracle[top[i].entry], top[i].distance, 1e-4 * (1 + sorted[i]));
+      }
+    }
+    // A negative penalty is the plain distance.
+    index.match_k_leave_one_out(q, 5, -1.0, top);
+    std::vector<PoseMatch> plain;
+    index.match_k(q, 5, plain);
+    for (int i = 0; i < 5; ++i) EXPECT_EQ(top[i].entry, plain[i].entry);
+  }
 }

@@ -31,6 +31,9 @@ struct PoseLibraryEntry {
   uint64_t pair_mask = 0;              ///< derived from angles
   std::vector<cv::Point2d> centroids;  ///< per colour, in the capture image
   std::vector<uint8_t> color_present;  ///< per colour
+  /// Per colour: pixels of the patch at capture (mean over the frames; 0 where absent).
+  /// Empty = not recorded (older library files): the area term of the re-rank is skipped.
+  std::vector<double> areas;
   cv::Point2d center{0, 0};            ///< hand centre in the capture image
   double scale = 1.0;                  ///< hand scale at capture (1 when unknown)
   int samples = 1;                     ///< frames averaged into this entry
@@ -82,10 +85,16 @@ class PoseIndex {
   PoseMatch match(const PoseIdentifier& q) const;
   /// The best entry and the best entry of a different pose (for a margin / confidence).
   PoseMatch match(const PoseIdentifier& q, PoseMatch* runner_up_other_pose) const;
-  /// The k best entries, best first (k <= 64). `out` is reused.
+  /// The k best entries, best first (any k; k >= size() = every entry, sorted). `out` is reused.
   /// `ignore`: pairs left out on BOTH sides (e.g. every pair of one colour believed to be
   /// clutter): they count neither as compared nor as missing.
   void match_k(const PoseIdentifier& q, int k, std::vector<PoseMatch>& out, uint64_t ignore = 0) const;
+  /// Leave-one-colour-out (one patch lost in same-coloured background or replaced by
+  /// clutter): per entry
+  ///   D* = min( D, min over the colours c present in q of D_{-c} + penalty )
+  /// where D_{-c} is the distance with every pair of colour c ignored on both sides (as
+  /// match_k's `ignore`); the k best by D*, best first. penalty < 0: plain D (= match_k).
+  void match_k_leave_one_out(const PoseIdentifier& q, int k, double penalty, std::vector<PoseMatch>& out) const;
   size_t size() const { return n_; }
   int num_pairs() const { return pairs_; }
 
@@ -99,6 +108,10 @@ class PoseIndex {
   std::vector<float> counts_;     ///< per entry: pairs present
   std::vector<int> pose_id_;      ///< per entry: index into distinct pose names
   mutable std::vector<float> dist_;  ///< scratch, one per entry
+  mutable std::vector<float> best_;  ///< scratch: leave-one-out minimum per entry
+  mutable std::vector<int> order_;   ///< scratch: entry order for large k
+  /// The k smallest of d[0..n_), best first, into out.
+  void select_k(const float* d, int k, std::vector<PoseMatch>& out) const;
   bool avx2_ = false;
 };
 
@@ -125,6 +138,14 @@ struct LayoutScore {
   int missing = 0;  ///< colours on exactly one side (without skip_color)
 };
 LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, int skip_color = -1);
+
+/// How differently the patches' visible areas are proportioned (a folded finger shows less of
+/// its tip patch, a turned hand less of its palm), invariant to the overall scale: over the
+/// colours present on both sides whose entry area is known and > 0,
+///   l_c = ln(area_q,c / area_e,c),   spread = (1/k) sum (l_c - mean l)^2
+/// (the variance of the log area ratios; 0 = the same proportions). 0 when fewer than 2 such
+/// colours or the entry has no areas (older library files). No allocation.
+double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q);
 
 /// Least-squares similarity transform entry -> observed over the common colours (>= 2;
 /// with 1 common colour a translation only). Colours whose residual is far above the
