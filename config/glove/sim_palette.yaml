@@ -22,12 +22,12 @@ colors:
    - { name:magenta, hue_mean:3.0415522388059696e+02,
        hue_std:5.2517412935323380e+00, sat_min:7.1262626262626261e-01,
        sat_max:1., val_min:3.0431372549019609e-01, val_max:1. }
-   - { name:cyan, hue_mean:1.8504310344827582e+02,
-       hue_std:4.8477011494252862e+00, sat_min:2.4050279329608942e-01,
-       sat_max:1., val_min:2.8235294117647064e-01, val_max:1. }
+   - { name:cyan, hue_mean:1.8457500000000005e+02,
+       hue_std:3.9416666666666678e+00, sat_min:4.4732620320855615e-01,
+       sat_max:1., val_min:2.9176470588235293e-01, val_max:1. }
    - { name:orange, hue_mean:2.8074866310160417e+01,
        hue_std:2.2174688057040997e+00, sat_min:8.3412017167381969e-01,
        sat_max:1., val_min:5.5215686274509801e-01, val_max:1. }
-   - { name:purple, hue_mean:2.7213352685050791e+02,
-       hue_std:5.3401064344460565e+00, sat_min:4.9878048780487810e-01,
+   - { name:purple, hue_mean:2.7237269772481045e+02,
+       hue_std:5.2603828096785792e+00, sat_min:5.8636363636363631e-01,
        sat_max:1., val_min:1.4745098039215687e-01, val_max:1. }

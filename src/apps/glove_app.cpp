@@ -75,7 +75,7 @@ GloveTracker::GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOpt
                      "); rebuild the library with this palette");
   }
   if (library_.entries.empty()) throw InputError("glove: the pose library has no entries");
-  lut_ = std::make_unique<ColorLut>(palette_);
+  lut_ = std::make_unique<ColorLut>(palette_, opt_.lut_bits);
   extractor_ = std::make_unique<ColorBlobExtractor>(*lut_, ColorBlobsConfig{opt_.min_area});
   index_.build(library_);
   if (opt_.glove_mask)
@@ -132,18 +132,20 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
     // Classify and label only around the glove (found at 1/4 resolution), the whole frame when
     // no white region rings enough colours.
     const cv::Rect roi = glove_roi(bgr.size());
-    static const cv::Mat kNoMask;
-    if (background_) {
-      const cv::Mat& small = *background_mask_small();
-      const int f = opt_.background_scale;
-      if (f > 1 && roi.x % f == 0 && roi.y % f == 0 && roi.width % f == 0 && roi.height % f == 0 &&
-          small.cols * f == bgr.cols && small.rows * f == bgr.rows)
-        cv::resize(small(cv::Rect(roi.x / f, roi.y / f, roi.width / f, roi.height / f)), roi_mask_, roi.size(), 0, 0,
-                   cv::INTER_NEAREST);
-      else
-        background_mask()(roi).copyTo(roi_mask_);
+    // Only pixels near a 1/4-resolution block of a glove colour (not masked as static clutter)
+    // are looked up at full resolution: the 1/4 classification, grown by one block, upsampled.
+    const int f = glove_mask_ ? glove_mask_->config().factor : 1;
+    if (glove_mask_ && candidates_.size() == glove_mask_->small().size() && bgr.cols % f == 0 && bgr.rows % f == 0) {
+      cv::resize(candidates_(cv::Rect(roi.x / f, roi.y / f, roi.width / f, roi.height / f)), roi_mask_, roi.size(), 0, 0,
+                 cv::INTER_NEAREST);
+      if (background_ && background_mask_small()->size() != candidates_.size())
+        cv::bitwise_and(roi_mask_, background_mask()(roi), roi_mask_);
+    } else if (background_) {
+      background_mask()(roi).copyTo(roi_mask_);
+    } else {
+      roi_mask_ = cv::Mat(roi.size(), CV_8U, cv::Scalar(255));
     }
-    extractor_->components(bgr, roi, background_ ? roi_mask_ : kNoMask, components_);
+    extractor_->components(bgr, roi, roi_mask_, components_);
     select_glove_components(bgr, r.blobs);
   } else if (background_) {
     roi_ = cv::Rect(0, 0, bgr.cols, bgr.rows);
@@ -187,6 +189,8 @@ GloveTracker make_glove_tracker(const Config& c) {
   if (o.select != "glove" && o.select != "largest")
     throw InputError("glove: select must be 'glove' or 'largest', got '" + o.select + "'");
   o.roi_margin = c.get("roi_margin", o.roi_margin);
+  o.lut_bits = c.get("lut_bits", o.lut_bits);
+  if (o.lut_bits < 6 || o.lut_bits > 8) throw InputError("glove: lut_bits must be 6, 7 or 8");
   if (o.roi_margin < 0) throw InputError("glove: roi_margin must be >= 0 (pixels; the glove's box is grown by it)");
   o.rerank = c.get("rerank", o.rerank);
   o.rerank_weight = c.get("rerank_weight", o.rerank_weight);

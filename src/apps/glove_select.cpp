@@ -119,7 +119,10 @@ int GloveTracker::find_glove_region() {
   // low-resolution pixels = 8 px), each colour counted once it has >= 3 such pixels (about the
   // seed's 50 px at full resolution); ties go to the larger region.
   const int regions = glove_mask_->regions();
-  if (regions == 0) return 0;
+  if (regions == 0) {
+    candidates_.release();  // no glove: the full-resolution scan is not restricted
+    return 0;
+  }
   const int n = static_cast<int>(palette_.colors.size());
   lut_->classify_image(glove_mask_->small(), small_classes_);
   const cv::Mat* back = background_mask_small();
@@ -127,11 +130,14 @@ int GloveTracker::find_glove_region() {
   const cv::Mat& labels = glove_mask_->labels();
   region_evidence_.assign(static_cast<size_t>(regions + 1) * n, 0.0);
   const int W = labels.cols, H = labels.rows, R = 2;
+  candidates_.create(small_classes_.size(), CV_8U);
   for (int y = 0; y < H; ++y) {
     const uint8_t* cls = small_classes_.ptr<uint8_t>(y);
     const uint8_t* open = back ? back->ptr<uint8_t>(y) : nullptr;
+    uint8_t* cand = candidates_.ptr<uint8_t>(y);
     for (int x = 0; x < W; ++x) {
-      if (cls[x] == 0 || (open && !open[x])) continue;
+      cand[x] = cls[x] != 0 && (!open || open[x]) ? 255 : 0;
+      if (!cand[x]) continue;
       int seen[4] = {0, 0, 0, 0}, k = 0;
       for (int yy = std::max(0, y - R); yy <= std::min(H - 1, y + R); ++yy) {
         const int* l = labels.ptr<int>(yy);
@@ -144,6 +150,7 @@ int GloveTracker::find_glove_region() {
       for (int i = 0; i < k; ++i) region_evidence_[static_cast<size_t>(seen[i]) * n + cls[x] - 1] += 1.0;
     }
   }
+  cv::dilate(candidates_, candidates_, cv::Mat());  // one block around each (3x3)
   int best = 0;
   double best_evidence = 0;
   for (int l = 1; l <= regions; ++l) {

@@ -132,15 +132,25 @@ inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint
     }
   };
   auto class_word = [&](int xx) {
+    if constexpr (kMasked) {
+      if (!m[xx]) return 0;  // masked: no table load at all
+    }
     uint32_t v;
     std::memcpy(&v, px + 3 * xx, 4);  // reads one byte of the next pixel: only for xx < w - 1
-    const int c = table[v & 0xFFFFFFu];
-    if constexpr (kMasked) return m[xx] ? c : 0;
-    return c;
+    return int(table[v & 0xFFFFFFu]);
   };
   if (min_chroma > 0) {
     const __m128i thr = _mm_set1_epi8(char(uint8_t(std::min(min_chroma, 255))));
     while (x + 6 <= w) {
+      if constexpr (kMasked) {
+        // 16 masked pixels at a time (a sparse mask, e.g. only around the glove's colours).
+        if (x + 16 <= w && _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(m + x)),
+                                                            _mm_setzero_si128())) == 0xFFFF) {
+          step(x, 0);
+          x += 16;
+          continue;
+        }
+      }
       if (five_pixels_background(px + 3 * x, thr)) {
         step(x, 0);
         x += 5;

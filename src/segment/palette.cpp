@@ -268,10 +268,22 @@ PaletteColor Palette::from_regions(const std::vector<std::pair<cv::Mat, cv::Rect
                                    double hue_sigmas) {
   if (name.empty()) throw InputError("palette calibration: the colour needs a name");
   if (!(hue_sigmas > 0 && hue_sigmas <= 36)) throw InputError("palette calibration: hue_sigmas must be in (0, 36]");
+  // Boxes that landed mostly on white cloth (a patch hidden under its centroid) are dropped
+  // first: a box whose median saturation is below 0.6 x the median of the boxes' medians.
+  std::vector<std::vector<double>> bh(boxes.size()), bs(boxes.size()), bv(boxes.size());
+  std::vector<double> box_median_s;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    check_box(boxes[i].first, boxes[i].second);
+    coloured_pixels(boxes[i].first, boxes[i].second, bh[i], bs[i], bv[i]);
+    if (!bs[i].empty()) box_median_s.push_back(percentile(bs[i], 0.5));
+  }
+  const double typical_s = box_median_s.empty() ? 0.0 : percentile(box_median_s, 0.5);
   std::vector<double> hues, sats, vals;
-  for (const auto& [bgr, box] : boxes) {
-    check_box(bgr, box);
-    coloured_pixels(bgr, box, hues, sats, vals);
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    if (bs[i].empty() || percentile(bs[i], 0.5) < 0.6 * typical_s) continue;
+    hues.insert(hues.end(), bh[i].begin(), bh[i].end());
+    sats.insert(sats.end(), bs[i].begin(), bs[i].end());
+    vals.insert(vals.end(), bv[i].begin(), bv[i].end());
   }
   if (hues.empty()) throw InputError(no_pixel_message(std::to_string(boxes.size()) + " boxes", name));
   // The colour's hue is the mode of the pooled hues (1-degree histogram smoothed over +-5

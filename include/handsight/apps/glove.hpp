@@ -69,6 +69,9 @@ struct GloveTrackerOptions {
   /// "glove" selection: colours are classified and labelled only inside the glove region's box
   /// (found at 1/4 resolution) grown by this many pixels; the whole frame when none is found.
   int roi_margin = 24;
+  /// Colour LUT bits per channel (8 = exact, 16 MiB; 7 = 2 MiB; 6 = 256 KiB, cells classified
+  /// by their centre colour) — segment/palette.hpp.
+  int lut_bits = 8;
   bool mask_bbox = false;            ///< glove mask: also keep components centred inside the glove region's bbox
   int mask_min_value = 110;          ///< glove mask: max(B,G,R) of white cloth
   double mask_max_saturation = 0.3;  ///< glove mask: (max - min) / max of white cloth
@@ -136,7 +139,7 @@ class GloveTracker {
   /// The white region (glove mask label) with the most distinct colours beside it at 1/4
   /// resolution, 0 when none has min_colors.
   int find_glove_region();
-  cv::Mat small_classes_;
+  cv::Mat small_classes_, candidates_;  ///< 1/4 resolution: classes; blocks worth a full-resolution look
   cv::Rect roi_;
   cv::Mat roi_mask_;
   /// The box the "glove" selection classifies (aligned to the glove mask's factor).

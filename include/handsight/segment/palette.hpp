@@ -54,7 +54,8 @@ struct Palette {
   // Throws InputError when the box leaves the image or holds no coloured pixel.
   static PaletteColor from_region(const cv::Mat& bgr, const cv::Rect& box, const std::string& name);
   /// One colour calibrated from many boxes pooled (many frames, many lights; the single-box
-  /// statistics above describe one lighting only). Over the boxes' coloured pixels within 30
+  /// statistics above describe one lighting only). Boxes whose median saturation is below 0.6 x
+  /// the boxes' median are dropped (they landed on white cloth). Over the coloured pixels within 30
   /// degrees of their hue mode (boxes that landed on another colour are a minority): hue window
   /// = the 0.5th..99.5th percentile of the hue differences to their circular mean, widened by
   /// 2 degrees each side (hue_mean = its centre, hue_std = its half width / hue_sigmas);
