@@ -78,9 +78,9 @@ void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) {
     }
     r.match = {top_[best].entry, rerank_scores_[best]};
     r.runner_up = {};
-    const std::string& pose = library_.entries[r.match.entry].pose;
+    const int pose = index_.pose_id(r.match.entry);
     for (size_t i = 0; i < top_.size(); ++i)
-      if (library_.entries[top_[i].entry].pose != pose && rerank_scores_[i] < r.runner_up.distance)
+      if (index_.pose_id(top_[i].entry) != pose && rerank_scores_[i] < r.runner_up.distance)
         r.runner_up = {top_[i].entry, rerank_scores_[i]};
   }
   if (r.match.valid()) r.placement = place_hand(library_.entries[r.match.entry], id, opt_.robust_placement);

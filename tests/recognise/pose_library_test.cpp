@@ -503,6 +503,10 @@ TEST(PoseIndex, LargeKIsTheWholeSortedBruteForceList) {
     std::sort(seen.begin(), seen.end());
     EXPECT_EQ(std::adjacent_find(seen.begin(), seen.end()), seen.end()) << "an entry listed twice";
   }
+  // Pose ids: equal exactly when the names are.
+  for (int a = 0; a < 40; ++a)
+    for (int b = 0; b < 40; ++b)
+      EXPECT_EQ(index.pose_id(a) == index.pose_id(b), lib.entries[a].pose == lib.entries[b].pose) << a << " " << b;
 }
 
 TEST(PoseIndex, LeaveOneOutIsTheMinimumOverDroppedColoursWrittenDirectly) {

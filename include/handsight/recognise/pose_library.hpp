@@ -97,6 +97,8 @@ class PoseIndex {
   void match_k_leave_one_out(const PoseIdentifier& q, int k, double penalty, std::vector<PoseMatch>& out) const;
   size_t size() const { return n_; }
   int num_pairs() const { return pairs_; }
+  /// Entry -> a small integer per distinct pose name (equal ids <=> equal names).
+  int pose_id(int entry) const { return pose_id_[entry]; }
 
  private:
   /// Fills the per-entry distances (dist_) and returns a pointer to them.
