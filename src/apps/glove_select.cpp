@@ -23,6 +23,7 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   out.assign(n, ColorBlob{});
   std::vector<double> best(n, -1.0);
   ring_score_.assign(components_.size(), -1.0);
+
   ring_labels_.assign(components_.size(), RingLabels{});
   const int W = bgr.cols, H = bgr.rows;
   for (size_t ci = 0; ci < components_.size(); ++ci) {
@@ -50,6 +51,7 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
     const double frac = samples ? static_cast<double>(white) / samples : 0.0;
     rl.samples = samples;
     ring_score_[ci] = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
+
   }
   int glove_label = 0;
   if (glove_mask_ && glove_mask_->regions() > 0) {
@@ -91,6 +93,12 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   // The patches of one glove lie within a hand's reach of each other: re-choose each colour
   // with its score damped by the distance to the median of the first choices (radius: twice
   // their median distance to it, at least 40 px), so a far blob of the same colour loses.
+  // Every component competes here, also those the glove region gated out above: the gate gives
+  // a robust centre, but a fingertip patch whose white ring fell into another white region (the
+  // cloth split by shading or a pale backdrop) is still a patch (measured on sim:glove seeds
+  // 1/3/11, 1000 frames: top-1 0.936/0.923/0.837 this way; 0.912/0.873/0.791 re-choosing among
+  // the gated components only; 0.943/0.868/0.754 without this step; requiring a white ring
+  // fraction >= 0.1 of the components the gate dropped: 0.936/0.906/0.814).
   std::vector<double> xs, ys;
   for (const auto& b : out)
     if (b.area > 0) xs.push_back(b.centroid.x), ys.push_back(b.centroid.y);

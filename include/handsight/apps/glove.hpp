@@ -62,7 +62,7 @@ struct GloveTrackerOptions {
   /// Also match with each colour left out in turn (a patch lost in same-coloured background
   /// or replaced by clutter), at this extra cost; < 0 = off.
   double outlier_penalty = 0.05;
-  bool compact = false;           ///< "glove" selection: prefer blobs near the others' median (measured: no gain)
+  bool compact = true;            ///< "glove" selection: re-choose each colour near the first choices' median
   /// "glove" selection: keep only components ringed by the white region that rings the most
   /// distinct colours (apps/glove_mask.hpp).
   bool glove_mask = true;
