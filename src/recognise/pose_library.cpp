@@ -438,12 +438,13 @@ void PoseIndex::select_k(const float* dist, int k, std::vector<PoseMatch>& out) 
     }
     return;
   }
-  order_.resize(n_);
-  for (size_t i = 0; i < n_; ++i) order_[i] = static_cast<int>(i);
-  auto by_dist = [&](int a, int b) { return dist[a] < dist[b] || (dist[a] == dist[b] && a < b); };
-  if (static_cast<size_t>(k) < n_) std::nth_element(order_.begin(), order_.begin() + k, order_.end(), by_dist);
-  std::sort(order_.begin(), order_.begin() + k, by_dist);
-  for (int j = 0; j < k; ++j) out.push_back({order_[j], dist[order_[j]]});
+  out.resize(n_);
+  for (size_t i = 0; i < n_; ++i) out[i] = {static_cast<int>(i), dist[i]};
+  if (static_cast<size_t>(k) < n_) {
+    std::nth_element(out.begin(), out.begin() + k, out.end(), by_distance);
+    out.resize(k);
+  }
+  std::sort(out.begin(), out.end(), by_distance);
 }
 
 // ----------------------------------------------------------------------------- placement

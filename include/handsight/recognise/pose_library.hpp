@@ -111,7 +111,6 @@ class PoseIndex {
   std::vector<int> pose_id_;      ///< per entry: index into distinct pose names
   mutable std::vector<float> dist_;  ///< scratch, one per entry
   mutable std::vector<float> best_;  ///< scratch: leave-one-out minimum per entry
-  mutable std::vector<int> order_;   ///< scratch: entry order for large k
   /// The k smallest of d[0..n_), best first, into out.
   void select_k(const float* d, int k, std::vector<PoseMatch>& out) const;
   bool avx2_ = false;
