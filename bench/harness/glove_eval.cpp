@@ -128,11 +128,11 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
         if (truth_obs[c].area > 0 && P[c]["centroid"].is_array())
           truth_obs[c].centroid = {P[c]["centroid"][0].get<double>(), P[c]["centroid"][1].get<double>()};
       }
-      compute_identifier(truth_obs, tracker.options().min_area, truth_id);
+      compute_identifier(truth_obs, kSeedMinArea, truth_id);  // the library's rule on rendered pixels
       // Detection quality: per colour, is our blob on the true patch (centroid within 8 px),
       // somewhere else (wrong component), or missing.
       for (size_t c = 0; c < P.size(); ++c) {
-        const bool ours_present = r.identifier.color_present[c], truth_present = truth_obs[c].area >= tracker.options().min_area;
+        const bool ours_present = r.identifier.color_present[c], truth_present = truth_obs[c].area >= kSeedMinArea;
         if (truth_present && ours_present)
           (cv::norm(r.blobs[c].centroid - truth_obs[c].centroid) <= 8.0 ? blob_right : blob_wrong)++;
         else if (truth_present)
@@ -149,7 +149,7 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
     }
     // The seed's: appendix A's string from the same blobs, appendix B's scan.
     const auto colors = seed_colors(r.blobs);
-    const auto current = reference::seed_identifier(colors, tracker.options().min_area);
+    const auto current = reference::seed_identifier(colors, kSeedMinArea);  // the seed's own rule
     double d = 0;
     const int k = reference::seed_match(seed_lib, current, &d);
     if (k >= 0) {

@@ -56,7 +56,7 @@ void register_glove_commands(Cli& cli) {
 
   struct AddArgs {
     std::string pose, rotation = "0,0,0", source, library = kDefaultGloveLibrary, palette = kDefaultGlovePalette;
-    int frames = 5, min_area = 50;
+    int frames = 5, min_area = GloveTrackerOptions{}.min_area;  // captured through the same blobs as the tracker
   };
   auto add = std::make_shared<AddArgs>();
   auto* c_add = library->add_subcommand(

@@ -113,26 +113,30 @@ TEST(GloveTracker, DrawnFramesGiveTheirLayoutCentreScaleAndAngle) {
 TEST(GloveTracker, GloveMaskRejectsAWhiteRingedDecoyAwayFromTheGlove) {
   // A bigger red disc on its own white card far from the glove: its ring is white cloth, so
   // the ring score alone prefers it; the glove mask keeps the red patch on the glove region
-  // (the white region ringing the most colours).
+  // (the white region ringing the most colours), and so does the compactness re-choice.
   const Palette pal = palette_from_sim_glove();
   const auto& paint = sim::default_glove_palette();
   const auto pts = transformed(layout(1), 0.6, 0.0, {-120, 0});
   cv::Mat img = draw_glove(pts, std::vector<bool>(8, true));
   cv::rectangle(img, cv::Rect(520, 180, 100, 120), cv::Scalar(235, 235, 235), cv::FILLED);
   cv::circle(img, {570, 240}, 30, cv::Scalar(paint[0].bgr[0], paint[0].bgr[1], paint[0].bgr[2]), cv::FILLED);
-  for (const bool mask : {true, false}) {
+  // Either the glove mask or the compactness re-choice (the decoy is far from the other
+  // patches) rejects the decoy; the control has neither.
+  for (const auto& [mask, compact] : {std::pair{true, false}, std::pair{false, true}, std::pair{true, true}, std::pair{false, false}}) {
+    SCOPED_TRACE(std::string("glove_mask=") + (mask ? "true" : "false") + " compact=" + (compact ? "true" : "false"));
     GloveTrackerOptions o;
     o.background_frames = 0;
     o.glove_mask = mask;
+    o.compact = compact;
     GloveTracker tracker(pal, drawn_library(pal, o), o);
     GloveResult r;
     tracker.process(img, r);
     ASSERT_GT(r.blobs[0].area, 0);
-    if (mask) {
+    if (mask || compact) {
       EXPECT_NEAR(r.blobs[0].centroid.x, pts[0].x, 1.0);
       EXPECT_NEAR(r.blobs[0].centroid.y, pts[0].y, 1.0);
     } else {
-      EXPECT_NEAR(r.blobs[0].centroid.x, 570, 1.0);  // the control: without the mask the decoy wins
+      EXPECT_NEAR(r.blobs[0].centroid.x, 570, 1.0);  // the control: the ring score alone prefers the decoy
     }
   }
 }

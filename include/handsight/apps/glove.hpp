@@ -22,6 +22,10 @@ namespace handsight {
 /// `run glove` app spec (registered in src/apps/registry.cpp).
 AppSpec glove_app_spec();
 
+/// Seed 000 appendix A: "count < 50" pixels = the colour is missing (used on rendered patch
+/// pixels: library capture from simulator truth, the eval's diagnostics, the seed's matcher).
+inline constexpr int kSeedMinArea = 50;
+
 inline constexpr char kDefaultGlovePalette[] = "config/glove/sim_palette.yaml";
 inline constexpr char kDefaultGloveLibrary[] = "config/glove/sim_library.yaml";
 
@@ -38,7 +42,12 @@ Palette load_glove_palette(const std::string& path);
 Palette palette_from_sim_glove();
 
 struct GloveTrackerOptions {
-  int min_area = 50;              ///< seed: < 50 px = missing
+  /// Blob pixels below which a colour is missing. The seed's rule is 50 px of patch; a small
+  /// patch's blob keeps only about half its rendered pixels (blurred rims mixed with the white
+  /// cloth fall below the palette's saturation floor: blob/patch area median 0.51 for patches
+  /// under 120 px on sim:glove seed 5), so 35 blob px stands for the seed's 50 patch px
+  /// (measured, 1000 frames, seeds 1/3/11: top-1 0.937/0.923/0.837 at 50, 0.946/0.944/0.841 at 35).
+  int min_area = 35;
   int min_colors = 3;             ///< fewer visible colours = no glove in view
   /// Frames learned as background at start (0 = off): static glove-coloured clutter is
   /// masked, cells that change or move (motion gating) stay open (segment/background.hpp).
