@@ -59,10 +59,10 @@ struct GloveTrackerOptions {
   /// largest after weighting each component by how much white glove cloth rings it, so a
   /// patch on the glove beats a bigger patch of the same colour in the background).
   std::string select = "glove";
-  int rerank = 32;                ///< re-rank the k best by centroid-layout residual (0 = off)
+  int rerank = 512;  ///< re-rank the k best (leave-one-out seed distance) by layout; >= library size = every entry; 0/1 = off
   double rerank_weight = 20.0;    ///< weight of the Procrustes residual (layout_residual) in the re-rank score
   double rerank_angle_weight = 1.0;  ///< weight of the angle distance in the re-rank score
-  double rerank_missing = 1.0;    ///< re-rank: cost per colour seen on one side only, over the colours seen
+  double rerank_missing = 2.0;    ///< re-rank: cost per colour seen on one side only, over the colours seen
   /// Hysteresis: keep the previous pose unless another beats it by hold_margin (score) in
   /// hold_frames consecutive frames (0 = off).
   int hold_frames = 0;              ///< measured: +-1% top-1 on the sim stream, so off by default
@@ -129,7 +129,7 @@ class GloveTracker {
   PoseIndex index_;
   std::vector<ColorObservation> obs_;
   std::vector<ColorBlob> components_;
-  std::vector<PoseMatch> top_, top_drop_;
+  std::vector<PoseMatch> top_;
   std::vector<double> rerank_scores_;
   void apply_hysteresis(GloveResult& r);
   const cv::Mat& background_mask() const;
