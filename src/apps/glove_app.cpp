@@ -76,6 +76,9 @@ GloveTracker::GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOpt
   }
   if (library_.entries.empty()) throw InputError("glove: the pose library has no entries");
   lut_ = std::make_unique<ColorLut>(palette_, opt_.lut_bits);
+  // The 1/4-resolution look (glove region, candidate blocks) is only a hint: a 6-bit table
+  // (256 KiB, stays in cache; the block averages are as many distinct colours as pixels) does.
+  small_lut_ = std::make_unique<ColorLut>(palette_, 6);
   extractor_ = std::make_unique<ColorBlobExtractor>(*lut_, ColorBlobsConfig{opt_.min_area});
   index_.build(library_);
   if (opt_.glove_mask)

@@ -132,7 +132,7 @@ int GloveTracker::find_glove_region() {
     return 0;
   }
   const int n = static_cast<int>(palette_.colors.size());
-  lut_->classify_image(glove_mask_->small(), small_classes_);
+  small_lut_->classify_image(glove_mask_->small(), small_classes_);
   const cv::Mat* back = background_mask_small();
   if (back && back->size() != small_classes_.size()) back = nullptr;
   const cv::Mat& labels = glove_mask_->labels();

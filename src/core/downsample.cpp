@@ -27,6 +27,9 @@ void box_downsample(const cv::Mat& src, int factor, cv::Mat& dst) {
   sums.assign(static_cast<size_t>(row_len) + static_cast<size_t>(factor * ch), 0);
   wide.resize(static_cast<size_t>(row_len));
   const unsigned area = static_cast<unsigned>(factor * factor), half = area / 2;
+  int shift = -1;
+  for (int b = 0; b < 16; ++b)
+    if (area == (1u << b)) shift = b;
   for (int y = 0; y < oh; ++y) {
     // __restrict: uint8_t may alias anything, and without it nothing here is vectorised.
     uint16_t* __restrict s = sums.data();
@@ -43,8 +46,13 @@ void box_downsample(const cv::Mat& src, int factor, cv::Mat& dst) {
       for (int i = 0; i < row_len; ++i) w[i] = static_cast<uint16_t>(w[i] + sk[i]);
     }
     uint8_t* __restrict o = dst.ptr<uint8_t>(y);
-    for (int x = 0; x < ow; ++x)
-      for (int c = 0; c < ch; ++c) o[x * ch + c] = static_cast<uint8_t>((w[x * factor * ch + c] + half) / area);
+    if (shift >= 0) {  // a power-of-two block: a shift, not a division per sample
+      for (int x = 0; x < ow; ++x)
+        for (int c = 0; c < ch; ++c) o[x * ch + c] = static_cast<uint8_t>((w[x * factor * ch + c] + half) >> shift);
+    } else {
+      for (int x = 0; x < ow; ++x)
+        for (int c = 0; c < ch; ++c) o[x * ch + c] = static_cast<uint8_t>((w[x * factor * ch + c] + half) / area);
+    }
   }
 }
 

@@ -59,7 +59,7 @@ struct GloveTrackerOptions {
   /// largest after weighting each component by how much white glove cloth rings it, so a
   /// patch on the glove beats a bigger patch of the same colour in the background).
   std::string select = "glove";
-  int rerank = 512;  ///< re-rank the k best (leave-one-out seed distance) by layout; >= library size = every entry; 0/1 = off
+  int rerank = 128;  ///< re-rank the k best (leave-one-out seed distance) by layout; >= library size = every entry; 0/1 = off
   double rerank_weight = 20.0;    ///< weight of the Procrustes residual (layout_residual) in the re-rank score
   double rerank_angle_weight = 1.0;  ///< weight of the angle distance in the re-rank score
   double rerank_missing = 2.0;    ///< re-rank: cost per colour seen on one side only, over the colours seen
@@ -124,7 +124,7 @@ class GloveTracker {
   Palette palette_;
   PoseLibrary library_;
   GloveTrackerOptions opt_;
-  std::unique_ptr<ColorLut> lut_;
+  std::unique_ptr<ColorLut> lut_, small_lut_;
   std::unique_ptr<ColorBlobExtractor> extractor_;
   PoseIndex index_;
   std::vector<ColorObservation> obs_;
