@@ -13,7 +13,9 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <tuple>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "handsight/apps/glove.hpp"
@@ -343,5 +345,56 @@ TEST(GloveCli, LibraryAddMergeShow) {
   EXPECT_EQ(run_cli("glove library show " + c + " > /dev/null 2>&1"), 0);
   EXPECT_NE(run_cli("glove library show " + (dir / "missing.yaml").string() + " > /dev/null 2>&1"), 0);
   EXPECT_NE(run_cli("glove library add --pose fist --rotation 1,2 --library " + a + " > /dev/null 2>&1"), 0);
+  fs::remove_all(dir);
+}
+
+TEST(GloveCli, CalibratePaletteFromASamplesFile) {
+  // Two images of a red and a blue patch under two lights; the samples file lists boxes of
+  // both, a comment, and one box on white cloth (dropped). The palette accepts both lights'
+  // pixels of each colour and neither colour's pixels as the other.
+  const auto dir = temp_dir("samples");
+  const cv::Scalar red_a(40, 30, 215), red_b(30, 40, 200), blue_a(210, 90, 20), blue_b(220, 110, 35);
+  for (const auto& [name, red, blue] : {std::tuple{"a.png", red_a, blue_a}, std::tuple{"b.png", red_b, blue_b}}) {
+    cv::Mat img(60, 120, CV_8UC3, cv::Scalar(235, 235, 235));
+    cv::rectangle(img, cv::Rect(10, 10, 30, 30), red, cv::FILLED);
+    cv::rectangle(img, cv::Rect(70, 10, 30, 30), blue, cv::FILLED);
+    ASSERT_TRUE(cv::imwrite((dir / name).string(), img));
+  }
+  {
+    std::ofstream s(dir / "boxes.tsv");
+    s << "# image name box\n"
+      << "a.png red 15,15,20,20\n"
+      << "b.png\tred\t15,15,20,20\n"
+      << "a.png red 100,45,10,10   # white cloth: no coloured pixel, skipped\n"
+      << "a.png blue 75,15,20,20\n"
+      << "b.png blue 75,15,20,20\n";
+  }
+  const std::string pal = (dir / "pal.yaml").string();
+  ASSERT_EQ(run_cli("calibrate palette --samples " + (dir / "boxes.tsv").string() + " --palette " + pal + " > /dev/null 2>&1"), 0);
+  const Palette p = Palette::load(pal);
+  ASSERT_EQ(p.colors.size(), 2u);
+  EXPECT_EQ(p.colors[0].name, "red");
+  EXPECT_EQ(p.colors[1].name, "blue");
+  for (const auto& [c, want] : {std::pair{red_a, 1}, std::pair{red_b, 1}, std::pair{blue_a, 2}, std::pair{blue_b, 2}})
+    EXPECT_EQ(classify_direct(p, uint8_t(c[0]), uint8_t(c[1]), uint8_t(c[2])), want) << c;
+  EXPECT_EQ(classify_direct(p, 235, 235, 235), 0);
+  // Bad files: a malformed line names the file and line; a missing image; both modes at once.
+  {
+    std::ofstream s(dir / "bad.tsv");
+    s << "a.png red 15,15,20,20\n"
+      << "a.png red\n";
+  }
+  const std::string err = (dir / "err.txt").string();
+  EXPECT_NE(run_cli("calibrate palette --samples " + (dir / "bad.tsv").string() + " --palette " + pal + " > " + err + " 2>&1"), 0);
+  std::ifstream e(err);
+  const std::string text((std::istreambuf_iterator<char>(e)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("bad.tsv' line 2"), std::string::npos) << text;
+  {
+    std::ofstream s(dir / "missing.tsv");
+    s << "nope.png red 1,1,2,2\n";
+  }
+  EXPECT_NE(run_cli("calibrate palette --samples " + (dir / "missing.tsv").string() + " --palette " + pal + " > /dev/null 2>&1"), 0);
+  EXPECT_NE(run_cli("calibrate palette --samples " + (dir / "boxes.tsv").string() + " --image a.png --palette " + pal + " > /dev/null 2>&1"), 0);
+  EXPECT_EQ(Palette::load(pal).colors.size(), 2u);  // the failed runs left the palette as it was
   fs::remove_all(dir);
 }
