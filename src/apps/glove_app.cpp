@@ -176,6 +176,32 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   if (opt_.hold_frames > 0) apply_hysteresis(r);
 }
 
+namespace {
+
+/// One numeric config key of GloveTrackerOptions with its accepted range (config docs:
+/// docs/glove.md "Config keys").
+template <class T>
+struct RangedKey {
+  const char* name;
+  T GloveTrackerOptions::*field;
+  T lo, hi;
+  const char* meaning;  ///< appended to the error ("" = nothing)
+};
+
+template <class T>
+void read_keys(const Config& c, GloveTrackerOptions& o, std::initializer_list<RangedKey<T>> keys) {
+  for (const auto& k : keys) {
+    const T v = c.get(k.name, o.*k.field);
+    if (!(v >= k.lo && v <= k.hi))  // NaN fails too
+      throw InputError(std::string("glove: ") + k.name + " must be in [" + fmt::format("{}", k.lo) + ", " +
+                       fmt::format("{}", k.hi) + "]" + (*k.meaning ? std::string(" (") + k.meaning + ")" : "") +
+                       ", got " + fmt::format("{}", v));
+    o.*k.field = v;
+  }
+}
+
+}  // namespace
+
 GloveTracker make_glove_tracker(const Config& c) {
   Palette palette = load_glove_palette(c.get("palette", kDefaultGlovePalette));
   const std::string lib_path = glove_resolve_path(c.get("library", kDefaultGloveLibrary));
@@ -183,37 +209,32 @@ GloveTracker make_glove_tracker(const Config& c) {
     throw InputError("glove: pose library '" + lib_path +
                      "' does not exist (make one with `handsight glove library build --library " + lib_path + "`)");
   PoseLibrary library = PoseLibrary::load(lib_path);
-  GloveTrackerOptions o;
-  o.min_area = c.get("min_area", o.min_area);
-  o.min_colors = c.get("min_colors", o.min_colors);
-  o.background_frames = c.get("background_frames", o.background_frames);
-  o.robust_placement = c.get("robust_placement", o.robust_placement);
+  using O = GloveTrackerOptions;
+  constexpr int kBig = 1 << 30;
+  constexpr double kHuge = 1e9;
+  O o;
+  read_keys<int>(c, o, {{"min_area", &O::min_area, 1, kBig, "blob pixels"},
+                        {"min_colors", &O::min_colors, 2, kBig, "angles need two colours"},
+                        {"background_frames", &O::background_frames, 0, kBig, "0 = off"},
+                        {"background_scale", &O::background_scale, 1, 8, ""},
+                        {"roi_margin", &O::roi_margin, 0, kBig, "pixels; the glove's box is grown by it"},
+                        {"lut_bits", &O::lut_bits, 6, 8, "bits per channel"},
+                        {"rerank", &O::rerank, 0, kBig, "0 or 1 = off"},
+                        {"hold_frames", &O::hold_frames, 0, kBig, "0 = off"},
+                        {"mask_min_value", &O::mask_min_value, 0, 255, ""}});
+  read_keys<double>(c, o, {{"rerank_weight", &O::rerank_weight, 0.0, kHuge, ""},
+                           {"rerank_angle_weight", &O::rerank_angle_weight, 0.0, kHuge, ""},
+                           {"rerank_missing", &O::rerank_missing, 0.0, kHuge, ""},
+                           {"rerank_drop", &O::rerank_drop, -kHuge, kHuge, "< 0 = off"},
+                           {"hold_margin", &O::hold_margin, 0.0, kHuge, ""},
+                           {"outlier_penalty", &O::outlier_penalty, -kHuge, kHuge, "< 0 = off"},
+                           {"mask_max_saturation", &O::mask_max_saturation, 1e-6, 1.0, ""}});
+  for (const auto& [name, field] : {std::pair{"robust_placement", &O::robust_placement}, std::pair{"compact", &O::compact},
+                                    std::pair{"glove_mask", &O::glove_mask}, std::pair{"mask_bbox", &O::mask_bbox}})
+    o.*field = c.get(name, o.*field);
   o.select = c.get("select", o.select);
   if (o.select != "glove" && o.select != "largest")
     throw InputError("glove: select must be 'glove' or 'largest', got '" + o.select + "'");
-  o.roi_margin = c.get("roi_margin", o.roi_margin);
-  o.lut_bits = c.get("lut_bits", o.lut_bits);
-  if (o.lut_bits < 6 || o.lut_bits > 8) throw InputError("glove: lut_bits must be 6, 7 or 8");
-  if (o.roi_margin < 0) throw InputError("glove: roi_margin must be >= 0 (pixels; the glove's box is grown by it)");
-  o.rerank = c.get("rerank", o.rerank);
-  o.rerank_weight = c.get("rerank_weight", o.rerank_weight);
-  o.rerank_angle_weight = c.get("rerank_angle_weight", o.rerank_angle_weight);
-  o.rerank_missing = c.get("rerank_missing", o.rerank_missing);
-  o.rerank_drop = c.get("rerank_drop", o.rerank_drop);
-  o.hold_frames = c.get("hold_frames", o.hold_frames);
-  o.background_scale = c.get("background_scale", o.background_scale);
-  if (o.background_scale < 1 || o.background_scale > 8) throw InputError("glove: background_scale must be 1..8");
-  o.hold_margin = c.get("hold_margin", o.hold_margin);
-  if (o.hold_frames < 0) throw InputError("glove: hold_frames must be >= 0 (0 = off)");
-  o.outlier_penalty = c.get("outlier_penalty", o.outlier_penalty);
-  o.compact = c.get("compact", o.compact);
-  o.glove_mask = c.get("glove_mask", o.glove_mask);
-  o.mask_min_value = c.get("mask_min_value", o.mask_min_value);
-  o.mask_bbox = c.get("mask_bbox", o.mask_bbox);
-  o.mask_max_saturation = c.get("mask_max_saturation", o.mask_max_saturation);
-  if (o.background_frames < 0) throw InputError("glove: background_frames must be >= 0 (0 = off)");
-  if (o.min_area < 1) throw InputError("glove: min_area must be >= 1");
-  if (o.min_colors < 2) throw InputError("glove: min_colors must be >= 2 (angles need two colours)");
   return GloveTracker(std::move(palette), std::move(library), o);
 }
 

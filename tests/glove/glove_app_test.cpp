@@ -224,11 +224,36 @@ TEST(GloveTracker, BadConfigFilesAreInputErrors) {
   fs::remove_all(dir);
 }
 
+TEST(GloveTracker, ConfigKeysAreReadAndOutOfRangeValuesNameTheKey) {
+  {
+    Config c;
+    c.set_override("rerank", "64");
+    c.set_override("mask_max_saturation", "0.25");
+    c.set_override("compact", "false");
+    const GloveTracker t = make_glove_tracker(c);
+    EXPECT_EQ(t.options().rerank, 64);
+    EXPECT_DOUBLE_EQ(t.options().mask_max_saturation, 0.25);
+    EXPECT_FALSE(t.options().compact);
+  }
+  for (const auto& [key, value] : {std::pair{"min_area", "0"}, std::pair{"min_colors", "1"}, std::pair{"background_scale", "9"},
+                                   std::pair{"lut_bits", "5"}, std::pair{"roi_margin", "-3"}, std::pair{"hold_frames", "-1"},
+                                   std::pair{"mask_min_value", "300"}, std::pair{"mask_max_saturation", "1.5"},
+                                   std::pair{"rerank_weight", "-1"}, std::pair{"rerank_missing", "nan"}, std::pair{"select", "biggest"}}) {
+    Config c;
+    c.set_override(key, value);
+    try {
+      make_glove_tracker(c);
+      ADD_FAILURE() << key << "=" << value << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(GloveTracker, SimFramesOfACleanStaticPoseLocateTheHand) {
   // The committed sim library (other seeds and subjects) on plain-lit static poses (the
-  // backdrop photo is still there). The pose itself is NOT asserted: on sim:glove the
-  // top-1 is far from reliable yet (see docs/glove.md); the hand centre from the matched
-  // entry's similarity fit is, within 40 px of the truth.
+  // backdrop photo is still there): the pose, and the hand centre from the matched entry's
+  // similarity fit within 40 px of the truth.
   Config c;
   c.set_override("background_frames", "0");
   GloveTracker tracker = make_glove_tracker(c);
@@ -244,6 +269,7 @@ TEST(GloveTracker, SimFramesOfACleanStaticPoseLocateTheHand) {
       ASSERT_TRUE(r.placement.valid) << pose;
       const cv::Point2d t(f.truth["hand"]["center"][0].get<double>(), f.truth["hand"]["center"][1].get<double>());
       EXPECT_LT(cv::norm(r.placement.center - t), 40.0) << pose << " frame " << f.index;
+      EXPECT_EQ(tracker.library().entries[size_t(r.match.entry)].pose, pose) << "frame " << f.index;
     }
     EXPECT_EQ(n, 4);
   }
