@@ -138,16 +138,21 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
     // Only pixels near a 1/4-resolution block of a glove colour (not masked as static clutter)
     // are looked up at full resolution: the 1/4 classification, grown by one block, upsampled.
     const int f = glove_mask_ ? glove_mask_->config().factor : 1;
+    // The mask is a view into a frame-size buffer, so a box that changes size every frame
+    // allocates nothing.
+    roi_mask_storage_.create(bgr.size(), CV_8U);
+    cv::Mat mask = roi_mask_storage_(roi);
     if (glove_mask_ && candidates_.size() == glove_mask_->small().size() && bgr.cols % f == 0 && bgr.rows % f == 0) {
-      cv::resize(candidates_(cv::Rect(roi.x / f, roi.y / f, roi.width / f, roi.height / f)), roi_mask_, roi.size(), 0, 0,
+      cv::resize(candidates_(cv::Rect(roi.x / f, roi.y / f, roi.width / f, roi.height / f)), mask, roi.size(), 0, 0,
                  cv::INTER_NEAREST);
       if (background_ && background_mask_small()->size() != candidates_.size())
-        cv::bitwise_and(roi_mask_, background_mask()(roi), roi_mask_);
+        cv::bitwise_and(mask, background_mask()(roi), mask);
     } else if (background_) {
-      background_mask()(roi).copyTo(roi_mask_);
+      background_mask()(roi).copyTo(mask);
     } else {
-      roi_mask_ = cv::Mat(roi.size(), CV_8U, cv::Scalar(255));
+      mask.setTo(255);
     }
+    roi_mask_ = mask;
     extractor_->components(bgr, roi, roi_mask_, components_);
     select_glove_components(bgr, r.blobs);
   } else if (background_) {

@@ -21,7 +21,8 @@ cv::Rect GloveTracker::glove_roi(cv::Size frame) {
 void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out) {
   const int n = static_cast<int>(palette_.colors.size());
   out.assign(n, ColorBlob{});
-  std::vector<double> best(n, -1.0);
+  std::vector<double>& best = best_score_;
+  best.assign(n, -1.0);
   ring_score_.assign(components_.size(), -1.0);
 
   ring_labels_.assign(components_.size(), RingLabels{});
@@ -99,14 +100,16 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   // 1/3/11, 1000 frames: top-1 0.936/0.923/0.837 this way; 0.912/0.873/0.791 re-choosing among
   // the gated components only; 0.943/0.868/0.754 without this step; requiring a white ring
   // fraction >= 0.1 of the components the gate dropped: 0.936/0.906/0.814).
-  std::vector<double> xs, ys;
+  std::vector<double>&xs = xs_, &ys = ys_;
+  xs.clear(), ys.clear();
   for (const auto& b : out)
     if (b.area > 0) xs.push_back(b.centroid.x), ys.push_back(b.centroid.y);
   if (xs.size() < 3) return;
   std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
   std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
   const cv::Point2d centre(xs[xs.size() / 2], ys[ys.size() / 2]);
-  std::vector<double> dist;
+  std::vector<double>& dist = dist_;
+  dist.clear();
   for (const auto& b : out)
     if (b.area > 0) dist.push_back(cv::norm(b.centroid - centre));
   std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());

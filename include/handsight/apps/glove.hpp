@@ -136,7 +136,7 @@ class GloveTracker {
   cv::Mat background_small_, background_mask_;
   int held_entry_ = -1, challenger_run_ = 0, unseen_frames_ = 0;
   std::string challenger_pose_;
-  std::vector<double> ring_score_;
+  std::vector<double> ring_score_, best_score_, xs_, ys_, dist_;  ///< per-frame scratch of the selection
   struct RingLabels {
     std::array<std::pair<int, int>, 4> hits{};  ///< (white region label, ring samples), 0 = unused
     int samples = 0;
@@ -150,7 +150,7 @@ class GloveTracker {
   int find_glove_region();
   cv::Mat small_classes_, candidates_;  ///< 1/4 resolution: classes; blocks worth a full-resolution look
   cv::Rect roi_;
-  cv::Mat roi_mask_;
+  cv::Mat roi_mask_, roi_mask_storage_;
   /// The box the "glove" selection classifies (aligned to the glove mask's factor).
   cv::Rect glove_roi(cv::Size frame);
   /// The background model's mask at its own (reduced) resolution, or null when there is none.
