@@ -155,6 +155,7 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
     roi_mask_ = mask;
     extractor_->components(bgr, roi, roi_mask_, components_);
     select_glove_components(bgr, r.blobs);
+    previous_ = r.blobs;
   } else if (background_) {
     roi_ = cv::Rect(0, 0, bgr.cols, bgr.rows);
     extractor_->process(bgr, r.blobs, background_mask());
@@ -233,7 +234,9 @@ GloveTracker make_glove_tracker(const Config& c) {
                            {"rerank_drop", &O::rerank_drop, -kHuge, kHuge, "< 0 = off"},
                            {"hold_margin", &O::hold_margin, 0.0, kHuge, ""},
                            {"outlier_penalty", &O::outlier_penalty, -kHuge, kHuge, "< 0 = off"},
-                           {"mask_max_saturation", &O::mask_max_saturation, 1e-6, 1.0, ""}});
+                           {"mask_max_saturation", &O::mask_max_saturation, 1e-6, 1.0, ""},
+                           {"track_weight", &O::track_weight, 0.0, kHuge, "0 = off"},
+                           {"track_radius", &O::track_radius, 1e-3, kHuge, "pixels"}});
   for (const auto& [name, field] : {std::pair{"robust_placement", &O::robust_placement}, std::pair{"compact", &O::compact},
                                     std::pair{"glove_mask", &O::glove_mask}, std::pair{"mask_bbox", &O::mask_bbox}})
     o.*field = c.get(name, o.*field);

@@ -114,12 +114,22 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
     if (b.area > 0) dist.push_back(cv::norm(b.centroid - centre));
   std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());
   const double radius = std::max(40.0, 2.0 * dist[dist.size() / 2]);
+  // Temporal prior: the hand moves a few pixels a frame, so a component near last frame's blob
+  // of its colour gets its score multiplied by up to 1 + track_weight (Gaussian in the distance,
+  // track_radius px) — a choice that was right stays right when clutter of the colour comes
+  // near (1000 frames, seeds 3/7/11/1 top-1: 0.949/0.883/0.844/0.952 without, 0.949/0.899/
+  // 0.851/0.957 with 2 and 15 px; 4 and 10 px: 0.949/0.897/0.855/0.957).
+  const double tw = opt_.track_weight, tr = opt_.track_radius;
   std::fill(best.begin(), best.end(), -1.0);
   for (size_t i = 0; i < components_.size(); ++i) {
     const auto& comp = components_[i];
     if (ring_score_[i] < 0) continue;
     const double d = cv::norm(comp.centroid - centre) / radius;
-    const double score = ring_score_[i] * std::exp(-d * d);
+    double score = ring_score_[i] * std::exp(-d * d);
+    if (tw > 0 && static_cast<size_t>(comp.color) < previous_.size() && previous_[comp.color].area > 0) {
+      const double dp = cv::norm(comp.centroid - previous_[comp.color].centroid) / tr;
+      score *= 1.0 + tw * std::exp(-dp * dp);
+    }
     if (score > best[comp.color]) best[comp.color] = score, out[comp.color] = comp;
   }
 }

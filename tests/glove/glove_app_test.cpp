@@ -143,6 +143,36 @@ TEST(GloveTracker, GloveMaskRejectsAWhiteRingedDecoyAwayFromTheGlove) {
   }
 }
 
+TEST(GloveTracker, TemporalPriorKeepsThePatchWhenALargerSameColourBlobAppearsNearby) {
+  // Frame A: the glove alone. Frame B: the same glove plus a bigger red disc at its centre (on
+  // the white cloth, so its ring is white too, and nearer the patches' median). Without the
+  // prior the compactness re-choice takes the disc; with it, last frame's red patch stays.
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = layout(1);
+  const cv::Mat a = draw_glove(pts, std::vector<bool>(8, true));
+  cv::Mat b = a.clone();
+  cv::circle(b, {320, 240}, 14, cv::Scalar(paint[0].bgr[0], paint[0].bgr[1], paint[0].bgr[2]), cv::FILLED);
+  for (const double weight : {0.0, 2.0}) {
+    SCOPED_TRACE("track_weight " + std::to_string(weight));
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.track_weight = weight;
+    GloveTracker tracker(pal, drawn_library(pal, o), o);
+    GloveResult r;
+    tracker.process(a, r);
+    EXPECT_NEAR(r.blobs[0].centroid.x, pts[0].x, 1.0);
+    tracker.process(b, r);
+    if (weight > 0) {
+      EXPECT_NEAR(r.blobs[0].centroid.x, pts[0].x, 1.0);
+      EXPECT_NEAR(r.blobs[0].centroid.y, pts[0].y, 1.0);
+    } else {
+      EXPECT_NEAR(r.blobs[0].centroid.x, 320, 1.0);  // the control: the bigger, more central disc wins
+      EXPECT_NEAR(r.blobs[0].centroid.y, 240, 1.0);
+    }
+  }
+}
+
 TEST(GloveMask, WhiteRegionsMatchAThresholdedDownsampledOracle) {
   // Two white cards on grey: two regions at 1/4 resolution, labels looked up at full resolution.
   cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));

@@ -72,6 +72,8 @@ struct GloveTrackerOptions {
   /// or replaced by clutter), at this extra cost; < 0 = off.
   double outlier_penalty = 0.05;
   bool compact = true;            ///< "glove" selection: re-choose each colour near the first choices' median
+  double track_weight = 2.0;      ///< compact re-choice: bonus for a component near last frame's blob (0 = off)
+  double track_radius = 15.0;     ///< ... Gaussian radius of that bonus, pixels
   /// "glove" selection: keep only components ringed by the white region that rings the most
   /// distinct colours (apps/glove_mask.hpp).
   bool glove_mask = true;
@@ -151,6 +153,7 @@ class GloveTracker {
   cv::Mat small_classes_, candidates_;  ///< 1/4 resolution: classes; blocks worth a full-resolution look
   cv::Rect roi_;
   cv::Mat roi_mask_, roi_mask_storage_;
+  std::vector<ColorBlob> previous_;  ///< last frame's blob per colour
   /// The box the "glove" selection classifies (aligned to the glove mask's factor).
   cv::Rect glove_roi(cv::Size frame);
   /// The background model's mask at its own (reduced) resolution, or null when there is none.
