@@ -9,6 +9,27 @@
 
 namespace handsight {
 
+namespace {
+
+/// The white region (1..regions) whose colour evidence sum_c min(1, evidence[l][c] / full)
+/// is largest, 0 when that sum is below min_colors. `evidence` is (regions + 1) x n, row-major.
+/// With `larger_wins_ties`, an equal sum goes to the region with more pixels.
+int best_evidence_region(const std::vector<double>& evidence, int regions, int n, double full, int min_colors,
+                         const GloveMask* larger_wins_ties) {
+  int best = 0;
+  double best_sum = 0;
+  for (int l = 1; l <= regions; ++l) {
+    double e = 0;
+    for (int c = 0; c < n; ++c) e += std::min(1.0, evidence[static_cast<size_t>(l) * n + c] / full);
+    if (e > best_sum ||
+        (larger_wins_ties && e == best_sum && best > 0 && larger_wins_ties->area(l) > larger_wins_ties->area(best)))
+      best_sum = e, best = l;
+  }
+  return best_sum >= min_colors ? best : 0;
+}
+
+}  // namespace
+
 cv::Rect GloveTracker::glove_roi(cv::Size frame) {
   const cv::Rect full(0, 0, frame.width, frame.height);
   const int glove = glove_mask_ ? find_glove_region() : 0;
@@ -69,13 +90,8 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
         e = std::max(e, static_cast<double>(count) / std::max(1, rl.samples));
       }
     }
-    double best_evidence = 0;
-    for (int l = 1; l <= regions; ++l) {
-      double e = 0;
-      for (int c = 0; c < n; ++c) e += std::min(1.0, 4.0 * region_evidence_[static_cast<size_t>(l) * n + c]);
-      if (e > best_evidence) best_evidence = e, glove_label = l;
-    }
-    if (best_evidence < opt_.min_colors) glove_label = 0;  // no convincing glove: do not gate
+    // A colour counts fully from a ring fraction of 1/4; no convincing glove: do not gate.
+    glove_label = best_evidence_region(region_evidence_, regions, n, 0.25, opt_.min_colors, nullptr);
   }
   const cv::Rect glove_box = glove_label > 0 ? glove_mask_->bbox(glove_label) : cv::Rect();
   for (size_t ci = 0; ci < components_.size(); ++ci) {
@@ -172,15 +188,7 @@ int GloveTracker::find_glove_region() {
     }
   }
   cv::dilate(candidates_, candidates_, cv::Mat());  // one block around each (3x3)
-  int best = 0;
-  double best_evidence = 0;
-  for (int l = 1; l <= regions; ++l) {
-    double e = 0;
-    for (int c = 0; c < n; ++c) e += std::min(1.0, region_evidence_[static_cast<size_t>(l) * n + c] / 3.0);
-    if (e > best_evidence || (e == best_evidence && best > 0 && glove_mask_->area(l) > glove_mask_->area(best)))
-      best_evidence = e, best = l;
-  }
-  return best_evidence >= opt_.min_colors ? best : 0;
+  return best_evidence_region(region_evidence_, regions, n, 3.0, opt_.min_colors, glove_mask_.get());
 }
 
 }  // namespace handsight
