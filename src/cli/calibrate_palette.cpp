@@ -80,20 +80,18 @@ void calibrate_from_samples(const std::string& path, Palette& p) {
   }
   if (order.empty()) throw InputError("samples file '" + path + "' lists no box");
   for (const auto& name : order) {
-    std::vector<std::pair<cv::Mat, cv::Rect>> kept;
-    for (const auto& b : boxes[name]) {
-      // A box with no coloured pixel (a patch hidden under the box centre) is skipped, not fatal.
-      try {
-        (void)Palette::from_region(b.first, b.second, name);
-        kept.push_back(b);
-      } catch (const InputError&) {
-      }
+    // Boxes with no coloured pixel (a patch hidden under the box centre) or on white cloth are
+    // left out by from_regions itself.
+    int used = 0;
+    PaletteColor c;
+    try {
+      c = Palette::from_regions(boxes[name], name, p.hue_sigmas, &used);
+    } catch (const InputError& e) {
+      throw InputError("samples file '" + path + "': " + e.what());
     }
-    if (kept.empty()) throw InputError("samples file '" + path + "': no box of colour '" + name + "' holds a coloured pixel");
-    const PaletteColor c = Palette::from_regions(kept, name, p.hue_sigmas);
     p.add_or_replace(c);
-    std::printf("colour '%s' from %zu of %zu boxes: hue %.2f (accepts +- %.2f deg), S >= %.3f, V >= %.3f\n", name.c_str(),
-                kept.size(), boxes[name].size(), c.hue_mean, p.hue_sigmas * c.hue_std, c.sat_min, c.val_min);
+    std::printf("colour '%s' from %d of %zu boxes: hue %.2f (accepts +- %.2f deg), S >= %.3f, V >= %.3f\n", name.c_str(),
+                used, boxes[name].size(), c.hue_mean, p.hue_sigmas * c.hue_std, c.sat_min, c.val_min);
   }
 }
 

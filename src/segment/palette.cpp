@@ -265,7 +265,7 @@ PaletteColor Palette::from_region(const cv::Mat& bgr, const cv::Rect& box, const
 }
 
 PaletteColor Palette::from_regions(const std::vector<std::pair<cv::Mat, cv::Rect>>& boxes, const std::string& name,
-                                   double hue_sigmas) {
+                                   double hue_sigmas, int* boxes_used) {
   if (name.empty()) throw InputError("palette calibration: the colour needs a name");
   if (!(hue_sigmas > 0 && hue_sigmas <= 36)) throw InputError("palette calibration: hue_sigmas must be in (0, 36]");
   // Boxes that landed mostly on white cloth (a patch hidden under its centroid) are dropped
@@ -278,9 +278,11 @@ PaletteColor Palette::from_regions(const std::vector<std::pair<cv::Mat, cv::Rect
     if (!bs[i].empty()) box_median_s.push_back(percentile(bs[i], 0.5));
   }
   const double typical_s = box_median_s.empty() ? 0.0 : percentile(box_median_s, 0.5);
+  if (boxes_used) *boxes_used = 0;
   std::vector<double> hues, sats, vals;
   for (size_t i = 0; i < boxes.size(); ++i) {
     if (bs[i].empty() || percentile(bs[i], 0.5) < 0.6 * typical_s) continue;
+    if (boxes_used) ++*boxes_used;
     hues.insert(hues.end(), bh[i].begin(), bh[i].end());
     sats.insert(sats.end(), bs[i].begin(), bs[i].end());
     vals.insert(vals.end(), bv[i].begin(), bv[i].end());

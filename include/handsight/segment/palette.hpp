@@ -63,8 +63,9 @@ struct Palette {
   /// (at least 0.08); maxima 1. Trimming the tails makes a stray box (a patch half hidden, its
   /// centre on white cloth or the backdrop) cost nothing, unlike widening by add_or_merge.
   /// Throws InputError when a box leaves its image or no box holds a coloured pixel.
+  /// `boxes_used` (optional) gets how many boxes took part (held coloured pixels, not on cloth).
   static PaletteColor from_regions(const std::vector<std::pair<cv::Mat, cv::Rect>>& boxes, const std::string& name,
-                                   double hue_sigmas);
+                                   double hue_sigmas, int* boxes_used = nullptr);
   static constexpr double kCalibrationMinSat = 0.2;
   static constexpr double kCalibrationMinVal = 0.1;
 };
