@@ -60,11 +60,7 @@ class GloveScene final : public Scene {
       rotations_ = glove_rotation_set();
     }
     static_ = poses_.size() == 1 && rotations_.size() == 1;
-    clutter_ = util::flag(s, kScene, "clutter", true);
-    drift_ = util::flag(s, kScene, "drift", true);
-    noise_ = util::flag(s, kScene, "noise", true);
-    blur_ = util::flag(s, kScene, "blur", true);
-    jpeg_ = util::integer(s, kScene, "jpeg", 0, 0, 100);
+    sw_ = util::imaging_switches(s, kScene);
     hold_ = util::integer(s, kScene, "hold", 8, 1, 10000);
     transition_ = util::integer(s, kScene, "transition", 4, 0, 10000);
     subject_id_ = util::integer(s, kScene, "subject", static_cast<int>(1 + o.seed % 9), 0, 1000000);
@@ -136,7 +132,7 @@ class GloveScene final : public Scene {
 
     // Lighting.
     Lighting light;
-    if (drift_) {
+    if (sw_.drift) {
       light.direction = {-0.35 + 0.3 * std::sin(kTwoPi * tsec / 23 + 1.0), -0.55 + 0.2 * std::sin(kTwoPi * tsec / 17 + 2.0), -0.75};
       const double warm = 0.07 * std::sin(kTwoPi * tsec / 29 + 0.5);
       light.tint = {1 - warm, 1, 1 + warm};
@@ -149,7 +145,7 @@ class GloveScene final : public Scene {
     const int ox = mx + static_cast<int>(std::lround(mx * 0.8 * std::sin(kTwoPi * tsec / 31)));
     const int oy = my + static_cast<int>(std::lround(my * 0.8 * std::sin(kTwoPi * tsec / 37 + 1)));
     raster_->clear(target_, canvas_(cv::Rect(ox, oy, opt_.size.width, opt_.size.height)));
-    if (blur_) target_.color.copyTo(still_);
+    if (sw_.blur) target_.color.copyTo(still_);
 
     const PosedHand hand = model_.pose(jittered, where, true);
     draw_hand(*raster_, target_, hand, look_, 1);
@@ -159,14 +155,14 @@ class GloveScene final : public Scene {
 
     // Motion blur from the palm's image velocity (shutter open ~60% of the frame time).
     double blur_px = 0;
-    if (blur_) {
+    if (sw_.blur) {
       const cv::Point2d now = cam_.project(cv::Point3d(place(m))), before = cam_.project(cv::Point3d(place(motion(tsec - 1 / fps()))));
       const cv::Point2d v = now - before;
       blur_px = 0.6 * std::hypot(v.x, v.y);
       if (blur_px >= 1.5) motion_blur(target_.color, still_, target_.label, v, blur_px);
     }
-    ImagingParams img = drifting_imaging(opt_.seed, tsec, drift_, noise_);
-    img.jpeg_quality = jpeg_;
+    ImagingParams img = drifting_imaging(opt_.seed, tsec, sw_.drift, sw_.noise);
+    img.jpeg_quality = sw_.jpeg;
     imager_->apply(target_.color, img, rng());
     nlohmann::json lighting = img.to_json();
     lighting["light_direction"] = {light.direction[0], light.direction[1], light.direction[2]};
@@ -206,7 +202,7 @@ class GloveScene final : public Scene {
     const cv::Mat photo = load_photo(photos[static_cast<size_t>(g() % photos.size())]);
     const cv::Size canvas_size(opt_.size.width + opt_.size.width / 8, opt_.size.height + opt_.size.height / 8);
     canvas_ = photo_backdrop(photo, canvas_size, g);
-    if (clutter_) {
+    if (sw_.clutter) {
       std::vector<cv::Vec3b> glove_like;
       for (const auto& c : palette_) glove_like.push_back(c.bgr);
       const double area = canvas_size.area() / (640.0 * 480.0);
@@ -282,8 +278,9 @@ class GloveScene final : public Scene {
   HandAppearance look_;
   std::vector<HandPose> poses_;
   std::vector<cv::Vec3d> rotations_;
-  bool static_ = false, clutter_ = true, drift_ = true, noise_ = true, blur_ = true;
-  int jpeg_ = 0, hold_ = 8, transition_ = 4, subject_id_ = 1;
+  bool static_ = false;
+  util::ImagingSwitches sw_;
+  int hold_ = 8, transition_ = 4, subject_id_ = 1;
   HandModel model_;
   double ph_[8]{};
   cv::Mat canvas_, still_;

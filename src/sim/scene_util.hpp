@@ -54,6 +54,24 @@ inline int integer(const SourceSpec& spec, const std::string& scene, const std::
   return static_cast<int>(v);
 }
 
+/// The webcam-realism switches the hand scenes (glove, skin) share: glove-coloured / skin-coloured
+/// clutter, lighting and white-balance drift, sensor noise, motion blur (all on by default), and
+/// JPEG quality (0 = off, else 1..100).
+struct ImagingSwitches {
+  bool clutter = true, drift = true, noise = true, blur = true;
+  int jpeg = 0;
+};
+
+inline ImagingSwitches imaging_switches(const SourceSpec& spec, const std::string& scene) {
+  ImagingSwitches w;
+  w.clutter = flag(spec, scene, "clutter", w.clutter);
+  w.drift = flag(spec, scene, "drift", w.drift);
+  w.noise = flag(spec, scene, "noise", w.noise);
+  w.blur = flag(spec, scene, "blur", w.blur);
+  w.jpeg = integer(spec, scene, "jpeg", w.jpeg, 0, 100);
+  return w;
+}
+
 inline std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
   size_t start = 0;

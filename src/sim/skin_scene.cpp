@@ -46,11 +46,7 @@ class SkinScene final : public Scene {
     hands_ = util::integer(s, kScene, "hands", 2, 1, 2);
     tone_ = util::integer(s, kScene, "tone", -1, -1, static_cast<int>(skin_tones().size()) - 1);
     subject_ = util::integer(s, kScene, "subject", -1, -1, 1000000);
-    clutter_ = util::flag(s, kScene, "clutter", true);
-    drift_ = util::flag(s, kScene, "drift", true);
-    noise_ = util::flag(s, kScene, "noise", true);
-    blur_ = util::flag(s, kScene, "blur", true);
-    jpeg_ = util::integer(s, kScene, "jpeg", 0, 0, 100);
+    sw_ = util::imaging_switches(s, kScene);
     hold_ = util::integer(s, kScene, "hold", 10, 1, 10000);
     transition_ = util::integer(s, kScene, "transition", 5, 0, 10000);
     segment_ = util::integer(s, kScene, "segment", 150, 1, 1000000000);
@@ -75,7 +71,7 @@ class SkinScene final : public Scene {
     const Person& who = person_;
 
     Lighting light;
-    if (drift_) {
+    if (sw_.drift) {
       light.direction = {-0.3 + 0.35 * std::sin(kTwoPi * tsec / 21 + who.ph[20]), -0.5 + 0.25 * std::sin(kTwoPi * tsec / 15 + who.ph[21]), -0.75};
       const double warm = 0.08 * std::sin(kTwoPi * tsec / 27 + who.ph[22]);
       light.tint = {1 - warm, 1, 1 + warm};
@@ -107,13 +103,13 @@ class SkinScene final : public Scene {
       HandAppearance look = HandAppearance::skin(who.tone);
       look.bare_forearm = who.bare_arms;
       look.sleeve = who.sleeve;
-      if (blur_) target_.color.copyTo(still_);
+      if (sw_.blur) target_.color.copyTo(still_);
       const int base = 1 + kLabelsPerHand * h;
       draw_hand(*raster_, target_, posed, look, base);
 
       cv::inRange(target_.label, cv::Scalar(base), cv::Scalar(base + kLabelsPerHand - 1), mask_);
       double blur_px = 0;
-      if (blur_) {
+      if (sw_.blur) {
         const HandTransform before = placement(h, side, tsec - 1 / fps(), who);
         const cv::Point2d v = cam_.project(posed.palm_center) - cam_.project(cv::Point3d(before.t));
         blur_px = 0.6 * std::hypot(v.x, v.y);
@@ -134,8 +130,8 @@ class SkinScene final : public Scene {
       hands[h]["bbox"] = bb.empty() ? nlohmann::json(nullptr) : nlohmann::json{bb.x, bb.y, bb.width, bb.height};
     }
 
-    ImagingParams img = drifting_imaging(opt_.seed, tsec, drift_, noise_);
-    img.jpeg_quality = jpeg_;
+    ImagingParams img = drifting_imaging(opt_.seed, tsec, sw_.drift, sw_.noise);
+    img.jpeg_quality = sw_.jpeg;
     imager_->apply(target_.color, img, rng());
     nlohmann::json lighting = img.to_json();
     lighting["light_direction"] = {light.direction[0], light.direction[1], light.direction[2]};
@@ -212,7 +208,7 @@ class SkinScene final : public Scene {
     const auto& photos = skin_background_photos();
     photo_name_ = photos[static_cast<size_t>(g() % photos.size())];
     canvas_ = photo_backdrop(load_photo(photo_name_), opt_.size, g);
-    if (clutter_) {
+    if (sw_.clutter) {
       const int W = opt_.size.width, H = opt_.size.height;
       // A wooden table top along the bottom, and a wooden panel (a door, a shelf) somewhere.
       const int table = static_cast<int>(H * rnd::uniform(g, 0.18, 0.35));
@@ -229,8 +225,8 @@ class SkinScene final : public Scene {
   std::optional<Rasterizer> raster_;  // built after the options are checked (bad options fail fast)
   std::optional<Imager> imager_;
   std::vector<HandPose> poses_;
-  int hands_ = 2, tone_ = -1, subject_ = -1, jpeg_ = 0, hold_ = 10, transition_ = 5, segment_ = 150;
-  bool clutter_ = true, drift_ = true, noise_ = true, blur_ = true;
+  int hands_ = 2, tone_ = -1, subject_ = -1, hold_ = 10, transition_ = 5, segment_ = 150;
+  util::ImagingSwitches sw_;
   int64_t segment_cached_ = -1;
   Person person_;
   std::string photo_name_;
