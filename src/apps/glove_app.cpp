@@ -132,30 +132,7 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
     r.learning = background_->model.learning();
   }
   if (opt_.select == "glove") {
-    // Classify and label only around the glove (found at 1/4 resolution), the whole frame when
-    // no white region rings enough colours.
-    const cv::Rect roi = glove_roi(bgr.size());
-    // Only pixels near a 1/4-resolution block of a glove colour (not masked as static clutter)
-    // are looked up at full resolution: the 1/4 classification, grown by one block, upsampled.
-    const int f = glove_mask_ ? glove_mask_->config().factor : 1;
-    // The mask is a view into a frame-size buffer, so a box that changes size every frame
-    // allocates nothing.
-    roi_mask_storage_.create(bgr.size(), CV_8U);
-    cv::Mat mask = roi_mask_storage_(roi);
-    if (glove_mask_ && candidates_.size() == glove_mask_->small().size() && bgr.cols % f == 0 && bgr.rows % f == 0) {
-      cv::resize(candidates_(cv::Rect(roi.x / f, roi.y / f, roi.width / f, roi.height / f)), mask, roi.size(), 0, 0,
-                 cv::INTER_NEAREST);
-      if (background_ && background_mask_small()->size() != candidates_.size())
-        cv::bitwise_and(mask, background_mask()(roi), mask);
-    } else if (background_) {
-      background_mask()(roi).copyTo(mask);
-    } else {
-      mask.setTo(255);
-    }
-    roi_mask_ = mask;
-    extractor_->components(bgr, roi, roi_mask_, components_);
-    select_glove_components(bgr, r.blobs);
-    previous_ = r.blobs;
+    detect_on_glove(bgr, r.blobs);
   } else if (background_) {
     roi_ = cv::Rect(0, 0, bgr.cols, bgr.rows);
     extractor_->process(bgr, r.blobs, background_mask());

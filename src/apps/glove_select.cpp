@@ -39,6 +39,32 @@ cv::Rect GloveTracker::glove_roi(cv::Size frame) {
   return roi_ = cv::Rect(b.x - m, b.y - m, b.width + 2 * m, b.height + 2 * m) & full;
 }
 
+void GloveTracker::detect_on_glove(const cv::Mat& bgr, std::vector<ColorBlob>& out) {
+  // Classify and label only around the glove (found at 1/4 resolution), the whole frame when
+  // no white region rings enough colours.
+  const cv::Rect roi = glove_roi(bgr.size());
+  // Only pixels near a 1/4-resolution block of a glove colour (not masked as static clutter)
+  // are looked up at full resolution: the 1/4 classification, grown by one block, upsampled.
+  const int f = glove_mask_ ? glove_mask_->config().factor : 1;
+  // The mask is a view into a frame-size buffer, so a box that changes size every frame
+  // allocates nothing.
+  roi_mask_storage_.create(bgr.size(), CV_8U);
+  cv::Mat mask = roi_mask_storage_(roi);
+  if (glove_mask_ && candidates_.size() == glove_mask_->small().size() && bgr.cols % f == 0 && bgr.rows % f == 0) {
+    cv::resize(candidates_(cv::Rect(roi.x / f, roi.y / f, roi.width / f, roi.height / f)), mask, roi.size(), 0, 0,
+               cv::INTER_NEAREST);
+    if (background_ && background_mask_small()->size() != candidates_.size())
+      cv::bitwise_and(mask, background_mask()(roi), mask);
+  } else if (background_) {
+    background_mask()(roi).copyTo(mask);
+  } else {
+    mask.setTo(255);
+  }
+  extractor_->components(bgr, roi, mask, components_);
+  select_glove_components(bgr, out);
+  previous_ = out;
+}
+
 void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out) {
   const int n = static_cast<int>(palette_.colors.size());
   out.assign(n, ColorBlob{});

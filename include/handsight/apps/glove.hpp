@@ -146,13 +146,15 @@ class GloveTracker {
   std::vector<RingLabels> ring_labels_;
   std::vector<double> region_evidence_;
   std::unique_ptr<GloveMask> glove_mask_;
+  /// select=glove: the glove's box and scan mask, its components, the choice per colour.
+  void detect_on_glove(const cv::Mat& bgr, std::vector<ColorBlob>& out);
   void select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out);
   /// The white region (glove mask label) with the most distinct colours beside it at 1/4
   /// resolution, 0 when none has min_colors.
   int find_glove_region();
   cv::Mat small_classes_, candidates_;  ///< 1/4 resolution: classes; blocks worth a full-resolution look
   cv::Rect roi_;
-  cv::Mat roi_mask_, roi_mask_storage_;
+  cv::Mat roi_mask_storage_;  ///< frame-size buffer; the scan mask is its view over the glove box
   std::vector<ColorBlob> previous_;  ///< last frame's blob per colour
   /// The box the "glove" selection classifies (aligned to the glove mask's factor).
   cv::Rect glove_roi(cv::Size frame);
