@@ -46,13 +46,14 @@ void box_downsample(const cv::Mat& src, int factor, cv::Mat& dst) {
       for (int i = 0; i < row_len; ++i) w[i] = static_cast<uint16_t>(w[i] + sk[i]);
     }
     uint8_t* __restrict o = dst.ptr<uint8_t>(y);
-    if (shift >= 0) {  // a power-of-two block: a shift, not a division per sample
+    auto pick = [&](auto mean) {  // one instantiation per rounding rule
       for (int x = 0; x < ow; ++x)
-        for (int c = 0; c < ch; ++c) o[x * ch + c] = static_cast<uint8_t>((w[x * factor * ch + c] + half) >> shift);
-    } else {
-      for (int x = 0; x < ow; ++x)
-        for (int c = 0; c < ch; ++c) o[x * ch + c] = static_cast<uint8_t>((w[x * factor * ch + c] + half) / area);
-    }
+        for (int c = 0; c < ch; ++c) o[x * ch + c] = static_cast<uint8_t>(mean(w[x * factor * ch + c] + half));
+    };
+    if (shift >= 0)
+      pick([shift](unsigned v) { return v >> shift; });  // a power-of-two block: no division per sample
+    else
+      pick([area](unsigned v) { return v / area; });
   }
 }
 
