@@ -81,6 +81,8 @@ GloveTracker::GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOpt
   small_lut_ = std::make_unique<ColorLut>(palette_, 6);
   extractor_ = std::make_unique<ColorBlobExtractor>(*lut_, ColorBlobsConfig{opt_.min_area});
   index_.build(library_);
+  compact_reach_ = opt_.compact_reach_quantile > 0 ? compact_reach_for(library_, opt_.compact_reach_quantile)
+                                                   : std::vector<double>(palette_.colors.size(), 2.0);
   if (opt_.glove_mask)
     glove_mask_ = std::make_unique<GloveMask>(GloveMaskConfig{4, opt_.mask_min_value, opt_.mask_max_saturation});
   if (opt_.background_frames > 0) {
@@ -213,7 +215,8 @@ GloveTracker make_glove_tracker(const Config& c) {
                            {"outlier_penalty", &O::outlier_penalty, -kHuge, kHuge, "< 0 = off"},
                            {"mask_max_saturation", &O::mask_max_saturation, 1e-6, 1.0, ""},
                            {"track_weight", &O::track_weight, 0.0, kHuge, "0 = off"},
-                           {"track_radius", &O::track_radius, 1e-3, kHuge, "pixels"}});
+                           {"track_radius", &O::track_radius, 1e-3, kHuge, "pixels"},
+                           {"compact_reach_quantile", &O::compact_reach_quantile, 0.0, 1.0, "0 = off"}});
   for (const auto& [name, field] : {std::pair{"robust_placement", &O::robust_placement}, std::pair{"compact", &O::compact},
                                     std::pair{"glove_mask", &O::glove_mask}, std::pair{"mask_bbox", &O::mask_bbox}})
     o.*field = c.get(name, o.*field);

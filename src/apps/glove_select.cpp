@@ -134,8 +134,10 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   }
   if (!opt_.compact) return;
   // The patches of one glove lie within a hand's reach of each other: re-choose each colour
-  // with its score damped by the distance to the median of the first choices (radius: twice
-  // their median distance to it, at least 40 px), so a far blob of the same colour loses.
+  // with its score damped by the distance to the median of the first choices (Gaussian radius:
+  // the colour's reach, compact_reach_for, times their median distance to it, at least 40 px),
+  // so a far blob of the same colour loses but the wrist band of a fist — far from the bunched
+  // fingertips that dominate the median — does not.
   // Every component competes here, also those the glove region gated out above: the gate gives
   // a robust centre, but a fingertip patch whose white ring fell into another white region (the
   // cloth split by shading or a pale backdrop) is still a patch (measured on sim:glove seeds
@@ -155,7 +157,7 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   for (const auto& b : out)
     if (b.area > 0) dist.push_back(cv::norm(b.centroid - centre));
   std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());
-  const double radius = std::max(40.0, 2.0 * dist[dist.size() / 2]);
+  const double spread = dist[dist.size() / 2];
   // Temporal prior: the hand moves a few pixels a frame, so a component near last frame's blob
   // of its colour gets its score multiplied by up to 1 + track_weight (Gaussian in the distance,
   // track_radius px) — a choice that was right stays right when clutter of the colour comes
@@ -166,7 +168,7 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   for (size_t i = 0; i < components_.size(); ++i) {
     const auto& comp = components_[i];
     if (ring_score_[i] < 0) continue;
-    const double d = cv::norm(comp.centroid - centre) / radius;
+    const double d = cv::norm(comp.centroid - centre) / std::max(40.0, compact_reach_[comp.color] * spread);
     double score = ring_score_[i] * std::exp(-d * d);
     if (tw > 0 && static_cast<size_t>(comp.color) < previous_.size() && previous_[comp.color].area > 0) {
       const double dp = cv::norm(comp.centroid - previous_[comp.color].centroid) / tr;
@@ -176,6 +178,38 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   }
 }
 
+
+std::vector<double> compact_reach_for(const PoseLibrary& library, double quantile) {
+  const size_t n = library.color_names.size();
+  std::vector<std::vector<double>> ratios(n);
+  std::vector<double> xs, ys, ds;
+  auto median_of = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  for (const auto& e : library.entries) {
+    xs.clear(), ys.clear(), ds.clear();
+    for (size_t c = 0; c < n && c < e.centroids.size(); ++c)
+      if (e.color_present[c]) xs.push_back(e.centroids[c].x), ys.push_back(e.centroids[c].y);
+    if (xs.size() < 3) continue;
+    const cv::Point2d centre(median_of(xs), median_of(ys));
+    for (size_t c = 0; c < n && c < e.centroids.size(); ++c)
+      if (e.color_present[c]) ds.push_back(cv::norm(e.centroids[c] - centre));
+    const double spread = median_of(ds);
+    if (spread <= 1e-9) continue;
+    for (size_t c = 0; c < n && c < e.centroids.size(); ++c)
+      if (e.color_present[c]) ratios[c].push_back(cv::norm(e.centroids[c] - centre) / spread);
+  }
+  std::vector<double> reach(n, 2.0);
+  for (size_t c = 0; c < n; ++c) {
+    auto& v = ratios[c];
+    if (v.size() < 20) continue;
+    const size_t k = std::min(v.size() - 1, static_cast<size_t>(quantile * static_cast<double>(v.size())));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    reach[c] = std::max(2.0, v[k]);
+  }
+  return reach;
+}
 
 int GloveTracker::find_glove_region() {
   // The glove is the white region with the most distinct palette colours beside it (within 2

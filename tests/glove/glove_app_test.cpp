@@ -173,6 +173,96 @@ TEST(GloveTracker, TemporalPriorKeepsThePatchWhenALargerSameColourBlobAppearsNea
   }
 }
 
+namespace {
+
+/// 7 colours on a circle of radius 25 around (320, 200), rolled by `deg`, colour 7 (the
+/// "wrist band") 110 px below the circle's centre: a fist's layout.
+std::vector<cv::Point2d> fist_layout(double deg) {
+  std::vector<cv::Point2d> p;
+  for (int i = 0; i < 7; ++i) {
+    const double a = (i * 360.0 / 7 + deg) * M_PI / 180;
+    p.emplace_back(320 + 25 * std::cos(a), 200 + 25 * std::sin(a));
+  }
+  p.emplace_back(320, 310);
+  return p;
+}
+
+/// `entries` library entries of the fist layout rolled by 3 degrees each (point observations).
+PoseLibrary fist_library(const Palette& pal, int entries) {
+  PoseLibrary lib;
+  for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
+  PoseIdentifier id;
+  for (int k = 0; k < entries; ++k) {
+    std::vector<ColorObservation> obs;
+    for (const auto& q : fist_layout(3.0 * k)) obs.push_back({q, 300});
+    compute_identifier(obs, 50, id);
+    const cv::Point2d center(320, 240);
+    lib.add(PoseLibraryEntry::from_identifier(id, "fist", {0, 0, 0}, &center));
+  }
+  return lib;
+}
+
+}  // namespace
+
+TEST(GloveTracker, CompactReachIsTheLibrarysDistanceRatioQuantile) {
+  // Oracle: the definition written out on fist_layout's points — per entry the per-axis
+  // median (the upper one of 8 values), each colour's distance to it over the median distance;
+  // per colour the sorted ratios' element floor(0.9 * 20), at least 2.
+  const Palette pal = palette_from_sim_glove();
+  const auto reach = compact_reach_for(fist_library(pal, 20), 0.9);
+  ASSERT_EQ(reach.size(), 8u);
+  std::vector<std::vector<double>> ratios(8);
+  for (int k = 0; k < 20; ++k) {
+    const auto p = fist_layout(3.0 * k);
+    std::vector<double> xs, ys, ds;
+    for (const auto& q : p) xs.push_back(q.x), ys.push_back(q.y);
+    std::sort(xs.begin(), xs.end()), std::sort(ys.begin(), ys.end());
+    const cv::Point2d m(xs[4], ys[4]);
+    for (const auto& q : p) ds.push_back(cv::norm(q - m));
+    std::sort(ds.begin(), ds.end());
+    for (int c = 0; c < 8; ++c) ratios[c].push_back(cv::norm(p[c] - m) / ds[4]);
+  }
+  for (int c = 0; c < 8; ++c) {
+    std::sort(ratios[c].begin(), ratios[c].end());
+    EXPECT_NEAR(reach[c], std::max(2.0, ratios[c][18]), 1e-6) << c;
+  }
+  EXPECT_GT(reach[7], 2.5);  // the band lies far out of the cluster ...
+  for (int c = 0; c < 7; ++c) EXPECT_EQ(reach[c], 2.0) << c;  // ... the others within 2 median distances
+  // Fewer than 20 entries: too few to say, every colour gets 2.
+  for (double r : compact_reach_for(fist_library(pal, 19), 0.9)) EXPECT_EQ(r, 2.0);
+}
+
+TEST(GloveTracker, CompactReachKeepsAFarWristBandAgainstANearerSmallerDecoy) {
+  // The band (colour 7, big) lies 110 px from a tight cluster of the other colours; a smaller
+  // disc of its colour lies 50 px from the cluster. Both are ringed by white cloth, so the
+  // ring score chooses the band; the compactness re-choice with the fixed reach of 2 median
+  // distances flips to the decoy, with the library's reach for colour 7 it keeps the band.
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = fist_layout(0);
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
+  cv::ellipse(img, {320, 250}, {110, 120}, 0, 0, 360, cv::Scalar(235, 235, 235), cv::FILLED);
+  auto disc = [&](cv::Point2d p, int r, int c) {
+    cv::circle(img, p, r, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
+  };
+  for (int c = 0; c < 7; ++c) disc(pts[c], 7, c);
+  disc(pts[7], 16, 7);
+  disc({375, 200}, 9, 7);
+  for (const double q : {0.0, 0.9}) {
+    SCOPED_TRACE("compact_reach_quantile " + std::to_string(q));
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.compact_reach_quantile = q;
+    GloveTracker tracker(pal, fist_library(pal, 20), o);
+    GloveResult r;
+    tracker.process(img, r);
+    ASSERT_GT(r.blobs[7].area, 0);
+    const cv::Point2d want = q > 0 ? pts[7] : cv::Point2d(375, 200);
+    EXPECT_NEAR(r.blobs[7].centroid.x, want.x, 1.0);
+    EXPECT_NEAR(r.blobs[7].centroid.y, want.y, 1.0);
+  }
+}
+
 TEST(GloveMask, WhiteRegionsMatchAThresholdedDownsampledOracle) {
   // Two white cards on grey: two regions at 1/4 resolution, labels looked up at full resolution.
   cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));

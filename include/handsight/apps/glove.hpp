@@ -74,6 +74,14 @@ struct GloveTrackerOptions {
   bool compact = true;            ///< "glove" selection: re-choose each colour near the first choices' median
   double track_weight = 2.0;      ///< compact re-choice: bonus for a component near last frame's blob (0 = off)
   double track_radius = 15.0;     ///< ... Gaussian radius of that bonus, pixels
+  /// Compact re-choice: the Gaussian radius of colour c is reach_c times the first choices'
+  /// median distance to their median (at least 40 px), reach_c this quantile over the library
+  /// entries of colour c's distance to its entry's median in units of that entry's median
+  /// distance (compact_reach_for); 0 = reach 2 for every colour. Measured (1000 frames, top-1,
+  /// seeds 3/7/11/1): 0 -> 0.949/0.899/0.851/0.957, 0.9 -> 0.949/0.899/0.851/0.986 (the wrist
+  /// band of a fist is no longer traded for a nearer purple decoy), 0.95 -> 11: 0.837, 0.99 ->
+  /// 7/11: 0.879/0.802; held-out seeds 5/13/17/21 unchanged at 0.9.
+  double compact_reach_quantile = 0.9;
   /// "glove" selection: keep only components ringed by the white region that rings the most
   /// distinct colours (apps/glove_mask.hpp).
   bool glove_mask = true;
@@ -156,6 +164,7 @@ class GloveTracker {
   cv::Rect roi_;
   cv::Mat roi_mask_storage_;  ///< frame-size buffer; the scan mask is its view over the glove box
   std::vector<ColorBlob> previous_;  ///< last frame's blob per colour
+  std::vector<double> compact_reach_;  ///< per colour, see GloveTrackerOptions::compact_reach_quantile
   /// The box the "glove" selection classifies (aligned to the glove mask's factor).
   cv::Rect glove_roi(cv::Size frame);
   /// The background model's mask at its own (reduced) resolution, or null when there is none.
@@ -163,6 +172,13 @@ class GloveTracker {
   std::unique_ptr<Background> background_;
   int64_t frames_ = 0;
 };
+
+/// Per colour: the `quantile` over the library's entries of the colour's centroid distance to
+/// the entry's median centroid (per-axis median of its colours), divided by the entry's median
+/// such distance — how far out of the patch cluster a colour lies in the hand's own layouts
+/// (the wrist band of a fist lies several median distances from the fingertips). At least 2;
+/// 2 for a colour seen in fewer than 20 entries.
+std::vector<double> compact_reach_for(const PoseLibrary& library, double quantile);
 
 /// Builds the tracker from app config keys (palette, library, min_area, min_colors,
 /// background_frames). Throws InputError for bad files / colour mismatches.
