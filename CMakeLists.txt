@@ -23,6 +23,7 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 
 # One module per folder: src/<module>/*.cpp all go into libhandsight.
 set(HANDSIGHT_MODULES core io sim segment blobs geometry track recognise ik haptics apps)
@@ -34,7 +35,7 @@ endforeach()
 add_library(handsight STATIC ${HANDSIGHT_SOURCES})
 target_include_directories(handsight PUBLIC ${CMAKE_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json
-  spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::SNDFILE)
+  spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::SNDFILE PkgConfig::PORTAUDIO)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
   COMPILE_DEFINITIONS "HANDSIGHT_BUILD_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 # GCC's -O2 vectorises only loops that need no run-time checks; the row-sum loops of the box

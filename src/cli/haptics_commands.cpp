@@ -1,9 +1,13 @@
 // handsight haptics play EFFECT --out FILE.wav [--frequency F --duration S --amplitude A ...]
 // handsight haptics play --json '{"haptic":"heartbeat","bpm":72}' --out FILE.wav
-// Synthesises one haptic effect (seed 000 §3.6) and writes it as a WAV file.
+// handsight haptics play EFFECT --device [device | device:NAME]   (plays it on an audio output)
+// handsight haptics devices                                        (lists the output devices)
+// Synthesises one haptic effect (seed 000 §3.6) and writes it as a WAV file and/or plays it.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <thread>
 
 #include "cli.hpp"
 #include "handsight/core/error.hpp"
@@ -12,16 +16,20 @@
 namespace handsight::cli {
 
 void register_haptics_commands(Cli& cli) {
-  CLI::App* group = cli.root.add_subcommand("haptics", "synthesise glove haptic effects (heartbeat, impact, rumble, ramp, sine) to WAV");
+  CLI::App* group =
+      cli.root.add_subcommand("haptics", "synthesise glove haptic effects (heartbeat, impact, rumble, ramp, sine) to WAV or an audio device");
   group->require_subcommand(1);
   struct Args {
-    std::string effect, out, json;
+    std::string effect, out, json, device;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* play = group->add_subcommand("play", "write one effect to a WAV file (16-bit PCM, mono)");
+  CLI::App* play = group->add_subcommand("play", "write one effect to a WAV file (16-bit PCM, mono) and/or play it on an audio device");
   play->add_option("effect", a->effect, "sine | heartbeat | impact (arrow) | rumble | ramp");
   play->add_option("--json", a->json, "the effect as a control-channel JSON command instead of EFFECT and flags");
-  play->add_option("--out,-o", a->out, "WAV file to write")->required();
+  play->add_option("--out,-o", a->out, "WAV file to write");
+  play->add_option("--device", a->device, "play on an audio output: 'device' (the default one) or 'device:NAME' (see `haptics devices`)")
+      ->expected(0, 1)
+      ->default_str("device");
   static const char* kFields[][2] = {{"frequency", "carrier frequency, Hz"},
                                      {"duration", "seconds"},
                                      {"amplitude", "peak amplitude [0, 1]"},
@@ -39,7 +47,7 @@ void register_haptics_commands(Cli& cli) {
     play->add_option_function<double>(
         "--" + key, [opts, key](double v) { (*opts)[key] = v; }, f[1]);
   }
-  play->callback([a, opts] {
+  play->callback([a, opts, play] {
     nlohmann::json cmd;
     if (!a->json.empty()) {
       if (!a->effect.empty() || !opts->empty()) throw InputError("haptics play: give either --json or EFFECT with flags, not both");
@@ -58,14 +66,47 @@ void register_haptics_commands(Cli& cli) {
         cmd[key] = v;
       }
     }
+    const bool to_device = play->count("--device") > 0;
+    if (a->out.empty() && !to_device) throw InputError("haptics play: give --out FILE.wav and/or --device");
     const haptics::Effect e = haptics::effect_from_json(cmd);
+    std::unique_ptr<haptics::HapticPlayer> player;  // opened first: a missing device fails before any output
+    if (to_device) {
+      const std::string spec = a->device.empty() ? "device" : a->device;
+      if (spec != "device" && spec.rfind("device:", 0) != 0)
+        throw InputError("--device '" + spec + "': expected device or device:NAME");
+      player = haptics::open_haptic_player(spec);
+    }
     const std::vector<float> s = haptics::synthesize(e);
-    haptics::write_wav(a->out, s, e.sample_rate);
     float peak = 0;
     for (float x : s) peak = std::max(peak, std::abs(x));
-    std::printf("%s: %zu samples at %d Hz (%.3f s), carrier %.1f Hz, peak %.3f -> %s\n", haptics::kind_name(e.kind).c_str(),
-                s.size(), e.sample_rate, e.duration, e.frequency, double(peak), a->out.c_str());
+    const std::string where = a->out.empty() ? std::string() : " -> " + a->out;
+    if (!a->out.empty()) haptics::write_wav(a->out, s, e.sample_rate);
+    std::printf("%s: %zu samples at %d Hz (%.3f s), carrier %.1f Hz, peak %.3f%s\n", haptics::kind_name(e.kind).c_str(), s.size(),
+                e.sample_rate, e.duration, e.frequency, double(peak), where.c_str());
     std::printf("%s\n", haptics::to_json(e).dump().c_str());
+    if (player) {
+      auto* dev = dynamic_cast<haptics::DevicePlayer*>(player.get());
+      player->play(e);
+      std::printf("playing on %s\n", player->describe().c_str());
+      std::fflush(stdout);
+      // play() only queues: wait until the callback took every sample (bounded by the effect's
+      // duration plus slack), then the player's destructor lets the device's buffers drain.
+      const auto limit = std::chrono::steady_clock::now() + std::chrono::duration<double>(e.duration + 5.0);
+      while (dev && dev->queued_samples() > 0 && std::chrono::steady_clock::now() < limit)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+
+  CLI::App* devices = group->add_subcommand("devices", "list the audio output devices PortAudio finds (for haptics=device:NAME)");
+  devices->callback([] {
+    const std::vector<haptics::AudioOutputDevice> list = haptics::list_output_devices();
+    if (list.empty()) {
+      std::printf("no audio output device found; use haptics=wav:DIR to write the effects as WAV files\n");
+      return;
+    }
+    for (const auto& d : list)
+      std::printf("%3d  %-40s  %-6s  %3d ch  %6.0f Hz%s\n", d.index, d.name.c_str(), d.host_api.c_str(), d.max_output_channels,
+                  d.default_sample_rate, d.is_default ? "  (default)" : "");
   });
 }
 

@@ -75,16 +75,16 @@ void WavFilePlayer::play(const Effect& e) {
   ++count_;
 }
 
-bool audio_device_available() { return false; }
-
 std::unique_ptr<HapticPlayer> open_haptic_player(const std::string& spec) {
   if (spec == "none" || spec.empty()) return std::make_unique<NullPlayer>();
   if (spec.rfind("wav:", 0) == 0) return std::make_unique<WavFilePlayer>(spec.substr(4));
-  if (spec == "device")
-    throw InputError(
-        "haptic player 'device': this build has no audio device API (PortAudio and the ALSA development headers "
-        "are not installed); use wav:DIR and play the files with any audio player");
-  throw InputError("haptic player '" + spec + "': expected wav:DIR, none or device");
+  if (spec == "device") return std::make_unique<DevicePlayer>();
+  if (spec.rfind("device:", 0) == 0) {
+    const std::string name = spec.substr(7);
+    if (name.empty()) throw InputError("haptic player 'device:': name a device (see `handsight haptics devices`), or use plain 'device'");
+    return std::make_unique<DevicePlayer>(name);
+  }
+  throw InputError("haptic player '" + spec + "': expected none, wav:DIR, device or device:NAME");
 }
 
 }  // namespace handsight::haptics

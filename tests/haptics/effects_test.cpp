@@ -216,8 +216,7 @@ TEST(HapticPlayers, WavFilePlayerWritesEachEffectAndALog) {
   EXPECT_EQ(nlohmann::json::parse(l1)["effect"]["haptic"], "heartbeat");
   EXPECT_EQ(nlohmann::json::parse(l2)["file"], "haptic_0001_impact.wav");
   fs::remove_all(dir);
-  EXPECT_FALSE(audio_device_available());
-  EXPECT_THROW(open_haptic_player("device"), InputError);
+  // "device" / "device:NAME" are tested in device_player_test.cpp.
   EXPECT_THROW(open_haptic_player("speaker"), InputError);
   EXPECT_NO_THROW(open_haptic_player("none")->play(default_effect(EffectKind::Ramp)));
 }

@@ -12,9 +12,12 @@
 //   impact    linear attack over `attack`, then exp(-(t - attack) / decay)  (arrow hitting a target)
 //   heartbeat per beat (rate_bpm): "lub" at 0 and "dub" (0.6x) at 0.3 of the beat period, each an
 //             impact-shaped pulse (attack, decay)
-// WAV files are written with libsndfile (16-bit PCM, atomic). Commands on the control channel
+// WAV files are written with libsndfile (16-bit PCM, atomic); DevicePlayer plays effects on an
+// audio output device through PortAudio. Commands on the control channel
 // are JSON lines, e.g. {"haptic":"heartbeat","frequency":60,"duration":1.0,"amplitude":0.8}.
+#include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -106,12 +109,102 @@ class NullPlayer : public HapticPlayer {
   std::string describe() const override { return "none"; }
 };
 
-/// True when this build can play on an audio device. It cannot: neither PortAudio nor the ALSA
-/// development headers are installed (Debian packages portaudio19-dev / libasound2-dev), so
-/// there is no device player; use wav:DIR and play the files with any audio tool.
+/// Mono samples waiting for the audio callback: a ring buffer whose storage is allocated once
+/// (constructor / reset), so the real-time side never allocates. Every member takes the mutex, so
+/// push() from a control thread and pull() from the audio callback may run concurrently.
+///
+/// The consumer stops when it runs dry: a pull() that finds fewer samples than it wants marks the
+/// queue idle (the device player's callback then ends the stream), and the next push() reports
+/// that it woke an idle queue (the player then restarts the stream). Both happen under the same
+/// lock, so a push can never land between "the queue is empty" and "the stream stops" unnoticed.
+class SampleQueue {
+ public:
+  explicit SampleQueue(size_t capacity = 0);
+  /// Drops every queued sample, sets the capacity (allocates) and marks the queue idle.
+  void reset(size_t capacity);
+  struct PushResult {
+    bool accepted = false;   ///< false: the samples do not fit in the free space (nothing was queued)
+    bool woke_idle = false;  ///< the queue was idle before this push (the consumer must be restarted)
+  };
+  /// Appends all n samples, or none when they do not fit.
+  PushResult push(const float* samples, size_t n);
+  /// Writes n samples to out: the oldest queued samples first, then silence (0). Returns how
+  /// many came from the queue; fewer than n marks the queue idle. Never allocates.
+  size_t pull(float* out, size_t n);
+  size_t size() const;
+  size_t capacity() const;
+  bool idle() const;
+  /// Total samples pull() has taken from the queue since construction / reset.
+  uint64_t pulled() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<float> ring_;
+  size_t head_ = 0;   ///< index of the oldest queued sample
+  size_t count_ = 0;  ///< queued samples
+  bool idle_ = true;
+  uint64_t pulled_ = 0;
+};
+
+/// One PortAudio output device.
+struct AudioOutputDevice {
+  int index = -1;             ///< PortAudio device index
+  std::string name;
+  std::string host_api;       ///< "ALSA", "OSS", ...
+  int max_output_channels = 0;
+  double default_sample_rate = 0;
+  double default_low_latency = 0;  ///< s
+  bool is_default = false;    ///< PortAudio's default output device
+};
+
+/// The output devices PortAudio finds (initialises PortAudio for the call). Throws SinkError
+/// when PortAudio cannot initialise.
+std::vector<AudioOutputDevice> list_output_devices();
+
+/// True when PortAudio finds at least one output device.
 bool audio_device_available();
 
-/// "wav:DIR", "none", or "device" (throws InputError explaining that no audio API is built in).
+/// Plays effects on an audio output device through PortAudio (the Vivitouch actuator is driven
+/// by an audio signal, seed 000 §3.6). play() synthesises the effect, appends it to a SampleQueue
+/// and returns at once; the stream's callback plays queued effects back to back and the stream
+/// stops when the queue runs dry (restarted by the next play()), so an idle player does not keep
+/// the device busy. Stream: float32, mono (or every channel carrying the same signal when the
+/// device has no mono mode), at the effect's sample rate when the device supports it, else the
+/// device's default rate. An effect whose rate differs from the stream's reopens the stream
+/// when nothing is queued; while samples are queued it is synthesised at the stream's rate
+/// instead (the waveform is defined in continuous time), so queued effects are never cut.
+/// play() and the accessors may be called from any thread.
+class DevicePlayer : public HapticPlayer {
+ public:
+  /// name_filter empty: PortAudio's default output device; otherwise the first output device
+  /// whose name contains name_filter. Throws InputError when there is no output device or none
+  /// matches (the message lists the devices), SinkError naming the device and PortAudio's error
+  /// text when the stream cannot be opened.
+  explicit DevicePlayer(const std::string& name_filter = "");
+  ~DevicePlayer() override;
+  DevicePlayer(const DevicePlayer&) = delete;
+  DevicePlayer& operator=(const DevicePlayer&) = delete;
+  /// Queues the effect; throws InputError for an invalid effect, SinkError when the queue is full
+  /// (more than kQueueSeconds of effects pending) or the stream cannot be (re)started.
+  void play(const Effect& e) override;
+  /// "device:NAME (HOSTAPI)"
+  std::string describe() const override;
+  const AudioOutputDevice& device() const;
+  /// Samples queued and not yet handed to the device.
+  size_t queued_samples() const;
+  /// Samples the callback has taken from the queue (since the stream was last reopened).
+  uint64_t played_samples() const;
+  int stream_sample_rate() const;
+  int stream_channels() const;
+  static constexpr double kQueueSeconds = 40;  ///< queue capacity, seconds at the stream's rate
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// "wav:DIR", "none", "device" (the default output device) or "device:NAME" (the first output
+/// device whose name contains NAME); anything else throws InputError.
 std::unique_ptr<HapticPlayer> open_haptic_player(const std::string& spec);
 
 }  // namespace handsight::haptics
