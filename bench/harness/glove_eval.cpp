@@ -188,6 +188,8 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
           {"per_pose_top1", per_pose},
           {"confusions", conf},
           {"ms_per_frame_median", median(ms)},
+          {"layout_refine", {{"rematches_per_frame", static_cast<double>(tracker.layout_rematches()) / std::max<int64_t>(1, n)},
+                             {"frames_refined", tracker.layout_refinements()}}},
           {"failure_pictures", pictures}};
 }
 

@@ -83,6 +83,9 @@ GloveTracker::GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOpt
   index_.build(library_);
   compact_reach_ = opt_.compact_reach_quantile > 0 ? compact_reach_for(library_, opt_.compact_reach_quantile)
                                                    : std::vector<double>(palette_.colors.size(), 2.0);
+  library_color_.assign(palette_.colors.size(), opt_.library_colors_only ? 0 : 1);
+  for (const auto& e : library_.entries)
+    for (size_t c = 0; c < e.color_present.size() && c < library_color_.size(); ++c) library_color_[c] |= e.color_present[c];
   if (opt_.glove_mask)
     glove_mask_ = std::make_unique<GloveMask>(GloveMaskConfig{4, opt_.mask_min_value, opt_.mask_max_saturation});
   if (opt_.background_frames > 0) {
@@ -158,6 +161,7 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   }
   unseen_frames_ = 0;
   match_identifier(r.identifier, r);
+  if (opt_.layout_refine && opt_.select == "glove") refine_by_layout(r);
   if (opt_.hold_frames > 0) apply_hysteresis(r);
 }
 
@@ -206,6 +210,7 @@ GloveTracker make_glove_tracker(const Config& c) {
                         {"lut_bits", &O::lut_bits, 6, 8, "bits per channel"},
                         {"rerank", &O::rerank, 0, kBig, "0 or 1 = off"},
                         {"hold_frames", &O::hold_frames, 0, kBig, "0 = off"},
+                        {"layout_hypotheses", &O::layout_hypotheses, 1, kBig, "library entries tried"},
                         {"mask_min_value", &O::mask_min_value, 0, 255, ""}});
   read_keys<double>(c, o, {{"rerank_weight", &O::rerank_weight, 0.0, kHuge, ""},
                            {"rerank_angle_weight", &O::rerank_angle_weight, 0.0, kHuge, ""},
@@ -216,9 +221,13 @@ GloveTracker make_glove_tracker(const Config& c) {
                            {"mask_max_saturation", &O::mask_max_saturation, 1e-6, 1.0, ""},
                            {"track_weight", &O::track_weight, 0.0, kHuge, "0 = off"},
                            {"track_radius", &O::track_radius, 1e-3, kHuge, "pixels"},
-                           {"compact_reach_quantile", &O::compact_reach_quantile, 0.0, 1.0, "0 = off"}});
+                           {"compact_reach_quantile", &O::compact_reach_quantile, 0.0, 1.0, "0 = off"},
+                           {"layout_sigma", &O::layout_sigma, 1e-3, kHuge, "times the hand's radius"},
+                           {"layout_margin", &O::layout_margin, 0.0, kHuge, "score"}});
   for (const auto& [name, field] : {std::pair{"robust_placement", &O::robust_placement}, std::pair{"compact", &O::compact},
-                                    std::pair{"glove_mask", &O::glove_mask}, std::pair{"mask_bbox", &O::mask_bbox}})
+                                    std::pair{"glove_mask", &O::glove_mask}, std::pair{"mask_bbox", &O::mask_bbox},
+                                    std::pair{"library_colors_only", &O::library_colors_only},
+                                    std::pair{"layout_refine", &O::layout_refine}})
     o.*field = c.get(name, o.*field);
   o.select = c.get("select", o.select);
   if (o.select != "glove" && o.select != "largest")

@@ -76,7 +76,7 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   const int W = bgr.cols, H = bgr.rows;
   for (size_t ci = 0; ci < components_.size(); ++ci) {
     const auto& comp = components_[ci];
-    if (comp.area < opt_.min_area || comp.color < 0 || comp.color >= n) continue;
+    if (comp.area < opt_.min_area || comp.color < 0 || comp.color >= n || !library_color_[comp.color]) continue;
     // White-glove ring: sample the border of the bbox grown by 3 px, every 2 px.
     const cv::Rect g = cv::Rect(comp.bbox.x - 3, comp.bbox.y - 3, comp.bbox.width + 6, comp.bbox.height + 6) &
                        cv::Rect(0, 0, W, H);
@@ -179,6 +179,78 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
 }
 
 
+bool GloveTracker::refine_by_layout(GloveResult& r) {
+  // Verification by the model: a library entry, placed on the image by the centroid fit (one
+  // outlier dropped), says where each of its colours should be; a component of that colour
+  // near there (score: ring score times a Gaussian in the distance) replaces the first choice.
+  // Hypotheses: the best entry of each of the layout_hypotheses best poses. The new blobs are
+  // kept only when they match better, so a wrong hypothesis cannot pull the blobs away from a
+  // right layout.
+  if (!r.match.valid() || components_.empty()) return false;
+  const int n = static_cast<int>(palette_.colors.size());
+  hypotheses_.clear();
+  hypotheses_.push_back(r.match.entry);
+  if (opt_.layout_hypotheses > 1 && opt_.rerank > 1 && rerank_scores_.size() == top_.size()) {
+    order_.resize(top_.size());
+    for (size_t i = 0; i < order_.size(); ++i) order_[i] = static_cast<int>(i);
+    std::sort(order_.begin(), order_.end(), [&](int x, int y) { return rerank_scores_[x] < rerank_scores_[y]; });
+    for (int i : order_) {
+      if (static_cast<int>(hypotheses_.size()) >= opt_.layout_hypotheses) break;
+      const int pose = index_.pose_id(top_[i].entry);
+      bool seen = false;
+      for (int h : hypotheses_) seen = seen || index_.pose_id(h) == pose;
+      if (!seen) hypotheses_.push_back(top_[i].entry);
+    }
+  }
+  bool improved = false;
+  for (const int entry : hypotheses_) {
+    const PoseLibraryEntry& e = library_.entries[entry];
+    const HandPlacement place = entry == r.match.entry && r.placement.valid
+                                    ? r.placement
+                                    : place_hand(e, r.identifier, opt_.robust_placement);
+    if (!place.valid) continue;
+    const double k = place.scale / (e.scale > 0 ? e.scale : 1.0), th = place.angle_deg * M_PI / 180;
+    const double a = k * std::cos(th), b = k * std::sin(th);
+    predicted_.assign(n, {});
+    double spread = 0;
+    int placed = 0;
+    for (int c = 0; c < n && c < static_cast<int>(e.centroids.size()); ++c) {
+      if (!e.color_present[c]) continue;
+      const cv::Point2d d = e.centroids[c] - e.center;
+      predicted_[c] = place.center + cv::Point2d(a * d.x - b * d.y, b * d.x + a * d.y);
+      spread += (d.x * d.x + d.y * d.y) * k * k, ++placed;
+    }
+    if (placed < 3) continue;
+    const double sigma = std::max(4.0, opt_.layout_sigma * std::sqrt(spread / placed));
+    std::vector<double>& best = best_score_;
+    best.assign(n, -1.0);
+    trial_.blobs = r.blobs;
+    for (size_t i = 0; i < components_.size(); ++i) {
+      const auto& comp = components_[i];
+      if (ring_score_[i] < 0 || !e.color_present[comp.color]) continue;
+      const double d = cv::norm(comp.centroid - predicted_[comp.color]) / sigma;
+      const double score = ring_score_[i] * std::exp(-d * d);
+      if (score > best[comp.color]) best[comp.color] = score, trial_.blobs[comp.color] = comp;
+    }
+    bool changed = false;
+    for (int c = 0; c < n; ++c)
+      changed = changed || trial_.blobs[c].area != r.blobs[c].area || trial_.blobs[c].centroid != r.blobs[c].centroid;
+    if (!changed) continue;
+    observations(trial_.blobs, obs_);
+    compute_identifier(obs_, opt_.min_area, trial_.identifier);
+    if (trial_.identifier.colors_present() < opt_.min_colors) continue;
+    match_identifier(trial_.identifier, trial_);
+    ++layout_rematches_;
+    if (!trial_.match.valid() || !(trial_.match.distance + opt_.layout_margin < r.match.distance)) continue;
+    std::swap(r.blobs, trial_.blobs);
+    std::swap(r.identifier, trial_.identifier);
+    r.match = trial_.match, r.runner_up = trial_.runner_up, r.placement = trial_.placement;
+    improved = true;
+  }
+  if (improved) previous_ = r.blobs, ++layout_refinements_;
+  return improved;
+}
+
 std::vector<double> compact_reach_for(const PoseLibrary& library, double quantile) {
   const size_t n = library.color_names.size();
   std::vector<std::vector<double>> ratios(n);
@@ -233,7 +305,7 @@ int GloveTracker::find_glove_region() {
     const uint8_t* open = back ? back->ptr<uint8_t>(y) : nullptr;
     uint8_t* cand = candidates_.ptr<uint8_t>(y);
     for (int x = 0; x < W; ++x) {
-      cand[x] = cls[x] != 0 && (!open || open[x]) ? 255 : 0;
+      cand[x] = cls[x] != 0 && library_color_[cls[x] - 1] && (!open || open[x]) ? 255 : 0;
       if (!cand[x]) continue;
       int seen[4] = {0, 0, 0, 0}, k = 0;
       for (int yy = std::max(0, y - R); yy <= std::min(H - 1, y + R); ++yy) {

@@ -68,7 +68,7 @@ std::vector<cv::Point2d> transformed(const std::vector<cv::Point2d>& p, double s
   return out;
 }
 
-PoseLibrary drawn_library(const Palette& pal, GloveTrackerOptions o) {
+PoseLibrary drawn_library(const Palette& pal, GloveTrackerOptions o, std::vector<bool> shown = std::vector<bool>(8, true)) {
   // Library entries captured (through the real blob path) from drawn frames of 4 layouts.
   PoseLibrary lib;
   for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
@@ -78,7 +78,7 @@ PoseLibrary drawn_library(const Palette& pal, GloveTrackerOptions o) {
   std::vector<ColorObservation> obs;
   PoseIdentifier id;
   for (int v = 0; v < 4; ++v) {
-    ex.process(draw_glove(layout(v), std::vector<bool>(8, true)), blobs);
+    ex.process(draw_glove(layout(v), shown), blobs);
     GloveTracker::observations(blobs, obs);
     compute_identifier(obs, o.min_area, id);
     const cv::Point2d center(320, 240);
@@ -130,6 +130,7 @@ TEST(GloveTracker, GloveMaskRejectsAWhiteRingedDecoyAwayFromTheGlove) {
     o.background_frames = 0;
     o.glove_mask = mask;
     o.compact = compact;
+    o.layout_refine = false;  // this test is about the two stages before it
     GloveTracker tracker(pal, drawn_library(pal, o), o);
     GloveResult r;
     tracker.process(img, r);
@@ -158,6 +159,7 @@ TEST(GloveTracker, TemporalPriorKeepsThePatchWhenALargerSameColourBlobAppearsNea
     GloveTrackerOptions o;
     o.background_frames = 0;
     o.track_weight = weight;
+    o.layout_refine = false;  // this test is about the prior alone (the refine: the next test)
     GloveTracker tracker(pal, drawn_library(pal, o), o);
     GloveResult r;
     tracker.process(a, r);
@@ -260,6 +262,58 @@ TEST(GloveTracker, CompactReachKeepsAFarWristBandAgainstANearerSmallerDecoy) {
     const cv::Point2d want = q > 0 ? pts[7] : cv::Point2d(375, 200);
     EXPECT_NEAR(r.blobs[7].centroid.x, want.x, 1.0);
     EXPECT_NEAR(r.blobs[7].centroid.y, want.y, 1.0);
+  }
+}
+
+TEST(GloveTracker, LayoutRefineReChoosesThePatchWhereTheMatchedLayoutPutsIt) {
+  // One frame: the glove of layout 1 plus a bigger red disc at its centre (white ring, nearer
+  // the patches' median), no temporal prior. The selection takes the disc; the matched entry,
+  // placed on the image, puts red on the true patch, and the re-chosen blobs match better.
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = layout(1);
+  cv::Mat img = draw_glove(pts, std::vector<bool>(8, true));
+  cv::circle(img, {320, 240}, 14, cv::Scalar(paint[0].bgr[0], paint[0].bgr[1], paint[0].bgr[2]), cv::FILLED);
+  for (const bool refine : {false, true}) {
+    SCOPED_TRACE(std::string("layout_refine ") + (refine ? "true" : "false"));
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.track_weight = 0;
+    o.layout_refine = refine;
+    GloveTracker tracker(pal, drawn_library(pal, o), o);
+    GloveResult r;
+    tracker.process(img, r);
+    ASSERT_TRUE(r.match.valid());
+    const cv::Point2d want = refine ? pts[0] : cv::Point2d(320, 240);
+    EXPECT_NEAR(r.blobs[0].centroid.x, want.x, 1.0);
+    EXPECT_NEAR(r.blobs[0].centroid.y, want.y, 1.0);
+    EXPECT_EQ(tracker.layout_refinements(), refine ? 1 : 0);
+    if (refine) {
+      EXPECT_EQ(tracker.library().entries[r.match.entry].pose, "layout1");
+      EXPECT_LT(r.match.distance, 0.05);  // the drawn layout itself: a near-exact fit
+    }
+  }
+}
+
+TEST(GloveTracker, AColourNoLibraryEntryShowsIsIgnored) {
+  // The library never shows orange (a patch on the back of the hand); a frame that shows it
+  // gets no orange blob unless library_colors_only is off.
+  const Palette pal = palette_from_sim_glove();
+  std::vector<bool> no_orange(8, true);
+  no_orange[6] = false;
+  const cv::Mat img = draw_glove(layout(2), std::vector<bool>(8, true));
+  for (const bool only : {true, false}) {
+    SCOPED_TRACE(std::string("library_colors_only ") + (only ? "true" : "false"));
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.library_colors_only = only;
+    GloveTracker tracker(pal, drawn_library(pal, o, no_orange), o);
+    GloveResult r;
+    tracker.process(img, r);
+    ASSERT_TRUE(r.match.valid());
+    EXPECT_EQ(tracker.library().entries[r.match.entry].pose, "layout2");
+    EXPECT_EQ(r.identifier.color_present[6] != 0, !only);
+    EXPECT_EQ(r.identifier.colors_present(), only ? 7 : 8);
   }
 }
 

@@ -85,6 +85,15 @@ struct GloveTrackerOptions {
   /// "glove" selection: keep only components ringed by the white region that rings the most
   /// distinct colours (apps/glove_mask.hpp).
   bool glove_mask = true;
+  /// "glove" selection: after the match, re-choose each colour's component near where the
+  /// matched entry's layout (placed on the image) puts it, and keep the new blobs when they
+  /// match better (refine_by_layout).
+  bool layout_refine = true;
+  double layout_sigma = 0.25;  ///< ... Gaussian radius of that prior, times the placed layout's rms radius
+  int layout_hypotheses = 6;   ///< ... entries tried: the best entry of each of this many best poses
+  double layout_margin = 0.05;  ///< ... the new blobs' score must be lower by more than this
+  /// "glove" selection: ignore colours no library entry shows (see library_color_).
+  bool library_colors_only = true;
   /// "glove" selection: colours are classified and labelled only inside the glove region's box
   /// (found at 1/4 resolution) grown by this many pixels; the whole frame when none is found.
   int roi_margin = 24;
@@ -126,6 +135,9 @@ class GloveTracker {
   /// The box the last frame's colours were classified in (select=glove: around the glove; the
   /// whole frame when no glove region was found) — for pictures and diagnostics.
   cv::Rect searched_box() const { return roi_; }
+  /// Re-matches refine_by_layout has run so far, and how many of them were kept (diagnostics).
+  int64_t layout_rematches() const { return layout_rematches_; }
+  int64_t layout_refinements() const { return layout_refinements_; }
   /// Observations (centroid, area) for the identifier from a blob list.
   static void observations(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs);
 
@@ -157,6 +169,13 @@ class GloveTracker {
   /// select=glove: the glove's box and scan mask, its components, the choice per colour.
   void detect_on_glove(const cv::Mat& bgr, std::vector<ColorBlob>& out);
   void select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out);
+  /// Re-chooses r.blobs by the placed layout of r.match's entry; re-matches and keeps the
+  /// result when its score is lower. Returns true when r changed.
+  bool refine_by_layout(GloveResult& r);
+  GloveResult trial_;                      ///< refine_by_layout's scratch
+  std::vector<cv::Point2d> predicted_;     ///< ... the entry's centroids placed on the image
+  std::vector<int> hypotheses_, order_;    ///< ... entries tried; the shortlist by re-rank score
+  int64_t layout_rematches_ = 0, layout_refinements_ = 0;
   /// The white region (glove mask label) with the most distinct colours beside it at 1/4
   /// resolution, 0 when none has min_colors.
   int find_glove_region();
@@ -165,6 +184,9 @@ class GloveTracker {
   cv::Mat roi_mask_storage_;  ///< frame-size buffer; the scan mask is its view over the glove box
   std::vector<ColorBlob> previous_;  ///< last frame's blob per colour
   std::vector<double> compact_reach_;  ///< per colour, see GloveTrackerOptions::compact_reach_quantile
+  /// Per colour: some library entry shows it. A colour no entry shows cannot tell poses apart,
+  /// so the "glove" selection neither looks for it nor counts it as glove evidence.
+  std::vector<uint8_t> library_color_;
   /// The box the "glove" selection classifies (aligned to the glove mask's factor).
   cv::Rect glove_roi(cv::Size frame);
   /// The background model's mask at its own (reduced) resolution, or null when there is none.
