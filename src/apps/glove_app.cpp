@@ -117,7 +117,7 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("glove: needs 8-bit colour frames");
   ++frames_;
   r.learning = false;
-  if (glove_mask_ && opt_.select != "largest") glove_mask_->compute(bgr);
+  if (glove_mask_ && opt_.select != GloveSelect::Largest) glove_mask_->compute(bgr);
   if (background_) {
     // Seed §4.2's first remedy: static glove-coloured clutter learned at start is masked out
     // (the model re-opens cells the glove moves over). While learning the mask is all open.
@@ -129,14 +129,14 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
         box_downsample(bgr, opt_.background_scale, background_small_);
         background_->model.update(background_small_);
       }
-      if (opt_.select != "glove" || bgr.cols % opt_.background_scale || bgr.rows % opt_.background_scale)
+      if (opt_.select != GloveSelect::Glove || bgr.cols % opt_.background_scale || bgr.rows % opt_.background_scale)
         cv::resize(background_->model.mask(), background_mask_, bgr.size(), 0, 0, cv::INTER_NEAREST);
     } else {
       background_->model.update(bgr);
     }
     r.learning = background_->model.learning();
   }
-  if (opt_.select == "glove") {
+  if (opt_.select == GloveSelect::Glove) {
     detect_on_glove(bgr, r.blobs);
   } else if (background_) {
     roi_ = cv::Rect(0, 0, bgr.cols, bgr.rows);
@@ -161,7 +161,7 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   }
   unseen_frames_ = 0;
   match_identifier(r.identifier, r);
-  if (opt_.layout_refine && opt_.select == "glove") refine_by_layout(r);
+  if (opt_.layout_refine && opt_.select == GloveSelect::Glove) refine_by_layout(r);
   if (opt_.hold_frames > 0) apply_hysteresis(r);
 }
 
@@ -225,13 +225,14 @@ GloveTracker make_glove_tracker(const Config& c) {
                            {"layout_sigma", &O::layout_sigma, 1e-3, kHuge, "times the hand's radius"},
                            {"layout_margin", &O::layout_margin, 0.0, kHuge, "score"}});
   for (const auto& [name, field] : {std::pair{"robust_placement", &O::robust_placement}, std::pair{"compact", &O::compact},
-                                    std::pair{"glove_mask", &O::glove_mask}, std::pair{"mask_bbox", &O::mask_bbox},
+                                    std::pair{"glove_mask", &O::glove_mask},
                                     std::pair{"library_colors_only", &O::library_colors_only},
                                     std::pair{"layout_refine", &O::layout_refine}})
     o.*field = c.get(name, o.*field);
-  o.select = c.get("select", o.select);
-  if (o.select != "glove" && o.select != "largest")
-    throw InputError("glove: select must be 'glove' or 'largest', got '" + o.select + "'");
+  const std::string select = c.get("select", std::string("glove"));
+  if (select != "glove" && select != "largest")
+    throw InputError("glove: select must be 'glove' or 'largest', got '" + select + "'");
+  o.select = select == "glove" ? GloveSelect::Glove : GloveSelect::Largest;
   return GloveTracker(std::move(palette), std::move(library), o);
 }
 

@@ -119,15 +119,12 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
     // A colour counts fully from a ring fraction of 1/4; no convincing glove: do not gate.
     glove_label = best_evidence_region(region_evidence_, regions, n, 0.25, opt_.min_colors, nullptr);
   }
-  const cv::Rect glove_box = glove_label > 0 ? glove_mask_->bbox(glove_label) : cv::Rect();
   for (size_t ci = 0; ci < components_.size(); ++ci) {
     if (ring_score_[ci] < 0) continue;
     if (glove_label > 0) {
       bool touches = false;
       for (const auto& [l, count] : ring_labels_[ci].hits) touches = touches || (l == glove_label && count > 0);
-      if (!touches && !(opt_.mask_bbox && glove_box.contains(cv::Point(cvRound(components_[ci].centroid.x),
-                                                                        cvRound(components_[ci].centroid.y)))))
-        continue;
+      if (!touches) continue;
     }
     const auto& comp = components_[ci];
     if (ring_score_[ci] > best[comp.color]) best[comp.color] = ring_score_[ci], out[comp.color] = comp;

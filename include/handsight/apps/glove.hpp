@@ -41,6 +41,11 @@ Palette load_glove_palette(const std::string& path);
 /// saturation/value floors well below the paint (shading, drift).
 Palette palette_from_sim_glove();
 
+/// Which component stands for a colour: Largest = the seed's rule ("largest"); Glove = the
+/// largest after weighting each component by how much white glove cloth rings it, so a patch on
+/// the glove beats a bigger patch of the same colour in the background ("glove").
+enum class GloveSelect { Glove, Largest };
+
 struct GloveTrackerOptions {
   /// Blob pixels below which a colour is missing. The seed's rule is 50 px of patch; a small
   /// patch's blob keeps only about half its rendered pixels (blurred rims mixed with the white
@@ -55,10 +60,8 @@ struct GloveTrackerOptions {
   /// The background model runs on the frame shrunk by this factor (its mask scaled back up).
   int background_scale = 4;
   bool robust_placement = true;
-  /// Which component stands for a colour: "largest" (the seed's rule) or "glove" (the
-  /// largest after weighting each component by how much white glove cloth rings it, so a
-  /// patch on the glove beats a bigger patch of the same colour in the background).
-  std::string select = "glove";
+  /// Which component stands for a colour (config key `select`).
+  GloveSelect select = GloveSelect::Glove;
   int rerank = 128;  ///< re-rank the k best (leave-one-out seed distance) by layout; >= library size = every entry; 0/1 = off
   double rerank_weight = 20.0;    ///< weight of the Procrustes residual (layout_residual) in the re-rank score
   double rerank_angle_weight = 1.0;  ///< weight of the angle distance in the re-rank score
@@ -100,7 +103,6 @@ struct GloveTrackerOptions {
   /// Colour LUT bits per channel (8 = exact, 16 MiB; 7 = 2 MiB; 6 = 256 KiB, cells classified
   /// by their centre colour) — segment/palette.hpp.
   int lut_bits = 8;
-  bool mask_bbox = false;            ///< glove mask: also keep components centred inside the glove region's bbox
   int mask_min_value = 110;          ///< glove mask: max(B,G,R) of white cloth
   double mask_max_saturation = 0.3;  ///< glove mask: (max - min) / max of white cloth
 };
