@@ -4,6 +4,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <filesystem>
@@ -455,9 +456,8 @@ struct Fit {
   cv::Point2d t;        // observed = R s x + t
   double rms = 0;
 };
-Fit fit_similarity(const std::vector<cv::Point2d>& src, const std::vector<cv::Point2d>& dst) {
+Fit fit_similarity(const cv::Point2d* src, const cv::Point2d* dst, size_t n) {
   Fit f;
-  const size_t n = src.size();
   cv::Point2d ms{0, 0}, md{0, 0};
   for (size_t i = 0; i < n; ++i) ms += src[i], md += dst[i];
   ms *= 1.0 / n;
@@ -532,42 +532,42 @@ double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q) {
 
 HandPlacement place_hand(const PoseLibraryEntry& e, const PoseIdentifier& q, bool robust) {
   HandPlacement h;
-  std::vector<cv::Point2d> src, dst;
-  const int n = std::min<int>(q.num_colors, static_cast<int>(e.centroids.size()));
+  // Fixed-size scratch (at most kMaxGloveColors colours): called several times per frame.
+  std::array<cv::Point2d, kMaxGloveColors> src, dst, s2, d2;
+  const int n = std::min({q.num_colors, static_cast<int>(e.centroids.size()), kMaxGloveColors});
+  size_t m = 0;
   for (int c = 0; c < n; ++c)
-    if (q.color_present[c] && e.color_present[c]) src.push_back(e.centroids[c]), dst.push_back(q.centroids[c]);
-  if (src.empty()) return h;
-  Fit f = fit_similarity(src, dst);
-  if (robust && src.size() >= 4) {
+    if (q.color_present[c] && e.color_present[c]) src[m] = e.centroids[c], dst[m] = q.centroids[c], ++m;
+  if (m == 0) return h;
+  Fit f = fit_similarity(src.data(), dst.data(), m);
+  if (robust && m >= 4) {
     // One outlier-rejection round (a centroid dragged by glove-coloured clutter or a partly
     // hidden patch): refit without each colour in turn; drop the colour whose removal
     // shrinks the residual the most, when the rest then fit at least 3x better and the
     // dropped centroid is > 4 px from where the refit puts it.
-    size_t best_k = src.size();
+    size_t best_k = m;
     Fit best_fit;
     double best_rms = f.rms;
-    std::vector<cv::Point2d> s2, d2;
-    for (size_t k = 0; k < src.size(); ++k) {
-      s2.clear();
-      d2.clear();
-      for (size_t i = 0; i < src.size(); ++i)
-        if (i != k) s2.push_back(src[i]), d2.push_back(dst[i]);
-      const Fit g = fit_similarity(s2, d2);
+    for (size_t k = 0; k < m; ++k) {
+      size_t j = 0;
+      for (size_t i = 0; i < m; ++i)
+        if (i != k) s2[j] = src[i], d2[j] = dst[i], ++j;
+      const Fit g = fit_similarity(s2.data(), d2.data(), j);
       if (g.rms < best_rms) best_rms = g.rms, best_k = k, best_fit = g;
     }
-    if (best_k < src.size() && best_rms * 3.0 < f.rms) {
+    if (best_k < m && best_rms * 3.0 < f.rms) {
       const cv::Point2d& z = src[best_k];
       const cv::Point2d p(best_fit.a * z.x - best_fit.b * z.y + best_fit.t.x,
                           best_fit.b * z.x + best_fit.a * z.y + best_fit.t.y);
       if (cv::norm(p - dst[best_k]) > 4.0) {
-        src.erase(src.begin() + best_k);
-        dst.erase(dst.begin() + best_k);
+        for (size_t i = best_k + 1; i < m; ++i) src[i - 1] = src[i], dst[i - 1] = dst[i];
+        --m;
         f = best_fit;
       }
     }
   }
   h.valid = true;
-  h.colors_used = static_cast<int>(src.size());
+  h.colors_used = static_cast<int>(m);
   h.center = {f.a * e.center.x - f.b * e.center.y + f.t.x, f.b * e.center.x + f.a * e.center.y + f.t.y};
   h.scale = std::hypot(f.a, f.b) * e.scale;
   h.angle_deg = std::atan2(f.b, f.a) * 180.0 / M_PI;
