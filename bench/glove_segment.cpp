@@ -7,6 +7,8 @@
 // clutter, off-palette objects, sensor noise sigma 3) - the same frames for every variant.
 #include <benchmark/benchmark.h>
 
+#include "harness/rendered_frames.hpp"
+
 #include <algorithm>
 
 #include "glove_appendix_a.hpp"
@@ -22,6 +24,8 @@ using namespace handsight;
 using namespace handsight::reference;
 
 namespace {
+
+const OpenCvOneThread one_thread;  // every benchmark here is one-thread, OpenCV calls too
 
 const std::vector<cv::Mat>& frames() {
   static const std::vector<cv::Mat> f = [] {
@@ -48,13 +52,7 @@ const ColorLut& lut(int bits) {
 
 // sim:glove frames (mural background, clutter, drift) with config/glove/sim_palette.yaml.
 const std::vector<cv::Mat>& sim_frames() {
-  static const std::vector<cv::Mat> f = [] {
-    std::vector<cv::Mat> v;
-    auto src = open_source("sim:glove?frames=8&seed=3");
-    Frame fr;
-    while (src->read(fr)) v.push_back(fr.color.clone());
-    return v;
-  }();
+  static const std::vector<cv::Mat> f = render_color_frames("sim:glove?frames=8&seed=3");
   return f;
 }
 const Palette& sim_palette() {

@@ -6,6 +6,8 @@
 // and select=largest, the seed's rule); the matcher alone on the frames' identifiers.
 #include <benchmark/benchmark.h>
 
+#include "harness/rendered_frames.hpp"
+
 #include <algorithm>
 
 #include "handsight/apps/glove.hpp"
@@ -17,14 +19,10 @@ using namespace handsight;
 
 namespace {
 
+const OpenCvOneThread one_thread;  // every benchmark here is one-thread, OpenCV calls too
+
 const std::vector<cv::Mat>& frames() {
-  static const std::vector<cv::Mat> f = [] {
-    std::vector<cv::Mat> v;
-    auto src = open_source("sim:glove?frames=64&seed=5");
-    Frame fr;
-    while (src->read(fr)) v.push_back(fr.color.clone());
-    return v;
-  }();
+  static const std::vector<cv::Mat> f = render_color_frames("sim:glove?frames=64&seed=5");
   return f;
 }
 

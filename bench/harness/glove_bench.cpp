@@ -13,27 +13,19 @@
 #include "handsight/core/source.hpp"
 #include "handsight/core/stats.hpp"
 #include "opencv_glove_chain.hpp"
+#include "rendered_frames.hpp"
 
 namespace handsight {
 
 nlohmann::json bench_glove(const RunOptions& opt) {
+  // One thread, as the issue asks: OpenCV's own parallel_for would otherwise run the OpenCV
+  // chain and parts of ours on both cores.
+  const OpenCvOneThread one_thread;
   const int n_frames = opt.frames > 0 ? static_cast<int>(opt.frames) : 200;
   const std::string source =
       opt.source.empty() ? "sim:glove?frames=" + std::to_string(n_frames) + "&seed=" + std::to_string(opt.seed) : opt.source;
   // 1. Render first, so rendering never lands inside a timing.
-  std::vector<cv::Mat> frames;
-  {
-    auto src = open_source(source);
-    Progress p("render", n_frames, opt.progress);
-    Frame f;
-    while (static_cast<int>(frames.size()) < n_frames && src->read(f)) {
-      if (f.color.empty()) throw InputError("bench glove: '" + source + "' gives no colour frames");
-      frames.push_back(f.color.clone());
-      p.tick();
-    }
-    p.finish();
-  }
-  if (frames.empty()) throw InputError("bench glove: '" + source + "' gave no frames");
+  const std::vector<cv::Mat> frames = render_color_frames(source, n_frames, opt.progress);
   const cv::Size size = frames[0].size();
 
   Config config;

@@ -48,7 +48,6 @@ void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) {
   r.runner_up = {};
   r.placement = {};
   if (id.colors_present() < 2) return;
-  r.match = index_.match(id, &r.runner_up);
   // The shortlist: the seed's distance (appendix B), each colour allowed to be left out once
   // (its pairs ignored on both sides, + outlier_penalty) when more than min_colors are seen.
   // rerank >= the library size re-ranks every entry: on imperfect blobs the right entry's
@@ -56,7 +55,13 @@ void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) {
   const int k_best = static_cast<int>(std::clamp<int64_t>(opt_.rerank, 1, std::max<int64_t>(1, index_.size())));
   const bool leave_one_out = opt_.outlier_penalty >= 0 && id.colors_present() > opt_.min_colors;
   index_.match_k_leave_one_out(id, k_best, leave_one_out ? opt_.outlier_penalty : -1.0, top_);
-  if (leave_one_out && !top_.empty()) r.match = top_.front();
+  if (opt_.rerank <= 1) {
+    // No re-rank: the runner-up (best entry of another pose) comes from the plain scan.
+    r.match = index_.match(id, &r.runner_up);
+    if (leave_one_out && !top_.empty()) r.match = top_.front();
+  } else if (!top_.empty()) {
+    r.match = top_.front();
+  }
   if (opt_.rerank > 1 && r.match.valid()) {
     // Angles alone ignore distances: re-rank the shortlist by the whole centroid layout —
     // score = angle distance + w * Procrustes residual (best with at most one colour left

@@ -294,6 +294,24 @@ __attribute__((target("avx2"))) void accumulate_avx2(const float* a, float q, fl
     _mm256_store_ps(c + e, _mm256_add_ps(_mm256_load_ps(c + e), _mm256_max_ps(_mm256_mul_ps(d, d), zero)));
   }
 }
+
+/// The seed's distance per entry of one block from the summed squared differences s = c[i]
+/// over the common pairs: S_L = S_Q = s on them; each side adds pi^2 per pair only it has.
+[[gnu::always_inline]] inline void finish_block(const uint64_t* masks, const float* counts, uint64_t qmask,
+                                                uint64_t ignore, float nq, float* c, size_t n) {
+  const float pi2 = static_cast<float>(kPi2);
+  for (size_t i = 0; i < n; ++i) {
+    const float k = static_cast<float>(std::popcount(masks[i] & qmask));
+    const float ne = ignore ? static_cast<float>(std::popcount(masks[i] & ~ignore)) : counts[i], s = c[i];
+    c[i] = (ne > 0 ? (s + (ne - k) * pi2) / ne : pi2) + (nq > 0 ? (s + (nq - k) * pi2) / nq : pi2);
+  }
+}
+/// The same with the POPCNT instruction (every AVX2 CPU has it; the generic build calls libgcc).
+__attribute__((target("popcnt"))) void finish_block_popcnt(const uint64_t* masks, const float* counts,
+                                                           uint64_t qmask, uint64_t ignore, float nq, float* c,
+                                                           size_t n) {
+  finish_block(masks, counts, qmask, ignore, nq, c, n);
+}
 }  // namespace
 
 void PoseIndex::build(const PoseLibrary& lib) {
@@ -345,7 +363,6 @@ const float* PoseIndex::distances(const PoseIdentifier& q, uint64_t ignore) cons
   float* c_all = align32(dist_);
   const uint64_t qmask = q.pair_mask & ~ignore;
   const float nq = static_cast<float>(std::popcount(qmask));
-  const float pi2 = static_cast<float>(kPi2);
   for (size_t b = 0; b < n_; b += kBlock) {
     const size_t len = std::min(kBlock, stride_ - b);
     float* c = c_all + b;
@@ -359,13 +376,11 @@ const float* PoseIndex::distances(const PoseIdentifier& q, uint64_t ignore) cons
       else
         accumulate_sse(a, qa, c, len);
     }
-    // S_L = S_Q = C on the common pairs; each side adds pi^2 per pair only it has.
     const size_t end = std::min(n_, b + kBlock);
-    for (size_t i = b; i < end; ++i) {
-      const float k = static_cast<float>(std::popcount(masks_[i] & qmask));
-      const float ne = ignore ? static_cast<float>(std::popcount(masks_[i] & ~ignore)) : counts_[i], s = c[i - b];
-      c[i - b] = (ne > 0 ? (s + (ne - k) * pi2) / ne : pi2) + (nq > 0 ? (s + (nq - k) * pi2) / nq : pi2);
-    }
+    if (avx2_)
+      finish_block_popcnt(masks_.data() + b, counts_.data() + b, qmask, ignore, nq, c, end - b);
+    else
+      finish_block(masks_.data() + b, counts_.data() + b, qmask, ignore, nq, c, end - b);
   }
   return c_all;
 }
