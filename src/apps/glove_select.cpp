@@ -200,6 +200,7 @@ bool GloveTracker::refine_by_layout(GloveResult& r) {
     }
   }
   bool improved = false;
+  bool shortlist_is_trials = false;  // top_ / rerank_scores_ last filled for a rejected trial
   for (const int entry : hypotheses_) {
     const PoseLibraryEntry& e = library_.entries[entry];
     const HandPlacement place = entry == r.match.entry && r.placement.valid
@@ -238,13 +239,18 @@ bool GloveTracker::refine_by_layout(GloveResult& r) {
     if (trial_.identifier.colors_present() < opt_.min_colors) continue;
     match_identifier(trial_.identifier, trial_);
     ++layout_rematches_;
+    shortlist_is_trials = true;
     if (!trial_.match.valid() || !(trial_.match.distance + opt_.layout_margin < r.match.distance)) continue;
+    shortlist_is_trials = false;
     std::swap(r.blobs, trial_.blobs);
     std::swap(r.identifier, trial_.identifier);
     r.match = trial_.match, r.runner_up = trial_.runner_up, r.placement = trial_.placement;
     improved = true;
   }
   if (improved) previous_ = r.blobs, ++layout_refinements_;
+  // The hysteresis reads the shortlist of the reported identifier: refill it when a rejected
+  // trial was the last one matched.
+  if (shortlist_is_trials && opt_.hold_frames > 0) match_identifier(r.identifier, r);
   return improved;
 }
 
