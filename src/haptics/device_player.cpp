@@ -294,11 +294,10 @@ struct DevicePlayer::Impl {
   // After the callback ended the stream (queue ran dry) or before the first effect.
   void restart() {
     PaError err = paNoError;
-    {
-      QuietStderr quiet;
-      if (Pa_IsStreamStopped(stream) == 0) err = Pa_StopStream(stream);
-      if (err == paNoError) err = Pa_StartStream(stream);
-    }
+    // Not quietened: this runs on every effect after an idle spell, and stderr is shared with
+    // the app's other threads (starting an open stream prints nothing).
+    if (Pa_IsStreamStopped(stream) == 0) err = Pa_StopStream(stream);
+    if (err == paNoError) err = Pa_StartStream(stream);
     if (err != paNoError) {
       queue.reset(queue.capacity());  // back to idle so that the next play() tries again
       throw SinkError(who() + ": cannot start the output stream (" + pa_error_text(err) + ")");
