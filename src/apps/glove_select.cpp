@@ -207,16 +207,14 @@ bool GloveTracker::refine_by_layout(GloveResult& r) {
                                     ? r.placement
                                     : place_hand(e, r.identifier, opt_.robust_placement);
     if (!place.valid) continue;
-    const double k = place.scale / (e.scale > 0 ? e.scale : 1.0), th = place.angle_deg * M_PI / 180;
-    const double a = k * std::cos(th), b = k * std::sin(th);
     predicted_.assign(n, {});
     double spread = 0;
     int placed = 0;
     for (int c = 0; c < n && c < static_cast<int>(e.centroids.size()); ++c) {
       if (!e.color_present[c]) continue;
-      const cv::Point2d d = e.centroids[c] - e.center;
-      predicted_[c] = place.center + cv::Point2d(a * d.x - b * d.y, b * d.x + a * d.y);
-      spread += (d.x * d.x + d.y * d.y) * k * k, ++placed;
+      predicted_[c] = place.map(e.centroids[c]);
+      const cv::Point2d d = predicted_[c] - place.center;
+      spread += d.dot(d), ++placed;
     }
     if (placed < 3) continue;
     const double sigma = std::max(4.0, opt_.layout_sigma * std::sqrt(spread / placed));

@@ -583,7 +583,8 @@ HandPlacement place_hand(const PoseLibraryEntry& e, const PoseIdentifier& q, boo
   }
   h.valid = true;
   h.colors_used = static_cast<int>(m);
-  h.center = {f.a * e.center.x - f.b * e.center.y + f.t.x, f.b * e.center.x + f.a * e.center.y + f.t.y};
+  h.a = f.a, h.b = f.b, h.t = f.t;
+  h.center = h.map(e.center);
   h.scale = std::hypot(f.a, f.b) * e.scale;
   h.angle_deg = std::atan2(f.b, f.a) * 180.0 / M_PI;
   h.rms_px = f.rms;

@@ -123,6 +123,11 @@ struct HandPlacement {
   double angle_deg = 0;   ///< in-plane rotation of the hand relative to the entry, degrees
   int colors_used = 0;
   double rms_px = 0;      ///< residual of the centroid fit
+  /// The fit itself, entry capture image -> this image: [a -b; b a] p + t.
+  double a = 1, b = 0;
+  cv::Point2d t{0, 0};
+  /// Where a point of the entry's capture image (e.g. one of its centroids) lies in this image.
+  cv::Point2d map(const cv::Point2d& p) const { return {a * p.x - b * p.y + t.x, b * p.x + a * p.y + t.y}; }
 };
 
 /// How well the entry's centroid layout maps onto the observed one by a similarity transform
