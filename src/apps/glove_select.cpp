@@ -30,6 +30,25 @@ int best_evidence_region(const std::vector<double>& evidence, int regions, int n
 
 }  // namespace
 
+PatchCluster median_cluster(const std::vector<cv::Point2d>& points, std::vector<double>& scratch) {
+  auto upper_median = [&scratch] {
+    std::nth_element(scratch.begin(), scratch.begin() + scratch.size() / 2, scratch.end());
+    return scratch[scratch.size() / 2];
+  };
+  PatchCluster out;
+  if (points.empty()) return out;
+  scratch.clear();
+  for (const auto& p : points) scratch.push_back(p.x);
+  out.centre.x = upper_median();
+  scratch.clear();
+  for (const auto& p : points) scratch.push_back(p.y);
+  out.centre.y = upper_median();
+  scratch.clear();
+  for (const auto& p : points) scratch.push_back(cv::norm(p - out.centre));
+  out.spread = upper_median();
+  return out;
+}
+
 cv::Rect GloveTracker::glove_roi(cv::Size frame) {
   const cv::Rect full(0, 0, frame.width, frame.height);
   const int glove = glove_mask_ ? find_glove_region() : 0;
@@ -141,20 +160,11 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   // 1/3/11, 1000 frames: top-1 0.936/0.923/0.837 this way; 0.912/0.873/0.791 re-choosing among
   // the gated components only; 0.943/0.868/0.754 without this step; requiring a white ring
   // fraction >= 0.1 of the components the gate dropped: 0.936/0.906/0.814).
-  std::vector<double>&xs = xs_, &ys = ys_;
-  xs.clear(), ys.clear();
+  cluster_points_.clear();
   for (const auto& b : out)
-    if (b.area > 0) xs.push_back(b.centroid.x), ys.push_back(b.centroid.y);
-  if (xs.size() < 3) return;
-  std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
-  std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
-  const cv::Point2d centre(xs[xs.size() / 2], ys[ys.size() / 2]);
-  std::vector<double>& dist = dist_;
-  dist.clear();
-  for (const auto& b : out)
-    if (b.area > 0) dist.push_back(cv::norm(b.centroid - centre));
-  std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());
-  const double spread = dist[dist.size() / 2];
+    if (b.area > 0) cluster_points_.push_back(b.centroid);
+  if (cluster_points_.size() < 3) return;
+  const auto [centre, spread] = median_cluster(cluster_points_, cluster_scratch_);
   // Temporal prior: the hand moves a few pixels a frame, so a component near last frame's blob
   // of its colour gets its score multiplied by up to 1 + track_weight (Gaussian in the distance,
   // track_radius px) — a choice that was right stays right when clutter of the colour comes
@@ -255,20 +265,14 @@ bool GloveTracker::refine_by_layout(GloveResult& r) {
 std::vector<double> compact_reach_for(const PoseLibrary& library, double quantile) {
   const size_t n = library.color_names.size();
   std::vector<std::vector<double>> ratios(n);
-  std::vector<double> xs, ys, ds;
-  auto median_of = [](std::vector<double>& v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
+  std::vector<cv::Point2d> points;
+  std::vector<double> scratch;
   for (const auto& e : library.entries) {
-    xs.clear(), ys.clear(), ds.clear();
+    points.clear();
     for (size_t c = 0; c < n && c < e.centroids.size(); ++c)
-      if (e.color_present[c]) xs.push_back(e.centroids[c].x), ys.push_back(e.centroids[c].y);
-    if (xs.size() < 3) continue;
-    const cv::Point2d centre(median_of(xs), median_of(ys));
-    for (size_t c = 0; c < n && c < e.centroids.size(); ++c)
-      if (e.color_present[c]) ds.push_back(cv::norm(e.centroids[c] - centre));
-    const double spread = median_of(ds);
+      if (e.color_present[c]) points.push_back(e.centroids[c]);
+    if (points.size() < 3) continue;
+    const auto [centre, spread] = median_cluster(points, scratch);
     if (spread <= 1e-9) continue;
     for (size_t c = 0; c < n && c < e.centroids.size(); ++c)
       if (e.color_present[c]) ratios[c].push_back(cv::norm(e.centroids[c] - centre) / spread);

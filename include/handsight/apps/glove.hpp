@@ -160,7 +160,8 @@ class GloveTracker {
   cv::Mat background_small_, background_mask_;
   int held_entry_ = -1, challenger_run_ = 0, unseen_frames_ = 0;
   std::string challenger_pose_;
-  std::vector<double> ring_score_, best_score_, xs_, ys_, dist_;  ///< per-frame scratch of the selection
+  std::vector<double> ring_score_, best_score_, cluster_scratch_;  ///< per-frame scratch of the selection
+  std::vector<cv::Point2d> cluster_points_;
   struct RingLabels {
     std::array<std::pair<int, int>, 4> hits{};  ///< (white region label, ring samples), 0 = unused
     int samples = 0;
@@ -196,6 +197,16 @@ class GloveTracker {
   std::unique_ptr<Background> background_;
   int64_t frames_ = 0;
 };
+
+/// A patch cluster's centre (per-axis upper median of the points) and spread (upper median of
+/// their distances to it): one definition for the compactness re-choice and for the library
+/// statistic its radius comes from (compact_reach_for). `scratch` is reused (no allocation once
+/// warm); an empty list gives {0, 0}, 0.
+struct PatchCluster {
+  cv::Point2d centre{0, 0};
+  double spread = 0;
+};
+PatchCluster median_cluster(const std::vector<cv::Point2d>& points, std::vector<double>& scratch);
 
 /// Per colour: the `quantile` over the library's entries of the colour's centroid distance to
 /// the entry's median centroid (per-axis median of its colours), divided by the entry's median
