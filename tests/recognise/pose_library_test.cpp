@@ -43,6 +43,16 @@ fs::path temp_dir() {
   fs::create_directories(d);
   return d;
 }
+/// Loading `path` must throw an InputError whose message names the file and contains `fragment`.
+void expect_load_error(const std::string& path, const std::string& fragment) {
+  try {
+    PoseLibrary::load(path);
+    ADD_FAILURE() << path << " loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
 }  // namespace
 
 TEST(PoseMatcher, IdenticalIsZero) {
@@ -252,29 +262,20 @@ TEST(PoseLibraryFile, BadFilesAreInputErrors) {
     std::ofstream(dir / name) << text;
     return (dir / name).string();
   };
-  auto expect_error = [](const std::string& path, const std::string& fragment) {
-    try {
-      PoseLibrary::load(path);
-      ADD_FAILURE() << path << " loaded";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-    }
-  };
-  expect_error((dir / "missing.yaml").string(), "does not exist");
-  expect_error(write("garbage.yaml", "%YAML:1.0\n---\n: : [ {\n"), "pose library");
-  expect_error(write("notlib.yaml", "%YAML:1.0\n---\nfoo: 1\n"), "not a glove pose library");
+  expect_load_error((dir / "missing.yaml").string(), "does not exist");
+  expect_load_error(write("garbage.yaml", "%YAML:1.0\n---\n: : [ {\n"), "pose library");
+  expect_load_error(write("notlib.yaml", "%YAML:1.0\n---\nfoo: 1\n"), "not a glove pose library");
   const std::string head = "%YAML:1.0\n---\nformat: handsight-glove-library\nversion: 1\ncolors: [a, b, c]\n";
-  expect_error(write("count.yaml", head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2],"
+  expect_load_error(write("count.yaml", head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2],"
                                           " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
                "'angles' has 2 values");
-  expect_error(write("range.yaml", head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 9],"
+  expect_load_error(write("range.yaml", head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 9],"
                                           " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
                "outside");
-  expect_error(write("rot.yaml", head + "entries:\n  - { pose: x, rotation: [0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
+  expect_load_error(write("rot.yaml", head + "entries:\n  - { pose: x, rotation: [0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
                                         " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
                "'rotation' needs 3");
-  expect_error(write("json.json", "{ \"format\": \"handsight-glove-library\", \"colors\": [\"a\",\"b\"], \"entries\": [ {\"pose\": 3} ] }"),
+  expect_load_error(write("json.json", "{ \"format\": \"handsight-glove-library\", \"colors\": [\"a\",\"b\"], \"entries\": [ {\"pose\": 3} ] }"),
                "'pose'");
   fs::remove_all(dir);
 }
@@ -441,14 +442,7 @@ TEST(PoseLibraryFile, AreasRoundTripAndOlderFilesLoadWithout) {
   for (const auto& [name, areas, fragment] :
        std::vector<std::tuple<std::string, std::string, std::string>>{{"n.yaml", "[1, 2]", "one pixel count per colour"},
                                                                     {"neg.yaml", "[1, -2, 3]", ">= 0"}}) {
-    const std::string p = write(name, head + entry + ", areas: " + areas + " }\n");
-    try {
-      PoseLibrary::load(p);
-      ADD_FAILURE() << p << " loaded";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
-    }
+    expect_load_error(write(name, head + entry + ", areas: " + areas + " }\n"), fragment);
   }
   PoseLibraryEntry bad = lib.entries[0];
   bad.areas.resize(2);
