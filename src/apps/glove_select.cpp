@@ -28,6 +28,19 @@ int best_evidence_region(const std::vector<double>& evidence, int regions, int n
   return best_sum >= min_colors ? best : 0;
 }
 
+/// Per colour, the component with the highest score(i) replaces out[colour]; score < 0 skips
+/// the component. `best` is scratch (one entry per colour).
+template <class Score>
+void choose_per_color(const std::vector<ColorBlob>& components, Score score, std::vector<double>& best,
+                      std::vector<ColorBlob>& out) {
+  best.assign(out.size(), -1.0);
+  for (size_t i = 0; i < components.size(); ++i) {
+    const double s = score(i);
+    const size_t c = static_cast<size_t>(components[i].color);
+    if (s >= 0 && c < out.size() && s > best[c]) best[c] = s, out[c] = components[i];
+  }
+}
+
 }  // namespace
 
 PatchCluster median_cluster(const std::vector<cv::Point2d>& points, std::vector<double>& scratch) {
@@ -87,8 +100,6 @@ void GloveTracker::detect_on_glove(const cv::Mat& bgr, std::vector<ColorBlob>& o
 void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<ColorBlob>& out) {
   const int n = static_cast<int>(palette_.colors.size());
   out.assign(n, ColorBlob{});
-  std::vector<double>& best = best_score_;
-  best.assign(n, -1.0);
   ring_score_.assign(components_.size(), -1.0);
 
   ring_labels_.assign(components_.size(), RingLabels{});
@@ -138,16 +149,17 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
     // A colour counts fully from a ring fraction of 1/4; no convincing glove: do not gate.
     glove_label = best_evidence_region(region_evidence_, regions, n, 0.25, opt_.min_colors, nullptr);
   }
-  for (size_t ci = 0; ci < components_.size(); ++ci) {
-    if (ring_score_[ci] < 0) continue;
-    if (glove_label > 0) {
-      bool touches = false;
-      for (const auto& [l, count] : ring_labels_[ci].hits) touches = touches || (l == glove_label && count > 0);
-      if (!touches) continue;
-    }
-    const auto& comp = components_[ci];
-    if (ring_score_[ci] > best[comp.color]) best[comp.color] = ring_score_[ci], out[comp.color] = comp;
-  }
+  choose_per_color(
+      components_,
+      [&](size_t ci) {
+        if (glove_label > 0) {
+          bool touches = false;
+          for (const auto& [l, count] : ring_labels_[ci].hits) touches = touches || (l == glove_label && count > 0);
+          if (!touches) return -1.0;
+        }
+        return ring_score_[ci];
+      },
+      best_score_, out);
   if (!opt_.compact) return;
   // The patches of one glove lie within a hand's reach of each other: re-choose each colour
   // with its score damped by the distance to the median of the first choices (Gaussian radius:
@@ -171,18 +183,20 @@ void GloveTracker::select_glove_components(const cv::Mat& bgr, std::vector<Color
   // near (1000 frames, seeds 3/7/11/1 top-1: 0.949/0.883/0.844/0.952 without, 0.949/0.899/
   // 0.851/0.957 with 2 and 15 px; 4 and 10 px: 0.949/0.897/0.855/0.957).
   const double tw = opt_.track_weight, tr = opt_.track_radius;
-  std::fill(best.begin(), best.end(), -1.0);
-  for (size_t i = 0; i < components_.size(); ++i) {
-    const auto& comp = components_[i];
-    if (ring_score_[i] < 0) continue;
-    const double d = cv::norm(comp.centroid - centre) / std::max(40.0, compact_reach_[comp.color] * spread);
-    double score = ring_score_[i] * std::exp(-d * d);
-    if (tw > 0 && static_cast<size_t>(comp.color) < previous_.size() && previous_[comp.color].area > 0) {
-      const double dp = cv::norm(comp.centroid - previous_[comp.color].centroid) / tr;
-      score *= 1.0 + tw * std::exp(-dp * dp);
-    }
-    if (score > best[comp.color]) best[comp.color] = score, out[comp.color] = comp;
-  }
+  choose_per_color(
+      components_,
+      [&](size_t i) {
+        const auto& comp = components_[i];
+        if (ring_score_[i] < 0) return -1.0;
+        const double d = cv::norm(comp.centroid - centre) / std::max(40.0, compact_reach_[comp.color] * spread);
+        double score = ring_score_[i] * std::exp(-d * d);
+        if (tw > 0 && static_cast<size_t>(comp.color) < previous_.size() && previous_[comp.color].area > 0) {
+          const double dp = cv::norm(comp.centroid - previous_[comp.color].centroid) / tr;
+          score *= 1.0 + tw * std::exp(-dp * dp);
+        }
+        return score;
+      },
+      best_score_, out);
 }
 
 
@@ -228,16 +242,16 @@ bool GloveTracker::refine_by_layout(GloveResult& r) {
     }
     if (placed < 3) continue;
     const double sigma = std::max(4.0, opt_.layout_sigma * std::sqrt(spread / placed));
-    std::vector<double>& best = best_score_;
-    best.assign(n, -1.0);
     trial_.blobs = r.blobs;
-    for (size_t i = 0; i < components_.size(); ++i) {
-      const auto& comp = components_[i];
-      if (ring_score_[i] < 0 || !e.color_present[comp.color]) continue;
-      const double d = cv::norm(comp.centroid - predicted_[comp.color]) / sigma;
-      const double score = ring_score_[i] * std::exp(-d * d);
-      if (score > best[comp.color]) best[comp.color] = score, trial_.blobs[comp.color] = comp;
-    }
+    choose_per_color(
+        components_,
+        [&](size_t i) {
+          const auto& comp = components_[i];
+          if (ring_score_[i] < 0 || !e.color_present[comp.color]) return -1.0;
+          const double d = cv::norm(comp.centroid - predicted_[comp.color]) / sigma;
+          return ring_score_[i] * std::exp(-d * d);
+        },
+        best_score_, trial_.blobs);
     bool changed = false;
     for (int c = 0; c < n; ++c)
       changed = changed || trial_.blobs[c].area != r.blobs[c].area || trial_.blobs[c].centroid != r.blobs[c].centroid;
