@@ -26,10 +26,10 @@ pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 
 # One module per folder: src/<module>/*.cpp all go into libhandsight.
-set(HANDSIGHT_MODULES core io sim segment blobs geometry track recognise ik haptics apps)
+set(HANDSIGHT_MODULES core io sim segment blobs geometry recognise output apps)
 set(HANDSIGHT_SOURCES)
 foreach(m ${HANDSIGHT_MODULES})
-  file(GLOB _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${m}/*.cpp)
+  file(GLOB_RECURSE _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${m}/*.cpp)
   list(APPEND HANDSIGHT_SOURCES ${_s})
 endforeach()
 add_library(handsight STATIC ${HANDSIGHT_SOURCES})
@@ -50,15 +50,16 @@ add_library(handsight_reference STATIC ${REFERENCE_SOURCES} ${CMAKE_SOURCE_DIR}/
 target_include_directories(handsight_reference PUBLIC ${CMAKE_SOURCE_DIR}/reference)
 target_link_libraries(handsight_reference PUBLIC handsight)
 
-# Side-by-side harnesses behind `handsight bench` (they run the reference code too).
-file(GLOB HARNESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/harness/*.cpp)
-add_library(handsight_harness STATIC ${HARNESS_SOURCES} ${CMAKE_SOURCE_DIR}/bench/harness/harness.cpp)
-target_link_libraries(handsight_harness PUBLIC handsight handsight_reference)
+# Evaluations, side-by-side benches and simulator tooling behind `handsight eval|bench` and
+# the glove library commands: a library of its own, the one place that may link reference/.
+file(GLOB_RECURSE EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/eval/*.cpp)
+add_library(handsight_eval STATIC ${EVAL_SOURCES})
+target_link_libraries(handsight_eval PUBLIC handsight handsight_reference)
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(handsight_cli ${CLI_SOURCES})
 set_target_properties(handsight_cli PROPERTIES OUTPUT_NAME handsight)
-target_link_libraries(handsight_cli PRIVATE handsight handsight_harness)
+target_link_libraries(handsight_cli PRIVATE handsight handsight_eval)
 
 # Tests: one GoogleTest binary per module folder in tests/ (tests/<module>/*.cpp).
 enable_testing()
@@ -72,7 +73,7 @@ foreach(d ${TEST_DIRS})
     file(GLOB _t CONFIGURE_DEPENDS ${d}/*.cpp)
     if(_t)
       add_executable(test_${m} ${_t})
-      target_link_libraries(test_${m} PRIVATE handsight handsight_reference handsight_test_support
+      target_link_libraries(test_${m} PRIVATE handsight handsight_eval handsight_reference handsight_test_support
         GTest::gtest GTest::gtest_main GTest::gmock)
       target_compile_definitions(test_${m} PRIVATE "HANDSIGHT_CLI=handsight_test_cli_path()")
       target_compile_options(test_${m} PRIVATE -include ${CMAKE_SOURCE_DIR}/tests/support/cli_path.hpp)
@@ -87,5 +88,5 @@ file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 foreach(b ${BENCH_SOURCES})
   get_filename_component(n ${b} NAME_WE)
   add_executable(bench_${n} ${b})
-  target_link_libraries(bench_${n} PRIVATE handsight handsight_reference benchmark::benchmark)
+  target_link_libraries(bench_${n} PRIVATE handsight handsight_eval handsight_reference benchmark::benchmark)
 endforeach()

@@ -7,7 +7,7 @@
 // clutter, off-palette objects, sensor noise sigma 3) - the same frames for every variant.
 #include <benchmark/benchmark.h>
 
-#include "harness/rendered_frames.hpp"
+#include "handsight/eval/rendered_frames.hpp"
 
 #include <algorithm>
 

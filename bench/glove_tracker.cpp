@@ -6,12 +6,12 @@
 // and select=largest, the seed's rule); the matcher alone on the frames' identifiers.
 #include <benchmark/benchmark.h>
 
-#include "harness/rendered_frames.hpp"
+#include "handsight/eval/rendered_frames.hpp"
 
 #include <algorithm>
 
-#include "handsight/apps/glove.hpp"
-#include "handsight/apps/glove_mask.hpp"
+#include "handsight/apps/glove/glove.hpp"
+#include "handsight/segment/glove_mask.hpp"
 #include "handsight/core/config.hpp"
 #include "handsight/core/source.hpp"
 

@@ -11,6 +11,7 @@
 #include "handsight/core/fs.hpp"
 #include "handsight/geometry/board_views.hpp"
 #include "handsight/geometry/calibration.hpp"
+#include "handsight/io/sources.hpp"
 
 namespace fs = std::filesystem;
 

@@ -3,7 +3,8 @@
 #include <filesystem>
 
 #include "cli.hpp"
-#include "handsight/apps/runner.hpp"
+#include "handsight/apps/registry.hpp"
+#include "handsight/eval/app_eval.hpp"
 #include "handsight/core/app.hpp"
 #include "handsight/core/error.hpp"
 

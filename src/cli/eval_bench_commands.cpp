@@ -1,7 +1,7 @@
 // handsight eval NAME / handsight bench NAME — one option set for every entry.
 #include <cstdio>
 
-#include "../../bench/harness/harness.hpp"
+#include "handsight/eval/entries.hpp"
 #include "cli.hpp"
 #include "handsight/core/error.hpp"
 

@@ -3,8 +3,10 @@
 #include <filesystem>
 
 #include "cli.hpp"
-#include "handsight/apps/glove.hpp"
+#include "handsight/apps/glove/glove.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/eval/glove_capture.hpp"
+#include "handsight/io/sources.hpp"
 #include "handsight/sim/glove.hpp"
 #include "handsight/sim/hand.hpp"
 

@@ -11,7 +11,7 @@
 
 #include "cli.hpp"
 #include "handsight/core/error.hpp"
-#include "handsight/haptics/effects.hpp"
+#include "handsight/output/haptics.hpp"
 
 namespace handsight::cli {
 

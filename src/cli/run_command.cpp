@@ -3,10 +3,13 @@
 #include <cstdio>
 
 #include "cli.hpp"
+#include "handsight/apps/registry.hpp"
 #include "handsight/core/app.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/apps/runner.hpp"
 #include "handsight/core/pipeline.hpp"
-#include "handsight/io/sink.hpp"
+#include "handsight/io/sinks.hpp"
+#include "handsight/io/sources.hpp"
 #include "handsight/io/video_writer.hpp"
 
 namespace handsight::cli {
@@ -22,6 +25,8 @@ struct RunArgs {
   int64_t frames = -1;
   bool quiet = false;
   bool live = false, not_live = false;
+  bool help_config = false;
+  std::string calibration;
 };
 
 std::string app_list() {
@@ -34,20 +39,18 @@ std::string app_list() {
 void run(const RunArgs& a, Cli& cli) {
   const AppSpec* spec = find_app(a.app);
   if (!spec) throw InputError("unknown app '" + a.app + "'; apps:" + app_list());
-  if (!spec->create)
-    throw InputError("app '" + a.app + "' is not built yet (see `handsight run --help` for the apps that are)");
+  if (a.help_config) {
+    std::fputs(app_config_help(*spec).c_str(), stdout);
+    return;
+  }
   Config config = a.config.empty() ? Config() : Config::load(a.config);
   for (const auto& kv : a.set) config.set_override(kv);
-  const std::string source = a.source.empty() ? spec->default_source : a.source;
-  auto src = open_source(source);
-  auto app = spec->create(config);
-  SinkSet sinks;
-  for (const auto& s : a.events.empty() ? std::vector<std::string>{"stdout"} : a.events) {
-    sinks.add(open_sink(s));
-    std::fprintf(stderr, "handsight: events -> %s\n", sinks.sinks().back()->describe().c_str());
-  }
+  AppRunner runner(*spec, {a.source, std::move(config), a.calibration});
+  for (const auto& s : a.events.empty() ? std::vector<std::string>{"stdout"} : a.events)
+    std::fprintf(stderr, "handsight: events -> %s\n", runner.add_sink(s).describe().c_str());
+  const SourceInfo& info = runner.source_info();
   std::unique_ptr<AnnotatedVideoWriter> video;
-  if (!a.video.empty()) video = std::make_unique<AnnotatedVideoWriter>(a.video, src->info().fps);
+  if (!a.video.empty()) video = std::make_unique<AnnotatedVideoWriter>(a.video, info.fps);
   PipelineOptions opt;
   opt.max_frames = a.frames;
   opt.progress = !a.quiet;
@@ -57,19 +60,18 @@ void run(const RunArgs& a, Cli& cli) {
     opt.on_output = [&](const Frame& f, const AppOutput& out) {
       video->write(out.annotated.empty() ? f.color : out.annotated);
     };
-  const SourceInfo info = src->info();
   std::fprintf(stderr, "handsight: %s on %s (%s%s)\n", spec->name.c_str(), info.spec.c_str(), info.kind.c_str(),
                info.details.empty() ? "" : (", " + info.details).c_str());
-  PipelineStats st = run_pipeline(*src, *app, sinks, opt);
-  if (!st.error.empty()) {
-    sinks.abort();
+  PipelineStats st;
+  try {
+    st = runner.run(opt);
+  } catch (...) {
     if (video) video->abort();
-    throw Error(st.error);
+    throw;
   }
-  sinks.close();
   if (video) video->close();
   std::fprintf(stderr, "handsight: %s\n", st.describe().c_str());
-  const auto summary = app->summary();
+  const auto summary = runner.app().summary();
   if (!summary.empty()) std::fprintf(stderr, "handsight: summary %s\n", summary.dump().c_str());
 }
 }  // namespace
@@ -87,6 +89,10 @@ void register_run_command(Cli& cli) {
   c->add_option("--frames,-n", args->frames, "stop after N frames (default: until the source ends)");
   c->add_option("--config,-c", args->config, "app config file (OpenCV FileStorage YAML)");
   c->add_option("--set", args->set, "override a config key: --set KEY=VALUE (repeatable)");
+  c->add_option("--calibration", args->calibration,
+                "camera or stereo calibration (OpenCV YAML, e.g. from `handsight calibrate stereo`); "
+                "overrides the source's own (the simulator's)");
+  c->add_flag("--help-config", args->help_config, "list the app's options (key, type, default, range, meaning) and exit");
   c->add_flag("--quiet,-q", args->quiet, "no progress bar");
   c->add_flag("--live", args->live, "treat the source as live (drop the oldest frames when behind)");
   c->add_flag("--no-live", args->not_live, "never drop frames, even from a camera");

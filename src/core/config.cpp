@@ -1,5 +1,6 @@
 #include "handsight/core/config.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "handsight/core/error.hpp"
@@ -33,6 +34,16 @@ void Config::set_override(const std::string& kv) {
 
 bool Config::has(const std::string& key) const {
   return overrides_.count(key) || (fs_.isOpened() && !fs_[key].empty());
+}
+
+std::vector<std::string> Config::keys() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : overrides_) out.push_back(k);
+  if (fs_.isOpened())
+    for (const auto& k : fs_.root().keys()) out.push_back(k);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 cv::FileNode Config::node(const std::string& key) const {

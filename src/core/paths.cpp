@@ -20,4 +20,9 @@ std::string resolve_data_path(const std::string& path) {
   return fs::exists(in_tree) ? in_tree.string() : path;
 }
 
+std::string opencv_sample_data_dir() {
+  if (const char* env = std::getenv("HANDSIGHT_OPENCV_DATA")) return env;
+  return "/usr/share/doc/opencv-doc/examples/data";
+}
+
 }  // namespace handsight

@@ -9,7 +9,7 @@
 #include "handsight/core/progress.hpp"
 #include "handsight/core/queue.hpp"
 #include "handsight/core/stats.hpp"
-#include "handsight/io/sink.hpp"
+#include "handsight/core/sink.hpp"
 
 namespace handsight {
 namespace {
@@ -60,7 +60,15 @@ nlohmann::json PipelineStats::to_json() const {
           {"process_ms", {{"median", process_ms_median}, {"p90", process_ms_p90}}},
           {"latency_ms",
            {{"median", latency_ms_median}, {"p90", latency_ms_p90}, {"max", latency_ms_max}}},
+          {"stages", stages_json()},
           {"error", error}};
+}
+
+nlohmann::json PipelineStats::stages_json() const {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& s : stages)
+    a.push_back({{"name", s.name}, {"calls", s.calls}, {"median_ms", s.median_ms}, {"p90_ms", s.p90_ms}});
+  return a;
 }
 
 std::string PipelineStats::describe() const {
@@ -119,8 +127,7 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
         last.frame.index = -1;
         app.finish(last.out);
         last.captured_at = Clock::now();
-        if (!last.out.events.empty() || !last.out.text_lines.empty())
-          processed.push(std::move(last));
+        if (!last.out.events.empty()) processed.push(std::move(last));
       }
     } catch (const std::exception& e) {
       error.set(std::string("processing: ") + e.what());
@@ -132,12 +139,16 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
 
   PipelineStats st;
   std::vector<double> latency;
+  FrameEvents frame_events;
   Progress bar("frames", opt.max_frames >= 0 ? opt.max_frames : info.frame_count, opt.progress);
   try {
     while (auto p = processed.pop()) {
       if (error.failed()) continue;
-      for (const auto& line : p->out.text_lines) sinks.write_text(line);
-      for (const auto& e : p->out.events) sinks.write(e);
+      frame_events.frame = p->frame.index;
+      frame_events.t = p->frame.index >= 0 ? p->frame.timestamp : 0.0;
+      frame_events.events = std::move(p->out.events);
+      sinks.write(frame_events);
+      p->out.events = std::move(frame_events.events);  // on_output still sees them
       if (p->frame.index >= 0) {
         if (opt.on_output) opt.on_output(p->frame, p->out);
         latency.push_back(ms_between(p->captured_at, Clock::now()));
@@ -167,6 +178,7 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
   st.latency_ms_p90 = quantile(latency, 0.9);
   st.latency_ms_max = quantile(latency, 1.0);
   st.error = error.get();
+  st.stages = stage_times(app.stages());
   return st;
 }
 

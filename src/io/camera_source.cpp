@@ -12,6 +12,7 @@
 #include "handsight/core/log.hpp"
 #include "handsight/io/camera.hpp"
 #include "handsight/io/file_sources.hpp"
+#include "handsight/io/sources.hpp"
 
 namespace fs = std::filesystem;
 

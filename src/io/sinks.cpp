@@ -1,4 +1,5 @@
-// Event sinks: stdout, file:PATH (atomic), tcp:PORT (many readers).
+// Event sinks: stdout, file:PATH (atomic), tcp:PORT (many readers, commands back), and the
+// command-only control server.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -6,8 +7,7 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
-#include "handsight/io/sink.hpp"
-#include "handsight/io/tcp_control.hpp"
+#include "handsight/io/sinks.hpp"
 #include "handsight/io/tcp_server.hpp"
 
 namespace fs = std::filesystem;
@@ -17,7 +17,9 @@ namespace {
 
 class StdoutSink final : public EventSink {
  public:
-  void write(const Event& e) override { std::fputs((to_json_line(e) + "\n").c_str(), stdout); }
+  void write(const FrameEvents& f) override {
+    for (const auto& e : f.events) std::fputs((to_json_line(e) + "\n").c_str(), stdout);
+  }
   void flush() override { std::fflush(stdout); }
   void close() override { std::fflush(stdout); }
   std::string describe() const override { return "stdout"; }
@@ -33,8 +35,8 @@ class FileSink final : public EventSink {
     if (!out_) throw SinkError("file:" + path_.string() + ": cannot be written");
   }
   ~FileSink() override { abort(); }
-  void write(const Event& e) override {
-    out_ << to_json_line(e) << '\n';
+  void write(const FrameEvents& f) override {
+    for (const auto& e : f.events) out_ << to_json_line(e) << '\n';
     if (!out_) throw SinkError("file:" + path_.string() + ": write failed (disk full?)");
   }
   void flush() override { out_.flush(); }
@@ -58,49 +60,60 @@ class FileSink final : public EventSink {
   std::ofstream out_;
 };
 
+/// Lines from a client -> the control channel -> the reply to that client only.
+TcpServer::LineHandler control_replies(ControlChannel* control, TcpServer*& server) {
+  return [control, &server](int client, const std::string& line) {
+    const std::string reply = control ? control->handle(line)
+                                      : R"({"ok":false,"error":"this run takes no commands"})";
+    if (server) server->send_to(client, reply);
+  };
+}
+
 class TcpSink final : public EventSink {
  public:
-  // Lines clients send back go to the installed control handler (tcp_control.hpp); its
-  // reply goes to that client only.
-  explicit TcpSink(unsigned short port)
-      : control_(tcp_control_handler()),
-        server_(TcpServer::Options{"127.0.0.1", port}, [this](int client, const std::string& line) {
-          if (!control_) return;
-          const std::string reply = control_(line);
-          if (!reply.empty()) server_.send_to(client, reply);
-        }) {}
-  void write(const Event& e) override { server_.broadcast(to_json_line(e)); }
-  void write_text(const std::string& line) override { server_.broadcast(line); }
+  TcpSink(unsigned short port, const SinkContext& ctx)
+      : protocol_(ctx.line_protocol ? ctx.line_protocol() : nullptr),
+        server_(TcpServer::Options{"127.0.0.1", port}, control_replies(ctx.control, self_)) {
+    self_ = &server_;
+  }
+  ~TcpSink() override { self_ = nullptr; }
+  void write(const FrameEvents& f) override {
+    for (const auto& e : f.events) server_.broadcast(to_json_line(e));
+    if (!protocol_) return;
+    lines_.clear();
+    protocol_->encode(f, lines_);
+    for (const auto& line : lines_) server_.broadcast(line);
+  }
   void close() override { server_.stop(); }
   std::string describe() const override { return "tcp:" + std::to_string(server_.port()); }
 
  private:
-  TcpControlHandler control_;
+  std::unique_ptr<LineProtocol> protocol_;
+  std::vector<std::string> lines_;
+  TcpServer* self_ = nullptr;  // set once server_ exists; the handler reads it on the server's thread
   TcpServer server_;
 };
 
-std::mutex& control_mutex() {
-  static std::mutex m;
-  return m;
-}
-TcpControlHandler& control_slot() {
-  static TcpControlHandler h;
-  return h;
-}
-
 }  // namespace
 
-void set_tcp_control_handler(TcpControlHandler handler) {
-  std::lock_guard<std::mutex> lock(control_mutex());
-  control_slot() = std::move(handler);
-}
+struct ControlServer::Impl {
+  TcpServer* self = nullptr;
+  TcpServer server;
+  Impl(unsigned short port, ControlChannel& control)
+      : server(TcpServer::Options{"127.0.0.1", port}, control_replies(&control, self)) {
+    self = &server;
+  }
+};
 
-TcpControlHandler tcp_control_handler() {
-  std::lock_guard<std::mutex> lock(control_mutex());
-  return control_slot();
+ControlServer::ControlServer(unsigned short port, ControlChannel& control)
+    : impl_(std::make_unique<Impl>(port, control)) {}
+ControlServer::~ControlServer() {
+  impl_->self = nullptr;
+  impl_->server.stop();
 }
+unsigned short ControlServer::port() const { return impl_->server.port(); }
 
-std::unique_ptr<EventSink> open_sink(const std::string& spec) {
+std::unique_ptr<EventSink> open_sink(const std::string& spec, const SinkContext& context) {
   if (spec == "stdout" || spec == "-") return std::make_unique<StdoutSink>();
   const auto colon = spec.find(':');
   const std::string scheme = spec.substr(0, colon);
@@ -114,25 +127,9 @@ std::unique_ptr<EventSink> open_sink(const std::string& spec) {
     const long port = std::strtol(arg.c_str(), &end, 10);
     if (arg.empty() || *end != '\0' || port < 0 || port > 65535)
       throw InputError("events '" + spec + "': expected tcp:PORT with PORT in 0-65535");
-    return std::make_unique<TcpSink>(static_cast<unsigned short>(port));
+    return std::make_unique<TcpSink>(static_cast<unsigned short>(port), context);
   }
   throw InputError("events '" + spec + "': unknown sink (use stdout, file:PATH or tcp:PORT)");
-}
-
-void SinkSet::write(const Event& e) {
-  for (auto& s : sinks_) s->write(e);
-}
-void SinkSet::write_text(const std::string& line) {
-  for (auto& s : sinks_) s->write_text(line);
-}
-void SinkSet::flush() {
-  for (auto& s : sinks_) s->flush();
-}
-void SinkSet::close() {
-  for (auto& s : sinks_) s->close();
-}
-void SinkSet::abort() {
-  for (auto& s : sinks_) s->abort();
 }
 
 }  // namespace handsight

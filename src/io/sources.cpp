@@ -1,6 +1,6 @@
 // The one table of source schemes.
 #include "handsight/core/error.hpp"
-#include "handsight/core/source.hpp"
+#include "handsight/io/sources.hpp"
 #include "handsight/io/file_sources.hpp"
 #include "handsight/sim/sim_source.hpp"
 

@@ -21,6 +21,10 @@ class SimSource final : public Source {
     if (opt_.size.width < 16 || opt_.size.height < 16 || opt_.size.width > 8192 || opt_.size.height > 8192)
       throw InputError("sim: width and height must be within 16..8192");
     scene_ = info.create(opt_);
+    // The stream's calibration: the camera.yaml `handsight sim` writes, kept as text.
+    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    scene_->write_camera(fs);
+    calibration_ = {fs.releaseAndGetString(), "sim:" + spec.arg};
   }
   bool read(Frame& out) override {
     if (opt_.frames >= 0 && index_ >= opt_.frames) return false;
@@ -33,7 +37,7 @@ class SimSource final : public Source {
   }
   SourceInfo info() const override {
     return {"sim:" + spec_.arg, "sim", opt_.size, scene_->fps(), false, opt_.frames,
-            "simulated scene '" + spec_.arg + "', seed " + std::to_string(opt_.seed)};
+            "simulated scene '" + spec_.arg + "', seed " + std::to_string(opt_.seed), calibration_};
   }
   const sim::Scene& scene() const { return *scene_; }
 
@@ -41,6 +45,7 @@ class SimSource final : public Source {
   SourceSpec spec_;
   sim::SceneOptions opt_;
   std::unique_ptr<sim::Scene> scene_;
+  SourceCalibration calibration_;
   int64_t index_ = 0;
 };
 

@@ -12,6 +12,7 @@
 #include "handsight/blobs/color_blobs.hpp"
 #include "handsight/core/frame.hpp"
 #include "handsight/core/source.hpp"
+#include "handsight/io/sources.hpp"
 #include "handsight/segment/background.hpp"
 
 using namespace handsight;

@@ -6,7 +6,8 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/pipeline.hpp"
-#include "handsight/io/sink.hpp"
+#include "handsight/core/sink.hpp"
+#include "handsight/io/sinks.hpp"
 
 using namespace handsight;
 namespace fs = std::filesystem;
@@ -52,8 +53,12 @@ class EchoApp : public App {
 
 class MemorySink : public EventSink {
  public:
-  void write(const Event& e) override { events.push_back(e); }
+  void write(const FrameEvents& f) override {
+    ++frames;
+    events.insert(events.end(), f.events.begin(), f.events.end());
+  }
   void abort() override { aborted = true; }
+  int frames = 0;  ///< write() calls: one per processed frame (+ one for finish's events)
   std::string describe() const override { return "memory"; }
   std::vector<Event> events;
   bool aborted = false;

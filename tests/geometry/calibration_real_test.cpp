@@ -13,7 +13,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/geometry/board_views.hpp"
 #include "handsight/geometry/calibration.hpp"
-#include "handsight/geometry/evals.hpp"
+#include "handsight/core/paths.hpp"
 
 namespace fs = std::filesystem;
 using namespace handsight;

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "handsight/geometry/evals.hpp"
+#include "handsight/core/paths.hpp"
 
 namespace fs = std::filesystem;
 
@@ -37,7 +37,7 @@ nlohmann::json read_json(const fs::path& p) {
   std::ifstream f(p);
   return nlohmann::json::parse(f);
 }
-const std::string data = handsight::geometry::opencv_sample_data_dir();
+const std::string data = handsight::opencv_sample_data_dir();
 }  // namespace
 
 TEST(CalibrateCli, StereoOnOpenCVSamplePairs) {

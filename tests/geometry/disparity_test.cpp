@@ -9,7 +9,8 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/geometry/disparity.hpp"
-#include "handsight/geometry/evals.hpp"
+#include "handsight/core/paths.hpp"
+#include "handsight/eval/entries.hpp"
 
 using namespace handsight;
 using namespace handsight::geometry;
@@ -133,7 +134,11 @@ TEST(Disparity, AloeDefaultBeatsPlainSGBM) {
   RunOptions o;
   o.progress = false;
   o.set["reps"] = "1";
-  const nlohmann::json j = eval_disparity(o);
+  const RunEntry* entry = nullptr;
+  for (const auto& e : eval_entries())
+    if (e.name == "disparity") entry = &e;
+  ASSERT_NE(entry, nullptr);
+  const nlohmann::json j = entry->run(o);
   for (const char* k : {"default", "stereobm", "stereosgbm", "stereosgbm_range"})
     std::printf("[aloe] %-17s bad1 %.4f bad2 %.4f density %.4f\n", k, j[k]["bad1"].get<double>(),
                 j[k]["bad2"].get<double>(), j[k]["density"].get<double>());

@@ -18,9 +18,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "handsight/apps/glove.hpp"
+#include "handsight/apps/glove/glove.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/source.hpp"
+#include "handsight/eval/glove_capture.hpp"
+#include "handsight/io/sources.hpp"
+#include "handsight/segment/glove_mask.hpp"
 #include "handsight/sim/glove.hpp"
 
 using namespace handsight;

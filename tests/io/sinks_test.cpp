@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "handsight/core/error.hpp"
-#include "handsight/io/sink.hpp"
+#include "handsight/io/sinks.hpp"
 #include "handsight/io/tcp_server.hpp"
 #include "test_files.hpp"
 
@@ -120,32 +120,81 @@ TEST(TcpServer, APortInUseIsAClearError) {
   }
 }
 
-TEST(Sinks, TcpSinkSendsJsonLinesAndTextLines) {
-  // Find a free port, then open the sink on it.
-  unsigned short port;
-  {
-    TcpServer probe(TcpServer::Options{});
-    port = probe.port();
+namespace {
+unsigned short free_port() {
+  TcpServer probe(TcpServer::Options{});
+  return probe.port();
+}
+/// A protocol that sends "frame N: K events" after each frame's JSON lines.
+class CountingProtocol final : public LineProtocol {
+ public:
+  void encode(const FrameEvents& f, std::vector<std::string>& lines) override {
+    lines.push_back("frame " + std::to_string(f.frame) + ": " + std::to_string(f.events.size()) + " events");
   }
-  auto sink = open_sink("tcp:" + std::to_string(port));
+};
+}  // namespace
+
+TEST(Sinks, TcpSinkSendsJsonLinesThenTheAppsProtocolLines) {
+  const unsigned short port = free_port();
+  SinkContext ctx;
+  ctx.line_protocol = [] { return std::make_unique<CountingProtocol>(); };
+  auto sink = open_sink("tcp:" + std::to_string(port), ctx);
   Client c(port);
   ASSERT_TRUE(c.connected());
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  Event e = Event::make(EventType::Pose, "glove", 3, 0.1);
-  e.label = "fist";
-  sink->write(e);
-  sink->write_text("0 1 1.5708");
+  FrameEvents f{3, 0.1, {Event::make(EventType::Pose, "glove", 3, 0.1)}};
+  f.events[0].label = "fist";
+  sink->write(f);
+  sink->write(FrameEvents{4, 0.13, {}});  // a frame without events still gets its protocol line
   sink->close();  // drains what was queued before closing
   const auto j = nlohmann::json::parse(c.line());
   EXPECT_EQ(j["label"], "fist");
-  EXPECT_EQ(c.line(), "0 1 1.5708");
+  EXPECT_EQ(c.line(), "frame 3: 1 events");
+  EXPECT_EQ(c.line(), "frame 4: 0 events");
+}
+
+TEST(Sinks, TcpSinkAnswersEveryClientLineThroughTheControlChannel) {
+  const unsigned short port = free_port();
+  ControlChannel control;
+  control.add_handler("ping", [](const nlohmann::json& cmd, const std::string&) {
+    return nlohmann::json{{"ack", "ping"}, {"ok", true}, {"n", cmd["ping"]}};
+  });
+  SinkContext ctx;
+  ctx.control = &control;
+  auto sink = open_sink("tcp:" + std::to_string(port), ctx);
+  Client c(port);
+  ASSERT_TRUE(c.connected());
+  c.send("{\"ping\": 7}\n");
+  auto reply = nlohmann::json::parse(c.line());
+  EXPECT_EQ(reply["ack"], "ping");
+  EXPECT_EQ(reply["n"], 7);
+  c.send("not json\n");  // a hostile line gets an error reply, the connection stays
+  reply = nlohmann::json::parse(c.line());
+  EXPECT_EQ(reply["ok"], false);
+  c.send("{\"reboot\": 1}\n");
+  reply = nlohmann::json::parse(c.line());
+  EXPECT_EQ(reply["ok"], false);
+  EXPECT_NE(reply["error"].get<std::string>().find("ping"), std::string::npos);  // names what it handles
+  sink->close();
+}
+
+TEST(Sinks, ControlServerTakesCommandsOnItsOwnPort) {
+  ControlChannel control;
+  control.add_handler("ping", [](const nlohmann::json&, const std::string&) { return nlohmann::json{{"ok", true}}; });
+  const unsigned short port = free_port();
+  ControlServer server(port, control);
+  EXPECT_EQ(server.port(), port);
+  Client c(port);
+  ASSERT_TRUE(c.connected());
+  c.send("{\"ping\": 1}\n");
+  EXPECT_EQ(nlohmann::json::parse(c.line())["ok"], true);
 }
 
 TEST(Sinks, FileSinkAppearsOnlyWhenClosed) {
   const auto d = fresh_dir("filesink");
   const auto path = d / "sub" / "events.jsonl";
   auto sink = open_sink("file:" + path.string());
-  for (int i = 0; i < 3; ++i) sink->write(Event::make(EventType::Frame, "view", i, i / 30.0));
+  for (int i = 0; i < 3; ++i) sink->write(FrameEvents{i, i / 30.0, {Event::make(EventType::Frame, "view", i, i / 30.0)}});
   EXPECT_FALSE(std::filesystem::exists(path));
   sink->close();
   std::ifstream in(path);

@@ -3,6 +3,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/io/camera.hpp"
+#include "handsight/io/sources.hpp"
 #include "test_files.hpp"
 
 using namespace handsight;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "handsight/core/source.hpp"
+#include "handsight/io/sources.hpp"
 #include "sim_test_util.hpp"
 
 using namespace handsight;

@@ -16,6 +16,7 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/source.hpp"
+#include "handsight/io/sources.hpp"
 #include "handsight/sim/depth_sensor.hpp"
 #include "handsight/sim/projector.hpp"
 #include "handsight/sim/rig_view.hpp"

@@ -4,6 +4,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -28,6 +29,8 @@ class Config {
     return get(key, std::string(fallback));
   }
   bool has(const std::string& key) const;
+  /// Every key set: the file's top-level keys and the overrides, sorted, each once.
+  std::vector<std::string> keys() const;
   const std::string& path() const { return path_; }
   /// The file's node for structured content (empty node when no file / no key).
   cv::FileNode node(const std::string& key) const;

@@ -13,4 +13,8 @@ std::filesystem::path source_dir();
 /// given when none of these exists (so the caller's error names what the user asked for).
 std::string resolve_data_path(const std::string& path);
 
+/// Folder of OpenCV's sample data (left01.jpg..., aloeL.jpg ...), installed by opencv-doc;
+/// $HANDSIGHT_OPENCV_DATA overrides it.
+std::string opencv_sample_data_dir();
+
 }  // namespace handsight

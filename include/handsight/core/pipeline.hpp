@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 
 #include "handsight/core/app.hpp"
+#include "handsight/core/sink.hpp"
 #include "handsight/core/source.hpp"
+#include "handsight/core/stage.hpp"
 
 namespace handsight {
-
-class SinkSet;
 
 struct PipelineOptions {
   int64_t max_frames = -1;     ///< stop after this many frames (-1 = until the source ends)
@@ -32,8 +32,10 @@ struct PipelineStats {
   double fps = 0;              ///< processed frames per wall second
   double process_ms_median = 0, process_ms_p90 = 0;   ///< App::process time
   double latency_ms_median = 0, latency_ms_p90 = 0, latency_ms_max = 0;  ///< capture→output
+  std::vector<StageTime> stages;  ///< the app's stages (App::stages), time per call
   std::string error;           ///< non-empty when a stage failed (the run stopped there)
   nlohmann::json to_json() const;
+  nlohmann::json stages_json() const;
   std::string describe() const;
 };
 

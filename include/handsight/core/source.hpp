@@ -1,8 +1,8 @@
 #pragma once
-// Sources, selected by one string (see README "Source strings"):
+// The source interface. Sources are selected by one string (see README "Source strings");
+// io/sources.hpp opens them:
 //   camera:N[?k=v&...]   video:PATH   images:DIR   stereo:SRC_LEFT,SRC_RIGHT
 //   depth:DIR            sim:SCENE[?k=v&...]
-#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -12,6 +12,19 @@
 
 namespace handsight {
 
+/// A source's calibration as OpenCV FileStorage YAML text, with the keys of geometry's camera
+/// and stereo files (geometry/calibration.hpp reads it): the simulator's camera.yaml content,
+/// or a file given with --calibration. Empty when nothing is known.
+struct SourceCalibration {
+  std::string yaml;    ///< the FileStorage document
+  std::string origin;  ///< where it came from ("sim:desk", a path, ...)
+  bool empty() const { return yaml.empty(); }
+  /// Reads a calibration file (checked to be a FileStorage document). Throws InputError.
+  static SourceCalibration load(const std::string& path);
+  /// The document opened for reading (FileStorage::MEMORY). Throws InputError when malformed.
+  cv::FileStorage open() const;
+};
+
 struct SourceInfo {
   std::string spec;        ///< the string it was opened from
   std::string kind;        ///< "camera", "video", "images", "stereo", "depth", "sim", ...
@@ -20,6 +33,7 @@ struct SourceInfo {
   bool live = false;       ///< true: frames arrive in real time and may be dropped
   int64_t frame_count = -1;  ///< known length, -1 if unknown or endless
   std::string details;     ///< what the device/file actually gave, human readable
+  SourceCalibration calibration;  ///< empty for uncalibrated sources
 };
 
 /// Yields frames. Ownership: the caller owns the Source (unique_ptr); frames returned by
@@ -43,21 +57,5 @@ struct SourceSpec {
   std::string option(const std::string& key, const std::string& fallback) const;
   double option_number(const std::string& key, double fallback) const;  ///< throws InputError
 };
-
-using SourceFactory = std::function<std::unique_ptr<Source>(const SourceSpec&)>;
-
-struct SourceScheme {
-  std::string scheme;
-  std::string usage;  ///< e.g. "video:PATH"
-  std::string help;
-  SourceFactory open;
-};
-
-/// All schemes known to open_source(), in display order.
-const std::vector<SourceScheme>& source_schemes();
-
-/// Opens a source from its string. Throws InputError for an unknown or malformed string,
-/// SourceError when the thing named cannot be opened.
-std::unique_ptr<Source> open_source(const std::string& spec);
 
 }  // namespace handsight

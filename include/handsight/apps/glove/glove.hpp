@@ -1,0 +1,179 @@
+#pragma once
+// `handsight run glove`: seed 000's coloured-glove pose controller.
+//   frame -> cloth (white glove regions, 1/4 resolution) -> background (static clutter mask)
+//         -> detect (colour LUT + one-pass labelling in the glove's box, one component per
+//            colour) -> match (pairwise-angle identifier, library match, re-rank, placement)
+//         -> refine (re-choose colours where the matched layout puts them) -> hold (hysteresis)
+//   -> Pose / Warning events, and the seed's "i j angle" blocks on stream sinks.
+// The stages live in src/apps/glove/stages.hpp; this header is what the app, `eval glove`,
+// `bench glove` and library users need.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "handsight/blobs/color_blobs.hpp"
+#include "handsight/core/app.hpp"
+#include "handsight/core/config.hpp"
+#include "handsight/core/options.hpp"
+#include "handsight/recognise/pose_identifier.hpp"
+#include "handsight/recognise/pose_library.hpp"
+#include "handsight/segment/palette.hpp"
+
+namespace handsight {
+
+/// `run glove` app spec (registered in src/apps/registry.cpp).
+AppSpec glove_app_spec();
+
+/// Seed 000 appendix A: "count < 50" pixels = the colour is missing (used on rendered patch
+/// pixels: library capture from simulator truth, the eval's diagnostics, the seed's matcher).
+inline constexpr int kSeedMinArea = 50;
+
+inline constexpr char kDefaultGlovePalette[] = "config/glove/sim_palette.yaml";
+inline constexpr char kDefaultGloveLibrary[] = "config/glove/sim_library.yaml";
+
+/// Resolves a path given relative to the source tree when it does not exist as given
+/// (so `handsight run glove` works from any folder).
+std::string glove_resolve_path(const std::string& path);
+
+/// The palette file at `path` (resolved as above). Throws InputError when it is missing or bad.
+Palette load_glove_palette(const std::string& path);
+
+/// Which component stands for a colour: Largest = the seed's rule ("largest"); Glove = the
+/// largest after weighting each component by how much white glove cloth rings it, so a patch on
+/// the glove beats a bigger patch of the same colour in the background ("glove").
+enum class GloveSelect { Glove, Largest };
+
+/// The tracker's options; the one-line meaning, range and unit of each key are in
+/// glove_tracker_schema() (and `handsight run glove --help-config`). Measurements behind the
+/// defaults: docs/experiments/glove.md.
+struct GloveTrackerOptions {
+  /// Blob pixels below which a colour is missing: 35 blob px stand for the seed's 50 patch px,
+  /// because a small patch's blob keeps only about half its rendered pixels.
+  int min_area = 35;
+  int min_colors = 3;
+  int background_frames = 30;
+  int background_scale = 4;
+  bool robust_placement = true;
+  GloveSelect select = GloveSelect::Glove;
+  int rerank = 128;
+  double rerank_weight = 20.0;
+  double rerank_angle_weight = 1.0;
+  double rerank_missing = 2.0;
+  int hold_frames = 0;
+  double hold_margin = 0.1;
+  double rerank_drop = -1.0;
+  double outlier_penalty = 0.05;
+  bool compact = true;
+  double track_weight = 2.0;
+  double track_radius = 15.0;
+  /// Compact re-choice: colour c's Gaussian radius is reach_c times the first choices' median
+  /// distance to their median (at least 40 px); reach_c is this quantile over the library's
+  /// entries (compact_reach_for), so the wrist band of a fist, far from the bunched
+  /// fingertips, is not traded for a nearer decoy. 0 = reach 2 for every colour.
+  double compact_reach_quantile = 0.9;
+  bool glove_mask = true;
+  bool layout_refine = true;
+  double layout_sigma = 0.25;
+  int layout_hypotheses = 6;
+  double layout_margin = 0.05;
+  bool library_colors_only = true;
+  int roi_margin = 24;
+  int lut_bits = 8;
+  int mask_min_value = 110;
+  double mask_max_saturation = 0.3;
+};
+
+/// Every tracker key with default, range, unit and meaning.
+const OptionSchema<GloveTrackerOptions>& glove_tracker_schema();
+
+/// The app's own keys around the tracker's.
+struct GloveAppOptions {
+  std::string palette = kDefaultGlovePalette;
+  std::string library = kDefaultGloveLibrary;
+  GloveTrackerOptions tracker;
+  int warning_frames = 3;
+  bool annotate = true;
+  std::string haptics = "none";
+  int haptic_port = 0;
+};
+const OptionSchema<GloveAppOptions>& glove_app_schema();
+
+/// What the per-frame path found in one frame.
+struct GloveResult {
+  std::vector<ColorBlob> blobs;   ///< the component chosen per colour
+  PoseIdentifier identifier;
+  PoseMatch match;                ///< best library entry
+  PoseMatch runner_up;            ///< best entry of another pose
+  HandPlacement placement;
+  bool visible = false;           ///< >= min_colors colours seen
+  bool at_edge = false;           ///< a glove blob touches the image border
+  bool learning = false;          ///< still learning the background (no match this frame)
+};
+
+/// The whole per-frame path without events or drawing — shared by the app, `eval glove`
+/// and `bench glove`: a composition of the stages named at the top of this file. No
+/// allocation per frame once warmed up (except the background model's first frames).
+class GloveTracker {
+ public:
+  GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOptions opt = {});
+  ~GloveTracker();
+  GloveTracker(GloveTracker&&) noexcept;
+  GloveTracker& operator=(GloveTracker&&) noexcept;
+  void process(const cv::Mat& bgr, GloveResult& r);
+  /// Match + placement of an identifier (the match stage alone; fills r.match, r.runner_up,
+  /// r.placement). With re-ranking, match.distance is the re-rank score.
+  void match_identifier(const PoseIdentifier& id, GloveResult& r);
+  const Palette& palette() const;
+  const PoseLibrary& library() const;
+  const GloveTrackerOptions& options() const;
+  /// The box the last frame's colours were classified in (select=glove: around the glove; the
+  /// whole frame when no glove region was found) — for pictures and diagnostics.
+  cv::Rect searched_box() const;
+  /// Re-matches the refine stage has run so far, and how many of them were kept (diagnostics).
+  int64_t layout_rematches() const;
+  int64_t layout_refinements() const;
+  /// The stages in processing order (timed; each can draw its debug picture).
+  std::vector<const Stage*> stages() const;
+  /// Observations (centroid, area) for the identifier from a blob list.
+  static void observations(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A patch cluster's centre (per-axis upper median of the points) and spread (upper median of
+/// their distances to it): one definition for the compactness re-choice and for the library
+/// statistic its radius comes from (compact_reach_for). `scratch` is reused (no allocation once
+/// warm); an empty list gives {0, 0}, 0.
+struct PatchCluster {
+  cv::Point2d centre{0, 0};
+  double spread = 0;
+};
+PatchCluster median_cluster(const std::vector<cv::Point2d>& points, std::vector<double>& scratch);
+
+/// Per colour: the `quantile` over the library's entries of the colour's centroid distance to
+/// the entry's median centroid (per-axis median of its colours), divided by the entry's median
+/// such distance — how far out of the patch cluster a colour lies in the hand's own layouts
+/// (the wrist band of a fist lies several median distances from the fingertips). At least 2;
+/// 2 for a colour seen in fewer than 20 entries.
+std::vector<double> compact_reach_for(const PoseLibrary& library, double quantile);
+
+/// Builds the tracker from app options (palette, library and the tracker keys). Throws
+/// InputError for bad files / colour mismatches / values out of range.
+GloveTracker make_glove_tracker(const GloveAppOptions& o);
+GloveTracker make_glove_tracker(const Config& c);
+
+/// Draws the annotated picture: centroids + colour names, hand centre, pose, and a small
+/// picture of the matched library entry's centroid layout.
+void draw_glove_annotation(const cv::Mat& bgr, const GloveResult& r, const GloveTracker& t, cv::Mat& out);
+
+/// The seed's wire format (§3.3.2): per frame, one "i j angle" line per pair of colours seen
+/// (angle -1.0 when a pair is missing) and an empty line ending the block, built from the
+/// frame's Pose event (data.identifier, data.seen). Stream sinks of `run glove` speak it.
+class GloveBlockProtocol final : public LineProtocol {
+ public:
+  void encode(const FrameEvents& f, std::vector<std::string>& lines) override;
+};
+
+}  // namespace handsight

@@ -1,0 +1,61 @@
+#pragma once
+// Frame-level event sinks. A sink receives the whole frame's events at once (frame index,
+// time, events — possibly none), so protocols with per-frame semantics (TUIO's
+// alive/set/fseq, the pointer, the glove's "i j angle" blocks) are plain sinks.
+// Implementations (stdout, file:PATH, tcp:PORT) live in io/sinks.hpp.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "handsight/core/event.hpp"
+
+namespace handsight {
+
+/// Everything an app reported for one frame. `frame` is -1 for the events an app emits
+/// after the last frame (App::finish).
+struct FrameEvents {
+  int64_t frame = -1;
+  double t = 0.0;
+  std::vector<Event> events;
+};
+
+/// Receives frames' events from the output thread. Threading: one thread at a time.
+class EventSink {
+ public:
+  virtual ~EventSink() = default;
+  /// Called once per processed frame, also when it has no events.
+  virtual void write(const FrameEvents& f) = 0;
+  virtual void flush() {}
+  /// Completes the output (file sinks rename their temporary file into place here).
+  virtual void close() {}
+  /// The run failed: discard incomplete output (file sinks delete their temporary file).
+  virtual void abort() { close(); }
+  virtual std::string describe() const = 0;
+};
+
+/// A text wire format an app speaks besides JSON lines (e.g. the glove's "i j angle" blocks):
+/// stream sinks (tcp) send its lines after each frame's JSON lines. Threading: the output thread.
+class LineProtocol {
+ public:
+  virtual ~LineProtocol() = default;
+  /// Appends the lines for one frame (no trailing newlines) to `lines`.
+  virtual void encode(const FrameEvents& f, std::vector<std::string>& lines) = 0;
+};
+
+/// Writes every frame to every sink in order.
+class SinkSet {
+ public:
+  void add(std::unique_ptr<EventSink> s) { sinks_.push_back(std::move(s)); }
+  void write(const FrameEvents& f);
+  void flush();
+  void close();
+  void abort();
+  bool empty() const { return sinks_.empty(); }
+  const std::vector<std::unique_ptr<EventSink>>& sinks() const { return sinks_; }
+
+ private:
+  std::vector<std::unique_ptr<EventSink>> sinks_;
+};
+
+}  // namespace handsight

@@ -1,0 +1,208 @@
+#pragma once
+// The glove tracker's stages (private to src/apps/glove/). GloveTracker (tracker.cpp) composes
+// them; each is timed and can draw what it did on the last frame.
+//   cloth      bgr -> white glove regions at 1/4 resolution              (segment/glove_mask)
+//   background bgr + cloth -> static glove-coloured clutter mask          (segment/background)
+//   detect     bgr + cloth + background -> one component per colour       (detect.cpp)
+//   match      blobs -> identifier, best entry, runner-up, placement      (match.cpp)
+//   refine     detection + match -> blobs re-chosen by the matched layout (match.cpp)
+//   hold       match -> hysteresis over frames                            (match.cpp)
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "handsight/apps/glove/glove.hpp"
+#include "handsight/core/stage.hpp"
+#include "handsight/segment/background.hpp"
+#include "handsight/segment/glove_mask.hpp"
+
+namespace handsight::glove {
+
+/// White glove cloth at 1/4 resolution (off when select=largest or glove_mask=0).
+class ClothStage final : public StageOf<cv::Mat, GloveMask> {
+ public:
+  ClothStage() : StageOf("cloth") {}
+  void draw_debug(const cv::Mat& frame, cv::Mat& out) const override;
+  const GloveMask* last = nullptr;  ///< the mask of the last frame (for the debug picture)
+
+ protected:
+  void process(const cv::Mat& bgr, GloveMask& mask) override {
+    mask.compute(bgr);
+    last = &mask;
+  }
+};
+
+struct BackgroundInput {
+  const cv::Mat* bgr = nullptr;
+  const GloveMask* cloth = nullptr;  ///< null when the cloth stage is off
+};
+
+/// Seed §4.2's first remedy: static glove-coloured clutter learned at start is masked out (the
+/// model re-opens cells the glove moves over). While learning the mask is all open.
+class BackgroundStage final : public StageOf<BackgroundInput, bool> {
+ public:
+  BackgroundStage(const ColorLut& lut, const GloveTrackerOptions& opt);
+  /// The mask at full resolution (resized only when the detector needs it so).
+  const cv::Mat& mask_full() const;
+  /// The model's mask at its own (reduced) resolution.
+  const cv::Mat& mask_small() const { return model_.mask(); }
+  void draw_debug(const cv::Mat& frame, cv::Mat& out) const override;
+
+ protected:
+  /// `learning` = still learning (no match this frame).
+  void process(const BackgroundInput& in, bool& learning) override;
+
+ private:
+  const GloveTrackerOptions& opt_;
+  BackgroundModel model_;
+  cv::Mat small_, mask_full_;
+};
+
+struct DetectInput {
+  const cv::Mat* bgr = nullptr;
+  const GloveMask* cloth = nullptr;            ///< null when off
+  const BackgroundStage* background = nullptr;  ///< null when off
+};
+
+/// Which colour component stands for each glove colour: the glove's box at 1/4 resolution, the
+/// exact LUT and one-pass labelling inside it, the white-cloth ring test, the glove-region
+/// gate, the compactness re-choice with its temporal prior (select=glove); or the largest
+/// component per colour (select=largest).
+class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
+ public:
+  DetectStage(const Palette& palette, const PoseLibrary& library, const GloveTrackerOptions& opt);
+  /// Every component of the last frame and its ring score (< 0 = not a candidate).
+  const std::vector<ColorBlob>& components() const { return components_; }
+  const std::vector<double>& ring_scores() const { return ring_score_; }
+  /// Per colour: some library entry shows it (a colour no entry shows cannot tell poses apart).
+  bool library_color(int c) const { return library_color_[c] != 0; }
+  /// The temporal prior follows the blobs finally reported: the refine stage, which may change
+  /// them, feeds them back here (the prior is feedback state, hence const + mutable).
+  void remember(const std::vector<ColorBlob>& blobs) const { previous_ = blobs; }
+  cv::Rect searched_box() const { return roi_; }
+  const ColorLut& lut() const { return *lut_; }
+  void draw_debug(const cv::Mat& frame, cv::Mat& out) const override;
+  /// Per colour, the component with the highest score(i) replaces out[colour]; score < 0 skips
+  /// the component. `best` is scratch (one entry per colour).
+  template <class Score>
+  void choose_per_color(Score score, std::vector<double>& best, std::vector<ColorBlob>& out) const {
+    best.assign(out.size(), -1.0);
+    for (size_t i = 0; i < components_.size(); ++i) {
+      const double s = score(i);
+      const size_t c = static_cast<size_t>(components_[i].color);
+      if (s >= 0 && c < out.size() && s > best[c]) best[c] = s, out[c] = components_[i];
+    }
+  }
+
+ protected:
+  void process(const DetectInput& in, std::vector<ColorBlob>& blobs) override;
+
+ private:
+  void detect_on_glove(const DetectInput& in, std::vector<ColorBlob>& out);
+  void select_glove_components(const cv::Mat& bgr, const GloveMask* cloth, std::vector<ColorBlob>& out);
+  /// The white region with the most distinct colours beside it at 1/4 resolution, 0 when none
+  /// has min_colors; fills candidates_ (blocks worth a full-resolution look).
+  int find_glove_region(const GloveMask& cloth, const BackgroundStage* background);
+  cv::Rect glove_roi(const DetectInput& in);
+
+  const Palette& palette_;
+  const GloveTrackerOptions& opt_;
+  std::unique_ptr<ColorLut> lut_, small_lut_;
+  std::unique_ptr<ColorBlobExtractor> extractor_;
+  std::vector<uint8_t> library_color_;
+  std::vector<double> compact_reach_;  ///< per colour, see GloveTrackerOptions::compact_reach_quantile
+  std::vector<ColorBlob> components_;
+  mutable std::vector<ColorBlob> previous_;
+  std::vector<double> ring_score_, best_score_, cluster_scratch_;
+  std::vector<cv::Point2d> cluster_points_;
+  struct RingLabels {
+    std::array<std::pair<int, int>, 4> hits{};  ///< (white region label, ring samples), 0 = unused
+    int samples = 0;
+  };
+  std::vector<RingLabels> ring_labels_;
+  std::vector<double> region_evidence_;
+  cv::Mat small_classes_, candidates_;
+  cv::Rect roi_;
+  cv::Mat roi_mask_storage_;  ///< frame-size buffer; the scan mask is its view over the glove box
+  const cv::Mat* last_frame_ = nullptr;
+};
+
+/// The library matcher: seed distance shortlist (leave-one-out), re-rank by layout, placement.
+/// Shared by the match, refine and hold stages (the latter two read its shortlist).
+class GloveMatcher {
+ public:
+  GloveMatcher(const PoseLibrary& library, const GloveTrackerOptions& opt);
+  void match(const PoseIdentifier& id, GloveResult& r);
+  const std::vector<PoseMatch>& shortlist() const { return top_; }
+  const std::vector<double>& rerank_scores() const { return rerank_scores_; }
+  const PoseIndex& index() const { return index_; }
+
+ private:
+  const PoseLibrary& library_;
+  const GloveTrackerOptions& opt_;
+  PoseIndex index_;
+  std::vector<PoseMatch> top_;
+  std::vector<double> rerank_scores_;
+};
+
+/// blobs -> identifier (pairwise angles), visibility, edge flag, and the library match.
+/// `r.blobs` is the input: the stage reads it and fills the rest of `r`.
+class MatchStage final : public StageOf<std::vector<ColorBlob>, GloveResult> {
+ public:
+  MatchStage(GloveMatcher& matcher, const GloveTrackerOptions& opt, size_t colors)
+      : StageOf("match"), matcher_(matcher), opt_(opt), colors_(colors) {}
+
+ protected:
+  void process(const std::vector<ColorBlob>& blobs, GloveResult& r) override;
+
+ private:
+  GloveMatcher& matcher_;
+  const GloveTrackerOptions& opt_;
+  size_t colors_;
+  std::vector<ColorObservation> obs_;
+};
+
+/// Verification by the model: the best entries of the best poses, placed on the image, say
+/// where each colour should be; a component of that colour near there replaces the first
+/// choice, and the new blobs are kept only when they match better.
+class RefineStage final : public StageOf<DetectStage, GloveResult> {
+ public:
+  RefineStage(GloveMatcher& matcher, const PoseLibrary& library, const GloveTrackerOptions& opt)
+      : StageOf("refine"), matcher_(matcher), library_(library), opt_(opt) {}
+  int64_t rematches() const { return rematches_; }
+  int64_t refinements() const { return refinements_; }
+
+ protected:
+  void process(const DetectStage& detect, GloveResult& r) override;
+
+ private:
+  GloveMatcher& matcher_;
+  const PoseLibrary& library_;
+  const GloveTrackerOptions& opt_;
+  GloveResult trial_;
+  std::vector<cv::Point2d> predicted_;
+  std::vector<int> hypotheses_, order_;
+  std::vector<double> best_score_;
+  std::vector<ColorObservation> obs_;
+  int64_t rematches_ = 0, refinements_ = 0;
+};
+
+/// Hysteresis: keep the previous pose unless another beats it by hold_margin in hold_frames
+/// consecutive frames. Runs every frame (it also counts frames without a glove).
+class HoldStage final : public StageOf<GloveMatcher, GloveResult> {
+ public:
+  HoldStage(const PoseLibrary& library, const GloveTrackerOptions& opt)
+      : StageOf("hold"), library_(library), opt_(opt) {}
+
+ protected:
+  void process(const GloveMatcher& matcher, GloveResult& r) override;
+
+ private:
+  const PoseLibrary& library_;
+  const GloveTrackerOptions& opt_;
+  int held_entry_ = -1, challenger_run_ = 0, unseen_frames_ = 0;
+  std::string challenger_pose_;
+};
+
+}  // namespace handsight::glove

@@ -1,0 +1,134 @@
+// `handsight bench glove` (seed 000): the whole per-frame path (blobs + identifier + match +
+// placement) against the seed's appendix-A algorithm and the plain OpenCV chain, on the same
+// rendered frames in the same run, one thread; and the library query at 100,000 entries.
+#include "glove_bench.hpp"
+
+#include <random>
+
+#include "glove_appendix_a.hpp"
+#include "handsight/eval/entries.hpp"
+#include "handsight/apps/glove/glove.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/core/progress.hpp"
+#include "handsight/core/source.hpp"
+#include "handsight/core/stats.hpp"
+#include "opencv_glove_chain.hpp"
+#include "handsight/eval/rendered_frames.hpp"
+
+namespace handsight {
+
+nlohmann::json bench_glove(const RunOptions& opt) {
+  // One thread, as the issue asks: OpenCV's own parallel_for would otherwise run the OpenCV
+  // chain and parts of ours on both cores.
+  const OpenCvOneThread one_thread;
+  const int n_frames = opt.frames > 0 ? static_cast<int>(opt.frames) : 200;
+  const std::string source =
+      opt.source.empty() ? "sim:glove?frames=" + std::to_string(n_frames) + "&seed=" + std::to_string(opt.seed) : opt.source;
+  // 1. Render first, so rendering never lands inside a timing.
+  const std::vector<cv::Mat> frames = render_color_frames(source, n_frames, opt.progress);
+  const cv::Size size = frames[0].size();
+
+  Config config;
+  for (const auto& [k, v] : opt.set) config.set_override(k, v);
+  GloveTracker tracker = make_glove_tracker(config);
+  GloveResult r;
+
+  // 2. Ours: the whole per-frame path, each frame once per round, rounds until >= 600 samples.
+  std::vector<double> ours;
+  {
+    // Learn the background on the frames first (the app does it on its first frames).
+    for (int i = 0; i < tracker.options().background_frames && i < static_cast<int>(frames.size()); ++i)
+      tracker.process(frames[i], r);
+    const int rounds = std::max(1, 600 / static_cast<int>(frames.size()));
+    for (int round = 0; round < rounds; ++round)
+      for (const auto& f : frames) {
+        const auto a = std::chrono::steady_clock::now();
+        tracker.process(f, r);
+        ours.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+      }
+  }
+  auto summary = [](const std::vector<double>& v) { return nlohmann::json{{"median", median(v)}, {"p90", quantile(v, 0.9)}}; };
+
+  // 3. The seed's appendix A (slow: a subset of the same frames).
+  std::vector<double> ref;
+  {
+    reference::AppendixAGlove seed(tracker.palette());
+    const int n = std::min<int>(static_cast<int>(frames.size()), std::stoi(opt.get("reference_frames", "20")));
+    for (int i = 0; i < n; ++i) {
+      const auto a = std::chrono::steady_clock::now();
+      auto blobs = seed.process(frames[i]);
+      ref.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+      if (blobs.empty()) throw Error("bench glove: the reference returned nothing");
+    }
+  }
+  // 4. cvtColor + inRange per colour + connectedComponentsWithStats.
+  std::vector<double> chain;
+  {
+    reference::OpenCvGloveChain cv_chain(tracker.palette(), tracker.options().min_area);
+    std::vector<ColorBlob> blobs;
+    for (int round = 0; round < 2; ++round)
+      for (const auto& f : frames) {
+        const auto a = std::chrono::steady_clock::now();
+        cv_chain.process(f, blobs);
+        chain.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+      }
+  }
+  // 5. Library query at 100,000 entries: the real library's entries jittered (tremor-sized
+  // centroid noise), queried with the identifiers of the rendered frames.
+  nlohmann::json query;
+  {
+    const int target = std::stoi(opt.get("library_entries", "100000"));
+    const PoseLibrary& base = tracker.library();
+    PoseLibrary big;
+    big.color_names = base.color_names;
+    std::mt19937 rng(opt.seed);
+    std::normal_distribution<double> jitter(0, 4.0);
+    std::vector<ColorObservation> obs(base.num_colors());
+    PoseIdentifier id;
+    while (static_cast<int>(big.entries.size()) < target) {
+      const auto& e = base.entries[big.entries.size() % base.entries.size()];
+      for (int c = 0; c < base.num_colors(); ++c)
+        obs[c] = {e.centroids[c] + cv::Point2d(jitter(rng), jitter(rng)), e.color_present[c] ? 500 : 0};
+      compute_identifier(obs, 50, id);
+      big.entries.push_back(PoseLibraryEntry::from_identifier(id, e.pose, e.rotation, &e.center, e.scale));
+    }
+    PoseIndex index;
+    index.build(big);
+    std::vector<PoseIdentifier> queries;
+    for (size_t i = 0; i < frames.size(); i += 2) {
+      tracker.process(frames[i], r);
+      if (r.identifier.pairs_present > 0) queries.push_back(r.identifier);
+    }
+    if (queries.empty()) throw Error("bench glove: no frame gave an identifier to query with");
+    std::vector<double> q_ms, brute_ms;
+    PoseMatch runner_up;
+    for (int round = 0; round < 3; ++round)
+      for (const auto& q : queries) {
+        const auto a = std::chrono::steady_clock::now();
+        const PoseMatch m = index.match(q, &runner_up);
+        q_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+        if (!m.valid()) throw Error("bench glove: the index returned no match");
+      }
+    for (size_t i = 0; i < queries.size() && i < 5; ++i) {
+      const auto a = std::chrono::steady_clock::now();
+      match_brute_force(big, queries[i]);
+      brute_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+    }
+    query = {{"entries", big.entries.size()}, {"pairs", big.num_pairs()}, {"median", median(q_ms)},
+             {"p90", quantile(q_ms, 0.9)}, {"brute_force_median", median(brute_ms)}};
+  }
+  return {{"frames", frames.size()},
+          {"size", {size.width, size.height}},
+          {"source", source},
+          {"threads", 1},
+          {"library_entries", tracker.library().entries.size()},
+          {"ms_per_frame", summary(ours)},
+          {"reference_ms_per_frame", summary(ref)},
+          {"reference_frames", ref.size()},
+          {"opencv_chain_ms_per_frame", summary(chain)},
+          {"speedup_vs_reference", median(ref) / median(ours)},
+          {"speedup_vs_opencv_chain", median(chain) / median(ours)},
+          {"library_query_ms", query}};
+}
+
+}  // namespace handsight

@@ -1,0 +1,197 @@
+// `handsight eval glove`: ours vs the seed's matcher on the same frames (seed 000 §4.1 tested
+// by eye on a 3-D model; here against exact simulator truth).
+#include "glove_eval.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <chrono>
+#include <map>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "glove_seed_matcher.hpp"
+#include "handsight/apps/glove/glove.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/core/progress.hpp"
+#include "handsight/core/source.hpp"
+#include "handsight/core/stats.hpp"
+#include "handsight/io/sources.hpp"
+
+namespace fs = std::filesystem;
+
+namespace handsight {
+
+namespace {
+
+/// Appends `key=value` to a sim source string unless the key is already given.
+std::string with_default(std::string src, const std::string& key, const std::string& value) {
+  const SourceSpec spec = SourceSpec::parse(src);
+  if (spec.options.count(key)) return src;
+  src += (src.find('?') == std::string::npos ? "?" : "&") + key + "=" + value;
+  return src;
+}
+
+std::vector<reference::SeedColor> seed_colors(const std::vector<ColorBlob>& blobs) {
+  std::vector<reference::SeedColor> c(blobs.size());
+  for (size_t i = 0; i < blobs.size(); ++i) c[i] = {blobs[i].centroid, blobs[i].area};
+  return c;
+}
+
+}  // namespace
+
+nlohmann::json run_glove_eval(const RunOptions& opt) {
+  const int64_t frames = opt.frames > 0 ? opt.frames : 1000;
+  std::string source = opt.source.empty() ? "sim:glove" : opt.source;
+  const bool sim = source.rfind("sim:glove", 0) == 0;
+  if (sim) {
+    // The conditions: lighting / white-balance drift and glove-coloured clutter (the
+    // scene's defaults, made explicit), a stream seed unlike the library's (1000+).
+    source = with_default(source, "drift", "1");
+    source = with_default(source, "clutter", "1");
+    source = with_default(source, "seed", std::to_string(opt.seed));
+    source = with_default(source, "frames", std::to_string(frames));
+  }
+  Config config;
+  for (const auto& [k, v] : opt.set) config.set_override(k, v);
+  GloveTracker tracker = make_glove_tracker(config);
+  const PoseLibrary& lib = tracker.library();
+
+  // The seed's library: the same entries, as appendix A would have published them.
+  std::vector<reference::SeedLibraryEntry> seed_lib;
+  for (const auto& e : lib.entries) {
+    std::vector<reference::SeedColor> c(e.centroids.size());
+    for (size_t i = 0; i < c.size(); ++i) c[i] = {e.centroids[i], e.color_present[i] ? 1000 : 0};
+    seed_lib.push_back({e.pose, reference::seed_identifier(c), e.centroids, e.color_present, e.center});
+  }
+
+  auto src = open_source(source);
+  if (!opt.out_dir.empty()) fs::create_directories(opt.out_dir);
+  Progress progress("eval glove", frames, opt.progress);
+  GloveResult r;
+  Frame f;
+  PoseIndex truth_index;
+  truth_index.build(lib);
+  std::vector<ColorObservation> truth_obs;
+  PoseIdentifier truth_id;
+  int64_t truth_correct = 0, truth_full_correct = 0, blob_right = 0, blob_wrong = 0, blob_missing = 0, blob_extra = 0;
+  GloveResult truth_result;
+  int64_t n = 0, scored = 0, correct = 0, correct_rot = 0, seed_correct = 0, no_glove = 0, pictures = 0;
+  std::vector<double> pos_err, seed_pos_err, ms;
+  std::map<std::string, std::map<std::string, int>> confusion;
+  std::map<std::string, int> per_pose_total, per_pose_correct;
+  while (n < frames && src->read(f)) {
+    ++n;
+    const auto t0 = std::chrono::steady_clock::now();
+    tracker.process(f.color, r);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    progress.tick();
+    const auto& t = f.truth;
+    if (!t.is_object() || !t.contains("pose")) continue;
+    if (t.value("transition", false) || !t.value("in_frame", true)) continue;
+    ++scored;
+    const std::string truth_pose = t["pose"].get<std::string>();
+    const cv::Point2d truth_center(t["hand"]["center"][0].get<double>(), t["hand"]["center"][1].get<double>());
+    ++per_pose_total[truth_pose];
+    // Ours.
+    std::string ours = "(none)";
+    if (r.match.valid()) {
+      const auto& e = lib.entries[r.match.entry];
+      ours = e.pose;
+      if (ours == truth_pose) {
+        ++correct;
+        ++per_pose_correct[truth_pose];
+        bool same = true;
+        for (int k = 0; k < 3; ++k) same = same && std::abs(t["rotation"][k].get<double>() - e.rotation[k]) < 1e-6;
+        correct_rot += same;
+      }
+      if (r.placement.valid) pos_err.push_back(cv::norm(r.placement.center - truth_center));
+    } else {
+      ++no_glove;
+    }
+    if (ours != truth_pose) {
+      ++confusion[truth_pose][ours];
+      if (!opt.out_dir.empty() && pictures < 12 && f.index % 20 == 19) {  // spread over the run
+        cv::Mat pic;
+        draw_glove_annotation(f.color, r, tracker, pic);
+        cv::imwrite((fs::path(opt.out_dir) / ("failure_" + std::to_string(f.index) + "_" + truth_pose + "_as_" + ours +
+                                              ".png")).string(), pic);
+        ++pictures;
+      }
+    }
+    // Diagnostic only (never fed back): our matcher on the truth patch centroids, i.e. with
+    // perfect blobs — separates detection errors from matching errors.
+    if (t["hand"].contains("patches") && t["hand"]["patches"].size() == r.blobs.size()) {
+      const auto& P = t["hand"]["patches"];
+      truth_obs.assign(P.size(), {});
+      for (size_t c = 0; c < P.size(); ++c) {
+        truth_obs[c].area = P[c].value("pixels", int64_t{0});
+        if (truth_obs[c].area > 0 && P[c]["centroid"].is_array())
+          truth_obs[c].centroid = {P[c]["centroid"][0].get<double>(), P[c]["centroid"][1].get<double>()};
+      }
+      compute_identifier(truth_obs, kSeedMinArea, truth_id);  // the library's rule on rendered pixels
+      // Detection quality: per colour, is our blob on the true patch (centroid within 8 px),
+      // somewhere else (wrong component), or missing.
+      for (size_t c = 0; c < P.size(); ++c) {
+        const bool ours_present = r.identifier.color_present[c], truth_present = truth_obs[c].area >= kSeedMinArea;
+        if (truth_present && ours_present)
+          (cv::norm(r.blobs[c].centroid - truth_obs[c].centroid) <= 8.0 ? blob_right : blob_wrong)++;
+        else if (truth_present)
+          ++blob_missing;
+        else if (ours_present)
+          ++blob_extra;
+      }
+      if (truth_id.colors_present() >= 2) {
+        const PoseMatch m = truth_index.match(truth_id);
+        truth_correct += m.valid() && lib.entries[m.entry].pose == truth_pose;
+        tracker.match_identifier(truth_id, truth_result);  // the whole matcher (with re-rank)
+        truth_full_correct += truth_result.match.valid() && lib.entries[truth_result.match.entry].pose == truth_pose;
+      }
+    }
+    // The seed's: appendix A's string from the same blobs, appendix B's scan.
+    const auto colors = seed_colors(r.blobs);
+    const auto current = reference::seed_identifier(colors, kSeedMinArea);  // the seed's own rule
+    double d = 0;
+    const int k = reference::seed_match(seed_lib, current, &d);
+    if (k >= 0) {
+      seed_correct += seed_lib[k].pose == truth_pose;
+      cv::Point2d c;
+      if (reference::seed_place_hand(seed_lib[k], colors, c)) seed_pos_err.push_back(cv::norm(c - truth_center));
+    }
+  }
+  progress.finish();
+  if (scored == 0) throw InputError("eval glove: no frame of '" + source + "' carried glove truth to score");
+
+  nlohmann::json conf = nlohmann::json::array();
+  std::vector<std::tuple<int, std::string, std::string>> flat;
+  for (const auto& [a, m] : confusion)
+    for (const auto& [b, c] : m) flat.emplace_back(c, a, b);
+  std::sort(flat.rbegin(), flat.rend());
+  for (size_t i = 0; i < flat.size() && i < 15; ++i)
+    conf.push_back({{"truth", std::get<1>(flat[i])}, {"got", std::get<2>(flat[i])}, {"frames", std::get<0>(flat[i])}});
+  nlohmann::json per_pose = nlohmann::json::object();
+  for (const auto& [p, total] : per_pose_total) per_pose[p] = static_cast<double>(per_pose_correct[p]) / total;
+
+  return {{"source", source},
+          {"library", {{"entries", lib.entries.size()}, {"poses", lib.pose_counts().size()}}},
+          {"frames", n},
+          {"frames_scored", scored},
+          {"top1_accuracy", static_cast<double>(correct) / scored},
+          {"rotation_accuracy", static_cast<double>(correct_rot) / scored},
+          {"position_error_px", median(pos_err)},
+          {"position_error_px_p90", quantile(pos_err, 0.9)},
+          {"frames_without_glove", no_glove},
+          {"seed_top1_accuracy", static_cast<double>(seed_correct) / scored},
+          {"seed_position_error_px", median(seed_pos_err)},
+          {"truth_centroids_top1_accuracy", static_cast<double>(truth_correct) / scored},
+          {"truth_centroids_full_matcher_top1_accuracy", static_cast<double>(truth_full_correct) / scored},
+          {"blobs", {{"on_patch", blob_right}, {"elsewhere", blob_wrong}, {"missed", blob_missing}, {"extra", blob_extra}}},
+          {"per_pose_top1", per_pose},
+          {"confusions", conf},
+          {"ms_per_frame_median", median(ms)},
+          {"layout_refine", {{"rematches_per_frame", static_cast<double>(tracker.layout_rematches()) / std::max<int64_t>(1, n)},
+                             {"frames_refined", tracker.layout_refinements()}}},
+          {"failure_pictures", pictures}};
+}
+
+}  // namespace handsight

@@ -1,0 +1,34 @@
+#include "handsight/eval/entries.hpp"
+
+#include "geometry_bench.hpp"
+#include "glove_bench.hpp"
+#include "sim_bench.hpp"
+
+#include <chrono>
+
+#include "handsight/core/stats.hpp"
+
+namespace handsight {
+
+nlohmann::json time_ms(int warmup, int reps, const std::function<void()>& fn) {
+  for (int i = 0; i < warmup; ++i) fn();
+  std::vector<double> ms;
+  ms.reserve(reps);
+  for (int i = 0; i < reps; ++i) {
+    const auto a = std::chrono::steady_clock::now();
+    fn();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+  }
+  return {{"median", median(ms)}, {"p90", quantile(ms, 0.9)}};
+}
+
+const std::vector<RunEntry>& bench_entries() {
+  static const std::vector<RunEntry> entries = {
+      {"glove", "glove per-frame path vs seed appendix A vs OpenCV chain on sim:glove 640x480; 100k-entry library query", bench_glove},
+      {"sim", "render rate of every simulator scene at 640x480, one thread (--frames N, --set scene=NAME)", bench_sim},
+      {"stereo_calib", "stereo calibration RMS/epipolar on opencv-doc left/right01-14: ours vs the stereo_calib sample", bench_stereo_calib},
+  };
+  return entries;
+}
+
+}  // namespace handsight
