@@ -124,7 +124,10 @@ void register_glove_commands(Cli& cli) {
     o.extra_options = build->options;
     o.truth_centroids = build->centroids == "truth";
     o.progress = true;
-    const PoseLibrary lib = build_sim_library(palette, o);
+    PoseLibrary lib = build_sim_library(palette, o);
+    lib.made_by = "handsight glove library build --poses " + build->poses + " --samples " + std::to_string(build->samples) +
+                  " --frames " + std::to_string(build->frames) + " --seed " + std::to_string(build->seed) +
+                  " --centroids " + build->centroids + (build->options.empty() ? "" : " --sim-options '" + build->options + "'");
     lib.save(build->library);
     std::printf("built %zu entries (%zu poses x %zu rotations x %d samples) -> %s\n", lib.entries.size(),
                 lib.pose_counts().size(), sim::glove_rotation_set().size(), o.samples, build->library.c_str());

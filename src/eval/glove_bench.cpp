@@ -48,6 +48,10 @@ nlohmann::json bench_glove(const RunOptions& opt) {
       }
   }
   auto summary = [](const std::vector<double>& v) { return nlohmann::json{{"median", median(v)}, {"p90", quantile(v, 0.9)}}; };
+  // Per stage, from the stages' own clocks over the same timed rounds.
+  nlohmann::json stages = nlohmann::json::array();
+  for (const auto& st : stage_times(tracker.stages()))
+    stages.push_back({{"name", st.name}, {"calls", st.calls}, {"median_ms", st.median_ms}, {"p90_ms", st.p90_ms}});
 
   // 3. The seed's appendix A (slow: a subset of the same frames).
   std::vector<double> ref;
@@ -123,6 +127,7 @@ nlohmann::json bench_glove(const RunOptions& opt) {
           {"threads", 1},
           {"library_entries", tracker.library().entries.size()},
           {"ms_per_frame", summary(ours)},
+          {"stages", stages},
           {"reference_ms_per_frame", summary(ref)},
           {"reference_frames", ref.size()},
           {"opencv_chain_ms_per_frame", summary(chain)},

@@ -113,7 +113,9 @@ void PoseLibrary::save(const std::string& path) const {
   else
     throw InputError("pose library '" + path + "': use a .yaml, .yml or .json name");
   cv::FileStorage fs(ext, flags);
+  if (!made_by.empty() && (flags & cv::FileStorage::FORMAT_YAML)) fs.writeComment("Made by: " + made_by);
   fs << "format" << kFormat << "version" << kVersion;
+  if (!made_by.empty()) fs << "made_by" << made_by;
   fs << "colors" << "[:";
   for (const auto& c : color_names) fs << c;
   fs << "]";
@@ -171,6 +173,7 @@ PoseLibrary PoseLibrary::load(const std::string& path) {
     PoseLibrary lib;
     if (fs["format"].empty() || !fs["format"].isString() || static_cast<std::string>(fs["format"]) != kFormat)
       throw InputError(where + ": not a glove pose library (expected 'format: " + std::string(kFormat) + "')");
+    if (fs["made_by"].isString()) lib.made_by = static_cast<std::string>(fs["made_by"]);
     const cv::FileNode colors = fs["colors"];
     if (colors.empty() || !colors.isSeq() || colors.size() < 2)
       throw InputError(where + ": 'colors' must list at least 2 colour names");

@@ -49,6 +49,7 @@ struct PoseLibraryEntry {
 class PoseLibrary {
  public:
   std::vector<std::string> color_names;  ///< the palette order the angles refer to
+  std::string made_by;  ///< the command that made the file (saved as `made_by`; empty = unknown)
   std::vector<PoseLibraryEntry> entries;
 
   int num_colors() const { return static_cast<int>(color_names.size()); }

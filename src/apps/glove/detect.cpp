@@ -196,10 +196,7 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
   // fingertips that dominate the median — does not.
   // Every component competes here, also those the glove region gated out above: the gate gives
   // a robust centre, but a fingertip patch whose white ring fell into another white region (the
-  // cloth split by shading or a pale backdrop) is still a patch (measured on sim:glove seeds
-  // 1/3/11, 1000 frames: top-1 0.936/0.923/0.837 this way; 0.912/0.873/0.791 re-choosing among
-  // the gated components only; 0.943/0.868/0.754 without this step; requiring a white ring
-  // fraction >= 0.1 of the components the gate dropped: 0.936/0.906/0.814).
+  // cloth split by shading or a pale backdrop) is still a patch (docs/experiments/glove.md).
   cluster_points_.clear();
   for (const auto& b : out)
     if (b.area > 0) cluster_points_.push_back(b.centroid);
@@ -208,8 +205,7 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
   // Temporal prior: the hand moves a few pixels a frame, so a component near last frame's blob
   // of its colour gets its score multiplied by up to 1 + track_weight (Gaussian in the distance,
   // track_radius px) — a choice that was right stays right when clutter of the colour comes
-  // near (1000 frames, seeds 3/7/11/1 top-1: 0.949/0.883/0.844/0.952 without, 0.949/0.899/
-  // 0.851/0.957 with 2 and 15 px; 4 and 10 px: 0.949/0.897/0.855/0.957).
+  // near (docs/experiments/glove.md).
   const double tw = opt_.track_weight, tr = opt_.track_radius;
   choose_per_color(
       [&](size_t i) {
