@@ -25,11 +25,20 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 
-# One module per folder: src/<module>/*.cpp all go into libhandsight.
-set(HANDSIGHT_MODULES core io sim segment blobs geometry track recognise ik haptics apps)
+# One module per folder: src/<module>/**.cpp all go into libhandsight. The modules are the
+# folders present in src/, except the programs (cli, studio) and eval, its own library.
+set(HANDSIGHT_NOT_IN_LIBRARY cli eval studio)
+file(GLOB _src_entries LIST_DIRECTORIES true RELATIVE ${CMAKE_SOURCE_DIR}/src CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/*)
+set(HANDSIGHT_MODULES)
+foreach(m ${_src_entries})
+  if(IS_DIRECTORY ${CMAKE_SOURCE_DIR}/src/${m} AND NOT m IN_LIST HANDSIGHT_NOT_IN_LIBRARY)
+    list(APPEND HANDSIGHT_MODULES ${m})
+  endif()
+endforeach()
 set(HANDSIGHT_SOURCES)
 foreach(m ${HANDSIGHT_MODULES})
-  file(GLOB _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${m}/*.cpp)
+  file(GLOB_RECURSE _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${m}/*.cpp)
   list(APPEND HANDSIGHT_SOURCES ${_s})
 endforeach()
 add_library(handsight STATIC ${HANDSIGHT_SOURCES})
@@ -55,10 +64,18 @@ file(GLOB HARNESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/harness/*.
 add_library(handsight_harness STATIC ${HARNESS_SOURCES} ${CMAKE_SOURCE_DIR}/bench/harness/harness.cpp)
 target_link_libraries(handsight_harness PUBLIC handsight handsight_reference)
 
-file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+# Evaluations (src/eval/, once it exists): their own library, above the apps; they may use
+# the reference re-implementations. Not installed.
+file(GLOB_RECURSE EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/eval/*.cpp)
+if(EVAL_SOURCES)
+  add_library(handsight_eval STATIC ${EVAL_SOURCES})
+  target_link_libraries(handsight_eval PUBLIC handsight handsight_reference)
+endif()
+
+file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(handsight_cli ${CLI_SOURCES})
 set_target_properties(handsight_cli PROPERTIES OUTPUT_NAME handsight)
-target_link_libraries(handsight_cli PRIVATE handsight handsight_harness)
+target_link_libraries(handsight_cli PRIVATE handsight handsight_harness $<TARGET_NAME_IF_EXISTS:handsight_eval>)
 
 # Tests: one GoogleTest binary per module folder in tests/ (tests/<module>/*.cpp).
 enable_testing()
