@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(handsight VERSION 0.1.0 LANGUAGES CXX)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,7 +16,9 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d objdetect features2d ml)
+# The OpenCV components libhandsight links; HandsightConfig.cmake asks for the same ones.
+set(HANDSIGHT_OPENCV_COMPONENTS core imgproc imgcodecs videoio calib3d objdetect features2d ml)
+find_package(OpenCV 4 REQUIRED COMPONENTS ${HANDSIGHT_OPENCV_COMPONENTS})
 find_package(nlohmann_json REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
@@ -42,7 +46,10 @@ foreach(m ${HANDSIGHT_MODULES})
   list(APPEND HANDSIGHT_SOURCES ${_s})
 endforeach()
 add_library(handsight STATIC ${HANDSIGHT_SOURCES})
-target_include_directories(handsight PUBLIC ${CMAKE_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
+# The OpenCV targets carry their own include folders, so the installed package names none.
+target_include_directories(handsight PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(handsight PUBLIC cxx_std_20)
 target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::SNDFILE PkgConfig::PORTAUDIO)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
@@ -77,6 +84,30 @@ add_executable(handsight_cli ${CLI_SOURCES})
 set_target_properties(handsight_cli PROPERTIES OUTPUT_NAME handsight)
 target_link_libraries(handsight_cli PRIVATE handsight handsight_harness $<TARGET_NAME_IF_EXISTS:handsight_eval>)
 
+# Install: the public headers, libhandsight, the program, the data files, a CMake package
+# (find_package(Handsight) -> Handsight::handsight) and handsight.pc. examples/ builds against
+# it and the `install` test checks both (tests/install/check_install.cmake).
+set(HANDSIGHT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Handsight)
+set(HANDSIGHT_DATA_DIR ${CMAKE_INSTALL_DATADIR}/handsight)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/handsight DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS handsight EXPORT HandsightTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS handsight_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# config/glove/... lands in share/handsight/config/glove/...: HANDSIGHT_DATA=<prefix>/share/handsight.
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/config DESTINATION ${HANDSIGHT_DATA_DIR})
+install(EXPORT HandsightTargets NAMESPACE Handsight:: DESTINATION ${HANDSIGHT_CMAKE_DIR})
+configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/HandsightConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/HandsightConfig.cmake INSTALL_DESTINATION ${HANDSIGHT_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/HandsightConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/HandsightConfig.cmake ${CMAKE_BINARY_DIR}/HandsightConfigVersion.cmake
+  DESTINATION ${HANDSIGHT_CMAKE_DIR})
+# handsight.pc finds its prefix from its own folder, so `cmake --install --prefix P` works.
+file(RELATIVE_PATH HANDSIGHT_PC_TO_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
+string(REGEX REPLACE "/$" "" HANDSIGHT_PC_TO_PREFIX "${HANDSIGHT_PC_TO_PREFIX}")
+configure_file(${CMAKE_SOURCE_DIR}/cmake/handsight.pc.in ${CMAKE_BINARY_DIR}/handsight.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/handsight.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
 # Tests: one GoogleTest binary per module folder in tests/ (tests/<module>/*.cpp).
 enable_testing()
 include(GoogleTest)
@@ -98,6 +129,12 @@ foreach(d ${TEST_DIRS})
     endif()
   endif()
 endforeach()
+
+# tests/install: install into a scratch prefix, build and run examples/ against it.
+add_test(NAME install COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+  -DWORK_DIR=${CMAKE_BINARY_DIR}/install-test -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+  -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -P ${CMAKE_SOURCE_DIR}/tests/install/check_install.cmake)
+set_tests_properties(install PROPERTIES LABELS install TIMEOUT 600)
 
 # Google Benchmark kernels: one binary per bench/*.cpp.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
