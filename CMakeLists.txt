@@ -112,8 +112,10 @@ install(FILES ${CMAKE_BINARY_DIR}/handsight.pc DESTINATION ${CMAKE_INSTALL_LIBDI
 enable_testing()
 include(GoogleTest)
 file(GLOB TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*)
-add_library(handsight_test_support STATIC ${CMAKE_SOURCE_DIR}/tests/support/cli_path.cpp)
-target_compile_definitions(handsight_test_support PRIVATE HANDSIGHT_CLI_PATH="$<TARGET_FILE:handsight_cli>")
+add_library(handsight_test_support STATIC ${CMAKE_SOURCE_DIR}/tests/support/cli_path.cpp
+  ${CMAKE_SOURCE_DIR}/tests/support/source_dir.cpp)
+target_compile_definitions(handsight_test_support PRIVATE HANDSIGHT_CLI_PATH="$<TARGET_FILE:handsight_cli>"
+  HANDSIGHT_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 foreach(d ${TEST_DIRS})
   get_filename_component(m ${d} NAME)
   if(IS_DIRECTORY ${d} AND NOT m STREQUAL "support")
