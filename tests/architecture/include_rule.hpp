@@ -119,8 +119,7 @@ struct Include {
 /// reference/ (C++ sources and headers), sorted by file and line.
 inline std::vector<Include> scan_includes(const fs::path& root) {
   static const std::regex include_line(R"(^\s*#\s*include\s*(["<])([^">]+)[">])");
-  static const std::set<std::string> extensions = {".hpp", ".h", ".hh", ".hxx", ".ipp", ".inl",
-                                                   ".cpp", ".cc", ".cxx"};
+  static const std::set<std::string> extensions = {".hpp", ".h", ".hh", ".hxx", ".ipp", ".inl", ".cpp", ".cc", ".cxx"};
   std::vector<Include> found;
   for (const char* top : {"include/handsight", "src", "reference"}) {
     if (!fs::is_directory(root / top)) continue;
@@ -141,9 +140,8 @@ inline std::vector<Include> scan_includes(const fs::path& root) {
       }
     }
   }
-  std::sort(found.begin(), found.end(), [](const Include& a, const Include& b) {
-    return a.file != b.file ? a.file < b.file : a.line < b.line;
-  });
+  std::sort(found.begin(), found.end(),
+            [](const Include& a, const Include& b) { return a.file != b.file ? a.file < b.file : a.line < b.line; });
   return found;
 }
 
@@ -153,7 +151,8 @@ inline std::map<std::string, fs::path> module_folders(const fs::path& root) {
   for (const char* top : {"include/handsight", "src"}) {
     if (!fs::is_directory(root / top)) continue;
     for (const auto& entry : fs::directory_iterator(root / top))
-      if (entry.is_directory()) folders.emplace(entry.path().filename().string(), fs::path(top) / entry.path().filename());
+      if (entry.is_directory())
+        folders.emplace(entry.path().filename().string(), fs::path(top) / entry.path().filename());
   }
   if (fs::is_directory(root / "reference")) folders.emplace("reference", "reference");
   return folders;

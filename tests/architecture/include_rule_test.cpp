@@ -26,8 +26,7 @@ class Tree {
  public:
   Tree() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() /
-            ("handsight_include_rule_" + std::to_string(::getpid()) + "_" + info->name());
+    root_ = fs::temp_directory_path() / ("handsight_include_rule_" + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(root_);
     fs::create_directories(root_);
   }
@@ -61,7 +60,8 @@ void write_clean_tree(const Tree& t) {
   t.write("src/core/x.cpp", "#include \"handsight/core/frame.hpp\"\n\n#include <opencv2/core.hpp>\n");
   t.write("src/sim/util.hpp", "#pragma once\n#include \"handsight/core/frame.hpp\"\n");
   t.write("src/sim/scene.cpp", "#include \"util.hpp\"\n#include \"handsight/sim/hand.hpp\"\n");
-  t.write("src/apps/y.cpp", "// the glove app\n#include \"handsight/apps/glove.hpp\"\n#include \"handsight/core/frame.hpp\"\n");
+  t.write("src/apps/y.cpp",
+          "// the glove app\n#include \"handsight/apps/glove.hpp\"\n#include \"handsight/core/frame.hpp\"\n");
   t.write("src/cli/main.cpp",
           "#include \"handsight/apps/glove.hpp\"\n#include \"handsight/sim/hand.hpp\"\n#include \"../sim/util.hpp\"\n");
 }
@@ -105,23 +105,26 @@ TEST(IncludeRule, ReportsPlantedViolations) {
   t.write("src/apps/y.cpp",
           "#include \"handsight/apps/glove.hpp\"\n\n#include \"handsight/core/frame.hpp\"\n"
           "#include \"handsight/sim/hand.hpp\"\n");
-  EXPECT_EQ(check(t), (Lines{
-                          "src/apps/y.cpp:4: module apps may not include module sim (#include \"handsight/sim/hand.hpp\")",
-                          "src/core/x.cpp:2: module core may not include module apps (#include \"handsight/apps/glove.hpp\")",
-                      }));
+  EXPECT_EQ(check(t),
+            (Lines{
+                "src/apps/y.cpp:4: module apps may not include module sim (#include \"handsight/sim/hand.hpp\")",
+                "src/core/x.cpp:2: module core may not include module apps (#include \"handsight/apps/glove.hpp\")",
+            }));
 }
 
 TEST(IncludeRule, FollowsRelativeIncludesAndAngleBrackets) {
   Tree t;
   write_clean_tree(t);
-  t.write("src/apps/z.cpp", "  #  include \"../sim/util.hpp\"\n#include <handsight/sim/hand.hpp>\n#include \"nowhere.hpp\"\n");
+  t.write("src/apps/z.cpp",
+          "  #  include \"../sim/util.hpp\"\n#include <handsight/sim/hand.hpp>\n#include \"nowhere.hpp\"\n");
   t.write("include/handsight/core/bad.hpp", "#pragma once\n#include \"../sim/hand.hpp\"\n");
-  EXPECT_EQ(check(t), (Lines{
-                          "include/handsight/core/bad.hpp:2: module core may not include module sim (#include "
-                          "\"../sim/hand.hpp\")",
-                          "src/apps/z.cpp:1: module apps may not include module sim (#include \"../sim/util.hpp\")",
-                          "src/apps/z.cpp:2: module apps may not include module sim (#include <handsight/sim/hand.hpp>)",
-                      }));
+  EXPECT_EQ(check(t),
+            (Lines{
+                "include/handsight/core/bad.hpp:2: module core may not include module sim (#include "
+                "\"../sim/hand.hpp\")",
+                "src/apps/z.cpp:1: module apps may not include module sim (#include \"../sim/util.hpp\")",
+                "src/apps/z.cpp:2: module apps may not include module sim (#include <handsight/sim/hand.hpp>)",
+            }));
 }
 
 TEST(IncludeRule, ModuleMissingFromTheRuleIsReported) {
@@ -133,10 +136,10 @@ TEST(IncludeRule, ModuleMissingFromTheRuleIsReported) {
 
 TEST(IncludeRule, MalformedLayersBlockIsAnError) {
   EXPECT_THROW(parse_layers("# no block here\n"), std::runtime_error);
-  EXPECT_THROW(parse_layers("```layers\ncore:\n"), std::runtime_error);                   // not closed
-  EXPECT_THROW(parse_layers("```layers\ncore\n```\n"), std::runtime_error);               // no ':'
+  EXPECT_THROW(parse_layers("```layers\ncore:\n"), std::runtime_error);                       // not closed
+  EXPECT_THROW(parse_layers("```layers\ncore\n```\n"), std::runtime_error);                   // no ':'
   EXPECT_THROW(parse_layers("```layers\ncore:\napps: core sim\n```\n"), std::runtime_error);  // sim not listed
-  EXPECT_THROW(parse_layers("```layers\ncore:\ncore:\n```\n"), std::runtime_error);       // twice
+  EXPECT_THROW(parse_layers("```layers\ncore:\ncore:\n```\n"), std::runtime_error);           // twice
   const auto layers = parse_layers("text\n```layers\ncore:\n  apps: core  # comment\n```\n```layers\nx:\n```\n");
   EXPECT_EQ(layers.size(), 2u);
   EXPECT_EQ(layers.at("apps"), std::set<std::string>{"core"});
