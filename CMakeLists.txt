@@ -14,6 +14,11 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# CI turns this on (.ci/run) so that a new warning fails the build instead of scrolling past.
+option(HANDSIGHT_WERROR "Treat compiler warnings as errors" OFF)
+if(HANDSIGHT_WERROR)
+  add_compile_options(-Werror)
+endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 # The OpenCV components libhandsight links; HandsightConfig.cmake asks for the same ones.

@@ -2,19 +2,25 @@
 # Both install missing Debian packages (scripts/ensure-deps), configure, build and run.
 BUILD ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
-CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DHANDSIGHT_WERROR=OFF
 # ccache rewrites paths under the checkout, so a fresh clone elsewhere reuses the cache.
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build demo test bench clean
+.PHONY: all deps configure build demo test bench clean FORCE
 
 all: build
 
 deps:
 	@scripts/ensure-deps
 
-$(BUILD)/build.ninja: CMakeLists.txt | deps
+# The CMAKE_FLAGS the build folder was configured with: other flags (CI's -Werror, a Debug
+# build) configure it again instead of being ignored.
+$(BUILD)/cmake-flags: FORCE
+	@mkdir -p $(BUILD); [ "$$(cat $@ 2>/dev/null)" = '$(CMAKE_FLAGS)' ] || echo '$(CMAKE_FLAGS)' > $@
+
+$(BUILD)/build.ninja: CMakeLists.txt $(BUILD)/cmake-flags | deps
 	cmake -S . -B $(BUILD) -G Ninja $(CMAKE_FLAGS)
+	@touch $@
 
 configure: deps $(BUILD)/build.ninja
 

@@ -491,7 +491,9 @@ TEST(PoseIndex, LargeKIsTheWholeSortedBruteForceList) {
     for (size_t i = 0; i < top.size(); ++i) {
       EXPECT_NEAR(top[i].distance, sorted[i], 1e-4 * (1 + sorted[i])) << k << " " << i;
       EXPECT_NEAR(symmetric_distance(q, lib.entries[top[i].entry]), top[i].distance, 1e-4 * (1 + sorted[i]));
-      if (i) EXPECT_LE(top[i - 1].distance, top[i].distance);
+      if (i) {
+        EXPECT_LE(top[i - 1].distance, top[i].distance);
+      }
       seen.push_back(top[i].entry);
     }
     std::sort(seen.begin(), seen.end());

@@ -146,11 +146,15 @@ TEST(GloveScene, HoldsAndTransitionsAndEdges) {
     const bool tr = f.truth["transition"];
     transitions += tr;
     EXPECT_EQ(tr, i % 12 >= 8) << i;  // hold 8, transition 4
-    if (!tr && i % 12 > 0) EXPECT_EQ(f.truth["pose"], last);
+    if (!tr && i % 12 > 0) {
+      EXPECT_EQ(f.truth["pose"], last);
+    }
     last = f.truth["pose"];
     edges += f.truth["touches_edge"].get<bool>();
     out += !f.truth["in_frame"].get<bool>();
-    if (!f.truth["in_frame"].get<bool>()) EXPECT_TRUE(f.truth["touches_edge"].get<bool>());
+    if (!f.truth["in_frame"].get<bool>()) {
+      EXPECT_TRUE(f.truth["touches_edge"].get<bool>());
+    }
   }
   EXPECT_EQ(transitions, 80);
   EXPECT_GT(edges, 5);      // now and then the hand reaches the edge
@@ -168,7 +172,9 @@ TEST(GloveScene, StaticPoseAndRotationOptions) {
     EXPECT_EQ(f.truth["rotation"], nlohmann::json({0.0, 35.0, 0.0}));
     const cv::Point2d c(f.truth["hand"]["center"][0].get<double>(), f.truth["hand"]["center"][1].get<double>());
     if (i == 0) first = c;
-    if (i == 5) EXPECT_GT(cv::norm(c - first), 0.5);  // still moves a little
+    if (i == 5) {
+      EXPECT_GT(cv::norm(c - first), 0.5);  // still moves a little
+    }
   }
   auto r = open_scene("sim:glove?poses=fist,ok&rotations=default&hold=2&transition=0");
   EXPECT_EQ(render(*r, 0).truth["pose"], "fist");

@@ -416,7 +416,9 @@ TEST(RigScenes, DeterministicAndFramesIndependent) {
     const cv::Mat pa = a.kind == FrameKind::Depth ? a.depth : a.color, pb = b.kind == FrameKind::Depth ? b.depth : b.color;
     const cv::Mat pc = c.kind == FrameKind::Depth ? c.depth : c.color;
     EXPECT_EQ(cv::norm(pa, pb, cv::NORM_INF), 0) << spec;
-    if (a.kind == FrameKind::Stereo) EXPECT_EQ(cv::norm(a.right, b.right, cv::NORM_INF), 0) << spec;
+    if (a.kind == FrameKind::Stereo) {
+      EXPECT_EQ(cv::norm(a.right, b.right, cv::NORM_INF), 0) << spec;
+    }
     EXPECT_EQ(a.truth.dump(), b.truth.dump()) << spec;
     EXPECT_GT(cv::norm(pa, pc, cv::NORM_L1), 0) << spec << ": another seed gives another stream";
   }
