@@ -146,7 +146,7 @@ class CameraSource final : public Source {
 
   SourceInfo info() const override {
     return {"camera:" + spec_.arg, "camera", {settings_.width, settings_.height}, settings_.fps,
-            true, -1, details_};
+            true, -1, details_, {}};
   }
 
  private:
@@ -231,7 +231,7 @@ class StereoSource final : public Source {
     SourceInfo a = left_->info(), b = right_->info();
     int64_t n = (a.frame_count >= 0 && b.frame_count >= 0) ? std::min(a.frame_count, b.frame_count) : -1;
     return {"stereo:" + spec_.arg, "stereo", a.size, a.fps, a.live || b.live, n,
-            "left: " + a.details + "; right: " + b.details};
+            "left: " + a.details + "; right: " + b.details, {}};
   }
 
  private:

@@ -59,7 +59,7 @@ class VideoSource final : public Source {
   }
   SourceInfo info() const override {
     return {spec_.arg.empty() ? "" : "video:" + spec_.arg, "video", size_, fps_, false,
-            count_ > 0 ? count_ : -1, "video file"};
+            count_ > 0 ? count_ : -1, "video file", {}};
   }
 
  private:
@@ -104,7 +104,7 @@ class ImagesSource final : public Source {
   }
   SourceInfo info() const override {
     return {"images:" + spec_.arg, "images", size_, fps_, false,
-            static_cast<int64_t>(files_.size()), std::to_string(files_.size()) + " images"};
+            static_cast<int64_t>(files_.size()), std::to_string(files_.size()) + " images", {}};
   }
 
  private:
@@ -167,7 +167,7 @@ class DepthSource final : public Source {
   }
   SourceInfo info() const override {
     return {"depth:" + spec_.arg, "depth", {}, fps_, false, static_cast<int64_t>(files_.size()),
-            std::to_string(files_.size()) + " depth maps"};
+            std::to_string(files_.size()) + " depth maps", {}};
   }
 
  private:

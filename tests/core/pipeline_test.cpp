@@ -27,7 +27,7 @@ class CountingSource : public Source {
     ++i_;
     return true;
   }
-  SourceInfo info() const override { return {"test", "test", {4, 4}, 30, live_, n_, ""}; }
+  SourceInfo info() const override { return {"test", "test", {4, 4}, 30, live_, n_, "", {}}; }
 
  private:
   int n_, i_ = 0;

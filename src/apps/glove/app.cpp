@@ -124,6 +124,18 @@ class GloveApp final : public App {
 
   void process(const Frame& f, AppOutput& out) override {
     if (f.color.empty()) throw InputError("glove: needs colour frames (got a frame without a colour image)");
+    // A thumbnail-sized frame runs, but no glove can be found in it: say so once.
+    if ((f.color.cols < kMinUsefulWidth || f.color.rows < kMinUsefulHeight) && !warned_small_) {
+      Event w = Event::make(EventType::Warning, "glove", f.index, f.timestamp);
+      w.label = "frame_too_small";
+      w.data = {{"width", f.color.cols}, {"height", f.color.rows}, {"min_width", kMinUsefulWidth},
+                {"min_height", kMinUsefulHeight},
+                {"message", "frames of " + std::to_string(f.color.cols) + "x" + std::to_string(f.color.rows) +
+                                " px are too small to find a glove in"}};
+      out.events.push_back(std::move(w));
+      ++warnings_;
+      warned_small_ = true;
+    }
     tracker_.process(f.color, r_);
     ++frames_;
     if (r_.match.valid()) {
@@ -188,8 +200,9 @@ class GloveApp final : public App {
   GloveAppOptions opt_;
   GloveTracker tracker_;
   GloveResult r_;
+  static constexpr int kMinUsefulWidth = 64, kMinUsefulHeight = 48;
   Debounced left_, edge_;
-  bool seen_ = false;
+  bool seen_ = false, warned_small_ = false;
   int64_t frames_ = 0, warnings_ = 0;
   std::unique_ptr<haptics::HapticPlayer> player_;
   std::atomic<int64_t> haptic_played_{0};

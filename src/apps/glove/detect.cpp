@@ -51,8 +51,9 @@ PatchCluster median_cluster(const std::vector<cv::Point2d>& points, std::vector<
 
 namespace glove {
 
-DetectStage::DetectStage(const Palette& palette, const PoseLibrary& library, const GloveTrackerOptions& opt)
-    : StageOf("detect"), palette_(palette), opt_(opt) {
+DetectStage::DetectStage(const Palette& palette, const PoseLibrary& library, const GloveTrackerOptions& opt,
+                         const FrameScale& scale)
+    : StageOf("detect"), palette_(palette), opt_(opt), scale_(scale) {
   lut_ = std::make_unique<ColorLut>(palette_, opt_.lut_bits);
   // The 1/4-resolution look (glove region, candidate blocks) is only a hint: a 6-bit table
   // (256 KiB, stays in cache; the block averages are as many distinct colours as pixels) does.
@@ -63,6 +64,11 @@ DetectStage::DetectStage(const Palette& palette, const PoseLibrary& library, con
   library_color_.assign(palette_.colors.size(), opt_.library_colors_only ? 0 : 1);
   for (const auto& e : library.entries)
     for (size_t c = 0; c < e.color_present.size() && c < library_color_.size(); ++c) library_color_[c] |= e.color_present[c];
+}
+
+void DetectStage::rescale() {
+  extractor_->set_config(ColorBlobsConfig{opt_.min_area});
+  previous_.clear();  // last frame's blobs are at another scale
 }
 
 void DetectStage::process(const DetectInput& in, std::vector<ColorBlob>& blobs) {
@@ -111,9 +117,16 @@ void DetectStage::detect_on_glove(const DetectInput& in, std::vector<ColorBlob>&
   // allocates nothing.
   roi_mask_storage_.create(bgr.size(), CV_8U);
   cv::Mat mask = roi_mask_storage_(roi);
-  if (glove_mask && candidates_.size() == glove_mask->small().size() && bgr.cols % f == 0 && bgr.rows % f == 0) {
-    cv::resize(candidates_(cv::Rect(roi.x / f, roi.y / f, roi.width / f, roi.height / f)), mask, roi.size(), 0, 0,
-               cv::INTER_NEAREST);
+  if (glove_mask && !candidates_.empty() && candidates_.size() == glove_mask->small().size()) {
+    // The blocks cover the frame but for a partial block at the right and bottom (a size that
+    // is not a multiple of f): those pixels are looked at.
+    const cv::Rect covered = roi & cv::Rect(0, 0, candidates_.cols * f, candidates_.rows * f);  // on the grid
+    if (covered != roi) mask.setTo(255);
+    if (!covered.empty()) {
+      cv::Mat dst = mask(covered - roi.tl());  // a view: resize writes into the mask
+      cv::resize(candidates_(cv::Rect(covered.x / f, covered.y / f, covered.width / f, covered.height / f)), dst,
+                 covered.size(), 0, 0, cv::INTER_NEAREST);
+    }
     if (in.background && in.background->mask_small().size() != candidates_.size())
       cv::bitwise_and(mask, in.background->mask_full()(roi), mask);
   } else if (in.background) {
@@ -136,8 +149,10 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
   for (size_t ci = 0; ci < components_.size(); ++ci) {
     const auto& comp = components_[ci];
     if (comp.area < opt_.min_area || comp.color < 0 || comp.color >= n || !library_color_[comp.color]) continue;
-    // White-glove ring: sample the border of the bbox grown by 3 px, every 2 px.
-    const cv::Rect g = cv::Rect(comp.bbox.x - 3, comp.bbox.y - 3, comp.bbox.width + 6, comp.bbox.height + 6) &
+    // White-glove ring: sample the border of the bbox grown by 3 px, every 2 px (at 640 px width).
+    const int grow = scale_.ring_grow, step = scale_.ring_step;
+    const cv::Rect g = cv::Rect(comp.bbox.x - grow, comp.bbox.y - grow, comp.bbox.width + 2 * grow,
+                                comp.bbox.height + 2 * grow) &
                        cv::Rect(0, 0, W, H);
     int samples = 0, white = 0;
     RingLabels& rl = ring_labels_[ci];
@@ -153,8 +168,8 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
         if (l == 0) return void((l = label, count = 1));
       }
     };
-    for (int x = g.x; x < g.x + g.width; x += 2) test(x, g.y), test(x, g.y + g.height - 1);
-    for (int y = g.y; y < g.y + g.height; y += 2) test(g.x, y), test(g.x + g.width - 1, y);
+    for (int x = g.x; x < g.x + g.width; x += step) test(x, g.y), test(x, g.y + g.height - 1);
+    for (int y = g.y; y < g.y + g.height; y += step) test(g.x, y), test(g.x + g.width - 1, y);
     const double frac = samples ? static_cast<double>(white) / samples : 0.0;
     rl.samples = samples;
     ring_score_[ci] = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
@@ -211,7 +226,7 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
       [&](size_t i) {
         const auto& comp = components_[i];
         if (ring_score_[i] < 0) return -1.0;
-        const double d = cv::norm(comp.centroid - centre) / std::max(40.0, compact_reach_[comp.color] * spread);
+        const double d = cv::norm(comp.centroid - centre) / std::max(scale_.compact_floor, compact_reach_[comp.color] * spread);
         double score = ring_score_[i] * std::exp(-d * d);
         if (tw > 0 && static_cast<size_t>(comp.color) < previous_.size() && previous_[comp.color].area > 0) {
           const double dp = cv::norm(comp.centroid - previous_[comp.color].centroid) / tr;

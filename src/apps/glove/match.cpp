@@ -163,7 +163,7 @@ void RefineStage::process(const DetectStage& detect, GloveResult& r) {
       spread += d.dot(d), ++placed;
     }
     if (placed < 3) continue;
-    const double sigma = std::max(4.0, opt_.layout_sigma * std::sqrt(spread / placed));
+    const double sigma = std::max(scale_.layout_floor, opt_.layout_sigma * std::sqrt(spread / placed));
     trial_.blobs = r.blobs;
     detect.choose_per_color(
         [&](size_t i) {

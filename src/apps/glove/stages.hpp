@@ -19,6 +19,17 @@
 
 namespace handsight::glove {
 
+/// Pixel lengths of the tracker's rules at the current frame size. The defaults were tuned at
+/// 640 px width; a webcam's field of view is about the same at every resolution, so the same
+/// glove spans `s = width / 640` times as many pixels: lengths scale by s, areas by s².
+struct FrameScale {
+  double s = 1.0;
+  int ring_grow = 3;  ///< the white-cloth ring is sampled this far outside a component's box
+  int ring_step = 2;  ///< ... every this many pixels
+  double compact_floor = 40.0;  ///< smallest Gaussian radius of the compact re-choice, px
+  double layout_floor = 4.0;    ///< smallest Gaussian radius of the layout refine, px
+};
+
 /// White glove cloth at 1/4 resolution (off when select=largest or glove_mask=0).
 class ClothStage final : public StageOf<cv::Mat, GloveMask> {
  public:
@@ -42,8 +53,8 @@ struct BackgroundInput {
 /// model re-opens cells the glove moves over). While learning the mask is all open.
 class BackgroundStage final : public StageOf<BackgroundInput, bool> {
  public:
-  BackgroundStage(const ColorLut& lut, const GloveTrackerOptions& opt);
-  /// The mask at full resolution (resized only when the detector needs it so).
+  BackgroundStage(const ColorLut& lut, const GloveTrackerOptions& opt, const FrameScale& scale);
+  /// The mask at full resolution (resized from the model's on first use in a frame).
   const cv::Mat& mask_full() const;
   /// The model's mask at its own (reduced) resolution.
   const cv::Mat& mask_small() const { return model_.mask(); }
@@ -56,7 +67,10 @@ class BackgroundStage final : public StageOf<BackgroundInput, bool> {
  private:
   const GloveTrackerOptions& opt_;
   BackgroundModel model_;
-  cv::Mat small_, mask_full_;
+  cv::Mat small_;
+  cv::Size frame_size_;
+  mutable cv::Mat mask_full_;
+  mutable bool full_fresh_ = false;
 };
 
 struct DetectInput {
@@ -71,7 +85,10 @@ struct DetectInput {
 /// component per colour (select=largest).
 class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
  public:
-  DetectStage(const Palette& palette, const PoseLibrary& library, const GloveTrackerOptions& opt);
+  DetectStage(const Palette& palette, const PoseLibrary& library, const GloveTrackerOptions& opt,
+              const FrameScale& scale);
+  /// The options changed (a new frame size): follow min_area.
+  void rescale();
   /// Every component of the last frame and its ring score (< 0 = not a candidate).
   const std::vector<ColorBlob>& components() const { return components_; }
   const std::vector<double>& ring_scores() const { return ring_score_; }
@@ -108,6 +125,7 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
 
   const Palette& palette_;
   const GloveTrackerOptions& opt_;
+  const FrameScale& scale_;
   std::unique_ptr<ColorLut> lut_, small_lut_;
   std::unique_ptr<ColorBlobExtractor> extractor_;
   std::vector<uint8_t> library_color_;
@@ -168,8 +186,9 @@ class MatchStage final : public StageOf<std::vector<ColorBlob>, GloveResult> {
 /// choice, and the new blobs are kept only when they match better.
 class RefineStage final : public StageOf<DetectStage, GloveResult> {
  public:
-  RefineStage(GloveMatcher& matcher, const PoseLibrary& library, const GloveTrackerOptions& opt)
-      : StageOf("refine"), matcher_(matcher), library_(library), opt_(opt) {}
+  RefineStage(GloveMatcher& matcher, const PoseLibrary& library, const GloveTrackerOptions& opt,
+              const FrameScale& scale)
+      : StageOf("refine"), matcher_(matcher), library_(library), opt_(opt), scale_(scale) {}
   int64_t rematches() const { return rematches_; }
   int64_t refinements() const { return refinements_; }
 
@@ -180,6 +199,7 @@ class RefineStage final : public StageOf<DetectStage, GloveResult> {
   GloveMatcher& matcher_;
   const PoseLibrary& library_;
   const GloveTrackerOptions& opt_;
+  const FrameScale& scale_;
   GloveResult trial_;
   std::vector<cv::Point2d> predicted_;
   std::vector<int> hypotheses_, order_;

@@ -1,5 +1,7 @@
 // The glove tracker: the composition of the glove's stages (stages.hpp), and how it is built
 // from a palette, a pose library and options.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include <opencv2/imgproc.hpp>
@@ -22,7 +24,10 @@ Palette load_glove_palette(const std::string& path) { return Palette::load(glove
 struct GloveTracker::Impl {
   Palette palette;
   PoseLibrary library;
-  GloveTrackerOptions opt;
+  GloveTrackerOptions opt;  ///< as configured (tuned at 640 px width)
+  GloveTrackerOptions eff;  ///< at the current frame size: what the stages read
+  FrameScale scale;
+  cv::Size frame_size;
   // The stages, in processing order; the optional ones are null when off.
   std::unique_ptr<ClothStage> cloth;
   GloveMask cloth_mask;
@@ -37,14 +42,37 @@ struct GloveTracker::Impl {
       : palette(std::move(p)),
         library(std::move(l)),
         opt(o),
+        eff(o),
         cloth_mask(GloveMaskConfig{4, opt.mask_min_value, opt.mask_max_saturation}),
-        matcher((check(), library), opt),
-        match(matcher, opt, palette.colors.size()),
-        refine(matcher, library, opt),
-        hold(library, opt) {
-    detect = std::make_unique<DetectStage>(palette, library, opt);
+        matcher((check(), library), eff),
+        match(matcher, eff, palette.colors.size()),
+        refine(matcher, library, eff, scale),
+        hold(library, eff) {
+    detect = std::make_unique<DetectStage>(palette, library, eff, scale);
     if (opt.glove_mask && opt.select != GloveSelect::Largest) cloth = std::make_unique<ClothStage>();
-    if (opt.background_frames > 0) background = std::make_unique<BackgroundStage>(detect->lut(), opt);
+    if (opt.background_frames > 0) background = std::make_unique<BackgroundStage>(detect->lut(), eff, scale);
+  }
+
+  /// A frame of a new size: every pixel length and area of the rules follows the frame width
+  /// (FrameScale), the 1/4-resolution look keeps about 160 px of width (factor round(W / 160)),
+  /// and the background model starts learning again.
+  void rescale(cv::Size size) {
+    frame_size = size;
+    const double s = size.width / 640.0;
+    scale.s = s;
+    scale.ring_grow = std::max(1, static_cast<int>(std::lround(3 * s)));
+    scale.ring_step = std::max(1, static_cast<int>(std::lround(2 * s)));
+    scale.compact_floor = 40.0 * s;
+    scale.layout_floor = 4.0 * s;
+    eff = opt;
+    eff.min_area = std::max(4, static_cast<int>(std::lround(opt.min_area * s * s)));
+    eff.roi_margin = static_cast<int>(std::lround(opt.roi_margin * s));
+    eff.track_radius = opt.track_radius * s;
+    const int factor = std::clamp(static_cast<int>(std::lround(size.width / 160.0)), 1, 16);
+    eff.background_scale = std::clamp(static_cast<int>(std::lround(opt.background_scale * s)), 1, 16);
+    cloth_mask = GloveMask(GloveMaskConfig{factor, opt.mask_min_value, opt.mask_max_saturation});
+    detect->rescale();
+    if (background) background = std::make_unique<BackgroundStage>(detect->lut(), eff, scale);
   }
 
   /// The palette and library must describe the same glove.
@@ -65,6 +93,7 @@ struct GloveTracker::Impl {
 
 GloveTracker::GloveTracker(Palette palette, PoseLibrary library, GloveTrackerOptions opt)
     : impl_(std::make_unique<Impl>(std::move(palette), std::move(library), opt)) {}
+const GloveTrackerOptions& GloveTracker::effective_options() const { return impl_->eff; }
 GloveTracker::~GloveTracker() = default;
 GloveTracker::GloveTracker(GloveTracker&&) noexcept = default;
 GloveTracker& GloveTracker::operator=(GloveTracker&&) noexcept = default;
@@ -97,6 +126,7 @@ void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) { 
 void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("glove: needs 8-bit colour frames");
   Impl& m = *impl_;
+  if (bgr.size() != m.frame_size) m.rescale(bgr.size());
   r.learning = false;
   const GloveMask* cloth = nullptr;
   if (m.cloth) m.cloth->run(bgr, m.cloth_mask), cloth = &m.cloth_mask;
@@ -120,29 +150,37 @@ GloveTracker make_glove_tracker(const Config& c) { return make_glove_tracker(glo
 
 // ----------------------------------------------------------------------------- two small stages
 
-BackgroundStage::BackgroundStage(const ColorLut& lut, const GloveTrackerOptions& opt)
+BackgroundStage::BackgroundStage(const ColorLut& lut, const GloveTrackerOptions& opt, const FrameScale& scale)
     : StageOf("background"), opt_(opt), model_(lut, [&] {
+        // 8-px cells at 640 px width, i.e. the same cells of the scene at any size, counted at the
+        // model's own resolution (at least the 2 px the model needs).
         BackgroundConfig bc;
         bc.learn_frames = opt.background_frames;
-        bc.cell = std::max(1, bc.cell / opt.background_scale);  // the same 8-px cells at full resolution
+        bc.cell = std::max(2, static_cast<int>(std::lround(bc.cell * scale.s / opt.background_scale)));
         bc.validate();
         return bc;
       }()) {}
 
-const cv::Mat& BackgroundStage::mask_full() const { return opt_.background_scale > 1 ? mask_full_ : model_.mask(); }
+const cv::Mat& BackgroundStage::mask_full() const {
+  if (model_.mask().size() == frame_size_) return model_.mask();
+  if (!full_fresh_) cv::resize(model_.mask(), mask_full_, frame_size_, 0, 0, cv::INTER_NEAREST), full_fresh_ = true;
+  return mask_full_;
+}
 
 void BackgroundStage::process(const BackgroundInput& in, bool& learning) {
   const cv::Mat& bgr = *in.bgr;
-  if (opt_.background_scale > 1) {
-    const cv::Size small(bgr.cols / opt_.background_scale, bgr.rows / opt_.background_scale);
+  frame_size_ = bgr.size();
+  full_fresh_ = false;
+  // The model runs at reduced resolution; a frame smaller than one block of it runs at full.
+  const int f = opt_.background_scale;
+  if (f > 1 && bgr.cols >= f && bgr.rows >= f) {
+    const cv::Size small(bgr.cols / f, bgr.rows / f);
     if (in.cloth && in.cloth->small().size() == small) {
       model_.update(in.cloth->small());  // the same 1/4-size frame, resized once
     } else {
-      box_downsample(bgr, opt_.background_scale, small_);
+      box_downsample(bgr, f, small_);
       model_.update(small_);
     }
-    if (opt_.select != GloveSelect::Glove || bgr.cols % opt_.background_scale || bgr.rows % opt_.background_scale)
-      cv::resize(model_.mask(), mask_full_, bgr.size(), 0, 0, cv::INTER_NEAREST);
   } else {
     model_.update(bgr);
   }

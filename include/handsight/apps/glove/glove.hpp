@@ -126,6 +126,10 @@ class GloveTracker {
   const Palette& palette() const;
   const PoseLibrary& library() const;
   const GloveTrackerOptions& options() const;
+  /// The options at the last frame's size: pixel lengths and areas scaled by width / 640
+  /// (the defaults are tuned at 640x480; the glove spans proportionally more pixels on a
+  /// larger frame of the same field of view).
+  const GloveTrackerOptions& effective_options() const;
   /// The box the last frame's colours were classified in (select=glove: around the glove; the
   /// whole frame when no glove region was found) — for pictures and diagnostics.
   cv::Rect searched_box() const;

@@ -1,0 +1,67 @@
+// The glove tracker on frames of any size (issue: an OpenCV assertion on a 720x528 video):
+// every size a webcam or a file can deliver, odd ones and ones that are not multiples of the
+// 1/4 grid or the background model's cells, with and without a glove in view.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/apps/glove/glove.hpp"
+#include "handsight/io/sources.hpp"
+
+using namespace handsight;
+
+namespace {
+
+/// A sim:glove frame (a glove in clutter) resized to `size`, so every size sees glove colours,
+/// white cloth and clutter where the tracker's regions, cells and boxes fall.
+cv::Mat glove_frame(cv::Size size, int index) {
+  static std::vector<cv::Mat> frames = [] {
+    std::vector<cv::Mat> v;
+    auto src = open_source("sim:glove?frames=40&seed=3&clutter=1");
+    Frame f;
+    while (src->read(f)) v.push_back(f.color.clone());
+    return v;
+  }();
+  cv::Mat out;
+  cv::resize(frames[static_cast<size_t>(index) % frames.size()], out, size, 0, 0, cv::INTER_AREA);
+  return out;
+}
+
+const std::vector<cv::Size>& sizes() {
+  static const std::vector<cv::Size> s = {{1, 1},     {2, 3},     {7, 5},     {15, 16},    {16, 16},   {33, 17},
+                                          {160, 120}, {321, 241}, {320, 240}, {322, 242},  {640, 480}, {641, 479},
+                                          {720, 528}, {800, 600}, {1279, 719}, {1280, 720}, {1283, 722}};
+  return s;
+}
+
+}  // namespace
+
+TEST(GloveFrameSize, EverySizeRunsWithoutAnError) {
+  for (const char* select : {"glove", "largest"}) {
+    Config c;
+    c.set_override("select", select);
+    GloveTracker tracker = make_glove_tracker(c);
+    GloveResult r;
+    for (const cv::Size& size : sizes()) {
+      SCOPED_TRACE(std::string(select) + " " + std::to_string(size.width) + "x" + std::to_string(size.height));
+      // The background model learns over the first frames, then tracks: both phases at each size,
+      // and the size changes from one frame to the next (a camera switching modes).
+      for (int i = 0; i < 35; ++i) EXPECT_NO_THROW(tracker.process(glove_frame(size, i), r));
+      if (size.area() < 64 * 48) {
+        EXPECT_FALSE(r.visible);  // nothing can be found in a thumbnail
+      }
+    }
+  }
+}
+
+TEST(GloveFrameSize, NoiseAndFlatFramesOfOddSizesRunWithoutAnError) {
+  GloveTracker tracker = make_glove_tracker(Config());
+  GloveResult r;
+  cv::RNG rng(7);
+  for (const cv::Size& size : sizes()) {
+    cv::Mat noise(size, CV_8UC3), flat(size, CV_8UC3, cv::Scalar(255, 255, 255));
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    EXPECT_NO_THROW(tracker.process(noise, r)) << size;
+    EXPECT_NO_THROW(tracker.process(flat, r)) << size;
+  }
+}
