@@ -7,7 +7,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "../../src/sim/chessboard_scene.hpp"
+#include "handsight/sim/scenes/chessboard.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/geometry/calibration.hpp"
 #include "handsight/geometry/planes.hpp"

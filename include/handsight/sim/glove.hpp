@@ -6,11 +6,7 @@
 #include <string>
 #include <vector>
 
-#include <memory>
-
 #include <opencv2/core.hpp>
-
-#include "handsight/sim/scene.hpp"
 
 namespace handsight::sim {
 
@@ -47,9 +43,5 @@ cv::Vec3d parse_rotation(const std::string& text, const std::string& what);
 
 /// The 20 presets sim:glove cycles through by default (hand_pose_names() has more).
 const std::vector<std::string>& glove_default_poses();
-
-/// Scene factories of the hand scenes (registered in src/sim/scenes.cpp).
-std::unique_ptr<Scene> make_glove_scene(const SceneOptions& o);  ///< src/sim/glove_scene.cpp
-std::unique_ptr<Scene> make_skin_scene(const SceneOptions& o);   ///< src/sim/skin_scene.cpp
 
 }  // namespace handsight::sim

@@ -38,7 +38,7 @@ struct SceneInfo {
   std::function<std::unique_ptr<Scene>(const SceneOptions&)> create;
 };
 
-/// Every scene, in display order (src/sim/scenes.cpp holds the list).
+/// Every scene, in display order (src/sim/scenes/registry.cpp holds the list).
 const std::vector<SceneInfo>& scenes();
 /// Throws InputError for an unknown name (listing the known ones).
 const SceneInfo& find_scene(const std::string& name);
