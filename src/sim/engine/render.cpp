@@ -169,16 +169,23 @@ void Rasterizer::fill(RenderTarget& t, cv::Rect box, const Surface& s, std::span
   }
 }
 
+namespace {
+/// Nearest hit t > 0 of the ray t * d (unit d, from the camera centre) with the sphere of
+/// centre C, given cc = |C|^2 - r^2.
+inline bool hit_sphere(const cv::Vec3d& d, const cv::Vec3d& C, double cc, double& t) {
+  const double b = d.dot(C), h = b * b - cc;
+  if (h < 0) return false;
+  t = b - std::sqrt(h);
+  return t > 0;
+}
+}  // namespace
+
 void Rasterizer::sphere(RenderTarget& t, const cv::Point3d& center, double radius, const Surface& s,
                         std::span<const Decal> decals) const {
   const cv::Vec3d C(center.x, center.y, center.z);
   const double cc = C.dot(C) - radius * radius, inv_r = 1.0 / radius;
   fill(t, bounds(center, radius), s, decals, nullptr, {}, {}, [&](const cv::Vec3d& d, double& tr, cv::Vec3d& n) {
-    const double b = d.dot(C);
-    const double h = b * b - cc;
-    if (h < 0) return false;
-    tr = b - std::sqrt(h);
-    if (tr <= 0) return false;
+    if (!hit_sphere(d, C, cc, tr)) return false;
     n = (d * tr - C) * inv_r;
     return true;
   });
@@ -214,20 +221,11 @@ void Rasterizer::capsule(RenderTarget& t, const cv::Point3d& pa, const cv::Point
       }
     }
     // End caps (spheres).
-    const double bA = d.dot(A), hA = bA * bA - ca;
-    if (hA >= 0) {
-      const double tA = bA - std::sqrt(hA);
-      if (tA > 0 && tA < best) {
-        best = tA;
-        n = (d * tA - A) * inv_r;
-      }
-    }
-    const double bB = d.dot(B), hB = bB * bB - cb;
-    if (hB >= 0) {
-      const double tB = bB - std::sqrt(hB);
-      if (tB > 0 && tB < best) {
-        best = tB;
-        n = (d * tB - B) * inv_r;
+    for (const auto& [C, cc] : {std::pair<const cv::Vec3d&, double>{A, ca}, std::pair<const cv::Vec3d&, double>{B, cb}}) {
+      double tc;
+      if (hit_sphere(d, C, cc, tc) && tc < best) {
+        best = tc;
+        n = (d * tc - C) * inv_r;
       }
     }
     if (!std::isfinite(best)) return false;

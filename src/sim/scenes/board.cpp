@@ -40,9 +40,7 @@ class BoardScene final : public Scene {
       throw InputError("sim:board: option 'variant=" + variant_ + "' must be mono, stereo or ir");
     const bool ir = variant_ == "ir";
     sensor_ = util::rig_sensor(o.spec, ir ? 1.5 : 2.0, ir ? 2.0 : 1.0);
-    const int tone = util::integer(o.spec, "skin", static_cast<int>(o.seed % skin_tones().size()), 0,
-                                static_cast<int>(skin_tones().size()) - 1);
-    look_ = HandAppearance::skin(tone);
+    look_ = HandAppearance::skin(util::skin_tone_option(o.spec, o.seed));
     model_ = HandModel(HandSubject::make(static_cast<int>(o.seed % 10), HandSide::Right));
     const int pw = util::integer(o.spec, "screen_width", 1024, 64, 4096), ph = util::integer(o.spec, "screen_height", 768, 48, 4096);
 

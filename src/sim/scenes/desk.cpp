@@ -30,9 +30,7 @@ class DeskScene final : public Scene {
     const double baseline = util::number(o.spec, "baseline", 120, 40, 400);
     const int sw = util::integer(o.spec, "screen_width", 1024, 64, 4096), sh = util::integer(o.spec, "screen_height", 768, 48, 4096);
     sensor_ = util::rig_sensor(o.spec, 2.0);
-    const int tone = util::integer(o.spec, "skin", static_cast<int>(o.seed % skin_tones().size()), 0,
-                                static_cast<int>(skin_tones().size()) - 1);
-    look_ = HandAppearance::skin(tone);
+    look_ = HandAppearance::skin(util::skin_tone_option(o.spec, o.seed));
     model_ = HandModel(HandSubject::make(static_cast<int>(o.seed % 10), HandSide::Right));
 
     // Desk frame D: screen in z = 0, x right, y away from the rig, z up; screen 640 x 480 mm.

@@ -233,34 +233,19 @@ class GloveScene final : public Scene {
         if (p >= 0 && p < n) ++cnt[p], sx[p] += x, sy[p] += y;
       }
     }
-    nlohmann::json kp2 = nlohmann::json::array(), kp3 = nlohmann::json::array(), tips = nlohmann::json::array();
     bool in_frame = true;
-    std::array<cv::Point2d, kHandKeypoints> k2;
-    for (int i = 0; i < kHandKeypoints; ++i) {
-      k2[i] = cam_.project(hand.keypoints[i]);
-      kp2.push_back(jxy(k2[i]));
-      kp3.push_back(jxyz(hand.keypoints[i]));
-      in_frame = in_frame && k2[i].x >= 0 && k2[i].y >= 0 && k2[i].x <= W - 1 && k2[i].y <= H - 1;
-    }
-    for (int t : kFingertipKeypoints) tips.push_back(jxyz(hand.keypoints[t]));
+    nlohmann::json h = util::hand_truth(cam_, opt_.size, hand, in_frame);
     nlohmann::json patches = nlohmann::json::array();
     for (int i = 0; i < n; ++i) {
       nlohmann::json p = {{"color", i}, {"name", palette_[i].name}, {"site", glove_patch_sites()[i]}, {"pixels", cnt[i]}};
       p["centroid"] = cnt[i] ? nlohmann::json{sx[i] / cnt[i], sy[i] / cnt[i]} : nlohmann::json(nullptr);
       patches.push_back(p);
     }
-    const cv::Point2d c = cam_.project(hand.palm_center);
-    const cv::Point2d up = k2[9] - k2[0];
-    nlohmann::json h = {{"side", to_string(hand.side)},
-                        {"center", jxy(c)},
-                        {"scale", cam_.fx() * 100.0 / hand.palm_center.z},
-                        {"angle", std::atan2(up.x, -up.y) * 180.0 / CV_PI},
-                        {"keypoints2d", kp2},
-                        {"keypoints3d", kp3},
-                        {"fingertips3d", tips},
-                        {"patches", patches},
-                        {"pixels", hand_pixels},
-                        {"bbox", hand_pixels ? nlohmann::json{x0, y0, x1 - x0 + 1, y1 - y0 + 1} : nlohmann::json(nullptr)}};
+    const cv::Point2d up = cam_.project(hand.keypoints[9]) - cam_.project(hand.keypoints[0]);
+    h["angle"] = std::atan2(up.x, -up.y) * 180.0 / CV_PI;
+    h["patches"] = patches;
+    h["pixels"] = hand_pixels;
+    h["bbox"] = hand_pixels ? nlohmann::json{x0, y0, x1 - x0 + 1, y1 - y0 + 1} : nlohmann::json(nullptr);
     return {{"scene", kScene},
             {"pose", pose.name},
             {"rotation", {rot[0], rot[1], rot[2]}},

@@ -32,8 +32,7 @@ class MocapScene final : public Scene {
     sensor_ = util::rig_sensor(o.spec, 2.5);
     blur_ = util::integer(o.spec, "blur", 1, 0, 1) == 1;
     look_.face = util::integer(o.spec, "face", static_cast<int>(o.seed % 2), 0, faces_.count() - 1);
-    look_.skin_tone = util::integer(o.spec, "skin", static_cast<int>(o.seed % skin_tones().size()), 0,
-                                 static_cast<int>(skin_tones().size()) - 1);
+    look_.skin_tone = util::skin_tone_option(o.spec, o.seed);
     const cv::Vec3b shirts[] = {{150, 90, 60}, {60, 60, 150}, {70, 120, 70}, {90, 90, 90}, {40, 40, 40}};
     look_.shirt = shirts[o.seed % 5];
     cams_[0].init(rig_.left, RigidPose{}, o.seed * 2 + 1);

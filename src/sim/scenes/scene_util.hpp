@@ -13,6 +13,8 @@
 #include "handsight/core/source.hpp"
 #include "handsight/geometry/camera_model.hpp"
 #include "handsight/sim/engine/imaging.hpp"
+#include "handsight/sim/engine/render.hpp"
+#include "handsight/sim/engine/rig.hpp"
 #include "handsight/sim/hand.hpp"
 #include "../engine/random.hpp"
 
@@ -127,6 +129,33 @@ inline CameraModel webcam(cv::Size size) {
   CameraModel c = CameraModel::from_hfov(size, 62);
   c.dist = {-0.08, 0.03, 0.0006, -0.0004, 0.0};
   return c;
+}
+
+/// The truth both hand scenes give for a hand seen by `cam`: side, center (palm centre,
+/// pixels), scale (pixels per 100 mm at the palm), keypoints2d, keypoints3d, fingertips3d.
+/// `in_frame` is set to whether all 21 keypoints project inside an image of `size`.
+inline nlohmann::json hand_truth(const CameraModel& cam, cv::Size size, const PosedHand& hand, bool& in_frame) {
+  nlohmann::json kp2 = nlohmann::json::array(), kp3 = nlohmann::json::array(), tips = nlohmann::json::array();
+  in_frame = true;
+  for (int i = 0; i < kHandKeypoints; ++i) {
+    const cv::Point2d p = cam.project(hand.keypoints[i]);
+    kp2.push_back(jxy(p));
+    kp3.push_back(jxyz(hand.keypoints[i]));
+    in_frame = in_frame && p.x >= 0 && p.y >= 0 && p.x <= size.width - 1 && p.y <= size.height - 1;
+  }
+  for (int t : kFingertipKeypoints) tips.push_back(jxyz(hand.keypoints[t]));
+  return {{"side", to_string(hand.side)},
+          {"center", jxy(cam.project(hand.palm_center))},
+          {"scale", cam.fx() * 100.0 / hand.palm_center.z},
+          {"keypoints2d", kp2},
+          {"keypoints3d", kp3},
+          {"fingertips3d", tips}};
+}
+
+/// The rig scenes' skin=0..5 option (default: from the seed).
+inline int skin_tone_option(const SourceSpec& spec, uint64_t seed) {
+  const int n = static_cast<int>(skin_tones().size());
+  return integer(spec, "skin", static_cast<int>(seed % n), 0, n - 1);
 }
 
 inline double smoothstep(double t) {

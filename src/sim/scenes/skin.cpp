@@ -166,27 +166,14 @@ class SkinScene final : public Scene {
   }
 
   nlohmann::json hand_truth(const PosedHand& hand, const HandPose& pose, bool transition, int base, double blur_px) const {
-    const int W = opt_.size.width, H = opt_.size.height;
-    nlohmann::json kp2 = nlohmann::json::array(), kp3 = nlohmann::json::array(), tips = nlohmann::json::array();
     bool in_frame = true;
-    for (int i = 0; i < kHandKeypoints; ++i) {
-      const cv::Point2d p = cam_.project(hand.keypoints[i]);
-      kp2.push_back(jxy(p));
-      kp3.push_back(jxyz(hand.keypoints[i]));
-      in_frame = in_frame && p.x >= 0 && p.y >= 0 && p.x <= W - 1 && p.y <= H - 1;
-    }
-    for (int t : kFingertipKeypoints) tips.push_back(jxyz(hand.keypoints[t]));
-    return {{"side", to_string(hand.side)},
-            {"pose", pose.name},
-            {"transition", transition},
-            {"center", jxy(cam_.project(hand.palm_center))},
-            {"scale", cam_.fx() * 100.0 / hand.palm_center.z},
-            {"keypoints2d", kp2},
-            {"keypoints3d", kp3},
-            {"fingertips3d", tips},
-            {"in_frame", in_frame},
-            {"label_base", base},
-            {"motion_blur_px", blur_px}};
+    nlohmann::json h = util::hand_truth(cam_, opt_.size, hand, in_frame);
+    h["pose"] = pose.name;
+    h["transition"] = transition;
+    h["in_frame"] = in_frame;
+    h["label_base"] = base;
+    h["motion_blur_px"] = blur_px;
+    return h;
   }
 
   // Person and backdrop of segment `seg` (cached: consecutive frames share them).
