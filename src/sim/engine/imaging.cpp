@@ -65,58 +65,78 @@ void Imager::apply(cv::Mat& bgr, const ImagingParams& p, uint64_t frame_seed) {
   if (p.optics_blur_sigma > 0) cv::GaussianBlur(bgr, bgr, cv::Size(3, 3), p.optics_blur_sigma);
   // Tone curve per channel in linear light (sRGB-like gamma 2.2), then noise whose std dev
   // grows with the signal (shot noise) and with gain.
-  uint8_t lut[3][256];
-  int sig[256];
+  cv::Mat lut(1, 256, CV_8UC3);
   for (int c = 0; c < 3; ++c)
     for (int v = 0; v < 256; ++v) {
       const double lin = std::pow(v / 255.0, 2.2) * p.exposure * p.white_balance[c];
-      lut[c][v] = static_cast<uint8_t>(std::clamp(std::lround(255.0 * std::pow(std::min(lin, 1.0), 1 / 2.2)), 0L, 255L));
+      lut.at<cv::Vec3b>(0, v)[c] =
+          static_cast<uint8_t>(std::clamp(std::lround(255.0 * std::pow(std::min(lin, 1.0), 1 / 2.2)), 0L, 255L));
     }
+  cv::LUT(bgr, lut, bgr);
   const double s0 = p.noise_sigma * p.gain;
-  for (int v = 0; v < 256; ++v) sig[v] = static_cast<int>(std::lround(8.0 * s0 * std::sqrt(0.3 + 0.7 * v / 128.0)));
-  const size_t count = bgr.total() * 3;
-  if (s0 > 0 && noise_.size() < 2 * count) {  // frames larger than 640x480: grow the table
-    std::mt19937_64 g(0xBADC0FFEEull + noise_.size());
-    const size_t old = noise_.size();
-    noise_.resize(2 * count);
-    for (size_t i = old; i < noise_.size(); ++i)
-      noise_[i] = static_cast<int8_t>(std::clamp(std::lround(32.0 * rnd::normal(g)), -127L, 127L));
+  const bool noisy = s0 > 0, vig = p.vignetting > 0;
+  if (!noisy && !vig) {
+    jpeg(bgr, p.jpeg_quality);
+    return;
   }
-  const size_t offset = s0 > 0 ? static_cast<size_t>(frame_seed % (noise_.size() - count + 1)) : 0;
-  const int8_t* nz = noise_.data() + offset;
-  const bool vig = p.vignetting > 0;
+  const size_t count = bgr.total() * 3;
+  const int8_t* nz = nullptr;
+  if (noisy) {
+    if (noise_.size() < 2 * count) {  // frames larger than 640x480: grow the table
+      std::mt19937_64 g(0xBADC0FFEEull + noise_.size());
+      const size_t old = noise_.size();
+      noise_.resize(2 * count);
+      for (size_t i = old; i < noise_.size(); ++i)
+        noise_[i] = static_cast<int8_t>(std::clamp(std::lround(32.0 * rnd::normal(g)), -127L, 127L));
+    }
+    nz = noise_.data() + static_cast<size_t>(frame_seed % (noise_.size() - count + 1));
+    // noisy_[v * 256 + (n + 128)] = v plus draw n (~N(0, 32^2)) scaled to the std dev at level v.
+    noisy_.resize(256 * 256);
+    for (int v = 0; v < 256; ++v) {
+      const int sig = static_cast<int>(std::lround(8.0 * s0 * std::sqrt(0.3 + 0.7 * v / 128.0)));
+      for (int n = -128; n < 128; ++n) noisy_[v * 256 + n + 128] = static_cast<uint8_t>(std::clamp(v + ((n * sig + 128) >> 8), 0, 255));
+    }
+  }
   if (vig && (vignette_.size() != bgr.size() || vignette_strength_ != p.vignetting)) {
-    // cos^4-like fall-off: linear gain 1 - v * (r / r_corner)^2, gamma-encoded, 8.8 fixed point.
-    vignette_.create(bgr.size(), CV_16UC1);
+    // cos^4-like fall-off: linear gain 1 - v * (r / r_corner)^2, gamma-encoded, 8.8 fixed
+    // point, one entry per channel.
+    vignette_.create(bgr.size(), CV_16UC3);
     vignette_strength_ = p.vignetting;
     const double cx = 0.5 * (bgr.cols - 1), cy = 0.5 * (bgr.rows - 1), rc2 = cx * cx + cy * cy;
     for (int y = 0; y < bgr.rows; ++y)
       for (int x = 0; x < bgr.cols; ++x) {
         const double r2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / rc2;
-        vignette_.at<uint16_t>(y, x) = static_cast<uint16_t>(std::lround(256.0 * std::pow(1.0 - p.vignetting * r2, 1 / 2.2)));
+        const auto g = static_cast<uint16_t>(std::lround(256.0 * std::pow(1.0 - p.vignetting * r2, 1 / 2.2)));
+        vignette_.at<cv::Vec<uint16_t, 3>>(y, x) = {g, g, g};
       }
   }
-  size_t i = 0;
-  for (int y = 0; y < bgr.rows; ++y) {
-    auto* row = bgr.ptr<uint8_t>(y);
-    const uint16_t* vg = vig ? vignette_.ptr<uint16_t>(y) : nullptr;
-    for (int x = 0; x < bgr.cols * 3; x += 3) {
-      for (int c = 0; c < 3; ++c) {
-        int o = lut[c][row[x + c]];
-        if (vig) o = (o * vg[x / 3] + 128) >> 8;
-        if (s0 > 0) o += (nz[i + c] * sig[o] + 128) >> 8;
-        row[x + c] = static_cast<uint8_t>(std::clamp(o, 0, 255));
+  // One pass over the samples; the branches are hoisted out of the loop.
+  auto pass = [&](auto with_vignette, auto with_noise) {
+    const int n = bgr.cols * 3;
+    for (int y = 0; y < bgr.rows; ++y) {
+      uint8_t* row = bgr.ptr<uint8_t>(y);
+      const uint16_t* vg = with_vignette ? vignette_.ptr<uint16_t>(y) : nullptr;
+      const int8_t* nr = with_noise ? nz + static_cast<size_t>(y) * n : nullptr;
+      for (int x = 0; x < n; ++x) {
+        int o = row[x];
+        if constexpr (with_vignette) o = (o * vg[x] + 128) >> 8;
+        if constexpr (with_noise) o = noisy_[o * 256 + nr[x] + 128];
+        row[x] = static_cast<uint8_t>(o);
       }
-      i += 3;
     }
-  }
-  if (p.jpeg_quality > 0) {
-    if (!cv::imencode(".jpg", bgr, jpeg_, {cv::IMWRITE_JPEG_QUALITY, std::clamp(p.jpeg_quality, 1, 100)}))
-      throw Error("imager: JPEG encoding failed");
-    cv::imdecode(jpeg_, cv::IMREAD_COLOR, &bgr);
-  }
+  };
+  if (vig && noisy) pass(std::true_type{}, std::true_type{});
+  else if (vig) pass(std::true_type{}, std::false_type{});
+  else pass(std::false_type{}, std::true_type{});
+  jpeg(bgr, p.jpeg_quality);
 }
 
+void Imager::jpeg(cv::Mat& bgr, int quality) {
+  if (quality <= 0) return;
+  if (!cv::imencode(".jpg", bgr, jpeg_, {cv::IMWRITE_JPEG_QUALITY, std::clamp(quality, 1, 100)}))
+    throw Error("imager: JPEG encoding failed");
+  cv::imdecode(jpeg_, cv::IMREAD_COLOR, &bgr);
+}
 void motion_blur(cv::Mat& color, const cv::Mat& still, const cv::Mat& layer_mask, cv::Point2d direction, double length) {
   if (length < 1.5) return;
   CV_Assert(color.type() == CV_8UC3 && still.type() == CV_8UC3 && layer_mask.type() == CV_8UC1);

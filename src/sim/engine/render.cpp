@@ -243,15 +243,15 @@ void Rasterizer::ellipsoid(RenderTarget& t, const cv::Matx33d& R, const cv::Poin
   const cv::Vec3d os(o[0] * inv_r[0], o[1] * inv_r[1], o[2] * inv_r[2]);
   const double c = os.dot(os) - 1.0;
   if (c <= 0) return;  // camera inside
+  const cv::Matx33d to_unit = cv::Matx33d::diag(inv_r) * Rt;  // camera direction -> unit-sphere space
   fill(t, bounds(center, std::max({radii[0], radii[1], radii[2]})), s, {}, texture ? &texture : nullptr, Rt, C,
        [&](const cv::Vec3d& d, double& tr, cv::Vec3d& n) {
-         const cv::Vec3d dl = Rt * d;
-         const cv::Vec3d ds(dl[0] * inv_r[0], dl[1] * inv_r[1], dl[2] * inv_r[2]);
+         const cv::Vec3d ds = to_unit * d;
          const double a = ds.dot(ds), b = os.dot(ds), h = b * b - a * c;
          if (h < 0) return false;
          tr = (-b - std::sqrt(h)) / a;
          if (tr <= 0) return false;
-         const cv::Vec3d p = o + dl * tr;
+         const cv::Vec3d p = o + (Rt * d) * tr;
          n = R * cv::Vec3d(p[0] * inv_r[0] * inv_r[0], p[1] * inv_r[1] * inv_r[1], p[2] * inv_r[2] * inv_r[2]);
          n *= 1.0 / cv::norm(n);
          return true;

@@ -41,10 +41,11 @@ class Imager {
   void apply(cv::Mat& bgr, const ImagingParams& p, uint64_t frame_seed);
 
  private:
-  std::vector<int8_t> noise_;  ///< ~N(0, 32^2), clipped to +-127
-  cv::Mat vignette_;           ///< CV_16UC1 gain * 256 (gamma-encoded), cached per size/strength
+  void jpeg(cv::Mat& bgr, int quality);
+  std::vector<int8_t> noise_;    ///< ~N(0, 32^2), clipped to +-127
+  std::vector<uint8_t> noisy_;   ///< per frame: level x draw -> noisy level
+  cv::Mat vignette_;             ///< CV_16UC3 gain * 256 (gamma-encoded), cached per size/strength
   double vignette_strength_ = -1;
-  cv::Mat scratch_;
   std::vector<uint8_t> jpeg_;
 };
 
