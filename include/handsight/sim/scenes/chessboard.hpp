@@ -2,7 +2,8 @@
 // sim:chessboard — a planar calibration chessboard at random poses, rendered through a
 // distorting camera (or a stereo rig) by per-pixel inverse mapping with supersampling.
 // Options: board=9x6 (inner corners), square=25 (mm), stereo=0|1, hold=1 (frames each pose
-// is held, for "steady board" capture), noise=2 (grey-level sigma), samples=3 (per axis).
+// is held, for "steady board" capture), noise=2 (sensor noise sigma at mid grey, through the
+// imaging chain), samples=3 (per axis).
 // Truth per frame: board pose (board -> left camera, rvec/tvec in mm) and the exact
 // projections of every inner corner in each image.
 #include "handsight/geometry/camera_model.hpp"
