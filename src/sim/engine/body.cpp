@@ -178,9 +178,9 @@ void draw_person(const Rasterizer& r, RenderTarget& t, const PosedPerson& p, con
     if (!p.hands[i]) continue;
     const cv::Point2d m = hand_motion_px[i];
     const double blur = std::hypot(m.x, m.y);
-    if (blur >= 1.5) t.color.copyTo(still);
+    if (blur >= kMinMotionBlurPx) t.color.copyTo(still);
     draw_hand(r, t, *p.hands[i], a, 1 + kLabelsPerHand * i);
-    if (blur >= 1.5) motion_blur(t.color, still, hand_mask(t.label, 1 + kLabelsPerHand * i), m, blur);
+    if (blur >= kMinMotionBlurPx) motion_blur(t.color, still, hand_mask(t.label, 1 + kLabelsPerHand * i), m, blur);
   }
 }
 

@@ -138,7 +138,7 @@ void Imager::jpeg(cv::Mat& bgr, int quality) {
   cv::imdecode(jpeg_, cv::IMREAD_COLOR, &bgr);
 }
 void motion_blur(cv::Mat& color, const cv::Mat& still, const cv::Mat& layer_mask, cv::Point2d direction, double length) {
-  if (length < 1.5) return;
+  if (length < kMinMotionBlurPx) return;
   CV_Assert(color.type() == CV_8UC3 && still.type() == CV_8UC3 && layer_mask.type() == CV_8UC1);
   const double n = std::hypot(direction.x, direction.y);
   if (n <= 0) return;

@@ -39,13 +39,15 @@ void RigCamera::begin() {
 
 void RigCamera::draw_moving_hand(const PosedHand& hand, const HandAppearance& look, cv::Point2d motion_px,
                                  const std::function<void()>& before_blur) {
-  target.color.copyTo(still_);
+  const double blur = std::hypot(motion_px.x, motion_px.y);
+  if (blur >= kMinMotionBlurPx) target.color.copyTo(still_);
   draw_hand(raster(), target, hand, look, 1);
   draw_arm_beyond(raster(), target, hand, look.sleeve);
   if (before_blur) before_blur();
+  if (blur < kMinMotionBlurPx) return;
   cv::Mat moving = hand_mask(target.label, 1);
   moving.setTo(255, target.label == kLabelArm);
-  motion_blur(target.color, still_, moving, motion_px, std::hypot(motion_px.x, motion_px.y));
+  motion_blur(target.color, still_, moving, motion_px, blur);
 }
 
 void RigCamera::finish(const ImagingParams& p, uint64_t frame_seed) { imager_->apply(target.color, p, frame_seed); }

@@ -49,11 +49,14 @@ class Imager {
   std::vector<uint8_t> jpeg_;
 };
 
+/// Blur lengths below this (px) are not worth drawing: motion_blur leaves the image alone.
+inline constexpr double kMinMotionBlurPx = 1.5;
+
 /// Motion blur of the pixels where `layer_mask` != 0 (the moving object, already drawn into
 /// `color`) over `still` (the same image without the object): a box blur of `length_px`
 /// along `direction` applied to the object's premultiplied colour and coverage, composited
 /// over the still background. Only the object's bounding box (grown by the blur) is touched;
-/// nothing happens under 1.5 px of blur.
+/// nothing happens under kMinMotionBlurPx of blur.
 void motion_blur(cv::Mat& color, const cv::Mat& still, const cv::Mat& layer_mask, cv::Point2d direction,
                  double length_px);
 
