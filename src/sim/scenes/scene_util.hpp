@@ -43,7 +43,7 @@ inline void check_options(const SourceSpec& spec, std::vector<std::string> known
     }
 }
 
-inline void bad_option(const SourceSpec& spec, const std::string& key, const std::string& must) {
+[[noreturn]] inline void bad_option(const SourceSpec& spec, const std::string& key, const std::string& must) {
   throw InputError("sim:" + spec.arg + ": option '" + key + "=" + spec.option(key, "") + "' must be " + must);
 }
 
@@ -52,7 +52,6 @@ inline bool flag(const SourceSpec& spec, const std::string& key, bool fallback) 
   if (v == "1" || v == "true" || v == "on" || v == "yes") return true;
   if (v == "0" || v == "false" || v == "off" || v == "no") return false;
   bad_option(spec, key, "0 or 1");
-  return fallback;
 }
 
 /// An integer option within [lo, hi].
