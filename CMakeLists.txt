@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(handsight VERSION 0.1.0 LANGUAGES CXX)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -12,9 +14,16 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# CI turns this on (.ci/run) so that a new warning fails the build instead of scrolling past.
+option(HANDSIGHT_WERROR "Treat compiler warnings as errors" OFF)
+if(HANDSIGHT_WERROR)
+  add_compile_options(-Werror)
+endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d objdetect features2d ml)
+# The OpenCV components libhandsight links; HandsightConfig.cmake asks for the same ones.
+set(HANDSIGHT_OPENCV_COMPONENTS core imgproc imgcodecs videoio calib3d objdetect features2d ml)
+find_package(OpenCV 4 REQUIRED COMPONENTS ${HANDSIGHT_OPENCV_COMPONENTS})
 find_package(nlohmann_json REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
@@ -25,15 +34,27 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 
-# One module per folder: src/<module>/*.cpp all go into libhandsight.
-set(HANDSIGHT_MODULES core io sim segment blobs geometry track recognise ik haptics apps)
+# One module per folder: src/<module>/**.cpp all go into libhandsight. The modules are the
+# folders present in src/, except the programs (cli, studio) and eval, its own library.
+set(HANDSIGHT_NOT_IN_LIBRARY cli eval studio)
+file(GLOB _src_entries LIST_DIRECTORIES true RELATIVE ${CMAKE_SOURCE_DIR}/src CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/*)
+set(HANDSIGHT_MODULES)
+foreach(m ${_src_entries})
+  if(IS_DIRECTORY ${CMAKE_SOURCE_DIR}/src/${m} AND NOT m IN_LIST HANDSIGHT_NOT_IN_LIBRARY)
+    list(APPEND HANDSIGHT_MODULES ${m})
+  endif()
+endforeach()
 set(HANDSIGHT_SOURCES)
 foreach(m ${HANDSIGHT_MODULES})
   file(GLOB_RECURSE _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${m}/*.cpp)
   list(APPEND HANDSIGHT_SOURCES ${_s})
 endforeach()
 add_library(handsight STATIC ${HANDSIGHT_SOURCES})
-target_include_directories(handsight PUBLIC ${CMAKE_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
+# The OpenCV targets carry their own include folders, so the installed package names none.
+target_include_directories(handsight PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(handsight PUBLIC cxx_std_20)
 target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::SNDFILE PkgConfig::PORTAUDIO)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
@@ -50,29 +71,57 @@ add_library(handsight_reference STATIC ${REFERENCE_SOURCES} ${CMAKE_SOURCE_DIR}/
 target_include_directories(handsight_reference PUBLIC ${CMAKE_SOURCE_DIR}/reference)
 target_link_libraries(handsight_reference PUBLIC handsight)
 
-# Side-by-side harnesses behind `handsight bench` (they run the reference code too).
-file(GLOB HARNESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/harness/*.cpp)
-add_library(handsight_harness STATIC ${HARNESS_SOURCES} ${CMAKE_SOURCE_DIR}/bench/harness/harness.cpp)
-target_link_libraries(handsight_harness PUBLIC handsight handsight_reference)
+# Evaluations, side-by-side benches, the demo report and simulator tooling behind `handsight
+# eval|bench|demo` and the glove library commands: a library of its own above the apps, the
+# one place that may link reference/. Not installed.
+file(GLOB_RECURSE EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/eval/*.cpp)
+add_library(handsight_eval STATIC ${EVAL_SOURCES})
+target_link_libraries(handsight_eval PUBLIC handsight handsight_reference)
 
-file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(handsight_cli ${CLI_SOURCES})
 set_target_properties(handsight_cli PROPERTIES OUTPUT_NAME handsight)
-target_link_libraries(handsight_cli PRIVATE handsight handsight_harness)
+target_link_libraries(handsight_cli PRIVATE handsight handsight_eval)
+
+# Install: the public headers, libhandsight, the program, the data files, a CMake package
+# (find_package(Handsight) -> Handsight::handsight) and handsight.pc. examples/ builds against
+# it and the `install` test checks both (tests/install/check_install.cmake).
+set(HANDSIGHT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Handsight)
+set(HANDSIGHT_DATA_DIR ${CMAKE_INSTALL_DATADIR}/handsight)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/handsight DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS handsight EXPORT HandsightTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS handsight_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# config/glove/... lands in share/handsight/config/glove/...: HANDSIGHT_DATA=<prefix>/share/handsight.
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/config DESTINATION ${HANDSIGHT_DATA_DIR})
+install(EXPORT HandsightTargets NAMESPACE Handsight:: DESTINATION ${HANDSIGHT_CMAKE_DIR})
+configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/HandsightConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/HandsightConfig.cmake INSTALL_DESTINATION ${HANDSIGHT_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/HandsightConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/HandsightConfig.cmake ${CMAKE_BINARY_DIR}/HandsightConfigVersion.cmake
+  DESTINATION ${HANDSIGHT_CMAKE_DIR})
+# handsight.pc finds its prefix from its own folder, so `cmake --install --prefix P` works.
+file(RELATIVE_PATH HANDSIGHT_PC_TO_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
+string(REGEX REPLACE "/$" "" HANDSIGHT_PC_TO_PREFIX "${HANDSIGHT_PC_TO_PREFIX}")
+configure_file(${CMAKE_SOURCE_DIR}/cmake/handsight.pc.in ${CMAKE_BINARY_DIR}/handsight.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/handsight.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 # Tests: one GoogleTest binary per module folder in tests/ (tests/<module>/*.cpp).
 enable_testing()
 include(GoogleTest)
 file(GLOB TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*)
-add_library(handsight_test_support STATIC ${CMAKE_SOURCE_DIR}/tests/support/cli_path.cpp)
-target_compile_definitions(handsight_test_support PRIVATE HANDSIGHT_CLI_PATH="$<TARGET_FILE:handsight_cli>")
+add_library(handsight_test_support STATIC ${CMAKE_SOURCE_DIR}/tests/support/cli_path.cpp
+  ${CMAKE_SOURCE_DIR}/tests/support/source_dir.cpp)
+target_compile_definitions(handsight_test_support PRIVATE HANDSIGHT_CLI_PATH="$<TARGET_FILE:handsight_cli>"
+  HANDSIGHT_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 foreach(d ${TEST_DIRS})
   get_filename_component(m ${d} NAME)
   if(IS_DIRECTORY ${d} AND NOT m STREQUAL "support")
     file(GLOB _t CONFIGURE_DEPENDS ${d}/*.cpp)
     if(_t)
       add_executable(test_${m} ${_t})
-      target_link_libraries(test_${m} PRIVATE handsight handsight_reference handsight_test_support
+      target_link_libraries(test_${m} PRIVATE handsight handsight_eval handsight_reference handsight_test_support
         GTest::gtest GTest::gtest_main GTest::gmock)
       target_compile_definitions(test_${m} PRIVATE "HANDSIGHT_CLI=handsight_test_cli_path()")
       target_compile_options(test_${m} PRIVATE -include ${CMAKE_SOURCE_DIR}/tests/support/cli_path.hpp)
@@ -82,10 +131,16 @@ foreach(d ${TEST_DIRS})
   endif()
 endforeach()
 
+# tests/install: install into a scratch prefix, build and run examples/ against it.
+add_test(NAME install COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+  -DWORK_DIR=${CMAKE_BINARY_DIR}/install-test -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+  -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -P ${CMAKE_SOURCE_DIR}/tests/install/check_install.cmake)
+set_tests_properties(install PROPERTIES LABELS install TIMEOUT 600)
+
 # Google Benchmark kernels: one binary per bench/*.cpp.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 foreach(b ${BENCH_SOURCES})
   get_filename_component(n ${b} NAME_WE)
   add_executable(bench_${n} ${b})
-  target_link_libraries(bench_${n} PRIVATE handsight handsight_reference benchmark::benchmark)
+  target_link_libraries(bench_${n} PRIVATE handsight handsight_eval handsight_reference benchmark::benchmark)
 endforeach()

@@ -17,6 +17,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/geometry/camera_model.hpp"
+#include "handsight/io/sources.hpp"
 #include "handsight/sim/engine/depth_sensor.hpp"
 #include "handsight/sim/scene.hpp"
 
@@ -327,7 +328,9 @@ TEST(RigScenes, DeterministicAndFramesIndependent) {
     const cv::Mat pa = a.kind == FrameKind::Depth ? a.depth : a.color, pb = b.kind == FrameKind::Depth ? b.depth : b.color;
     const cv::Mat pc = c.kind == FrameKind::Depth ? c.depth : c.color;
     EXPECT_EQ(cv::norm(pa, pb, cv::NORM_INF), 0) << spec;
-    if (a.kind == FrameKind::Stereo) EXPECT_EQ(cv::norm(a.right, b.right, cv::NORM_INF), 0) << spec;
+    if (a.kind == FrameKind::Stereo) {
+      EXPECT_EQ(cv::norm(a.right, b.right, cv::NORM_INF), 0) << spec;
+    }
     EXPECT_EQ(a.truth.dump(), b.truth.dump()) << spec;
     EXPECT_GT(cv::norm(pa, pc, cv::NORM_L1), 0) << spec << ": another seed gives another stream";
   }
