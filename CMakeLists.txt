@@ -24,6 +24,11 @@ find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
+# Output sinks (src/output): TUIO over OSC/UDP, the X11 pointer through XTest, the uinput pointer.
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
+pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)
+pkg_check_modules(XTST REQUIRED IMPORTED_TARGET xtst)
+pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET libevdev)
 
 # One module per folder: src/<module>/*.cpp all go into libhandsight.
 set(HANDSIGHT_MODULES core io sim segment blobs geometry recognise output apps)
@@ -36,6 +41,9 @@ add_library(handsight STATIC ${HANDSIGHT_SOURCES})
 target_include_directories(handsight PUBLIC ${CMAKE_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::SNDFILE PkgConfig::PORTAUDIO)
+# Private: no public header includes them. The library is static, so consumers link them too
+# (CMake passes them on as link-only dependencies; an installed package must find them again).
+target_link_libraries(handsight PRIVATE PkgConfig::LIBLO PkgConfig::X11 PkgConfig::XTST PkgConfig::LIBEVDEV)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
   COMPILE_DEFINITIONS "HANDSIGHT_BUILD_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 # GCC's -O2 vectorises only loops that need no run-time checks; the row-sum loops of the box
@@ -82,6 +90,11 @@ foreach(d ${TEST_DIRS})
     endif()
   endif()
 endforeach()
+
+# The output tests talk to the devices themselves: an OSC decoder, XQueryPointer, libevdev.
+if(TARGET test_output)
+  target_link_libraries(test_output PRIVATE PkgConfig::LIBLO PkgConfig::X11 PkgConfig::XTST PkgConfig::LIBEVDEV)
+endif()
 
 # Google Benchmark kernels: one binary per bench/*.cpp.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
