@@ -1,4 +1,5 @@
-// handsight run APP --source SRC [--events SINK]... [--video OUT.avi] [--frames N]
+// handsight run APP --source SRC [--events SINK]... [--tuio [HOST:PORT]] [--mouse BACKEND] [--video OUT.avi]
+// [--frames N]
 #include <csignal>
 #include <cstdio>
 
@@ -11,6 +12,8 @@
 #include "handsight/io/sinks.hpp"
 #include "handsight/io/sources.hpp"
 #include "handsight/io/video_writer.hpp"
+#include "handsight/output/pointer.hpp"
+#include "handsight/output/tuio.hpp"
 
 namespace handsight::cli {
 
@@ -19,6 +22,9 @@ struct RunArgs {
   std::string app;
   std::string source;
   std::vector<std::string> events;
+  bool tuio_given = false;
+  std::string tuio;   ///< HOST:PORT; empty = 127.0.0.1:3333
+  std::string mouse;  ///< x11, x11:DISPLAY, uinput[:WxH]; empty = none
   std::string video;
   std::string config;
   std::vector<std::string> set;
@@ -48,6 +54,10 @@ void run(const RunArgs& a, Cli& cli) {
   AppRunner runner(*spec, {a.source, std::move(config), a.calibration});
   for (const auto& s : a.events.empty() ? std::vector<std::string>{"stdout"} : a.events)
     std::fprintf(stderr, "handsight: events -> %s\n", runner.add_sink(s).describe().c_str());
+  if (a.tuio_given)
+    std::fprintf(stderr, "handsight: tuio -> %s\n", runner.add_sink(make_tuio_sink(a.tuio)).describe().c_str());
+  if (!a.mouse.empty())
+    std::fprintf(stderr, "handsight: mouse -> %s\n", runner.add_sink(make_pointer_sink(a.mouse)).describe().c_str());
   const SourceInfo& info = runner.source_info();
   std::unique_ptr<AnnotatedVideoWriter> video;
   if (!a.video.empty()) video = std::make_unique<AnnotatedVideoWriter>(a.video, info.fps);
@@ -85,6 +95,12 @@ void register_run_command(Cli& cli) {
                 "source string: camera:N, video:PATH, images:DIR, stereo:L,R, depth:DIR, sim:SCENE "
                 "(default: the app's simulator scene)");
   c->add_option("--events,-e", args->events, "event sink, repeatable: stdout, file:PATH, tcp:PORT");
+  auto* tuio = c->add_option("--tuio", args->tuio,
+                              "send touches as TUIO 1.1 /tuio/2Dcur over OSC/UDP to HOST:PORT (default 127.0.0.1:3333)")
+                   ->expected(0, 1);
+  c->add_option("--mouse", args->mouse,
+                "drive the real pointer with touches, pointing and clicks: x11 ($DISPLAY), x11:DISPLAY, uinput, "
+                "uinput:WxH");
   c->add_option("--video", args->video, "write the annotated video here (.avi)");
   c->add_option("--frames,-n", args->frames, "stop after N frames (default: until the source ends)");
   c->add_option("--config,-c", args->config, "app config file (OpenCV FileStorage YAML)");
@@ -96,7 +112,10 @@ void register_run_command(Cli& cli) {
   c->add_flag("--quiet,-q", args->quiet, "no progress bar");
   c->add_flag("--live", args->live, "treat the source as live (drop the oldest frames when behind)");
   c->add_flag("--no-live", args->not_live, "never drop frames, even from a camera");
-  c->callback([args, &cli] { run(*args, cli); });
+  c->callback([args, tuio, &cli] {
+    args->tuio_given = tuio->count() > 0;
+    run(*args, cli);
+  });
 }
 
 }  // namespace handsight::cli
