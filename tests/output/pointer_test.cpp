@@ -176,35 +176,40 @@ TEST(PointerSink, BadBackendStringsNameTheThing) {
 
 namespace {
 
-/// An Xvfb server on a free display number, 1024x768, killed at the end.
+/// An Xvfb server, 1024x768, killed at the end. Xvfb picks a free display number itself and
+/// writes it to a pipe (-displayfd), so tests running in parallel never share one.
 class Xvfb {
  public:
   Xvfb() {
-    for (int n = 91; n < 160 && pid_ <= 0; ++n) {
-      const fs::path sock = "/tmp/.X11-unix/X" + std::to_string(n);
-      if (fs::exists(sock) || fs::exists("/tmp/.X" + std::to_string(n) + "-lock")) continue;
-      const std::string display = ":" + std::to_string(n);
-      const pid_t pid = ::fork();
-      if (pid == 0) {
-        const int null = ::open("/dev/null", O_WRONLY);
-        ::dup2(null, 1);
-        ::dup2(null, 2);
-        ::execlp("Xvfb", "Xvfb", display.c_str(), "-screen", "0", "1024x768x24", "-nolisten", "tcp", nullptr);
-        ::_exit(127);
-      }
-      // Bounded wait for its socket; an Xvfb that exits (display taken after all) tries the next.
-      for (int i = 0; i < 500; ++i) {
-        int st = 0;
-        if (::waitpid(pid, &st, WNOHANG) == pid) break;
-        if (fs::exists(sock)) {
-          pid_ = pid;
-          display_ = display;
-          break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-      if (pid_ <= 0) stop(pid);
+    int fds[2];
+    if (::pipe(fds) != 0) return;
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::close(fds[0]);
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      const std::string fd = std::to_string(fds[1]);
+      ::execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1024x768x24", "-nolisten", "tcp", nullptr);
+      ::_exit(127);
     }
+    ::close(fds[1]);
+    // Bounded wait for "N\n"; end of file means it did not start.
+    std::string number;
+    for (int i = 0; i < 100 && pid > 0; ++i) {
+      pollfd p{fds[0], POLLIN, 0};
+      if (::poll(&p, 1, 100) <= 0) continue;
+      char c;
+      if (::read(fds[0], &c, 1) != 1) break;
+      if (c == '\n') {
+        pid_ = pid;
+        display_ = ":" + number;
+        break;
+      }
+      number += c;
+    }
+    ::close(fds[0]);
+    if (pid_ <= 0) stop(pid);
   }
   ~Xvfb() { stop(pid_); }
   bool running() const { return pid_ > 0; }
@@ -262,7 +267,7 @@ std::vector<std::string> button_events(Display* d) {
 TEST(PointerX11, MovesPressesDragsAndReleasesTheRealPointer) {
   if (!have_xvfb()) GTEST_SKIP() << "Xvfb is not installed (Debian package xvfb, in scripts/packages.txt)";
   Xvfb x;
-  ASSERT_TRUE(x.running()) << "Xvfb did not start on any display in :91-:159";
+  ASSERT_TRUE(x.running()) << "Xvfb did not start";
   Display* d = XOpenDisplay(x.display().c_str());
   ASSERT_NE(d, nullptr);
   XSelectInput(d, DefaultRootWindow(d), ButtonPressMask | ButtonReleaseMask);
