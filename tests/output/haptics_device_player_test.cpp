@@ -5,7 +5,6 @@
 // that reached the device (captured in the file) must be exactly synthesize()'s. On a machine
 // without any output device, "device" must say so clearly.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,10 +21,13 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/output/haptics.hpp"
+#include "run_cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace handsight;
 using namespace handsight::haptics;
+using handsight::testing::CliResult;
+using handsight::testing::run_cli;
 
 namespace {
 
@@ -274,21 +276,6 @@ TEST_F(SoftwareDevice, ReopensTheStreamForAnotherSampleRate) {
   ASSERT_TRUE(drained(player));
   EXPECT_EQ(player.played_samples(), uint64_t(2 * b.sample_count()));
 }
-
-namespace {
-struct CliResult {
-  int code;
-  std::string out;
-};
-CliResult run_cli(const std::string& args) {
-  FILE* p = ::popen((std::string(HANDSIGHT_CLI) + " " + args + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WEXITSTATUS(status), out};
-}
-}  // namespace
 
 TEST_F(SoftwareDevice, CliListsDevicesAndPlaysAnEffectOnOne) {
   // The child inherits ALSA_CONFIG_PATH, so it sees the same software device.

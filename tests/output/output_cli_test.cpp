@@ -2,40 +2,15 @@
 // and behave on an app that emits no touches (view); bad strings are one clear error, exit 1.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
-
+#include "run_cli.hpp"
 #include "tuio_receiver.hpp"
 
 using namespace handsight::testing;
 
-namespace {
-struct Result {
-  int code;
-  std::string out;  // stdout + stderr
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(HANDSIGHT_CLI) + " " + args + " 2>&1";
-  Result r{-1, ""};
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-}  // namespace
-
 TEST(OutputCli, TuioOnAnAppWithoutTouchesSendsEmptyFramesAndExitsZero) {
   TuioReceiver rx;
   ASSERT_TRUE(rx.ok());
-  const auto r = run("run view --source 'sim:testpattern?frames=3' --tuio " + rx.host_port() +
-                     " -q");
+  const auto r = run_cli("run view --source 'sim:testpattern?frames=3' --tuio " + rx.host_port() + " -q");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("handsight: tuio -> udp://" + rx.host_port()), std::string::npos) << r.out;
   // Nothing is ever alive: one empty bundle (alive + fseq), then quiet frames are skipped.
@@ -48,22 +23,22 @@ TEST(OutputCli, TuioOnAnAppWithoutTouchesSendsEmptyFramesAndExitsZero) {
 }
 
 TEST(OutputCli, TuioWithoutAValueGoesToTheDefaultPort) {
-  const auto r = run("run view --source 'sim:testpattern?frames=1' --tuio -q");
+  const auto r = run_cli("run view --source 'sim:testpattern?frames=1' --tuio -q");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("handsight: tuio -> udp://127.0.0.1:3333"), std::string::npos) << r.out;
 }
 
 TEST(OutputCli, BadTuioAndMouseStringsAreOneClearError) {
-  auto r = run("run view --source 'sim:testpattern?frames=1' --tuio nohost: -q");
+  auto r = run_cli("run view --source 'sim:testpattern?frames=1' --tuio nohost: -q");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("tuio 'nohost:'"), std::string::npos) << r.out;
-  r = run("run view --source 'sim:testpattern?frames=1' --tuio 127.0.0.1:99999 -q");
+  r = run_cli("run view --source 'sim:testpattern?frames=1' --tuio 127.0.0.1:99999 -q");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("'127.0.0.1:99999'"), std::string::npos) << r.out;
-  r = run("run view --source 'sim:testpattern?frames=1' --mouse wayland -q");
+  r = run_cli("run view --source 'sim:testpattern?frames=1' --mouse wayland -q");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("mouse 'wayland': unknown pointer backend"), std::string::npos) << r.out;
-  r = run("run view --source 'sim:testpattern?frames=1' --mouse x11::987 -q");
+  r = run_cli("run view --source 'sim:testpattern?frames=1' --mouse x11::987 -q");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("cannot open display ':987'"), std::string::npos) << r.out;
 }
