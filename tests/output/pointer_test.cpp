@@ -241,7 +241,12 @@ bool have_xvfb() { return std::system("command -v Xvfb >/dev/null 2>&1") == 0; }
 struct PointerState {
   int x = -1, y = -1;
   bool button1 = false;
+  bool operator==(const PointerState&) const = default;
 };
+
+void PrintTo(const PointerState& p, std::ostream* os) {
+  *os << "(" << p.x << ", " << p.y << (p.button1 ? ", button 1 down)" : ", no button)");
+}
 
 PointerState query(Display* d) {
   Window root_ret, child;
@@ -276,29 +281,20 @@ TEST(PointerX11, MovesPressesDragsAndReleasesTheRealPointer) {
   auto sink = make_pointer_sink("x11:" + x.display());
   EXPECT_EQ(sink->describe(), "x11 " + x.display() + " (1024x768)");
   sink->write(frame_of(0, {screen_event(EventType::TouchDown, 0, 1, 100, 200)}));
-  auto p = query(d);
-  EXPECT_EQ(p.x, 100);
-  EXPECT_EQ(p.y, 200);
-  EXPECT_TRUE(p.button1);
+  EXPECT_EQ(query(d), (PointerState{100, 200, true}));
   EXPECT_EQ(button_events(d), std::vector<std::string>{"press 1 @100,200"});
 
   sink->write(frame_of(1, {screen_event(EventType::TouchMove, 1, 1, 300, 400)}));
-  p = query(d);
-  EXPECT_EQ(p.x, 300);
-  EXPECT_EQ(p.y, 400);
-  EXPECT_TRUE(p.button1) << "a drag keeps the button down";
+  EXPECT_EQ(query(d), (PointerState{300, 400, true})) << "a drag keeps the button down";
   EXPECT_TRUE(button_events(d).empty());
 
   sink->write(frame_of(2, {screen_event(EventType::TouchUp, 2, 1, 300, 400)}));
-  p = query(d);
-  EXPECT_FALSE(p.button1);
+  EXPECT_EQ(query(d), (PointerState{300, 400, false}));
   EXPECT_EQ(button_events(d), std::vector<std::string>{"release 1 @300,400"});
 
   // Hover moves only; a right click presses and releases button 3 where it points.
   sink->write(frame_of(3, {screen_event(EventType::Fingertip, 3, 0, 512, 384)}));
-  p = query(d);
-  EXPECT_EQ(p.x, 512);
-  EXPECT_EQ(p.y, 384);
+  EXPECT_EQ(query(d), (PointerState{512, 384, false}));
   EXPECT_TRUE(button_events(d).empty());
   sink->write(frame_of(4, {screen_event(EventType::Click, 4, 0, 10, 20, "right")}));
   EXPECT_EQ(button_events(d), (std::vector<std::string>{"press 3 @10,20", "release 3 @10,20"}));
