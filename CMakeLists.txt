@@ -33,6 +33,11 @@ find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
+# Output sinks (src/output): TUIO over OSC/UDP, the X11 pointer through XTest, the uinput pointer.
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
+pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)
+pkg_check_modules(XTST REQUIRED IMPORTED_TARGET xtst)
+pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET libevdev)
 
 # One module per folder: src/<module>/**.cpp all go into libhandsight. The modules are the
 # folders present in src/, except the programs (cli, studio) and eval, its own library.
@@ -57,6 +62,9 @@ target_include_directories(handsight PUBLIC
 target_compile_features(handsight PUBLIC cxx_std_20)
 target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::SNDFILE PkgConfig::PORTAUDIO)
+# Private: no public header includes them. The library is static, so consumers link them too
+# (CMake passes them on as link-only dependencies; an installed package must find them again).
+target_link_libraries(handsight PRIVATE PkgConfig::LIBLO PkgConfig::X11 PkgConfig::XTST PkgConfig::LIBEVDEV)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
   COMPILE_DEFINITIONS "HANDSIGHT_BUILD_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 # GCC's -O2 vectorises only loops that need no run-time checks; the row-sum loops of the box
@@ -112,7 +120,8 @@ enable_testing()
 include(GoogleTest)
 file(GLOB TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*)
 add_library(handsight_test_support STATIC ${CMAKE_SOURCE_DIR}/tests/support/cli_path.cpp
-  ${CMAKE_SOURCE_DIR}/tests/support/source_dir.cpp)
+  ${CMAKE_SOURCE_DIR}/tests/support/source_dir.cpp ${CMAKE_SOURCE_DIR}/tests/support/run_cli.cpp)
+target_include_directories(handsight_test_support PUBLIC ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(handsight_test_support PRIVATE HANDSIGHT_CLI_PATH="$<TARGET_FILE:handsight_cli>"
   HANDSIGHT_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 foreach(d ${TEST_DIRS})
@@ -136,6 +145,11 @@ add_test(NAME install COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -
   -DWORK_DIR=${CMAKE_BINARY_DIR}/install-test -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
   -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -P ${CMAKE_SOURCE_DIR}/tests/install/check_install.cmake)
 set_tests_properties(install PROPERTIES LABELS install TIMEOUT 600)
+
+# The output tests talk to the devices themselves: an OSC decoder, XQueryPointer, libevdev.
+if(TARGET test_output)
+  target_link_libraries(test_output PRIVATE PkgConfig::LIBLO PkgConfig::X11 PkgConfig::XTST PkgConfig::LIBEVDEV)
+endif()
 
 # Google Benchmark kernels: one binary per bench/*.cpp.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
