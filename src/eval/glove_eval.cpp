@@ -129,13 +129,16 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
         if (truth_obs[c].area > 0 && P[c]["centroid"].is_array())
           truth_obs[c].centroid = {P[c]["centroid"][0].get<double>(), P[c]["centroid"][1].get<double>()};
       }
-      compute_identifier(truth_obs, kSeedMinArea, truth_id);  // the library's rule on rendered pixels
-      // Detection quality: per colour, is our blob on the true patch (centroid within 8 px),
-      // somewhere else (wrong component), or missing.
+      // The library's rule on rendered pixels, at this frame size (the rule counts pixels at 640 px width).
+      const double scale = f.color.cols / 640.0;
+      const int truth_min_area = std::max(4, static_cast<int>(std::lround(kSeedMinArea * scale * scale)));
+      compute_identifier(truth_obs, truth_min_area, truth_id);
+      // Detection quality: per colour, is our blob on the true patch (centroid within 8 px at
+      // 640 px width), somewhere else (wrong component), or missing.
       for (size_t c = 0; c < P.size(); ++c) {
-        const bool ours_present = r.identifier.color_present[c], truth_present = truth_obs[c].area >= kSeedMinArea;
+        const bool ours_present = r.identifier.color_present[c], truth_present = truth_obs[c].area >= truth_min_area;
         if (truth_present && ours_present)
-          (cv::norm(r.blobs[c].centroid - truth_obs[c].centroid) <= 8.0 ? blob_right : blob_wrong)++;
+          (cv::norm(r.blobs[c].centroid - truth_obs[c].centroid) <= 8.0 * scale ? blob_right : blob_wrong)++;
         else if (truth_present)
           ++blob_missing;
         else if (ours_present)

@@ -65,7 +65,13 @@ struct GloveTracker::Impl {
     scale.compact_floor = 40.0 * s;
     scale.layout_floor = 4.0 * s;
     eff = opt;
-    eff.min_area = std::max(4, static_cast<int>(std::lround(opt.min_area * s * s)));
+    // A blob loses a rim of about constant width (the optics' blur) around its patch: min_area
+    // blob px stand for the seed's kSeedMinArea patch px at 640 px width, i.e. a rim of
+    // sqrt(50) - sqrt(35) = 1.2 px; at scale s the same patch has sqrt(50) s px of side and keeps
+    // (sqrt(50) s - rim)^2 px (s^2 alone drops small patches at 320x240).
+    const double side = std::sqrt(static_cast<double>(kSeedMinArea)) * s;
+    const double rim = std::sqrt(static_cast<double>(kSeedMinArea)) - std::sqrt(static_cast<double>(opt.min_area));
+    eff.min_area = std::max(4, static_cast<int>(std::lround(side > rim ? (side - rim) * (side - rim) : 0.0)));
     eff.roi_margin = static_cast<int>(std::lround(opt.roi_margin * s));
     eff.track_radius = opt.track_radius * s;
     const int factor = std::clamp(static_cast<int>(std::lround(size.width / 160.0)), 1, 16);
