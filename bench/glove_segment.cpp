@@ -13,9 +13,9 @@
 
 #include "glove_appendix_a.hpp"
 #include "glove_test_frames.hpp"
-#include "handsight/core/paths.hpp"
 #include "handsight/blobs/color_blobs.hpp"
 #include "handsight/core/frame.hpp"
+#include "handsight/core/paths.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/segment/background.hpp"
 #include "opencv_glove_chain.hpp"
@@ -177,14 +177,43 @@ void BM_LutBuild(benchmark::State& st) {
 
 }  // namespace
 
-BENCHMARK(BM_FastPath)->Arg(8)->Arg(7)->Arg(6)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
-BENCHMARK(BM_FastPathMasked)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
-BENCHMARK(BM_OpenCvChain)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
-BENCHMARK(BM_AppendixAReference)->Unit(benchmark::kMillisecond)->Iterations(8)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
-BENCHMARK(BM_FastPathSim)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
-BENCHMARK(BM_FastPathSimMasked)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
-BENCHMARK(BM_OpenCvChainSim)->Unit(benchmark::kMillisecond)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
-BENCHMARK(BM_AppendixAReferenceSim)->Unit(benchmark::kMillisecond)->Iterations(8)->ComputeStatistics("p90", p90)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_FastPath)
+    ->Arg(8)
+    ->Arg(7)
+    ->Arg(6)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p90", p90)
+    ->ComputeStatistics("min", min_of);
+BENCHMARK(BM_FastPathMasked)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p90", p90)
+    ->ComputeStatistics("min", min_of);
+BENCHMARK(BM_OpenCvChain)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p90", p90)
+    ->ComputeStatistics("min", min_of);
+BENCHMARK(BM_AppendixAReference)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(8)
+    ->ComputeStatistics("p90", p90)
+    ->ComputeStatistics("min", min_of);
+BENCHMARK(BM_FastPathSim)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p90", p90)
+    ->ComputeStatistics("min", min_of);
+BENCHMARK(BM_FastPathSimMasked)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p90", p90)
+    ->ComputeStatistics("min", min_of);
+BENCHMARK(BM_OpenCvChainSim)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p90", p90)
+    ->ComputeStatistics("min", min_of);
+BENCHMARK(BM_AppendixAReferenceSim)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(8)
+    ->ComputeStatistics("p90", p90)
+    ->ComputeStatistics("min", min_of);
 BENCHMARK(BM_LutBuild)->Arg(8)->Arg(7)->Arg(6)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 BENCHMARK_MAIN();

@@ -11,9 +11,9 @@
 #include <algorithm>
 
 #include "handsight/apps/glove/glove.hpp"
-#include "handsight/segment/glove_mask.hpp"
 #include "handsight/core/config.hpp"
 #include "handsight/core/source.hpp"
+#include "handsight/segment/glove_mask.hpp"
 
 using namespace handsight;
 

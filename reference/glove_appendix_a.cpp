@@ -42,8 +42,8 @@ void addValToMapVector(imMap::iterator& iterTo, imMap::iterator& iterFrom, imMap
 }
 
 // For neither top nor left in equiv. Small: small value, Big: bigger value.
-void addValToMapVector(imMap& equivTemp, std::vector<std::vector<int>>& ccTemp, int smallX, int smallY, int bigX, int bigY,
-                       int currX, int currY) {
+void addValToMapVector(imMap& equivTemp, std::vector<std::vector<int>>& ccTemp, int smallX, int smallY, int bigX,
+                       int bigY, int currX, int currY) {
   const int small = ccTemp[size_t(smallX)][size_t(smallY)];
   equivTemp[small].insert(small);
   equivTemp[small].insert(ccTemp[size_t(bigX)][size_t(bigY)]);

@@ -34,11 +34,11 @@
 namespace handsight::reference {
 
 struct AppendixAOptions {
-  int scale = 1;                  ///< the listing's `scale` (sub-sampling); 1 = every pixel
-  double lightness_max = 250;     ///< lightnessThresh
-  double lightness_min = 20;      ///< minLightThresh
-  double chroma_min = 30;         ///< deviation 2
-  int min_area = 50;              ///< "count < 50" -> missing (angle -1000 in the listing)
+  int scale = 1;               ///< the listing's `scale` (sub-sampling); 1 = every pixel
+  double lightness_max = 250;  ///< lightnessThresh
+  double lightness_min = 20;   ///< minLightThresh
+  double chroma_min = 30;      ///< deviation 2
+  int min_area = 50;           ///< "count < 50" -> missing (angle -1000 in the listing)
 };
 
 class AppendixAGlove {

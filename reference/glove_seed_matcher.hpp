@@ -13,8 +13,8 @@
 //    differences, no wrap-around; -1000 values are compared like any other value.
 #include <cmath>
 #include <map>
-#include <sstream>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -54,7 +54,6 @@ int seed_match(const std::vector<SeedLibraryEntry>& library, const SeedAngleMap&
 bool seed_place_hand(const SeedLibraryEntry& e, const std::vector<SeedColor>& observed, cv::Point2d& center);
 
 // ---------------------------------------------------------------- definitions
-
 
 inline SeedAngleMap seed_identifier(const std::vector<SeedColor>& colors, long long min_count) {
   SeedAngleMap m;

@@ -33,15 +33,18 @@ GloveTestFrame draw_glove_test_frame(uint64_t seed, const GloveTestFrameOptions&
   cv::merge(chans, 3, f.bgr);
   // Off-palette objects (yellow-green box at hue 90, skin-like ellipse with S < 0.35, violet-blue
   // bar at hue 249): hues between the paints or saturation below the palette floor.
-  cv::rectangle(f.bgr, cv::Rect(int(0.05 * w), int(0.75 * h), int(0.12 * w), int(0.15 * h)), cv::Scalar(40, 200, 120), cv::FILLED);
+  cv::rectangle(f.bgr, cv::Rect(int(0.05 * w), int(0.75 * h), int(0.12 * w), int(0.15 * h)), cv::Scalar(40, 200, 120),
+                cv::FILLED);
   cv::ellipse(f.bgr, cv::Point(int(0.85 * w), int(0.2 * h)), cv::Size(int(0.06 * w), int(0.08 * h)), 20, 0, 360,
               cv::Scalar(150, 170, 205), cv::FILLED, cv::LINE_AA);
-  cv::rectangle(f.bgr, cv::Rect(int(0.7 * w), int(0.85 * h), int(0.25 * w), int(0.04 * h)), cv::Scalar(200, 60, 80), cv::FILLED);
+  cv::rectangle(f.bgr, cv::Rect(int(0.7 * w), int(0.85 * h), int(0.25 * w), int(0.04 * h)), cv::Scalar(200, 60, 80),
+                cv::FILLED);
   if (opt.clutter) {
     // Glove-coloured clutter: small objects (<= 180 px) in a few paint colours.
     for (int i = 0; i < 6; ++i) {
       const auto& paint = paints[size_t(i) % paints.size()];
-      const cv::Rect r(int(rng.uniform(0.02, 0.9) * w), int(rng.uniform(0.02, 0.12) * h), rng.uniform(6, 14), rng.uniform(5, 12));
+      const cv::Rect r(int(rng.uniform(0.02, 0.9) * w), int(rng.uniform(0.02, 0.12) * h), rng.uniform(6, 14),
+                       rng.uniform(5, 12));
       cv::rectangle(f.bgr, r, cv::Scalar(paint.bgr), cv::FILLED);
       f.clutter.push_back(r);
     }
@@ -51,12 +54,14 @@ GloveTestFrame draw_glove_test_frame(uint64_t seed, const GloveTestFrameOptions&
   const double s = std::min(w, h) / 480.0 * rng.uniform(0.9, 1.1);
   const double roll = rng.uniform(-0.3, 0.3);
   auto at = [&](double dx, double dy) {
-    return cv::Point2d(c.x + s * (dx * std::cos(roll) - dy * std::sin(roll)), c.y + s * (dx * std::sin(roll) + dy * std::cos(roll)));
+    return cv::Point2d(c.x + s * (dx * std::cos(roll) - dy * std::sin(roll)),
+                       c.y + s * (dx * std::sin(roll) + dy * std::cos(roll)));
   };
   const cv::Scalar cloth(238, 240, 242);
   const int lt = opt.antialias ? cv::LINE_AA : cv::LINE_8;
   cv::ellipse(f.bgr, at(0, 0), cv::Size(int(70 * s), int(80 * s)), roll * 180 / CV_PI, 0, 360, cloth, cv::FILLED, lt);
-  cv::ellipse(f.bgr, at(0, 95), cv::Size(int(45 * s), int(30 * s)), roll * 180 / CV_PI, 0, 360, cloth, cv::FILLED, lt);  // wrist
+  cv::ellipse(f.bgr, at(0, 95), cv::Size(int(45 * s), int(30 * s)), roll * 180 / CV_PI, 0, 360, cloth, cv::FILLED,
+              lt);  // wrist
   const double finger_dx[5] = {-95, -45, -5, 35, 70}, finger_len[5] = {80, 120, 130, 115, 90};
   const double finger_base_y[5] = {10, -70, -78, -72, -55};
   const double finger_angle[5] = {-0.9, -0.15, 0.0, 0.12, 0.35};
@@ -82,8 +87,10 @@ GloveTestFrame draw_glove_test_frame(uint64_t seed, const GloveTestFrameOptions&
     const cv::Scalar col(pb[0] * shade, pb[1] * shade, pb[2] * shade);
     const int r = std::max(2, int(radii[i] * s));
     if (i == 7) {  // wrist band: a filled ellipse across the wrist
-      cv::ellipse(f.bgr, centres[i], cv::Size(int(38 * s), int(9 * s)), roll * 180 / CV_PI, 0, 360, col, cv::FILLED, lt);
-      cv::ellipse(labels, centres[i], cv::Size(int(38 * s), int(9 * s)), roll * 180 / CV_PI, 0, 360, cv::Scalar(double(i + 1)), cv::FILLED, cv::LINE_8);
+      cv::ellipse(f.bgr, centres[i], cv::Size(int(38 * s), int(9 * s)), roll * 180 / CV_PI, 0, 360, col, cv::FILLED,
+                  lt);
+      cv::ellipse(labels, centres[i], cv::Size(int(38 * s), int(9 * s)), roll * 180 / CV_PI, 0, 360,
+                  cv::Scalar(double(i + 1)), cv::FILLED, cv::LINE_8);
     } else {
       cv::circle(f.bgr, centres[i], r, col, cv::FILLED, lt);
       cv::circle(labels, centres[i], r, cv::Scalar(double(i + 1)), cv::FILLED, cv::LINE_8);

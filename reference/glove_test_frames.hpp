@@ -22,8 +22,8 @@ struct GloveTestFrame {
 struct GloveTestFrameOptions {
   cv::Size size{640, 480};
   bool clutter = true;
-  bool noise = false;        ///< Gaussian sensor noise, sigma 3 per channel
-  bool antialias = true;     ///< anti-aliased patch edges (LINE_AA); false = hard edges
+  bool noise = false;             ///< Gaussian sensor noise, sigma 3 per channel
+  bool antialias = true;          ///< anti-aliased patch edges (LINE_AA); false = hard edges
   cv::Point2d hand_offset{0, 0};  ///< moves the whole glove (clutter stays)
 };
 

@@ -15,7 +15,8 @@ AppRunner::AppRunner(const AppSpec& spec, RunSetup setup) : spec_(spec) {
   info_ = source_->info();
   AppContext ctx;
   ctx.config = std::move(setup.config);
-  ctx.calibration = setup.calibration_file.empty() ? info_.calibration : SourceCalibration::load(setup.calibration_file);
+  ctx.calibration =
+      setup.calibration_file.empty() ? info_.calibration : SourceCalibration::load(setup.calibration_file);
   ctx.control = &control_;
   ctx.serve_control = [this](int port) {
     if (port < 1 || port > 65535) throw InputError("control port must be in [1, 65535], got " + std::to_string(port));

@@ -114,7 +114,7 @@ inline bool five_pixels_background(const uint8_t* p, __m128i thr) {
   const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 2));
   const __m128i chroma = _mm_subs_epu8(_mm_max_epu8(_mm_max_epu8(a, b), c), _mm_min_epu8(_mm_min_epu8(a, b), c));
   const __m128i ge = _mm_cmpeq_epi8(_mm_max_epu8(chroma, thr), chroma);  // chroma >= thr
-  return (_mm_movemask_epi8(ge) & 0x1249) == 0;  // bits 0, 3, 6, 9, 12
+  return (_mm_movemask_epi8(ge) & 0x1249) == 0;                          // bits 0, 3, 6, 9, 12
 }
 
 // The 8-bit-LUT row scan: a pixel's table index is its 3 bytes read as one word (masked), and
@@ -235,7 +235,8 @@ void ColorBlobExtractor::components(const cv::Mat& bgr, const cv::Rect& roi, con
 }
 
 void ColorBlobExtractor::label_all(const cv::Mat& class_image, std::vector<ColorBlob>& components, cv::Mat* labels) {
-  if (class_image.empty() || class_image.type() != CV_8U) throw InputError("colour blobs: label_all expects a CV_8U class image");
+  if (class_image.empty() || class_image.type() != CV_8U)
+    throw InputError("colour blobs: label_all expects a CV_8U class image");
   const int w = class_image.cols, h = class_image.rows;
   comps_.clear();
   prev_.clear();

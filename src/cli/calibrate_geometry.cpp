@@ -71,8 +71,8 @@ std::string safe_name(std::string n) {
   return n;
 }
 
-void write_annotations(const std::string& dir, const std::vector<BoardView>& views, const std::vector<cv::Mat>& pictures,
-                       const std::string& prefix) {
+void write_annotations(const std::string& dir, const std::vector<BoardView>& views,
+                       const std::vector<cv::Mat>& pictures, const std::string& prefix) {
   if (dir.empty()) return;
   for (size_t i = 0; i < views.size() && i < pictures.size(); ++i)
     write_png(fs::path(dir) / (prefix + safe_name(fs::path(views[i].name).stem().string()) + ".png"), pictures[i]);
@@ -81,7 +81,8 @@ void write_annotations(const std::string& dir, const std::vector<BoardView>& vie
 std::vector<cv::Mat> annotate_all(const std::vector<BoardView>& views, const std::vector<cv::Mat>& images,
                                   const BoardSpec& board) {
   std::vector<cv::Mat> out;
-  for (size_t i = 0; i < views.size(); ++i) out.push_back(annotate_board(images[i], board, views[i].detection, views[i].name));
+  for (size_t i = 0; i < views.size(); ++i)
+    out.push_back(annotate_board(images[i], board, views[i].detection, views[i].name));
   return out;
 }
 
@@ -101,10 +102,13 @@ void print_camera(const char* label, const CameraModel& c) {
 }
 
 nlohmann::json camera_json(const CameraModel& c) {
-  return {{"fx", c.fx()},        {"fy", c.fy()},
-          {"cx", c.K(0, 2)},     {"cy", c.K(1, 2)},
+  return {{"fx", c.fx()},
+          {"fy", c.fy()},
+          {"cx", c.K(0, 2)},
+          {"cy", c.K(1, 2)},
           {"dist", {c.dist[0], c.dist[1], c.dist[2], c.dist[3], c.dist[4]}},
-          {"width", c.size.width}, {"height", c.size.height}};
+          {"width", c.size.width},
+          {"height", c.size.height}};
 }
 
 void run_camera(const CommonArgs& a, const std::string& images, const std::string& list) {
@@ -141,15 +145,22 @@ void run_camera(const CommonArgs& a, const std::string& images, const std::strin
   for (const auto& v : c.views) {
     std::printf("%-28s %-6s %9.3f %9.2f  %s\n", v.name.c_str(), v.used ? "yes" : "no", v.rms_px, v.edge_width_px,
                 v.reason.c_str());
-    jv.push_back({{"name", v.name}, {"used", v.used}, {"reason", v.reason}, {"rms_px", v.rms_px},
+    jv.push_back({{"name", v.name},
+                  {"used", v.used},
+                  {"reason", v.reason},
+                  {"rms_px", v.rms_px},
                   {"edge_width_px", v.edge_width_px}});
     used += v.used;
   }
   print_camera("camera", c.camera);
   std::printf("RMS reprojection error %.4f px over %d of %zu views (board %s); wrote %s\n", c.rms_px, used,
               c.views.size(), board.to_string().c_str(), a.out.c_str());
-  write_json_output(a.json, {{"rms_px", c.rms_px}, {"views_used", used}, {"views_total", c.views.size()},
-                             {"camera", camera_json(c.camera)}, {"views", jv}, {"output", a.out}});
+  write_json_output(a.json, {{"rms_px", c.rms_px},
+                             {"views_used", used},
+                             {"views_total", c.views.size()},
+                             {"camera", camera_json(c.camera)},
+                             {"views", jv},
+                             {"output", a.out}});
 }
 
 void run_stereo(const CommonArgs& a, const std::string& left, const std::string& right, const std::string& list,
@@ -198,12 +209,13 @@ void run_stereo(const CommonArgs& a, const std::string& left, const std::string&
         rf.push_back(all[i + 1]);
       }
     } else {
-      if (left.empty() || right.empty()) throw InputError("calibrate stereo: give --left and --right (or --list, or --source)");
+      if (left.empty() || right.empty())
+        throw InputError("calibrate stereo: give --left and --right (or --list, or --source)");
       lf = list_images(left, "--left");
       rf = list_images(right, "--right");
       if (lf.size() != rf.size())
-        throw InputError("calibrate stereo: mismatched left/right counts (" + std::to_string(lf.size()) + " in '" + left +
-                         "', " + std::to_string(rf.size()) + " in '" + right + "')");
+        throw InputError("calibrate stereo: mismatched left/right counts (" + std::to_string(lf.size()) + " in '" +
+                         left + "', " + std::to_string(rf.size()) + " in '" + right + "')");
     }
     LoadedViews L = load_board_views(lf, board, det, "detecting corners (left)", !a.quiet, !a.annotate.empty());
     LoadedViews R = load_board_views(rf, board, det, "detecting corners (right)", !a.quiet, !a.annotate.empty());
@@ -266,7 +278,8 @@ void register_geometry_calibrate_commands(Cli& cli) {
     c->callback([a, images, list] { run_camera(*a, *images, *list); });
   }
   {
-    auto* c = cli.calibrate->add_subcommand("stereo", "stereo rig (R, T, E, F) and rectification from chessboard pairs");
+    auto* c =
+        cli.calibrate->add_subcommand("stereo", "stereo rig (R, T, E, F) and rectification from chessboard pairs");
     auto a = std::make_shared<CommonArgs>();
     auto left = std::make_shared<std::string>(), right = std::make_shared<std::string>(),
          list = std::make_shared<std::string>();

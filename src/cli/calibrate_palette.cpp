@@ -90,8 +90,8 @@ void calibrate_from_samples(const std::string& path, Palette& p) {
       throw InputError("samples file '" + path + "': " + e.what());
     }
     p.add_or_replace(c);
-    std::printf("colour '%s' from %d of %zu boxes: hue %.2f (accepts +- %.2f deg), S >= %.3f, V >= %.3f\n", name.c_str(),
-                used, boxes[name].size(), c.hue_mean, p.hue_sigmas * c.hue_std, c.sat_min, c.val_min);
+    std::printf("colour '%s' from %d of %zu boxes: hue %.2f (accepts +- %.2f deg), S >= %.3f, V >= %.3f\n",
+                name.c_str(), used, boxes[name].size(), c.hue_mean, p.hue_sigmas * c.hue_std, c.sat_min, c.val_min);
   }
 }
 
@@ -109,12 +109,14 @@ void register_calibrate_palette(Cli& cli) {
   cmd->add_option("--image", a->image, "image showing the glove (PNG/JPG)");
   cmd->add_option("--box", a->box, "x,y,w,h of a box over the coloured patch");
   cmd->add_option("--name", a->name, "colour name (replaces a colour of the same name)");
-  cmd->add_option("--samples", a->samples,
-                  "file of boxes, one per line 'IMAGE NAME x,y,w,h' (many frames and lights): each colour from all its boxes "
-                  "pooled, tails trimmed (instead of --image/--box/--name)");
+  cmd->add_option(
+      "--samples", a->samples,
+      "file of boxes, one per line 'IMAGE NAME x,y,w,h' (many frames and lights): each colour from all its boxes "
+      "pooled, tails trimmed (instead of --image/--box/--name)");
   cmd->add_option("--palette", a->palette, "palette YAML to create or update")->capture_default_str();
   cmd->add_option("--hue-sigmas", a->hue_sigmas, "accept |hue - mean| <= K * std (sets the palette's hue_sigmas)");
-  cmd->add_flag("--merge", a->merge, "widen an existing colour NAME to also accept this box (several lights) instead of replacing it");
+  cmd->add_flag("--merge", a->merge,
+                "widen an existing colour NAME to also accept this box (several lights) instead of replacing it");
   cmd->callback([a] {
     if (!a->samples.empty()) {
       if (!a->image.empty() || !a->box.empty() || !a->name.empty())
@@ -153,10 +155,11 @@ void register_calibrate_palette(Cli& cli) {
     const cv::Mat mine = classes == (index + 1);
     const int in_box = cv::countNonZero(mine(box)), in_image = cv::countNonZero(mine);
     const PaletteColor& saved = p.colors[size_t(index)];
-    std::printf("box '%s': hue %.2f +- %.2f deg, S >= %.3f, V >= %.3f\n", c.name.c_str(), c.hue_mean, c.hue_std, c.sat_min, c.val_min);
+    std::printf("box '%s': hue %.2f +- %.2f deg, S >= %.3f, V >= %.3f\n", c.name.c_str(), c.hue_mean, c.hue_std,
+                c.sat_min, c.val_min);
     std::printf("colour %d '%s'%s: hue %.2f +- %.2f deg (accepts +- %.2f), S [%.3f, %.3f], V [%.3f, %.3f]\n", index,
-                saved.name.c_str(), a->merge ? " (merged)" : "", saved.hue_mean, saved.hue_std, p.hue_sigmas * saved.hue_std,
-                saved.sat_min, saved.sat_max, saved.val_min, saved.val_max);
+                saved.name.c_str(), a->merge ? " (merged)" : "", saved.hue_mean, saved.hue_std,
+                p.hue_sigmas * saved.hue_std, saved.sat_min, saved.sat_max, saved.val_min, saved.val_max);
     std::printf("box %d,%d,%d,%d: %d of %d pixels classified '%s' (%.1f%%); whole image: %d pixels\n", box.x, box.y,
                 box.width, box.height, in_box, box.area(), c.name.c_str(), 100.0 * in_box / box.area(), in_image);
     std::printf("palette '%s': %zu colours\n", a->palette.c_str(), p.colors.size());

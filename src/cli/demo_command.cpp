@@ -4,9 +4,9 @@
 
 #include "cli.hpp"
 #include "handsight/apps/registry.hpp"
-#include "handsight/eval/app_eval.hpp"
 #include "handsight/core/app.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/eval/app_eval.hpp"
 
 namespace fs = std::filesystem;
 
@@ -32,8 +32,8 @@ void register_demo_command(Cli& cli) {
       std::fprintf(stderr, "demo: %s on %s, %lld frames ...\n", spec.name.c_str(), spec.default_source.c_str(),
                    static_cast<long long>(n));
       try {
-        results.push_back(run_app_to_folder(spec, spec.default_source, n, (fs::path(a->out) / spec.name).string(),
-                                            Config(), true));
+        results.push_back(
+            run_app_to_folder(spec, spec.default_source, n, (fs::path(a->out) / spec.name).string(), Config(), true));
       } catch (const Error& e) {
         std::fprintf(stderr, "demo: %s failed: %s\n", spec.name.c_str(), e.what());
         failed.push_back(spec.name);

@@ -1,9 +1,9 @@
 // handsight eval NAME / handsight bench NAME — one option set for every entry.
 #include <cstdio>
 
-#include "handsight/eval/entries.hpp"
 #include "cli.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/eval/entries.hpp"
 
 namespace handsight::cli {
 

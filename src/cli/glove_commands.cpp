@@ -69,7 +69,8 @@ void register_glove_commands(Cli& cli) {
   c_add->add_option("--library,-l", add->library, "library file (created when missing)")->capture_default_str();
   c_add->add_option("--palette", add->palette, "palette file")->capture_default_str();
   c_add->add_option("--frames,-n", add->frames, "frames averaged into the entry")->capture_default_str();
-  c_add->add_option("--min-area", add->min_area, "components below this many pixels are missing")->capture_default_str();
+  c_add->add_option("--min-area", add->min_area, "components below this many pixels are missing")
+      ->capture_default_str();
   c_add->callback([add] {
     const cv::Vec3d rot = sim::parse_rotation(add->rotation, "--rotation");
     const Palette palette = load_glove_palette(add->palette);
@@ -94,19 +95,22 @@ void register_glove_commands(Cli& cli) {
   auto build = std::make_shared<BuildArgs>();
   auto* c_build = library->add_subcommand(
       "build", "render every pose preset x the 5 glove rotations with sim:glove and capture each");
-  c_build->add_option("--poses", build->poses,
-                      "comma-separated pose names, 'default' (the sim:glove stream's 20) or 'all' (every preset)")
+  c_build
+      ->add_option("--poses", build->poses,
+                   "comma-separated pose names, 'default' (the sim:glove stream's 20) or 'all' (every preset)")
       ->capture_default_str();
-  c_build->add_option("--samples", build->samples,
-                      "separate renders per pose x rotation (each its own seed: subject, place, tremor)")
+  c_build
+      ->add_option("--samples", build->samples,
+                   "separate renders per pose x rotation (each its own seed: subject, place, tremor)")
       ->capture_default_str();
   c_build->add_option("--library,-l", build->library, "output library file (.yaml/.json)")->capture_default_str();
   c_build->add_option("--palette", build->palette, "palette file")->capture_default_str();
   c_build->add_option("--seed", build->seed, "first render seed (one per entry)")->capture_default_str();
   c_build->add_option("--frames,-n", build->frames, "frames averaged per entry")->capture_default_str();
   c_build->add_option("--sim-options", build->options, "extra sim:glove options, k=v&k=v");
-  c_build->add_option("--centroids", build->centroids,
-                      "truth: the rendered patches' centroids (a perfect capture); image: the colour blobs")
+  c_build
+      ->add_option("--centroids", build->centroids,
+                   "truth: the rendered patches' centroids (a perfect capture); image: the colour blobs")
       ->check(CLI::IsMember({"truth", "image"}))
       ->capture_default_str();
   c_build->callback([build] {
@@ -125,9 +129,10 @@ void register_glove_commands(Cli& cli) {
     o.truth_centroids = build->centroids == "truth";
     o.progress = true;
     PoseLibrary lib = build_sim_library(palette, o);
-    lib.made_by = "handsight glove library build --poses " + build->poses + " --samples " + std::to_string(build->samples) +
-                  " --frames " + std::to_string(build->frames) + " --seed " + std::to_string(build->seed) +
-                  " --centroids " + build->centroids + (build->options.empty() ? "" : " --sim-options '" + build->options + "'");
+    lib.made_by = "handsight glove library build --poses " + build->poses + " --samples " +
+                  std::to_string(build->samples) + " --frames " + std::to_string(build->frames) + " --seed " +
+                  std::to_string(build->seed) + " --centroids " + build->centroids +
+                  (build->options.empty() ? "" : " --sim-options '" + build->options + "'");
     lib.save(build->library);
     std::printf("built %zu entries (%zu poses x %zu rotations x %d samples) -> %s\n", lib.entries.size(),
                 lib.pose_counts().size(), sim::glove_rotation_set().size(), o.samples, build->library.c_str());

@@ -16,18 +16,20 @@
 namespace handsight::cli {
 
 void register_haptics_commands(Cli& cli) {
-  CLI::App* group =
-      cli.root.add_subcommand("haptics", "synthesise glove haptic effects (heartbeat, impact, rumble, ramp, sine) to WAV or an audio device");
+  CLI::App* group = cli.root.add_subcommand(
+      "haptics", "synthesise glove haptic effects (heartbeat, impact, rumble, ramp, sine) to WAV or an audio device");
   group->require_subcommand(1);
   struct Args {
     std::string effect, out, json, device;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* play = group->add_subcommand("play", "write one effect to a WAV file (16-bit PCM, mono) and/or play it on an audio device");
+  CLI::App* play = group->add_subcommand(
+      "play", "write one effect to a WAV file (16-bit PCM, mono) and/or play it on an audio device");
   play->add_option("effect", a->effect, "sine | heartbeat | impact (arrow) | rumble | ramp");
   play->add_option("--json", a->json, "the effect as a control-channel JSON command instead of EFFECT and flags");
   play->add_option("--out,-o", a->out, "WAV file to write");
-  play->add_option("--device", a->device, "play on an audio output: 'device' (the default one) or 'device:NAME' (see `haptics devices`)")
+  play->add_option("--device", a->device,
+                   "play on an audio output: 'device' (the default one) or 'device:NAME' (see `haptics devices`)")
       ->expected(0, 1)
       ->default_str("device");
   static const char* kFields[][2] = {{"frequency", "carrier frequency, Hz"},
@@ -50,14 +52,16 @@ void register_haptics_commands(Cli& cli) {
   play->callback([a, opts, play] {
     nlohmann::json cmd;
     if (!a->json.empty()) {
-      if (!a->effect.empty() || !opts->empty()) throw InputError("haptics play: give either --json or EFFECT with flags, not both");
+      if (!a->effect.empty() || !opts->empty())
+        throw InputError("haptics play: give either --json or EFFECT with flags, not both");
       try {
         cmd = nlohmann::json::parse(a->json);
       } catch (const nlohmann::json::parse_error& e) {
         throw InputError("--json: not valid JSON (" + std::string(e.what()) + ")");
       }
     } else {
-      if (a->effect.empty()) throw InputError("haptics play: name an EFFECT (sine, heartbeat, impact, rumble, ramp) or give --json");
+      if (a->effect.empty())
+        throw InputError("haptics play: name an EFFECT (sine, heartbeat, impact, rumble, ramp) or give --json");
       cmd = {{"haptic", a->effect}};
       for (const auto& [k, v] : *opts) {
         std::string key = k;
@@ -81,8 +85,8 @@ void register_haptics_commands(Cli& cli) {
     for (float x : s) peak = std::max(peak, std::abs(x));
     const std::string where = a->out.empty() ? std::string() : " -> " + a->out;
     if (!a->out.empty()) haptics::write_wav(a->out, s, e.sample_rate);
-    std::printf("%s: %zu samples at %d Hz (%.3f s), carrier %.1f Hz, peak %.3f%s\n", haptics::kind_name(e.kind).c_str(), s.size(),
-                e.sample_rate, e.duration, e.frequency, double(peak), where.c_str());
+    std::printf("%s: %zu samples at %d Hz (%.3f s), carrier %.1f Hz, peak %.3f%s\n", haptics::kind_name(e.kind).c_str(),
+                s.size(), e.sample_rate, e.duration, e.frequency, double(peak), where.c_str());
     std::printf("%s\n", haptics::to_json(e).dump().c_str());
     if (player) {
       auto* dev = dynamic_cast<haptics::DevicePlayer*>(player.get());
@@ -97,7 +101,8 @@ void register_haptics_commands(Cli& cli) {
     }
   });
 
-  CLI::App* devices = group->add_subcommand("devices", "list the audio output devices PortAudio finds (for haptics=device:NAME)");
+  CLI::App* devices =
+      group->add_subcommand("devices", "list the audio output devices PortAudio finds (for haptics=device:NAME)");
   devices->callback([] {
     const std::vector<haptics::AudioOutputDevice> list = haptics::list_output_devices();
     if (list.empty()) {
@@ -105,8 +110,8 @@ void register_haptics_commands(Cli& cli) {
       return;
     }
     for (const auto& d : list)
-      std::printf("%3d  %-40s  %-6s  %3d ch  %6.0f Hz%s\n", d.index, d.name.c_str(), d.host_api.c_str(), d.max_output_channels,
-                  d.default_sample_rate, d.is_default ? "  (default)" : "");
+      std::printf("%3d  %-40s  %-6s  %3d ch  %6.0f Hz%s\n", d.index, d.name.c_str(), d.host_api.c_str(),
+                  d.max_output_channels, d.default_sample_rate, d.is_default ? "  (default)" : "");
   });
 }
 

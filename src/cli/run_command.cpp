@@ -5,9 +5,9 @@
 
 #include "cli.hpp"
 #include "handsight/apps/registry.hpp"
+#include "handsight/apps/runner.hpp"
 #include "handsight/core/app.hpp"
 #include "handsight/core/error.hpp"
-#include "handsight/apps/runner.hpp"
 #include "handsight/core/pipeline.hpp"
 #include "handsight/io/sinks.hpp"
 #include "handsight/io/sources.hpp"
@@ -37,8 +37,7 @@ struct RunArgs {
 
 std::string app_list() {
   std::string s;
-  for (const auto& a : app_specs())
-    s += "\n  " + a.name + (a.create ? "" : " (not built yet)") + " — " + a.summary;
+  for (const auto& a : app_specs()) s += "\n  " + a.name + (a.create ? "" : " (not built yet)") + " — " + a.summary;
   return s;
 }
 
@@ -96,7 +95,7 @@ void register_run_command(Cli& cli) {
                 "(default: the app's simulator scene)");
   c->add_option("--events,-e", args->events, "event sink, repeatable: stdout, file:PATH, tcp:PORT");
   auto* tuio = c->add_option("--tuio", args->tuio,
-                              "send touches as TUIO 1.1 /tuio/2Dcur over OSC/UDP to HOST:PORT (default 127.0.0.1:3333)")
+                             "send touches as TUIO 1.1 /tuio/2Dcur over OSC/UDP to HOST:PORT (default 127.0.0.1:3333)")
                    ->expected(0, 1);
   c->add_option("--mouse", args->mouse,
                 "drive the real pointer with touches, pointing and clicks: x11 ($DISPLAY), x11:DISPLAY, uinput, "
@@ -108,7 +107,8 @@ void register_run_command(Cli& cli) {
   c->add_option("--calibration", args->calibration,
                 "camera or stereo calibration (OpenCV YAML, e.g. from `handsight calibrate stereo`); "
                 "overrides the source's own (the simulator's)");
-  c->add_flag("--help-config", args->help_config, "list the app's options (key, type, default, range, meaning) and exit");
+  c->add_flag("--help-config", args->help_config,
+              "list the app's options (key, type, default, range, meaning) and exit");
   c->add_flag("--quiet,-q", args->quiet, "no progress bar");
   c->add_flag("--live", args->live, "treat the source as live (drop the oldest frames when behind)");
   c->add_flag("--no-live", args->not_live, "never drop frames, even from a camera");

@@ -13,22 +13,18 @@ Config Config::load(const std::string& path) {
   Config c;
   c.path_ = path;
   try {
-    if (!c.fs_.open(path, cv::FileStorage::READ))
-      throw InputError("config file '" + path + "': cannot be opened");
+    if (!c.fs_.open(path, cv::FileStorage::READ)) throw InputError("config file '" + path + "': cannot be opened");
   } catch (const cv::Exception& e) {
     throw InputError("config file '" + path + "': malformed (" + e.err + ")");
   }
   return c;
 }
 
-void Config::set_override(const std::string& key, const std::string& value) {
-  overrides_[key] = value;
-}
+void Config::set_override(const std::string& key, const std::string& value) { overrides_[key] = value; }
 
 void Config::set_override(const std::string& kv) {
   const auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw InputError("--set '" + kv + "': expected KEY=VALUE");
+  if (eq == std::string::npos || eq == 0) throw InputError("--set '" + kv + "': expected KEY=VALUE");
   overrides_[kv.substr(0, eq)] = kv.substr(eq + 1);
 }
 
@@ -66,8 +62,7 @@ double Config::get(const std::string& key, double fallback) const {
   if (auto r = raw(key)) {
     char* end = nullptr;
     const double v = std::strtod(r->c_str(), &end);
-    if (end == r->c_str() || *end != '\0')
-      throw InputError(where("", key) + ": '" + *r + "' is not a number");
+    if (end == r->c_str() || *end != '\0') throw InputError(where("", key) + ": '" + *r + "' is not a number");
     return v;
   }
   const auto n = node(key);
@@ -80,8 +75,7 @@ int Config::get(const std::string& key, int fallback) const {
   if (auto r = raw(key)) {
     char* end = nullptr;
     const long v = std::strtol(r->c_str(), &end, 10);
-    if (end == r->c_str() || *end != '\0')
-      throw InputError(where("", key) + ": '" + *r + "' is not a whole number");
+    if (end == r->c_str() || *end != '\0') throw InputError(where("", key) + ": '" + *r + "' is not a whole number");
     return static_cast<int>(v);
   }
   const auto n = node(key);

@@ -11,7 +11,8 @@ namespace handsight {
 void box_downsample(const cv::Mat& src, int factor, cv::Mat& dst) {
   if (src.empty() || src.depth() != CV_8U || (src.channels() != 1 && src.channels() != 3))
     throw InputError("box_downsample: expected a non-empty 8-bit 1- or 3-channel image");
-  if (factor < 1 || factor > 16) throw InputError("box_downsample: factor must be 1..16, got " + std::to_string(factor));
+  if (factor < 1 || factor > 16)
+    throw InputError("box_downsample: factor must be 1..16, got " + std::to_string(factor));
   const int ow = src.cols / factor, oh = src.rows / factor, ch = src.channels();
   if (ow == 0 || oh == 0) throw InputError("box_downsample: the image is smaller than one block");
   dst.create(oh, ow, src.type());

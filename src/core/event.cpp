@@ -25,19 +25,21 @@ constexpr std::array<std::pair<EventType, const char*>, 12> kNames{{
 template <class P>
 nlohmann::json point_json(const P& p);
 template <>
-nlohmann::json point_json(const cv::Point2d& p) { return {p.x, p.y}; }
+nlohmann::json point_json(const cv::Point2d& p) {
+  return {p.x, p.y};
+}
 template <>
-nlohmann::json point_json(const cv::Point3d& p) { return {p.x, p.y, p.z}; }
+nlohmann::json point_json(const cv::Point3d& p) {
+  return {p.x, p.y, p.z};
+}
 
 std::vector<double> numbers(const nlohmann::json& j, const char* key, size_t n) {
   const auto& v = j.at(key);
   if (!v.is_array() || v.size() != n)
-    throw InputError(std::string("event key '") + key + "' must be an array of " +
-                     std::to_string(n) + " numbers");
+    throw InputError(std::string("event key '") + key + "' must be an array of " + std::to_string(n) + " numbers");
   std::vector<double> out;
   for (const auto& x : v) {
-    if (!x.is_number())
-      throw InputError(std::string("event key '") + key + "' must hold numbers only");
+    if (!x.is_number()) throw InputError(std::string("event key '") + key + "' must hold numbers only");
     out.push_back(x.get<double>());
   }
   return out;
@@ -83,8 +85,7 @@ nlohmann::json to_json(const Event& e) {
 
 Event event_from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw InputError("event must be a JSON object");
-  if (!j.contains("type") || !j["type"].is_string())
-    throw InputError("event needs a string 'type'");
+  if (!j.contains("type") || !j["type"].is_string()) throw InputError("event needs a string 'type'");
   try {
     Event e;
     e.type = event_type_from_string(j["type"].get<std::string>());

@@ -6,8 +6,8 @@
 namespace handsight {
 
 nlohmann::json OptionInfo::to_json() const {
-  return {{"key", key}, {"type", type}, {"default", value}, {"range", range},
-          {"unit", unit}, {"doc", doc}, {"owner", owner}};
+  return {{"key", key},   {"type", type}, {"default", value}, {"range", range},
+          {"unit", unit}, {"doc", doc},   {"owner", owner}};
 }
 
 std::string format_option_table(const std::vector<OptionInfo>& rows) {
@@ -15,11 +15,11 @@ std::string format_option_table(const std::vector<OptionInfo>& rows) {
   for (const auto& r : rows)
     wk = std::max(wk, r.key.size()), wt = std::max(wt, r.type.size()), wv = std::max(wv, r.value.size()),
     wr = std::max(wr, r.range.size());
-  std::string out = fmt::format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", "key", wk, "type", wt, "default", wv,
-                                "range", wr, "meaning");
+  std::string out =
+      fmt::format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", "key", wk, "type", wt, "default", wv, "range", wr, "meaning");
   for (const auto& r : rows)
-    out += fmt::format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}{}\n", r.key, wk, r.type, wt, r.value, wv, r.range, wr,
-                       r.doc, r.unit.empty() ? "" : " (" + r.unit + ")");
+    out += fmt::format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}{}\n", r.key, wk, r.type, wt, r.value, wv, r.range, wr, r.doc,
+                       r.unit.empty() ? "" : " (" + r.unit + ")");
   return out;
 }
 
@@ -56,8 +56,9 @@ void check_known_keys(const Config& config, const std::vector<OptionInfo>& rows,
     size_t best = 4;  // suggest only close spellings
     for (const auto& r : rows)
       if (const size_t d = edit_distance(k, r.key); d < best) best = d, nearest = r.key;
-    throw InputError(who + ": unknown option '" + k + "'" + (nearest.empty() ? "" : " (did you mean '" + nearest + "'?)") +
-                     "; `handsight run " + who + " --help-config` lists them");
+    throw InputError(who + ": unknown option '" + k + "'" +
+                     (nearest.empty() ? "" : " (did you mean '" + nearest + "'?)") + "; `handsight run " + who +
+                     " --help-config` lists them");
   }
 }
 

@@ -8,8 +8,8 @@
 #include "handsight/core/error.hpp"
 #include "handsight/core/progress.hpp"
 #include "handsight/core/queue.hpp"
-#include "handsight/core/stats.hpp"
 #include "handsight/core/sink.hpp"
+#include "handsight/core/stats.hpp"
 
 namespace handsight {
 namespace {
@@ -58,8 +58,7 @@ nlohmann::json PipelineStats::to_json() const {
           {"wall_seconds", wall_seconds},
           {"fps", fps},
           {"process_ms", {{"median", process_ms_median}, {"p90", process_ms_p90}}},
-          {"latency_ms",
-           {{"median", latency_ms_median}, {"p90", latency_ms_p90}, {"max", latency_ms_max}}},
+          {"latency_ms", {{"median", latency_ms_median}, {"p90", latency_ms_p90}, {"max", latency_ms_max}}},
           {"stages", stages_json()},
           {"error", error}};
 }
@@ -78,16 +77,15 @@ std::string PipelineStats::describe() const {
                 "process %.2f ms median / %.2f ms p90; latency %.2f ms median / %.2f ms p90 / "
                 "%.2f ms max",
                 static_cast<long long>(frames_processed), static_cast<long long>(frames_read),
-                static_cast<long long>(frames_dropped), wall_seconds, fps, process_ms_median,
-                process_ms_p90, latency_ms_median, latency_ms_p90, latency_ms_max);
+                static_cast<long long>(frames_dropped), wall_seconds, fps, process_ms_median, process_ms_p90,
+                latency_ms_median, latency_ms_p90, latency_ms_max);
   return buf;
 }
 
 PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const PipelineOptions& opt) {
   const SourceInfo info = source.info();
   const bool live = opt.live_override >= 0 ? opt.live_override == 1 : info.live;
-  BoundedQueue<Captured> captured(opt.queue_capacity,
-                                  live ? OverflowPolicy::DropOldest : OverflowPolicy::Block);
+  BoundedQueue<Captured> captured(opt.queue_capacity, live ? OverflowPolicy::DropOldest : OverflowPolicy::Block);
   BoundedQueue<Processed> processed(opt.queue_capacity, OverflowPolicy::Block);
   ErrorSlot error;
   std::atomic<bool> stop{false};

@@ -36,8 +36,7 @@ void Progress::finish() {
 }
 
 void Progress::draw(bool final) {
-  const double secs =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double rate = secs > 0 ? done_ / secs : 0.0;
   if (total_ > 0) {
     const int width = 30;
@@ -51,7 +50,7 @@ void Progress::draw(bool final) {
   } else {
     std::fprintf(stderr, "\r%s %lld %5.1f/s", label_.c_str(), static_cast<long long>(done_), rate);
   }
-  (void)final;
+  (void) final;
   std::fflush(stderr);
 }
 

@@ -27,7 +27,8 @@ class GloveEvaluator final : public AppEvaluator {
       if (t.contains("rotation") && t["rotation"].is_array() && t["rotation"].size() == 3 && rot.is_array() &&
           rot.size() == 3) {
         bool same = true;
-        for (int k = 0; k < 3; ++k) same = same && std::abs(t["rotation"][k].get<double>() - rot[k].get<double>()) < 1e-6;
+        for (int k = 0; k < 3; ++k)
+          same = same && std::abs(t["rotation"][k].get<double>() - rot[k].get<double>()) < 1e-6;
         correct_rotation_ += same;
       }
     }

@@ -6,9 +6,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "handsight/apps/runner.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
-#include "handsight/apps/runner.hpp"
 #include "handsight/io/sinks.hpp"
 #include "handsight/io/video_writer.hpp"
 
@@ -57,7 +57,8 @@ AppRunResult run_app_to_folder(const AppSpec& spec, const std::string& source, i
   r.out_dir = out_dir;
   AppRunner runner(spec, {source, config, ""});
   fs::create_directories(out_dir);
-  runner.add_sink(std::make_unique<CountingSink>(open_sink("file:" + (fs::path(out_dir) / "events.jsonl").string()), r.events));
+  runner.add_sink(
+      std::make_unique<CountingSink>(open_sink("file:" + (fs::path(out_dir) / "events.jsonl").string()), r.events));
   const SourceInfo& info = runner.source_info();
   AnnotatedVideoWriter video(fs::path(out_dir) / "annotated.avi", info.fps > 0 ? info.fps : 30);
   const int64_t n = frames >= 0 ? frames : info.frame_count;

@@ -12,13 +12,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "disparity_eval.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
+#include "handsight/core/paths.hpp"
 #include "handsight/core/progress.hpp"
 #include "handsight/core/stats.hpp"
 #include "handsight/geometry/disparity.hpp"
-#include "disparity_eval.hpp"
-#include "handsight/core/paths.hpp"
 
 namespace fs = std::filesystem;
 
@@ -132,7 +132,8 @@ nlohmann::json eval_disparity(const RunOptions& o) {
   out["truth"] = "aloeGT.png: 8-bit disparity in px at 1282x1110 (scale 1), 0 = unknown";
   out["metric"] =
       "bad-N: share of pixels with known truth and an estimate that are off by > N px; density: share of "
-      "known-truth pixels with an estimate; ms: median of " + std::to_string(reps) + " runs";
+      "known-truth pixels with an estimate; ms: median of " +
+      std::to_string(reps) + " runs";
   return out;
 }
 

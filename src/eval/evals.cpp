@@ -1,16 +1,18 @@
 // The one list of evaluations behind `handsight eval NAME`. Each module adds its entry.
 // Evaluations live beside the benches because some run a seed's reference algorithm side
 // by side (reference/ is never linked into libhandsight).
+#include "disparity_eval.hpp"
 #include "glove_eval.hpp"
 #include "handsight/eval/entries.hpp"
-#include "disparity_eval.hpp"
 
 namespace handsight {
 
 const std::vector<RunEntry>& eval_entries() {
   static const std::vector<RunEntry> entries = {
-      {"glove", "glove pose top-1 / hand position error on sim:glove (drift + clutter), ours vs the seed's matcher", run_glove_eval},
-      {"disparity", "disparity bad-1/bad-2/density/ms on Middlebury Aloe: default vs StereoBM/StereoSGBM defaults", geometry::eval_disparity},
+      {"glove", "glove pose top-1 / hand position error on sim:glove (drift + clutter), ours vs the seed's matcher",
+       run_glove_eval},
+      {"disparity", "disparity bad-1/bad-2/density/ms on Middlebury Aloe: default vs StereoBM/StereoSGBM defaults",
+       geometry::eval_disparity},
   };
   return entries;
 }

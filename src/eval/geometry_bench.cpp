@@ -7,11 +7,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "disparity_eval.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/core/paths.hpp"
 #include "handsight/geometry/board_views.hpp"
 #include "handsight/geometry/calibration.hpp"
-#include "disparity_eval.hpp"
-#include "handsight/core/paths.hpp"
 
 namespace fs = std::filesystem;
 
@@ -42,8 +42,10 @@ nlohmann::json opencv_sample_recipe(const std::vector<fs::path>& lf, const std::
       for (int scale = 1; scale <= 2 && !found; ++scale) {
         cv::Mat timg = img;
         if (scale > 1) cv::resize(img, timg, cv::Size(), scale, scale, cv::INTER_LINEAR_EXACT);
-        found = cv::findChessboardCorners(timg, board, c[k], cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
-        if (found && scale > 1) for (auto& p : c[k]) p *= 1.f / scale;
+        found =
+            cv::findChessboardCorners(timg, board, c[k], cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+        if (found && scale > 1)
+          for (auto& p : c[k]) p *= 1.f / scale;
       }
       if (!found) {
         ok = false;
@@ -64,11 +66,12 @@ nlohmann::json opencv_sample_recipe(const std::vector<fs::path>& lf, const std::
   cv::Mat K[2], D[2], R, T, E, F;
   K[0] = cv::initCameraMatrix2D(objs, pts[0], size, 0);
   K[1] = cv::initCameraMatrix2D(objs, pts[1], size, 0);
-  const double rms = cv::stereoCalibrate(
-      objs, pts[0], pts[1], K[0], D[0], K[1], D[1], size, R, T, E, F,
-      cv::CALIB_FIX_ASPECT_RATIO + cv::CALIB_ZERO_TANGENT_DIST + cv::CALIB_USE_INTRINSIC_GUESS +
-          cv::CALIB_SAME_FOCAL_LENGTH + cv::CALIB_RATIONAL_MODEL + cv::CALIB_FIX_K3 + cv::CALIB_FIX_K4 + cv::CALIB_FIX_K5,
-      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-5));
+  const double rms =
+      cv::stereoCalibrate(objs, pts[0], pts[1], K[0], D[0], K[1], D[1], size, R, T, E, F,
+                          cv::CALIB_FIX_ASPECT_RATIO + cv::CALIB_ZERO_TANGENT_DIST + cv::CALIB_USE_INTRINSIC_GUESS +
+                              cv::CALIB_SAME_FOCAL_LENGTH + cv::CALIB_RATIONAL_MODEL + cv::CALIB_FIX_K3 +
+                              cv::CALIB_FIX_K4 + cv::CALIB_FIX_K5,
+                          cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-5));
   double err = 0;
   int npoints = 0;
   for (int i = 0; i < good; ++i) {

@@ -6,14 +6,14 @@
 #include <random>
 
 #include "glove_appendix_a.hpp"
-#include "handsight/eval/entries.hpp"
 #include "handsight/apps/glove/glove.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/progress.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/core/stats.hpp"
-#include "opencv_glove_chain.hpp"
+#include "handsight/eval/entries.hpp"
 #include "handsight/eval/rendered_frames.hpp"
+#include "opencv_glove_chain.hpp"
 
 namespace handsight {
 
@@ -22,8 +22,9 @@ nlohmann::json bench_glove(const RunOptions& opt) {
   // chain and parts of ours on both cores.
   const OpenCvOneThread one_thread;
   const int n_frames = opt.frames > 0 ? static_cast<int>(opt.frames) : 200;
-  const std::string source =
-      opt.source.empty() ? "sim:glove?frames=" + std::to_string(n_frames) + "&seed=" + std::to_string(opt.seed) : opt.source;
+  const std::string source = opt.source.empty()
+                                 ? "sim:glove?frames=" + std::to_string(n_frames) + "&seed=" + std::to_string(opt.seed)
+                                 : opt.source;
   // 1. Render first, so rendering never lands inside a timing.
   const std::vector<cv::Mat> frames = render_color_frames(source, n_frames, opt.progress);
   const cv::Size size = frames[0].size();
@@ -47,7 +48,9 @@ nlohmann::json bench_glove(const RunOptions& opt) {
         ours.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
       }
   }
-  auto summary = [](const std::vector<double>& v) { return nlohmann::json{{"median", median(v)}, {"p90", quantile(v, 0.9)}}; };
+  auto summary = [](const std::vector<double>& v) {
+    return nlohmann::json{{"median", median(v)}, {"p90", quantile(v, 0.9)}};
+  };
   // Per stage, from the stages' own clocks over the same timed rounds.
   nlohmann::json stages = nlohmann::json::array();
   for (const auto& st : stage_times(tracker.stages()))
@@ -118,8 +121,11 @@ nlohmann::json bench_glove(const RunOptions& opt) {
       match_brute_force(big, queries[i]);
       brute_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
     }
-    query = {{"entries", big.entries.size()}, {"pairs", big.num_pairs()}, {"median", median(q_ms)},
-             {"p90", quantile(q_ms, 0.9)}, {"brute_force_median", median(brute_ms)}};
+    query = {{"entries", big.entries.size()},
+             {"pairs", big.num_pairs()},
+             {"median", median(q_ms)},
+             {"p90", quantile(q_ms, 0.9)},
+             {"brute_force_median", median(brute_ms)}};
   }
   return {{"frames", frames.size()},
           {"size", {size.width, size.height}},

@@ -54,8 +54,9 @@ PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, c
   Frame f;
   for (int k = 0; k < frames && source.read(f); ++k) {
     if (f.color.empty()) throw InputError("library capture: the source gives no colour frames");
-    const auto& patches = f.truth.is_object() && f.truth.contains("hand") ? f.truth["hand"].value("patches", nlohmann::json())
-                                                                          : nlohmann::json();
+    const auto& patches = f.truth.is_object() && f.truth.contains("hand")
+                              ? f.truth["hand"].value("patches", nlohmann::json())
+                              : nlohmann::json();
     if (truth_centroids && patches.is_array() && static_cast<int>(patches.size()) == n) {
       obs.assign(n, {});
       for (int c = 0; c < n; ++c) {
@@ -145,14 +146,14 @@ PoseLibrary build_sim_library(const Palette& palette, const SimLibraryOptions& o
   const bool fixed_subject = ("&" + opt.extra_options).find("&subject=") != std::string::npos;
   uint64_t seed = opt.seed;
   for (int sample = 0; sample < opt.samples; ++sample)
-  for (const auto& pose : poses)
-    for (const auto& rot : rotations) {
-      std::string extra = opt.extra_options;
-      if (!fixed_subject) extra = "subject=" + std::to_string(seed % 1000000) + (extra.empty() ? "" : "&" + extra);
-      auto src = open_source(sim_glove_entry_source(pose, rot, seed++, opt.frames_per_entry, extra));
-      lib.add(capture_library_entry(palette, *src, pose, rot, opt.frames_per_entry, 50, opt.truth_centroids));
-      progress.tick();
-    }
+    for (const auto& pose : poses)
+      for (const auto& rot : rotations) {
+        std::string extra = opt.extra_options;
+        if (!fixed_subject) extra = "subject=" + std::to_string(seed % 1000000) + (extra.empty() ? "" : "&" + extra);
+        auto src = open_source(sim_glove_entry_source(pose, rot, seed++, opt.frames_per_entry, extra));
+        lib.add(capture_library_entry(palette, *src, pose, rot, opt.frames_per_entry, 50, opt.truth_centroids));
+        progress.tick();
+      }
   progress.finish();
   return lib;
 }

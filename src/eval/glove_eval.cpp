@@ -3,9 +3,9 @@
 #include "glove_eval.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <chrono>
 #include <map>
 
 #include <opencv2/imgcodecs.hpp>
@@ -114,8 +114,10 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
       if (!opt.out_dir.empty() && pictures < 12 && f.index % 20 == 19) {  // spread over the run
         cv::Mat pic;
         draw_glove_annotation(f.color, r, tracker, pic);
-        cv::imwrite((fs::path(opt.out_dir) / ("failure_" + std::to_string(f.index) + "_" + truth_pose + "_as_" + ours +
-                                              ".png")).string(), pic);
+        cv::imwrite(
+            (fs::path(opt.out_dir) / ("failure_" + std::to_string(f.index) + "_" + truth_pose + "_as_" + ours + ".png"))
+                .string(),
+            pic);
         ++pictures;
       }
     }
@@ -188,12 +190,14 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
           {"seed_position_error_px", median(seed_pos_err)},
           {"truth_centroids_top1_accuracy", static_cast<double>(truth_correct) / scored},
           {"truth_centroids_full_matcher_top1_accuracy", static_cast<double>(truth_full_correct) / scored},
-          {"blobs", {{"on_patch", blob_right}, {"elsewhere", blob_wrong}, {"missed", blob_missing}, {"extra", blob_extra}}},
+          {"blobs",
+           {{"on_patch", blob_right}, {"elsewhere", blob_wrong}, {"missed", blob_missing}, {"extra", blob_extra}}},
           {"per_pose_top1", per_pose},
           {"confusions", conf},
           {"ms_per_frame_median", median(ms)},
-          {"layout_refine", {{"rematches_per_frame", static_cast<double>(tracker.layout_rematches()) / std::max<int64_t>(1, n)},
-                             {"frames_refined", tracker.layout_refinements()}}},
+          {"layout_refine",
+           {{"rematches_per_frame", static_cast<double>(tracker.layout_rematches()) / std::max<int64_t>(1, n)},
+            {"frames_refined", tracker.layout_refinements()}}},
           {"failure_pictures", pictures}};
 }
 

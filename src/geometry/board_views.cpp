@@ -53,7 +53,8 @@ std::vector<fs::path> read_image_list(const std::string& path) {
     throw InputError("image list '" + path + "': corrupt OpenCV YAML/XML (" + e.err + ")");
   }
   cv::FileNode n = f.getFirstTopLevelNode();
-  if (n.type() != cv::FileNode::SEQ) throw InputError("image list '" + path + "': the first node must be a list of file names");
+  if (n.type() != cv::FileNode::SEQ)
+    throw InputError("image list '" + path + "': the first node must be a list of file names");
   std::vector<fs::path> out;
   const fs::path dir = fs::path(path).parent_path();
   for (const auto& item : n) {

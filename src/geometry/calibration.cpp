@@ -50,7 +50,8 @@ cv::FileStorage open_reader(const std::string& path, const std::string& what) {
   require_file(path, what);
   cv::FileStorage fs;
   try {
-    if (!fs.open(path, cv::FileStorage::READ)) throw InputError(what + " '" + path + "': cannot be parsed as OpenCV YAML/XML");
+    if (!fs.open(path, cv::FileStorage::READ))
+      throw InputError(what + " '" + path + "': cannot be parsed as OpenCV YAML/XML");
   } catch (const cv::Exception& e) {
     throw InputError(what + " '" + path + "': corrupt OpenCV YAML/XML (" + e.err + ")");
   }
@@ -80,9 +81,9 @@ CameraCalibration calibrate_camera(const std::vector<BoardView>& views, cv::Size
     out.views.push_back(r);
   }
   if (static_cast<int>(active.size()) < o.min_views)
-    throw InputError("camera calibration: only " + std::to_string(active.size()) + " of " + std::to_string(views.size()) +
-                     " views show the whole board (" + board.to_string() + "); at least " +
-                     std::to_string(o.min_views) + " are needed");
+    throw InputError("camera calibration: only " + std::to_string(active.size()) + " of " +
+                     std::to_string(views.size()) + " views show the whole board (" + board.to_string() +
+                     "); at least " + std::to_string(o.min_views) + " are needed");
   const std::vector<cv::Point3f> obj = board.object_points();
   cv::Mat K, D;
   for (int round = 0;; ++round) {
@@ -110,7 +111,8 @@ CameraCalibration calibrate_camera(const std::vector<BoardView>& views, cv::Size
       if (errs[k] > limit) {
         auto& r = out.views[active[k]];
         r.used = false;
-        r.reason = "outlier: view RMS " + fmt_px(errs[k]) + " > limit " + fmt_px(limit) + " (dropped, calibration rerun)";
+        r.reason =
+            "outlier: view RMS " + fmt_px(errs[k]) + " > limit " + fmt_px(limit) + " (dropped, calibration rerun)";
       }
     active = keep;
   }
@@ -132,7 +134,8 @@ cv::Matx33d fundamental_matrix(const StereoRig& rig) {
 
 double epipolar_error(const StereoRig& rig, const cv::Matx33d& F, const std::vector<cv::Point2f>& left,
                       const std::vector<cv::Point2f>& right) {
-  if (left.size() != right.size() || left.empty()) throw InputError("epipolar_error: point lists differ in size or are empty");
+  if (left.size() != right.size() || left.empty())
+    throw InputError("epipolar_error: point lists differ in size or are empty");
   std::vector<cv::Point2f> ul, ur;
   cv::undistortPoints(left, ul, cv::Mat(rig.left.K), cv_dist(rig.left), cv::noArray(), cv::Mat(rig.left.K));
   cv::undistortPoints(right, ur, cv::Mat(rig.right.K), cv_dist(rig.right), cv::noArray(), cv::Mat(rig.right.K));
@@ -158,7 +161,8 @@ Rectification rectify(const StereoRig& rig, double alpha) {
   r.P1 = cv::Matx34d(P1.ptr<double>());
   r.P2 = cv::Matx34d(P2.ptr<double>());
   r.Q = cv::Matx44d(Q.ptr<double>());
-  cv::initUndistortRectifyMap(cv::Mat(rig.left.K), cv_dist(rig.left), R1, P1, rig.left.size, CV_32FC1, r.map1x, r.map1y);
+  cv::initUndistortRectifyMap(cv::Mat(rig.left.K), cv_dist(rig.left), R1, P1, rig.left.size, CV_32FC1, r.map1x,
+                              r.map1y);
   cv::initUndistortRectifyMap(cv::Mat(rig.right.K), cv_dist(rig.right), R2, P2, rig.left.size, CV_32FC1, r.map2x,
                               r.map2y);
   return r;
@@ -183,7 +187,8 @@ struct StereoRun {
 };
 
 StereoRun run_stereo(const std::vector<std::vector<cv::Point2f>>& L, const std::vector<std::vector<cv::Point2f>>& R,
-                     const std::vector<cv::Point3f>& obj, const CameraModel& left, const CameraModel& right, int flags) {
+                     const std::vector<cv::Point3f>& obj, const CameraModel& left, const CameraModel& right,
+                     int flags) {
   std::vector<std::vector<cv::Point3f>> objs(L.size(), obj);
   cv::Mat K1(left.K), K2(right.K), D1 = cv_dist(left), D2 = cv_dist(right);
   K1 = K1.clone();
@@ -307,9 +312,11 @@ void write_stereo_calibration(const std::string& path, const StereoCalibration& 
   fs << "roi1" << c.rect.roi1 << "roi2" << c.rect.roi2;
   fs << "rms_px" << c.rms_px << "epipolar_error_px" << c.epipolar_px;
   fs << "left_rms_px" << c.left_rms_px << "right_rms_px" << c.right_rms_px << "recipe" << c.recipe;
-  fs << "pairs" << "[";
+  fs << "pairs"
+     << "[";
   for (const auto& p : c.pairs) {
-    fs << "{" << "name" << p.name << "used" << static_cast<int>(p.used) << "reason" << p.reason << "rms_px" << p.rms_px
+    fs << "{"
+       << "name" << p.name << "used" << static_cast<int>(p.used) << "reason" << p.reason << "rms_px" << p.rms_px
        << "epipolar_px" << p.epipolar_px << "}";
   }
   fs << "]";
@@ -351,9 +358,11 @@ void write_camera_calibration(const std::string& path, const CameraCalibration& 
   for (const auto& v : c.views)
     if (v.used) per_view.push_back(v.rms_px);
   fs << "per_view_reprojection_errors" << cv::Mat(per_view).clone();
-  fs << "views" << "[";
+  fs << "views"
+     << "[";
   for (const auto& v : c.views)
-    fs << "{" << "name" << v.name << "used" << static_cast<int>(v.used) << "reason" << v.reason << "rms_px" << v.rms_px
+    fs << "{"
+       << "name" << v.name << "used" << static_cast<int>(v.used) << "reason" << v.reason << "rms_px" << v.rms_px
        << "edge_width_px" << v.edge_width_px << "}";
   fs << "]";
   write_file_atomic(path, fs.releaseAndGetString());

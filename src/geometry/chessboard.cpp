@@ -69,8 +69,8 @@ cv::Mat to_grey(const cv::Mat& image) {
 
 bool detect_classic(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, BoardDetection& d) {
   std::vector<cv::Point2f> corners;
-  const bool found = cv::findChessboardCorners(
-      grey, board.inner, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+  const bool found = cv::findChessboardCorners(grey, board.inner, corners,
+                                               cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
   d.corners_seen = static_cast<int>(corners.size());
   if (!found) return false;
   // The refinement window must stay inside one square: a third of the smallest corner
@@ -94,7 +94,8 @@ BoardDetection detect_board(const cv::Mat& image, const BoardSpec& board, const 
   bool found = false;
   if (o.detector == CornerDetector::SectorBased) {
     std::vector<cv::Point2f> corners;
-    found = cv::findChessboardCornersSB(grey, board.inner, corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE);
+    found =
+        cv::findChessboardCornersSB(grey, board.inner, corners, cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE);
     if (found) {
       d.corners = std::move(corners);
       d.corners_seen = board.corner_count();
@@ -123,7 +124,8 @@ BoardDetection detect_board(const cv::Mat& image, const BoardSpec& board, const 
   return d;
 }
 
-cv::Mat annotate_board(const cv::Mat& image, const BoardSpec& board, const BoardDetection& d, const std::string& caption) {
+cv::Mat annotate_board(const cv::Mat& image, const BoardSpec& board, const BoardDetection& d,
+                       const std::string& caption) {
   cv::Mat out;
   if (image.channels() == 1)
     cv::cvtColor(image, out, cv::COLOR_GRAY2BGR);

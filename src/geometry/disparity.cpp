@@ -33,25 +33,41 @@ int sgbm_mode_of(const std::string& m) {
 }  // namespace
 
 void DisparityParams::set(const std::string& key, const std::string& v) {
-  if (key == "algorithm") algorithm = v;
-  else if (key == "min_disparity") min_disparity = parse_int(key, v);
-  else if (key == "num_disparities") num_disparities = parse_int(key, v);
-  else if (key == "block_size") block_size = parse_int(key, v);
-  else if (key == "p1") p1 = parse_int(key, v);
-  else if (key == "p2") p2 = parse_int(key, v);
-  else if (key == "lr_max_diff") lr_max_diff = parse_int(key, v);
-  else if (key == "pre_filter_cap") pre_filter_cap = parse_int(key, v);
-  else if (key == "uniqueness") uniqueness = parse_int(key, v);
-  else if (key == "speckle_window") speckle_window = parse_int(key, v);
-  else if (key == "speckle_range") speckle_range = parse_int(key, v);
-  else if (key == "sgbm_mode") sgbm_mode = v;
-  else if (key == "bm_pre_filter_size") bm_pre_filter_size = parse_int(key, v);
-  else if (key == "bm_texture_threshold") bm_texture_threshold = parse_int(key, v);
-  else if (key == "pad_left") pad_left = parse_int(key, v) != 0;
+  if (key == "algorithm")
+    algorithm = v;
+  else if (key == "min_disparity")
+    min_disparity = parse_int(key, v);
+  else if (key == "num_disparities")
+    num_disparities = parse_int(key, v);
+  else if (key == "block_size")
+    block_size = parse_int(key, v);
+  else if (key == "p1")
+    p1 = parse_int(key, v);
+  else if (key == "p2")
+    p2 = parse_int(key, v);
+  else if (key == "lr_max_diff")
+    lr_max_diff = parse_int(key, v);
+  else if (key == "pre_filter_cap")
+    pre_filter_cap = parse_int(key, v);
+  else if (key == "uniqueness")
+    uniqueness = parse_int(key, v);
+  else if (key == "speckle_window")
+    speckle_window = parse_int(key, v);
+  else if (key == "speckle_range")
+    speckle_range = parse_int(key, v);
+  else if (key == "sgbm_mode")
+    sgbm_mode = v;
+  else if (key == "bm_pre_filter_size")
+    bm_pre_filter_size = parse_int(key, v);
+  else if (key == "bm_texture_threshold")
+    bm_texture_threshold = parse_int(key, v);
+  else if (key == "pad_left")
+    pad_left = parse_int(key, v) != 0;
   else
-    throw InputError("unknown disparity parameter '" + key +
-                     "' (known: algorithm min_disparity num_disparities block_size p1 p2 lr_max_diff pre_filter_cap "
-                     "uniqueness speckle_window speckle_range sgbm_mode bm_pre_filter_size bm_texture_threshold pad_left)");
+    throw InputError(
+        "unknown disparity parameter '" + key +
+        "' (known: algorithm min_disparity num_disparities block_size p1 p2 lr_max_diff pre_filter_cap "
+        "uniqueness speckle_window speckle_range sgbm_mode bm_pre_filter_size bm_texture_threshold pad_left)");
 }
 
 void DisparityParams::set_all(const std::map<std::string, std::string>& kv) {
@@ -81,7 +97,8 @@ void DisparityParams::validate() const {
 }
 
 void DisparityParams::write(cv::FileStorage& fs) const {
-  fs << "disparity" << "{";
+  fs << "disparity"
+     << "{";
   fs << "algorithm" << algorithm << "min_disparity" << min_disparity << "num_disparities" << num_disparities
      << "block_size" << block_size << "p1" << p1 << "p2" << p2 << "lr_max_diff" << lr_max_diff << "pre_filter_cap"
      << pre_filter_cap << "uniqueness" << uniqueness << "speckle_window" << speckle_window << "speckle_range"
@@ -132,9 +149,8 @@ DisparityMatcher::DisparityMatcher(const DisparityParams& p) : params_(p) {
     matcher_ = bm;
   } else {
     matcher_ = cv::StereoSGBM::create(p.min_disparity, p.num_disparities, p.block_size, std::max(p.p1, 0),
-                                      std::max(p.p2, 0), p.lr_max_diff,
-                                      p.pre_filter_cap, p.uniqueness, p.speckle_window, p.speckle_range,
-                                      sgbm_mode_of(p.sgbm_mode));
+                                      std::max(p.p2, 0), p.lr_max_diff, p.pre_filter_cap, p.uniqueness,
+                                      p.speckle_window, p.speckle_range, sgbm_mode_of(p.sgbm_mode));
   }
 }
 

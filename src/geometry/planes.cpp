@@ -65,7 +65,8 @@ WorldToScreenMap WorldToScreenMap::fit(const std::vector<cv::Point3d>& world, co
   if (world.size() != screen.size())
     throw InputError("world->screen map: " + std::to_string(world.size()) + " world points but " +
                      std::to_string(screen.size()) + " screen points");
-  if (world.size() < 4) throw InputError("world->screen map: needs at least 4 points, got " + std::to_string(world.size()));
+  if (world.size() < 4)
+    throw InputError("world->screen map: needs at least 4 points, got " + std::to_string(world.size()));
   // Seed 003 §3.4: Q (2N x 8) [A1^T; A2^T] = b. Points on the screen are coplanar, so
   // Q^T Q is singular in exact arithmetic and (Q^T Q)^-1 Q^T b is ill-posed; the SVD
   // least-squares solution (minimum norm) is the same map on the plane and stays stable.
@@ -124,8 +125,9 @@ PlaneMap PlaneMap::inverse() const {
 namespace {
 
 void require_quad(const std::vector<cv::Point2d>& q, const char* what) {
-  if (q.size() != 4) throw InputError(std::string("four-point map: ") + what + " needs exactly 4 points, got " +
-                                      std::to_string(q.size()));
+  if (q.size() != 4)
+    throw InputError(std::string("four-point map: ") + what + " needs exactly 4 points, got " +
+                     std::to_string(q.size()));
   double scale = 0;
   for (const auto& p : q) scale = std::max(scale, std::max(std::fabs(p.x), std::fabs(p.y)));
   scale = std::max(scale, 1e-12);

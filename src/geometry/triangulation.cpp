@@ -8,7 +8,8 @@
 
 namespace handsight::geometry {
 
-cv::Point3d triangulate_dlt(const cv::Matx34d& P1, const cv::Matx34d& P2, const cv::Point2d& x1, const cv::Point2d& x2) {
+cv::Point3d triangulate_dlt(const cv::Matx34d& P1, const cv::Matx34d& P2, const cv::Point2d& x1,
+                            const cv::Point2d& x2) {
   // Each view gives two rows of A X = 0: x * P.row(2) - P.row(0), y * P.row(2) - P.row(1).
   cv::Matx44d A;
   for (int c = 0; c < 4; ++c) {
@@ -67,7 +68,8 @@ cv::Point3d RigTriangulator::midpoint(const cv::Point2d& l, const cv::Point2d& r
   return midpoint_of_rays({0, 0, 0}, cv::Vec3d(nl.x, nl.y, 1.0), right_centre_, dr, gap);
 }
 
-std::vector<cv::Point3d> RigTriangulator::dlt(const std::vector<cv::Point2d>& l, const std::vector<cv::Point2d>& r) const {
+std::vector<cv::Point3d> RigTriangulator::dlt(const std::vector<cv::Point2d>& l,
+                                              const std::vector<cv::Point2d>& r) const {
   if (l.size() != r.size()) throw InputError("triangulation: left and right point lists differ in length");
   std::vector<cv::Point3d> out;
   out.reserve(l.size());

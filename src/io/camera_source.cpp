@@ -23,8 +23,7 @@ void CameraSettings::write(cv::FileStorage& f) const {
   f << "auto_exposure" << static_cast<int>(auto_exposure) << "exposure" << exposure << "gain" << gain;
   f << "auto_white_balance" << static_cast<int>(auto_white_balance) << "white_balance" << white_balance;
   f << "brightness" << brightness << "contrast" << contrast << "saturation" << saturation;
-  f << "flip_horizontal" << static_cast<int>(flip_horizontal) << "flip_vertical"
-    << static_cast<int>(flip_vertical);
+  f << "flip_horizontal" << static_cast<int>(flip_horizontal) << "flip_vertical" << static_cast<int>(flip_vertical);
 }
 
 CameraSettings CameraSettings::read(const cv::FileNode& n, const std::string& path) {
@@ -32,8 +31,7 @@ CameraSettings CameraSettings::read(const cv::FileNode& n, const std::string& pa
   auto num = [&](const char* key, double& v) {
     const auto k = n[key];
     if (k.empty()) return;
-    if (!k.isReal() && !k.isInt())
-      throw InputError("camera settings '" + path + "': '" + key + "' must be a number");
+    if (!k.isReal() && !k.isInt()) throw InputError("camera settings '" + path + "': '" + key + "' must be a number");
     v = static_cast<double>(k);
   };
   auto integer = [&](const char* key, int& v) {
@@ -83,9 +81,12 @@ CameraSettings CameraSettings::load(const std::string& path) {
 
 std::string default_camera_settings_path(int index) {
   fs::path base;
-  if (const char* h = std::getenv("HANDSIGHT_HOME")) base = h;
-  else if (const char* home = std::getenv("HOME")) base = fs::path(home) / ".config" / "handsight";
-  else base = ".";
+  if (const char* h = std::getenv("HANDSIGHT_HOME"))
+    base = h;
+  else if (const char* home = std::getenv("HOME"))
+    base = fs::path(home) / ".config" / "handsight";
+  else
+    base = ".";
   return (base / ("camera-" + std::to_string(index) + ".yaml")).string();
 }
 
@@ -107,14 +108,14 @@ class CameraSource final : public Source {
     settings_.gain = spec.option_number("gain", settings_.gain);
     settings_.white_balance = spec.option_number("white_balance", settings_.white_balance);
     settings_.auto_exposure = spec.option_number("auto_exposure", settings_.auto_exposure) != 0;
-    settings_.auto_white_balance =
-        spec.option_number("auto_white_balance", settings_.auto_white_balance) != 0;
+    settings_.auto_white_balance = spec.option_number("auto_white_balance", settings_.auto_white_balance) != 0;
 
     const std::string dev = "/dev/video" + std::to_string(index_);
     if (!fs::exists(dev))
       throw SourceError("camera " + std::to_string(index_) + ": " + dev + " does not exist (no camera attached?)");
     if (!cap_.open(index_, cv::CAP_V4L2) || !cap_.isOpened())
-      throw SourceError("camera " + std::to_string(index_) + ": " + dev + " could not be opened (busy or not a capture device)");
+      throw SourceError("camera " + std::to_string(index_) + ": " + dev +
+                        " could not be opened (busy or not a capture device)");
     apply();
     read_back();
     try {
@@ -145,8 +146,8 @@ class CameraSource final : public Source {
   }
 
   SourceInfo info() const override {
-    return {"camera:" + spec_.arg, "camera", {settings_.width, settings_.height}, settings_.fps,
-            true, -1, details_, {}};
+    return {
+        "camera:" + spec_.arg, "camera", {settings_.width, settings_.height}, settings_.fps, true, -1, details_, {}};
   }
 
  private:
@@ -209,8 +210,7 @@ class StereoSource final : public Source {
     const bool hl = left_->read(l);
     const bool hr = right_->read(r);
     if (!hl || !hr) {
-      if (hl != hr)
-        spdlog::warn("stereo: {} view ended first at frame {}", hl ? "right" : "left", index_);
+      if (hl != hr) spdlog::warn("stereo: {} view ended first at frame {}", hl ? "right" : "left", index_);
       return false;
     }
     if (l.color.empty() || r.color.empty()) throw SourceError("stereo: both views must be colour sources");
@@ -230,8 +230,14 @@ class StereoSource final : public Source {
   SourceInfo info() const override {
     SourceInfo a = left_->info(), b = right_->info();
     int64_t n = (a.frame_count >= 0 && b.frame_count >= 0) ? std::min(a.frame_count, b.frame_count) : -1;
-    return {"stereo:" + spec_.arg, "stereo", a.size, a.fps, a.live || b.live, n,
-            "left: " + a.details + "; right: " + b.details, {}};
+    return {"stereo:" + spec_.arg,
+            "stereo",
+            a.size,
+            a.fps,
+            a.live || b.live,
+            n,
+            "left: " + a.details + "; right: " + b.details,
+            {}};
   }
 
  private:

@@ -19,8 +19,8 @@ namespace {
 bool has_image_extension(const fs::path& p) {
   std::string e = p.extension().string();
   std::transform(e.begin(), e.end(), e.begin(), ::tolower);
-  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" ||
-         e == ".tiff" || e == ".ppm" || e == ".pgm" || e == ".webp";
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" || e == ".tiff" || e == ".ppm" ||
+         e == ".pgm" || e == ".webp";
 }
 
 std::vector<fs::path> sorted_images(const fs::path& dir) {
@@ -58,8 +58,14 @@ class VideoSource final : public Source {
     return true;
   }
   SourceInfo info() const override {
-    return {spec_.arg.empty() ? "" : "video:" + spec_.arg, "video", size_, fps_, false,
-            count_ > 0 ? count_ : -1, "video file", {}};
+    return {spec_.arg.empty() ? "" : "video:" + spec_.arg,
+            "video",
+            size_,
+            fps_,
+            false,
+            count_ > 0 ? count_ : -1,
+            "video file",
+            {}};
   }
 
  private:
@@ -103,8 +109,14 @@ class ImagesSource final : public Source {
     return true;
   }
   SourceInfo info() const override {
-    return {"images:" + spec_.arg, "images", size_, fps_, false,
-            static_cast<int64_t>(files_.size()), std::to_string(files_.size()) + " images", {}};
+    return {"images:" + spec_.arg,
+            "images",
+            size_,
+            fps_,
+            false,
+            static_cast<int64_t>(files_.size()),
+            std::to_string(files_.size()) + " images",
+            {}};
   }
 
  private:
@@ -125,8 +137,7 @@ class DepthSource final : public Source {
     require_dir(spec.arg, "depth folder");
     std::vector<fs::path> all = sorted_images(spec.arg), named;
     for (const auto& p : all)
-      if (p.extension() == ".png" && p.filename().string().find("depth") != std::string::npos)
-        named.push_back(p);
+      if (p.extension() == ".png" && p.filename().string().find("depth") != std::string::npos) named.push_back(p);
     if (named.empty())
       for (const auto& p : all)
         if (p.extension() == ".png") named.push_back(p);
@@ -166,8 +177,14 @@ class DepthSource final : public Source {
     return true;
   }
   SourceInfo info() const override {
-    return {"depth:" + spec_.arg, "depth", {}, fps_, false, static_cast<int64_t>(files_.size()),
-            std::to_string(files_.size()) + " depth maps", {}};
+    return {"depth:" + spec_.arg,
+            "depth",
+            {},
+            fps_,
+            false,
+            static_cast<int64_t>(files_.size()),
+            std::to_string(files_.size()) + " depth maps",
+            {}};
   }
 
  private:

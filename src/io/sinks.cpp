@@ -63,8 +63,7 @@ class FileSink final : public EventSink {
 /// Lines from a client -> the control channel -> the reply to that client only.
 TcpServer::LineHandler control_replies(ControlChannel* control, TcpServer*& server) {
   return [control, &server](int client, const std::string& line) {
-    const std::string reply = control ? control->handle(line)
-                                      : R"({"ok":false,"error":"this run takes no commands"})";
+    const std::string reply = control ? control->handle(line) : R"({"ok":false,"error":"this run takes no commands"})";
     if (server) server->send_to(client, reply);
   };
 }

@@ -1,6 +1,6 @@
 // The one table of source schemes.
-#include "handsight/core/error.hpp"
 #include "handsight/io/sources.hpp"
+#include "handsight/core/error.hpp"
 #include "handsight/io/file_sources.hpp"
 #include "handsight/sim/sim_source.hpp"
 
@@ -15,8 +15,7 @@ const std::vector<SourceScheme>& source_schemes() {
       {"images", "images:DIR[?fps=F]", "the images in DIR, in sorted name order", open_images_source},
       {"stereo", "stereo:LEFT,RIGHT", "two sources grabbed together as a stereo pair", open_stereo_source},
       {"depth", "depth:DIR[?fps=F]",
-       "16-bit PNG depth maps in mm (*depth*.png), registered colour beside them (*color*.png)",
-       open_depth_source},
+       "16-bit PNG depth maps in mm (*depth*.png), registered colour beside them (*color*.png)", open_depth_source},
       {"sim", "sim:SCENE[?frames=N&seed=S]", "the synthetic camera: a rendered scene with exact ground truth",
        open_sim_source},
   };

@@ -2,11 +2,11 @@
 
 #include <atomic>
 #include <chrono>
-#include <utility>
 #include <deque>
 #include <map>
 #include <mutex>
 #include <thread>
+#include <utility>
 
 #include <boost/asio.hpp>
 
@@ -23,7 +23,11 @@ class Session : public std::enable_shared_from_this<Session> {
  public:
   Session(tcp::socket s, int id, const TcpServer::Options& opt, TcpServer::LineHandler* on_line,
           std::function<void(int)> on_close, std::atomic<int64_t>& pending)
-      : socket_(std::move(s)), id_(id), opt_(opt), on_line_(on_line), on_close_(std::move(on_close)),
+      : socket_(std::move(s)),
+        id_(id),
+        opt_(opt),
+        on_line_(on_line),
+        on_close_(std::move(on_close)),
         pending_(pending) {}
 
   void start() { read_more(); }
@@ -130,10 +134,13 @@ struct TcpServer::Impl {
         const int id = next_id++;
         boost::system::error_code nd;
         s.set_option(tcp::no_delay(true), nd);
-        auto sess = std::make_shared<Session>(std::move(s), id, opt, &on_line, [this](int cid) {
-          sessions.erase(cid);
-          count = sessions.size();
-        }, pending);
+        auto sess = std::make_shared<Session>(
+            std::move(s), id, opt, &on_line,
+            [this](int cid) {
+              sessions.erase(cid);
+              count = sessions.size();
+            },
+            pending);
         sessions[id] = sess;
         count = sessions.size();
         sess->start();
@@ -155,8 +162,8 @@ TcpServer::TcpServer(Options opt, LineHandler on_line) : impl_(std::make_unique<
     impl_->acceptor.listen();
     impl_->port = impl_->acceptor.local_endpoint().port();
   } catch (const boost::system::system_error& e) {
-    throw SinkError("tcp:" + std::to_string(impl_->opt.port) + ": cannot listen on " +
-                    impl_->opt.bind_address + " (" + e.code().message() + ")");
+    throw SinkError("tcp:" + std::to_string(impl_->opt.port) + ": cannot listen on " + impl_->opt.bind_address + " (" +
+                    e.code().message() + ")");
   }
   impl_->accept();
   impl_->thread = std::thread([this] { impl_->io.run(); });

@@ -42,8 +42,8 @@ void AnnotatedVideoWriter::write(const cv::Mat& img) {
   }
   if (!impl_->writer.isOpened()) {
     impl_->size = f->size();
-    if (!impl_->writer.open(impl_->tmp.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), impl_->fps,
-                            impl_->size, true))
+    if (!impl_->writer.open(impl_->tmp.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), impl_->fps, impl_->size,
+                            true))
       throw SinkError("video '" + impl_->path.string() + "': cannot be created (codec or folder)");
   }
   if (f->size() != impl_->size) {

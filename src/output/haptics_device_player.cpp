@@ -286,8 +286,9 @@ struct DevicePlayer::Impl {
       }
     }
     rate = 0;
-    throw SinkError(who() + " (" + device.host_api + "): cannot open a float32 output stream at " + std::to_string(wanted_rate) +
-                    " Hz" + (rates.size() > 1 ? " or " + std::to_string(default_rate) + " Hz" : std::string()) + " (" +
+    throw SinkError(who() + " (" + device.host_api + "): cannot open a float32 output stream at " +
+                    std::to_string(wanted_rate) + " Hz" +
+                    (rates.size() > 1 ? " or " + std::to_string(default_rate) + " Hz" : std::string()) + " (" +
                     pa_error_text(last) + ")");
   }
 
@@ -310,8 +311,8 @@ DevicePlayer::DevicePlayer(const std::string& name_filter) : impl_(std::make_uni
   const std::vector<AudioOutputDevice> devices = enumerate_output_devices();
   const std::string spec = name_filter.empty() ? "device" : "device:" + name_filter;
   if (devices.empty())
-    throw InputError("haptic player '" + spec + "': PortAudio found no audio output device (host APIs probed: " + host_api_names() +
-                     "); use wav:DIR to write the effects as WAV files instead");
+    throw InputError("haptic player '" + spec + "': PortAudio found no audio output device (host APIs probed: " +
+                     host_api_names() + "); use wav:DIR to write the effects as WAV files instead");
   const AudioOutputDevice* chosen = nullptr;
   if (name_filter.empty()) {
     for (const auto& d : devices)
@@ -327,7 +328,8 @@ DevicePlayer::DevicePlayer(const std::string& name_filter) : impl_(std::make_uni
     if (!chosen) {
       std::string names;
       for (const auto& d : devices) names += (names.empty() ? "'" : ", '") + d.name + "'";
-      throw InputError("haptic player '" + spec + "': no output device name contains '" + name_filter + "' (output devices: " + names + ")");
+      throw InputError("haptic player '" + spec + "': no output device name contains '" + name_filter +
+                       "' (output devices: " + names + ")");
     }
   }
   impl_->device = *chosen;
@@ -362,20 +364,22 @@ void DevicePlayer::play(const Effect& e) {
   try {
     samples = synthesize(r);
   } catch (const InputError& ex) {
-    throw InputError(m.who() + " plays at " + std::to_string(m.rate) + " Hz (it does not take " + std::to_string(e.sample_rate) +
-                     " Hz): " + ex.what());
+    throw InputError(m.who() + " plays at " + std::to_string(m.rate) + " Hz (it does not take " +
+                     std::to_string(e.sample_rate) + " Hz): " + ex.what());
   }
   const SampleQueue::PushResult pushed = m.queue.push(samples.data(), samples.size());
   if (!pushed.accepted) {
     char pending[64];
-    std::snprintf(pending, sizeof pending, "%.1f s of effects already queued (capacity %.0f s)", double(m.queue.size()) / m.rate,
-                  kQueueSeconds);
+    std::snprintf(pending, sizeof pending, "%.1f s of effects already queued (capacity %.0f s)",
+                  double(m.queue.size()) / m.rate, kQueueSeconds);
     throw SinkError(m.who() + ": " + pending + "; this " + kind_name(e.kind) + " effect was dropped");
   }
   if (pushed.woke_idle) m.restart();
 }
 
-std::string DevicePlayer::describe() const { return "device:" + impl_->device.name + " (" + impl_->device.host_api + ")"; }
+std::string DevicePlayer::describe() const {
+  return "device:" + impl_->device.name + " (" + impl_->device.host_api + ")";
+}
 
 const AudioOutputDevice& DevicePlayer::device() const { return impl_->device; }
 

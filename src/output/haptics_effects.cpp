@@ -37,17 +37,29 @@ Effect default_effect(EffectKind k) {
   e.kind = k;
   switch (k) {
     case EffectKind::Sine: e.frequency = 150; break;
-    case EffectKind::Rumble: e.frequency = 60; e.envelope = {0.05, 0.1, 0.9, 0.1}; break;
+    case EffectKind::Rumble:
+      e.frequency = 60;
+      e.envelope = {0.05, 0.1, 0.9, 0.1};
+      break;
     case EffectKind::Ramp: e.frequency = 120; break;
-    case EffectKind::Impact: e.frequency = 180; e.duration = 0.4; e.envelope = {0.002, 0.06, 0, 0}; break;
-    case EffectKind::Heartbeat: e.frequency = 50; e.duration = 2.0; e.envelope = {0.005, 0.04, 0, 0}; break;
+    case EffectKind::Impact:
+      e.frequency = 180;
+      e.duration = 0.4;
+      e.envelope = {0.002, 0.06, 0, 0};
+      break;
+    case EffectKind::Heartbeat:
+      e.frequency = 50;
+      e.duration = 2.0;
+      e.envelope = {0.005, 0.04, 0, 0};
+      break;
   }
   return e;
 }
 
 void Effect::validate() const {
   auto bad = [&](const std::string& what) { throw InputError("haptic " + kind_name(kind) + ": " + what); };
-  if (sample_rate < 4000 || sample_rate > 192000) bad("sample_rate must be in [4000, 192000] Hz, got " + std::to_string(sample_rate));
+  if (sample_rate < 4000 || sample_rate > 192000)
+    bad("sample_rate must be in [4000, 192000] Hz, got " + std::to_string(sample_rate));
   if (!(frequency > 0 && frequency < sample_rate / 2.0))
     bad("frequency must be in (0, " + std::to_string(sample_rate / 2) + ") Hz, got " + std::to_string(frequency));
   if (!(amplitude >= 0 && amplitude <= 1)) bad("amplitude must be in [0, 1], got " + std::to_string(amplitude));
@@ -63,7 +75,8 @@ void Effect::validate() const {
   if (kind == EffectKind::Impact || kind == EffectKind::Heartbeat) {
     if (!(v.decay > 0)) bad("decay (the pulse's time constant) must be > 0 s");
   }
-  if (kind == EffectKind::Heartbeat && !(rate_bpm >= 20 && rate_bpm <= 300)) bad("bpm must be in [20, 300], got " + std::to_string(rate_bpm));
+  if (kind == EffectKind::Heartbeat && !(rate_bpm >= 20 && rate_bpm <= 300))
+    bad("bpm must be in [20, 300], got " + std::to_string(rate_bpm));
   if (kind == EffectKind::Ramp && !(start_level >= 0 && start_level <= 1 && end_level >= 0 && end_level <= 1))
     bad("start_level and end_level must be in [0, 1]");
 }
@@ -102,7 +115,8 @@ double envelope_at(const Effect& e, double t) {
   switch (e.kind) {
     case EffectKind::Sine: return adsr(v, e.duration, t);
     case EffectKind::Rumble: {
-      const double m = (std::sin(kTwoPi * 7.3 * t) + std::sin(kTwoPi * 11.1 * t + 1.0) + std::sin(kTwoPi * 17.9 * t + 2.0)) / 3.0;
+      const double m =
+          (std::sin(kTwoPi * 7.3 * t) + std::sin(kTwoPi * 11.1 * t + 1.0) + std::sin(kTwoPi * 17.9 * t + 2.0)) / 3.0;
       return adsr(v, e.duration, t) * (0.65 + 0.35 * m);
     }
     case EffectKind::Ramp: return e.start_level + (e.end_level - e.start_level) * t / e.duration;
@@ -136,29 +150,42 @@ std::vector<float> synthesize(const Effect& e) {
 bool is_haptic_command(const nlohmann::json& j) { return j.is_object() && j.contains("haptic"); }
 
 Effect effect_from_json(const nlohmann::json& j) {
-  if (!j.is_object()) throw InputError("haptic command: expected a JSON object like {\"haptic\":\"heartbeat\",\"frequency\":60}");
+  if (!j.is_object())
+    throw InputError("haptic command: expected a JSON object like {\"haptic\":\"heartbeat\",\"frequency\":60}");
   if (!j.contains("haptic")) throw InputError("haptic command: missing \"haptic\" (the effect name)");
   if (!j["haptic"].is_string()) throw InputError("haptic command: \"haptic\" must be a string (the effect name)");
   Effect e = default_effect(kind_from_name(j["haptic"].get<std::string>()));
-  static const std::set<std::string> known = {"haptic",  "frequency", "amplitude", "duration", "attack",     "decay",
-                                              "sustain", "release",   "bpm",       "start_level", "end_level", "sample_rate"};
+  static const std::set<std::string> known = {"haptic", "frequency",   "amplitude", "duration",
+                                              "attack", "decay",       "sustain",   "release",
+                                              "bpm",    "start_level", "end_level", "sample_rate"};
   for (const auto& [key, value] : j.items()) {
     if (!known.count(key))
       throw InputError("haptic command: unknown key \"" + key +
-                       "\" (known: frequency, amplitude, duration, attack, decay, sustain, release, bpm, start_level, end_level, sample_rate)");
+                       "\" (known: frequency, amplitude, duration, attack, decay, sustain, release, bpm, start_level, "
+                       "end_level, sample_rate)");
     if (key == "haptic") continue;
     if (!value.is_number()) throw InputError("haptic command: \"" + key + "\" must be a number, got " + value.dump());
     const double v = value.get<double>();
-    if (key == "frequency") e.frequency = v;
-    else if (key == "amplitude") e.amplitude = v;
-    else if (key == "duration") e.duration = v;
-    else if (key == "attack") e.envelope.attack = v;
-    else if (key == "decay") e.envelope.decay = v;
-    else if (key == "sustain") e.envelope.sustain = v;
-    else if (key == "release") e.envelope.release = v;
-    else if (key == "bpm") e.rate_bpm = v;
-    else if (key == "start_level") e.start_level = v;
-    else if (key == "end_level") e.end_level = v;
+    if (key == "frequency")
+      e.frequency = v;
+    else if (key == "amplitude")
+      e.amplitude = v;
+    else if (key == "duration")
+      e.duration = v;
+    else if (key == "attack")
+      e.envelope.attack = v;
+    else if (key == "decay")
+      e.envelope.decay = v;
+    else if (key == "sustain")
+      e.envelope.sustain = v;
+    else if (key == "release")
+      e.envelope.release = v;
+    else if (key == "bpm")
+      e.rate_bpm = v;
+    else if (key == "start_level")
+      e.start_level = v;
+    else if (key == "end_level")
+      e.end_level = v;
     else if (key == "sample_rate") {
       if (v != std::floor(v)) throw InputError("haptic command: \"sample_rate\" must be an integer");
       e.sample_rate = int(v);
@@ -179,12 +206,8 @@ Effect parse_haptic_command(const std::string& line) {
 }
 
 nlohmann::json to_json(const Effect& e) {
-  nlohmann::json j = {{"haptic", kind_name(e.kind)},
-                      {"frequency", e.frequency},
-                      {"amplitude", e.amplitude},
-                      {"duration", e.duration},
-                      {"attack", e.envelope.attack},
-                      {"decay", e.envelope.decay},
+  nlohmann::json j = {{"haptic", kind_name(e.kind)}, {"frequency", e.frequency},    {"amplitude", e.amplitude},
+                      {"duration", e.duration},      {"attack", e.envelope.attack}, {"decay", e.envelope.decay},
                       {"sample_rate", e.sample_rate}};
   if (e.kind == EffectKind::Sine || e.kind == EffectKind::Rumble) {
     j["sustain"] = e.envelope.sustain;

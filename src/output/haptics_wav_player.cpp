@@ -81,7 +81,9 @@ std::unique_ptr<HapticPlayer> open_haptic_player(const std::string& spec) {
   if (spec == "device") return std::make_unique<DevicePlayer>();
   if (spec.rfind("device:", 0) == 0) {
     const std::string name = spec.substr(7);
-    if (name.empty()) throw InputError("haptic player 'device:': name a device (see `handsight haptics devices`), or use plain 'device'");
+    if (name.empty())
+      throw InputError(
+          "haptic player 'device:': name a device (see `handsight haptics devices`), or use plain 'device'");
     return std::make_unique<DevicePlayer>(name);
   }
   throw InputError("haptic player '" + spec + "': expected none, wav:DIR, device or device:NAME");

@@ -20,9 +20,7 @@ std::optional<PointerButton> click_button(const std::string& label) {
   return std::nullopt;
 }
 
-bool is_touch(EventType t) {
-  return t == EventType::TouchDown || t == EventType::TouchMove || t == EventType::TouchUp;
-}
+bool is_touch(EventType t) { return t == EventType::TouchDown || t == EventType::TouchMove || t == EventType::TouchUp; }
 
 }  // namespace
 

@@ -100,7 +100,8 @@ class X11Pointer final : public PointerBackend {
     // Without this Xlib calls exit() when the server goes away; with it the display is marked dead
     // and every later call returns at once, which sync() turns into a SinkError.
     adopt_display(dpy_);
-    XSetIOErrorExitHandler(dpy_, [](Display*, void* self) { static_cast<X11Pointer*>(self)->lost_ = true; }, this);
+    XSetIOErrorExitHandler(
+        dpy_, [](Display*, void* self) { static_cast<X11Pointer*>(self)->lost_ = true; }, this);
     const int screen = DefaultScreen(dpy_);
     size_ = {DisplayWidth(dpy_, screen), DisplayHeight(dpy_, screen)};
   }

@@ -24,12 +24,12 @@ constexpr const char* kPath = "/tuio/2Dcur";
 /// One TUIO cursor: a touch between its touch_down and touch_up.
 struct Cursor {
   int32_t session = 0;
-  cv::Point2d pos;        ///< normalised screen position
-  cv::Point2d vel;        ///< normalised units per second
-  double accel = 0;       ///< change of speed per second
-  double t = 0;           ///< frame time of `pos`
-  bool sent = false;      ///< has been in a bundle
-  bool up = false;        ///< touch_up came before it was ever sent: drop after this frame's bundle
+  cv::Point2d pos;    ///< normalised screen position
+  cv::Point2d vel;    ///< normalised units per second
+  double accel = 0;   ///< change of speed per second
+  double t = 0;       ///< frame time of `pos`
+  bool sent = false;  ///< has been in a bundle
+  bool up = false;    ///< touch_up came before it was ever sent: drop after this frame's bundle
 };
 
 /// Moves `c` to `pos` seen at time `t`; velocity and acceleration need a later frame time.

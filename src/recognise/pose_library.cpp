@@ -46,8 +46,10 @@ PoseLibraryEntry PoseLibraryEntry::from_identifier(const PoseIdentifier& id, con
   e.color_present = id.color_present;
   e.areas.assign(id.num_colors, 0.0);
   for (int c = 0; c < id.num_colors; ++c) {
-    if (!e.color_present[c]) e.centroids[c] = {0, 0};
-    else if (c < static_cast<int>(id.areas.size())) e.areas[c] = static_cast<double>(id.areas[c]);
+    if (!e.color_present[c])
+      e.centroids[c] = {0, 0};
+    else if (c < static_cast<int>(id.areas.size()))
+      e.areas[c] = static_cast<double>(id.areas[c]);
   }
   e.update_mask();
   if (center) {
@@ -69,10 +71,11 @@ void PoseLibrary::add(PoseLibraryEntry e) {
   const int n = num_colors();
   if (static_cast<int>(e.angles.size()) != num_pairs() || static_cast<int>(e.centroids.size()) != n ||
       static_cast<int>(e.color_present.size()) != n || (!e.areas.empty() && static_cast<int>(e.areas.size()) != n))
-    throw InputError("pose library: entry '" + e.pose + "' has " + std::to_string(e.angles.size()) + " angles and " +
-                     std::to_string(e.centroids.size()) + " centroids; the library's " + std::to_string(n) +
-                     " colours need " + std::to_string(num_pairs()) + " and " + std::to_string(n) +
-                     (e.areas.empty() ? "" : " (and " + std::to_string(n) + " areas, has " + std::to_string(e.areas.size()) + ")"));
+    throw InputError(
+        "pose library: entry '" + e.pose + "' has " + std::to_string(e.angles.size()) + " angles and " +
+        std::to_string(e.centroids.size()) + " centroids; the library's " + std::to_string(n) + " colours need " +
+        std::to_string(num_pairs()) + " and " + std::to_string(n) +
+        (e.areas.empty() ? "" : " (and " + std::to_string(n) + " areas, has " + std::to_string(e.areas.size()) + ")"));
   e.update_mask();
   entries.push_back(std::move(e));
 }
@@ -116,28 +119,36 @@ void PoseLibrary::save(const std::string& path) const {
   if (!made_by.empty() && (flags & cv::FileStorage::FORMAT_YAML)) fs.writeComment("Made by: " + made_by);
   fs << "format" << kFormat << "version" << kVersion;
   if (!made_by.empty()) fs << "made_by" << made_by;
-  fs << "colors" << "[:";
+  fs << "colors"
+     << "[:";
   for (const auto& c : color_names) fs << c;
   fs << "]";
   fs << "missing_angle" << kSeedMissingAngle;
-  fs << "entries" << "[";
+  fs << "entries"
+     << "[";
   for (const auto& e : entries) {
     fs << "{";
     fs << "pose" << e.pose;
-    fs << "rotation" << "[:" << e.rotation[0] << e.rotation[1] << e.rotation[2] << "]";
-    fs << "center" << "[:" << e.center.x << e.center.y << "]";
+    fs << "rotation"
+       << "[:" << e.rotation[0] << e.rotation[1] << e.rotation[2] << "]";
+    fs << "center"
+       << "[:" << e.center.x << e.center.y << "]";
     fs << "scale" << e.scale << "samples" << e.samples;
-    fs << "angles" << "[:";
+    fs << "angles"
+       << "[:";
     for (double a : e.angles) fs << (std::isnan(a) ? kSeedMissingAngle : std::round(a * 1e6) / 1e6);
     fs << "]";
-    fs << "present" << "[:";
+    fs << "present"
+       << "[:";
     for (uint8_t p : e.color_present) fs << static_cast<int>(p);
     fs << "]";
-    fs << "centroids" << "[:";
+    fs << "centroids"
+       << "[:";
     for (const auto& c : e.centroids) fs << std::round(c.x * 1e3) / 1e3 << std::round(c.y * 1e3) / 1e3;
     fs << "]";
     if (!e.areas.empty()) {
-      fs << "areas" << "[:";
+      fs << "areas"
+         << "[:";
       for (double a : e.areas) fs << std::round(a * 10) / 10;
       fs << "]";
     }
@@ -310,9 +321,8 @@ __attribute__((target("avx2"))) void accumulate_avx2(const float* a, float q, fl
   }
 }
 /// The same with the POPCNT instruction (every AVX2 CPU has it; the generic build calls libgcc).
-__attribute__((target("popcnt"))) void finish_block_popcnt(const uint64_t* masks, const float* counts,
-                                                           uint64_t qmask, uint64_t ignore, float nq, float* c,
-                                                           size_t n) {
+__attribute__((target("popcnt"))) void finish_block_popcnt(const uint64_t* masks, const float* counts, uint64_t qmask,
+                                                           uint64_t ignore, float nq, float* c, size_t n) {
   finish_block(masks, counts, qmask, ignore, nq, c, n);
 }
 }  // namespace

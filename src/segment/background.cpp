@@ -49,7 +49,8 @@ void BackgroundModel::start(const cv::Size& frame_size) {
 }
 
 cv::Rect BackgroundModel::cell_rect(int cx, int cy) const {
-  return cv::Rect(cx * cfg_.cell, cy * cfg_.cell, cfg_.cell, cfg_.cell) & cv::Rect(0, 0, frame_size_.width, frame_size_.height);
+  return cv::Rect(cx * cfg_.cell, cy * cfg_.cell, cfg_.cell, cfg_.cell) &
+         cv::Rect(0, 0, frame_size_.width, frame_size_.height);
 }
 
 void BackgroundModel::paint_cell(int cx, int cy, uint8_t state, const cv::Mat& bgr) {
@@ -84,7 +85,8 @@ void BackgroundModel::learn(const cv::Mat& bgr) {
   std::vector<int> cell_counts(static_cast<size_t>(n), 0);
   for (int cy = 0; cy < grid_.height; ++cy)
     for (int cx = 0; cx < grid_.width; ++cx) {
-      const cv::Rect r = cv::Rect(cx * cfg_.cell, cy * cfg_.cell, cfg_.cell, cfg_.cell) & cv::Rect(0, 0, bgr.cols, bgr.rows);
+      const cv::Rect r =
+          cv::Rect(cx * cfg_.cell, cy * cfg_.cell, cfg_.cell, cfg_.cell) & cv::Rect(0, 0, bgr.cols, bgr.rows);
       // Static: no frame-to-frame change (the first frame counts as static).
       if (!prev_small_.empty()) {
         const cv::Vec3b a = small_.at<cv::Vec3b>(cy, cx), b = prev_small_.at<cv::Vec3b>(cy, cx);
@@ -99,7 +101,8 @@ void BackgroundModel::learn(const cv::Mat& bgr) {
       }
       const double need = cfg_.clutter_fraction * r.area();
       for (int c = 0; c < n; ++c)
-        if (cell_counts[size_t(c)] >= need && cell_counts[size_t(c)] > 0) ++counts_[size_t(cy * grid_.width + cx) * size_t(n) + size_t(c)];
+        if (cell_counts[size_t(c)] >= need && cell_counts[size_t(c)] > 0)
+          ++counts_[size_t(cy * grid_.width + cx) * size_t(n) + size_t(c)];
     }
   // Learned appearance: running mean of the learning frames, per cell and per pixel.
   cv::Mat f;
@@ -141,12 +144,16 @@ void BackgroundModel::update(const cv::Mat& bgr) {
     cv::Vec3f* bg = learned_.ptr<cv::Vec3f>(cy);
     for (int cx = 0; cx < grid_.width; ++cx) {
       const int i = cy * grid_.width + cx;
-      const double moved = (std::abs(now[cx][0] - prev[cx][0]) + std::abs(now[cx][1] - prev[cx][1]) + std::abs(now[cx][2] - prev[cx][2])) / 3.0;
+      const double moved = (std::abs(now[cx][0] - prev[cx][0]) + std::abs(now[cx][1] - prev[cx][1]) +
+                            std::abs(now[cx][2] - prev[cx][2])) /
+                           3.0;
       if (moved > cfg_.motion_threshold)
         hold_[size_t(i)] = cfg_.motion_hold;
       else if (hold_[size_t(i)] > 0)
         --hold_[size_t(i)];
-      const double changed = (std::abs(now[cx][0] - bg[cx][0]) + std::abs(now[cx][1] - bg[cx][1]) + std::abs(now[cx][2] - bg[cx][2])) / 3.0;
+      const double changed =
+          (std::abs(now[cx][0] - bg[cx][0]) + std::abs(now[cx][1] - bg[cx][1]) + std::abs(now[cx][2] - bg[cx][2])) /
+          3.0;
       const bool covered = changed > cfg_.change_threshold;
       const bool moving = hold_[size_t(i)] > 0;
       if (!covered && !moving) {

@@ -12,7 +12,8 @@ namespace handsight {
 
 GloveMask::GloveMask(GloveMaskConfig c) : cfg_(c) {
   if (cfg_.factor < 1) throw InputError("glove mask: factor must be >= 1");
-  if (cfg_.max_saturation <= 0 || cfg_.max_saturation > 1) throw InputError("glove mask: max_saturation must be in (0, 1]");
+  if (cfg_.max_saturation <= 0 || cfg_.max_saturation > 1)
+    throw InputError("glove mask: max_saturation must be in (0, 1]");
   kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
 }
 

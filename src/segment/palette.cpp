@@ -118,21 +118,25 @@ int Palette::add_or_merge(const PaletteColor& c) {
 }
 
 void Palette::validate(const std::string& what) const {
-  if (!(hue_sigmas > 0 && hue_sigmas <= 36)) throw InputError(what + ": hue_sigmas must be in (0, 36], got " + std::to_string(hue_sigmas));
+  if (!(hue_sigmas > 0 && hue_sigmas <= 36))
+    throw InputError(what + ": hue_sigmas must be in (0, 36], got " + std::to_string(hue_sigmas));
   if (colors.size() > size_t(ColorLut::kMaxColors))
-    throw InputError(what + ": at most " + std::to_string(ColorLut::kMaxColors) + " colours, got " + std::to_string(colors.size()));
+    throw InputError(what + ": at most " + std::to_string(ColorLut::kMaxColors) + " colours, got " +
+                     std::to_string(colors.size()));
   std::set<std::string> names;
   for (size_t i = 0; i < colors.size(); ++i) {
     const PaletteColor& c = colors[i];
     const std::string w = what + ": colour " + std::to_string(i) + " ('" + c.name + "')";
     if (c.name.empty()) throw InputError(what + ": colour " + std::to_string(i) + " has no name");
     if (!names.insert(c.name).second) throw InputError(w + ": name used twice");
-    if (!(c.hue_mean >= 0 && c.hue_mean < 360)) throw InputError(w + ": hue_mean must be in [0, 360), got " + std::to_string(c.hue_mean));
-    if (!(c.hue_std > 0 && c.hue_std <= 180)) throw InputError(w + ": hue_std must be in (0, 180], got " + std::to_string(c.hue_std));
+    if (!(c.hue_mean >= 0 && c.hue_mean < 360))
+      throw InputError(w + ": hue_mean must be in [0, 360), got " + std::to_string(c.hue_mean));
+    if (!(c.hue_std > 0 && c.hue_std <= 180))
+      throw InputError(w + ": hue_std must be in (0, 180], got " + std::to_string(c.hue_std));
     auto check_range = [&](double lo, double hi, const char* key) {
       if (!(lo >= 0 && lo <= 1 && hi >= 0 && hi <= 1 && lo <= hi))
-        throw InputError(w + ": " + key + "_min/" + key + "_max must satisfy 0 <= min <= max <= 1, got " + std::to_string(lo) +
-                         ", " + std::to_string(hi));
+        throw InputError(w + ": " + key + "_min/" + key + "_max must satisfy 0 <= min <= max <= 1, got " +
+                         std::to_string(lo) + ", " + std::to_string(hi));
     };
     check_range(c.sat_min, c.sat_max, "sat");
     check_range(c.val_min, c.val_max, "val");
@@ -144,9 +148,11 @@ void Palette::save(const std::string& path) const {
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs.writeComment("Handsight glove palette (seed 000 §3.4): per colour hue mean/std (degrees), S/V bounds [0,1].");
   fs << "hue_sigmas" << hue_sigmas;
-  fs << "colors" << "[";
+  fs << "colors"
+     << "[";
   for (const PaletteColor& c : colors) {
-    fs << "{:" << "name" << c.name << "hue_mean" << c.hue_mean << "hue_std" << c.hue_std << "sat_min" << c.sat_min << "sat_max"
+    fs << "{:"
+       << "name" << c.name << "hue_mean" << c.hue_mean << "hue_std" << c.hue_std << "sat_min" << c.sat_min << "sat_max"
        << c.sat_max << "val_min" << c.val_min << "val_max" << c.val_max << "}";
   }
   fs << "]";
@@ -196,7 +202,8 @@ Palette Palette::load(const std::string& path) {
 namespace {
 
 void check_box(const cv::Mat& bgr, const cv::Rect& box) {
-  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("palette calibration: image must be a non-empty 8-bit BGR image");
+  if (bgr.empty() || bgr.type() != CV_8UC3)
+    throw InputError("palette calibration: image must be a non-empty 8-bit BGR image");
   const cv::Rect full(0, 0, bgr.cols, bgr.rows);
   if (box.width <= 0 || box.height <= 0 || (box & full) != box)
     throw InputError("palette calibration: box " + std::to_string(box.x) + "," + std::to_string(box.y) + "," +
@@ -236,8 +243,9 @@ double percentile(std::vector<double> v, double q) {
 }
 
 std::string no_pixel_message(const std::string& what, const std::string& name) {
-  return "palette calibration: " + what + " holds no saturated pixel (S >= " + std::to_string(Palette::kCalibrationMinSat) +
-         ") for colour '" + name + "'";
+  return "palette calibration: " + what +
+         " holds no saturated pixel (S >= " + std::to_string(Palette::kCalibrationMinSat) + ") for colour '" + name +
+         "'";
 }
 
 }  // namespace
@@ -323,7 +331,8 @@ PaletteColor Palette::from_regions(const std::vector<std::pair<cv::Mat, cv::Rect
 // ---------------------------------------------------------------- ColorLut
 
 void ColorLut::build(const Palette& p, int bits) {
-  if (bits < 4 || bits > 8) throw InputError("colour LUT: bits per channel must be in [4, 8], got " + std::to_string(bits));
+  if (bits < 4 || bits > 8)
+    throw InputError("colour LUT: bits per channel must be in [4, 8], got " + std::to_string(bits));
   p.validate();
   bits_ = bits;
   shift_ = 8 - bits;
@@ -394,9 +403,12 @@ void ColorLut::build(const Palette& p, int bits) {
         const uint64_t sv = sv_ok[size_t(mx) * 256 + size_t(mn)];
         if (sv == 0) continue;
         int which, num;
-        if (mx == r) which = 0, num = g - b;
-        else if (mx == g) which = 1, num = b - r;
-        else which = 2, num = r - g;
+        if (mx == r)
+          which = 0, num = g - b;
+        else if (mx == g)
+          which = 1, num = b - r;
+        else
+          which = 2, num = r - g;
         const uint64_t m = sv & hue_ok[(size_t(which) * 511 + size_t(num + 255)) * 256 + size_t(mx - mn)];
         if (m == 0) continue;
         if ((m & (m - 1)) == 0)

@@ -83,8 +83,8 @@ TEST(IncludeRule, TreeFollowsDocsArchitecture) {
 
 TEST(IncludeRule, DocsListEveryModuleWithItsRule) {
   const auto layers = parse_layers(read_text(fs::path(handsight_test_source_dir()) / "docs/architecture.md"));
-  for (const char* m : {"core", "geometry", "segment", "track", "ik", "recognise", "output", "blobs", "sim",
-                        "io", "apps", "eval", "cli", "studio", "reference", "bench", "tests"})
+  for (const char* m : {"core", "geometry", "segment", "track", "ik", "recognise", "output", "blobs", "sim", "io",
+                        "apps", "eval", "cli", "studio", "reference", "bench", "tests"})
     EXPECT_TRUE(layers.count(m)) << m;
   EXPECT_TRUE(layers.at("core").empty());
   EXPECT_EQ(layers.at("sim"), (std::set<std::string>{"core", "geometry"}));

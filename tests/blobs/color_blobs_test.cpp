@@ -16,8 +16,10 @@ namespace {
 
 Palette four_colors() {
   Palette p;
-  p.colors = {{"red", 0, 5, 0.3, 1, 0.2, 1}, {"green", 120, 5, 0.3, 1, 0.2, 1},
-              {"blue", 240, 5, 0.3, 1, 0.2, 1}, {"yellow", 60, 5, 0.3, 1, 0.2, 1}};
+  p.colors = {{"red", 0, 5, 0.3, 1, 0.2, 1},
+              {"green", 120, 5, 0.3, 1, 0.2, 1},
+              {"blue", 240, 5, 0.3, 1, 0.2, 1},
+              {"yellow", 60, 5, 0.3, 1, 0.2, 1}};
   return p;
 }
 
@@ -126,12 +128,12 @@ TEST(ColorBlobs, LargestPerColourOnADrawnGlove) {
   const ColorLut lut(p);
   cv::Mat frame(240, 320, CV_8UC3, cv::Scalar(90, 90, 90));
   cv::ellipse(frame, {160, 120}, {90, 70}, 0, 0, 360, cv::Scalar(245, 245, 245), cv::FILLED);  // white glove
-  cv::circle(frame, {120, 100}, 12, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_8);    // red
-  cv::circle(frame, {200, 90}, 9, cv::Scalar(0, 255, 0), cv::FILLED, cv::LINE_8);      // green
-  cv::circle(frame, {300, 20}, 3, cv::Scalar(0, 255, 0), cv::FILLED, cv::LINE_8);      // small green clutter
-  cv::rectangle(frame, cv::Rect(150, 150, 20, 10), cv::Scalar(255, 0, 0), cv::FILLED); // blue
-  cv::rectangle(frame, cv::Rect(0, 200, 30, 40), cv::Scalar(0, 255, 255), cv::FILLED); // yellow at the corner
-  cv::circle(frame, {60, 40}, 3, cv::Scalar(255, 0, 0), cv::FILLED);                   // blue, 29 px < 50
+  cv::circle(frame, {120, 100}, 12, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_8);            // red
+  cv::circle(frame, {200, 90}, 9, cv::Scalar(0, 255, 0), cv::FILLED, cv::LINE_8);              // green
+  cv::circle(frame, {300, 20}, 3, cv::Scalar(0, 255, 0), cv::FILLED, cv::LINE_8);              // small green clutter
+  cv::rectangle(frame, cv::Rect(150, 150, 20, 10), cv::Scalar(255, 0, 0), cv::FILLED);         // blue
+  cv::rectangle(frame, cv::Rect(0, 200, 30, 40), cv::Scalar(0, 255, 255), cv::FILLED);         // yellow at the corner
+  cv::circle(frame, {60, 40}, 3, cv::Scalar(255, 0, 0), cv::FILLED);                           // blue, 29 px < 50
   ColorBlobExtractor ex(lut);
   std::vector<ColorBlob> blobs;
   for (int rep = 0; rep < 2; ++rep) {  // the second call reuses every buffer
@@ -206,7 +208,9 @@ TEST(ColorBlobs, FastScanEqualsLabellingTheClassImage) {
       cv::RNG rng(size.area() + bits);
       rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
       cv::Mat flat(size, CV_8UC3, cv::Scalar(128, 120, 125));
-      if (size.width >= 2) flat(cv::Rect(0, 0, size.width / 2, size.height)).copyTo(frame(cv::Rect(0, 0, size.width / 2, size.height)));  // half low-chroma background
+      if (size.width >= 2)
+        flat(cv::Rect(0, 0, size.width / 2, size.height))
+            .copyTo(frame(cv::Rect(0, 0, size.width / 2, size.height)));  // half low-chroma background
       cv::Mat mask(size, CV_8U);
       rng.fill(mask, cv::RNG::UNIFORM, 0, 2);
       for (bool masked : {false, true}) {
@@ -262,7 +266,8 @@ TEST(ColorBlobs, ComponentsInABoxEqualOpenCvOnTheBoxsClassImage) {
   cv::Mat frame(96, 160, CV_8UC3);
   cv::RNG rng(11);
   rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
-  for (const cv::Rect roi : {cv::Rect(0, 0, 160, 96), cv::Rect(17, 9, 61, 40), cv::Rect(100, 50, 60, 46), cv::Rect(150, 90, 40, 40)}) {
+  for (const cv::Rect roi :
+       {cv::Rect(0, 0, 160, 96), cv::Rect(17, 9, 61, 40), cv::Rect(100, 50, 60, 46), cv::Rect(150, 90, 40, 40)}) {
     SCOPED_TRACE(roi);
     const cv::Rect box = roi & cv::Rect(0, 0, frame.cols, frame.rows);
     cv::Mat mask(box.size(), CV_8U);
@@ -280,7 +285,9 @@ TEST(ColorBlobs, ComponentsInABoxEqualOpenCvOnTheBoxsClassImage) {
         ++expected;
         const cv::Rect bb(stats.at<int>(k, cv::CC_STAT_LEFT) + box.x, stats.at<int>(k, cv::CC_STAT_TOP) + box.y,
                           stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
-        const auto it = std::find_if(ours.begin(), ours.end(), [&](const ColorBlob& b) { return b.color == c && b.bbox == bb && b.area == stats.at<int>(k, cv::CC_STAT_AREA); });
+        const auto it = std::find_if(ours.begin(), ours.end(), [&](const ColorBlob& b) {
+          return b.color == c && b.bbox == bb && b.area == stats.at<int>(k, cv::CC_STAT_AREA);
+        });
         ASSERT_NE(it, ours.end()) << "colour " << c << " component " << k;
         EXPECT_NEAR(it->centroid.x, centroids.at<double>(k, 0) + box.x, 1e-9);
         EXPECT_NEAR(it->centroid.y, centroids.at<double>(k, 1) + box.y, 1e-9);

@@ -8,9 +8,9 @@
 #include <cstdlib>
 
 #include "glove_appendix_a.hpp"
-#include "handsight/core/paths.hpp"
 #include "handsight/blobs/color_blobs.hpp"
 #include "handsight/core/frame.hpp"
+#include "handsight/core/paths.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/io/sources.hpp"
 #include "handsight/segment/background.hpp"
@@ -48,8 +48,12 @@ Score score_clip(const std::string& spec, bool background) {
       const int c = patch["color"].get<int>();
       const cv::Point2d truth(patch["centroid"][0].get<double>(), patch["centroid"][1].get<double>());
       ++s.patches;
-      if (blobs[size_t(c)].area > 0 && cv::norm(blobs[size_t(c)].centroid - truth) <= 3.0) ++s.within_3px;
-      else if (std::getenv("HANDSIGHT_DEBUG")) std::printf("  miss %s: truth %d px at %.1f,%.1f; blob %lld px at %.1f,%.1f\n", patch["name"].get<std::string>().c_str(), patch["pixels"].get<int>(), truth.x, truth.y, (long long)blobs[size_t(c)].area, blobs[size_t(c)].centroid.x, blobs[size_t(c)].centroid.y);
+      if (blobs[size_t(c)].area > 0 && cv::norm(blobs[size_t(c)].centroid - truth) <= 3.0)
+        ++s.within_3px;
+      else if (std::getenv("HANDSIGHT_DEBUG"))
+        std::printf("  miss %s: truth %d px at %.1f,%.1f; blob %lld px at %.1f,%.1f\n",
+                    patch["name"].get<std::string>().c_str(), patch["pixels"].get<int>(), truth.x, truth.y,
+                    (long long)blobs[size_t(c)].area, blobs[size_t(c)].centroid.x, blobs[size_t(c)].centroid.y);
     }
   }
   return s;
@@ -71,8 +75,8 @@ TEST(SimGlove, PaletteFileHasTheSimulatorsColourOrder) {
 TEST(SimGlove, CentroidsWithin3pxWithoutClutterObjects) {
   const Score plain = score_clip("sim:glove?frames=40&seed=21&clutter=0", false);
   const Score masked = score_clip("sim:glove?frames=40&seed=21&clutter=0", true);
-  std::printf("sim:glove clutter=0: %d of %d patches within 3 px; with the background model %d of %d\n", plain.within_3px,
-              plain.patches, masked.within_3px, masked.patches);
+  std::printf("sim:glove clutter=0: %d of %d patches within 3 px; with the background model %d of %d\n",
+              plain.within_3px, plain.patches, masked.within_3px, masked.patches);
   ASSERT_GT(plain.patches, 40);
   EXPECT_GE(plain.within_3px, int(0.6 * plain.patches));
   EXPECT_GE(masked.within_3px, int(0.9 * masked.patches));  // measured 46 of 47 (seed 21)
@@ -81,8 +85,8 @@ TEST(SimGlove, CentroidsWithin3pxWithoutClutterObjects) {
 TEST(SimGlove, BackgroundModelWithClutter) {
   const Score plain = score_clip("sim:glove?frames=60&seed=22", false);
   const Score masked = score_clip("sim:glove?frames=60&seed=22", true);
-  std::printf("sim:glove clutter=1: %d of %d within 3 px without the background model, %d of %d with it\n", plain.within_3px,
-              plain.patches, masked.within_3px, masked.patches);
+  std::printf("sim:glove clutter=1: %d of %d within 3 px without the background model, %d of %d with it\n",
+              plain.within_3px, plain.patches, masked.within_3px, masked.patches);
   ASSERT_GT(masked.patches, 40);
   // Measured (seed 22): 104/221 without, 50/134 with the model - clutter=1 is NOT solved yet.
   EXPECT_GE(masked.within_3px, int(0.3 * masked.patches));

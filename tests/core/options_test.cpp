@@ -23,12 +23,13 @@ const OptionSchema<Inner>& inner_schema() {
   return s;
 }
 const OptionSchema<Opts>& schema() {
-  static const auto s = OptionSchema<Opts>("test")
-                            .add("radius", &Opts::radius, 1, 100, "px", "search radius")
-                            .add("draw", &Opts::draw, "draw the overlay")
-                            .add("name", &Opts::name, "camera name")
-                            .add_choice("mode", &Opts::mode, {{"fast", Mode::Fast}, {"exact", Mode::Exact}}, "speed or exactness")
-                            .include(&Opts::inner, inner_schema());
+  static const auto s =
+      OptionSchema<Opts>("test")
+          .add("radius", &Opts::radius, 1, 100, "px", "search radius")
+          .add("draw", &Opts::draw, "draw the overlay")
+          .add("name", &Opts::name, "camera name")
+          .add_choice("mode", &Opts::mode, {{"fast", Mode::Fast}, {"exact", Mode::Exact}}, "speed or exactness")
+          .include(&Opts::inner, inner_schema());
   return s;
 }
 
@@ -66,11 +67,11 @@ TEST(Options, SetValuesAreReadIntoTheirFieldsAndNestedTables) {
 }
 
 TEST(Options, OutOfRangeAndMalformedValuesNameTheKeyAndTheRange) {
-  for (const auto& [kv, expect] : {std::pair{"radius=0", "radius must be in [1, 100] px, got 0"},
-                                   std::pair{"radius=101", "radius must be in [1, 100]"},
-                                   std::pair{"gain=nan", "gain must be in [0, 10]"},
-                                   std::pair{"mode=slow", "mode must be one of fast|exact, got 'slow'"},
-                                   std::pair{"radius=abc", "radius"}, std::pair{"draw=maybe", "draw"}}) {
+  for (const auto& [kv, expect] :
+       {std::pair{"radius=0", "radius must be in [1, 100] px, got 0"},
+        std::pair{"radius=101", "radius must be in [1, 100]"}, std::pair{"gain=nan", "gain must be in [0, 10]"},
+        std::pair{"mode=slow", "mode must be one of fast|exact, got 'slow'"}, std::pair{"radius=abc", "radius"},
+        std::pair{"draw=maybe", "draw"}}) {
     Config c;
     c.set_override(kv);
     const std::string e = error_of(c);

@@ -11,9 +11,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "handsight/core/error.hpp"
+#include "handsight/core/paths.hpp"
 #include "handsight/geometry/board_views.hpp"
 #include "handsight/geometry/calibration.hpp"
-#include "handsight/core/paths.hpp"
 
 namespace fs = std::filesystem;
 using namespace handsight;
@@ -36,7 +36,8 @@ const RealPairs& real_pairs() {
       lf.push_back(all[i]);
       rf.push_back(all[i + 1]);
     }
-    return RealPairs{load_board_views(lf, board, {}, "l", false, false), load_board_views(rf, board, {}, "r", false, false)};
+    return RealPairs{load_board_views(lf, board, {}, "l", false, false),
+                     load_board_views(rf, board, {}, "r", false, false)};
   }();
   return p;
 }
@@ -202,11 +203,13 @@ TEST(Rectification, RowsAlignOnRealPairs) {
   double sum = 0;
   int n = 0;
   for (size_t i = 0; i < c.pairs.size(); ++i) {
-    std::vector<cv::Point2f> l = real_pairs().left.views[i].detection.corners, r = real_pairs().right.views[i].detection.corners;
+    std::vector<cv::Point2f> l = real_pairs().left.views[i].detection.corners,
+                             r = real_pairs().right.views[i].detection.corners;
     if (cv::Point2f(l.back() - l.front()).dot(r.back() - r.front()) < 0) std::reverse(r.begin(), r.end());
     std::vector<cv::Point2f> ul, ur;
     cv::undistortPoints(l, ul, cv::Mat(c.rig.left.K), cv::Mat(c.rig.left.dist), cv::Mat(c.rect.R1), cv::Mat(c.rect.P1));
-    cv::undistortPoints(r, ur, cv::Mat(c.rig.right.K), cv::Mat(c.rig.right.dist), cv::Mat(c.rect.R2), cv::Mat(c.rect.P2));
+    cv::undistortPoints(r, ur, cv::Mat(c.rig.right.K), cv::Mat(c.rig.right.dist), cv::Mat(c.rect.R2),
+                        cv::Mat(c.rect.P2));
     for (size_t j = 0; j < ul.size(); ++j, ++n) sum += std::fabs(ul[j].y - ur[j].y);
   }
   EXPECT_LT(sum / n, 0.3);

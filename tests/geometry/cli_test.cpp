@@ -57,8 +57,9 @@ TEST(CalibrateCli, StereoOnOpenCVSamplePairs) {
 
 TEST(CalibrateCli, CameraFromLiveSimSource) {
   const auto json = tmp("cam.json"), yaml = tmp("cam.yaml");
-  const Result r = run("calibrate camera --source 'sim:chessboard?hold=2&frames=160&width=320&height=240' --views 12 --out " + yaml.string() +
-                       " --json " + json.string() + " -q");
+  const Result r =
+      run("calibrate camera --source 'sim:chessboard?hold=2&frames=160&width=320&height=240' --views 12 --out " +
+          yaml.string() + " --json " + json.string() + " -q");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = read_json(json);
   EXPECT_EQ(j["views_used"].get<int>(), 12);
@@ -79,7 +80,8 @@ TEST(CalibrateCli, BadInputsGiveClearErrors) {
   const fs::path blank_dir = tmp("blank");
   fs::create_directories(blank_dir);
   for (int i = 0; i < 3; ++i)
-    cv::imwrite((blank_dir / ("b" + std::to_string(i) + ".png")).string(), cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(90)));
+    cv::imwrite((blank_dir / ("b" + std::to_string(i) + ".png")).string(),
+                cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(90)));
   r = run("calibrate camera --images " + blank_dir.string() + " -q -o " + tmp("x.yaml").string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("only 0 of 3 views show the whole board"), std::string::npos) << r.out;

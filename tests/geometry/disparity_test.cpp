@@ -8,9 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "handsight/core/error.hpp"
-#include "handsight/geometry/disparity.hpp"
 #include "handsight/core/paths.hpp"
 #include "handsight/eval/entries.hpp"
+#include "handsight/geometry/disparity.hpp"
 
 using namespace handsight;
 using namespace handsight::geometry;
@@ -32,7 +32,11 @@ void shifted_pair(double d, cv::Mat& left, cv::Mat& right) {
 
 TEST(Disparity, ParamsRoundTripAndValidation) {
   DisparityParams p;
-  p.set_all({{"num_disparities", "64"}, {"block_size", "7"}, {"sgbm_mode", "hh"}, {"uniqueness", "12"}, {"p1", "100"},
+  p.set_all({{"num_disparities", "64"},
+             {"block_size", "7"},
+             {"sgbm_mode", "hh"},
+             {"uniqueness", "12"},
+             {"p1", "100"},
              {"p2", "400"}});
   cv::FileStorage w(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   p.write(w);

@@ -5,9 +5,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "handsight/sim/scenes/chessboard.hpp"
 #include "handsight/geometry/calibration.hpp"
 #include "handsight/sim/scene.hpp"
+#include "handsight/sim/scenes/chessboard.hpp"
 
 using namespace handsight;
 using namespace handsight::geometry;
@@ -26,7 +26,8 @@ std::unique_ptr<sim::Scene> make_scene(const std::string& spec) {
 /// given pixel, projected with the true K and the estimated k1 k2 p1 p2 k3, vs the pixel.
 /// (The full model's error is larger, dominated by the principal-point error, which is
 /// checked on its own.) Returns the worst pixel difference.
-double distortion_reprojection_px(const CameraModel& truth, const CameraModel& est, const std::vector<cv::Point2f>& where) {
+double distortion_reprojection_px(const CameraModel& truth, const CameraModel& est,
+                                  const std::vector<cv::Point2f>& where) {
   CameraModel mixed = truth;
   mixed.dist = est.dist;
   double worst = 0;
@@ -106,11 +107,14 @@ TEST(SimChessboard, CameraCalibrationRecoversIntrinsics) {
   const CameraCalibration c = calibrate_camera(views, {640, 480}, board);
   const CameraModel truth = sim::chessboard_scene_rig({640, 480}).left;
   const double fx_err = std::fabs(c.camera.fx() / truth.fx() - 1), fy_err = std::fabs(c.camera.fy() / truth.fy() - 1);
-  const double cx_err = std::fabs(c.camera.K(0, 2) / truth.K(0, 2) - 1), cy_err = std::fabs(c.camera.K(1, 2) / truth.K(1, 2) - 1);
+  const double cx_err = std::fabs(c.camera.K(0, 2) / truth.K(0, 2) - 1),
+               cy_err = std::fabs(c.camera.K(1, 2) / truth.K(1, 2) - 1);
   const auto grid = covered_grid(views, {640, 480});
   const double dist_px = distortion_reprojection_px(truth, c.camera, grid);
-  std::printf("[sim camera] rms %.4f px; fx %.4f%% fy %.4f%% cx %.4f%% cy %.4f%%; distortion reprojects within %.4f px over the %zu-pixel covered grid\n",
-              c.rms_px, 100 * fx_err, 100 * fy_err, 100 * cx_err, 100 * cy_err, dist_px, grid.size());
+  std::printf(
+      "[sim camera] rms %.4f px; fx %.4f%% fy %.4f%% cx %.4f%% cy %.4f%%; distortion reprojects within %.4f px over "
+      "the %zu-pixel covered grid\n",
+      c.rms_px, 100 * fx_err, 100 * fy_err, 100 * cx_err, 100 * cy_err, dist_px, grid.size());
   EXPECT_LT(fx_err, 0.005);
   EXPECT_LT(fy_err, 0.005);
   EXPECT_LT(cx_err, 0.005);
@@ -134,10 +138,11 @@ TEST(SimChessboard, StereoCalibrationRecoversBaseline) {
   const double base_err = std::fabs(c.rig.baseline() / truth.baseline() - 1);
   cv::Vec3d dr;
   cv::Rodrigues(c.rig.R * truth.R.t(), dr);
-  std::printf("[sim stereo] rms %.4f px, epipolar %.4f px, baseline %.3f mm (truth %.3f, %.3f%%), rotation error %.4f deg, "
-              "right fx %.4f%%\n",
-              c.rms_px, c.epipolar_px, c.rig.baseline(), truth.baseline(), 100 * base_err, cv::norm(dr) * 180 / CV_PI,
-              100 * std::fabs(c.rig.right.fx() / truth.right.fx() - 1));
+  std::printf(
+      "[sim stereo] rms %.4f px, epipolar %.4f px, baseline %.3f mm (truth %.3f, %.3f%%), rotation error %.4f deg, "
+      "right fx %.4f%%\n",
+      c.rms_px, c.epipolar_px, c.rig.baseline(), truth.baseline(), 100 * base_err, cv::norm(dr) * 180 / CV_PI,
+      100 * std::fabs(c.rig.right.fx() / truth.right.fx() - 1));
   EXPECT_LT(base_err, 0.005);
   EXPECT_LT(cv::norm(dr) * 180 / CV_PI, 0.1);
   EXPECT_LT(std::fabs(c.rig.right.fx() / truth.right.fx() - 1), 0.005);
@@ -154,7 +159,8 @@ TEST(SimChessboard, RejectionReasons) {
   cv::Mat blurred;
   cv::GaussianBlur(f.color, blurred, cv::Size(0, 0), 3.0);
   const BoardDetection b = detect_board(blurred, board);
-  std::printf("[rejections] blurred: found %d, edge width %.2f px, reason '%s'\n", b.found, b.edge_width_px, b.reason.c_str());
+  std::printf("[rejections] blurred: found %d, edge width %.2f px, reason '%s'\n", b.found, b.edge_width_px,
+              b.reason.c_str());
   EXPECT_FALSE(b.found);
   EXPECT_EQ(b.reason.rfind("blurred", 0), 0u) << b.reason;
   const BoardDetection sharp = detect_board(f.color, board);
@@ -163,8 +169,8 @@ TEST(SimChessboard, RejectionReasons) {
   // Cover the right half of the board: the detector sees only part of it.
   cv::Mat covered = f.color.clone();
   const float cut = 0.5f * (sharp.corners.front().x + sharp.corners.back().x);
-  cv::rectangle(covered, cv::Point(static_cast<int>(cut), 0), cv::Point(covered.cols, covered.rows), cv::Scalar::all(128),
-                cv::FILLED);
+  cv::rectangle(covered, cv::Point(static_cast<int>(cut), 0), cv::Point(covered.cols, covered.rows),
+                cv::Scalar::all(128), cv::FILLED);
   const BoardDetection part = detect_board(covered, board);
   std::printf("[rejections] half covered: reason '%s'\n", part.reason.c_str());
   EXPECT_FALSE(part.found);

@@ -7,11 +7,11 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "handsight/sim/scenes/chessboard.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/geometry/calibration.hpp"
 #include "handsight/geometry/planes.hpp"
 #include "handsight/geometry/triangulation.hpp"
+#include "handsight/sim/scenes/chessboard.hpp"
 
 using namespace handsight;
 using namespace handsight::geometry;
@@ -68,7 +68,8 @@ TEST(Triangulation, DltAgreesWithOpenCV) {
     const cv::Vec3d a = P1 * Xh, b = P2 * Xh;
     const cv::Point2d x1(a[0] / a[2] + n(g), a[1] / a[2] + n(g)), x2(b[0] / b[2] + n(g), b[1] / b[2] + n(g));
     cv::Mat out;
-    cv::triangulatePoints(cv::Mat(P1), cv::Mat(P2), cv::Mat(cv::Point2d(x1)).reshape(1, 2), cv::Mat(cv::Point2d(x2)).reshape(1, 2), out);
+    cv::triangulatePoints(cv::Mat(P1), cv::Mat(P2), cv::Mat(cv::Point2d(x1)).reshape(1, 2),
+                          cv::Mat(cv::Point2d(x2)).reshape(1, 2), out);
     const cv::Point3d ocv(out.at<double>(0) / out.at<double>(3), out.at<double>(1) / out.at<double>(3),
                           out.at<double>(2) / out.at<double>(3));
     EXPECT_LT(cv::norm(triangulate_dlt(P1, P2, x1, x2) - ocv), 1e-6 * X.z);
@@ -97,9 +98,10 @@ TEST(Triangulation, NoisyErrorConsistentWithRig) {
     }
     const double rms_dlt = std::sqrt(se_dlt / N), rms_mid = std::sqrt(se_mid / N), rms_z = std::sqrt(se_z / N);
     const double predicted_z = z * z / (f * B) * std::sqrt(2.0) * sigma;
-    std::printf("[triangulation] Z %.0f mm, noise %.2f px: 3-D RMS error DLT %.2f mm, mid-point %.2f mm, depth RMS %.2f mm "
-                "(first-order prediction %.2f mm)\n",
-                z, sigma, rms_dlt, rms_mid, rms_z, predicted_z);
+    std::printf(
+        "[triangulation] Z %.0f mm, noise %.2f px: 3-D RMS error DLT %.2f mm, mid-point %.2f mm, depth RMS %.2f mm "
+        "(first-order prediction %.2f mm)\n",
+        z, sigma, rms_dlt, rms_mid, rms_z, predicted_z);
     EXPECT_GT(rms_z, 0.8 * predicted_z);
     EXPECT_LT(rms_z, 1.25 * predicted_z);
     EXPECT_LT(std::fabs(rms_mid / rms_dlt - 1), 0.1);

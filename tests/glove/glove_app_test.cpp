@@ -71,7 +71,8 @@ std::vector<cv::Point2d> transformed(const std::vector<cv::Point2d>& p, double s
   return out;
 }
 
-PoseLibrary drawn_library(const Palette& pal, GloveTrackerOptions o, std::vector<bool> shown = std::vector<bool>(8, true)) {
+PoseLibrary drawn_library(const Palette& pal, GloveTrackerOptions o,
+                          std::vector<bool> shown = std::vector<bool>(8, true)) {
   // Library entries captured (through the real blob path) from drawn frames of 4 layouts.
   PoseLibrary lib;
   for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
@@ -127,7 +128,8 @@ TEST(GloveTracker, GloveMaskRejectsAWhiteRingedDecoyAwayFromTheGlove) {
   cv::circle(img, {570, 240}, 30, cv::Scalar(paint[0].bgr[0], paint[0].bgr[1], paint[0].bgr[2]), cv::FILLED);
   // Either the glove mask or the compactness re-choice (the decoy is far from the other
   // patches) rejects the decoy; the control has neither.
-  for (const auto& [mask, compact] : {std::pair{true, false}, std::pair{false, true}, std::pair{true, true}, std::pair{false, false}}) {
+  for (const auto& [mask, compact] :
+       {std::pair{true, false}, std::pair{false, true}, std::pair{true, true}, std::pair{false, false}}) {
     SCOPED_TRACE(std::string("glove_mask=") + (mask ? "true" : "false") + " compact=" + (compact ? "true" : "false"));
     GloveTrackerOptions o;
     o.background_frames = 0;
@@ -231,7 +233,7 @@ TEST(GloveTracker, CompactReachIsTheLibrarysDistanceRatioQuantile) {
     std::sort(ratios[c].begin(), ratios[c].end());
     EXPECT_NEAR(reach[c], std::max(2.0, ratios[c][18]), 1e-6) << c;
   }
-  EXPECT_GT(reach[7], 2.5);  // the band lies far out of the cluster ...
+  EXPECT_GT(reach[7], 2.5);                                   // the band lies far out of the cluster ...
   for (int c = 0; c < 7; ++c) EXPECT_EQ(reach[c], 2.0) << c;  // ... the others within 2 median distances
   // Fewer than 20 entries: too few to say, every colour gets 2.
   for (double r : compact_reach_for(fist_library(pal, 19), 0.9)) EXPECT_EQ(r, 2.0);
@@ -412,10 +414,11 @@ TEST(GloveTracker, ConfigKeysAreReadAndOutOfRangeValuesNameTheKey) {
     EXPECT_DOUBLE_EQ(t.options().mask_max_saturation, 0.25);
     EXPECT_FALSE(t.options().compact);
   }
-  for (const auto& [key, value] : {std::pair{"min_area", "0"}, std::pair{"min_colors", "1"}, std::pair{"background_scale", "9"},
-                                   std::pair{"lut_bits", "5"}, std::pair{"roi_margin", "-3"}, std::pair{"hold_frames", "-1"},
-                                   std::pair{"mask_min_value", "300"}, std::pair{"mask_max_saturation", "1.5"},
-                                   std::pair{"rerank_weight", "-1"}, std::pair{"rerank_missing", "nan"}, std::pair{"select", "biggest"}}) {
+  for (const auto& [key, value] :
+       {std::pair{"min_area", "0"}, std::pair{"min_colors", "1"}, std::pair{"background_scale", "9"},
+        std::pair{"lut_bits", "5"}, std::pair{"roi_margin", "-3"}, std::pair{"hold_frames", "-1"},
+        std::pair{"mask_min_value", "300"}, std::pair{"mask_max_saturation", "1.5"}, std::pair{"rerank_weight", "-1"},
+        std::pair{"rerank_missing", "nan"}, std::pair{"select", "biggest"}}) {
     Config c;
     c.set_override(key, value);
     try {
@@ -474,9 +477,9 @@ int run_cli(const std::string& args) { return std::system((std::string(HANDSIGHT
 TEST(GloveCli, RunStreamsTextBlocksAndPosesOverTcpAndAcksHaptics) {
   const int port = free_port();
   const auto dir = temp_dir("tcp");
-  const std::string cmd = std::string(HANDSIGHT_CLI) + " run glove --source 'sim:glove?frames=120' --events tcp:" +
-                          std::to_string(port) + " -q --set haptics=wav:" + (dir / "haptics").string() + " > " +
-                          (dir / "log.txt").string() + " 2>&1";
+  const std::string cmd =
+      std::string(HANDSIGHT_CLI) + " run glove --source 'sim:glove?frames=120' --events tcp:" + std::to_string(port) +
+      " -q --set haptics=wav:" + (dir / "haptics").string() + " > " + (dir / "log.txt").string() + " 2>&1";
   std::thread runner([&] { std::system(cmd.c_str()); });
   int s = -1;
   for (int tries = 0; tries < 400 && s < 0; ++tries) {
@@ -538,8 +541,10 @@ TEST(GloveCli, RunStreamsTextBlocksAndPosesOverTcpAndAcksHaptics) {
 TEST(GloveCli, LibraryAddMergeShow) {
   const auto dir = temp_dir("cli");
   const std::string a = (dir / "a.yaml").string(), b = (dir / "b.json").string(), c = (dir / "c.yaml").string();
-  ASSERT_EQ(run_cli("glove library add --pose fist --rotation 0,0,0 --frames 1 --library " + a + " > /dev/null 2>&1"), 0);
-  ASSERT_EQ(run_cli("glove library add --pose point --rotation 0,35,0 --frames 1 --library " + b + " > /dev/null 2>&1"), 0);
+  ASSERT_EQ(run_cli("glove library add --pose fist --rotation 0,0,0 --frames 1 --library " + a + " > /dev/null 2>&1"),
+            0);
+  ASSERT_EQ(run_cli("glove library add --pose point --rotation 0,35,0 --frames 1 --library " + b + " > /dev/null 2>&1"),
+            0);
   ASSERT_EQ(run_cli("glove library merge " + a + " " + b + " --out " + c + " > /dev/null 2>&1"), 0);
   const PoseLibrary lib = PoseLibrary::load(c);
   ASSERT_EQ(lib.entries.size(), 2u);
@@ -573,7 +578,9 @@ TEST(GloveCli, CalibratePaletteFromASamplesFile) {
       << "b.png blue 75,15,20,20\n";
   }
   const std::string pal = (dir / "pal.yaml").string();
-  ASSERT_EQ(run_cli("calibrate palette --samples " + (dir / "boxes.tsv").string() + " --palette " + pal + " > /dev/null 2>&1"), 0);
+  ASSERT_EQ(run_cli("calibrate palette --samples " + (dir / "boxes.tsv").string() + " --palette " + pal +
+                    " > /dev/null 2>&1"),
+            0);
   const Palette p = Palette::load(pal);
   ASSERT_EQ(p.colors.size(), 2u);
   EXPECT_EQ(p.colors[0].name, "red");
@@ -588,7 +595,9 @@ TEST(GloveCli, CalibratePaletteFromASamplesFile) {
       << "a.png red\n";
   }
   const std::string err = (dir / "err.txt").string();
-  EXPECT_NE(run_cli("calibrate palette --samples " + (dir / "bad.tsv").string() + " --palette " + pal + " > " + err + " 2>&1"), 0);
+  EXPECT_NE(run_cli("calibrate palette --samples " + (dir / "bad.tsv").string() + " --palette " + pal + " > " + err +
+                    " 2>&1"),
+            0);
   std::ifstream e(err);
   const std::string text((std::istreambuf_iterator<char>(e)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("bad.tsv' line 2"), std::string::npos) << text;
@@ -596,8 +605,12 @@ TEST(GloveCli, CalibratePaletteFromASamplesFile) {
     std::ofstream s(dir / "missing.tsv");
     s << "nope.png red 1,1,2,2\n";
   }
-  EXPECT_NE(run_cli("calibrate palette --samples " + (dir / "missing.tsv").string() + " --palette " + pal + " > /dev/null 2>&1"), 0);
-  EXPECT_NE(run_cli("calibrate palette --samples " + (dir / "boxes.tsv").string() + " --image a.png --palette " + pal + " > /dev/null 2>&1"), 0);
+  EXPECT_NE(run_cli("calibrate palette --samples " + (dir / "missing.tsv").string() + " --palette " + pal +
+                    " > /dev/null 2>&1"),
+            0);
+  EXPECT_NE(run_cli("calibrate palette --samples " + (dir / "boxes.tsv").string() + " --image a.png --palette " + pal +
+                    " > /dev/null 2>&1"),
+            0);
   EXPECT_EQ(Palette::load(pal).colors.size(), 2u);  // the failed runs left the palette as it was
   fs::remove_all(dir);
 }

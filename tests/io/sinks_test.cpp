@@ -146,7 +146,7 @@ TEST(Sinks, TcpSinkSendsJsonLinesThenTheAppsProtocolLines) {
   f.events[0].label = "fist";
   sink->write(f);
   sink->write(FrameEvents{4, 0.13, {}});  // a frame without events still gets its protocol line
-  sink->close();  // drains what was queued before closing
+  sink->close();                          // drains what was queued before closing
   const auto j = nlohmann::json::parse(c.line());
   EXPECT_EQ(j["label"], "fist");
   EXPECT_EQ(c.line(), "frame 3: 1 events");
@@ -194,7 +194,8 @@ TEST(Sinks, FileSinkAppearsOnlyWhenClosed) {
   const auto d = fresh_dir("filesink");
   const auto path = d / "sub" / "events.jsonl";
   auto sink = open_sink("file:" + path.string());
-  for (int i = 0; i < 3; ++i) sink->write(FrameEvents{i, i / 30.0, {Event::make(EventType::Frame, "view", i, i / 30.0)}});
+  for (int i = 0; i < 3; ++i)
+    sink->write(FrameEvents{i, i / 30.0, {Event::make(EventType::Frame, "view", i, i / 30.0)}});
   EXPECT_FALSE(std::filesystem::exists(path));
   sink->close();
   std::ifstream in(path);

@@ -205,7 +205,8 @@ size_t first_nonzero(const std::vector<float>& s, size_t from) {
 TEST_F(SoftwareDevice, IsListedAndChosenByName) {
   const std::vector<AudioOutputDevice> devices = list_output_devices();
   bool listed = false;
-  for (const auto& d : devices) listed = listed || (d.name == "handsight_test_out" && d.host_api == "ALSA" && d.max_output_channels >= 1);
+  for (const auto& d : devices)
+    listed = listed || (d.name == "handsight_test_out" && d.host_api == "ALSA" && d.max_output_channels >= 1);
   EXPECT_TRUE(listed);
   EXPECT_TRUE(audio_device_available());
   auto player = open_haptic_player("device:handsight_test");  // a part of the name is enough
@@ -282,10 +283,12 @@ TEST_F(SoftwareDevice, CliListsDevicesAndPlaysAnEffectOnOne) {
   const CliResult list = run_cli("haptics devices");
   EXPECT_EQ(list.code, 0) << list.out;
   EXPECT_NE(list.out.find("handsight_test_out"), std::string::npos) << list.out;
-  const CliResult play = run_cli("haptics play ramp --duration 0.2 --sample-rate 8000 --device device:handsight_test_out");
+  const CliResult play =
+      run_cli("haptics play ramp --duration 0.2 --sample-rate 8000 --device device:handsight_test_out");
   EXPECT_EQ(play.code, 0) << play.out;
   EXPECT_NE(play.out.find("playing on device:handsight_test_out (ALSA)"), std::string::npos) << play.out;
-  const std::vector<float> expected = synthesize(parse_haptic_command(R"({"haptic":"ramp","duration":0.2,"sample_rate":8000})"));
+  const std::vector<float> expected =
+      synthesize(parse_haptic_command(R"({"haptic":"ramp","duration":0.2,"sample_rate":8000})"));
   const std::vector<float> out = captured();
   const size_t lead = first_nonzero(expected, 0), at = first_nonzero(out, 0);
   ASSERT_GE(at, lead);

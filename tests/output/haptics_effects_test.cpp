@@ -38,7 +38,8 @@ double local_peak(const std::vector<float>& x, const Effect& e, double t) {
   const int c = int(std::lround(t * e.sample_rate));
   const int half = int(std::ceil(0.5 * e.sample_rate / e.frequency));
   double m = 0;
-  for (int i = std::max(0, c - half); i <= std::min(int(x.size()) - 1, c + half); ++i) m = std::max(m, double(std::fabs(x[size_t(i)])));
+  for (int i = std::max(0, c - half); i <= std::min(int(x.size()) - 1, c + half); ++i)
+    m = std::max(m, double(std::fabs(x[size_t(i)])));
   return m;
 }
 
@@ -53,13 +54,15 @@ Effect make(EffectKind k, double f, double d, int sr = 8000) {
 }  // namespace
 
 TEST(HapticEffects, CarrierPeakIsAtTheAskedFrequency) {
-  for (EffectKind k : {EffectKind::Sine, EffectKind::Rumble, EffectKind::Ramp, EffectKind::Impact, EffectKind::Heartbeat}) {
+  for (EffectKind k :
+       {EffectKind::Sine, EffectKind::Rumble, EffectKind::Ramp, EffectKind::Impact, EffectKind::Heartbeat}) {
     for (double f : {60.0, 137.0, 250.0}) {
       SCOPED_TRACE(kind_name(k) + " " + std::to_string(f));
       Effect e = make(k, f, 2.0);  // 2 s at 8 kHz: 0.5 Hz bins
       const std::vector<float> x = synthesize(e);
       // The envelope spreads energy around the carrier (pulses: ~1/decay wide) but the peak stays.
-      EXPECT_NEAR(peak_frequency(x, e.sample_rate), f, k == EffectKind::Heartbeat || k == EffectKind::Impact ? 2.0 : 0.5);
+      EXPECT_NEAR(peak_frequency(x, e.sample_rate), f,
+                  k == EffectKind::Heartbeat || k == EffectKind::Impact ? 2.0 : 0.5);
     }
   }
 }
@@ -193,7 +196,8 @@ TEST(HapticCommands, MalformedCommandsSayWhy) {
   EXPECT_NE(reason(R"({"haptic":"sine","frequency":"high"})").find("must be a number"), std::string::npos);
   EXPECT_NE(reason(R"({"haptic":"sine","frequency":-5})").find("frequency must be in"), std::string::npos);
   EXPECT_NE(reason(R"({"haptic":"sine","amplitude":1.5})").find("amplitude must be in [0, 1]"), std::string::npos);
-  EXPECT_NE(reason(R"({"haptic":"sine","duration":0.1,"attack":0.1,"release":0.1})").find("exceed the duration"), std::string::npos);
+  EXPECT_NE(reason(R"({"haptic":"sine","duration":0.1,"attack":0.1,"release":0.1})").find("exceed the duration"),
+            std::string::npos);
   EXPECT_NE(reason(R"({"haptic":"heartbeat","bpm":1000})").find("bpm must be in"), std::string::npos);
 }
 

@@ -89,24 +89,28 @@ TEST(PointerSink, OneTouchDrivesTheLowestIdOfTheFrameAndKeepsIt) {
   Log log;
   PointerSink sink(std::make_unique<Recorder>(log));
   // Two touches come down together: the lower id drives, whatever the order.
-  EXPECT_EQ(actions(sink, log, frame_of(0, {screen_event(EventType::TouchDown, 0, 9, 10, 10),
-                                            screen_event(EventType::TouchDown, 0, 2, 20, 20)})),
+  EXPECT_EQ(actions(sink, log,
+                    frame_of(0, {screen_event(EventType::TouchDown, 0, 9, 10, 10),
+                                 screen_event(EventType::TouchDown, 0, 2, 20, 20)})),
             (Log{"move 40 40", "press left"}));
   EXPECT_EQ(sink.driver(), 2);
   // A lower id arriving later does not take a drag over; the other touches' moves are ignored.
-  EXPECT_EQ(actions(sink, log, frame_of(1, {screen_event(EventType::TouchDown, 1, 1, 30, 30),
-                                            screen_event(EventType::TouchMove, 1, 9, 11, 11),
-                                            screen_event(EventType::TouchMove, 1, 2, 21, 21)})),
+  EXPECT_EQ(actions(sink, log,
+                    frame_of(1, {screen_event(EventType::TouchDown, 1, 1, 30, 30),
+                                 screen_event(EventType::TouchMove, 1, 9, 11, 11),
+                                 screen_event(EventType::TouchMove, 1, 2, 21, 21)})),
             (Log{"move 42 42"}));
   // Hover and clicks while a touch holds the button are ignored.
-  EXPECT_EQ(actions(sink, log, frame_of(2, {screen_event(EventType::Fingertip, 2, 0, 500, 500),
-                                            screen_event(EventType::Click, 2, 0, 500, 500)})),
+  EXPECT_EQ(actions(sink, log,
+                    frame_of(2, {screen_event(EventType::Fingertip, 2, 0, 500, 500),
+                                 screen_event(EventType::Click, 2, 0, 500, 500)})),
             Log{});
   // The driver lifts and a new touch comes down in the same frame: it drives; ids 1 and 9, down
   // since earlier, stay ignored.
-  EXPECT_EQ(actions(sink, log, frame_of(3, {screen_event(EventType::TouchUp, 3, 2, 21, 21),
-                                            screen_event(EventType::TouchMove, 3, 1, 31, 31),
-                                            screen_event(EventType::TouchDown, 3, 5, 50, 50)})),
+  EXPECT_EQ(actions(sink, log,
+                    frame_of(3, {screen_event(EventType::TouchUp, 3, 2, 21, 21),
+                                 screen_event(EventType::TouchMove, 3, 1, 31, 31),
+                                 screen_event(EventType::TouchDown, 3, 5, 50, 50)})),
             (Log{"move 42 42", "release left", "move 100 100", "press left"}));
   EXPECT_EQ(sink.driver(), 5);
   // close() releases the held button: no stuck button after a run.
@@ -122,9 +126,10 @@ TEST(PointerSink, HoverMovesClicksPressAndRelease) {
   Log log;
   PointerSink sink(std::make_unique<Recorder>(log));
   // Of several hover events the lowest id's last one moves the pointer, once.
-  EXPECT_EQ(actions(sink, log, frame_of(0, {screen_event(EventType::Fingertip, 0, 3, 10, 10),
-                                            screen_event(EventType::Hand, 0, 1, 20, 20),
-                                            screen_event(EventType::Fingertip, 0, 1, 30, 30)})),
+  EXPECT_EQ(actions(sink, log,
+                    frame_of(0, {screen_event(EventType::Fingertip, 0, 3, 10, 10),
+                                 screen_event(EventType::Hand, 0, 1, 20, 20),
+                                 screen_event(EventType::Fingertip, 0, 1, 30, 30)})),
             (Log{"move 60 60"}));
   EXPECT_EQ(actions(sink, log, frame_of(1, {screen_event(EventType::Click, 1, 0, 100, 100)})),
             (Log{"move 200 200", "press left", "release left"}));

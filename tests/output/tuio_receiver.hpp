@@ -23,9 +23,9 @@ struct TuioSet {
 
 /// One decoded /tuio/2Dcur bundle.
 struct TuioBundle {
-  bool is_bundle = false;           ///< arrived as an OSC bundle (not a bare message)
-  std::vector<std::string> order;   ///< the messages' commands in order: source, alive, set..., fseq
-  std::vector<std::string> types;   ///< their OSC type tags
+  bool is_bundle = false;          ///< arrived as an OSC bundle (not a bare message)
+  std::vector<std::string> order;  ///< the messages' commands in order: source, alive, set..., fseq
+  std::vector<std::string> types;  ///< their OSC type tags
   std::string source;
   std::vector<int32_t> alive;
   std::vector<TuioSet> sets;

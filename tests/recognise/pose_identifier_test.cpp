@@ -34,8 +34,8 @@ TEST(PoseIdentifier, AnglesAreAtan2OfCentroidDifferences) {
       ASSERT_EQ(id.has_pair(p), both) << i << " " << j;
       if (both) {
         ++present;
-        EXPECT_DOUBLE_EQ(id.angles[p], std::atan2(obs[j].centroid.y - obs[i].centroid.y,
-                                                  obs[j].centroid.x - obs[i].centroid.x));
+        EXPECT_DOUBLE_EQ(id.angles[p],
+                         std::atan2(obs[j].centroid.y - obs[i].centroid.y, obs[j].centroid.x - obs[i].centroid.x));
       } else {
         EXPECT_TRUE(std::isnan(id.angles[p]));
       }

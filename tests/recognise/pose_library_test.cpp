@@ -2,11 +2,11 @@
 // files (round trip, merge, bad files) and the §3.1 placement recovery.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <algorithm>
-#include <bit>
 #include <random>
 #include <tuple>
 
@@ -147,7 +147,8 @@ TEST(PoseIndex, ReturnsTheBruteForceBestOnRandomLibraries) {
         std::vector<cv::Point2d> pts = e.centroids;
         std::normal_distribution<double> jitter(0, 3);
         std::vector<int64_t> areas(n_colors);
-        for (int c = 0; c < n_colors; ++c) pts[c] += cv::Point2d(jitter(rng), jitter(rng)), areas[c] = e.color_present[c] ? 100 : 0;
+        for (int c = 0; c < n_colors; ++c)
+          pts[c] += cv::Point2d(jitter(rng), jitter(rng)), areas[c] = e.color_present[c] ? 100 : 0;
         q = identifier_of(pts, areas);
       } else {
         std::vector<int64_t> areas(n_colors, 100);
@@ -178,7 +179,8 @@ TEST(PoseIndex, KBestAndIgnoredPairsMatchBruteForce) {
   std::mt19937 rng(21);
   PoseLibrary lib = library_of(6);
   for (int k = 0; k < 500; ++k)
-    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 6)), "p" + std::to_string(k), {0, 0, 0}));
+    lib.add(
+        PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 6)), "p" + std::to_string(k), {0, 0, 0}));
   PoseIndex index;
   index.build(lib);
   const auto q = identifier_of(random_points(rng, 6));
@@ -215,8 +217,8 @@ TEST(PoseLibraryFile, RoundTripYamlAndJson) {
     std::vector<int64_t> areas(5, 100);
     areas[k % 5] = k % 3 == 0 ? 0 : 100;
     cv::Point2d c(300 + k, 200 - k);
-    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 5), areas), "pose" + std::to_string(k % 4),
-                                              {10.0 * k, -5.0, 2.5}, &c, 1.25));
+    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 5), areas),
+                                              "pose" + std::to_string(k % 4), {10.0 * k, -5.0, 2.5}, &c, 1.25));
   }
   const auto dir = temp_dir();
   for (const char* name : {"lib.yaml", "lib.json"}) {
@@ -266,17 +268,22 @@ TEST(PoseLibraryFile, BadFilesAreInputErrors) {
   expect_load_error(write("garbage.yaml", "%YAML:1.0\n---\n: : [ {\n"), "pose library");
   expect_load_error(write("notlib.yaml", "%YAML:1.0\n---\nfoo: 1\n"), "not a glove pose library");
   const std::string head = "%YAML:1.0\n---\nformat: handsight-glove-library\nversion: 1\ncolors: [a, b, c]\n";
-  expect_load_error(write("count.yaml", head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2],"
-                                          " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
-               "'angles' has 2 values");
-  expect_load_error(write("range.yaml", head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 9],"
-                                          " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
-               "outside");
-  expect_load_error(write("rot.yaml", head + "entries:\n  - { pose: x, rotation: [0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
-                                        " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
-               "'rotation' needs 3");
-  expect_load_error(write("json.json", "{ \"format\": \"handsight-glove-library\", \"colors\": [\"a\",\"b\"], \"entries\": [ {\"pose\": 3} ] }"),
-               "'pose'");
+  expect_load_error(write("count.yaml",
+                          head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2],"
+                                 " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
+                    "'angles' has 2 values");
+  expect_load_error(write("range.yaml",
+                          head + "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 9],"
+                                 " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
+                    "outside");
+  expect_load_error(write("rot.yaml",
+                          head + "entries:\n  - { pose: x, rotation: [0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
+                                 " present: [1,1,1], centroids: [0,0,1,1,2,2] }\n"),
+                    "'rotation' needs 3");
+  expect_load_error(
+      write("json.json",
+            "{ \"format\": \"handsight-glove-library\", \"colors\": [\"a\",\"b\"], \"entries\": [ {\"pose\": 3} ] }"),
+      "'pose'");
   fs::remove_all(dir);
 }
 
@@ -288,7 +295,8 @@ TEST(HandPlacement, RecoversAnExactSimilarityTransform) {
   const double s = 0.8, th = 12.0 * M_PI / 180;
   const cv::Point2d t(40, -25);
   auto xf = [&](cv::Point2d p) {
-    return cv::Point2d(s * (std::cos(th) * p.x - std::sin(th) * p.y) + t.x, s * (std::sin(th) * p.x + std::cos(th) * p.y) + t.y);
+    return cv::Point2d(s * (std::cos(th) * p.x - std::sin(th) * p.y) + t.x,
+                       s * (std::sin(th) * p.x + std::cos(th) * p.y) + t.y);
   };
   std::vector<cv::Point2d> moved;
   for (const auto& p : pts) moved.push_back(xf(p));
@@ -436,12 +444,12 @@ TEST(PoseLibraryFile, AreasRoundTripAndOlderFilesLoadWithout) {
     return p;
   };
   const std::string head = "%YAML:1.0\n---\nformat: handsight-glove-library\nversion: 1\ncolors: [a, b, c]\n";
-  const std::string entry = "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
-                            " present: [1,1,1], centroids: [0,0,1,1,2,2]";
+  const std::string entry =
+      "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
+      " present: [1,1,1], centroids: [0,0,1,1,2,2]";
   EXPECT_TRUE(PoseLibrary::load(write("old.yaml", head + entry + " }\n")).entries[0].areas.empty());
-  for (const auto& [name, areas, fragment] :
-       std::vector<std::tuple<std::string, std::string, std::string>>{{"n.yaml", "[1, 2]", "one pixel count per colour"},
-                                                                    {"neg.yaml", "[1, -2, 3]", ">= 0"}}) {
+  for (const auto& [name, areas, fragment] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"n.yaml", "[1, 2]", "one pixel count per colour"}, {"neg.yaml", "[1, -2, 3]", ">= 0"}}) {
     expect_load_error(write(name, head + entry + ", areas: " + areas + " }\n"), fragment);
   }
   PoseLibraryEntry bad = lib.entries[0];
@@ -475,7 +483,8 @@ TEST(PoseIndex, LargeKIsTheWholeSortedBruteForceList) {
     std::vector<int64_t> areas(7, 100);
     for (auto& a : areas)
       if (drop(rng)) a = 0;
-    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 7), areas), "p" + std::to_string(k % 9), {0, 0, 0}));
+    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, 7), areas), "p" + std::to_string(k % 9),
+                                              {0, 0, 0}));
   }
   PoseIndex index;
   index.build(lib);
@@ -512,7 +521,8 @@ TEST(PoseIndex, LeaveOneOutIsTheMinimumOverDroppedColoursWrittenDirectly) {
   for (int k = 0; k < 400; ++k) {
     std::vector<int64_t> areas(n, 100);
     areas[k % n] = k % 4 == 0 ? 0 : 100;
-    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, n), areas), "p" + std::to_string(k % 5), {0, 0, 0}));
+    lib.add(PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, n), areas), "p" + std::to_string(k % 5),
+                                              {0, 0, 0}));
   }
   PoseIndex index;
   index.build(lib);

@@ -23,7 +23,7 @@ Palette test_palette() {
   // Means/stds are deliberately not round: with round numbers (e.g. 185 +- 2.5*4) many 8-bit
   // colours lie exactly on a boundary (hue = 60*k/c is rational), where float (OpenCV) and double
   // arithmetic may legitimately disagree.
-  p.colors = {{"red", 358.37, 6.11, 0.3517, 1.0, 0.2013, 1.0},   // straddles the 0/360 wrap
+  p.colors = {{"red", 358.37, 6.11, 0.3517, 1.0, 0.2013, 1.0},  // straddles the 0/360 wrap
               {"yellow", 55.29, 5.07, 0.3011, 1.0, 0.2507, 1.0},
               {"green", 125.13, 8.03, 0.3021, 1.0, 0.1511, 1.0},
               {"cyan", 185.41, 4.09, 0.3031, 0.9013, 0.2017, 0.9513},
@@ -102,9 +102,9 @@ TEST(ColorLut, HueWrapsAtZero) {
   const ColorLut lut(p);
   // hue 0 (pure red) and hue ~5.6 are within 2.5 * 4 = 10 degrees of 358 across the wrap.
   EXPECT_EQ(lut.classify(0, 0, 255), 1);
-  EXPECT_EQ(lut.classify(0, 24, 255), 1);   // h = 60*24/255 = 5.6
-  EXPECT_EQ(lut.classify(20, 0, 255), 1);   // h = 360 - 4.7
-  EXPECT_EQ(lut.classify(0, 40, 255), 0);   // h = 9.4 + 2 = 11.4 > 10
+  EXPECT_EQ(lut.classify(0, 24, 255), 1);     // h = 60*24/255 = 5.6
+  EXPECT_EQ(lut.classify(20, 0, 255), 1);     // h = 360 - 4.7
+  EXPECT_EQ(lut.classify(0, 40, 255), 0);     // h = 9.4 + 2 = 11.4 > 10
   EXPECT_EQ(lut.classify(255, 255, 255), 0);  // white: no saturation
   EXPECT_EQ(lut.classify(0, 0, 30), 0);       // too dark (v = 0.12)
 }
@@ -243,9 +243,11 @@ TEST_F(PaletteFiles, BadFilesGiveClearErrors) {
   EXPECT_NE(error_of(hue).find("hue_mean must be in [0, 360)"), std::string::npos) << error_of(hue);
   const std::string nolist = write("nolist.yaml", "%YAML:1.0\nhue_sigmas: 2\n");
   EXPECT_NE(error_of(nolist).find("no 'colors' list"), std::string::npos);
-  const std::string sat = write("sat.yaml", "%YAML:1.0\ncolors:\n  - {name: red, hue_mean: 4, sat_min: 0.9, sat_max: 0.5}\n");
+  const std::string sat =
+      write("sat.yaml", "%YAML:1.0\ncolors:\n  - {name: red, hue_mean: 4, sat_min: 0.9, sat_max: 0.5}\n");
   EXPECT_NE(error_of(sat).find("sat_min/sat_max"), std::string::npos) << error_of(sat);
-  const std::string dup = write("dup.yaml", "%YAML:1.0\ncolors:\n  - {name: red, hue_mean: 4}\n  - {name: red, hue_mean: 8}\n");
+  const std::string dup =
+      write("dup.yaml", "%YAML:1.0\ncolors:\n  - {name: red, hue_mean: 4}\n  - {name: red, hue_mean: 8}\n");
   EXPECT_NE(error_of(dup).find("name used twice"), std::string::npos);
   const std::string text = write("text.yaml", "%YAML:1.0\ncolors:\n  - {name: red, hue_mean: reddish}\n");
   EXPECT_NE(error_of(text).find("must be a number"), std::string::npos) << error_of(text);
@@ -254,7 +256,7 @@ TEST_F(PaletteFiles, BadFilesGiveClearErrors) {
 TEST(Palette, MergeWidensTheHueArcAcrossTheWrap) {
   Palette p;
   p.hue_sigmas = 2;
-  p.add_or_merge(PaletteColor{"red", 356, 2, 0.4, 1, 0.3, 1});  // accepts [352, 360)
+  p.add_or_merge(PaletteColor{"red", 356, 2, 0.4, 1, 0.3, 1});              // accepts [352, 360)
   const int i = p.add_or_merge(PaletteColor{"red", 4, 1, 0.3, 1, 0.5, 1});  // accepts [2, 6]
   ASSERT_EQ(i, 0);
   ASSERT_EQ(p.colors.size(), 1u);

@@ -45,7 +45,8 @@ TEST(HandModel, BoneLengthsEqualTheSubjectsInEveryPose) {
       const auto k = m.keypoints3d(hand_pose(name), kAtOrigin);
       for (int f = 0; f < 5; ++f) {
         const int b = 1 + 4 * f;
-        for (int j = 0; j < 3; ++j) EXPECT_NEAR(dist(k[b + j], k[b + j + 1]), s.phalanx[f][j], 1e-9) << name << " f" << f;
+        for (int j = 0; j < 3; ++j)
+          EXPECT_NEAR(dist(k[b + j], k[b + j + 1]), s.phalanx[f][j], 1e-9) << name << " f" << f;
       }
       // Wrist -> middle MCP is the palm length; the palm centre is midway.
       EXPECT_NEAR(dist(k[0], k[9]), s.palm_length, 1e-9);
@@ -75,7 +76,8 @@ TEST(HandModel, JointLimitsClampNoBackwardBending) {
   const auto a = m.keypoints3d(p, kAtOrigin), b = m.keypoints3d(c, kAtOrigin);
   for (int i = 0; i < kHandKeypoints; ++i) EXPECT_NEAR(dist(a[i], b[i]), 0.0, 1e-12);
   // Every preset is within the limits already.
-  for (const auto& n : hand_pose_names()) EXPECT_EQ(max_angle_difference(hand_pose(n), clamp_to_limits(hand_pose(n))), 0.0) << n;
+  for (const auto& n : hand_pose_names())
+    EXPECT_EQ(max_angle_difference(hand_pose(n), clamp_to_limits(hand_pose(n))), 0.0) << n;
 }
 
 TEST(HandModel, FlexionCurlsTowardsThePalm) {
@@ -94,8 +96,9 @@ TEST(HandModel, FlexionCurlsTowardsThePalm) {
 TEST(HandModel, PresetsAreNamedDistinctAndComplete) {
   const auto& names = hand_pose_names();
   EXPECT_GE(names.size(), 20u);
-  for (const char* n : {"open_palm", "fist", "point", "victory", "two", "three", "four", "ok", "thumbs_up", "pinch", "call",
-                        "rock", "sl_0", "sl_1", "sl_2", "sl_3", "sl_4", "sl_5", "sl_6", "sl_7", "sl_8", "sl_9"})
+  for (const char* n :
+       {"open_palm", "fist", "point", "victory", "two",  "three", "four", "ok",   "thumbs_up", "pinch", "call",
+        "rock",      "sl_0", "sl_1",  "sl_2",    "sl_3", "sl_4",  "sl_5", "sl_6", "sl_7",      "sl_8",  "sl_9"})
     EXPECT_NO_THROW(hand_pose(n)) << n;
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
   for (size_t i = 0; i < names.size(); ++i)
@@ -106,7 +109,8 @@ TEST(HandModel, PresetsAreNamedDistinctAndComplete) {
 
 TEST(HandModel, ThumbTouchPresetsBringTheTipsTogether) {
   const HandModel m;
-  const std::pair<const char*, int> touch[] = {{"ok", 8}, {"pinch", 8}, {"sl_9", 8}, {"sl_8", 12}, {"sl_7", 16}, {"sl_6", 20}};
+  const std::pair<const char*, int> touch[] = {{"ok", 8},    {"pinch", 8}, {"sl_9", 8},
+                                               {"sl_8", 12}, {"sl_7", 16}, {"sl_6", 20}};
   for (const auto& [name, tip] : touch) {
     const auto k = m.keypoints3d(hand_pose(name), kAtOrigin);
     EXPECT_LT(dist(k[4], k[tip]), 22.0) << name;
@@ -134,13 +138,15 @@ TEST(HandModel, InterpolationEndpointsAreThePresets) {
   EXPECT_EQ(max_angle_difference(interpolate(a, b, -3), a), 0.0);  // clamped
   const HandPose mid = interpolate(a, b, 0.5);
   for (int f = 0; f < 5; ++f)
-    for (int j = 0; j < 3; ++j) EXPECT_DOUBLE_EQ(mid.fingers[f].flex[j], 0.5 * (a.fingers[f].flex[j] + b.fingers[f].flex[j]));
+    for (int j = 0; j < 3; ++j)
+      EXPECT_DOUBLE_EQ(mid.fingers[f].flex[j], 0.5 * (a.fingers[f].flex[j] + b.fingers[f].flex[j]));
   // Smooth in time: small steps in t move the keypoints by small amounts.
   const HandModel m;
   auto prev = m.keypoints3d(a, kAtOrigin);
   for (int i = 1; i <= 20; ++i) {
     const auto cur = m.keypoints3d(interpolate(a, b, i / 20.0), kAtOrigin);
-    for (int k = 0; k < kHandKeypoints; ++k) EXPECT_LT(dist(prev[k], cur[k]), 16.0);  // < 250 deg total over 20 steps on a ~95 mm finger
+    for (int k = 0; k < kHandKeypoints; ++k)
+      EXPECT_LT(dist(prev[k], cur[k]), 16.0);  // < 250 deg total over 20 steps on a ~95 mm finger
     prev = cur;
   }
 }

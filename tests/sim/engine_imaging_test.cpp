@@ -87,8 +87,8 @@ TEST(Imaging, DriftScalesWithItsAmountAndStaysSmooth) {
     prev = p.exposure;
   }
   EXPECT_LE(max_exp, 0.25 * 0.29 + 1e-12);
-  EXPECT_GT(max_exp, 0.25 * 0.15);   // it does swing
-  EXPECT_LT(max_step, 0.01);         // and smoothly, frame to frame
+  EXPECT_GT(max_exp, 0.25 * 0.15);  // it does swing
+  EXPECT_LT(max_step, 0.01);        // and smoothly, frame to frame
   // The hand scenes' webcam: neutral without drift and noise.
   const ImagingParams still = drifting_imaging(3, 7.0, false, false);
   EXPECT_EQ(still.exposure, 1.0);

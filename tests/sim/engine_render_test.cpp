@@ -9,8 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "handsight/core/error.hpp"
-#include "handsight/sim/glove.hpp"
 #include "handsight/sim/engine/render.hpp"
+#include "handsight/sim/glove.hpp"
 
 using namespace handsight;
 using namespace handsight::sim;
@@ -44,7 +44,8 @@ TEST(Render, SphereLandsWhereOpenCVProjectsItThroughDistortion) {
   const CameraModel cam = distorted_camera();
   Rasterizer r(cam);
   RenderTarget t;
-  for (const cv::Point3d c : {cv::Point3d(0, 0, 500), cv::Point3d(-230, -150, 520), cv::Point3d(250, 170, 560), cv::Point3d(180, -160, 480)}) {
+  for (const cv::Point3d c : {cv::Point3d(0, 0, 500), cv::Point3d(-230, -150, 520), cv::Point3d(250, 170, 560),
+                              cv::Point3d(180, -160, 480)}) {
     r.clear(t);
     r.sphere(t, c, 4.0, matte({200, 200, 200}, 7));
     int n = 0;
@@ -190,8 +191,10 @@ TEST(Render, TwoHandsKeepTheirLabelRanges) {
   HandTransform a, b;
   a.t = {-120, 0, 500};
   b.t = {120, 0, 500};
-  draw_hand(r, t, HandModel(HandSubject::make(1, HandSide::Right)).pose(hand_pose("fist"), a), HandAppearance::skin(0), 1);
-  draw_hand(r, t, HandModel(HandSubject::make(1, HandSide::Left)).pose(hand_pose("fist"), b), HandAppearance::skin(5), 33);
+  draw_hand(r, t, HandModel(HandSubject::make(1, HandSide::Right)).pose(hand_pose("fist"), a), HandAppearance::skin(0),
+            1);
+  draw_hand(r, t, HandModel(HandSubject::make(1, HandSide::Left)).pose(hand_pose("fist"), b), HandAppearance::skin(5),
+            33);
   cv::Mat m1, m2;
   cv::inRange(t.label, 1, 32, m1);
   cv::inRange(t.label, 33, 64, m2);
@@ -251,8 +254,11 @@ TEST(Glove, PaletteFileRoundTripAndErrors) {
   const auto good = (dir / "p.yaml").string();
   {
     cv::FileStorage fs(good, cv::FileStorage::WRITE);
-    fs << "glove_palette" << "[";
-    for (int i = 0; i < 6; ++i) fs << "{" << "name" << ("c" + std::to_string(i)) << "bgr" << std::vector<int>{i * 40, 255 - i * 40, 100} << "}";
+    fs << "glove_palette"
+       << "[";
+    for (int i = 0; i < 6; ++i)
+      fs << "{"
+         << "name" << ("c" + std::to_string(i)) << "bgr" << std::vector<int>{i * 40, 255 - i * 40, 100} << "}";
     fs << "]";
   }
   const auto p = read_glove_palette(good);

@@ -34,17 +34,17 @@ TEST(DepthSensor, ShadowsBesideNearEdgesAndRangeLimits) {
   m.edge_dropout = 0;
   DepthSensor s(m, {200, 20}, 5);
   cv::Mat z(20, 200, CV_32FC1, cv::Scalar(2000));
-  z(cv::Rect(50, 0, 50, 20)).setTo(1000);  // a near box
-  z(cv::Rect(180, 0, 20, 20)).setTo(6000); // beyond range
+  z(cv::Rect(50, 0, 50, 20)).setTo(1000);   // a near box
+  z(cv::Rect(180, 0, 20, 20)).setTo(6000);  // beyond range
   cv::Mat d;
   s.measure(z, d, 99);
   const int shadow = static_cast<int>(std::lround(m.focal_px * m.baseline_mm * (1.0 / 1000 - 1.0 / 2000)));
-  EXPECT_EQ(d.at<uint16_t>(10, 100), 0);                // just right of the near edge: shadow
+  EXPECT_EQ(d.at<uint16_t>(10, 100), 0);  // just right of the near edge: shadow
   EXPECT_EQ(d.at<uint16_t>(10, 99 + shadow), 0);
-  EXPECT_GT(d.at<uint16_t>(10, 101 + shadow), 0);       // past the shadow
+  EXPECT_GT(d.at<uint16_t>(10, 101 + shadow), 0);  // past the shadow
   EXPECT_NEAR(d.at<uint16_t>(10, 75), 1000, m.step_at(1000));
-  EXPECT_GT(d.at<uint16_t>(10, 49), 0);                 // left of the box: no shadow
-  EXPECT_EQ(d.at<uint16_t>(10, 190), 0);                // out of range
+  EXPECT_GT(d.at<uint16_t>(10, 49), 0);   // left of the box: no shadow
+  EXPECT_EQ(d.at<uint16_t>(10, 190), 0);  // out of range
 }
 
 TEST(Projector, CirclesFollowSeed003Order) {

@@ -36,7 +36,8 @@ TEST(GloveScene, TruthHasTheContractKeys) {
   ASSERT_EQ(f.color.size(), cv::Size(640, 480));
   const auto& t = f.truth;
   EXPECT_EQ(t["scene"], "glove");
-  for (const char* k : {"pose", "rotation", "rotation_index", "transition", "subject", "hand", "in_frame", "touches_edge", "lighting"})
+  for (const char* k :
+       {"pose", "rotation", "rotation_index", "transition", "subject", "hand", "in_frame", "touches_edge", "lighting"})
     EXPECT_TRUE(t.contains(k)) << k;
   const auto& h = t["hand"];
   EXPECT_EQ(h["side"], "right");
@@ -62,7 +63,8 @@ TEST(GloveScene, PatchCentroidsLandOnTheirColour) {
     const Frame f = render(*s, i);
     for (const auto& p : f.truth["hand"]["patches"]) {
       const int c = p["color"];
-      if (c > 4 || p["pixels"].get<int>() < 60) continue;  // fingertips (compact; the palm patch can be split by fingers)
+      if (c > 4 || p["pixels"].get<int>() < 60)
+        continue;  // fingertips (compact; the palm patch can be split by fingers)
       const cv::Point q(static_cast<int>(std::lround(p["centroid"][0].get<double>())),
                         static_cast<int>(std::lround(p["centroid"][1].get<double>())));
       ASSERT_TRUE(cv::Rect(0, 0, 640, 480).contains(q));
@@ -84,8 +86,10 @@ TEST(GloveScene, PatchPixelCountsMatchTheColouredPixels) {
     const int want = simtest::hue_of(default_glove_palette()[c].bgr);
     // Count within a window around the patch (the photo elsewhere has these hues too).
     const double half = 2.0 * std::sqrt(p["pixels"].get<double>()) + 4;
-    const cv::Rect win = cv::Rect(cvRound(p["centroid"][0].get<double>() - half), cvRound(p["centroid"][1].get<double>() - half),
-                                  cvRound(2 * half), cvRound(2 * half)) & cv::Rect(0, 0, hsv.cols, hsv.rows);
+    const cv::Rect win =
+        cv::Rect(cvRound(p["centroid"][0].get<double>() - half), cvRound(p["centroid"][1].get<double>() - half),
+                 cvRound(2 * half), cvRound(2 * half)) &
+        cv::Rect(0, 0, hsv.cols, hsv.rows);
     int n = 0;
     for (int y = win.y; y < win.br().y; ++y)
       for (int x = win.x; x < win.br().x; ++x) {
@@ -112,7 +116,8 @@ TEST(GloveScene, KeypointTruthIsTheProjectionOfThe3DTruth) {
     }
     for (int j = 0; j < 5; ++j)
       for (int a = 0; a < 3; ++a)
-        EXPECT_DOUBLE_EQ(h["fingertips3d"][j][a].get<double>(), h["keypoints3d"][kFingertipKeypoints[j]][a].get<double>());
+        EXPECT_DOUBLE_EQ(h["fingertips3d"][j][a].get<double>(),
+                         h["keypoints3d"][kFingertipKeypoints[j]][a].get<double>());
     // Scale: focal length * 100 mm / palm depth; centre between wrist and middle MCP in 3-D.
     const double zc = 0.5 * (h["keypoints3d"][0][2].get<double>() + h["keypoints3d"][9][2].get<double>());
     EXPECT_NEAR(h["scale"].get<double>(), cam.fx() * 100 / zc, 1e-6);
@@ -157,8 +162,8 @@ TEST(GloveScene, HoldsAndTransitionsAndEdges) {
     }
   }
   EXPECT_EQ(transitions, 80);
-  EXPECT_GT(edges, 5);      // now and then the hand reaches the edge
-  EXPECT_LT(edges, 160);    // but mostly it is inside
+  EXPECT_GT(edges, 5);    // now and then the hand reaches the edge
+  EXPECT_LT(edges, 160);  // but mostly it is inside
   EXPECT_LT(out, edges + 1);
 }
 
@@ -186,17 +191,20 @@ TEST(GloveScene, StaticPoseAndRotationOptions) {
 }
 
 TEST(GloveScene, BadOptionsAreInputErrors) {
-  for (const char* bad : {"sim:glove?pose=moonwalk", "sim:glove?rotation=1,2", "sim:glove?rotation=x,0,0", "sim:glove?clutter=2",
-                          "sim:glove?noise=maybe", "sim:glove?colour=red", "sim:glove?poses=fist,nope", "sim:glove?palette=/no/such/file.yaml",
-                          "sim:glove?pose=fist&poses=fist,ok", "sim:glove?rotation=0,0,0&rotations=default", "sim:glove?hold=0",
-                          "sim:glove?jpeg=101", "sim:glove?side=middle", "sim:glove?rotations=1,2,3;4,5"})
+  for (const char* bad :
+       {"sim:glove?pose=moonwalk", "sim:glove?rotation=1,2", "sim:glove?rotation=x,0,0", "sim:glove?clutter=2",
+        "sim:glove?noise=maybe", "sim:glove?colour=red", "sim:glove?poses=fist,nope",
+        "sim:glove?palette=/no/such/file.yaml", "sim:glove?pose=fist&poses=fist,ok",
+        "sim:glove?rotation=0,0,0&rotations=default", "sim:glove?hold=0", "sim:glove?jpeg=101", "sim:glove?side=middle",
+        "sim:glove?rotations=1,2,3;4,5"})
     EXPECT_THROW(open_scene(bad), InputError) << bad;
 }
 
 TEST(GloveScene, CliWritesPngsTruthAndCalibration) {
   const auto dir = std::filesystem::temp_directory_path() / "handsight_simhand_cli";
   std::filesystem::remove_all(dir);
-  const std::string cmd = std::string(HANDSIGHT_CLI) + " sim glove -n 3 --seed 9 --out " + dir.string() + " > /dev/null 2>&1";
+  const std::string cmd =
+      std::string(HANDSIGHT_CLI) + " sim glove -n 3 --seed 9 --out " + dir.string() + " > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(std::filesystem::exists(dir / ("frame_00000" + std::to_string(i) + ".png")));
   std::ifstream in(dir / "truth.jsonl");
@@ -219,7 +227,8 @@ TEST(GloveScene, CliWritesPngsTruthAndCalibration) {
   ASSERT_EQ(pal.size(), default_glove_palette().size());
   EXPECT_EQ(pal[0].bgr, default_glove_palette()[0].bgr);
   // A bad option fails with a message, not a crash.
-  const std::string bad = std::string(HANDSIGHT_CLI) + " sim glove -n 1 --set pose=nope --out " + dir.string() + " > /dev/null 2>&1";
+  const std::string bad =
+      std::string(HANDSIGHT_CLI) + " sim glove -n 1 --set pose=nope --out " + dir.string() + " > /dev/null 2>&1";
   EXPECT_NE(std::system(bad.c_str()), 0);
   std::filesystem::remove_all(dir);
 }

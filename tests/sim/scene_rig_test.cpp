@@ -71,14 +71,16 @@ void check_stereo_point(const StereoRig& rig, const nlohmann::json& j, const std
   const cv::Mat ml = (cv::Mat_<double>(2, 1) << ul[0].x, ul[0].y), mr = (cv::Mat_<double>(2, 1) << ur[0].x, ur[0].y);
   cv::triangulatePoints(P1, P2, ml, mr, X4);
   X4.convertTo(X4, CV_64F);
-  const cv::Point3d T(X4.at<double>(0) / X4.at<double>(3), X4.at<double>(1) / X4.at<double>(3), X4.at<double>(2) / X4.at<double>(3));
+  const cv::Point3d T(X4.at<double>(0) / X4.at<double>(3), X4.at<double>(1) / X4.at<double>(3),
+                      X4.at<double>(2) / X4.at<double>(3));
   EXPECT_LT(cv::norm(T - X), 0.5) << what << ": triangulated " << T << " vs truth " << X;
   EXPECT_LT(cv::norm(rig.left.project(T) - l), 0.1) << what;
   EXPECT_LT(cv::norm(rig.right.project(rig.to_right(T)) - r), 0.1) << what;
 }
 
 double grey_at(const cv::Mat& bgr, cv::Point2d p, int r = 1) {
-  const cv::Rect box = cv::Rect(cvRound(p.x) - r, cvRound(p.y) - r, 2 * r + 1, 2 * r + 1) & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  const cv::Rect box =
+      cv::Rect(cvRound(p.x) - r, cvRound(p.y) - r, 2 * r + 1, 2 * r + 1) & cv::Rect(0, 0, bgr.cols, bgr.rows);
   const cv::Scalar m = cv::mean(bgr(box));
   return (m[0] + m[1] + m[2]) / 3;
 }
@@ -144,7 +146,8 @@ TEST(Desk, FingertipDistanceAndTouchMatchThePlane) {
     Frame f;
     scene->render(i, f);
     const auto& t = f.truth;
-    const cv::Vec4d pl(t["screen"]["plane"][0], t["screen"]["plane"][1], t["screen"]["plane"][2], t["screen"]["plane"][3]);
+    const cv::Vec4d pl(t["screen"]["plane"][0], t["screen"]["plane"][1], t["screen"]["plane"][2],
+                       t["screen"]["plane"][3]);
     EXPECT_NEAR(std::hypot(pl[0], pl[1], pl[2]), 1.0, 1e-9);
     for (const auto& c : t["screen"]["corners3d"]) EXPECT_NEAR(pl.dot(cv::Vec4d(c[0], c[1], c[2], 1)), 0, 1e-6);
     const auto& tip = t["fingertip"];
@@ -183,7 +186,8 @@ TEST(Desk, CirclesShowOneAfterAnotherOnThePlane) {
     EXPECT_EQ(c["index"].get<int>(), k);
     const auto& pl = f.truth["screen"]["plane"];
     const cv::Point3d X = pt3(c["world"]);
-    EXPECT_NEAR(pl[0].get<double>() * X.x + pl[1].get<double>() * X.y + pl[2].get<double>() * X.z + pl[3].get<double>(), 0, 1e-6);
+    EXPECT_NEAR(pl[0].get<double>() * X.x + pl[1].get<double>() * X.y + pl[2].get<double>() * X.z + pl[3].get<double>(),
+                0, 1e-6);
     check_stereo_point(rig, c, "circle");
     // The circle darkens its pixels in both views compared with the background frame.
     EXPECT_LT(grey_at(f.color, pt2(c["left"]), 1), grey_at(bg.color, pt2(c["left"]), 1) - 40) << k;
@@ -318,14 +322,16 @@ TEST(Depth, HolesAtEdgesAndNoise) {
 }
 
 TEST(RigScenes, DeterministicAndFramesIndependent) {
-  for (const char* spec : {"sim:mocap?jpeg=80", "sim:desk", "sim:board?variant=stereo", "sim:board?variant=ir", "sim:depth"}) {
+  for (const char* spec :
+       {"sim:mocap?jpeg=80", "sim:desk", "sim:board?variant=stereo", "sim:board?variant=ir", "sim:depth"}) {
     auto s1 = make(spec, 11), s2 = make(spec, 11), s3 = make(spec, 12);
     Frame a, b, c, skip;
     s1->render(0, skip);
     s1->render(13, a);
     s2->render(13, b);  // alone, without frame 0 first
     s3->render(13, c);
-    const cv::Mat pa = a.kind == FrameKind::Depth ? a.depth : a.color, pb = b.kind == FrameKind::Depth ? b.depth : b.color;
+    const cv::Mat pa = a.kind == FrameKind::Depth ? a.depth : a.color,
+                  pb = b.kind == FrameKind::Depth ? b.depth : b.color;
     const cv::Mat pc = c.kind == FrameKind::Depth ? c.depth : c.color;
     EXPECT_EQ(cv::norm(pa, pb, cv::NORM_INF), 0) << spec;
     if (a.kind == FrameKind::Stereo) {
@@ -372,7 +378,8 @@ TEST(RigScenes, BadOptionsAreInputErrors) {
 TEST(RigScenes, CliDepthOutputReadsBackThroughDepthSource) {
   const fs::path dir = fs::temp_directory_path() / ("sim_depth_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  const std::string cmd = std::string(HANDSIGHT_CLI) + " sim depth -n 2 --seed 4 --out " + dir.string() + " > /dev/null";
+  const std::string cmd =
+      std::string(HANDSIGHT_CLI) + " sim depth -n 2 --seed 4 --out " + dir.string() + " > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   auto files = open_source("depth:" + dir.string());
   auto sim = open_source("sim:depth?frames=2&seed=4");

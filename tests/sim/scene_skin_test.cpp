@@ -4,8 +4,8 @@
 #include <set>
 
 #include "handsight/core/error.hpp"
-#include "handsight/sim/hand.hpp"
 #include "handsight/sim/engine/render.hpp"
+#include "handsight/sim/hand.hpp"
 #include "sim_test_util.hpp"
 
 using namespace handsight;
@@ -55,7 +55,8 @@ TEST(SkinScene, MaskCountAndBoxAgreeWithTheSkinPixels) {
                         static_cast<int>(std::lround(h["keypoints2d"][k][1].get<double>())));
       EXPECT_TRUE(cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4).contains(p)) << i << " kp " << k;
     }
-    const cv::Point c(static_cast<int>(std::lround(h["center"][0].get<double>())), static_cast<int>(std::lround(h["center"][1].get<double>())));
+    const cv::Point c(static_cast<int>(std::lround(h["center"][0].get<double>())),
+                      static_cast<int>(std::lround(h["center"][1].get<double>())));
     const cv::Vec3b px = f.color.at<cv::Vec3b>(c);
     EXPECT_GT(px[2], px[1]) << i;
     EXPECT_GT(px[1], px[0]) << i;
@@ -86,7 +87,7 @@ TEST(SkinScene, OptionsSelectToneHandsAndPose) {
 }
 
 TEST(SkinScene, BadOptionsAreInputErrors) {
-  for (const char* bad : {"sim:skin?tone=6", "sim:skin?hands=3", "sim:skin?pose=nope", "sim:skin?glove=1", "sim:skin?blur=2",
-                          "sim:skin?segment=0", "sim:skin?tone=1.5"})
+  for (const char* bad : {"sim:skin?tone=6", "sim:skin?hands=3", "sim:skin?pose=nope", "sim:skin?glove=1",
+                          "sim:skin?blur=2", "sim:skin?segment=0", "sim:skin?tone=1.5"})
     EXPECT_THROW(open_scene(bad), InputError) << bad;
 }

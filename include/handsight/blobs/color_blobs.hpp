@@ -17,15 +17,15 @@
 namespace handsight {
 
 struct ColorBlob {
-  int color = -1;          ///< palette index
-  int64_t area = 0;        ///< pixels; 0 => missing
-  cv::Point2d centroid;    ///< mean pixel position (pixel centres at integer coordinates, as OpenCV)
+  int color = -1;        ///< palette index
+  int64_t area = 0;      ///< pixels; 0 => missing
+  cv::Point2d centroid;  ///< mean pixel position (pixel centres at integer coordinates, as OpenCV)
   cv::Rect bbox;
   bool touches_edge = false;  ///< the blob reaches the first/last row or column
 };
 
 struct ColorBlobsConfig {
-  int min_area = 50;  /* seed: < 50 px = missing */
+  int min_area = 50; /* seed: < 50 px = missing */
 };
 
 /// One pass over the frame: LUT classification + run-based labelling (union-find) + moments on the fly.

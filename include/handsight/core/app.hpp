@@ -49,9 +49,9 @@ class App {
 
 /// What an app is created with. Ownership: the runner owns the channel and outlives the app.
 struct AppContext {
-  Config config;                       ///< the app's options (file + --set)
-  SourceCalibration calibration;       ///< the source's, or --calibration FILE (may be empty)
-  ControlChannel* control = nullptr;   ///< commands from sinks that talk back (never null from the runner)
+  Config config;                      ///< the app's options (file + --set)
+  SourceCalibration calibration;      ///< the source's, or --calibration FILE (may be empty)
+  ControlChannel* control = nullptr;  ///< commands from sinks that talk back (never null from the runner)
   /// Serves the control channel on a TCP port of its own (127.0.0.1:PORT, commands only, no
   /// events), owned by the runner; null when the runner offers none.
   std::function<void(int port)> serve_control;

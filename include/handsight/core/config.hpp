@@ -25,9 +25,7 @@ class Config {
   int get(const std::string& key, int fallback) const;
   bool get(const std::string& key, bool fallback) const;
   std::string get(const std::string& key, const std::string& fallback) const;
-  std::string get(const std::string& key, const char* fallback) const {
-    return get(key, std::string(fallback));
-  }
+  std::string get(const std::string& key, const char* fallback) const { return get(key, std::string(fallback)); }
   bool has(const std::string& key) const;
   /// Every key set: the file's top-level keys and the overrides, sorted, each once.
   std::vector<std::string> keys() const;

@@ -34,14 +34,14 @@ EventType event_type_from_string(const std::string& name);
 struct Event {
   EventType type = EventType::Status;
   std::string app;
-  int64_t frame = -1;   ///< index of the frame it came from (-1 = none)
-  double t = 0.0;       ///< timestamp of that frame, seconds
-  int id = -1;          ///< track / hand identity (-1 = none)
-  std::string label;    ///< pose / gesture / warning name
+  int64_t frame = -1;  ///< index of the frame it came from (-1 = none)
+  double t = 0.0;      ///< timestamp of that frame, seconds
+  int id = -1;         ///< track / hand identity (-1 = none)
+  std::string label;   ///< pose / gesture / warning name
   std::optional<double> score;
-  std::optional<cv::Point2d> image;   ///< pixel position in the (left) image
-  std::optional<cv::Point3d> world;   ///< millimetres, camera / rig frame
-  std::optional<cv::Point2d> screen;  ///< screen pixels
+  std::optional<cv::Point2d> image;                ///< pixel position in the (left) image
+  std::optional<cv::Point3d> world;                ///< millimetres, camera / rig frame
+  std::optional<cv::Point2d> screen;               ///< screen pixels
   nlohmann::json data = nlohmann::json::object();  ///< app-specific extras
 
   static Event make(EventType type, std::string app, int64_t frame, double t);

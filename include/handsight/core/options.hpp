@@ -56,22 +56,23 @@ class OptionSchema {
     return add_ranged<int>(key, field, lo, hi, unit, doc, "int");
   }
   /// A real number in [lo, hi] (NaN is rejected).
-  OptionSchema& add(const char* key, double Options::*field, double lo, double hi, const char* unit,
-                    const char* doc) {
+  OptionSchema& add(const char* key, double Options::*field, double lo, double hi, const char* unit, const char* doc) {
     return add_ranged<double>(key, field, lo, hi, unit, doc, "number");
   }
   /// true/false (also 1/0, yes/no, on/off).
   OptionSchema& add(const char* key, bool Options::*field, const char* doc) {
     const Options d{};
     rows_.push_back({key, "bool", d.*field ? "true" : "false", "true|false", "", doc, owner_});
-    readers_.push_back([key = std::string(key), field](const Config& c, Options& o) { o.*field = c.get(key, o.*field); });
+    readers_.push_back(
+        [key = std::string(key), field](const Config& c, Options& o) { o.*field = c.get(key, o.*field); });
     return *this;
   }
   /// Free text (a path, a device name, ...).
   OptionSchema& add(const char* key, std::string Options::*field, const char* doc) {
     const Options d{};
     rows_.push_back({key, "string", d.*field, "", "", doc, owner_});
-    readers_.push_back([key = std::string(key), field](const Config& c, Options& o) { o.*field = c.get(key, o.*field); });
+    readers_.push_back(
+        [key = std::string(key), field](const Config& c, Options& o) { o.*field = c.get(key, o.*field); });
     return *this;
   }
   /// One of a fixed set of names, stored as an enum (or any value type).
@@ -121,14 +122,14 @@ class OptionSchema {
                            const char* type) {
     const Options d{};
     rows_.push_back({key, type, fmt::format("{}", d.*field), fmt::format("[{}, {}]", lo, hi), unit, doc, owner_});
-    readers_.push_back([key = std::string(key), field, lo, hi, unit = std::string(unit), owner = owner_](
-                           const Config& c, Options& o) {
-      const T v = c.get(key, o.*field);
-      if (!(v >= lo && v <= hi))  // NaN fails too
-        throw InputError(fmt::format("{}: {} must be in [{}, {}]{}, got {}", owner, key, lo, hi,
-                                     unit.empty() ? "" : " " + unit, v));
-      o.*field = v;
-    });
+    readers_.push_back(
+        [key = std::string(key), field, lo, hi, unit = std::string(unit), owner = owner_](const Config& c, Options& o) {
+          const T v = c.get(key, o.*field);
+          if (!(v >= lo && v <= hi))  // NaN fails too
+            throw InputError(fmt::format("{}: {} must be in [{}, {}]{}, got {}", owner, key, lo, hi,
+                                         unit.empty() ? "" : " " + unit, v));
+          o.*field = v;
+        });
     return *this;
   }
 

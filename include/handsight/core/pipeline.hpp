@@ -16,10 +16,10 @@
 namespace handsight {
 
 struct PipelineOptions {
-  int64_t max_frames = -1;     ///< stop after this many frames (-1 = until the source ends)
-  size_t queue_capacity = 4;   ///< per queue
-  int live_override = -1;      ///< -1: from the source; 0: treat as file; 1: treat as live
-  bool progress = true;        ///< progress bar on stderr (when it is a terminal)
+  int64_t max_frames = -1;    ///< stop after this many frames (-1 = until the source ends)
+  size_t queue_capacity = 4;  ///< per queue
+  int live_override = -1;     ///< -1: from the source; 0: treat as file; 1: treat as live
+  bool progress = true;       ///< progress bar on stderr (when it is a terminal)
   /// Called on the output thread for each processed frame (annotated video, snapshots).
   std::function<void(const Frame&, const AppOutput&)> on_output;
 };
@@ -29,11 +29,11 @@ struct PipelineStats {
   int64_t frames_processed = 0;
   int64_t frames_dropped = 0;  ///< dropped between capture and processing (live only)
   double wall_seconds = 0;
-  double fps = 0;              ///< processed frames per wall second
-  double process_ms_median = 0, process_ms_p90 = 0;   ///< App::process time
+  double fps = 0;                                                        ///< processed frames per wall second
+  double process_ms_median = 0, process_ms_p90 = 0;                      ///< App::process time
   double latency_ms_median = 0, latency_ms_p90 = 0, latency_ms_max = 0;  ///< capture→output
   std::vector<StageTime> stages;  ///< the app's stages (App::stages), time per call
-  std::string error;           ///< non-empty when a stage failed (the run stopped there)
+  std::string error;              ///< non-empty when a stage failed (the run stopped there)
   nlohmann::json to_json() const;
   nlohmann::json stages_json() const;
   std::string describe() const;

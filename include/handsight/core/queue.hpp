@@ -15,8 +15,7 @@ enum class OverflowPolicy { Block, DropOldest };
 template <class T>
 class BoundedQueue {
  public:
-  BoundedQueue(size_t capacity, OverflowPolicy policy)
-      : capacity_(capacity ? capacity : 1), policy_(policy) {}
+  BoundedQueue(size_t capacity, OverflowPolicy policy) : capacity_(capacity ? capacity : 1), policy_(policy) {}
 
   /// Returns false if the queue was closed (item not queued).
   bool push(T item) {

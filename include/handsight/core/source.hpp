@@ -26,13 +26,13 @@ struct SourceCalibration {
 };
 
 struct SourceInfo {
-  std::string spec;        ///< the string it was opened from
-  std::string kind;        ///< "camera", "video", "images", "stereo", "depth", "sim", ...
-  cv::Size size;           ///< primary image size (0x0 if unknown)
-  double fps = 0.0;        ///< nominal rate (0 if unknown)
-  bool live = false;       ///< true: frames arrive in real time and may be dropped
-  int64_t frame_count = -1;  ///< known length, -1 if unknown or endless
-  std::string details;     ///< what the device/file actually gave, human readable
+  std::string spec;               ///< the string it was opened from
+  std::string kind;               ///< "camera", "video", "images", "stereo", "depth", "sim", ...
+  cv::Size size;                  ///< primary image size (0x0 if unknown)
+  double fps = 0.0;               ///< nominal rate (0 if unknown)
+  bool live = false;              ///< true: frames arrive in real time and may be dropped
+  int64_t frame_count = -1;       ///< known length, -1 if unknown or endless
+  std::string details;            ///< what the device/file actually gave, human readable
   SourceCalibration calibration;  ///< empty for uncalibrated sources
 };
 

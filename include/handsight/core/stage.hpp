@@ -60,7 +60,9 @@ class Stage {
   class Timed {
    public:
     explicit Timed(Stage& s) : s_(s), t0_(std::chrono::steady_clock::now()) {}
-    ~Timed() { s_.clock_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0_).count()); }
+    ~Timed() {
+      s_.clock_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0_).count());
+    }
     Timed(const Timed&) = delete;
     Timed& operator=(const Timed&) = delete;
 

@@ -29,9 +29,9 @@ struct AppRunResult {
   std::string app;
   std::string source;
   PipelineStats stats;
-  nlohmann::json summary;    ///< App::summary() merged with the evaluator's result
-  std::string out_dir;       ///< where annotated.avi, events.jsonl, snapshot.png went
-  std::string snapshot;      ///< path of a representative annotated frame (PNG), may be empty
+  nlohmann::json summary;  ///< App::summary() merged with the evaluator's result
+  std::string out_dir;     ///< where annotated.avi, events.jsonl, snapshot.png went
+  std::string snapshot;    ///< path of a representative annotated frame (PNG), may be empty
   int64_t events = 0;
 };
 

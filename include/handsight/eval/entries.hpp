@@ -13,10 +13,10 @@
 namespace handsight {
 
 struct RunOptions {
-  std::string source;           ///< --source (empty = the entry's default)
-  int64_t frames = -1;          ///< --frames (-1 = the entry's default)
-  uint64_t seed = 1;            ///< --seed
-  std::string out_dir;          ///< --out: folder for pictures / extra files (may be empty)
+  std::string source;                      ///< --source (empty = the entry's default)
+  int64_t frames = -1;                     ///< --frames (-1 = the entry's default)
+  uint64_t seed = 1;                       ///< --seed
+  std::string out_dir;                     ///< --out: folder for pictures / extra files (may be empty)
   std::map<std::string, std::string> set;  ///< --set KEY=VALUE
   bool progress = true;
   std::string get(const std::string& k, const std::string& fallback) const {

@@ -27,17 +27,16 @@ Palette palette_from_sim_glove();
 /// simulator truth (the rendered patches, i.e. a perfect capture on a plain backdrop)
 /// instead of the colour blobs; frames without truth fall back to the blobs.
 PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, const std::string& pose,
-                                       cv::Vec3d rotation, int frames, int min_area = 50,
-                                       bool truth_centroids = false);
+                                       cv::Vec3d rotation, int frames, int min_area = 50, bool truth_centroids = false);
 
 struct SimLibraryOptions {
-  std::vector<std::string> poses;      ///< empty = the sim:glove stream's poses (glove_default_poses)
-  std::vector<cv::Vec3d> rotations;    ///< empty = sim glove_rotation_set()
-  uint64_t seed = 1000;                ///< render seed (the eval stream uses others)
+  std::vector<std::string> poses;    ///< empty = the sim:glove stream's poses (glove_default_poses)
+  std::vector<cv::Vec3d> rotations;  ///< empty = sim glove_rotation_set()
+  uint64_t seed = 1000;              ///< render seed (the eval stream uses others)
   int frames_per_entry = 3;
-  int samples = 1;                     ///< separate renders (seed -> subject, place) per pose x rotation
-  bool truth_centroids = true;         ///< see capture_library_entry
-  std::string extra_options;           ///< appended to each sim:glove string ("k=v&k=v")
+  int samples = 1;              ///< separate renders (seed -> subject, place) per pose x rotation
+  bool truth_centroids = true;  ///< see capture_library_entry
+  std::string extra_options;    ///< appended to each sim:glove string ("k=v&k=v")
   bool progress = false;
 };
 /// Renders every pose x rotation with sim:glove and captures one entry each.

@@ -31,11 +31,11 @@ LoadedViews load_board_views(const std::vector<std::filesystem::path>& files, co
                              const DetectOptions& detect, const std::string& label, bool progress, bool annotate);
 
 struct CaptureOptions {
-  int views = 20;              ///< views to collect
-  int64_t max_frames = 3000;   ///< give up after this many frames
-  double steady_px = 1.0;      ///< mean corner motion between consecutive frames, at most
-  int steady_frames = 1;       ///< consecutive steady frame pairs before a capture
-  int min_new_cells = 4;       ///< coverage grid cells (8x6) the view must add...
+  int views = 20;                 ///< views to collect
+  int64_t max_frames = 3000;      ///< give up after this many frames
+  double steady_px = 1.0;         ///< mean corner motion between consecutive frames, at most
+  int steady_frames = 1;          ///< consecutive steady frame pairs before a capture
+  int min_new_cells = 4;          ///< coverage grid cells (8x6) the view must add...
   double min_pose_change = 0.15;  ///< ...or a change of board outline shape (relative)
 };
 

@@ -24,8 +24,8 @@ struct BoardView {
 struct ViewReport {
   std::string name;
   bool used = false;
-  std::string reason;      ///< why it was rejected (empty when used)
-  double rms_px = 0;       ///< this view's reprojection RMS (px) in the final calibration
+  std::string reason;  ///< why it was rejected (empty when used)
+  double rms_px = 0;   ///< this view's reprojection RMS (px) in the final calibration
   double edge_width_px = 0;
 };
 
@@ -52,10 +52,10 @@ CameraCalibration calibrate_camera(const std::vector<BoardView>& views, cv::Size
                                    const CalibrationOptions& options = {});
 
 struct Rectification {
-  cv::Matx33d R1, R2;   ///< rotation of each camera into the common rectified frame
-  cv::Matx34d P1, P2;   ///< rectified projections (P2 holds -f * baseline in (0,3))
-  cv::Matx44d Q;        ///< disparity-to-depth (cv::reprojectImageTo3D)
-  cv::Rect roi1, roi2;  ///< valid pixels
+  cv::Matx33d R1, R2;                  ///< rotation of each camera into the common rectified frame
+  cv::Matx34d P1, P2;                  ///< rectified projections (P2 holds -f * baseline in (0,3))
+  cv::Matx44d Q;                       ///< disparity-to-depth (cv::reprojectImageTo3D)
+  cv::Rect roi1, roi2;                 ///< valid pixels
   cv::Mat map1x, map1y, map2x, map2y;  ///< cv::remap look-up tables (CV_32FC1)
   cv::Size size;
 };
@@ -71,8 +71,8 @@ struct StereoPairReport {
   std::string name;
   bool used = false;
   std::string reason;
-  double rms_px = 0;        ///< both images' reprojection RMS in the stereo calibration
-  double epipolar_px = 0;   ///< mean |a x + b y + c| of its corners
+  double rms_px = 0;       ///< both images' reprojection RMS in the stereo calibration
+  double epipolar_px = 0;  ///< mean |a x + b y + c| of its corners
 };
 
 struct StereoCalibrationOptions {
@@ -87,10 +87,10 @@ struct StereoCalibrationOptions {
 struct StereoCalibration {
   StereoRig rig;
   cv::Matx33d E, F;
-  double rms_px = 0;          ///< cv::stereoCalibrate's RMS over both images of used pairs
-  double epipolar_px = 0;     ///< OpenCV stereo_calib sample's average epipolar error
+  double rms_px = 0;                         ///< cv::stereoCalibrate's RMS over both images of used pairs
+  double epipolar_px = 0;                    ///< OpenCV stereo_calib sample's average epipolar error
   double left_rms_px = 0, right_rms_px = 0;  ///< per-camera calibration RMS
-  std::string recipe;         ///< which stereo recipe won (see calibrate_stereo)
+  std::string recipe;                        ///< which stereo recipe won (see calibrate_stereo)
   std::vector<StereoPairReport> pairs;
   Rectification rect;
   DisparityParams disparity;  ///< the rig's matcher settings, saved with it ("disparity" map)

@@ -53,6 +53,7 @@ BoardDetection detect_board(const cv::Mat& image, const BoardSpec& board, const 
 double min_corner_spacing(const std::vector<cv::Point2f>& corners, cv::Size inner);
 
 /// Draws the detection (coloured corners and grid, or the reason in red) onto a copy of `image`.
-cv::Mat annotate_board(const cv::Mat& image, const BoardSpec& board, const BoardDetection& d, const std::string& caption);
+cv::Mat annotate_board(const cv::Mat& image, const BoardSpec& board, const BoardDetection& d,
+                       const std::string& caption);
 
 }  // namespace handsight::geometry

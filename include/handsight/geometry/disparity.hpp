@@ -13,11 +13,11 @@ namespace handsight::geometry {
 struct DisparityParams {
   std::string algorithm = "sgbm";  ///< "sgbm" | "bm"
   int min_disparity = 0;
-  int num_disparities = 128;       ///< search range, a positive multiple of 16
-  int block_size = 5;              ///< odd; BM needs 5..255
-  int p1 = -1;                     ///< SGBM smoothness penalties; -1 = 8 * channels * block²
-  int p2 = -1;                     ///< -1 = 32 * channels * block²
-  int lr_max_diff = 1;             ///< left-right check tolerance (px); < 0 disables it
+  int num_disparities = 128;  ///< search range, a positive multiple of 16
+  int block_size = 5;         ///< odd; BM needs 5..255
+  int p1 = -1;                ///< SGBM smoothness penalties; -1 = 8 * channels * block²
+  int p2 = -1;                ///< -1 = 32 * channels * block²
+  int lr_max_diff = 1;        ///< left-right check tolerance (px); < 0 disables it
   int pre_filter_cap = 63;
   int uniqueness = 5;              ///< % margin of the best cost over the second best
   int speckle_window = 200;        ///< speckle filter: max blob size (px) removed; 0 disables

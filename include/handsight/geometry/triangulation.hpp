@@ -11,8 +11,7 @@
 namespace handsight::geometry {
 
 /// DLT on two projection matrices and ideal (undistorted) image points.
-cv::Point3d triangulate_dlt(const cv::Matx34d& P1, const cv::Matx34d& P2, const cv::Point2d& x1,
-                            const cv::Point2d& x2);
+cv::Point3d triangulate_dlt(const cv::Matx34d& P1, const cv::Matx34d& P2, const cv::Point2d& x1, const cv::Point2d& x2);
 
 /// Mid-point of the shortest segment between rays c1 + s d1 and c2 + t d2. `gap` (optional)
 /// receives that segment's length (how far the rays miss each other). Near-parallel rays
@@ -32,8 +31,8 @@ class RigTriangulator {
 
  private:
   StereoRig rig_;
-  cv::Matx34d P1_, P2_;        // normalised projections [I|0], [R|T]
-  cv::Point3d right_centre_;   // right camera centre in the left frame: -R^T T
+  cv::Matx34d P1_, P2_;       // normalised projections [I|0], [R|T]
+  cv::Point3d right_centre_;  // right camera centre in the left frame: -R^T T
   cv::Matx33d Rt_;
 };
 

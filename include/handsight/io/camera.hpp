@@ -14,7 +14,7 @@ struct CameraSettings {
   int height = 480;
   double fps = 30;
   bool auto_exposure = false;
-  double exposure = -1;        ///< device units (V4L2 exposure_absolute, 100 µs)
+  double exposure = -1;  ///< device units (V4L2 exposure_absolute, 100 µs)
   double gain = -1;
   bool auto_white_balance = false;
   double white_balance = 4600;  ///< kelvin

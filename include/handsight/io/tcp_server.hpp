@@ -14,7 +14,7 @@ class TcpServer {
   using LineHandler = std::function<void(int client_id, const std::string& line)>;
   struct Options {
     std::string bind_address = "127.0.0.1";
-    unsigned short port = 0;          ///< 0 = let the OS choose (see port())
+    unsigned short port = 0;             ///< 0 = let the OS choose (see port())
     size_t max_backlog_bytes = 4 << 20;  ///< per client
     size_t max_line_bytes = 64 << 10;    ///< longer incoming lines drop the client
   };

@@ -41,9 +41,9 @@ struct Envelope {
 
 struct Effect {
   EffectKind kind = EffectKind::Sine;
-  double frequency = 60;     ///< carrier, Hz
-  double amplitude = 0.8;    ///< peak, [0,1]
-  double duration = 1.0;     ///< s
+  double frequency = 60;   ///< carrier, Hz
+  double amplitude = 0.8;  ///< peak, [0,1]
+  double duration = 1.0;   ///< s
   Envelope envelope;
   double rate_bpm = 60;      ///< heartbeat: beats per minute
   double start_level = 0.0;  ///< ramp
@@ -148,13 +148,13 @@ class SampleQueue {
 
 /// One PortAudio output device.
 struct AudioOutputDevice {
-  int index = -1;             ///< PortAudio device index
+  int index = -1;  ///< PortAudio device index
   std::string name;
-  std::string host_api;       ///< "ALSA", "OSS", ...
+  std::string host_api;  ///< "ALSA", "OSS", ...
   int max_output_channels = 0;
   double default_sample_rate = 0;
   double default_low_latency = 0;  ///< s
-  bool is_default = false;    ///< PortAudio's default output device
+  bool is_default = false;         ///< PortAudio's default output device
 };
 
 /// The output devices PortAudio finds (initialises PortAudio for the call). Throws SinkError

@@ -31,11 +31,11 @@ struct ColorObservation {
 
 struct PoseIdentifier {
   int num_colors = 0;
-  std::vector<cv::Point2d> centroids;   ///< per colour (meaningful where color_present)
-  std::vector<int64_t> areas;           ///< per colour, pixels of the largest component
-  std::vector<uint8_t> color_present;   ///< per colour: area >= min_area
-  std::vector<double> angles;           ///< per pair (pair_index), radians; NaN when missing
-  uint64_t pair_mask = 0;               ///< bit p set <=> pair p present (num pairs <= 64)
+  std::vector<cv::Point2d> centroids;  ///< per colour (meaningful where color_present)
+  std::vector<int64_t> areas;          ///< per colour, pixels of the largest component
+  std::vector<uint8_t> color_present;  ///< per colour: area >= min_area
+  std::vector<double> angles;          ///< per pair (pair_index), radians; NaN when missing
+  uint64_t pair_mask = 0;              ///< bit p set <=> pair p present (num pairs <= 64)
   int pairs_present = 0;
 
   static int pair_count(int n) { return n * (n - 1) / 2; }

@@ -34,9 +34,9 @@ struct PoseLibraryEntry {
   /// Per colour: pixels of the patch at capture (mean over the frames; 0 where absent).
   /// Empty = not recorded (older library files): the area term of the re-rank is skipped.
   std::vector<double> areas;
-  cv::Point2d center{0, 0};            ///< hand centre in the capture image
-  double scale = 1.0;                  ///< hand scale at capture (1 when unknown)
-  int samples = 1;                     ///< frames averaged into this entry
+  cv::Point2d center{0, 0};  ///< hand centre in the capture image
+  double scale = 1.0;        ///< hand scale at capture (1 when unknown)
+  int samples = 1;           ///< frames averaged into this entry
 
   int pairs_present() const;
   /// Recomputes pair_mask from angles.
@@ -49,7 +49,7 @@ struct PoseLibraryEntry {
 class PoseLibrary {
  public:
   std::vector<std::string> color_names;  ///< the palette order the angles refer to
-  std::string made_by;  ///< the command that made the file (saved as `made_by`; empty = unknown)
+  std::string made_by;                   ///< the command that made the file (saved as `made_by`; empty = unknown)
   std::vector<PoseLibraryEntry> entries;
 
   int num_colors() const { return static_cast<int>(color_names.size()); }
@@ -106,10 +106,10 @@ class PoseIndex {
   const float* distances(const PoseIdentifier& q, uint64_t ignore = 0) const;
   size_t n_ = 0, stride_ = 0;
   int pairs_ = 0;
-  std::vector<float> angles_;     ///< [pair][stride_], NaN = missing
-  std::vector<uint64_t> masks_;   ///< per entry
-  std::vector<float> counts_;     ///< per entry: pairs present
-  std::vector<int> pose_id_;      ///< per entry: index into distinct pose names
+  std::vector<float> angles_;        ///< [pair][stride_], NaN = missing
+  std::vector<uint64_t> masks_;      ///< per entry
+  std::vector<float> counts_;        ///< per entry: pairs present
+  std::vector<int> pose_id_;         ///< per entry: index into distinct pose names
   mutable std::vector<float> dist_;  ///< scratch, one per entry
   mutable std::vector<float> best_;  ///< scratch: leave-one-out minimum per entry
   /// The k smallest of d[0..n_), best first, into out.
@@ -119,11 +119,11 @@ class PoseIndex {
 
 struct HandPlacement {
   bool valid = false;
-  cv::Point2d center;     ///< hand centre in the image
-  double scale = 1.0;     ///< observed size / entry size (times the entry's stored scale)
-  double angle_deg = 0;   ///< in-plane rotation of the hand relative to the entry, degrees
+  cv::Point2d center;    ///< hand centre in the image
+  double scale = 1.0;    ///< observed size / entry size (times the entry's stored scale)
+  double angle_deg = 0;  ///< in-plane rotation of the hand relative to the entry, degrees
   int colors_used = 0;
-  double rms_px = 0;      ///< residual of the centroid fit
+  double rms_px = 0;  ///< residual of the centroid fit
   /// The fit itself, entry capture image -> this image: [a -b; b a] p + t.
   double a = 1, b = 0;
   cv::Point2d t{0, 0};

@@ -32,15 +32,15 @@
 namespace handsight {
 
 struct BackgroundConfig {
-  int learn_frames = 30;          ///< frames learned at start
-  int cell = 8;                   ///< cell size in pixels
-  double clutter_fraction = 0.03; ///< share of a cell's pixels of one colour that makes it "coloured"
-  double static_ratio = 0.8;      ///< share of learning frames a cell must be coloured and static
-  double change_threshold = 14;   ///< mean |BGR - learned| (0..255) above which the cell is "covered"
-  double motion_threshold = 6;    ///< mean |BGR - previous frame| above which the cell "moved"
-  int motion_hold = 15;           ///< frames a cell counts as moving after it moved
-  double pixel_threshold = 40;    ///< max |BGR - learned pixel| that still counts as background
-  double adapt_rate = 0.02;       ///< learned appearance follows unchanged, still cells at this rate
+  int learn_frames = 30;           ///< frames learned at start
+  int cell = 8;                    ///< cell size in pixels
+  double clutter_fraction = 0.03;  ///< share of a cell's pixels of one colour that makes it "coloured"
+  double static_ratio = 0.8;       ///< share of learning frames a cell must be coloured and static
+  double change_threshold = 14;    ///< mean |BGR - learned| (0..255) above which the cell is "covered"
+  double motion_threshold = 6;     ///< mean |BGR - previous frame| above which the cell "moved"
+  int motion_hold = 15;            ///< frames a cell counts as moving after it moved
+  double pixel_threshold = 40;     ///< max |BGR - learned pixel| that still counts as background
+  double adapt_rate = 0.02;        ///< learned appearance follows unchanged, still cells at this rate
   /// Throws InputError naming the bad field.
   void validate() const;
 };
@@ -77,12 +77,12 @@ class BackgroundModel {
   BackgroundConfig cfg_;
   cv::Size frame_size_, grid_;
   int frames_ = 0;
-  cv::Mat small_, prev_small_;   // CV_8UC3 cell means of this / the previous frame
-  cv::Mat learned_;              // CV_32FC3 learned appearance per cell
-  cv::Mat learned_pixels_;       // CV_32FC3 learned appearance per pixel
-  cv::Mat classes_;              // CV_8U class image (learning only)
-  std::vector<uint16_t> counts_; // [cell * colours + colour] frames coloured and static
-  std::vector<int> hold_;        // motion hold per cell
+  cv::Mat small_, prev_small_;    // CV_8UC3 cell means of this / the previous frame
+  cv::Mat learned_;               // CV_32FC3 learned appearance per cell
+  cv::Mat learned_pixels_;        // CV_32FC3 learned appearance per pixel
+  cv::Mat classes_;               // CV_8U class image (learning only)
+  std::vector<uint16_t> counts_;  // [cell * colours + colour] frames coloured and static
+  std::vector<int> hold_;         // motion hold per cell
   cv::Mat clutter_, suppressed_, mask_;
   int clutter_count_ = 0, suppressed_count_ = 0, per_pixel_count_ = 0;
 };

@@ -13,9 +13,9 @@
 namespace handsight {
 
 struct GloveMaskConfig {
-  int factor = 4;              ///< downsampling factor (640x480 -> 160x120)
-  int min_value = 110;         ///< max(B,G,R) of a white pixel (0..255)
-  double max_saturation = 0.3; ///< (max - min) / max of a white pixel
+  int factor = 4;               ///< downsampling factor (640x480 -> 160x120)
+  int min_value = 110;          ///< max(B,G,R) of a white pixel (0..255)
+  double max_saturation = 0.3;  ///< (max - min) / max of a white pixel
 };
 
 class GloveMask {

@@ -21,8 +21,8 @@ namespace handsight {
 
 struct PaletteColor {
   std::string name;
-  double hue_mean = 0;   // degrees [0,360)
-  double hue_std = 5;    // degrees
+  double hue_mean = 0;                   // degrees [0,360)
+  double hue_std = 5;                    // degrees
   double sat_min = 0.25, sat_max = 1.0;  // [0,1]
   double val_min = 0.15, val_max = 1.0;  // [0,1]
 };
@@ -31,8 +31,8 @@ struct Palette {
   std::vector<PaletteColor> colors;  // index = colour id used everywhere
   double hue_sigmas = 2.5;           // accept |hue - mean| <= hue_sigmas * std (on the circle)
 
-  void save(const std::string& path) const;          // OpenCV FileStorage YAML, atomic
-  static Palette load(const std::string& path);      // throws InputError naming the file
+  void save(const std::string& path) const;      // OpenCV FileStorage YAML, atomic
+  static Palette load(const std::string& path);  // throws InputError naming the file
   /// Throws InputError (prefixed with `what`) when a value is out of range, a name is empty or
   /// repeated, or there are more than ColorLut::kMaxColors colours.
   void validate(const std::string& what = "palette") const;
@@ -87,9 +87,7 @@ class ColorLut {
   explicit ColorLut(const Palette& p, int bits = 8) { build(p, bits); }
   void build(const Palette& p) { build(p, 8); }
   void build(const Palette& p, int bits);
-  uint8_t classify(uint8_t b, uint8_t g, uint8_t r) const {
-    return table_[index(b, g, r)];
-  }
+  uint8_t classify(uint8_t b, uint8_t g, uint8_t r) const { return table_[index(b, g, r)]; }
   /// Layout: b in the low bits, r in the high bits, so at 8 bits the index of a pixel is its
   /// three bytes read as one little-endian word (masked to 24 bits).
   size_t index(uint8_t b, uint8_t g, uint8_t r) const {

@@ -48,8 +48,8 @@ struct FingerAngles {
 struct HandPose {
   std::string name;  ///< preset name or "" for a free pose
   std::array<FingerAngles, 5> fingers{};
-  double wrist_flexion = 0;   ///< bends the palm about the wrist (positive = towards the palm)
-  double wrist_deviation = 0; ///< in the palm plane (positive = towards the thumb)
+  double wrist_flexion = 0;    ///< bends the palm about the wrist (positive = towards the palm)
+  double wrist_deviation = 0;  ///< in the palm plane (positive = towards the thumb)
 };
 
 /// Anatomical range of one joint angle, degrees.
@@ -128,8 +128,8 @@ struct PosedHand {
   HandSide side = HandSide::Right;
   std::array<cv::Point3d, kHandKeypoints> keypoints;  ///< camera frame, mm
   cv::Point3d palm_center;                            ///< origin of the hand frame
-  cv::Vec3d palm_normal;    ///< unit, out of the palm side (the palm faces this way)
-  cv::Vec3d finger_axis;    ///< unit, palm centre -> middle MCP direction
+  cv::Vec3d palm_normal;                              ///< unit, out of the palm side (the palm faces this way)
+  cv::Vec3d finger_axis;                              ///< unit, palm centre -> middle MCP direction
   std::vector<HandCapsule> capsules;
 };
 

@@ -13,10 +13,10 @@
 namespace handsight::sim {
 
 struct SceneOptions {
-  int64_t frames = 300;      ///< stream length (sim:NAME?frames=N)
-  uint64_t seed = 1;         ///< sim:NAME?seed=S
-  cv::Size size{640, 480};   ///< sim:NAME?width=W&height=H
-  SourceSpec spec;           ///< every option given, for scene-specific ones
+  int64_t frames = 300;     ///< stream length (sim:NAME?frames=N)
+  uint64_t seed = 1;        ///< sim:NAME?seed=S
+  cv::Size size{640, 480};  ///< sim:NAME?width=W&height=H
+  SourceSpec spec;          ///< every option given, for scene-specific ones
 };
 
 class Scene {

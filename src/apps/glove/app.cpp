@@ -31,7 +31,8 @@ void draw_glove_annotation(const cv::Mat& bgr, const GloveResult& r, const Glove
     const cv::Point p(cvRound(r.blobs[c].centroid.x), cvRound(r.blobs[c].centroid.y));
     cv::circle(out, p, 6, {0, 0, 0}, 3, cv::LINE_AA);
     cv::circle(out, p, 6, paint(static_cast<int>(c)), 2, cv::LINE_AA);
-    cv::putText(out, pal.colors[c].name, p + cv::Point(8, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 2, cv::LINE_AA);
+    cv::putText(out, pal.colors[c].name, p + cv::Point(8, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 2,
+                cv::LINE_AA);
     cv::putText(out, pal.colors[c].name, p + cv::Point(8, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, {255, 255, 255}, 1,
                 cv::LINE_AA);
   }
@@ -64,7 +65,8 @@ void draw_glove_annotation(const cv::Mat& bgr, const GloveResult& r, const Glove
       const double s = (box - 24) / span;
       for (size_t c = 0; c < e.centroids.size(); ++c) {
         if (!e.color_present[c]) continue;
-        const cv::Point p(x0 + 12 + cvRound((e.centroids[c].x - minx) * s), y0 + 12 + cvRound((e.centroids[c].y - miny) * s));
+        const cv::Point p(x0 + 12 + cvRound((e.centroids[c].x - minx) * s),
+                          y0 + 12 + cvRound((e.centroids[c].y - miny) * s));
         cv::circle(out, p, 5, paint(static_cast<int>(c)), cv::FILLED, cv::LINE_AA);
       }
       cv::putText(out, "library", {x0 + 4, y0 + box - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.35, {255, 255, 255}, 1,
@@ -117,7 +119,8 @@ class GloveApp final : public App {
     if (ctx.control)
       ctx.control->add_handler("haptic", [this](const nlohmann::json&, const std::string& line) { return play(line); });
     if (o.haptic_port > 0) {
-      if (!ctx.serve_control) throw InputError("glove: haptic_port needs a runner that serves commands (handsight run)");
+      if (!ctx.serve_control)
+        throw InputError("glove: haptic_port needs a runner that serves commands (handsight run)");
       ctx.serve_control(o.haptic_port);
     }
   }
@@ -128,7 +131,9 @@ class GloveApp final : public App {
     if ((f.color.cols < kMinUsefulWidth || f.color.rows < kMinUsefulHeight) && !warned_small_) {
       Event w = Event::make(EventType::Warning, "glove", f.index, f.timestamp);
       w.label = "frame_too_small";
-      w.data = {{"width", f.color.cols}, {"height", f.color.rows}, {"min_width", kMinUsefulWidth},
+      w.data = {{"width", f.color.cols},
+                {"height", f.color.rows},
+                {"min_width", kMinUsefulWidth},
                 {"min_height", kMinUsefulHeight},
                 {"message", "frames of " + std::to_string(f.color.cols) + "x" + std::to_string(f.color.rows) +
                                 " px are too small to find a glove in"}};

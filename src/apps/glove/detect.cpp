@@ -63,7 +63,8 @@ DetectStage::DetectStage(const Palette& palette, const PoseLibrary& library, con
                                                    : std::vector<double>(palette_.colors.size(), 2.0);
   library_color_.assign(palette_.colors.size(), opt_.library_colors_only ? 0 : 1);
   for (const auto& e : library.entries)
-    for (size_t c = 0; c < e.color_present.size() && c < library_color_.size(); ++c) library_color_[c] |= e.color_present[c];
+    for (size_t c = 0; c < e.color_present.size() && c < library_color_.size(); ++c)
+      library_color_[c] |= e.color_present[c];
 }
 
 void DetectStage::rescale() {
@@ -139,7 +140,8 @@ void DetectStage::detect_on_glove(const DetectInput& in, std::vector<ColorBlob>&
   previous_ = out;
 }
 
-void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* glove_mask, std::vector<ColorBlob>& out) {
+void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* glove_mask,
+                                          std::vector<ColorBlob>& out) {
   const int n = static_cast<int>(palette_.colors.size());
   out.assign(n, ColorBlob{});
   ring_score_.assign(components_.size(), -1.0);
@@ -151,9 +153,9 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
     if (comp.area < opt_.min_area || comp.color < 0 || comp.color >= n || !library_color_[comp.color]) continue;
     // White-glove ring: sample the border of the bbox grown by 3 px, every 2 px (at 640 px width).
     const int grow = scale_.ring_grow, step = scale_.ring_step;
-    const cv::Rect g = cv::Rect(comp.bbox.x - grow, comp.bbox.y - grow, comp.bbox.width + 2 * grow,
-                                comp.bbox.height + 2 * grow) &
-                       cv::Rect(0, 0, W, H);
+    const cv::Rect g =
+        cv::Rect(comp.bbox.x - grow, comp.bbox.y - grow, comp.bbox.width + 2 * grow, comp.bbox.height + 2 * grow) &
+        cv::Rect(0, 0, W, H);
     int samples = 0, white = 0;
     RingLabels& rl = ring_labels_[ci];
     auto test = [&](int x, int y) {
@@ -173,7 +175,6 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
     const double frac = samples ? static_cast<double>(white) / samples : 0.0;
     rl.samples = samples;
     ring_score_[ci] = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
-
   }
   int glove_label = 0;
   if (glove_mask && glove_mask->regions() > 0) {
@@ -226,7 +227,8 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
       [&](size_t i) {
         const auto& comp = components_[i];
         if (ring_score_[i] < 0) return -1.0;
-        const double d = cv::norm(comp.centroid - centre) / std::max(scale_.compact_floor, compact_reach_[comp.color] * spread);
+        const double d =
+            cv::norm(comp.centroid - centre) / std::max(scale_.compact_floor, compact_reach_[comp.color] * spread);
         double score = ring_score_[i] * std::exp(-d * d);
         if (tw > 0 && static_cast<size_t>(comp.color) < previous_.size() && previous_[comp.color].area > 0) {
           const double dp = cv::norm(comp.centroid - previous_[comp.color].centroid) / tr;
@@ -236,7 +238,6 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
       },
       best_score_, out);
 }
-
 
 }  // namespace glove
 

@@ -149,9 +149,8 @@ void RefineStage::process(const DetectStage& detect, GloveResult& r) {
   bool shortlist_is_trials = false;  // top_ / rerank_scores_ last filled for a rejected trial
   for (const int entry : hypotheses_) {
     const PoseLibraryEntry& e = library_.entries[entry];
-    const HandPlacement place = entry == r.match.entry && r.placement.valid
-                                    ? r.placement
-                                    : place_hand(e, r.identifier, opt_.robust_placement);
+    const HandPlacement place =
+        entry == r.match.entry && r.placement.valid ? r.placement : place_hand(e, r.identifier, opt_.robust_placement);
     if (!place.valid) continue;
     predicted_.assign(n, {});
     double spread = 0;

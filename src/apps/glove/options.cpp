@@ -14,7 +14,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
           .add("min_colors", &O::min_colors, 2, kBig, "", "fewer visible colours = no glove in view (angles need two)")
           .add("background_frames", &O::background_frames, 0, kBig, "frames",
                "frames learned as background at start; static glove-coloured clutter is masked (0 = off)")
-          .add("background_scale", &O::background_scale, 1, 8, "", "the background model runs on the frame shrunk by this")
+          .add("background_scale", &O::background_scale, 1, 8, "",
+               "the background model runs on the frame shrunk by this")
           .add("robust_placement", &O::robust_placement, "hand placement fit drops its worst colour")
           .add_choice("select", &O::select, {{"glove", GloveSelect::Glove}, {"largest", GloveSelect::Largest}},
                       "component per colour: ringed by white glove cloth (glove) or the seed's largest")
@@ -37,7 +38,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
                "compact re-choice: per-colour reach from this quantile of the library's layouts (0 = reach 2)")
           .add("glove_mask", &O::glove_mask, "keep only components ringed by the glove's white region")
           .add("layout_refine", &O::layout_refine, "re-choose colours where the matched layout puts them")
-          .add("layout_sigma", &O::layout_sigma, 1e-3, kHuge, "hand radii", "layout refine: Gaussian radius of the prior")
+          .add("layout_sigma", &O::layout_sigma, 1e-3, kHuge, "hand radii",
+               "layout refine: Gaussian radius of the prior")
           .add("layout_hypotheses", &O::layout_hypotheses, 1, kBig, "entries",
                "layout refine: the best entry of this many best poses is tried")
           .add("layout_margin", &O::layout_margin, 0.0, kHuge, "", "layout refine: new blobs must score lower by this")

@@ -24,8 +24,8 @@ namespace handsight::glove {
 /// glove spans `s = width / 640` times as many pixels: lengths scale by s, areas by s².
 struct FrameScale {
   double s = 1.0;
-  int ring_grow = 3;  ///< the white-cloth ring is sampled this far outside a component's box
-  int ring_step = 2;  ///< ... every this many pixels
+  int ring_grow = 3;            ///< the white-cloth ring is sampled this far outside a component's box
+  int ring_step = 2;            ///< ... every this many pixels
   double compact_floor = 40.0;  ///< smallest Gaussian radius of the compact re-choice, px
   double layout_floor = 4.0;    ///< smallest Gaussian radius of the layout refine, px
 };
@@ -75,7 +75,7 @@ class BackgroundStage final : public StageOf<BackgroundInput, bool> {
 
 struct DetectInput {
   const cv::Mat* bgr = nullptr;
-  const GloveMask* cloth = nullptr;            ///< null when off
+  const GloveMask* cloth = nullptr;             ///< null when off
   const BackgroundStage* background = nullptr;  ///< null when off
 };
 

@@ -21,8 +21,9 @@ class ViewApp final : public App {
 
     Event e = Event::make(EventType::Frame, "view", f.index, f.timestamp);
     const cv::Size s = f.size();
-    e.data = {{"kind", to_string(f.kind)}, {"width", s.width}, {"height", s.height},
-              {"fps", fps}, {"dropped", dropped_}, {"has_truth", !f.truth.is_null()}};
+    e.data = {{"kind", to_string(f.kind)}, {"width", s.width},
+              {"height", s.height},        {"fps", fps},
+              {"dropped", dropped_},       {"has_truth", !f.truth.is_null()}};
     out.events.push_back(std::move(e));
 
     cv::Mat shown;
@@ -36,9 +37,8 @@ class ViewApp final : public App {
       shown = f.color.clone();
     }
     char text[160];
-    std::snprintf(text, sizeof text, "#%lld  %dx%d  t=%.3fs  %.1f fps  dropped %lld",
-                  static_cast<long long>(f.index), s.width, s.height, f.timestamp, fps,
-                  static_cast<long long>(dropped_));
+    std::snprintf(text, sizeof text, "#%lld  %dx%d  t=%.3fs  %.1f fps  dropped %lld", static_cast<long long>(f.index),
+                  s.width, s.height, f.timestamp, fps, static_cast<long long>(dropped_));
     cv::putText(shown, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 3, cv::LINE_AA);
     cv::putText(shown, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {255, 255, 255}, 1, cv::LINE_AA);
     out.annotated = shown;

@@ -17,17 +17,17 @@ namespace handsight::sim {
 std::string photo_folder() { return "/usr/share/doc/opencv-doc/examples/data"; }
 
 const std::vector<std::string>& glove_background_photos() {
-  static const std::vector<std::string> p{"fruits.jpg",    "baboon.jpg",   "rubberwhale1.png", "graf1.png",
-                                          "home.jpg",      "building.jpg", "leuvenA.jpg",      "messi5.jpg",
-                                          "left.jpg",      "board.jpg",    "butterfly.jpg",    "squirrel_cls.jpg",
-                                          "starry_night.jpg", "aloeL.jpg", "stuff.jpg",        "smarties.png"};
+  static const std::vector<std::string> p{"fruits.jpg",       "baboon.jpg",   "rubberwhale1.png", "graf1.png",
+                                          "home.jpg",         "building.jpg", "leuvenA.jpg",      "messi5.jpg",
+                                          "left.jpg",         "board.jpg",    "butterfly.jpg",    "squirrel_cls.jpg",
+                                          "starry_night.jpg", "aloeL.jpg",    "stuff.jpg",        "smarties.png"};
   return p;
 }
 
 const std::vector<std::string>& skin_background_photos() {
-  static const std::vector<std::string> p{"rubberwhale1.png", "stuff.jpg",  "left.jpg",    "leuvenA.jpg",
-                                          "ela_original.jpg", "home.jpg",   "messi5.jpg",  "orange.jpg",
-                                          "apple.jpg",        "aloeL.jpg",  "building.jpg", "squirrel_cls.jpg"};
+  static const std::vector<std::string> p{"rubberwhale1.png", "stuff.jpg", "left.jpg",     "leuvenA.jpg",
+                                          "ela_original.jpg", "home.jpg",  "messi5.jpg",   "orange.jpg",
+                                          "apple.jpg",        "aloeL.jpg", "building.jpg", "squirrel_cls.jpg"};
   return p;
 }
 
@@ -58,7 +58,8 @@ cv::Vec3b perturb(cv::Vec3b bgr, std::mt19937_64& rng, double hue_jitter, double
   cv::Mat px(1, 1, CV_8UC3, cv::Scalar(bgr[0], bgr[1], bgr[2]));
   cv::cvtColor(px, px, cv::COLOR_BGR2HSV);
   auto& h = px.at<cv::Vec3b>(0, 0);
-  h[0] = static_cast<uint8_t>((static_cast<int>(h[0]) + 180 + static_cast<int>(std::lround(rnd::uniform(rng, -hue_jitter, hue_jitter)))) % 180);
+  h[0] = static_cast<uint8_t>(
+      (static_cast<int>(h[0]) + 180 + static_cast<int>(std::lround(rnd::uniform(rng, -hue_jitter, hue_jitter)))) % 180);
   h[1] = static_cast<uint8_t>(std::clamp(h[1] * rnd::uniform(rng, sat_lo, 1.05), 0.0, 255.0));
   h[2] = static_cast<uint8_t>(std::clamp(h[2] * rnd::uniform(rng, val_lo, 1.1), 0.0, 255.0));
   cv::cvtColor(px, px, cv::COLOR_HSV2BGR);
@@ -73,7 +74,8 @@ cv::Scalar scalar(cv::Vec3b c, double k = 1.0) {
 void shaded_ellipse(cv::Mat& m, cv::Point c, cv::Size axes, double angle, cv::Vec3b col) {
   for (int i = 0; i < 5; ++i) {
     const double f = 1.0 - 0.17 * i;
-    cv::ellipse(m, c, cv::Size(std::max(1, static_cast<int>(axes.width * f)), std::max(1, static_cast<int>(axes.height * f))),
+    cv::ellipse(m, c,
+                cv::Size(std::max(1, static_cast<int>(axes.width * f)), std::max(1, static_cast<int>(axes.height * f))),
                 angle, 0, 360, scalar(col, 0.78 + 0.07 * i), cv::FILLED, cv::LINE_AA);
   }
 }
@@ -83,14 +85,19 @@ void add_colour_clutter(cv::Mat& canvas, const std::vector<cv::Vec3b>& colours, 
   if (colours.empty()) return;
   const int W = canvas.cols, H = canvas.rows;
   for (int i = 0; i < count; ++i) {
-    const cv::Vec3b col = perturb(colours[static_cast<size_t>(rnd::integer(rng, 0, static_cast<int>(colours.size()) - 1))], rng, 8, 0.55, 0.6);
+    const cv::Vec3b col = perturb(
+        colours[static_cast<size_t>(rnd::integer(rng, 0, static_cast<int>(colours.size()) - 1))], rng, 8, 0.55, 0.6);
     const int r = static_cast<int>(W * rnd::uniform(rng, 0.01, 0.06));
     const cv::Point c(rnd::integer(rng, 0, W - 1), rnd::integer(rng, 0, H - 1));
     switch (rnd::integer(rng, 0, 3)) {
-      case 0: shaded_ellipse(canvas, c, {r, static_cast<int>(r * rnd::uniform(rng, 0.4, 1.0))}, rnd::uniform(rng, 0, 180), col); break;
+      case 0:
+        shaded_ellipse(canvas, c, {r, static_cast<int>(r * rnd::uniform(rng, 0.4, 1.0))}, rnd::uniform(rng, 0, 180),
+                       col);
+        break;
       case 1: {
-        const cv::RotatedRect rr(c, cv::Size2f(static_cast<float>(2 * r), static_cast<float>(2 * r * rnd::uniform(rng, 0.3, 1.0))),
-                                 static_cast<float>(rnd::uniform(rng, 0, 180)));
+        const cv::RotatedRect rr(
+            c, cv::Size2f(static_cast<float>(2 * r), static_cast<float>(2 * r * rnd::uniform(rng, 0.3, 1.0))),
+            static_cast<float>(rnd::uniform(rng, 0, 180)));
         cv::Point2f v[4];
         rr.points(v);
         std::vector<cv::Point> poly(v, v + 4);
@@ -122,7 +129,8 @@ void draw_wood(cv::Mat& canvas, cv::Rect where, std::mt19937_64& rng) {
   where &= cv::Rect(0, 0, canvas.cols, canvas.rows);
   if (where.empty()) return;
   // Rings around a far-away centre, stretched along the grain, with a wobble; a warm brown.
-  const double cx = where.x + rnd::uniform(rng, -2.0, 3.0) * where.width, cy = where.y + rnd::uniform(rng, -4.0, -1.0) * where.height;
+  const double cx = where.x + rnd::uniform(rng, -2.0, 3.0) * where.width,
+               cy = where.y + rnd::uniform(rng, -4.0, -1.0) * where.height;
   const double freq = rnd::uniform(rng, 0.12, 0.3), wob = rnd::uniform(rng, 4, 12), ph = rnd::uniform(rng, 0, 6.28);
   const cv::Vec3d light(rnd::uniform(rng, 60, 100), rnd::uniform(rng, 110, 150), rnd::uniform(rng, 160, 205));
   const cv::Vec3d dark = light * rnd::uniform(rng, 0.5, 0.68);
@@ -131,10 +139,11 @@ void draw_wood(cv::Mat& canvas, cv::Rect where, std::mt19937_64& rng) {
     auto* row = canvas.ptr<cv::Vec3b>(y);
     for (int x = where.x; x < where.x + where.width; ++x) {
       const double dx = (x - cx) * 0.25, dy = y - cy;
-      const double r = std::sqrt(dx * dx + dy * dy) + wob * std::sin(x * 0.021 + ph) + 0.6 * wob * std::sin(x * f2 + y * 0.007 + ph2) +
-                       2.0 * std::sin(x * 0.13 + y * 0.05) + 1.2 * std::sin(x * 0.37 + y * 0.11 + ph);
+      const double r = std::sqrt(dx * dx + dy * dy) + wob * std::sin(x * 0.021 + ph) +
+                       0.6 * wob * std::sin(x * f2 + y * 0.007 + ph2) + 2.0 * std::sin(x * 0.13 + y * 0.05) +
+                       1.2 * std::sin(x * 0.37 + y * 0.11 + ph);
       const double g = 0.5 + 0.5 * std::sin(r * freq);
-      const double fibre = 0.06 * std::sin(y * 1.7 + 3.0 * std::sin(x * 0.05)) ;
+      const double fibre = 0.06 * std::sin(y * 1.7 + 3.0 * std::sin(x * 0.05));
       const double k = std::clamp(g * g * g + fibre, 0.0, 1.0);
       for (int c = 0; c < 3; ++c) row[x][c] = static_cast<uint8_t>(light[c] * (1 - k) + dark[c] * k);
     }
@@ -145,7 +154,8 @@ void add_skin_clutter(cv::Mat& canvas, int count, std::mt19937_64& rng) {
   const int W = canvas.cols, H = canvas.rows;
   const auto& tones = skin_tones();
   for (int i = 0; i < count; ++i) {
-    const cv::Vec3b col = perturb(tones[static_cast<size_t>(rnd::integer(rng, 0, static_cast<int>(tones.size()) - 1))].bgr, rng, 4, 0.8, 0.8);
+    const cv::Vec3b col = perturb(
+        tones[static_cast<size_t>(rnd::integer(rng, 0, static_cast<int>(tones.size()) - 1))].bgr, rng, 4, 0.8, 0.8);
     const cv::Point c(rnd::integer(rng, 0, W - 1), rnd::integer(rng, 0, H - 1));
     const int r = static_cast<int>(W * rnd::uniform(rng, 0.02, 0.08));
     if (rnd::chance(rng, 0.3)) {  // a face-like oval with eyes and mouth
@@ -154,9 +164,11 @@ void add_skin_clutter(cv::Mat& canvas, int count, std::mt19937_64& rng) {
       const cv::Scalar dark = scalar(col, 0.35);
       cv::circle(canvas, c + cv::Point(-r / 3, -r / 4), std::max(1, r / 9), dark, cv::FILLED, cv::LINE_AA);
       cv::circle(canvas, c + cv::Point(r / 3, -r / 4), std::max(1, r / 9), dark, cv::FILLED, cv::LINE_AA);
-      cv::ellipse(canvas, c + cv::Point(0, r / 2), cv::Size(r / 3, std::max(1, r / 10)), 0, 0, 180, scalar(col, 0.6), 2, cv::LINE_AA);
+      cv::ellipse(canvas, c + cv::Point(0, r / 2), cv::Size(r / 3, std::max(1, r / 10)), 0, 0, 180, scalar(col, 0.6), 2,
+                  cv::LINE_AA);
     } else {  // an arm / a skin-tone object
-      shaded_ellipse(canvas, c, {r, static_cast<int>(r * rnd::uniform(rng, 0.25, 0.8))}, rnd::uniform(rng, 0, 180), col);
+      shaded_ellipse(canvas, c, {r, static_cast<int>(r * rnd::uniform(rng, 0.25, 0.8))}, rnd::uniform(rng, 0, 180),
+                     col);
     }
   }
 }

@@ -31,7 +31,8 @@ FaceTextures FaceTextures::load() {
   int index = 0;
   for (const auto& p : picks) {
     while (index <= p.frame) {
-      if (!cap.read(frame)) throw SourceError("face texture video '" + path + "': ends before frame " + std::to_string(p.frame));
+      if (!cap.read(frame))
+        throw SourceError("face texture video '" + path + "': ends before frame " + std::to_string(p.frame));
       ++index;
     }
     const double cx = p.x + p.size * 0.5, cy = p.y + p.size * 0.5 - 0.1 * p.size;
@@ -120,7 +121,8 @@ PosedPerson pose_person(const PersonLook& look, const PersonState& s, const std:
     }
     p.hands[i] = models[i].pose(h.pose, h.where, /*with_forearm=*/false);
     const cv::Vec3d wrist = to_vec(p.hands[i]->keypoints[0]);
-    p.elbows[i] = solve_elbow(to_vec(p.shoulders[i]), wrist, look.upper_arm, look.forearm, cv::Vec3d(side * 0.6, 0.8, 0.3));
+    p.elbows[i] =
+        solve_elbow(to_vec(p.shoulders[i]), wrist, look.upper_arm, look.forearm, cv::Vec3d(side * 0.6, 0.8, 0.3));
   }
   const cv::Vec3d front = s.head_R * cv::Vec3d(0, 0.05 * look.head_radii[1], -look.head_radii[2]);
   p.face_point = to_point(to_vec(s.head_center) + front);
@@ -155,21 +157,24 @@ void draw_person(const Rasterizer& r, RenderTarget& t, const PosedPerson& p, con
   const cv::Mat& tex = faces.crop(look.face);
   const cv::Vec3d rad = look.head_radii;
   const cv::Vec3f hair(look.hair[0], look.hair[1], look.hair[2]);
-  r.ellipsoid(t, p.state.head_R, p.state.head_center, rad, matte(look.hair, kLabelHead), [&](const cv::Vec3d& q, Surface& s) {
-    const double front = -q[2] / rad[2];  // 1 at the face centre, 0 at the ears
-    if (front <= -0.05) return;
-    const cv::Vec3f c = sample_bilinear(tex, (0.5 + 0.5 * q[0] / rad[0]) * (tex.cols - 1), (0.5 + 0.5 * q[1] / rad[1]) * (tex.rows - 1));
-    const float w = static_cast<float>(std::clamp((front + 0.05) / 0.3, 0.0, 1.0));
-    s.bgr = c * w + hair * (1 - w);
-    s.emissive = 0.57f * w;
-  });
+  r.ellipsoid(t, p.state.head_R, p.state.head_center, rad, matte(look.hair, kLabelHead),
+              [&](const cv::Vec3d& q, Surface& s) {
+                const double front = -q[2] / rad[2];  // 1 at the face centre, 0 at the ears
+                if (front <= -0.05) return;
+                const cv::Vec3f c = sample_bilinear(tex, (0.5 + 0.5 * q[0] / rad[0]) * (tex.cols - 1),
+                                                    (0.5 + 0.5 * q[1] / rad[1]) * (tex.rows - 1));
+                const float w = static_cast<float>(std::clamp((front + 0.05) / 0.3, 0.0, 1.0));
+                s.bgr = c * w + hair * (1 - w);
+                s.emissive = 0.57f * w;
+              });
   // Neck and torso.
   const cv::Vec3d chest = to_vec(p.state.chest);
   cv::Vec3b neck;
   for (int k = 0; k < 3; ++k) neck[k] = static_cast<uint8_t>(skin[k] * 0.92);
   r.capsule(t, to_point(to_vec(p.state.head_center) + p.state.head_R * cv::Vec3d(0, rad[1] * 0.6, 0.2 * rad[2])),
             to_point(chest + p.state.body_R * cv::Vec3d(0, -200, 10)), 45, matte(neck, kLabelTorso));
-  r.ellipsoid(t, p.state.body_R, p.state.chest, {look.shoulder_half_width + 15, 280, 110}, matte(look.shirt, kLabelTorso));
+  r.ellipsoid(t, p.state.body_R, p.state.chest, {look.shoulder_half_width + 15, 280, 110},
+              matte(look.shirt, kLabelTorso));
   // Hands last, each blurred over what is behind it.
   HandAppearance a = HandAppearance::skin(tone);
   a.forearm = false;

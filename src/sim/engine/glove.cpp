@@ -14,15 +14,14 @@ const std::vector<GloveColor>& default_glove_palette() {
   // Hues (OpenCV 0..180): red 0, orange ~14, yellow ~29, green ~60, cyan ~90, blue ~112,
   // purple ~138, magenta ~152; all saturated and mid-bright so they stay apart under drift.
   static const std::vector<GloveColor> p{
-      {"red", {40, 30, 215}},     {"green", {50, 175, 30}},   {"blue", {210, 90, 20}},
-      {"yellow", {20, 215, 230}}, {"magenta", {190, 40, 205}}, {"cyan", {215, 200, 20}},
-      {"orange", {15, 120, 245}}, {"purple", {150, 35, 95}},
+      {"red", {40, 30, 215}},      {"green", {50, 175, 30}}, {"blue", {210, 90, 20}},    {"yellow", {20, 215, 230}},
+      {"magenta", {190, 40, 205}}, {"cyan", {215, 200, 20}}, {"orange", {15, 120, 245}}, {"purple", {150, 35, 95}},
   };
   return p;
 }
 
 const std::vector<std::string>& glove_patch_sites() {
-  static const std::vector<std::string> s{"thumb_tip", "index_tip", "middle_tip", "ring_tip", "little_tip",
+  static const std::vector<std::string> s{"thumb_tip", "index_tip", "middle_tip", "ring_tip",  "little_tip",
                                           "palm",      "back",      "wrist",      "index_pip", "thumb_mcp"};
   return s;
 }
@@ -42,10 +41,12 @@ std::vector<GloveColor> read_glove_palette(const std::string& path) {
   const std::string text = read_file(path);
   std::vector<GloveColor> out;
   try {
-    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                                 (path.ends_with(".json") ? cv::FileStorage::FORMAT_JSON : cv::FileStorage::FORMAT_YAML));
+    cv::FileStorage fs(text,
+                       cv::FileStorage::READ | cv::FileStorage::MEMORY |
+                           (path.ends_with(".json") ? cv::FileStorage::FORMAT_JSON : cv::FileStorage::FORMAT_YAML));
     const cv::FileNode list = fs["glove_palette"];
-    if (list.empty() || !list.isSeq()) throw InputError("palette file '" + path + "': missing sequence 'glove_palette'");
+    if (list.empty() || !list.isSeq())
+      throw InputError("palette file '" + path + "': missing sequence 'glove_palette'");
     int i = 0;
     for (const auto& node : list) {
       GloveColor c;
@@ -53,7 +54,8 @@ std::vector<GloveColor> read_glove_palette(const std::string& path) {
       c.name = static_cast<std::string>(node["name"]);
       std::vector<int> bgr;
       node["bgr"] >> bgr;
-      if (bgr.size() != 3) throw InputError("palette file '" + path + "': entry " + std::to_string(i) + " needs bgr: [b, g, r]");
+      if (bgr.size() != 3)
+        throw InputError("palette file '" + path + "': entry " + std::to_string(i) + " needs bgr: [b, g, r]");
       for (int k = 0; k < 3; ++k) {
         if (bgr[k] < 0 || bgr[k] > 255)
           throw InputError("palette file '" + path + "': entry " + std::to_string(i) + " bgr value out of 0..255");

@@ -33,7 +33,7 @@ double clampd(double v, AngleRange r) { return std::clamp(v, r.min, r.max); }
 // Middle MCP on the axis at y = -L/2 (so the palm centre is midway to the wrist).
 constexpr std::array<double, 5> kMcpX{0, 0.36, 0.0, -0.31, -0.60};      // x / S (thumb unused)
 constexpr std::array<double, 5> kMcpY{0, -0.475, -0.5, -0.47, -0.405};  // y / L
-constexpr std::array<double, 5> kSplay{0, 4, 0, -5, -11};              // resting splay, deg
+constexpr std::array<double, 5> kSplay{0, 4, 0, -5, -11};               // resting splay, deg
 // Thumb: CMC position, resting direction (splay in the palm plane, palmar tilt, axial twist).
 constexpr double kThumbCmcX = 0.34, kThumbCmcY = 0.30, kThumbCmcZ = -5;
 constexpr double kThumbSplay = 38, kThumbTilt = 22, kThumbTwist = 55;
@@ -44,9 +44,9 @@ double unit_hash(int id, int slot) { return rnd::hash_signed(static_cast<uint64_
 
 const std::array<std::string, kHandKeypoints>& hand_keypoint_names() {
   static const std::array<std::string, kHandKeypoints> n{
-      "wrist",      "thumb_cmc",  "thumb_mcp",  "thumb_ip",   "thumb_tip",  "index_mcp",  "index_pip",
-      "index_dip",  "index_tip",  "middle_mcp", "middle_pip", "middle_dip", "middle_tip", "ring_mcp",
-      "ring_pip",   "ring_dip",   "ring_tip",   "little_mcp", "little_pip", "little_dip", "little_tip"};
+      "wrist",     "thumb_cmc", "thumb_mcp",  "thumb_ip",   "thumb_tip",  "index_mcp",  "index_pip",
+      "index_dip", "index_tip", "middle_mcp", "middle_pip", "middle_dip", "middle_tip", "ring_mcp",
+      "ring_pip",  "ring_dip",  "ring_tip",   "little_mcp", "little_pip", "little_dip", "little_tip"};
   return n;
 }
 
@@ -135,7 +135,7 @@ PosedHand HandModel::pose(const HandPose& pose_in, const HandTransform& where, b
   const HandSubject& s = subject_;
   const double L = s.palm_length, W = s.palm_width;
   const double span = W - s.finger_radius[1] - s.finger_radius[4];  // index..little MCP centres
-  const double palm_r = 0.135 * W;                                    // half the palm thickness
+  const double palm_r = 0.135 * W;                                  // half the palm thickness
 
   // Right-hand geometry in the hand frame; mirrored below for a left hand.
   std::array<cv::Vec3d, kHandKeypoints> k;
@@ -200,7 +200,8 @@ PosedHand HandModel::pose(const HandPose& pose_in, const HandTransform& where, b
   add(k[1] + 0.35 * (k[2] - k[1]), cv::Vec3d{0.26 * W, -0.1 * L, 0}, palm_r * 0.95, kPartPalm);
   add(cv::Vec3d{0.18 * W, 0.1 * L, 0}, cv::Vec3d{-0.22 * W, 0.05 * L, 0}, palm_r * 1.05, kPartPalm);
   if (with_forearm) {
-    const cv::Vec3d dir = rot_z(-p.wrist_deviation) * rot_x(-p.wrist_flexion) * cv::Vec3d(0, std::cos(25 * kDeg), std::sin(25 * kDeg));
+    const cv::Vec3d dir =
+        rot_z(-p.wrist_deviation) * rot_x(-p.wrist_flexion) * cv::Vec3d(0, std::cos(25 * kDeg), std::sin(25 * kDeg));
     const cv::Vec3d start = k[0] + dir * (0.55 * s.forearm_radius);
     add(start, start + dir * 260.0, s.forearm_radius, kPartForearm);
   }
@@ -214,7 +215,8 @@ PosedHand HandModel::pose(const HandPose& pose_in, const HandTransform& where, b
   out.palm_normal = where.R * cv::Vec3d(0, 0, -1);
   out.finger_axis = where.R * cv::Vec3d(0, -1, 0);
   out.capsules.reserve(caps.size());
-  for (const auto& c : caps) out.capsules.push_back({to_cam(c.first[0]), to_cam(c.first[1]), c.second.first, c.second.second});
+  for (const auto& c : caps)
+    out.capsules.push_back({to_cam(c.first[0]), to_cam(c.first[1]), c.second.first, c.second.second});
   return out;
 }
 
@@ -287,18 +289,21 @@ std::vector<HandPose> build_presets() {
   v.push_back(make("four", thumb_fold, F(5, 0, 0, 0), F(0, 0, 0, 0), F(-4, 0, 0, 0), F(-9, 0, 0, 0)));
   v.push_back(touch_thumb_to(make("ok", {}, F(0, 42, 48, 30), F(0, 5, 0, 0), F(-6, 8, 0, 0), F(-14, 10, 0, 0)), 1));
   v.push_back(make("thumbs_up", F(12, -5, -5, -5), kCurl, kCurl, kCurl, kCurl));
-  v.push_back(touch_thumb_to(make("pinch", {}, F(0, 38, 42, 25), F(0, 45, 65, 40), F(0, 55, 75, 45), F(0, 60, 80, 50)), 1));
+  v.push_back(
+      touch_thumb_to(make("pinch", {}, F(0, 38, 42, 25), F(0, 45, 65, 40), F(0, 55, 75, 45), F(0, 60, 80, 50)), 1));
   v.push_back(make("call", F(32, -5, 0, 0), kCurl, kCurl, kCurl, F(-16, 0, 0, 0)));
   v.push_back(make("rock", thumb_over, F(6, 0, 0, 0), kCurl, kCurl, F(-14, 0, 0, 0)));
   v.push_back(make("ily", thumb_out, F(6, 0, 0, 0), kCurl, kCurl, F(-14, 0, 0, 0)));
   v.push_back(make("gun", F(22, 0, 0, 0), F(0, 0, 0, 0), kCurl, kCurl, kCurl));
-  v.push_back(make("claw", F(12, 20, 25, 35), F(6, 25, 75, 55), F(0, 25, 75, 55), F(-5, 25, 75, 55), F(-11, 25, 75, 55)));
+  v.push_back(
+      make("claw", F(12, 20, 25, 35), F(6, 25, 75, 55), F(0, 25, 75, 55), F(-5, 25, 75, 55), F(-11, 25, 75, 55)));
   v.push_back(make("flat", F(-8, 5, 5, 0), F(-3, 0, 0, 0), F(0, 0, 0, 0), F(4, 0, 0, 0), F(9, 0, 0, 0)));
   v.push_back(make("middle_curl", thumb_out, F(6, 0, 0, 0), kCurl, F(-5, 0, 0, 0), F(-12, 0, 0, 0)));
   v.push_back(make("little_up", thumb_over, kCurl, kCurl, kCurl, F(-8, 0, 0, 0)));
   // Sign-language digits (ASL): 0 = O, 1 index, 2 V, 3 thumb+index+middle, 4 four fingers,
   // 5 all spread, 6..9 thumb touching the little/ring/middle/index tip.
-  v.push_back(touch_thumb_to(make("sl_0", {}, F(0, 45, 55, 35), F(0, 48, 58, 35), F(0, 50, 60, 35), F(0, 52, 62, 35)), 1));
+  v.push_back(
+      touch_thumb_to(make("sl_0", {}, F(0, 45, 55, 35), F(0, 48, 58, 35), F(0, 50, 60, 35), F(0, 52, 62, 35)), 1));
   v.push_back(make("sl_1", F(-12, 60, 35, 20), F(0, 0, 0, 0), kCurl, kCurl, kCurl));
   v.push_back(make("sl_2", F(-10, 62, 42, 30), F(11, 0, 0, 0), F(-9, 0, 0, 0), kCurl, kCurl));
   v.push_back(make("sl_3", F(20, 0, 0, 0), F(7, 0, 0, 0), F(-5, 0, 0, 0), kCurl, kCurl));

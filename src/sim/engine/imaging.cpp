@@ -35,7 +35,8 @@ ImagingParams drifted(const ImagingParams& base, uint64_t seed, double t, double
   if (amount <= 0) return p;
   // Auto exposure hunting (slow swing plus a faster wobble), white balance drifting towards
   // warm / cool, gain riding up and down.
-  p.exposure *= 1.0 + amount * (0.22 * std::sin(kTwoPi * t / 11.0 + phase(seed, 0)) + 0.07 * std::sin(kTwoPi * t / 3.7 + phase(seed, 1)));
+  p.exposure *= 1.0 + amount * (0.22 * std::sin(kTwoPi * t / 11.0 + phase(seed, 0)) +
+                                0.07 * std::sin(kTwoPi * t / 3.7 + phase(seed, 1)));
   p.white_balance[0] *= 1.0 + amount * 0.09 * std::sin(kTwoPi * t / 13.0 + phase(seed, 2));
   p.white_balance[2] *= 1.0 + amount * 0.09 * std::sin(kTwoPi * t / 17.0 + phase(seed, 3));
   p.gain *= 1.0 + amount * 0.375 * std::sin(kTwoPi * t / 19.0 + phase(seed, 4));
@@ -94,7 +95,8 @@ void Imager::apply(cv::Mat& bgr, const ImagingParams& p, uint64_t frame_seed) {
     noisy_.resize(256 * 256);
     for (int v = 0; v < 256; ++v) {
       const int sig = static_cast<int>(std::lround(8.0 * s0 * std::sqrt(0.3 + 0.7 * v / 128.0)));
-      for (int n = -128; n < 128; ++n) noisy_[v * 256 + n + 128] = static_cast<uint8_t>(std::clamp(v + ((n * sig + 128) >> 8), 0, 255));
+      for (int n = -128; n < 128; ++n)
+        noisy_[v * 256 + n + 128] = static_cast<uint8_t>(std::clamp(v + ((n * sig + 128) >> 8), 0, 255));
     }
   }
   if (vig && (vignette_.size() != bgr.size() || vignette_strength_ != p.vignetting)) {
@@ -125,9 +127,12 @@ void Imager::apply(cv::Mat& bgr, const ImagingParams& p, uint64_t frame_seed) {
       }
     }
   };
-  if (vig && noisy) pass(std::true_type{}, std::true_type{});
-  else if (vig) pass(std::true_type{}, std::false_type{});
-  else pass(std::false_type{}, std::true_type{});
+  if (vig && noisy)
+    pass(std::true_type{}, std::true_type{});
+  else if (vig)
+    pass(std::true_type{}, std::false_type{});
+  else
+    pass(std::false_type{}, std::true_type{});
   jpeg(bgr, p.jpeg_quality);
 }
 
@@ -137,7 +142,8 @@ void Imager::jpeg(cv::Mat& bgr, int quality) {
     throw Error("imager: JPEG encoding failed");
   cv::imdecode(jpeg_, cv::IMREAD_COLOR, &bgr);
 }
-void motion_blur(cv::Mat& color, const cv::Mat& still, const cv::Mat& layer_mask, cv::Point2d direction, double length) {
+void motion_blur(cv::Mat& color, const cv::Mat& still, const cv::Mat& layer_mask, cv::Point2d direction,
+                 double length) {
   if (length < kMinMotionBlurPx) return;
   CV_Assert(color.type() == CV_8UC3 && still.type() == CV_8UC3 && layer_mask.type() == CV_8UC1);
   const double n = std::hypot(direction.x, direction.y);
@@ -179,8 +185,7 @@ void motion_blur(cv::Mat& color, const cv::Mat& still, const cv::Mat& layer_mask
         c[x] = b[x];
         continue;
       }
-      for (int k = 0; k < 3; ++k)
-        c[x][k] = cv::saturate_cast<uint8_t>(a[x][k] * inv + (1.f - cov) * b[x][k]);
+      for (int k = 0; k < 3; ++k) c[x][k] = cv::saturate_cast<uint8_t>(a[x][k] * inv + (1.f - cov) * b[x][k]);
     }
   }
 }

@@ -90,7 +90,8 @@ cv::Mat make_screen_content(cv::Size size, uint64_t seed) {
     auto* row = img.ptr<cv::Vec3b>(y);
     for (int x = 0; x < size.width; ++x) {
       const double t = (x + y) / static_cast<double>(size.width + size.height);
-      row[x] = cv::Vec3b(static_cast<uchar>(235 - 25 * t), static_cast<uchar>(225 - 15 * t), static_cast<uchar>(205 + 10 * t));
+      row[x] = cv::Vec3b(static_cast<uchar>(235 - 25 * t), static_cast<uchar>(225 - 15 * t),
+                         static_cast<uchar>(205 + 10 * t));
     }
   }
   const double s = size.width / 1024.0;
@@ -107,8 +108,8 @@ cv::Mat make_screen_content(cv::Size size, uint64_t seed) {
       const int ly = wy + static_cast<int>((34 + 16 * l) * s);
       if (ly > wy + wh - 8) break;
       const int lw = static_cast<int>(unf(0.4, 0.9) * (ww - 24 * s));
-      cv::line(img, {wx + static_cast<int>(12 * s), ly}, {wx + static_cast<int>(12 * s) + lw, ly}, cv::Scalar(110, 110, 110),
-               std::max(1, static_cast<int>(3 * s)));
+      cv::line(img, {wx + static_cast<int>(12 * s), ly}, {wx + static_cast<int>(12 * s) + lw, ly},
+               cv::Scalar(110, 110, 110), std::max(1, static_cast<int>(3 * s)));
     }
   }
   // A graph drawing (seed 003's application): nodes and edges.
@@ -116,16 +117,17 @@ cv::Mat make_screen_content(cv::Size size, uint64_t seed) {
   for (int i = 0; i < 7; ++i)
     nodes.emplace_back(uni(size.width / 10, size.width * 9 / 10), uni(size.height / 10, size.height * 9 / 10));
   for (size_t i = 0; i < nodes.size(); ++i)
-    cv::line(img, nodes[i], nodes[(i * 3 + 1) % nodes.size()], cv::Scalar(90, 60, 40), std::max(1, static_cast<int>(2 * s)),
-             cv::LINE_AA);
+    cv::line(img, nodes[i], nodes[(i * 3 + 1) % nodes.size()], cv::Scalar(90, 60, 40),
+             std::max(1, static_cast<int>(2 * s)), cv::LINE_AA);
   for (const auto& n : nodes) {
     cv::circle(img, n, static_cast<int>(14 * s), cv::Scalar(60, 160, 230), cv::FILLED, cv::LINE_AA);
     cv::circle(img, n, static_cast<int>(14 * s), cv::Scalar(40, 80, 120), 1, cv::LINE_AA);
   }
   // Icons down the left edge.
   for (int i = 0; i < 6; ++i)
-    cv::rectangle(img, cv::Rect(static_cast<int>(16 * s), static_cast<int>((20 + 70 * i) * s), static_cast<int>(44 * s),
-                                static_cast<int>(44 * s)),
+    cv::rectangle(img,
+                  cv::Rect(static_cast<int>(16 * s), static_cast<int>((20 + 70 * i) * s), static_cast<int>(44 * s),
+                           static_cast<int>(44 * s)),
                   cv::Scalar(uni(60, 230), uni(60, 230), uni(60, 230)), cv::FILLED);
   return img;
 }

@@ -107,8 +107,8 @@ cv::Rect Rasterizer::bounds(const cv::Point3d& c, double r) const {
 }
 
 template <class Hit>
-void Rasterizer::fill(RenderTarget& t, cv::Rect box, const Surface& s, std::span<const Decal> decals, const Texture* texture,
-                      const cv::Matx33d& to_local, const cv::Vec3d& origin, Hit hit) const {
+void Rasterizer::fill(RenderTarget& t, cv::Rect box, const Surface& s, std::span<const Decal> decals,
+                      const Texture* texture, const cv::Matx33d& to_local, const cv::Vec3d& origin, Hit hit) const {
   if (box.empty()) return;
   Surface textured;
   const cv::Vec3d L = light_dir_;
@@ -221,7 +221,8 @@ void Rasterizer::capsule(RenderTarget& t, const cv::Point3d& pa, const cv::Point
       }
     }
     // End caps (spheres).
-    for (const auto& [C, cc] : {std::pair<const cv::Vec3d&, double>{A, ca}, std::pair<const cv::Vec3d&, double>{B, cb}}) {
+    for (const auto& [C, cc] :
+         {std::pair<const cv::Vec3d&, double>{A, ca}, std::pair<const cv::Vec3d&, double>{B, cb}}) {
       double tc;
       if (hit_sphere(d, C, cc, tc) && tc < best) {
         best = tc;
@@ -242,7 +243,7 @@ void Rasterizer::ellipsoid(RenderTarget& t, const cv::Matx33d& R, const cv::Poin
   const cv::Vec3d o = Rt * -C;  // camera centre in the own frame
   const cv::Vec3d os(o[0] * inv_r[0], o[1] * inv_r[1], o[2] * inv_r[2]);
   const double c = os.dot(os) - 1.0;
-  if (c <= 0) return;  // camera inside
+  if (c <= 0) return;                                         // camera inside
   const cv::Matx33d to_unit = cv::Matx33d::diag(inv_r) * Rt;  // camera direction -> unit-sphere space
   fill(t, bounds(center, std::max({radii[0], radii[1], radii[2]})), s, {}, texture ? &texture : nullptr, Rt, C,
        [&](const cv::Vec3d& d, double& tr, cv::Vec3d& n) {
@@ -271,7 +272,8 @@ const std::vector<SkinTone>& skin_tones() {
 HandAppearance HandAppearance::skin(int tone_index) {
   const auto& tones = skin_tones();
   if (tone_index < 0 || tone_index >= static_cast<int>(tones.size()))
-    throw InputError("skin tone " + std::to_string(tone_index) + " out of range 0.." + std::to_string(tones.size() - 1));
+    throw InputError("skin tone " + std::to_string(tone_index) + " out of range 0.." +
+                     std::to_string(tones.size() - 1));
   HandAppearance a;
   a.base = tones[tone_index].bgr;
   // Palms are lighter and pinker than the back of the hand, more so for darker skin.
@@ -294,8 +296,10 @@ HandAppearance HandAppearance::gloved(const std::vector<GloveColor>& palette) {
   return a;
 }
 
-void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, const HandAppearance& look, int label_base) {
-  if (label_base < 1 || label_base + kLabelsPerHand - 1 > 255) throw InputError("draw_hand: label_base must be within 1..224");
+void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, const HandAppearance& look,
+               int label_base) {
+  if (label_base < 1 || label_base + kLabelsPerHand - 1 > 255)
+    throw InputError("draw_hand: label_base must be within 1..224");
   auto surface = [&](cv::Vec3b c, int label) {
     Surface s;
     s.bgr = cv::Vec3f(c[0], c[1], c[2]);
@@ -344,16 +348,24 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
     for (int i = 0; i < n; ++i) {
       const Surface ps = surface(look.patches[i].bgr, kLabelPatch + i);
       switch (i) {
-        case 0: case 1: case 2: case 3: case 4: base[phalanx_part(i, 2)] = ps; break;
-        case 5: case 6: {
+        case 0:
+        case 1:
+        case 2:
+        case 3:
+        case 4: base[phalanx_part(i, 2)] = ps; break;
+        case 5:
+        case 6: {
           Surface flat = ps;
           flatten_palm(flat);
-          if (i == 5) decals[kPartPalm].push_back({P + N * palm_r, 1.9 * palm_r, N, 0.3, flat});
-          else decals[kPartPalm].push_back({P - N * palm_r, 2.1 * palm_r, -N, 0.3, flat});
+          if (i == 5)
+            decals[kPartPalm].push_back({P + N * palm_r, 1.9 * palm_r, N, 0.3, flat});
+          else
+            decals[kPartPalm].push_back({P - N * palm_r, 2.1 * palm_r, -N, 0.3, flat});
           break;
         }
         case 7: {
-          const Decal d{forearm_a + forearm_dir * 8.0, std::sqrt(forearm_r * forearm_r + 14.0 * 14.0), {0, 0, 0}, -2, ps};
+          const Decal d{
+              forearm_a + forearm_dir * 8.0, std::sqrt(forearm_r * forearm_r + 14.0 * 14.0), {0, 0, 0}, -2, ps};
           decals[kPartForearm].push_back(d);
           decals[kPartPalm].push_back(d);
           break;
@@ -364,8 +376,11 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
       }
     }
     // The glove's white cuff over the first ~7 cm of the forearm.
-    decals[kPartForearm].push_back(
-        {forearm_a + forearm_dir * 20.0, std::sqrt(forearm_r * forearm_r + 50.0 * 50.0), {0, 0, 0}, -2, surface(look.base, kPartForearm)});
+    decals[kPartForearm].push_back({forearm_a + forearm_dir * 20.0,
+                                    std::sqrt(forearm_r * forearm_r + 50.0 * 50.0),
+                                    {0, 0, 0},
+                                    -2,
+                                    surface(look.base, kPartForearm)});
   } else {
     if (look.palm_side != cv::Vec3b(0, 0, 0))
       for (int p = 0; p < kPartCount; ++p)
@@ -389,12 +404,15 @@ void draw_hand(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, cons
       Surface nail = surface(look.base, c.part);
       for (int k = 0; k < 3; ++k) nail.bgr[k] = 0.55f * look.base[k] + 0.45f * cv::Vec3f(205, 212, 238)[k];
       nail.specular = 0.3f;
-      decals[c.part].insert(decals[c.part].begin(),
-                            Decal{b + dorsal * (0.8 * c.radius) - axis * (0.1 * len), 0.75 * c.radius, dorsal, 0.45, nail});
+      decals[c.part].insert(decals[c.part].begin(), Decal{b + dorsal * (0.8 * c.radius) - axis * (0.1 * len),
+                                                          0.75 * c.radius, dorsal, 0.45, nail});
     }
     if (!look.bare_forearm)  // skin shows between the wrist and the sleeve
-      decals[kPartForearm].push_back(
-          {forearm_a + forearm_dir * 10.0, std::sqrt(forearm_r * forearm_r + 45.0 * 45.0), {0, 0, 0}, -2, surface(look.base, kPartForearm)});
+      decals[kPartForearm].push_back({forearm_a + forearm_dir * 10.0,
+                                      std::sqrt(forearm_r * forearm_r + 45.0 * 45.0),
+                                      {0, 0, 0},
+                                      -2,
+                                      surface(look.base, kPartForearm)});
   }
   for (const auto& c : hand.capsules) {
     if (c.part == kPartForearm && !look.forearm) continue;

@@ -71,8 +71,8 @@ StereoRig make_stereo_rig(cv::Size size, double hfov_deg, double baseline_mm, do
   rig.right.K(0, 2) -= 4.0 * s;
   rig.right.K(1, 2) += 2.5 * s;
   // Left camera turned inwards (towards +x) by toe_in, right camera by -toe_in (about y).
-  const cv::Matx33d Rl = rig_rotation_deg(0.15, toe_in_deg, 0.1);      // left camera -> rig frame
-  const cv::Matx33d Rr = rig_rotation_deg(-0.1, -toe_in_deg, -0.2);   // right camera -> rig frame
+  const cv::Matx33d Rl = rig_rotation_deg(0.15, toe_in_deg, 0.1);    // left camera -> rig frame
+  const cv::Matx33d Rr = rig_rotation_deg(-0.1, -toe_in_deg, -0.2);  // right camera -> rig frame
   const cv::Vec3d Cl(-baseline_mm / 2, 0, 0), Cr(baseline_mm / 2, 0.4, -0.6);
   // X_rig = Rl X_l + Cl = Rr X_r + Cr  =>  X_r = Rr^T Rl X_l + Rr^T (Cl - Cr).
   rig.R = Rr.t() * Rl;

@@ -26,7 +26,8 @@ void RigCamera::set_backdrop(const cv::Mat& photo, double distance, double brigh
   cv::Mat lit;
   photo.convertTo(lit, CV_8UC3, brightness);
   cv::remap(lit, bg_color, m.u, m.v, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(50, 50, 50));
-  if (tint != cv::Vec3f(1, 1, 1)) cv::transform(bg_color, bg_color, cv::Matx33f(tint[0], 0, 0, 0, tint[1], 0, 0, 0, tint[2]));
+  if (tint != cv::Vec3f(1, 1, 1))
+    cv::transform(bg_color, bg_color, cv::Matx33f(tint[0], 0, 0, 0, tint[1], 0, 0, 0, tint[2]));
   bg_z = m.z.clone();
   bg_label = cv::Mat::zeros(size(), CV_8UC1);
 }
@@ -76,8 +77,8 @@ cv::Matx33d hand_rotation(const cv::Vec3d& finger_dir, const cv::Vec3d& palm_dir
   return cv::Matx33d(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]);
 }
 
-HandTransform place_keypoint(const HandModel& model, const HandPose& pose, const cv::Matx33d& R, const cv::Point3d& target,
-                             int keypoint) {
+HandTransform place_keypoint(const HandModel& model, const HandPose& pose, const cv::Matx33d& R,
+                             const cv::Point3d& target, int keypoint) {
   HandTransform w;
   w.R = R;
   w.t = {0, 0, 0};
@@ -86,7 +87,8 @@ HandTransform place_keypoint(const HandModel& model, const HandPose& pose, const
   return w;
 }
 
-void draw_arm_beyond(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, const cv::Vec3b& sleeve, double length_mm) {
+void draw_arm_beyond(const Rasterizer& r, RenderTarget& t, const PosedHand& hand, const cv::Vec3b& sleeve,
+                     double length_mm) {
   Surface s;
   s.bgr = cv::Vec3f(sleeve[0], sleeve[1], sleeve[2]);
   s.label = kLabelArm;

@@ -10,14 +10,14 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "../engine/random.hpp"
+#include "factories.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/sim/engine/backgrounds.hpp"
 #include "handsight/sim/engine/body.hpp"
 #include "handsight/sim/engine/projector.hpp"
-#include "handsight/sim/engine/backgrounds.hpp"
 #include "handsight/sim/engine/rig_camera.hpp"
-#include "factories.hpp"
 #include "scene_util.hpp"
-#include "../engine/random.hpp"
 
 namespace handsight::sim {
 
@@ -30,7 +30,8 @@ struct Gesture {
   const char* pose;
   const char* sw;
 };
-constexpr Gesture kGestures[] = {{"move", "point", "none"}, {"left_click", "fist", "left"}, {"right_click", "open_palm", "right"}};
+constexpr Gesture kGestures[] = {
+    {"move", "point", "none"}, {"left_click", "fist", "left"}, {"right_click", "open_palm", "right"}};
 
 class BoardScene final : public Scene {
  public:
@@ -42,9 +43,11 @@ class BoardScene final : public Scene {
     sensor_ = util::rig_sensor(o.spec, ir ? 1.5 : 2.0, ir ? 2.0 : 1.0);
     look_ = HandAppearance::skin(util::skin_tone_option(o.spec, o.seed));
     model_ = HandModel(HandSubject::make(static_cast<int>(o.seed % 10), HandSide::Right));
-    const int pw = util::integer(o.spec, "screen_width", 1024, 64, 4096), ph = util::integer(o.spec, "screen_height", 768, 48, 4096);
+    const int pw = util::integer(o.spec, "screen_width", 1024, 64, 4096),
+              ph = util::integer(o.spec, "screen_height", 768, 48, 4096);
 
-    rig_ = make_stereo_rig(o.size, 56, util::number(o.spec, "baseline", 120, 40, 400), 1.0, static_cast<int>(o.seed) + 1);
+    rig_ =
+        make_stereo_rig(o.size, 56, util::number(o.spec, "baseline", 120, 40, 400), 1.0, static_cast<int>(o.seed) + 1);
     if (variant_ != "stereo") rig_.left.dist = {-0.07, 0.02, 0.0004, -0.0003, 0};
     // Wall 1.6 m ahead, turned a little; unit normal towards the camera.
     wall_n_ = cv::normalize(rig_rotation_deg(-4, 10, 0) * cv::Vec3d(0, 0, -1));
@@ -103,7 +106,8 @@ class BoardScene final : public Scene {
         cv::add(cam.bg_color, light_, cam.target.color);
         if (hand)
           cam.draw_moving_hand(transformed(*hand, cam.from_world), look_,
-                               (cam.project_world(m.tip) - cam.project_world(prev.tip)) * 0.5, [&] { light_the_hand(cam); });
+                               (cam.project_world(m.tip) - cam.project_world(prev.tip)) * 0.5,
+                               [&] { light_the_hand(cam); });
       } else {
         cam.target.color.setTo(cv::Scalar::all(10));
       }
@@ -137,7 +141,9 @@ class BoardScene final : public Scene {
                    {"pose", m.pose.name},
                    {"keypoints3d", keypoints_json(*hand)}};
       if (ncam == 2) hand_json["fingertip_right"] = jxy(cams_[1].project_world(tip));
-      led = {{"image", jxy(cams_[0].project_world(tip))}, {"on", true}, {"switch", kGestures[m.gesture].sw},
+      led = {{"image", jxy(cams_[0].project_world(tip))},
+             {"on", true},
+             {"switch", kGestures[m.gesture].sw},
              {"visible", led_visible_}};
     } else {
       led = {{"image", nullptr}, {"on", false}, {"switch", "none"}, {"visible", false}};
@@ -160,10 +166,12 @@ class BoardScene final : public Scene {
     } else {
       rig_.left.write(fs);
     }
-    fs << "world_frame" << "camera (left camera), mm";
+    fs << "world_frame"
+       << "camera (left camera), mm";
     fs << "wall_plane" << cv::Mat(cv::Vec4d(wall_n_[0], wall_n_[1], wall_n_[2], -wall_n_.dot(to_vec(wall_p_))));
     projector_.lens.write(fs, "projector_");
-    fs << "projector_R" << cv::Mat(projector_.cam_from_projector.R) << "projector_t" << cv::Mat(projector_.cam_from_projector.t);
+    fs << "projector_R" << cv::Mat(projector_.cam_from_projector.R) << "projector_t"
+       << cv::Mat(projector_.cam_from_projector.t);
     cv::Mat c(4, 3, CV_64F);
     for (int i = 0; i < 4; ++i) {
       c.at<double>(i, 0) = corners3d_[i].x;
@@ -206,8 +214,8 @@ class BoardScene final : public Scene {
         const double g = 0.86 + 0.03 * std::sin(u * 0.031 + std::sin(v * 0.017) * 2) + 0.02 * std::sin(v * 0.05);
         const cv::Vec3b alb(static_cast<uchar>(220 * g), static_cast<uchar>(226 * g), static_cast<uchar>(230 * g));
         albedo_[c].at<cv::Vec3b>(y, x) = alb;
-        cam.bg_color.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(alb[0] * 0.32), static_cast<uchar>(alb[1] * 0.32),
-                                                     static_cast<uchar>(alb[2] * 0.34));
+        cam.bg_color.at<cv::Vec3b>(y, x) = cv::Vec3b(
+            static_cast<uchar>(alb[0] * 0.32), static_cast<uchar>(alb[1] * 0.32), static_cast<uchar>(alb[2] * 0.34));
         const float z = pm.z.at<float>(y, x);
         cv::Point2d pp(-1e6, -1e6);
         if (z > 0) {
@@ -257,8 +265,9 @@ class BoardScene final : public Scene {
     const cv::Point2d px = cam.camera().project(p);
     const double core = std::max(1.5, cam.camera().fx() * 3.5 / p.z);
     const double glow = core * 2.5;
-    const cv::Rect box = cv::Rect(cvFloor(px.x - 4 * glow), cvFloor(px.y - 4 * glow), cvCeil(8 * glow) + 1, cvCeil(8 * glow) + 1) &
-                         cv::Rect(0, 0, cam.size().width, cam.size().height);
+    const cv::Rect box =
+        cv::Rect(cvFloor(px.x - 4 * glow), cvFloor(px.y - 4 * glow), cvCeil(8 * glow) + 1, cvCeil(8 * glow) + 1) &
+        cv::Rect(0, 0, cam.size().width, cam.size().height);
     for (int y = box.y; y < box.y + box.height; ++y) {
       auto* col = cam.target.color.ptr<cv::Vec3b>(y);
       for (int x = box.x; x < box.x + box.width; ++x) {

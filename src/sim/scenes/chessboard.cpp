@@ -7,11 +7,11 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "../engine/random.hpp"
+#include "factories.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/geometry/chessboard.hpp"
 #include "handsight/sim/engine/imaging.hpp"
-#include "factories.hpp"
-#include "../engine/random.hpp"
 
 namespace handsight::sim {
 
@@ -41,7 +41,8 @@ std::vector<cv::Vec2f> sample_rays(const CameraModel& cam, int s) {
   std::vector<cv::Point2f> px(static_cast<size_t>(W) * H);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x)
-      px[static_cast<size_t>(y) * W + x] = {static_cast<float>((x + 0.5) / s - 0.5), static_cast<float>((y + 0.5) / s - 0.5)};
+      px[static_cast<size_t>(y) * W + x] = {static_cast<float>((x + 0.5) / s - 0.5),
+                                            static_cast<float>((y + 0.5) / s - 0.5)};
   std::vector<cv::Point2f> und;
   cv::undistortPoints(px, und, cv::Mat(cam.K), cv::Mat(cam.dist), cv::noArray(), cv::noArray(),
                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-12));

@@ -8,12 +8,12 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "factories.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/sim/engine/backgrounds.hpp"
 #include "handsight/sim/engine/body.hpp"
 #include "handsight/sim/engine/depth_sensor.hpp"
-#include "handsight/sim/engine/backgrounds.hpp"
 #include "handsight/sim/engine/rig_camera.hpp"
-#include "factories.hpp"
 #include "scene_util.hpp"
 
 namespace handsight::sim {
@@ -24,10 +24,9 @@ struct GestureDef {
   const char* name;  ///< seed 004 names where it gives them (G2 pointing, G3 number_two, G6 hi, G9 ok)
   const char* pose;  ///< hand.hpp preset
 };
-constexpr GestureDef kDepthGestures[10] = {{"fist", "fist"},       {"pointing", "point"}, {"number_two", "two"},
-                                           {"three", "three"},     {"four", "four"},      {"hi", "open_palm"},
-                                           {"thumbs_up", "thumbs_up"}, {"call", "call"},  {"ok", "ok"},
-                                           {"rock", "rock"}};
+constexpr GestureDef kDepthGestures[10] = {
+    {"fist", "fist"},    {"pointing", "point"},      {"number_two", "two"}, {"three", "three"}, {"four", "four"},
+    {"hi", "open_palm"}, {"thumbs_up", "thumbs_up"}, {"call", "call"},      {"ok", "ok"},       {"rock", "rock"}};
 
 class DepthScene final : public Scene {
  public:
@@ -87,7 +86,8 @@ class DepthScene final : public Scene {
     HandPose pose = hand_pose(kDepthGestures[gesture].pose);
     // Pose detail varies a little between variations (a real person never repeats exactly).
     for (int fi = 0; fi < 5; ++fi)
-      for (int j = 0; j < 3; ++j) pose.fingers[static_cast<size_t>(fi)].flex[static_cast<size_t>(j)] += 6 * sym(40 + 3 * fi + j);
+      for (int j = 0; j < 3; ++j)
+        pose.fingers[static_cast<size_t>(fi)].flex[static_cast<size_t>(j)] += 6 * sym(40 + 3 * fi + j);
     pose = clamp_to_limits(pose);
     pose.name = kDepthGestures[gesture].pose;
     right.pose = pose;
@@ -131,7 +131,8 @@ class DepthScene final : public Scene {
       tips2.push_back(jxy(p));
       const int x = cvRound(p.x), y = cvRound(p.y);
       float z = 0;
-      if (x >= 0 && y >= 0 && x < cam_.size.width && y < cam_.size.height && is_hand_label(camera_.target.label.at<uchar>(y, x)))
+      if (x >= 0 && y >= 0 && x < cam_.size.width && y < cam_.size.height &&
+          is_hand_label(camera_.target.label.at<uchar>(y, x)))
         z = camera_.target.depth.at<float>(y, x);
       tipz.push_back(z);
     }
@@ -153,15 +154,21 @@ class DepthScene final : public Scene {
     nlohmann::json head = {{"world", jxyz(person.face_point)},
                            {"image", jxy(cam_.project(person.face_point))},
                            {"center", jxyz(s.head_center)}};
-    out.truth = {{"scene", "depth"},   {"subject", subject}, {"gesture", gesture},
-                 {"gesture_name", kDepthGestures[gesture].name}, {"variation", variation},
-                 {"hand", hand},       {"head", head}};
+    out.truth = {{"scene", "depth"},
+                 {"subject", subject},
+                 {"gesture", gesture},
+                 {"gesture_name", kDepthGestures[gesture].name},
+                 {"variation", variation},
+                 {"hand", hand},
+                 {"head", head}};
   }
 
   void write_camera(cv::FileStorage& fs) const override {
     cam_.write(fs);
     const DepthSensorModel& m = sensor_depth_.model();
-    fs << "depth_units" << "mm" << "depth_baseline_mm" << m.baseline_mm << "depth_subpixel" << m.subpixel;
+    fs << "depth_units"
+       << "mm"
+       << "depth_baseline_mm" << m.baseline_mm << "depth_subpixel" << m.subpixel;
     fs << "depth_min_mm" << m.min_mm << "depth_max_mm" << m.max_mm << "registered_color" << 1;
   }
 

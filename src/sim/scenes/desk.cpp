@@ -6,14 +6,14 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "../engine/random.hpp"
+#include "factories.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/sim/engine/backgrounds.hpp"
 #include "handsight/sim/engine/body.hpp"
 #include "handsight/sim/engine/projector.hpp"
-#include "handsight/sim/engine/backgrounds.hpp"
 #include "handsight/sim/engine/rig_camera.hpp"
-#include "factories.hpp"
 #include "scene_util.hpp"
-#include "../engine/random.hpp"
 
 namespace handsight::sim {
 
@@ -28,7 +28,8 @@ class DeskScene final : public Scene {
     show_hand_ = util::integer(o.spec, "hand", circles_ ? 0 : 1, 0, 1) == 1;
     circle_frames_ = util::integer(o.spec, "circle_frames", 10, 1, 1000);
     const double baseline = util::number(o.spec, "baseline", 120, 40, 400);
-    const int sw = util::integer(o.spec, "screen_width", 1024, 64, 4096), sh = util::integer(o.spec, "screen_height", 768, 48, 4096);
+    const int sw = util::integer(o.spec, "screen_width", 1024, 64, 4096),
+              sh = util::integer(o.spec, "screen_height", 768, 48, 4096);
     sensor_ = util::rig_sensor(o.spec, 2.0);
     look_ = HandAppearance::skin(util::skin_tone_option(o.spec, o.seed));
     model_ = HandModel(HandSubject::make(static_cast<int>(o.seed % 10), HandSide::Right));
@@ -48,8 +49,8 @@ class DeskScene final : public Scene {
     const double mm_w = 640, mm_h = 480;
     // Screen rows run along +x, columns towards the user (-y): the screen's top edge is far.
     const cv::Point3d centre = left_from_desk_.apply(cv::Point3d(0, 0, 0));
-    screen_ = make_screen({sw, sh}, centre, left_from_desk_.R * cv::Vec3d(1, 0, 0), left_from_desk_.R * cv::Vec3d(0, -1, 0),
-                          mm_w, mm_h);
+    screen_ = make_screen({sw, sh}, centre, left_from_desk_.R * cv::Vec3d(1, 0, 0),
+                          left_from_desk_.R * cv::Vec3d(0, -1, 0), mm_w, mm_h);
     desk_up_ = left_from_desk_.R * cv::Vec3d(0, 0, 1);
     content_ = make_screen_content(screen_.pixels, o.seed);
     desk_photo_ = load_photo("stuff.jpg");
@@ -98,7 +99,8 @@ class DeskScene final : public Scene {
       // The screen glows with the picture (rear projection: no light falls on the hand).
       cv::remap(picture_, cam.target.color, maps_u_[c], maps_v_[c], cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
       if (hand)
-        cam.draw_moving_hand(transformed(*hand, cam.from_world), look_, (cam.project_world(m.tip) - cam.project_world(prev.tip)) * 0.5);
+        cam.draw_moving_hand(transformed(*hand, cam.from_world), look_,
+                             (cam.project_world(m.tip) - cam.project_world(prev.tip)) * 0.5);
       cam.finish(sensor_.at(opt_.seed, c, index / fps()), frame_seed(opt_.seed, index));
     }
     out.kind = FrameKind::Stereo;
@@ -128,13 +130,14 @@ class DeskScene final : public Scene {
              {"phase", m.phase}};
       hand_json = {{"side", "right"}, {"pose", m.pose.name}, {"keypoints3d", keypoints_json(*hand)}};
     }
-    out.truth = {{"scene", "desk"}, {"screen", screen}, {"fingertip", tip}, {"hand", hand_json}, {"circle", circle},
-                 {"touch_threshold_mm", kTouchMm}};
+    out.truth = {{"scene", "desk"},   {"screen", screen}, {"fingertip", tip},
+                 {"hand", hand_json}, {"circle", circle}, {"touch_threshold_mm", kTouchMm}};
   }
 
   void write_camera(cv::FileStorage& fs) const override {
     rig_.write(fs);
-    fs << "world_frame" << "left camera, mm";
+    fs << "world_frame"
+       << "left camera, mm";
     fs << "toe_in_deg" << toe_in_deg_;
     screen_.write(fs, "screen_");
   }
@@ -224,7 +227,8 @@ class DeskScene final : public Scene {
     m.tip = to_point(to_vec(screen_.point(uv.x, uv.y)) + desk_up_ * height);
     // The hand comes from the right; the finger points left and down (desk frame), palm
     // down, so the rig sees the fingertip at the end of the finger.
-    const cv::Vec3d f_desk = cv::normalize(cv::Vec3d(-0.8, 0.15 + 0.15 * rnd::smooth_noise(opt_.seed ^ 93, t * 0.5), -0.5));
+    const cv::Vec3d f_desk =
+        cv::normalize(cv::Vec3d(-0.8, 0.15 + 0.15 * rnd::smooth_noise(opt_.seed ^ 93, t * 0.5), -0.5));
     const cv::Matx33d R = left_from_desk_.R * hand_rotation(f_desk, cv::Vec3d(0, 0, -1));
     m.where = place_keypoint(model_, m.pose, R, m.tip, 8);
     return m;

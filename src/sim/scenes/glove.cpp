@@ -5,21 +5,21 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "../engine/random.hpp"
+#include "factories.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/sim/engine/backgrounds.hpp"
-#include "handsight/sim/glove.hpp"
 #include "handsight/sim/engine/imaging.hpp"
 #include "handsight/sim/engine/render.hpp"
 #include "handsight/sim/engine/rig.hpp"
+#include "handsight/sim/glove.hpp"
 #include "handsight/sim/scene.hpp"
-#include "factories.hpp"
 #include "scene_util.hpp"
-#include "../engine/random.hpp"
 
 namespace handsight::sim {
 
 const std::vector<std::string>& glove_default_poses() {
-  static const std::vector<std::string> p{"open_palm", "fist", "point",  "victory", "three", "four", "ok",
+  static const std::vector<std::string> p{"open_palm", "fist",  "point", "victory", "three", "four", "ok",
                                           "thumbs_up", "pinch", "call",  "rock",    "ily",   "gun",  "claw",
                                           "flat",      "sl_0",  "sl_3",  "sl_6",    "sl_7",  "sl_8"};
   return p;
@@ -33,8 +33,8 @@ class GloveScene final : public Scene {
  public:
   explicit GloveScene(const SceneOptions& o) : opt_(o), cam_(util::webcam(o.size)) {
     const SourceSpec& s = o.spec;
-    util::check_options(s, {"pose", "rotation", "poses", "rotations", "clutter", "drift", "noise", "blur",
-                                    "palette", "jpeg", "subject", "side", "hold", "transition"});
+    util::check_options(s, {"pose", "rotation", "poses", "rotations", "clutter", "drift", "noise", "blur", "palette",
+                            "jpeg", "subject", "side", "hold", "transition"});
     palette_ = s.options.count("palette") ? read_glove_palette(s.option("palette", "")) : default_glove_palette();
     look_ = HandAppearance::gloved(palette_);
     if (s.options.count("pose") && s.options.count("poses"))
@@ -67,7 +67,8 @@ class GloveScene final : public Scene {
     transition_ = util::integer(s, "transition", 4, 0, 10000);
     subject_id_ = util::integer(s, "subject", static_cast<int>(1 + o.seed % 9), 0, 1000000);
     const std::string side = s.option("side", "right");
-    if (side != "right" && side != "left") throw InputError("sim:glove: side must be right or left, got '" + side + "'");
+    if (side != "right" && side != "left")
+      throw InputError("sim:glove: side must be right or left, got '" + side + "'");
     model_ = HandModel(HandSubject::make(subject_id_, side == "right" ? HandSide::Right : HandSide::Left));
     build_backdrop();
     raster_.emplace(cam_);
@@ -78,10 +79,14 @@ class GloveScene final : public Scene {
 
   void write_camera(cv::FileStorage& fs) const override {
     cam_.write(fs);
-    fs << "glove_palette" << "[";
-    for (const auto& c : palette_) fs << "{" << "name" << c.name << "bgr" << std::vector<int>{c.bgr[0], c.bgr[1], c.bgr[2]} << "}";
+    fs << "glove_palette"
+       << "[";
+    for (const auto& c : palette_)
+      fs << "{"
+         << "name" << c.name << "bgr" << std::vector<int>{c.bgr[0], c.bgr[1], c.bgr[2]} << "}";
     fs << "]";
-    fs << "patch_sites" << "[";
+    fs << "patch_sites"
+       << "[";
     for (size_t i = 0; i < palette_.size(); ++i) fs << glove_patch_sites()[i];
     fs << "]";
     fs << "subject" << subject_id_ << "hand_length_mm" << model_.subject().hand_length();
@@ -97,7 +102,9 @@ class GloveScene final : public Scene {
     int rot_index = 0;
     bool transition = false;
     const int P = static_cast<int>(poses_.size()), Rn = static_cast<int>(rotations_.size());
-    auto combo = [&](int64_t h) { return std::pair<int, int>(static_cast<int>(h % P), static_cast<int>((h + h / P) % Rn)); };
+    auto combo = [&](int64_t h) {
+      return std::pair<int, int>(static_cast<int>(h % P), static_cast<int>((h + h / P) % Rn));
+    };
     if (static_) {
       pose = poses_[0];
       rot = render_rot = rotations_[0];
@@ -135,7 +142,8 @@ class GloveScene final : public Scene {
     // Lighting.
     Lighting light;
     if (sw_.drift) {
-      light.direction = {-0.35 + 0.3 * std::sin(kTwoPi * tsec / 23 + 1.0), -0.55 + 0.2 * std::sin(kTwoPi * tsec / 17 + 2.0), -0.75};
+      light.direction = {-0.35 + 0.3 * std::sin(kTwoPi * tsec / 23 + 1.0),
+                         -0.55 + 0.2 * std::sin(kTwoPi * tsec / 17 + 2.0), -0.75};
       const double warm = 0.07 * std::sin(kTwoPi * tsec / 29 + 0.5);
       light.tint = {1 - warm, 1, 1 + warm};
       light.ambient = 0.38 + 0.06 * std::sin(kTwoPi * tsec / 13 + 0.3);
@@ -158,7 +166,8 @@ class GloveScene final : public Scene {
     // Motion blur from the palm's image velocity (shutter open ~60% of the frame time).
     double blur_px = 0;
     if (sw_.blur) {
-      const cv::Point2d now = cam_.project(cv::Point3d(place(m))), before = cam_.project(cv::Point3d(place(motion(tsec - 1 / fps()))));
+      const cv::Point2d now = cam_.project(cv::Point3d(place(m))),
+                        before = cam_.project(cv::Point3d(place(motion(tsec - 1 / fps()))));
       const cv::Point2d v = now - before;
       blur_px = 0.6 * std::hypot(v.x, v.y);
       motion_blur(target_.color, still_, target_.label, v, blur_px);
@@ -184,13 +193,16 @@ class GloveScene final : public Scene {
   cv::Vec4d motion(double t) const {
     const double W = opt_.size.width, H = opt_.size.height;
     const double k = static_ ? 0.6 : 1.0;
-    const double u = 0.5 * W + k * W * (0.29 * std::sin(kTwoPi * t / 7.3 + ph_[0]) + 0.13 * std::sin(kTwoPi * t / 3.1 + ph_[1]));
-    const double v = 0.5 * H + k * H * (0.22 * std::sin(kTwoPi * t / 6.1 + ph_[2]) + 0.10 * std::sin(kTwoPi * t / 2.7 + ph_[3]));
+    const double u =
+        0.5 * W + k * W * (0.29 * std::sin(kTwoPi * t / 7.3 + ph_[0]) + 0.13 * std::sin(kTwoPi * t / 3.1 + ph_[1]));
+    const double v =
+        0.5 * H + k * H * (0.22 * std::sin(kTwoPi * t / 6.1 + ph_[2]) + 0.10 * std::sin(kTwoPi * t / 2.7 + ph_[3]));
     const double z = 500 + 150 * std::sin(kTwoPi * t / 9.7 + ph_[4]);
     return {u, v, z, 0};
   }
   cv::Vec3d wobble(double t) const {
-    return {5 * std::sin(kTwoPi * t / 4.3 + ph_[5]), 6 * std::sin(kTwoPi * t / 5.9 + ph_[6]), 6 * std::sin(kTwoPi * t / 6.7 + ph_[7])};
+    return {5 * std::sin(kTwoPi * t / 4.3 + ph_[5]), 6 * std::sin(kTwoPi * t / 5.9 + ph_[6]),
+            6 * std::sin(kTwoPi * t / 6.7 + ph_[7])};
   }
   cv::Vec3d place(const cv::Vec4d& m) const {
     const double x = (m[0] - cam_.K(0, 2)) / cam_.fx(), y = (m[1] - cam_.K(1, 2)) / cam_.fy();
@@ -209,12 +221,15 @@ class GloveScene final : public Scene {
       for (const auto& c : palette_) glove_like.push_back(c.bgr);
       const double area = canvas_size.area() / (640.0 * 480.0);
       add_colour_clutter(canvas_, glove_like, static_cast<int>(std::lround(12 * area)), g);
-      add_colour_clutter(canvas_, {{235, 238, 240}, {205, 210, 212}}, static_cast<int>(std::lround(3 * area)), g);  // paper, cloth
-      add_colour_clutter(canvas_, {{60, 60, 60}, {120, 110, 100}, {40, 70, 110}}, static_cast<int>(std::lround(4 * area)), g);
+      add_colour_clutter(canvas_, {{235, 238, 240}, {205, 210, 212}}, static_cast<int>(std::lround(3 * area)),
+                         g);  // paper, cloth
+      add_colour_clutter(canvas_, {{60, 60, 60}, {120, 110, 100}, {40, 70, 110}},
+                         static_cast<int>(std::lround(4 * area)), g);
     }
   }
 
-  nlohmann::json make_truth(const PosedHand& hand, const HandPose& pose, const cv::Vec3d& rot, int rot_index, bool transition) {
+  nlohmann::json make_truth(const PosedHand& hand, const HandPose& pose, const cv::Vec3d& rot, int rot_index,
+                            bool transition) {
     const int W = opt_.size.width, H = opt_.size.height;
     const int n = static_cast<int>(palette_.size());
     std::vector<double> sx(n, 0), sy(n, 0);
@@ -237,7 +252,8 @@ class GloveScene final : public Scene {
     nlohmann::json h = util::hand_truth(cam_, opt_.size, hand, in_frame);
     nlohmann::json patches = nlohmann::json::array();
     for (int i = 0; i < n; ++i) {
-      nlohmann::json p = {{"color", i}, {"name", palette_[i].name}, {"site", glove_patch_sites()[i]}, {"pixels", cnt[i]}};
+      nlohmann::json p = {
+          {"color", i}, {"name", palette_[i].name}, {"site", glove_patch_sites()[i]}, {"pixels", cnt[i]}};
       p["centroid"] = cnt[i] ? nlohmann::json{sx[i] / cnt[i], sy[i] / cnt[i]} : nlohmann::json(nullptr);
       patches.push_back(p);
     }

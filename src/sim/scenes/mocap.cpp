@@ -4,13 +4,13 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "handsight/core/error.hpp"
-#include "handsight/sim/engine/body.hpp"
-#include "handsight/sim/engine/backgrounds.hpp"
-#include "handsight/sim/engine/rig_camera.hpp"
-#include "factories.hpp"
-#include "scene_util.hpp"
 #include "../engine/random.hpp"
+#include "factories.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/sim/engine/backgrounds.hpp"
+#include "handsight/sim/engine/body.hpp"
+#include "handsight/sim/engine/rig_camera.hpp"
+#include "scene_util.hpp"
 
 namespace handsight::sim {
 
@@ -92,7 +92,9 @@ class MocapScene final : public Scene {
 
   void write_camera(cv::FileStorage& fs) const override {
     rig_.write(fs);
-    fs << "world_frame" << "left camera, mm" << "backdrop" << backdrop_;
+    fs << "world_frame"
+       << "left camera, mm"
+       << "backdrop" << backdrop_;
   }
 
  private:
@@ -110,10 +112,11 @@ class MocapScene final : public Scene {
     const uint64_t sd = opt_.seed;
     PersonState s;
     const double cx = rig_.baseline() / 2;
-    s.head_center = {cx + 90 * rnd::smooth_noise(sd ^ 1, t * 0.35) + 40 * std::sin(t * 0.7), -110 + 25 * rnd::smooth_noise(sd ^ 2, t * 0.5),
-                     1150 + 120 * rnd::smooth_noise(sd ^ 3, t * 0.25)};
+    s.head_center = {cx + 90 * rnd::smooth_noise(sd ^ 1, t * 0.35) + 40 * std::sin(t * 0.7),
+                     -110 + 25 * rnd::smooth_noise(sd ^ 2, t * 0.5), 1150 + 120 * rnd::smooth_noise(sd ^ 3, t * 0.25)};
     head_yaw_ = 16 * rnd::smooth_noise(sd ^ 4, t * 0.4);
-    s.head_R = rig_rotation_deg(6 * rnd::smooth_noise(sd ^ 5, t * 0.5), head_yaw_, 5 * rnd::smooth_noise(sd ^ 6, t * 0.45));
+    s.head_R =
+        rig_rotation_deg(6 * rnd::smooth_noise(sd ^ 5, t * 0.5), head_yaw_, 5 * rnd::smooth_noise(sd ^ 6, t * 0.45));
     s.chest = {s.head_center.x * 0.8 + cx * 0.2, s.head_center.y + 400, s.head_center.z + 60};
     s.body_R = rig_rotation_deg(0, head_yaw_ * 0.3, 0);
     for (int h = 0; h < 2; ++h) {
@@ -124,18 +127,16 @@ class MocapScene final : public Scene {
       // Hands wander in front of the body and sometimes reach fast towards the rig.
       const double reach = std::max(0.0, rnd::smooth_noise(hs ^ 11, t * 0.6));
       const cv::Vec3d base(s.chest.x + side * (230 + 90 * rnd::smooth_noise(hs ^ 12, t * 0.55)),
-                           s.chest.y - 280 + 200 * rnd::smooth_noise(hs ^ 13, t * 0.5),
-                           s.chest.z - 260 - 330 * reach);
+                           s.chest.y - 280 + 200 * rnd::smooth_noise(hs ^ 13, t * 0.5), s.chest.z - 260 - 330 * reach);
       hand.where.t = base + cv::Vec3d(60 * std::sin(t * (1.3 + 0.4 * h)), 40 * std::cos(t * (1.1 + 0.3 * h)), 0);
-      hand.where.R = rig_rotation_deg(18 * rnd::smooth_noise(hs ^ 14, t * 0.6), 20 * rnd::smooth_noise(hs ^ 15, t * 0.5),
-                                      side * 12 + 20 * rnd::smooth_noise(hs ^ 16, t * 0.4));
+      hand.where.R =
+          rig_rotation_deg(18 * rnd::smooth_noise(hs ^ 14, t * 0.6), 20 * rnd::smooth_noise(hs ^ 15, t * 0.5),
+                           side * 12 + 20 * rnd::smooth_noise(hs ^ 16, t * 0.4));
       // Pose: a new preset every ~2 s, blended over 0.4 s.
       const double seg = t / 2.0;
       const auto k = static_cast<int64_t>(std::floor(seg));
       const auto& names = mocap_poses();
-      auto pick = [&](int64_t kk) {
-        return names[frame_seed(hs, kk) % names.size()];
-      };
+      auto pick = [&](int64_t kk) { return names[frame_seed(hs, kk) % names.size()]; };
       const double blend = std::clamp((seg - k) * 5.0, 0.0, 1.0);
       hand.pose = interpolate(hand_pose(pick(k - 1)), hand_pose(pick(k)), blend);
     }

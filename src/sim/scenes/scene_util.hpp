@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "../engine/random.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/geometry/camera_model.hpp"
@@ -16,7 +17,6 @@
 #include "handsight/sim/engine/render.hpp"
 #include "handsight/sim/engine/rig.hpp"
 #include "handsight/sim/hand.hpp"
-#include "../engine/random.hpp"
 
 namespace handsight::sim::util {
 
@@ -57,7 +57,8 @@ inline bool flag(const SourceSpec& spec, const std::string& key, bool fallback) 
 /// An integer option within [lo, hi].
 inline int integer(const SourceSpec& spec, const std::string& key, int fallback, int lo, int hi) {
   const double v = spec.option_number(key, fallback);
-  if (v != std::floor(v) || v < lo || v > hi) bad_option(spec, key, "an integer in " + std::to_string(lo) + ".." + std::to_string(hi));
+  if (v != std::floor(v) || v < lo || v > hi)
+    bad_option(spec, key, "an integer in " + std::to_string(lo) + ".." + std::to_string(hi));
   return static_cast<int>(v);
 }
 

@@ -16,7 +16,8 @@ class SimSource final : public Source {
     const double seed = spec.option_number("seed", 1);
     if (seed < 0) throw InputError("sim: seed must be >= 0");
     opt_.seed = static_cast<uint64_t>(seed);
-    opt_.size = {static_cast<int>(spec.option_number("width", 640)), static_cast<int>(spec.option_number("height", 480))};
+    opt_.size = {static_cast<int>(spec.option_number("width", 640)),
+                 static_cast<int>(spec.option_number("height", 480))};
     if (opt_.frames == 0 || opt_.frames < -1) throw InputError("sim: frames must be positive (or -1 for endless)");
     if (opt_.size.width < 16 || opt_.size.height < 16 || opt_.size.width > 8192 || opt_.size.height > 8192)
       throw InputError("sim: width and height must be within 16..8192");
@@ -36,8 +37,14 @@ class SimSource final : public Source {
     return true;
   }
   SourceInfo info() const override {
-    return {"sim:" + spec_.arg, "sim", opt_.size, scene_->fps(), false, opt_.frames,
-            "simulated scene '" + spec_.arg + "', seed " + std::to_string(opt_.seed), calibration_};
+    return {"sim:" + spec_.arg,
+            "sim",
+            opt_.size,
+            scene_->fps(),
+            false,
+            opt_.frames,
+            "simulated scene '" + spec_.arg + "', seed " + std::to_string(opt_.seed),
+            calibration_};
   }
   const sim::Scene& scene() const { return *scene_; }
 

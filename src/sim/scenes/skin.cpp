@@ -6,16 +6,16 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "../engine/random.hpp"
+#include "factories.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/sim/engine/backgrounds.hpp"
-#include "handsight/sim/glove.hpp"
 #include "handsight/sim/engine/imaging.hpp"
 #include "handsight/sim/engine/render.hpp"
 #include "handsight/sim/engine/rig.hpp"
+#include "handsight/sim/glove.hpp"
 #include "handsight/sim/scene.hpp"
-#include "factories.hpp"
 #include "scene_util.hpp"
-#include "../engine/random.hpp"
 
 namespace handsight::sim {
 
@@ -37,7 +37,7 @@ class SkinScene final : public Scene {
   explicit SkinScene(const SceneOptions& o) : opt_(o), cam_(util::webcam(o.size)) {
     const SourceSpec& s = o.spec;
     util::check_options(s, {"pose", "poses", "hands", "tone", "subject", "clutter", "drift", "noise", "blur", "jpeg",
-                                    "hold", "transition", "segment"});
+                            "hold", "transition", "segment"});
     if (s.options.count("pose") && s.options.count("poses"))
       throw InputError("sim:skin: give either pose=NAME or poses=a,b,c, not both");
     if (s.options.count("pose"))
@@ -60,8 +60,11 @@ class SkinScene final : public Scene {
   FrameKind kind() const override { return FrameKind::Color; }
   void write_camera(cv::FileStorage& fs) const override {
     cam_.write(fs);
-    fs << "skin_tones" << "[";
-    for (const auto& t : skin_tones()) fs << "{" << "name" << t.name << "bgr" << std::vector<int>{t.bgr[0], t.bgr[1], t.bgr[2]} << "}";
+    fs << "skin_tones"
+       << "[";
+    for (const auto& t : skin_tones())
+      fs << "{"
+         << "name" << t.name << "bgr" << std::vector<int>{t.bgr[0], t.bgr[1], t.bgr[2]} << "}";
     fs << "]";
   }
 
@@ -74,7 +77,8 @@ class SkinScene final : public Scene {
 
     Lighting light;
     if (sw_.drift) {
-      light.direction = {-0.3 + 0.35 * std::sin(kTwoPi * tsec / 21 + who.ph[20]), -0.5 + 0.25 * std::sin(kTwoPi * tsec / 15 + who.ph[21]), -0.75};
+      light.direction = {-0.3 + 0.35 * std::sin(kTwoPi * tsec / 21 + who.ph[20]),
+                         -0.5 + 0.25 * std::sin(kTwoPi * tsec / 15 + who.ph[21]), -0.75};
       const double warm = 0.08 * std::sin(kTwoPi * tsec / 27 + who.ph[22]);
       light.tint = {1 - warm, 1, 1 + warm};
     }
@@ -91,7 +95,8 @@ class SkinScene final : public Scene {
       const int64_t k = local / period;
       const int ph = static_cast<int>(local % period);
       const int P = static_cast<int>(poses_.size());
-      const int pa = static_cast<int>((k * 7 + h * 3 + seg * 5) % P), pb = static_cast<int>(((k + 1) * 7 + h * 3 + seg * 5) % P);
+      const int pa = static_cast<int>((k * 7 + h * 3 + seg * 5) % P),
+                pb = static_cast<int>(((k + 1) * 7 + h * 3 + seg * 5) % P);
       bool transition = false;
       HandPose pose = poses_[pa];
       if (P > 1 && ph >= hold_) {
@@ -140,8 +145,11 @@ class SkinScene final : public Scene {
     out.color = target_.color.clone();
     out.truth = {{"scene", kScene},
                  {"hands", hands},
-                 {"person", {{"tone", skin_tones()[who.tone].name}, {"tone_index", who.tone}, {"subject", who.subject},
-                             {"bare_arms", who.bare_arms}}},
+                 {"person",
+                  {{"tone", skin_tones()[who.tone].name},
+                   {"tone_index", who.tone},
+                   {"subject", who.subject},
+                   {"bare_arms", who.bare_arms}}},
                  {"background", photo_name_},
                  {"lighting", lighting}};
   }
@@ -154,7 +162,8 @@ class SkinScene final : public Scene {
     const double* ph = p.ph + 8 * h;
     const double centre = hands_ == 1 ? 0.5 : (side == HandSide::Right ? 0.3 : 0.7);
     const double spread = hands_ == 1 ? 0.3 : 0.12;
-    const double u = W * (centre + spread * std::sin(kTwoPi * t / 6.7 + ph[0]) + 0.06 * std::sin(kTwoPi * t / 2.9 + ph[1]));
+    const double u =
+        W * (centre + spread * std::sin(kTwoPi * t / 6.7 + ph[0]) + 0.06 * std::sin(kTwoPi * t / 2.9 + ph[1]));
     const double v = H * (0.5 + 0.2 * std::sin(kTwoPi * t / 5.3 + ph[2]) + 0.06 * std::sin(kTwoPi * t / 2.3 + ph[3]));
     const double z = 540 + 140 * std::sin(kTwoPi * t / 8.9 + ph[4]);
     const double x = (u - cam_.K(0, 2)) / cam_.fx(), y = (v - cam_.K(1, 2)) / cam_.fy();
@@ -165,7 +174,8 @@ class SkinScene final : public Scene {
     return w;
   }
 
-  nlohmann::json hand_truth(const PosedHand& hand, const HandPose& pose, bool transition, int base, double blur_px) const {
+  nlohmann::json hand_truth(const PosedHand& hand, const HandPose& pose, bool transition, int base,
+                            double blur_px) const {
     bool in_frame = true;
     nlohmann::json h = util::hand_truth(cam_, opt_.size, hand, in_frame);
     h["pose"] = pose.name;
@@ -185,7 +195,8 @@ class SkinScene final : public Scene {
     p.tone = tone_ >= 0 ? tone_ : rnd::integer(g, 0, static_cast<int>(skin_tones().size()) - 1);
     p.subject = subject_ >= 0 ? subject_ : rnd::integer(g, 1, 40);
     p.bare_arms = rnd::chance(g, 0.5);
-    const cv::Vec3b sleeves[] = {{90, 70, 60}, {40, 40, 40}, {140, 90, 40}, {60, 60, 150}, {170, 170, 170}, {50, 110, 60}};
+    const cv::Vec3b sleeves[] = {{90, 70, 60},  {40, 40, 40},    {140, 90, 40},
+                                 {60, 60, 150}, {170, 170, 170}, {50, 110, 60}};
     p.sleeve = sleeves[rnd::integer(g, 0, 5)];
     p.single_side = rnd::chance(g, 0.5) ? HandSide::Right : HandSide::Left;
     for (double& v : p.ph) v = kTwoPi * rnd::u01(g);
@@ -199,10 +210,12 @@ class SkinScene final : public Scene {
       // A wooden table top along the bottom, and a wooden panel (a door, a shelf) somewhere.
       const int table = static_cast<int>(H * rnd::uniform(g, 0.18, 0.35));
       draw_wood(canvas_, cv::Rect(0, H - table, W, table), g);
-      const int pw = static_cast<int>(W * rnd::uniform(g, 0.12, 0.3)), phh = static_cast<int>(H * rnd::uniform(g, 0.3, 0.7));
+      const int pw = static_cast<int>(W * rnd::uniform(g, 0.12, 0.3)),
+                phh = static_cast<int>(H * rnd::uniform(g, 0.3, 0.7));
       draw_wood(canvas_, cv::Rect(rnd::integer(g, 0, W - pw), rnd::integer(g, 0, H - phh), pw, phh), g);
       add_skin_clutter(canvas_, rnd::integer(g, 3, 6), g);
-      add_colour_clutter(canvas_, {{60, 90, 160}, {90, 120, 200}, {40, 60, 110}, {200, 200, 200}}, rnd::integer(g, 3, 7), g);
+      add_colour_clutter(canvas_, {{60, 90, 160}, {90, 120, 200}, {40, 60, 110}, {200, 200, 200}},
+                         rnd::integer(g, 3, 7), g);
     }
   }
 

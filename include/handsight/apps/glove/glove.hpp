@@ -100,14 +100,14 @@ const OptionSchema<GloveAppOptions>& glove_app_schema();
 
 /// What the per-frame path found in one frame.
 struct GloveResult {
-  std::vector<ColorBlob> blobs;   ///< the component chosen per colour
+  std::vector<ColorBlob> blobs;  ///< the component chosen per colour
   PoseIdentifier identifier;
-  PoseMatch match;                ///< best library entry
-  PoseMatch runner_up;            ///< best entry of another pose
+  PoseMatch match;      ///< best library entry
+  PoseMatch runner_up;  ///< best entry of another pose
   HandPlacement placement;
-  bool visible = false;           ///< >= min_colors colours seen
-  bool at_edge = false;           ///< a glove blob touches the image border
-  bool learning = false;          ///< still learning the background (no match this frame)
+  bool visible = false;   ///< >= min_colors colours seen
+  bool at_edge = false;   ///< a glove blob touches the image border
+  bool learning = false;  ///< still learning the background (no match this frame)
 };
 
 /// The whole per-frame path without events or drawing — shared by the app, `eval glove`

@@ -9,9 +9,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "handsight/sim/hand.hpp"
 #include "handsight/sim/engine/render.hpp"
 #include "handsight/sim/engine/rig.hpp"
+#include "handsight/sim/hand.hpp"
 
 namespace handsight::sim {
 
@@ -31,9 +31,9 @@ class FaceTextures {
 
 /// What stays fixed for a person over a stream.
 struct PersonLook {
-  int face = 0;                     ///< FaceTextures index
-  int skin_tone = 1;                ///< skin_tones() index
-  cv::Vec3b shirt{150, 90, 60};     ///< BGR
+  int face = 0;                  ///< FaceTextures index
+  int skin_tone = 1;             ///< skin_tones() index
+  cv::Vec3b shirt{150, 90, 60};  ///< BGR
   cv::Vec3b hair{30, 38, 52};
   cv::Vec3d head_radii{78, 102, 92};  ///< mm: half width, half height, half depth
   double shoulder_half_width = 185;

@@ -11,12 +11,12 @@
 namespace handsight::sim {
 
 struct DepthSensorModel {
-  double focal_px = 580;         ///< IR camera focal length, pixels
-  double baseline_mm = 75;       ///< IR projector to IR camera
-  double subpixel = 8;           ///< disparity resolution: 1/subpixel pixel
-  double disparity_noise = 0.05; ///< Gaussian sigma, pixels
-  double edge_dropout = 0.5;     ///< probability that a pixel at a depth edge reads 0
-  double edge_jump_mm = 40;      ///< neighbour difference that makes an edge
+  double focal_px = 580;          ///< IR camera focal length, pixels
+  double baseline_mm = 75;        ///< IR projector to IR camera
+  double subpixel = 8;            ///< disparity resolution: 1/subpixel pixel
+  double disparity_noise = 0.05;  ///< Gaussian sigma, pixels
+  double edge_dropout = 0.5;      ///< probability that a pixel at a depth edge reads 0
+  double edge_jump_mm = 40;       ///< neighbour difference that makes an edge
   double min_mm = 400, max_mm = 4500;
 
   /// Depth step at z (mm): the change in z for one disparity step.

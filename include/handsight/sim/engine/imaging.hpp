@@ -13,13 +13,13 @@
 namespace handsight::sim {
 
 struct ImagingParams {
-  double exposure = 1.0;               ///< multiplies linear light
-  cv::Vec3d white_balance{1, 1, 1};    ///< per-channel gains B, G, R (linear light)
-  double gain = 1.0;                   ///< analogue gain: scales the noise
-  double noise_sigma = 0.0;            ///< noise std dev in 8-bit levels at mid grey, gain 1
-  double optics_blur_sigma = 0.0;      ///< Gaussian blur of the lens / demosaicing, px
-  double vignetting = 0.0;             ///< light fall-off at the image corners (0.25 = 25 % less light)
-  int jpeg_quality = 0;                ///< 1..100: JPEG round trip; 0 = none
+  double exposure = 1.0;             ///< multiplies linear light
+  cv::Vec3d white_balance{1, 1, 1};  ///< per-channel gains B, G, R (linear light)
+  double gain = 1.0;                 ///< analogue gain: scales the noise
+  double noise_sigma = 0.0;          ///< noise std dev in 8-bit levels at mid grey, gain 1
+  double optics_blur_sigma = 0.0;    ///< Gaussian blur of the lens / demosaicing, px
+  double vignetting = 0.0;           ///< light fall-off at the image corners (0.25 = 25 % less light)
+  int jpeg_quality = 0;              ///< 1..100: JPEG round trip; 0 = none
   nlohmann::json to_json() const;
 };
 
@@ -42,9 +42,9 @@ class Imager {
 
  private:
   void jpeg(cv::Mat& bgr, int quality);
-  std::vector<int8_t> noise_;    ///< ~N(0, 32^2), clipped to +-127
-  std::vector<uint8_t> noisy_;   ///< per frame: level x draw -> noisy level
-  cv::Mat vignette_;             ///< CV_16UC3 gain * 256 (gamma-encoded), cached per size/strength
+  std::vector<int8_t> noise_;   ///< ~N(0, 32^2), clipped to +-127
+  std::vector<uint8_t> noisy_;  ///< per frame: level x draw -> noisy level
+  cv::Mat vignette_;            ///< CV_16UC3 gain * 256 (gamma-encoded), cached per size/strength
   double vignette_strength_ = -1;
   std::vector<uint8_t> jpeg_;
 };

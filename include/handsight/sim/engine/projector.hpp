@@ -54,7 +54,7 @@ cv::Mat make_screen_content(cv::Size size, uint64_t seed);
 
 /// A front projector: a pinhole (no distortion) placed in the camera frame.
 struct Projector {
-  CameraModel lens;       ///< size = projected picture resolution
+  CameraModel lens;              ///< size = projected picture resolution
   RigidPose cam_from_projector;  ///< X_cam = R X_proj + t
 
   /// Picture pixel (u, v) lands where its ray meets the plane n.X + d = 0 (camera frame).

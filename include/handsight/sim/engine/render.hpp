@@ -1,7 +1,7 @@
 #pragma once
 // The simulator's one ray-caster: spheres, capsules and ellipsoids with a z-buffer, through a
-// CameraModel with its lens distortion; every scene draws through it. Each pixel is shaded from its own (undistorted) viewing ray, computed once
-// per camera with cv::undistortPoints, so the pixels agree with CameraModel::project() (the
+// CameraModel with its lens distortion; every scene draws through it. Each pixel is shaded from its own (undistorted)
+// viewing ray, computed once per camera with cv::undistortPoints, so the pixels agree with CameraModel::project() (the
 // projection the truth uses) to the precision of that inversion (well under 0.05 px for the
 // distortions the scenes use). Only each primitive's bounding box is visited.
 //
@@ -96,8 +96,8 @@ class Rasterizer {
   /// An ellipsoid with semi-axes `radii` (mm, its own x y z) rotated by R (own frame -> camera)
   /// about `center`; `texture` (optional) sees the hit point in the ellipsoid's own frame.
   /// Nothing is drawn when the camera is inside it.
-  void ellipsoid(RenderTarget& t, const cv::Matx33d& R, const cv::Point3d& center, const cv::Vec3d& radii, const Surface& s,
-                 const Texture& texture = {}) const;
+  void ellipsoid(RenderTarget& t, const cv::Matx33d& R, const cv::Point3d& center, const cv::Vec3d& radii,
+                 const Surface& s, const Texture& texture = {}) const;
 
  private:
   template <class Hit>
@@ -118,15 +118,15 @@ const std::vector<SkinTone>& skin_tones();
 
 /// How a posed hand looks: bare skin or a white glove with coloured patches (glove.hpp).
 struct HandAppearance {
-  cv::Vec3b base{235, 238, 240};    ///< skin albedo or the glove's white
-  cv::Vec3b palm_side{0, 0, 0};     ///< palm-side tint for bare skin (0,0,0 = same as base)
+  cv::Vec3b base{235, 238, 240};  ///< skin albedo or the glove's white
+  cv::Vec3b palm_side{0, 0, 0};   ///< palm-side tint for bare skin (0,0,0 = same as base)
   bool glove = false;
   std::vector<GloveColor> patches;  ///< glove: palette; colour i goes on glove_patch_sites()[i]
   bool forearm = true;
-  cv::Vec3b sleeve{95, 80, 70};     ///< forearm colour beyond the glove cuff / wrist
-  bool bare_forearm = false;        ///< skin: forearm shows skin (no sleeve)
+  cv::Vec3b sleeve{95, 80, 70};  ///< forearm colour beyond the glove cuff / wrist
+  bool bare_forearm = false;     ///< skin: forearm shows skin (no sleeve)
   float specular = 0.08f;
-  int led_keypoint = -1;            ///< >= 0: a glowing LED sphere on that keypoint
+  int led_keypoint = -1;  ///< >= 0: a glowing LED sphere on that keypoint
   cv::Vec3b led_bgr{255, 255, 255};
   double led_radius = 3.5;
 

@@ -56,7 +56,8 @@ inline cv::Vec3d to_vec(const cv::Point3d& p) { return {p.x, p.y, p.z}; }
 struct PlaneMap {
   cv::Mat u, v, z;
 };
-PlaneMap map_plane(const Rasterizer& camera, const cv::Point3d& origin, const cv::Vec3d& axis_u, const cv::Vec3d& axis_v);
+PlaneMap map_plane(const Rasterizer& camera, const cv::Point3d& origin, const cv::Vec3d& axis_u,
+                   const cv::Vec3d& axis_v);
 
 /// A stereo rig for the scenes: two cameras of horizontal field of view `hfov_deg`, the
 /// right one `baseline_mm` to the right of the left one, each turned inwards by
