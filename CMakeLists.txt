@@ -26,7 +26,7 @@ pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 
 # One module per folder: src/<module>/*.cpp all go into libhandsight.
-set(HANDSIGHT_MODULES core io sim segment blobs geometry recognise output apps)
+set(HANDSIGHT_MODULES core io sim segment blobs geometry track recognise output apps)
 set(HANDSIGHT_SOURCES)
 foreach(m ${HANDSIGHT_MODULES})
   file(GLOB_RECURSE _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${m}/*.cpp)

@@ -2,6 +2,7 @@
 // When an app lands, replace its placeholder line with its spec function.
 #include "handsight/apps/registry.hpp"
 
+#include "handsight/apps/desk/desk.hpp"
 #include "handsight/apps/glove/glove.hpp"
 #include "handsight/apps/view/view.hpp"
 
@@ -21,7 +22,7 @@ const std::vector<AppSpec>& app_specs() {
       glove_app_spec(),
       not_built("mocap", "stereo head-and-hands motion capture (seed 001)", "sim:mocap"),
       not_built("board", "virtual smart board: hand over a projected screen drives the mouse (seed 002)", "sim:board"),
-      not_built("desk", "3-D fingertip pointing and touch on an augmented desk (seed 003)", "sim:desk"),
+      desk_app_spec(),
       not_built("gestures", "depth + colour gesture recognition by signal cross-correlation (seed 004)", "sim:depth"),
   };
   return specs;

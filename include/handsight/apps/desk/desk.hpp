@@ -1,0 +1,159 @@
+#pragma once
+// `handsight run desk`: seed 003's stereo fingertip pointing on an augmented desk.
+//   stereo frame -> blob (luminance threshold inside the calibrated screen area, optionally
+//   only in the Kalman-predicted windows) -> contour (8-connected chain codes) -> fingertip
+//   (direction-cancellation vector, one O(n) pass per contour, one tip per blob) -> 3-D
+//   (left/right tips paired by ray gap, triangulated, one constant-velocity Kalman filter per
+//   fingertip, identities kept frame to frame) -> touch (plane distance with hysteresis)
+//   -> fingertip (hover) and touch_down / touch_move / touch_up events.
+// Event contract: touch_* carry `id` (the touch, stable while it lasts), `screen` [x, y]
+// screen px, `world` (filtered, mm, left camera frame), data.screen_size [W, H],
+// data.plane_distance_mm and data.track; `fingertip` events carry `screen`, `world`, `image`
+// (left px), data.plane_distance_mm, data.touching; id = the fingertip's track.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "handsight/blobs/chain_code.hpp"
+#include "handsight/core/app.hpp"
+#include "handsight/core/options.hpp"
+#include "handsight/geometry/camera_model.hpp"
+#include "handsight/geometry/screen_calibration.hpp"
+#include "handsight/track/kalman.hpp"
+
+namespace handsight {
+
+AppSpec desk_app_spec();
+
+enum class DeskLuminance { Mask, Fixed, Otsu };
+
+struct DeskBlobOptions {
+  /// How the hand's luminance is told from the screen's: the seed's bit mask, a fixed grey
+  /// threshold, or Otsu's threshold of the screen area's histogram each frame (the default:
+  /// a lit hand over a glowing screen is darker than the screen, but not below 16).
+  DeskLuminance luminance = DeskLuminance::Otsu;
+  /// Seed 003 §4.1: a pixel is hand when (grey & mask) == 0; 240 = 11110000 (grey < 16).
+  int mask = 240;
+  int threshold = 160;  ///< luminance=fixed: hand when grey < threshold
+  int otsu_min = 60, otsu_max = 220;  ///< luminance=otsu: the threshold is clamped to this range
+  int open_px = 2;           ///< morphological opening radius (removes thin dark lines of the picture)
+  int border_px = 3;         ///< the screen area is shrunk by this (its edge blurs into the desk)
+  bool predicted_window = false;  ///< threshold only around each fingertip's Kalman prediction
+  int window_px = 160;       ///< side of that window
+};
+
+struct DeskFingertipOptions {
+  int dcv_s = 40;              ///< DCV half window (seed 003 §4.2)
+  int dcv_max_component = 12;  ///< accept |v_j| <= this
+  int dcv_max_norm = 30;       ///< accept sum |v_j| <= this
+  FingertipCriteria criteria() const { return {dcv_s, dcv_max_component, dcv_max_norm}; }
+  int min_area = 300;        ///< blobs below are not hands (px)
+  bool require_edge = true;  ///< a hand blob enters the screen area from its edge
+  int max_tips = 4;          ///< fingertips per view (largest blobs first)
+};
+
+struct DeskTrackOptions {
+  double q = 2e5;  ///< Kalman process noise: white-noise acceleration density, mm²/s³
+  double r = 1.0;  ///< Kalman observation noise: variance of a triangulated coordinate, mm²
+  track::KalmanOptions kalman() const { return {q, r, 1e5}; }
+  double max_ray_gap_mm = 12;   ///< left/right tips whose rays miss by more are not one point
+  double match_radius_mm = 80;  ///< a measurement farther from every prediction starts a new fingertip
+  int lost_frames = 5;          ///< a fingertip unseen this long ends (its touch ends)
+};
+
+struct DeskTouchOptions {
+  double press_mm = 40;    ///< seed 003 §5: press below 4 cm
+  double release_mm = 50;  ///< release above (hysteresis)
+  double move_px = 1;      ///< touch_move when the screen point moved this far
+};
+
+struct DeskAppOptions {
+  std::string screen;  ///< screen calibration file ("" on sim: calibrated at start from sim:desk?circles=1)
+  DeskBlobOptions blob;
+  DeskFingertipOptions fingertip;
+  DeskTrackOptions track;
+  DeskTouchOptions touch;
+  bool annotate = true;
+};
+const OptionSchema<DeskAppOptions>& desk_app_schema();
+
+/// One fingertip in one view.
+struct DeskTip {
+  cv::Point2d image{0, 0};
+  int contour = -1;  ///< index into that view's contours
+  int norm = 0;      ///< L1 norm of its DCV
+};
+
+/// One tracked fingertip after the 3-D stage.
+struct DeskTrack {
+  int id = -1;
+  bool measured = false;   ///< seen in both views this frame
+  cv::Point2d left{0, 0}, right{0, 0};
+  cv::Point3d measured_world{0, 0, 0}, world{0, 0, 0};  ///< raw and filtered, mm
+  int unseen = 0;
+};
+
+/// One fingertip's state after the touch stage.
+struct DeskPointer {
+  int track = -1;
+  int touch_id = -1;        ///< >= 0 while touching
+  bool touching = false;
+  bool lost = false;        ///< the fingertip ended this frame (only its touch_up is reported)
+  double plane_distance_mm = 0;
+  cv::Point2d screen{0, 0};
+  cv::Point2d image{0, 0};
+  cv::Point3d world{0, 0, 0};
+};
+
+/// Touch hysteresis of one fingertip (seed 003 §5 with a release threshold).
+class TouchHysteresis {
+ public:
+  enum class Step { None, Down, Move, Up };
+  explicit TouchHysteresis(DeskTouchOptions o = {}) : opt_(o) {}
+  /// Feeds one distance and screen point; returns what happened.
+  Step update(double plane_distance_mm, const cv::Point2d& screen);
+  /// Ends a touch (the fingertip was lost): Up when touching, else None.
+  Step lost();
+  bool touching() const { return down_; }
+
+ private:
+  DeskTouchOptions opt_;
+  bool down_ = false;
+  cv::Point2d last_{0, 0};
+};
+
+/// The pipeline without the App wrapper (eval and bench drive it frame by frame).
+class DeskTracker {
+ public:
+  DeskTracker(StereoRig rig, geometry::ScreenCalibration screen, DeskAppOptions opt = {});
+  ~DeskTracker();
+  DeskTracker(DeskTracker&&) noexcept;
+  DeskTracker& operator=(DeskTracker&&) noexcept;
+  /// One stereo pair (BGR or grey) at time t seconds. Throws InputError for images of
+  /// another size than the rig's.
+  void process(const cv::Mat& left, const cv::Mat& right, double t);
+  const std::vector<DeskPointer>& pointers() const;
+  const std::vector<DeskTrack>& tracks() const;
+  /// Tips and contours of the last frame, per view (0 = left).
+  const std::vector<DeskTip>& tips(int view) const;
+  const std::vector<ChainContour>& contours(int view) const;
+  const cv::Mat& blob_mask(int view) const;
+  /// Touch transitions of the last frame: (pointer index, step).
+  const std::vector<std::pair<int, TouchHysteresis::Step>>& steps() const;
+  const geometry::ScreenCalibration& screen() const;
+  const StereoRig& rig() const;
+  std::vector<const Stage*> stages() const;
+  /// Left and right views with blob, contour, fingertip, screen point and touch state.
+  void draw(const cv::Mat& left, const cv::Mat& right, cv::Mat& out) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Runs `handsight calibrate screen` on a simulator stream whose rig matches `rig` (the
+/// screen of sim:desk with `circles=1`). Used by the app when a sim source has no screen file.
+geometry::ScreenCalibration calibrate_sim_screen(const StereoRig& rig, cv::Size screen_size, uint64_t seed = 1);
+
+}  // namespace handsight

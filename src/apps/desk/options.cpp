@@ -1,0 +1,77 @@
+// The desk's options table (what `handsight run desk --help-config` prints).
+#include "handsight/apps/desk/desk.hpp"
+
+namespace handsight {
+
+namespace {
+
+const OptionSchema<DeskBlobOptions>& blob_schema() {
+  using O = DeskBlobOptions;
+  static const auto s =
+      OptionSchema<O>("desk.blob")
+          .add_choice("luminance", &O::luminance,
+                      {{"otsu", DeskLuminance::Otsu}, {"mask", DeskLuminance::Mask}, {"fixed", DeskLuminance::Fixed}},
+                      "hand pixels: Otsu threshold of the screen area, the seed's bit mask, or a fixed threshold")
+          .add("mask", &O::mask, 1, 255, "",
+               "hand = (grey AND mask) == 0; 240 = 11110000 (seed 003), 128 = grey < 128")
+          .add("threshold", &O::threshold, 0, 256, "grey", "luminance=fixed: hand when grey < this")
+          .add("otsu_min", &O::otsu_min, 0, 256, "grey", "luminance=otsu: lowest threshold used")
+          .add("otsu_max", &O::otsu_max, 0, 256, "grey", "luminance=otsu: highest threshold used")
+          .add("open_px", &O::open_px, 0, 10, "px", "opening radius that removes thin dark lines of the picture")
+          .add("border_px", &O::border_px, 0, 50, "px", "the calibrated screen area is shrunk by this")
+          .add("predicted_window", &O::predicted_window, "threshold only around each fingertip's Kalman prediction")
+          .add("window_px", &O::window_px, 16, 4096, "px", "side of the predicted window");
+  return s;
+}
+
+const OptionSchema<DeskFingertipOptions>& fingertip_schema() {
+  using O = DeskFingertipOptions;
+  static const auto s =
+      OptionSchema<O>("desk.fingertip")
+          .add("s", &O::dcv_s, 1, 1000, "codes", "DCV half window (2s+1 codes; seed: 40)")
+          .add("max_component", &O::dcv_max_component, 0, 10000, "", "accept |v_j| <= this (seed: 12)")
+          .add("max_norm", &O::dcv_max_norm, 0, 40000, "", "accept sum |v_j| <= this (seed: 30)")
+          .add("min_area", &O::min_area, 1, 1 << 30, "px", "smaller blobs are not hands")
+          .add("require_edge", &O::require_edge, "a hand blob must enter the screen area from its edge")
+          .add("max_tips", &O::max_tips, 1, 64, "", "fingertips per view (largest blobs first)");
+  return s;
+}
+
+const OptionSchema<DeskTrackOptions>& track_schema() {
+  using O = DeskTrackOptions;
+  static const auto s =
+      OptionSchema<O>("desk.track")
+          .add("q", &O::q, 0.0, 1e12, "mm²/s³", "Kalman Q: white-noise acceleration density")
+          .add("r", &O::r, 1e-9, 1e9, "mm²", "Kalman R: variance of a triangulated coordinate")
+          .add("max_ray_gap_mm", &O::max_ray_gap_mm, 0.0, 1e6, "mm", "left/right tips whose rays miss by more are not paired")
+          .add("match_radius_mm", &O::match_radius_mm, 0.0, 1e6, "mm", "farther from every prediction = a new fingertip")
+          .add("lost_frames", &O::lost_frames, 0, 1 << 30, "frames", "a fingertip unseen this long ends");
+  return s;
+}
+
+const OptionSchema<DeskTouchOptions>& touch_schema() {
+  using O = DeskTouchOptions;
+  static const auto s = OptionSchema<O>("desk.touch")
+                            .add("press_mm", &O::press_mm, -1e6, 1e6, "mm", "touch_down below this plane distance (seed: 40)")
+                            .add("release_mm", &O::release_mm, -1e6, 1e6, "mm", "touch_up above this plane distance")
+                            .add("move_px", &O::move_px, 0.0, 1e6, "px", "touch_move when the screen point moved this far");
+  return s;
+}
+
+}  // namespace
+
+const OptionSchema<DeskAppOptions>& desk_app_schema() {
+  using O = DeskAppOptions;
+  static const auto s =
+      OptionSchema<O>("desk")
+          .add("screen", &O::screen,
+               "screen calibration (handsight calibrate screen); empty on sim: calibrated at start from sim:desk?circles=1")
+          .include(&O::blob, blob_schema())
+          .include(&O::fingertip, fingertip_schema())
+          .include(&O::track, track_schema())
+          .include(&O::touch, touch_schema())
+          .add("annotate", &O::annotate, "draw the annotated picture");
+  return s;
+}
+
+}  // namespace handsight

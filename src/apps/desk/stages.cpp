@@ -1,0 +1,268 @@
+// The desk app's stages: blob, contour, fingertip, 3-D, touch (seed 003 §4-5).
+#include "stages.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace handsight::desk {
+
+// ----------------------------------------------------------------------------- blob
+
+namespace {
+// Otsu's threshold of the grey levels under `mask`: the level that maximises the between-class
+// variance; a pixel below it belongs to the dark class.
+int otsu_threshold(const cv::Mat& gray, const cv::Mat& mask) {
+  std::array<double, 256> h{};
+  double n = 0, sum = 0;
+  for (int y = 0; y < gray.rows; ++y) {
+    const uchar* g = gray.ptr<uchar>(y);
+    const uchar* m = mask.ptr<uchar>(y);
+    for (int x = 0; x < gray.cols; ++x)
+      if (m[x]) h[g[x]] += 1;
+  }
+  for (int i = 0; i < 256; ++i) n += h[i], sum += i * h[i];
+  if (n == 0) return 0;
+  double w0 = 0, s0 = 0, best = -1;
+  int t = 0;
+  for (int i = 0; i < 256; ++i) {
+    w0 += h[i];
+    s0 += i * h[i];
+    if (w0 == 0 || w0 == n) continue;
+    const double m0 = s0 / w0, m1 = (sum - s0) / (n - w0), b = w0 * (n - w0) * (m0 - m1) * (m0 - m1);
+    if (b > best) best = b, t = i + 1;
+  }
+  return t;
+}
+}  // namespace
+
+BlobStage::BlobStage(const DeskBlobOptions& o, const StereoRig& rig, const geometry::ScreenCalibration& screen)
+    : StageOf("blob"), opt_(o) {
+  // The screen's outline in each view: its edges are straight on the desk but bent by the
+  // lens, so each edge is sampled.
+  const double W = screen.screen_size.width, H = screen.screen_size.height;
+  const cv::Point2d corners[5] = {{0, 0}, {W, 0}, {W, H}, {0, H}, {0, 0}};
+  constexpr int kSteps = 24;
+  for (int v = 0; v < 2; ++v) {
+    const CameraModel& cam = v == 0 ? rig.left : rig.right;
+    for (int e = 0; e < 4; ++e)
+      for (int k = 0; k < kSteps; ++k) {
+        const cv::Point2d s = corners[e] + (corners[e + 1] - corners[e]) * (k / double(kSteps));
+        cv::Point3d P = screen.screen_to_world(s);
+        if (v == 1) P = rig.to_right(P);
+        if (P.z <= 0) continue;
+        const cv::Point2d p = cam.project(P);
+        polygon_[v].emplace_back(cvRound(p.x), cvRound(p.y));
+      }
+    area_[v] = cv::Mat::zeros(cam.size, CV_8UC1);
+    if (polygon_[v].size() >= 3) cv::fillPoly(area_[v], std::vector<std::vector<cv::Point>>{polygon_[v]}, 255);
+    if (opt_.border_px > 0)
+      cv::erode(area_[v], area_[v], cv::getStructuringElement(cv::MORPH_RECT, {2 * opt_.border_px + 1, 2 * opt_.border_px + 1}));
+    cv::Mat inner;
+    cv::erode(area_[v], inner, cv::Mat(), cv::Point(-1, -1), 2);
+    area_edge_[v] = area_[v] - inner;
+  }
+  if (opt_.open_px > 0)
+    kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * opt_.open_px + 1, 2 * opt_.open_px + 1});
+}
+
+void BlobStage::process(const Views& in, Masks& out) {
+  for (int v = 0; v < 2; ++v) {
+    const cv::Mat& img = in.image[v];
+    if (img.channels() == 3) cv::cvtColor(img, gray_, cv::COLOR_BGR2GRAY);
+    else gray_ = img;
+    const cv::Mat* roi = &area_[v];
+    if (!windows_[v].empty()) {
+      roi_ = cv::Mat::zeros(area_[v].size(), CV_8UC1);
+      for (const auto& w : windows_[v]) {
+        const cv::Rect r = w & cv::Rect(0, 0, roi_.cols, roi_.rows);
+        if (r.area() > 0) roi_(r).setTo(255);
+      }
+      cv::bitwise_and(roi_, area_[v], roi_);
+      roi = &roi_;
+      cv::Mat inner;
+      cv::erode(roi_, inner, cv::Mat(), cv::Point(-1, -1), 2);
+      out.edge[v] = roi_ - inner;
+    } else {
+      out.edge[v] = area_edge_[v];
+    }
+    if (opt_.luminance == DeskLuminance::Mask) {
+      // Seed 003 §4.1: (grey AND mask) == 0 is the hand's shadow on the glowing screen.
+      cv::bitwise_and(gray_, cv::Scalar(opt_.mask), out.hand[v]);
+      cv::compare(out.hand[v], 0, out.hand[v], cv::CMP_EQ);
+    } else {
+      int t = opt_.threshold;
+      if (opt_.luminance == DeskLuminance::Otsu) t = std::clamp(otsu_threshold(gray_, *roi), opt_.otsu_min, opt_.otsu_max);
+      threshold_[v] = t;
+      cv::compare(gray_, t, out.hand[v], cv::CMP_LT);
+    }
+    cv::bitwise_and(out.hand[v], *roi, out.hand[v]);
+    if (!kernel_.empty()) cv::morphologyEx(out.hand[v], out.hand[v], cv::MORPH_OPEN, kernel_);
+  }
+}
+
+// ----------------------------------------------------------------------------- contour
+
+void ContourStage::process(const Masks& in, Contours& out) {
+  for (int v = 0; v < 2; ++v) {
+    std::vector<ChainContour> all;
+    trace_contours(in.hand[v], ContourOptions{opt_.min_area}, all, in.edge[v]);
+    out.views[v].clear();
+    out.on_edge[v].clear();
+    for (auto& c : all) {
+      if (opt_.require_edge && !c.touches_roi_edge) continue;
+      if (static_cast<int>(out.views[v].size()) >= opt_.max_tips) break;
+      std::vector<uint8_t> flags(c.points.size());
+      for (size_t k = 0; k < c.points.size(); ++k) flags[k] = in.edge[v].at<uchar>(c.points[k]) ? 1 : 0;
+      out.on_edge[v].push_back(std::move(flags));
+      out.views[v].push_back(std::move(c));
+    }
+  }
+}
+
+// ----------------------------------------------------------------------------- fingertip
+
+void FingertipStage::process(const Contours& in, Tips& out) {
+  for (int v = 0; v < 2; ++v) {
+    out.views[v].clear();
+    for (size_t c = 0; c < in.views[v].size(); ++c) {
+      const ChainContour& cc = in.views[v][c];
+      int norm = 0;
+      const int i = find_fingertip(cc.codes, opt_.criteria(), scratch_, &in.on_edge[v][c], &norm);
+      if (i < 0) continue;
+      DeskTip t;
+      t.image = cv::Point2d(cc.points[static_cast<size_t>(i)]);
+      t.contour = static_cast<int>(c);
+      t.norm = norm;
+      out.views[v].push_back(t);
+    }
+  }
+}
+
+// ----------------------------------------------------------------------------- 3-D
+
+std::vector<cv::Point3d> StereoStage::predictions(double t) const {
+  std::vector<cv::Point3d> p;
+  for (const auto& l : live_) {
+    const cv::Vec3d v = l.filter.velocity();
+    const double dt = t - l.t;
+    p.push_back(l.filter.position() + cv::Point3d(v[0] * dt, v[1] * dt, v[2] * dt));
+  }
+  return p;
+}
+
+void StereoStage::process(const Tips& in, Tracks& out) {
+  // Pairs of left/right tips by the gap between their rays, smallest first.
+  struct Pair {
+    int l, r;
+    double gap;
+    cv::Point3d X;
+  };
+  std::vector<Pair> pairs;
+  for (size_t i = 0; i < in.views[0].size(); ++i)
+    for (size_t j = 0; j < in.views[1].size(); ++j) {
+      double gap = 0;
+      const cv::Point3d X = tri_.midpoint(in.views[0][i].image, in.views[1][j].image, &gap);
+      if (gap <= opt_.max_ray_gap_mm && X.z > 0) pairs.push_back({int(i), int(j), gap, X});
+    }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.gap < b.gap; });
+  std::vector<Pair> meas;
+  std::vector<bool> used_l(in.views[0].size()), used_r(in.views[1].size());
+  for (const auto& p : pairs) {
+    if (used_l[static_cast<size_t>(p.l)] || used_r[static_cast<size_t>(p.r)]) continue;
+    used_l[static_cast<size_t>(p.l)] = used_r[static_cast<size_t>(p.r)] = true;
+    meas.push_back(p);
+  }
+  // Predict every fingertip to this frame, then give each measurement to the nearest prediction.
+  for (auto& l : live_) {
+    l.filter.predict(std::max(0.0, t_ - l.t));
+    l.t = t_;
+    l.track.measured = false;
+  }
+  struct Cand {
+    size_t live, m;
+    double d;
+  };
+  std::vector<Cand> cands;
+  for (size_t a = 0; a < live_.size(); ++a)
+    for (size_t m = 0; m < meas.size(); ++m) {
+      const double d = cv::norm(live_[a].filter.position() - meas[m].X);
+      if (d <= opt_.match_radius_mm) cands.push_back({a, m, d});
+    }
+  std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) { return a.d < b.d; });
+  std::vector<bool> live_done(live_.size()), meas_done(meas.size());
+  auto take = [&](Live& l, const Pair& p) {
+    l.track.measured = true;
+    l.track.unseen = 0;
+    l.track.left = in.views[0][static_cast<size_t>(p.l)].image;
+    l.track.right = in.views[1][static_cast<size_t>(p.r)].image;
+    l.track.measured_world = p.X;
+  };
+  for (const auto& c : cands) {
+    if (live_done[c.live] || meas_done[c.m]) continue;
+    live_done[c.live] = meas_done[c.m] = true;
+    live_[c.live].filter.correct(meas[c.m].X);
+    take(live_[c.live], meas[c.m]);
+  }
+  for (auto& l : live_)
+    if (!l.track.measured) ++l.track.unseen;
+  live_.erase(std::remove_if(live_.begin(), live_.end(), [&](const Live& l) { return l.track.unseen > opt_.lost_frames; }),
+              live_.end());
+  for (size_t m = 0; m < meas.size(); ++m) {
+    if (meas_done[m]) continue;
+    Live l{DeskTrack{}, track::ConstantVelocityKalman(opt_.kalman()), t_};
+    l.track.id = next_id_++;
+    l.filter.reset(meas[m].X);
+    take(l, meas[m]);
+    live_.push_back(l);
+  }
+  out.t = t_;
+  out.tracks.clear();
+  for (auto& l : live_) {
+    l.track.world = l.filter.position();
+    out.tracks.push_back(l.track);
+  }
+}
+
+// ----------------------------------------------------------------------------- touch
+
+void TouchStage::process(const Tracks& in, Pointers& out) {
+  out.pointers.clear();
+  out.steps.clear();
+  std::vector<State> next;
+  for (const auto& t : in.tracks) {
+    auto it = std::find_if(states_.begin(), states_.end(), [&](const State& s) { return s.track == t.id; });
+    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, {}};
+    if (it != states_.end()) it->track = -2;  // consumed
+    DeskPointer p;
+    p.track = t.id;
+    p.world = t.world;
+    p.plane_distance_mm = screen_.plane.signed_distance(t.world);
+    // Seed 003 §5: the fingertip's projection on the screen, mapped to screen pixels.
+    p.screen = screen_.map.map(screen_.plane.project(t.world));
+    p.image = t.world.z > 0 ? rig_.left.project(t.world) : t.left;
+    const auto step = s.touch.update(p.plane_distance_mm, p.screen);
+    if (step == TouchHysteresis::Step::Down) s.touch_id = next_touch_++;
+    p.touching = s.touch.touching();
+    p.touch_id = p.touching || step == TouchHysteresis::Step::Up ? s.touch_id : -1;
+    if (step != TouchHysteresis::Step::None) out.steps.emplace_back(static_cast<int>(out.pointers.size()), step);
+    out.pointers.push_back(p);
+    s.last = p;
+    next.push_back(s);
+  }
+  // Fingertips that ended: a touch they held ends too.
+  for (auto& s : states_) {
+    if (s.track == -2 || !s.touch.touching()) continue;
+    s.touch.lost();
+    DeskPointer p = s.last;
+    p.touching = false;
+    p.lost = true;
+    p.touch_id = s.touch_id;
+    out.steps.emplace_back(static_cast<int>(out.pointers.size()), TouchHysteresis::Step::Up);
+    out.pointers.push_back(p);
+  }
+  states_ = std::move(next);
+}
+
+}  // namespace handsight::desk

@@ -1,0 +1,135 @@
+#pragma once
+// The desk app's stages (see include/handsight/apps/desk/desk.hpp for the pipeline).
+#include <array>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "handsight/apps/desk/desk.hpp"
+#include "handsight/core/stage.hpp"
+#include "handsight/geometry/triangulation.hpp"
+
+namespace handsight::desk {
+
+struct Views {
+  std::array<cv::Mat, 2> image;  ///< left, right (BGR or grey), borrowed
+};
+
+struct Masks {
+  std::array<cv::Mat, 2> hand;  ///< CV_8UC1, 255 = hand pixel inside the searched area
+  std::array<cv::Mat, 2> edge;  ///< CV_8UC1, 255 = last pixels of the searched area
+};
+
+struct Contours {
+  std::array<std::vector<ChainContour>, 2> views;
+  std::array<std::vector<std::vector<uint8_t>>, 2> on_edge;  ///< per contour, per point
+};
+
+struct Tips {
+  std::array<std::vector<DeskTip>, 2> views;
+};
+
+struct Tracks {
+  std::vector<DeskTrack> tracks;
+  double t = 0;  ///< frame time, s
+};
+
+struct Pointers {
+  std::vector<DeskPointer> pointers;
+  std::vector<std::pair<int, TouchHysteresis::Step>> steps;
+};
+
+/// Luminance threshold inside the screen area (per view polygon), optionally only inside windows.
+class BlobStage final : public StageOf<Views, Masks> {
+ public:
+  BlobStage(const DeskBlobOptions& o, const StereoRig& rig, const geometry::ScreenCalibration& screen);
+  /// Windows (per view) for the next frame; empty = the whole screen area.
+  void set_windows(std::array<std::vector<cv::Rect>, 2> w) { windows_ = std::move(w); }
+  const std::array<std::vector<cv::Point>, 2>& screen_polygons() const { return polygon_; }
+  /// The grey threshold used on the last frame per view (luminance = fixed or otsu).
+  const std::array<int, 2>& thresholds() const { return threshold_; }
+
+ protected:
+  void process(const Views& in, Masks& out) override;
+
+ private:
+  DeskBlobOptions opt_;
+  std::array<std::vector<cv::Point>, 2> polygon_;
+  std::array<cv::Mat, 2> area_, area_edge_;  ///< screen area and its edge band per view
+  std::array<std::vector<cv::Rect>, 2> windows_;
+  std::array<int, 2> threshold_{0, 0};
+  cv::Mat gray_, roi_, kernel_;
+};
+
+class ContourStage final : public StageOf<Masks, Contours> {
+ public:
+  explicit ContourStage(const DeskFingertipOptions& o) : StageOf("contour"), opt_(o) {}
+
+ protected:
+  void process(const Masks& in, Contours& out) override;
+
+ private:
+  DeskFingertipOptions opt_;
+};
+
+class FingertipStage final : public StageOf<Contours, Tips> {
+ public:
+  explicit FingertipStage(const DeskFingertipOptions& o) : StageOf("fingertip"), opt_(o) {}
+
+ protected:
+  void process(const Contours& in, Tips& out) override;
+
+ private:
+  DeskFingertipOptions opt_;
+  std::vector<Dcv> scratch_;
+};
+
+/// Pairs left/right tips, triangulates, filters each fingertip and keeps identities.
+class StereoStage final : public StageOf<Tips, Tracks> {
+ public:
+  StereoStage(const DeskTrackOptions& o, const StereoRig& rig)
+      : StageOf("3d"), opt_(o), tri_(rig), rig_(rig) {}
+  void set_time(double t) { t_ = t; }
+  /// Predicted positions (mm) of the live fingertips for the next frame at time t.
+  std::vector<cv::Point3d> predictions(double t) const;
+
+ protected:
+  void process(const Tips& in, Tracks& out) override;
+
+ private:
+  struct Live {
+    DeskTrack track;
+    track::ConstantVelocityKalman filter;
+    double t = 0;
+  };
+  DeskTrackOptions opt_;
+  geometry::RigTriangulator tri_;
+  StereoRig rig_;
+  std::vector<Live> live_;
+  int next_id_ = 0;
+  double t_ = 0;
+};
+
+class TouchStage final : public StageOf<Tracks, Pointers> {
+ public:
+  TouchStage(const DeskTouchOptions& o, const geometry::ScreenCalibration& screen, const StereoRig& rig)
+      : StageOf("touch"), opt_(o), screen_(screen), rig_(rig) {}
+
+ protected:
+  void process(const Tracks& in, Pointers& out) override;
+
+ private:
+  struct State {
+    int track = -1;
+    TouchHysteresis touch;
+    int touch_id = -1;
+    DeskPointer last;  ///< for the touch_up of a fingertip that was lost
+  };
+  DeskTouchOptions opt_;
+  const geometry::ScreenCalibration& screen_;
+  const StereoRig& rig_;
+  std::vector<State> states_;
+  int next_touch_ = 0;
+};
+
+}  // namespace handsight::desk

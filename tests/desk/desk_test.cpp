@@ -1,0 +1,205 @@
+// The desk app (seed 003): touch hysteresis, the circle calibration on rendered sim:desk frames
+// against the truth, the tracker on a few frames, and the CLI's errors (nothing written).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/core.hpp>
+
+#include "handsight/apps/desk/desk.hpp"
+#include "handsight/apps/registry.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/io/sources.hpp"
+
+using namespace handsight;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+};
+Result run(const std::string& args) {
+  const std::string cmd = std::string(HANDSIGHT_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WEXITSTATUS(status), out};
+}
+fs::path tmp(const std::string& n) {
+  fs::path d = fs::temp_directory_path() / ("handsight_desk_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d / n;
+}
+
+StereoRig rig_of(Source& s) {
+  cv::FileStorage fs = s.info().calibration.open();
+  return StereoRig::read(fs.root(), "sim");
+}
+
+using Step = TouchHysteresis::Step;
+
+TEST(DeskTouch, HysteresisPressesBelowAndReleasesAbove) {
+  TouchHysteresis h(DeskTouchOptions{40, 50, 2});
+  EXPECT_EQ(h.update(80, {0, 0}), Step::None);
+  EXPECT_EQ(h.update(45, {0, 0}), Step::None);  // between the thresholds, not yet pressed
+  EXPECT_EQ(h.update(39, {10, 10}), Step::Down);
+  EXPECT_TRUE(h.touching());
+  EXPECT_EQ(h.update(45, {10.5, 10}), Step::None);  // between: still down, moved < 2 px
+  EXPECT_EQ(h.update(20, {14, 10}), Step::Move);
+  EXPECT_EQ(h.update(20, {14, 10}), Step::None);
+  EXPECT_EQ(h.update(51, {14, 10}), Step::Up);
+  EXPECT_FALSE(h.touching());
+  EXPECT_EQ(h.update(45, {0, 0}), Step::None);  // between again: no new press
+  EXPECT_EQ(h.lost(), Step::None);
+  EXPECT_EQ(h.update(0, {0, 0}), Step::Down);
+  EXPECT_EQ(h.lost(), Step::Up);
+}
+
+TEST(DeskCalibration, CirclesOnRenderedFramesMatchTheTruth) {
+  auto src = open_source("sim:desk?circles=1&frames=100&seed=2");
+  const StereoRig rig = rig_of(*src);
+  const auto circles = geometry::capture_screen_circles(*src, rig, {1024, 768}, {});
+  ASSERT_EQ(circles.size(), 9u);
+  // The truth of one frame per slot: circle index, screen point and both image points.
+  auto truth_src = open_source("sim:desk?circles=1&frames=100&seed=2");
+  Frame f;
+  for (int64_t i = 0; truth_src->read(f); ++i) {
+    if (i % 10 != 5) continue;
+    const auto& c = f.truth["circle"];
+    if (i < 10) {
+      EXPECT_TRUE(c.is_null());
+      continue;
+    }
+    const int k = c["index"].get<int>();
+    ASSERT_EQ(k, i / 10 - 1);
+    const auto& r = circles[static_cast<size_t>(k)];
+    ASSERT_TRUE(r.found) << r.why;
+    EXPECT_NEAR(r.screen.x, c["screen"][0].get<double>(), 1e-6);
+    EXPECT_NEAR(r.screen.y, c["screen"][1].get<double>(), 1e-6);
+    EXPECT_NEAR(r.left.x, c["left"][0].get<double>(), 0.35);
+    EXPECT_NEAR(r.left.y, c["left"][1].get<double>(), 0.35);
+    EXPECT_NEAR(r.right.x, c["right"][0].get<double>(), 0.35);
+    EXPECT_NEAR(r.right.y, c["right"][1].get<double>(), 0.35);
+  }
+  const auto cal = geometry::solve_screen_calibration(rig, {1024, 768}, circles);
+  EXPECT_LT(cal.residual_px, 1.5);
+  // Against the simulator's plane (camera.yaml screen_plane).
+  cv::FileStorage fs = src->info().calibration.open();
+  cv::Mat plane;
+  fs["screen_plane"] >> plane;
+  ASSERT_EQ(plane.total(), 4u);
+  plane.convertTo(plane, CV_64F);
+  const cv::Vec3d n(plane.at<double>(0), plane.at<double>(1), plane.at<double>(2));
+  EXPECT_GT(std::abs(cal.plane.normal.dot(n / cv::norm(n))), 0.9995);
+}
+
+TEST(DeskTracker, FollowsTheSimFingertip) {
+  const StereoRig rig = [] {
+    auto s = open_source("sim:desk?frames=1");
+    return rig_of(*s);
+  }();
+  const auto screen = calibrate_sim_screen(rig, {1024, 768});
+  DeskTracker t(rig, screen, desk_app_schema().read(Config()));
+  auto src = open_source("sim:desk?frames=40&seed=1");
+  Frame f;
+  int scored = 0;
+  double err = 0;
+  while (src->read(f)) {
+    t.process(f.color, f.right, f.timestamp);
+    const auto& tip = f.truth["fingertip"];
+    if (!tip.is_object() || !tip["visible_left"].get<bool>() || t.pointers().empty()) continue;
+    const cv::Point2d ts(tip["screen"][0].get<double>(), tip["screen"][1].get<double>());
+    err += cv::norm(t.pointers()[0].screen - ts);
+    ++scored;
+  }
+  ASSERT_GT(scored, 30);
+  EXPECT_LT(err / scored, 15.0);
+  EXPECT_EQ(t.stages().size(), 5u);
+  cv::Mat pic;
+  t.draw(f.color, f.right, pic);
+  EXPECT_EQ(pic.cols, 2 * f.color.cols);
+  // Frames of another size are an error, not a crash.
+  EXPECT_THROW(t.process(cv::Mat(240, 320, CV_8UC3), cv::Mat(240, 320, CV_8UC3), 10), InputError);
+}
+
+TEST(DeskApp, MissingOrBadScreenFilesAreClearErrors) {
+  const AppSpec* spec = find_app("desk");
+  ASSERT_TRUE(spec && spec->create);
+  auto src = open_source("sim:desk?frames=1");
+  AppContext ctx;
+  ctx.calibration = src->info().calibration;
+  ctx.config.set_override("screen", tmp("missing.yml").string());
+  try {
+    spec->create(ctx);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos) << e.what();
+  }
+  AppContext none;  // no rig
+  EXPECT_THROW(spec->create(none), InputError);
+  AppContext real = ctx;  // a real source without a screen file
+  real.config = Config();
+  real.calibration.origin = "stereo:0,1";
+  try {
+    spec->create(real);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibrate screen"), std::string::npos) << e.what();
+  }
+  // Every option has a row (--help-config).
+  bool has_mask = false;
+  for (const auto& r : spec->options()) has_mask = has_mask || r.key == "mask";
+  EXPECT_TRUE(has_mask);
+}
+
+TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
+  const fs::path out = tmp("screen.yml");
+  fs::remove(out);
+  Result r = run("calibrate screen --source 'sim:desk?circles=1&frames=100' --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("RMS screen residual"), std::string::npos) << r.out;
+  EXPECT_NO_THROW(geometry::ScreenCalibration::load(out.string()));
+
+  const fs::path bad = tmp("bad_screen.yml");
+  fs::remove(bad);
+  // No circle changes enough: fewer than 6 circles, named, nothing written.
+  r = run("calibrate screen --source 'sim:desk?circles=1&frames=100' --min-difference 250 --out " + bad.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("only 0 of 9 circles"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("circle 1 at screen"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(bad));
+  // A rig for another image size.
+  auto s = open_source("sim:desk?frames=1&width=320&height=240");
+  std::ofstream(tmp("rig320.yml")) << s->info().calibration.yaml;
+  r = run("calibrate screen --source 'sim:desk?circles=1&frames=100' --rig " + tmp("rig320.yml").string() + " --out " +
+          bad.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("320x240"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(bad));
+  // A missing rig file and a malformed one.
+  r = run("calibrate screen --source 'sim:desk?circles=1' --rig " + tmp("nope.yml").string() + " --out " + bad.string());
+  EXPECT_NE(r.code, 0);
+  std::ofstream(tmp("junk.yml")) << "%YAML:1.0\n---\nfoo: 1\n";
+  r = run("calibrate screen --source 'sim:desk?circles=1' --rig " + tmp("junk.yml").string() + " --out " + bad.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("M1"), std::string::npos) << r.out;
+  // The simulator shows circles only with circles=1.
+  r = run("calibrate screen --source sim:desk --out " + bad.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("circles=1"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(bad));
+  // The app runs with the screen file and lists its options.
+  r = run("run desk --help-config");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("press_mm"), std::string::npos) << r.out;
+  fs::remove_all(out.parent_path());
+}
+
+}  // namespace
