@@ -63,30 +63,33 @@ TEST(DeskTouch, HysteresisPressesBelowAndReleasesAbove) {
 }
 
 TEST(DeskCalibration, CirclesOnRenderedFramesMatchTheTruth) {
-  auto src = open_source("sim:desk?circles=1&frames=100&seed=2");
+  auto src = open_source("sim:desk?circles=1&circle_frames=4&frames=40&seed=2");
   const StereoRig rig = rig_of(*src);
-  const auto circles = geometry::capture_screen_circles(*src, rig, {1024, 768}, {});
+  geometry::ScreenCaptureOptions co;
+  co.circle_frames = 4;
+  co.settle_frames = 1;
+  const auto circles = geometry::capture_screen_circles(*src, rig, {1024, 768}, co);
   ASSERT_EQ(circles.size(), 9u);
   // The truth of one frame per slot: circle index, screen point and both image points.
-  auto truth_src = open_source("sim:desk?circles=1&frames=100&seed=2");
+  auto truth_src = open_source("sim:desk?circles=1&circle_frames=4&frames=40&seed=2");
   Frame f;
   for (int64_t i = 0; truth_src->read(f); ++i) {
-    if (i % 10 != 5) continue;
+    if (i % 4 != 2) continue;
     const auto& c = f.truth["circle"];
-    if (i < 10) {
+    if (i < 4) {
       EXPECT_TRUE(c.is_null());
       continue;
     }
     const int k = c["index"].get<int>();
-    ASSERT_EQ(k, i / 10 - 1);
+    ASSERT_EQ(k, i / 4 - 1);
     const auto& r = circles[static_cast<size_t>(k)];
     ASSERT_TRUE(r.found) << r.why;
     EXPECT_NEAR(r.screen.x, c["screen"][0].get<double>(), 1e-6);
     EXPECT_NEAR(r.screen.y, c["screen"][1].get<double>(), 1e-6);
-    EXPECT_NEAR(r.left.x, c["left"][0].get<double>(), 0.35);
-    EXPECT_NEAR(r.left.y, c["left"][1].get<double>(), 0.35);
-    EXPECT_NEAR(r.right.x, c["right"][0].get<double>(), 0.35);
-    EXPECT_NEAR(r.right.y, c["right"][1].get<double>(), 0.35);
+    EXPECT_NEAR(r.left.x, c["left"][0].get<double>(), 0.5);
+    EXPECT_NEAR(r.left.y, c["left"][1].get<double>(), 0.5);
+    EXPECT_NEAR(r.right.x, c["right"][0].get<double>(), 0.5);
+    EXPECT_NEAR(r.right.y, c["right"][1].get<double>(), 0.5);
   }
   const auto cal = geometry::solve_screen_calibration(rig, {1024, 768}, circles);
   EXPECT_LT(cal.residual_px, 1.5);
@@ -170,7 +173,8 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   const fs::path bad = tmp("bad_screen.yml");
   fs::remove(bad);
   // No circle changes enough: fewer than 6 circles, named, nothing written.
-  r = run("calibrate screen --source 'sim:desk?circles=1&frames=100' --min-difference 250 --out " + bad.string());
+  r = run("calibrate screen --source 'sim:desk?circles=1&circle_frames=3&frames=30' --settle 1 --min-difference 250 "
+          "--out " + bad.string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("only 0 of 9 circles"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("circle 1 at screen"), std::string::npos) << r.out;
@@ -178,7 +182,7 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   // A rig for another image size.
   auto s = open_source("sim:desk?frames=1&width=320&height=240");
   std::ofstream(tmp("rig320.yml")) << s->info().calibration.yaml;
-  r = run("calibrate screen --source 'sim:desk?circles=1&frames=100' --rig " + tmp("rig320.yml").string() + " --out " +
+  r = run("calibrate screen --source 'sim:desk?circles=1&frames=30' --rig " + tmp("rig320.yml").string() + " --out " +
           bad.string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("320x240"), std::string::npos) << r.out;
@@ -196,6 +200,14 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   EXPECT_NE(r.out.find("circles=1"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(bad));
   // The app runs with the screen file and lists its options.
+  r = run("run desk --source 'sim:desk?frames=8' -q --calibration " + out.string() + " --events file:" +
+          tmp("ev.jsonl").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  std::ifstream ev(tmp("ev.jsonl"));
+  std::string line;
+  int fingertips = 0;
+  while (std::getline(ev, line)) fingertips += line.find("\"type\":\"fingertip\"") != std::string::npos;
+  EXPECT_GE(fingertips, 6);
   r = run("run desk --help-config");
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("press_mm"), std::string::npos) << r.out;

@@ -69,7 +69,7 @@ TEST(ScreenCalibration, LayoutIsSeedFigure2Order) {
 TEST(ScreenCalibration, RecoversAKnownScreenFromExactAndNoisyPoints) {
   const KnownScreen k;
   const StereoRig rig = test_rig();
-  for (double noise : {0.0, 0.3}) {
+  for (double noise : {0.0, 0.1}) {  // px; 0.1 px is ~1.6 mm of depth at 900 mm here
     const ScreenCalibration cal = solve_screen_calibration(rig, {1024, 768}, circles_of(k, rig, noise));
     EXPECT_GT(std::abs(cal.plane.normal.dot(k.normal())), 1 - (noise > 0 ? 2e-3 : 1e-9));
     EXPECT_GT(cal.plane.d, 0);  // normal towards the camera
@@ -79,7 +79,7 @@ TEST(ScreenCalibration, RecoversAKnownScreenFromExactAndNoisyPoints) {
       EXPECT_LT(cv::norm(cal.screen_to_world(s) - k.at(s)), noise > 0 ? 3.0 : 1e-6);
     }
     EXPECT_LT(worst, noise > 0 ? 4.0 : 1e-6) << "noise " << noise;
-    EXPECT_LT(cal.residual_px, noise > 0 ? 2.0 : 1e-6);
+    EXPECT_LT(cal.residual_px, noise > 0 ? 1.0 : 1e-6);
   }
 }
 

@@ -66,7 +66,7 @@ struct DeskTracker::Impl {
         blob(opt.blob, rig, screen),
         contour(opt.fingertip),
         fingertip(opt.fingertip),
-        stereo(opt.track, rig),
+        stereo(opt.track, rig, screen.plane),
         touch(opt.touch, screen, rig) {}
 };
 

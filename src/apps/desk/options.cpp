@@ -28,6 +28,9 @@ const OptionSchema<DeskFingertipOptions>& fingertip_schema() {
   using O = DeskFingertipOptions;
   static const auto s =
       OptionSchema<O>("desk.fingertip")
+          .add_choice("pick", &O::pick, {{"farthest", DeskTipPick::Farthest}, {"norm", DeskTipPick::Norm}},
+                      "among DCV candidates: farthest from the arm's entry, or the seed's smallest norm")
+          .add("refine_codes", &O::refine_codes, 0, 100, "codes", "tip = mean of the contour points this close (0 = off)")
           .add("s", &O::dcv_s, 1, 1000, "codes", "DCV half window (2s+1 codes; seed: 40)")
           .add("max_component", &O::dcv_max_component, 0, 10000, "", "accept |v_j| <= this (seed: 12)")
           .add("max_norm", &O::dcv_max_norm, 0, 40000, "", "accept sum |v_j| <= this (seed: 30)")
@@ -45,7 +48,9 @@ const OptionSchema<DeskTrackOptions>& track_schema() {
           .add("r", &O::r, 1e-9, 1e9, "mm²", "Kalman R: variance of a triangulated coordinate")
           .add("max_ray_gap_mm", &O::max_ray_gap_mm, 0.0, 1e6, "mm", "left/right tips whose rays miss by more are not paired")
           .add("match_radius_mm", &O::match_radius_mm, 0.0, 1e6, "mm", "farther from every prediction = a new fingertip")
-          .add("lost_frames", &O::lost_frames, 0, 1 << 30, "frames", "a fingertip unseen this long ends");
+          .add("lost_frames", &O::lost_frames, 0, 1 << 30, "frames", "a fingertip unseen this long ends")
+          .add("min_height_mm", &O::min_height_mm, -1e6, 1e6, "mm", "pairs triangulated lower below the plane are mismatches")
+          .add("max_height_mm", &O::max_height_mm, -1e6, 1e6, "mm", "pairs triangulated higher above the plane are mismatches");
   return s;
 }
 

@@ -124,15 +124,44 @@ void ContourStage::process(const Masks& in, Contours& out) {
 // ----------------------------------------------------------------------------- fingertip
 
 void FingertipStage::process(const Contours& in, Tips& out) {
+  const FingertipCriteria crit = opt_.criteria();
   for (int v = 0; v < 2; ++v) {
     out.views[v].clear();
     for (size_t c = 0; c < in.views[v].size(); ++c) {
       const ChainContour& cc = in.views[v][c];
-      int norm = 0;
-      const int i = find_fingertip(cc.codes, opt_.criteria(), scratch_, &in.on_edge[v][c], &norm);
+      const std::vector<uint8_t>& edge = in.on_edge[v][c];
+      int norm = 0, i = -1;
+      if (opt_.pick == DeskTipPick::Norm) {
+        i = find_fingertip(cc.codes, crit, scratch_, &edge, &norm);
+      } else {
+        // Where the blob enters the searched area: the mean of its points on the area's edge.
+        cv::Point2d entry(0, 0);
+        int ne = 0;
+        for (size_t k = 0; k < cc.points.size(); ++k)
+          if (edge[k]) entry += cv::Point2d(cc.points[k]), ++ne;
+        if (ne == 0) {
+          i = find_fingertip(cc.codes, crit, scratch_, &edge, &norm);
+        } else {
+          entry *= 1.0 / ne;
+          direction_cancellation_all(cc.codes, crit.s, scratch_);
+          double best = -1;
+          for (size_t k = 0; k < scratch_.size(); ++k) {
+            if (edge[k]) continue;
+            const Dcv& d = scratch_[k];
+            const int a0 = std::abs(d[0]), a1 = std::abs(d[1]), a2 = std::abs(d[2]), a3 = std::abs(d[3]);
+            if (std::max({a0, a1, a2, a3}) > crit.max_component || a0 + a1 + a2 + a3 > crit.max_norm) continue;
+            const double far = cv::norm(cv::Point2d(cc.points[k]) - entry);
+            if (far > best) best = far, i = static_cast<int>(k), norm = a0 + a1 + a2 + a3;
+          }
+        }
+      }
       if (i < 0) continue;
       DeskTip t;
-      t.image = cv::Point2d(cc.points[static_cast<size_t>(i)]);
+      // Sub-pixel: the mean of the contour points around the tip.
+      const auto n = static_cast<int>(cc.points.size());
+      cv::Point2d m(0, 0);
+      for (int k = -opt_.refine_codes; k <= opt_.refine_codes; ++k) m += cv::Point2d(cc.points[static_cast<size_t>(((i + k) % n + n) % n)]);
+      t.image = m * (1.0 / (2 * opt_.refine_codes + 1));
       t.contour = static_cast<int>(c);
       t.norm = norm;
       out.views[v].push_back(t);
@@ -164,7 +193,9 @@ void StereoStage::process(const Tips& in, Tracks& out) {
     for (size_t j = 0; j < in.views[1].size(); ++j) {
       double gap = 0;
       const cv::Point3d X = tri_.midpoint(in.views[0][i].image, in.views[1][j].image, &gap);
-      if (gap <= opt_.max_ray_gap_mm && X.z > 0) pairs.push_back({int(i), int(j), gap, X});
+      const double h = plane_.signed_distance(X);
+      if (gap <= opt_.max_ray_gap_mm && X.z > 0 && h >= opt_.min_height_mm && h <= opt_.max_height_mm)
+        pairs.push_back({int(i), int(j), gap, X});
     }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.gap < b.gap; });
   std::vector<Pair> meas;

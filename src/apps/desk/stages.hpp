@@ -87,8 +87,8 @@ class FingertipStage final : public StageOf<Contours, Tips> {
 /// Pairs left/right tips, triangulates, filters each fingertip and keeps identities.
 class StereoStage final : public StageOf<Tips, Tracks> {
  public:
-  StereoStage(const DeskTrackOptions& o, const StereoRig& rig)
-      : StageOf("3d"), opt_(o), tri_(rig), rig_(rig) {}
+  StereoStage(const DeskTrackOptions& o, const StereoRig& rig, const geometry::Plane& plane)
+      : StageOf("3d"), opt_(o), tri_(rig), rig_(rig), plane_(plane) {}
   void set_time(double t) { t_ = t; }
   /// Predicted positions (mm) of the live fingertips for the next frame at time t.
   std::vector<cv::Point3d> predictions(double t) const;
@@ -105,6 +105,7 @@ class StereoStage final : public StageOf<Tips, Tracks> {
   DeskTrackOptions opt_;
   geometry::RigTriangulator tri_;
   StereoRig rig_;
+  geometry::Plane plane_;
   std::vector<Live> live_;
   int next_id_ = 0;
   double t_ = 0;

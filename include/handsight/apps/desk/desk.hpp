@@ -43,7 +43,14 @@ struct DeskBlobOptions {
   int window_px = 160;       ///< side of that window
 };
 
+enum class DeskTipPick { Norm, Farthest };
+
 struct DeskFingertipOptions {
+  /// Among the positions passing the DCV criteria: the smallest norm (seed 003) or the one
+  /// farthest from where the blob enters the screen area (the arm), which skips knuckles and
+  /// thumbs whose span happens to cancel better than the foreshortened tip of a pressing finger.
+  DeskTipPick pick = DeskTipPick::Farthest;
+  int refine_codes = 3;        ///< the tip is the mean of the contour points within this many codes
   int dcv_s = 40;              ///< DCV half window (seed 003 §4.2)
   int dcv_max_component = 12;  ///< accept |v_j| <= this
   int dcv_max_norm = 30;       ///< accept sum |v_j| <= this
@@ -55,11 +62,13 @@ struct DeskFingertipOptions {
 
 struct DeskTrackOptions {
   double q = 2e5;  ///< Kalman process noise: white-noise acceleration density, mm²/s³
-  double r = 1.0;  ///< Kalman observation noise: variance of a triangulated coordinate, mm²
+  double r = 25.0;  ///< Kalman observation noise: variance of a triangulated coordinate, mm²
   track::KalmanOptions kalman() const { return {q, r, 1e5}; }
   double max_ray_gap_mm = 12;   ///< left/right tips whose rays miss by more are not one point
   double match_radius_mm = 80;  ///< a measurement farther from every prediction starts a new fingertip
-  int lost_frames = 5;          ///< a fingertip unseen this long ends (its touch ends)
+  int lost_frames = 5;          ///< a fingertip unseen this long ends
+  double min_height_mm = -20;   ///< a pair triangulated farther below the screen plane is a mismatch
+  double max_height_mm = 300;   ///< ... or this far above it (its touch ends)
 };
 
 struct DeskTouchOptions {
