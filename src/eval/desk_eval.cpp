@@ -9,6 +9,7 @@
 #include <memory>
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "desk_dcv_direct.hpp"
@@ -33,7 +34,8 @@ StereoRig rig_of(Source& src, const std::string& what) {
 
 DeskAppOptions desk_options(const RunOptions& opt) {
   Config c;
-  for (const auto& [k, v] : opt.set) c.set_override(k, v);
+  for (const auto& [k, v] : opt.set)
+    if (k != "picture_frame") c.set_override(k, v);
   return desk_app_schema().read(c);
 }
 
@@ -81,12 +83,18 @@ nlohmann::json run_desk_eval(const RunOptions& opt) {
   std::vector<Interval> truth_touches, found_touches;
   bool truth_down = false, found_down = false;
   int64_t visible = 0, tracked = 0;
+  const int64_t picture_frame = std::stoll(opt.get("picture_frame", "60"));
   std::unique_ptr<std::ofstream> samples;
   if (!opt.out_dir.empty()) samples = std::make_unique<std::ofstream>(opt.out_dir + "/desk_samples.jsonl");
   Frame f;
   int64_t i = 0;
   for (; src->read(f); ++i) {
     tracker.process(f.color, f.right, f.timestamp);
+    if (i == picture_frame && !opt.out_dir.empty()) {
+      cv::Mat pic;
+      tracker.draw(f.color, f.right, pic);
+      cv::imwrite(opt.out_dir + "/desk_annotated.png", pic);
+    }
     const auto& tip = f.truth["fingertip"];
     const bool touch = tip.is_object() && tip["touch"].get<bool>();
     if (touch && !truth_down) truth_touches.push_back({i, i + 1});

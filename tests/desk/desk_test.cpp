@@ -13,25 +13,15 @@
 #include "handsight/apps/registry.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/io/sources.hpp"
+#include "../support/run_cli.hpp"
 
 using namespace handsight;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
-Result run(const std::string& args) {
-  const std::string cmd = std::string(HANDSIGHT_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
-}
+using Result = CliResult;
+Result run(const std::string& args) { return run_cli(args); }
 fs::path tmp(const std::string& n) {
   fs::path d = fs::temp_directory_path() / ("handsight_desk_" + std::to_string(::getpid()));
   fs::create_directories(d);

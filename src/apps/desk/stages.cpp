@@ -97,6 +97,15 @@ void BlobStage::process(const Views& in, Masks& out) {
       threshold_[v] = t;
       cv::compare(gray_, t, out.hand[v], cv::CMP_LT);
     }
+    if (opt_.background) {
+      gray_.convertTo(gray16_, CV_16U, 16);
+      if (picture_[v].size() != gray16_.size()) gray16_.copyTo(picture_[v]);
+      cv::subtract(picture_[v], cv::Scalar(opt_.background_decay * 16), picture_[v]);  // saturates at 0
+      cv::max(picture_[v], gray16_, picture_[v]);
+      cv::subtract(picture_[v], gray16_, dark_);
+      cv::compare(dark_, opt_.background_contrast * 16, dark_, cv::CMP_GT);
+      cv::bitwise_and(out.hand[v], dark_, out.hand[v]);
+    }
     cv::bitwise_and(out.hand[v], *roi, out.hand[v]);
     if (!kernel_.empty()) cv::morphologyEx(out.hand[v], out.hand[v], cv::MORPH_OPEN, kernel_);
   }

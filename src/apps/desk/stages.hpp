@@ -58,7 +58,8 @@ class BlobStage final : public StageOf<Views, Masks> {
   std::array<cv::Mat, 2> area_, area_edge_;  ///< screen area and its edge band per view
   std::array<std::vector<cv::Rect>, 2> windows_;
   std::array<int, 2> threshold_{0, 0};
-  cv::Mat gray_, roi_, kernel_;
+  std::array<cv::Mat, 2> picture_;  ///< running maximum of grey x 16 (CV_16UC1)
+  cv::Mat gray_, gray16_, dark_, roi_, kernel_;
 };
 
 class ContourStage final : public StageOf<Masks, Contours> {

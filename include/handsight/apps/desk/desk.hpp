@@ -37,6 +37,13 @@ struct DeskBlobOptions {
   int mask = 240;
   int threshold = 160;  ///< luminance=fixed: hand when grey < threshold
   int otsu_min = 60, otsu_max = 220;  ///< luminance=otsu: the threshold is clamped to this range
+  /// Screen picture model: a per-pixel running maximum of the grey level that sinks by
+  /// `background_decay` grey levels per frame. A hand pixel must be darker than it by
+  /// `background_contrast`, so the picture's own dark parts (title bars, text, lines) never
+  /// join the hand's blob (the seed's "low luminance parts mistaken for the blob", §6.2).
+  bool background = false;
+  double background_decay = 0.5;  ///< grey levels per frame
+  int background_contrast = 40;   ///< grey levels
   int open_px = 2;           ///< morphological opening radius (removes thin dark lines of the picture)
   int border_px = 3;         ///< the screen area is shrunk by this (its edge blurs into the desk)
   bool predicted_window = false;  ///< threshold only around each fingertip's Kalman prediction
