@@ -78,20 +78,23 @@ void StereoRig::write(cv::FileStorage& fs) const {
   fs << "R" << cv::Mat(R) << "T" << cv::Mat(T);
 }
 
+cv::Mat read_fs_matrix(const cv::FileNode& root, const char* key, int rows, int cols, const std::string& what,
+                       const std::string& hint) {
+  cv::Mat m;
+  try {
+    root[key] >> m;
+  } catch (const cv::Exception& e) {
+    throw InputError(what + ": key '" + key + "' malformed (" + e.err + ")");
+  }
+  if (m.empty()) throw InputError(what + ": key '" + key + "' is missing" + hint);
+  if (static_cast<int>(m.total()) != rows * cols) throw InputError(what + ": key '" + key + "' has the wrong size");
+  m.convertTo(m, CV_64F);
+  return m.reshape(1, rows);
+}
+
 StereoRig StereoRig::read(const cv::FileNode& root, const std::string& what) {
   StereoRig r;
-  auto mat = [&](const char* key, int rows, int cols) {
-    cv::Mat m;
-    try {
-      root[key] >> m;
-    } catch (const cv::Exception& e) {
-      throw InputError(what + ": key '" + key + "' malformed (" + e.err + ")");
-    }
-    if (m.empty()) throw InputError(what + ": key '" + key + "' is missing");
-    if (static_cast<int>(m.total()) != rows * cols) throw InputError(what + ": key '" + key + "' has the wrong size");
-    m.convertTo(m, CV_64F);
-    return m.reshape(1, rows);
-  };
+  auto mat = [&](const char* key, int rows, int cols) { return read_fs_matrix(root, key, rows, cols, what); };
   cv::Mat M1 = mat("M1", 3, 3), M2 = mat("M2", 3, 3), R = mat("R", 3, 3), T = mat("T", 3, 1);
   r.left.K = cv::Matx33d(M1.ptr<double>());
   r.right.K = cv::Matx33d(M2.ptr<double>());

@@ -136,18 +136,8 @@ ScreenCalibration ScreenCalibration::from_yaml(const std::string& text, const st
     return static_cast<double>(n);
   };
   auto matrix = [&](const char* key, int rows, int cols) {
-    cv::Mat m;
-    try {
-      root[key] >> m;
-    } catch (const cv::Exception& e) {
-      throw InputError(what + ": key '" + key + "' malformed (" + e.err + ")");
-    }
-    if (m.empty()) throw InputError(what + ": key '" + key + "' is missing (is this a screen calibration from "
-                                    "'handsight calibrate screen'?)");
-    if (static_cast<int>(m.total()) != rows * cols)
-      throw InputError(what + ": key '" + key + "' must hold " + std::to_string(rows * cols) + " numbers");
-    m.convertTo(m, CV_64F);
-    return m.reshape(1, rows);
+    return read_fs_matrix(root, key, rows, cols, what,
+                          " (is this a screen calibration from 'handsight calibrate screen'?)");
   };
   ScreenCalibration c;
   const cv::Mat plane = matrix("plane", 1, 4), A = matrix("world_to_screen", 2, 4);

@@ -36,6 +36,11 @@ struct CameraModel {
   static CameraModel read(const cv::FileNode& root, const std::string& prefix, const std::string& what);
 };
 
+/// The matrix under `key` as CV_64F with `rows` rows. Throws InputError naming `what` and the
+/// key when it is missing (followed by `hint`), malformed or not rows x cols numbers.
+cv::Mat read_fs_matrix(const cv::FileNode& root, const char* key, int rows, int cols, const std::string& what,
+                       const std::string& hint = "");
+
 struct StereoRig {
   CameraModel left, right;
   cv::Matx33d R = cv::Matx33d::eye();  ///< left -> right rotation
