@@ -12,7 +12,7 @@ void dcv_direct(const std::vector<uint8_t>& codes, int s, std::vector<Dcv>& out)
     Dcv& v = out[static_cast<size_t>(i)];
     for (int64_t k = i - s; k <= i + s; ++k) {
       const int c = codes[static_cast<size_t>(((k % n) + n) % n)];
-      const int group = c % 4;          // g(c): 0/4 -> 0, 1/5 -> 1, ...
+      const int group = c % 4;                    // g(c): 0/4 -> 0, 1/5 -> 1, ...
       v[group] += (c - group) / 4 == 0 ? 1 : -1;  // one direction +1, its opposite -1
     }
   }

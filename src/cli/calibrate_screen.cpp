@@ -70,7 +70,8 @@ void run_screen(ScreenArgs a) {
     cv::FileStorage f = info.calibration.open();
     rig = StereoRig::read(f.root(), "the calibration of " + a.source);
   } else {
-    throw InputError("calibrate screen: the source carries no calibration; give --rig rig.yml (handsight calibrate stereo)");
+    throw InputError(
+        "calibrate screen: the source carries no calibration; give --rig rig.yml (handsight calibrate stereo)");
   }
   if (info.size.width > 0 && info.size != rig.left.size)
     throw InputError(fmt::format("calibrate screen: the rig is calibrated for {}x{} images but {} gives {}x{}",
@@ -86,25 +87,31 @@ void run_screen(ScreenArgs a) {
   auto circles = geometry::capture_screen_circles(*src, rig, ss, co);
   for (const auto& c : circles)
     if (!c.found)
-      std::printf("circle %d at screen (%.0f, %.0f) not found: %s\n", c.index + 1, c.screen.x, c.screen.y, c.why.c_str());
+      std::printf("circle %d at screen (%.0f, %.0f) not found: %s\n", c.index + 1, c.screen.x, c.screen.y,
+                  c.why.c_str());
   const geometry::ScreenCalibration cal = geometry::solve_screen_calibration(rig, ss, circles);
   std::printf("%-7s %-12s %-18s %-18s %10s %10s %9s\n", "circle", "screen", "left px", "right px", "screen px",
               "plane mm", "gap mm");
   nlohmann::json per = nlohmann::json::array();
   for (const auto& c : cal.circles) {
     if (!c.found) continue;
-    std::printf("%-7d %5.0f,%-6.0f %8.2f,%-9.2f %8.2f,%-9.2f %10.3f %10.3f %9.3f\n", c.index + 1, c.screen.x, c.screen.y,
-                c.left.x, c.left.y, c.right.x, c.right.y, c.screen_residual_px, c.plane_residual_mm, c.ray_gap_mm);
-    per.push_back({{"index", c.index}, {"screen", {c.screen.x, c.screen.y}}, {"screen_residual_px", c.screen_residual_px},
-                   {"plane_residual_mm", c.plane_residual_mm}, {"ray_gap_mm", c.ray_gap_mm}});
+    std::printf("%-7d %5.0f,%-6.0f %8.2f,%-9.2f %8.2f,%-9.2f %10.3f %10.3f %9.3f\n", c.index + 1, c.screen.x,
+                c.screen.y, c.left.x, c.left.y, c.right.x, c.right.y, c.screen_residual_px, c.plane_residual_mm,
+                c.ray_gap_mm);
+    per.push_back({{"index", c.index},
+                   {"screen", {c.screen.x, c.screen.y}},
+                   {"screen_residual_px", c.screen_residual_px},
+                   {"plane_residual_mm", c.plane_residual_mm},
+                   {"ray_gap_mm", c.ray_gap_mm}});
   }
   cal.save(a.out, &rig);  // the rig too: the file alone calibrates the desk
   int found = 0;
   for (const auto& c : cal.circles) found += c.found;
-  std::printf("screen plane n = (%.4f, %.4f, %.4f), d = %.2f mm; RMS screen residual %.3f px, plane RMS %.3f mm; "
-              "%d of %zu circles; wrote %s\n",
-              cal.plane.normal[0], cal.plane.normal[1], cal.plane.normal[2], cal.plane.d, cal.residual_px,
-              cal.plane_rms_mm, found, cal.circles.size(), a.out.c_str());
+  std::printf(
+      "screen plane n = (%.4f, %.4f, %.4f), d = %.2f mm; RMS screen residual %.3f px, plane RMS %.3f mm; "
+      "%d of %zu circles; wrote %s\n",
+      cal.plane.normal[0], cal.plane.normal[1], cal.plane.normal[2], cal.plane.d, cal.residual_px, cal.plane_rms_mm,
+      found, cal.circles.size(), a.out.c_str());
   write_json_output(a.json, {{"residual_px", cal.residual_px},
                              {"plane_rms_mm", cal.plane_rms_mm},
                              {"circles_found", found},

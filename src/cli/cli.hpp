@@ -27,8 +27,8 @@ void register_eval_bench_commands(Cli& cli);
 void register_sim_commands(Cli& cli);
 void register_calibrate_commands(Cli& cli);
 void register_geometry_calibrate_commands(Cli& cli);  ///< calibrate camera / stereo (src/cli/calibrate_geometry.cpp)
-void register_screen_calibrate_command(Cli& cli);  ///< calibrate screen (src/cli/calibrate_screen.cpp)
-void register_calibrate_palette(Cli& cli);  ///< calibrate palette (src/cli/calibrate_palette.cpp)
+void register_screen_calibrate_command(Cli& cli);     ///< calibrate screen (src/cli/calibrate_screen.cpp)
+void register_calibrate_palette(Cli& cli);            ///< calibrate palette (src/cli/calibrate_palette.cpp)
 void register_studio_command(Cli& cli);
 void register_glove_commands(Cli& cli);
 void register_haptics_commands(Cli& cli);  ///< haptics play (src/cli/haptics_commands.cpp)

@@ -199,7 +199,8 @@ nlohmann::json bench_desk(const RunOptions& opt) {
     for (const auto& p : pairs) {
       const auto a = std::chrono::steady_clock::now();
       tracker.process(p.color, p.right, p.timestamp + rep * 1000.0);
-      if (rep == 1) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+      if (rep == 1)
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
     }
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& s : stage_times(tracker.stages()))

@@ -1,18 +1,21 @@
 // The one list of evaluations behind `handsight eval NAME`. Each module adds its entry.
 // Evaluations live beside the benches because some run a seed's reference algorithm side
 // by side (reference/ is never linked into libhandsight).
-#include "glove_eval.hpp"
-#include "handsight/eval/entries.hpp"
 #include "desk_eval.hpp"
 #include "disparity_eval.hpp"
+#include "glove_eval.hpp"
+#include "handsight/eval/entries.hpp"
 
 namespace handsight {
 
 const std::vector<RunEntry>& eval_entries() {
   static const std::vector<RunEntry> entries = {
-      {"glove", "glove pose top-1 / hand position error on sim:glove (drift + clutter), ours vs the seed's matcher", run_glove_eval},
-      {"desk", "desk Table 1 (5 targets, screen px and plane mm), touch precision/recall, press latency on sim:desk", run_desk_eval},
-      {"disparity", "disparity bad-1/bad-2/density/ms on Middlebury Aloe: default vs StereoBM/StereoSGBM defaults", geometry::eval_disparity},
+      {"glove", "glove pose top-1 / hand position error on sim:glove (drift + clutter), ours vs the seed's matcher",
+       run_glove_eval},
+      {"desk", "desk Table 1 (5 targets, screen px and plane mm), touch precision/recall, press latency on sim:desk",
+       run_desk_eval},
+      {"disparity", "disparity bad-1/bad-2/density/ms on Middlebury Aloe: default vs StereoBM/StereoSGBM defaults",
+       geometry::eval_disparity},
   };
   return entries;
 }

@@ -25,10 +25,14 @@ nlohmann::json time_ms(int warmup, int reps, const std::function<void()>& fn) {
 
 const std::vector<RunEntry>& bench_entries() {
   static const std::vector<RunEntry> entries = {
-      {"desk", "desk ms per 640x480 stereo pair per stage, one thread; O(n) fingertip vs direct O(n*s) on 2,000 codes", bench_desk},
-      {"glove", "glove per-frame path vs seed appendix A vs OpenCV chain on sim:glove 640x480; 100k-entry library query", bench_glove},
+      {"desk", "desk ms per 640x480 stereo pair per stage, one thread; O(n) fingertip vs direct O(n*s) on 2,000 codes",
+       bench_desk},
+      {"glove",
+       "glove per-frame path vs seed appendix A vs OpenCV chain on sim:glove 640x480; 100k-entry library query",
+       bench_glove},
       {"sim", "render rate of every simulator scene at 640x480, one thread (--frames N, --set scene=NAME)", bench_sim},
-      {"stereo_calib", "stereo calibration RMS/epipolar on opencv-doc left/right01-14: ours vs the stereo_calib sample", bench_stereo_calib},
+      {"stereo_calib", "stereo calibration RMS/epipolar on opencv-doc left/right01-14: ours vs the stereo_calib sample",
+       bench_stereo_calib},
   };
   return entries;
 }

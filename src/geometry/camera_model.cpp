@@ -101,7 +101,8 @@ StereoRig StereoRig::read(const cv::FileNode& root, const std::string& what) {
   for (auto [key, cam] : {std::pair{"D1", &r.left}, std::pair{"D2", &r.right}}) {
     cv::Mat D;
     root[key] >> D;
-    if (D.total() < 4 || D.total() > 5) throw InputError(what + ": key '" + std::string(key) + "' must hold 4 or 5 numbers");
+    if (D.total() < 4 || D.total() > 5)
+      throw InputError(what + ": key '" + std::string(key) + "' must hold 4 or 5 numbers");
     D.convertTo(D, CV_64F);
     cam->dist = {0, 0, 0, 0, 0};
     for (size_t i = 0; i < D.total(); ++i) cam->dist[static_cast<int>(i)] = D.ptr<double>()[i];

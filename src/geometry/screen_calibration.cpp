@@ -63,7 +63,8 @@ CircleDetection detect_circle(const cv::Mat& background, const cv::Mat& shown, c
   perimeter += CV_PI;
   r.circularity = perimeter > 0 ? 4 * CV_PI * best_area / (perimeter * perimeter) : 0;
   if (r.circularity < o.min_circularity)
-    return r.why = fmt::format("the change is not round (circularity {:.2f} < {:.2f})", r.circularity, o.min_circularity),
+    return r.why =
+               fmt::format("the change is not round (circularity {:.2f} < {:.2f})", r.circularity, o.min_circularity),
            r;
   // Difference-weighted centroid over the blob grown by one pixel (its anti-aliased rim).
   double sw = 0, sx = 0, sy = 0;
@@ -94,16 +95,19 @@ bool ScreenCalibration::is_screen_document(const cv::FileStorage& fs) { return !
 
 std::string ScreenCalibration::to_yaml(const StereoRig* rig) const {
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fs << "calibration_kind" << "handsight desk screen";
+  fs << "calibration_kind"
+     << "handsight desk screen";
   if (rig) rig->write(fs);
   fs << "screen_width" << screen_size.width << "screen_height" << screen_size.height;
   if (!rig) fs << "image_width" << image_size.width << "image_height" << image_size.height;
   fs << "plane" << cv::Mat(cv::Matx14d(plane.normal[0], plane.normal[1], plane.normal[2], plane.d));
   fs << "world_to_screen" << cv::Mat(map.A);
   fs << "residual_px" << residual_px << "plane_rms_mm" << plane_rms_mm;
-  fs << "circles" << "[";
+  fs << "circles"
+     << "[";
   for (const auto& c : circles) {
-    fs << "{" << "index" << c.index << "screen" << std::vector<double>{c.screen.x, c.screen.y} << "found"
+    fs << "{"
+       << "index" << c.index << "screen" << std::vector<double>{c.screen.x, c.screen.y} << "found"
        << static_cast<int>(c.found);
     if (c.found)
       fs << "left" << std::vector<double>{c.left.x, c.left.y} << "right" << std::vector<double>{c.right.x, c.right.y}
@@ -132,7 +136,8 @@ ScreenCalibration ScreenCalibration::from_yaml(const std::string& text, const st
   const cv::FileNode root = fs.root();
   auto number = [&](const char* key) {
     const cv::FileNode n = root[key];
-    if (n.empty() || !(n.isInt() || n.isReal())) throw InputError(what + ": key '" + key + "' is missing or not a number");
+    if (n.empty() || !(n.isInt() || n.isReal()))
+      throw InputError(what + ": key '" + key + "' is missing or not a number");
     return static_cast<double>(n);
   };
   auto matrix = [&](const char* key, int rows, int cols) {
@@ -170,15 +175,16 @@ ScreenCalibration ScreenCalibration::load(const std::string& path) {
   return from_yaml(ss.str(), "screen calibration '" + path + "'");
 }
 
-ScreenCalibration solve_screen_calibration(const StereoRig& rig, cv::Size screen_size, std::vector<CircleResult> circles,
-                                           int min_circles) {
+ScreenCalibration solve_screen_calibration(const StereoRig& rig, cv::Size screen_size,
+                                           std::vector<CircleResult> circles, int min_circles) {
   std::vector<cv::Point3d> world;
   std::vector<cv::Point2d> screen;
   std::string missing;
   const RigTriangulator tri(rig);
   for (auto& c : circles) {
     if (!c.found) {
-      missing += fmt::format("\n  circle {} at screen ({:.0f}, {:.0f}): {}", c.index + 1, c.screen.x, c.screen.y, c.why);
+      missing +=
+          fmt::format("\n  circle {} at screen ({:.0f}, {:.0f}): {}", c.index + 1, c.screen.x, c.screen.y, c.why);
       continue;
     }
     c.world = tri.midpoint(c.left, c.right, &c.ray_gap_mm);
@@ -216,22 +222,28 @@ std::vector<CircleResult> capture_screen_circles(Source& src, const StereoRig& r
   cv::Mat gray, grayf;
   for (int64_t i = 0; i < static_cast<int64_t>(slots) * o.circle_frames; ++i) {
     if (!src.read(f))
-      throw InputError(fmt::format("screen calibration: the source ended after {} frames, {} needed ({} circles x {} "
-                                   "frames + background)",
-                                   i, slots * o.circle_frames, o.circles, o.circle_frames));
+      throw InputError(
+          fmt::format("screen calibration: the source ended after {} frames, {} needed ({} circles x {} "
+                      "frames + background)",
+                      i, slots * o.circle_frames, o.circles, o.circle_frames));
     if (f.right.empty() || f.color.empty()) throw InputError("screen calibration: the source must give stereo frames");
     if (f.color.size() != rig.left.size || f.right.size() != rig.right.size)
-      throw InputError(fmt::format("screen calibration: the rig is calibrated for {}x{} images but the source gives {}x{}",
-                                   rig.left.size.width, rig.left.size.height, f.color.cols, f.color.rows));
+      throw InputError(
+          fmt::format("screen calibration: the rig is calibrated for {}x{} images but the source gives {}x{}",
+                      rig.left.size.width, rig.left.size.height, f.color.cols, f.color.rows));
     const auto slot = static_cast<size_t>(i / o.circle_frames);
     if (i % o.circle_frames < o.settle_frames) continue;
     for (int v = 0; v < 2; ++v) {
       const cv::Mat& img = v == 0 ? f.color : f.right;
-      if (img.channels() == 3) cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
-      else gray = img;
+      if (img.channels() == 3)
+        cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
+      else
+        gray = img;
       gray.convertTo(grayf, CV_32F);
-      if (sum[slot][v].empty()) sum[slot][v] = grayf.clone();
-      else sum[slot][v] += grayf;
+      if (sum[slot][v].empty())
+        sum[slot][v] = grayf.clone();
+      else
+        sum[slot][v] += grayf;
     }
     ++count[slot];
   }

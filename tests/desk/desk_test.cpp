@@ -9,11 +9,11 @@
 
 #include <opencv2/core.hpp>
 
+#include "../support/run_cli.hpp"
 #include "handsight/apps/desk/desk.hpp"
 #include "handsight/apps/registry.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/io/sources.hpp"
-#include "../support/run_cli.hpp"
 
 using namespace handsight;
 namespace fs = std::filesystem;
@@ -163,8 +163,10 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   const fs::path bad = tmp("bad_screen.yml");
   fs::remove(bad);
   // No circle changes enough: fewer than 6 circles, named, nothing written.
-  r = run("calibrate screen --source 'sim:desk?circles=1&circle_frames=3&frames=30' --settle 1 --min-difference 250 "
-          "--out " + bad.string());
+  r =
+      run("calibrate screen --source 'sim:desk?circles=1&circle_frames=3&frames=30' --settle 1 --min-difference 250 "
+          "--out " +
+          bad.string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("only 0 of 9 circles"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("circle 1 at screen"), std::string::npos) << r.out;
@@ -178,10 +180,12 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   EXPECT_NE(r.out.find("320x240"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(bad));
   // A missing rig file and a malformed one.
-  r = run("calibrate screen --source 'sim:desk?circles=1' --rig " + tmp("nope.yml").string() + " --out " + bad.string());
+  r = run("calibrate screen --source 'sim:desk?circles=1' --rig " + tmp("nope.yml").string() + " --out " +
+          bad.string());
   EXPECT_NE(r.code, 0);
   std::ofstream(tmp("junk.yml")) << "%YAML:1.0\n---\nfoo: 1\n";
-  r = run("calibrate screen --source 'sim:desk?circles=1' --rig " + tmp("junk.yml").string() + " --out " + bad.string());
+  r = run("calibrate screen --source 'sim:desk?circles=1' --rig " + tmp("junk.yml").string() + " --out " +
+          bad.string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("M1"), std::string::npos) << r.out;
   // The simulator shows circles only with circles=1.
@@ -190,8 +194,8 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   EXPECT_NE(r.out.find("circles=1"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(bad));
   // The app runs with the screen file and lists its options.
-  r = run("run desk --source 'sim:desk?frames=8' -q --calibration " + out.string() + " --events file:" +
-          tmp("ev.jsonl").string());
+  r = run("run desk --source 'sim:desk?frames=8' -q --calibration " + out.string() +
+          " --events file:" + tmp("ev.jsonl").string());
   EXPECT_EQ(r.code, 0) << r.out;
   std::ifstream ev(tmp("ev.jsonl"));
   std::string line;

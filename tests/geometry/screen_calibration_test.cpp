@@ -74,7 +74,8 @@ TEST(ScreenCalibration, RecoversAKnownScreenFromExactAndNoisyPoints) {
     EXPECT_GT(std::abs(cal.plane.normal.dot(k.normal())), 1 - (noise > 0 ? 2e-3 : 1e-9));
     EXPECT_GT(cal.plane.d, 0);  // normal towards the camera
     double worst = 0;
-    for (const cv::Point2d s : {cv::Point2d(100, 100), cv::Point2d(924, 668), cv::Point2d(512, 384), cv::Point2d(0, 768)}) {
+    for (const cv::Point2d s :
+         {cv::Point2d(100, 100), cv::Point2d(924, 668), cv::Point2d(512, 384), cv::Point2d(0, 768)}) {
       worst = std::max(worst, cv::norm(cal.map.map(k.at(s)) - s));
       EXPECT_LT(cv::norm(cal.screen_to_world(s) - k.at(s)), noise > 0 ? 3.0 : 1e-6);
     }

@@ -26,7 +26,7 @@ int chain_code_of(int dx, int dy);
 struct ChainContour {
   std::vector<cv::Point> points;
   std::vector<uint8_t> codes;
-  int64_t area = 0;       ///< pixels of the blob it bounds
+  int64_t area = 0;  ///< pixels of the blob it bounds
   cv::Rect bbox;
   bool touches_roi_edge = false;  ///< the blob reaches the border of the searched region
 };
@@ -54,9 +54,9 @@ Dcv direction_cancellation(const uint8_t* codes, size_t n);
 void direction_cancellation_all(const std::vector<uint8_t>& codes, int s, std::vector<Dcv>& out);
 
 struct FingertipCriteria {
-  int s = 40;             ///< half window (codes)
-  int max_component = 12; ///< |v_j| <= this for every group
-  int max_norm = 30;      ///< sum |v_j| <= this
+  int s = 40;              ///< half window (codes)
+  int max_component = 12;  ///< |v_j| <= this for every group
+  int max_norm = 30;       ///< sum |v_j| <= this
 };
 
 /// Seed 003 §4.2: the position with the smallest L1 norm among those passing the criteria;

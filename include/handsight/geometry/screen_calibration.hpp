@@ -20,9 +20,9 @@ namespace handsight::geometry {
 std::vector<cv::Point2d> screen_circle_layout(cv::Size screen, int n = 9, double margin = 0.15);
 
 struct CircleDetectOptions {
-  double min_difference = 25;    ///< grey levels between background and circle
-  double min_circularity = 0.7;  ///< 4·pi·area / perimeter²
-  int min_area = 10;             ///< px
+  double min_difference = 25;       ///< grey levels between background and circle
+  double min_circularity = 0.7;     ///< 4·pi·area / perimeter²
+  int min_area = 10;                ///< px
   double max_area_fraction = 0.02;  ///< of the image
 };
 
@@ -30,7 +30,7 @@ struct CircleDetection {
   bool found = false;
   cv::Point2d centroid{0, 0};  ///< difference-weighted, px
   double area = 0, circularity = 0;
-  std::string why;             ///< when not found: what failed
+  std::string why;  ///< when not found: what failed
 };
 
 /// The circle in `shown` that is not in `background` (both CV_8UC1 or CV_32FC1, same size).
@@ -44,7 +44,7 @@ struct CircleResult {
   std::string why;
   cv::Point2d left{0, 0}, right{0, 0};
   cv::Point3d world{0, 0, 0};
-  double ray_gap_mm = 0;        ///< how far the two rays miss each other
+  double ray_gap_mm = 0;          ///< how far the two rays miss each other
   double screen_residual_px = 0;  ///< |map(world) - screen|
   double plane_residual_mm = 0;   ///< signed distance of world from the fitted plane
 };
@@ -75,8 +75,8 @@ struct ScreenCalibration {
 
 /// Solves the calibration from the circles found (those with found = true and left/right
 /// set). Throws InputError when fewer than `min_circles` were found, naming each missing one.
-ScreenCalibration solve_screen_calibration(const StereoRig& rig, cv::Size screen_size, std::vector<CircleResult> circles,
-                                           int min_circles = 6);
+ScreenCalibration solve_screen_calibration(const StereoRig& rig, cv::Size screen_size,
+                                           std::vector<CircleResult> circles, int min_circles = 6);
 
 struct ScreenCaptureOptions {
   int circles = 9;

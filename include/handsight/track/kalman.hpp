@@ -7,8 +7,8 @@
 namespace handsight::track {
 
 struct KalmanOptions {
-  double process_noise = 50.0;     ///< Q: acceleration spectral density, mm²/s³ (white-noise acceleration model)
-  double measurement_noise = 1.0;  ///< R: variance of each measured coordinate, mm²
+  double process_noise = 50.0;        ///< Q: acceleration spectral density, mm²/s³ (white-noise acceleration model)
+  double measurement_noise = 1.0;     ///< R: variance of each measured coordinate, mm²
   double initial_velocity_var = 1e5;  ///< P0 of the velocity states, (mm/s)²
 };
 

@@ -72,13 +72,13 @@ struct DeskTracker::Impl {
 
 DeskTracker::DeskTracker(StereoRig rig, geometry::ScreenCalibration screen, DeskAppOptions opt) {
   if (opt.touch.release_mm < opt.touch.press_mm)
-    throw InputError(fmt::format("desk: release_mm ({}) must not be below press_mm ({})", opt.touch.release_mm,
-                                 opt.touch.press_mm));
+    throw InputError(
+        fmt::format("desk: release_mm ({}) must not be below press_mm ({})", opt.touch.release_mm, opt.touch.press_mm));
   if (screen.image_size != rig.left.size)
-    throw InputError(fmt::format("desk: the screen calibration was made for {}x{} images but the rig is for {}x{} "
-                                 "(recalibrate the screen with this rig)",
-                                 screen.image_size.width, screen.image_size.height, rig.left.size.width,
-                                 rig.left.size.height));
+    throw InputError(
+        fmt::format("desk: the screen calibration was made for {}x{} images but the rig is for {}x{} "
+                    "(recalibrate the screen with this rig)",
+                    screen.image_size.width, screen.image_size.height, rig.left.size.width, rig.left.size.height));
   impl_ = std::make_unique<Impl>(std::move(rig), std::move(screen), std::move(opt));
 }
 DeskTracker::~DeskTracker() = default;
@@ -88,8 +88,8 @@ DeskTracker& DeskTracker::operator=(DeskTracker&&) noexcept = default;
 void DeskTracker::process(const cv::Mat& left, const cv::Mat& right, double t) {
   Impl& m = *impl_;
   if (left.size() != m.rig.left.size || right.size() != m.rig.right.size)
-    throw InputError(fmt::format("desk: the rig is calibrated for {}x{} images, the frames are {}x{}", m.rig.left.size.width,
-                                 m.rig.left.size.height, left.cols, left.rows));
+    throw InputError(fmt::format("desk: the rig is calibrated for {}x{} images, the frames are {}x{}",
+                                 m.rig.left.size.width, m.rig.left.size.height, left.cols, left.rows));
   if (m.opt.blob.predicted_window) {
     std::array<std::vector<cv::Rect>, 2> w;
     const auto pred = m.stereo.predictions(t);
@@ -136,8 +136,10 @@ void DeskTracker::draw(const cv::Mat& left, const cv::Mat& right, cv::Mat& out) 
   std::array<cv::Mat, 2> pic;
   for (int v = 0; v < 2; ++v) {
     const cv::Mat& img = v == 0 ? left : right;
-    if (img.channels() == 1) cv::cvtColor(img, pic[v], cv::COLOR_GRAY2BGR);
-    else img.copyTo(pic[v]);
+    if (img.channels() == 1)
+      cv::cvtColor(img, pic[v], cv::COLOR_GRAY2BGR);
+    else
+      img.copyTo(pic[v]);
     if (!m.masks.hand[v].empty()) pic[v].setTo(cv::Scalar(60, 60, 230), m.masks.hand[v]);  // the blob, red
     cv::polylines(pic[v], m.blob.screen_polygons()[v], true, {0, 200, 0}, 1, cv::LINE_AA);
     for (const auto& c : m.contours.views[v]) cv::polylines(pic[v], c.points, true, {0, 230, 255}, 1);
@@ -164,10 +166,10 @@ void DeskTracker::draw(const cv::Mat& left, const cv::Mat& right, cv::Mat& out) 
 
 geometry::ScreenCalibration calibrate_sim_screen(const StereoRig& rig, cv::Size screen_size, uint64_t seed) {
   geometry::ScreenCaptureOptions co;
-  const std::string spec =
-      fmt::format("sim:desk?circles=1&frames={}&seed={}&width={}&height={}&baseline={}&screen_width={}&screen_height={}",
-                  (co.circles + 1) * co.circle_frames, seed, rig.left.size.width, rig.left.size.height, rig.baseline(),
-                  screen_size.width, screen_size.height);
+  const std::string spec = fmt::format(
+      "sim:desk?circles=1&frames={}&seed={}&width={}&height={}&baseline={}&screen_width={}&screen_height={}",
+      (co.circles + 1) * co.circle_frames, seed, rig.left.size.width, rig.left.size.height, rig.baseline(),
+      screen_size.width, screen_size.height);
   auto src = open_source(spec);
   const SourceCalibration cal = src->info().calibration;
   cv::FileStorage fs = cal.open();
@@ -184,20 +186,24 @@ class DeskApp final : public App {
  public:
   DeskApp(const DeskAppOptions& opt, const AppContext& ctx) : opt_(opt) {
     if (ctx.calibration.empty())
-      throw InputError("desk: needs the stereo rig's calibration (--calibration rig.yml from 'handsight calibrate stereo')");
+      throw InputError(
+          "desk: needs the stereo rig's calibration (--calibration rig.yml from 'handsight calibrate stereo')");
     cv::FileStorage fs = ctx.calibration.open();
     StereoRig rig = StereoRig::read(fs.root(), "calibration '" + ctx.calibration.origin + "'");
     geometry::ScreenCalibration screen;
     if (geometry::ScreenCalibration::is_screen_document(fs)) {  // --calibration screen.yml (rig + screen)
-      screen = geometry::ScreenCalibration::from_yaml(ctx.calibration.yaml, "calibration '" + ctx.calibration.origin + "'");
+      screen =
+          geometry::ScreenCalibration::from_yaml(ctx.calibration.yaml, "calibration '" + ctx.calibration.origin + "'");
     } else if (!opt.screen.empty()) {
       screen = geometry::ScreenCalibration::load(opt.screen);
     } else if (ctx.calibration.origin.rfind("sim:desk", 0) == 0) {
       cv::Size ss(1024, 768);
-      if (!fs["screen_width"].empty()) ss = {static_cast<int>(fs["screen_width"]), static_cast<int>(fs["screen_height"])};
+      if (!fs["screen_width"].empty())
+        ss = {static_cast<int>(fs["screen_width"]), static_cast<int>(fs["screen_height"])};
       screen = calibrate_sim_screen(rig, ss);
     } else {
-      throw InputError("desk: needs the screen calibration: --set screen=screen.yml (from 'handsight calibrate screen')");
+      throw InputError(
+          "desk: needs the screen calibration: --set screen=screen.yml (from 'handsight calibrate screen')");
     }
     tracker_ = std::make_unique<DeskTracker>(std::move(rig), std::move(screen), opt);
   }

@@ -12,14 +12,15 @@ const OptionSchema<DeskBlobOptions>& blob_schema() {
           .add_choice("luminance", &O::luminance,
                       {{"otsu", DeskLuminance::Otsu}, {"mask", DeskLuminance::Mask}, {"fixed", DeskLuminance::Fixed}},
                       "hand pixels: Otsu threshold of the screen area, the seed's bit mask, or a fixed threshold")
-          .add("mask", &O::mask, 1, 255, "",
-               "hand = (grey AND mask) == 0; 240 = 11110000 (seed 003), 128 = grey < 128")
+          .add("mask", &O::mask, 1, 255, "", "hand = (grey AND mask) == 0; 240 = 11110000 (seed 003), 128 = grey < 128")
           .add("threshold", &O::threshold, 0, 256, "grey", "luminance=fixed: hand when grey < this")
           .add("otsu_min", &O::otsu_min, 0, 256, "grey", "luminance=otsu: lowest threshold used")
           .add("otsu_max", &O::otsu_max, 0, 256, "grey", "luminance=otsu: highest threshold used")
           .add("background", &O::background, "hand pixels must be darker than the screen picture's running maximum")
-          .add("background_decay", &O::background_decay, 0.0, 255.0, "grey/frame", "the running maximum sinks this fast")
-          .add("background_contrast", &O::background_contrast, 0, 255, "grey", "a hand pixel is this much darker than it")
+          .add("background_decay", &O::background_decay, 0.0, 255.0, "grey/frame",
+               "the running maximum sinks this fast")
+          .add("background_contrast", &O::background_contrast, 0, 255, "grey",
+               "a hand pixel is this much darker than it")
           .add("open_px", &O::open_px, 0, 10, "px", "opening radius that removes thin dark lines of the picture")
           .add("border_px", &O::border_px, 0, 50, "px", "the calibrated screen area is shrunk by this")
           .add("predicted_window", &O::predicted_window, "threshold only around each fingertip's Kalman prediction")
@@ -33,7 +34,8 @@ const OptionSchema<DeskFingertipOptions>& fingertip_schema() {
       OptionSchema<O>("desk.fingertip")
           .add_choice("pick", &O::pick, {{"farthest", DeskTipPick::Farthest}, {"norm", DeskTipPick::Norm}},
                       "among DCV candidates: farthest from the arm's entry, or the seed's smallest norm")
-          .add("refine_codes", &O::refine_codes, 0, 100, "codes", "tip = mean of the contour points this close (0 = off)")
+          .add("refine_codes", &O::refine_codes, 0, 100, "codes",
+               "tip = mean of the contour points this close (0 = off)")
           .add("s", &O::dcv_s, 1, 1000, "codes", "DCV half window (2s+1 codes; seed: 40)")
           .add("max_component", &O::dcv_max_component, 0, 10000, "", "accept |v_j| <= this (seed: 12)")
           .add("max_norm", &O::dcv_max_norm, 0, 40000, "", "accept sum |v_j| <= this (seed: 30)")
@@ -49,20 +51,25 @@ const OptionSchema<DeskTrackOptions>& track_schema() {
       OptionSchema<O>("desk.track")
           .add("q", &O::q, 0.0, 1e12, "mm²/s³", "Kalman Q: white-noise acceleration density")
           .add("r", &O::r, 1e-9, 1e9, "mm²", "Kalman R: variance of a triangulated coordinate")
-          .add("max_ray_gap_mm", &O::max_ray_gap_mm, 0.0, 1e6, "mm", "left/right tips whose rays miss by more are not paired")
-          .add("match_radius_mm", &O::match_radius_mm, 0.0, 1e6, "mm", "farther from every prediction = a new fingertip")
+          .add("max_ray_gap_mm", &O::max_ray_gap_mm, 0.0, 1e6, "mm",
+               "left/right tips whose rays miss by more are not paired")
+          .add("match_radius_mm", &O::match_radius_mm, 0.0, 1e6, "mm",
+               "farther from every prediction = a new fingertip")
           .add("lost_frames", &O::lost_frames, 0, 1 << 30, "frames", "a fingertip unseen this long ends")
-          .add("min_height_mm", &O::min_height_mm, -1e6, 1e6, "mm", "pairs triangulated lower below the plane are mismatches")
-          .add("max_height_mm", &O::max_height_mm, -1e6, 1e6, "mm", "pairs triangulated higher above the plane are mismatches");
+          .add("min_height_mm", &O::min_height_mm, -1e6, 1e6, "mm",
+               "pairs triangulated lower below the plane are mismatches")
+          .add("max_height_mm", &O::max_height_mm, -1e6, 1e6, "mm",
+               "pairs triangulated higher above the plane are mismatches");
   return s;
 }
 
 const OptionSchema<DeskTouchOptions>& touch_schema() {
   using O = DeskTouchOptions;
-  static const auto s = OptionSchema<O>("desk.touch")
-                            .add("press_mm", &O::press_mm, -1e6, 1e6, "mm", "touch_down below this plane distance (seed: 40)")
-                            .add("release_mm", &O::release_mm, -1e6, 1e6, "mm", "touch_up above this plane distance")
-                            .add("move_px", &O::move_px, 0.0, 1e6, "px", "touch_move when the screen point moved this far");
+  static const auto s =
+      OptionSchema<O>("desk.touch")
+          .add("press_mm", &O::press_mm, -1e6, 1e6, "mm", "touch_down below this plane distance (seed: 40)")
+          .add("release_mm", &O::release_mm, -1e6, 1e6, "mm", "touch_up above this plane distance")
+          .add("move_px", &O::move_px, 0.0, 1e6, "px", "touch_move when the screen point moved this far");
   return s;
 }
 
@@ -70,15 +77,15 @@ const OptionSchema<DeskTouchOptions>& touch_schema() {
 
 const OptionSchema<DeskAppOptions>& desk_app_schema() {
   using O = DeskAppOptions;
-  static const auto s =
-      OptionSchema<O>("desk")
-          .add("screen", &O::screen,
-               "screen calibration (handsight calibrate screen); empty on sim: calibrated at start from sim:desk?circles=1")
-          .include(&O::blob, blob_schema())
-          .include(&O::fingertip, fingertip_schema())
-          .include(&O::track, track_schema())
-          .include(&O::touch, touch_schema())
-          .add("annotate", &O::annotate, "draw the annotated picture");
+  static const auto s = OptionSchema<O>("desk")
+                            .add("screen", &O::screen,
+                                 "screen calibration (handsight calibrate screen); empty on sim: calibrated at start "
+                                 "from sim:desk?circles=1")
+                            .include(&O::blob, blob_schema())
+                            .include(&O::fingertip, fingertip_schema())
+                            .include(&O::track, track_schema())
+                            .include(&O::touch, touch_schema())
+                            .add("annotate", &O::annotate, "draw the annotated picture");
   return s;
 }
 

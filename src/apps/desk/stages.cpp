@@ -58,7 +58,8 @@ BlobStage::BlobStage(const DeskBlobOptions& o, const StereoRig& rig, const geome
     area_[v] = cv::Mat::zeros(cam.size, CV_8UC1);
     if (polygon_[v].size() >= 3) cv::fillPoly(area_[v], std::vector<std::vector<cv::Point>>{polygon_[v]}, 255);
     if (opt_.border_px > 0)
-      cv::erode(area_[v], area_[v], cv::getStructuringElement(cv::MORPH_RECT, {2 * opt_.border_px + 1, 2 * opt_.border_px + 1}));
+      cv::erode(area_[v], area_[v],
+                cv::getStructuringElement(cv::MORPH_RECT, {2 * opt_.border_px + 1, 2 * opt_.border_px + 1}));
     cv::Mat inner;
     cv::erode(area_[v], inner, cv::Mat(), cv::Point(-1, -1), 2);
     area_edge_[v] = area_[v] - inner;
@@ -70,8 +71,10 @@ BlobStage::BlobStage(const DeskBlobOptions& o, const StereoRig& rig, const geome
 void BlobStage::process(const Views& in, Masks& out) {
   for (int v = 0; v < 2; ++v) {
     const cv::Mat& img = in.image[v];
-    if (img.channels() == 3) cv::cvtColor(img, gray_, cv::COLOR_BGR2GRAY);
-    else gray_ = img;
+    if (img.channels() == 3)
+      cv::cvtColor(img, gray_, cv::COLOR_BGR2GRAY);
+    else
+      gray_ = img;
     const cv::Mat* roi = &area_[v];
     if (!windows_[v].empty()) {
       roi_ = cv::Mat::zeros(area_[v].size(), CV_8UC1);
@@ -93,7 +96,8 @@ void BlobStage::process(const Views& in, Masks& out) {
       cv::compare(out.hand[v], 0, out.hand[v], cv::CMP_EQ);
     } else {
       int t = opt_.threshold;
-      if (opt_.luminance == DeskLuminance::Otsu) t = std::clamp(otsu_threshold(gray_, *roi), opt_.otsu_min, opt_.otsu_max);
+      if (opt_.luminance == DeskLuminance::Otsu)
+        t = std::clamp(otsu_threshold(gray_, *roi), opt_.otsu_min, opt_.otsu_max);
       threshold_[v] = t;
       cv::compare(gray_, t, out.hand[v], cv::CMP_LT);
     }
@@ -169,7 +173,8 @@ void FingertipStage::process(const Contours& in, Tips& out) {
       // Sub-pixel: the mean of the contour points around the tip.
       const auto n = static_cast<int>(cc.points.size());
       cv::Point2d m(0, 0);
-      for (int k = -opt_.refine_codes; k <= opt_.refine_codes; ++k) m += cv::Point2d(cc.points[static_cast<size_t>(((i + k) % n + n) % n)]);
+      for (int k = -opt_.refine_codes; k <= opt_.refine_codes; ++k)
+        m += cv::Point2d(cc.points[static_cast<size_t>(((i + k) % n + n) % n)]);
       t.image = m * (1.0 / (2 * opt_.refine_codes + 1));
       t.contour = static_cast<int>(c);
       t.norm = norm;
@@ -247,7 +252,8 @@ void StereoStage::process(const Tips& in, Tracks& out) {
   }
   for (auto& l : live_)
     if (!l.track.measured) ++l.track.unseen;
-  live_.erase(std::remove_if(live_.begin(), live_.end(), [&](const Live& l) { return l.track.unseen > opt_.lost_frames; }),
+  live_.erase(std::remove_if(live_.begin(), live_.end(),
+                             [&](const Live& l) { return l.track.unseen > opt_.lost_frames; }),
               live_.end());
   for (size_t m = 0; m < meas.size(); ++m) {
     if (meas_done[m]) continue;

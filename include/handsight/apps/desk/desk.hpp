@@ -35,7 +35,7 @@ struct DeskBlobOptions {
   DeskLuminance luminance = DeskLuminance::Otsu;
   /// Seed 003 §4.1: a pixel is hand when (grey & mask) == 0; 240 = 11110000 (grey < 16).
   int mask = 240;
-  int threshold = 160;  ///< luminance=fixed: hand when grey < threshold
+  int threshold = 160;                ///< luminance=fixed: hand when grey < threshold
   int otsu_min = 60, otsu_max = 220;  ///< luminance=otsu: the threshold is clamped to this range
   /// Screen picture model: a per-pixel running maximum of the grey level that sinks by
   /// `background_decay` grey levels per frame. A hand pixel must be darker than it by
@@ -44,10 +44,10 @@ struct DeskBlobOptions {
   bool background = false;
   double background_decay = 0.5;  ///< grey levels per frame
   int background_contrast = 40;   ///< grey levels
-  int open_px = 2;           ///< morphological opening radius (removes thin dark lines of the picture)
-  int border_px = 3;         ///< the screen area is shrunk by this (its edge blurs into the desk)
+  int open_px = 2;                ///< morphological opening radius (removes thin dark lines of the picture)
+  int border_px = 3;              ///< the screen area is shrunk by this (its edge blurs into the desk)
   bool predicted_window = false;  ///< threshold only around each fingertip's Kalman prediction
-  int window_px = 160;       ///< side of that window
+  int window_px = 160;            ///< side of that window
 };
 
 enum class DeskTipPick { Norm, Farthest };
@@ -68,7 +68,7 @@ struct DeskFingertipOptions {
 };
 
 struct DeskTrackOptions {
-  double q = 2e5;  ///< Kalman process noise: white-noise acceleration density, mm²/s³
+  double q = 2e5;   ///< Kalman process noise: white-noise acceleration density, mm²/s³
   double r = 25.0;  ///< Kalman observation noise: variance of a triangulated coordinate, mm²
   track::KalmanOptions kalman() const { return {q, r, 1e5}; }
   double max_ray_gap_mm = 12;   ///< left/right tips whose rays miss by more are not one point
@@ -104,7 +104,7 @@ struct DeskTip {
 /// One tracked fingertip after the 3-D stage.
 struct DeskTrack {
   int id = -1;
-  bool measured = false;   ///< seen in both views this frame
+  bool measured = false;  ///< seen in both views this frame
   cv::Point2d left{0, 0}, right{0, 0};
   cv::Point3d measured_world{0, 0, 0}, world{0, 0, 0};  ///< raw and filtered, mm
   int unseen = 0;
@@ -113,9 +113,9 @@ struct DeskTrack {
 /// One fingertip's state after the touch stage.
 struct DeskPointer {
   int track = -1;
-  int touch_id = -1;        ///< >= 0 while touching
+  int touch_id = -1;  ///< >= 0 while touching
   bool touching = false;
-  bool lost = false;        ///< the fingertip ended this frame (only its touch_up is reported)
+  bool lost = false;  ///< the fingertip ended this frame (only its touch_up is reported)
   double plane_distance_mm = 0;
   cv::Point2d screen{0, 0};
   cv::Point2d image{0, 0};
