@@ -20,8 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using Result = testing::CliResult;
-Result run(const std::string& args) { return testing::run_cli(args); }
+using Result = handsight::testing::CliResult;
+Result run(const std::string& args) { return handsight::testing::run_cli(args); }
 fs::path tmp(const std::string& n) {
   fs::path d = fs::temp_directory_path() / ("handsight_desk_" + std::to_string(::getpid()));
   fs::create_directories(d);
