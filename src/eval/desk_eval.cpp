@@ -47,16 +47,12 @@ struct Interval {
   int64_t begin = 0, end = 0;  // [begin, end)
 };
 
-double mean_of(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / static_cast<double>(v.size());
-}
-double std_of(const std::vector<double>& v) {
-  const double m = mean_of(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return v.size() < 2 ? 0 : std::sqrt(s / static_cast<double>(v.size() - 1));
+/// The screen as `calibrate screen` finds it on the stream's circles (never the simulator's truth).
+geometry::ScreenCalibration calibrate_stream_screen(const std::string& base, const std::string& seed) {
+  auto circles_src = open_source(with_option(with_option(base, "circles=1&frames=100"), seed));
+  const StereoRig circles_rig = rig_of(*circles_src, "sim:desk?circles=1");
+  auto circles = geometry::capture_screen_circles(*circles_src, circles_rig, {1024, 768}, {});
+  return geometry::solve_screen_calibration(circles_rig, {1024, 768}, std::move(circles));
 }
 
 }  // namespace
@@ -67,11 +63,7 @@ nlohmann::json run_desk_eval(const RunOptions& opt) {
   if (base.rfind("sim:desk", 0) != 0) throw InputError("eval desk: the source must be sim:desk (it needs the truth)");
   const std::string seed = "seed=" + std::to_string(opt.seed);
   // 1. The screen, calibrated by the circle path (not the simulator's truth).
-  auto circles_src = open_source(with_option(with_option(base, "circles=1&frames=100"), seed));
-  const StereoRig circles_rig = rig_of(*circles_src, "sim:desk?circles=1");
-  geometry::ScreenCaptureOptions co;
-  auto circles = geometry::capture_screen_circles(*circles_src, circles_rig, {1024, 768}, co);
-  geometry::ScreenCalibration screen = geometry::solve_screen_calibration(circles_rig, {1024, 768}, std::move(circles));
+  geometry::ScreenCalibration screen = calibrate_stream_screen(base, seed);
   if (!opt.out_dir.empty()) screen.save(opt.out_dir + "/screen.yml");
 
   // 2. The pointing hand, tracked frame by frame.
@@ -137,17 +129,17 @@ nlohmann::json run_desk_eval(const RunOptions& opt) {
   nlohmann::json targets = nlohmann::json::array();
   double worst_screen = 0, worst_dist = 0;
   for (int k = 0; k < 5; ++k) {
-    const double mx = mean_of(ex[k]), my = mean_of(ey[k]), md = mean_of(ed[k]);
+    const double mx = mean(ex[k]), my = mean(ey[k]), md = mean(ed[k]);
     worst_screen = std::max({worst_screen, std::abs(mx), std::abs(my)});
     worst_dist = std::max(worst_dist, std::abs(md));
     targets.push_back({{"screen", {kTargets[k].x, kTargets[k].y}},
                        {"samples", ex[k].size()},
                        {"mean_err_x_px", mx},
                        {"mean_err_y_px", my},
-                       {"std_x_px", std_of(ex[k])},
-                       {"std_y_px", std_of(ey[k])},
+                       {"std_x_px", stddev(ex[k])},
+                       {"std_y_px", stddev(ey[k])},
                        {"mean_dist_err_mm", md},
-                       {"std_dist_mm", std_of(ed[k])}});
+                       {"std_dist_mm", stddev(ed[k])}});
   }
   // 3. Touches: a found touch is right when it overlaps a true one (one match each).
   std::vector<bool> truth_used(truth_touches.size(), false);
@@ -184,10 +176,7 @@ nlohmann::json bench_desk(const RunOptions& opt) {
   cv::setNumThreads(1);
   const std::string base = opt.source.empty() ? "sim:desk" : opt.source;
   const std::string seed = "seed=" + std::to_string(opt.seed);
-  auto circles_src = open_source(with_option(with_option(base, "circles=1&frames=100"), seed));
-  const StereoRig circles_rig = rig_of(*circles_src, "sim:desk?circles=1");
-  auto circles = geometry::capture_screen_circles(*circles_src, circles_rig, {1024, 768}, {});
-  const auto screen = geometry::solve_screen_calibration(circles_rig, {1024, 768}, std::move(circles));
+  const auto screen = calibrate_stream_screen(base, seed);
   const int64_t frames = opt.frames > 0 ? opt.frames : 120;
   auto src = open_source(with_option(with_option(base, "frames=" + std::to_string(frames)), seed));
   std::vector<Frame> pairs;
