@@ -61,19 +61,11 @@ class OptionSchema {
   }
   /// true/false (also 1/0, yes/no, on/off).
   OptionSchema& add(const char* key, bool Options::*field, const char* doc) {
-    const Options d{};
-    rows_.push_back({key, "bool", d.*field ? "true" : "false", "true|false", "", doc, owner_});
-    readers_.push_back(
-        [key = std::string(key), field](const Config& c, Options& o) { o.*field = c.get(key, o.*field); });
-    return *this;
+    return add_unranged(key, field, "bool", Options{}.*field ? "true" : "false", "true|false", doc);
   }
   /// Free text (a path, a device name, ...).
   OptionSchema& add(const char* key, std::string Options::*field, const char* doc) {
-    const Options d{};
-    rows_.push_back({key, "string", d.*field, "", "", doc, owner_});
-    readers_.push_back(
-        [key = std::string(key), field](const Config& c, Options& o) { o.*field = c.get(key, o.*field); });
-    return *this;
+    return add_unranged(key, field, "string", Options{}.*field, "", doc);
   }
   /// One of a fixed set of names, stored as an enum (or any value type).
   template <class E>
@@ -117,6 +109,15 @@ class OptionSchema {
   const std::string& owner() const { return owner_; }
 
  private:
+  /// A value Config::get reads as it is (bool, string): no range to check.
+  template <class T>
+  OptionSchema& add_unranged(const char* key, T Options::*field, const char* type, std::string value, const char* range,
+                             const char* doc) {
+    rows_.push_back({key, type, std::move(value), range, "", doc, owner_});
+    readers_.push_back(
+        [key = std::string(key), field](const Config& c, Options& o) { o.*field = c.get(key, o.*field); });
+    return *this;
+  }
   template <class T>
   OptionSchema& add_ranged(const char* key, T Options::*field, T lo, T hi, const char* unit, const char* doc,
                            const char* type) {
