@@ -1,21 +1,20 @@
 // One evaluator per app: the app's events for a frame against that frame's simulator truth.
 #include <cmath>
 
+#include "glove_truth.hpp"
 #include "handsight/core/stats.hpp"
 #include "handsight/eval/app_eval.hpp"
 
 namespace handsight {
 namespace {
 
-/// glove: top-1 pose, pose + rotation, and hand position error, on the frames whose truth
-/// shows a held pose in view (transitions and frames with the hand out of view are not
-/// scored) — the same rule `eval glove` applies to the tracker.
+/// glove: top-1 pose, pose + rotation, and hand position error on the scored frames
+/// (glove_truth.hpp: the same rule `eval glove` applies to the tracker).
 class GloveEvaluator final : public AppEvaluator {
  public:
   void add(const Frame& f, const std::vector<Event>& events) override {
     const auto& t = f.truth;
-    if (!t.is_object() || !t.contains("pose")) return;
-    if (t.value("transition", false) || !t.value("in_frame", true)) return;
+    if (!glove_frame_scored(t)) return;
     ++scored_;
     const Event* pose = nullptr;
     for (const auto& e : events)
@@ -24,13 +23,8 @@ class GloveEvaluator final : public AppEvaluator {
     if (pose->label == t.value("pose", std::string())) {
       ++correct_;
       const auto& rot = pose->data.contains("rotation") ? pose->data["rotation"] : nlohmann::json();
-      if (t.contains("rotation") && t["rotation"].is_array() && t["rotation"].size() == 3 && rot.is_array() &&
-          rot.size() == 3) {
-        bool same = true;
-        for (int k = 0; k < 3; ++k)
-          same = same && std::abs(t["rotation"][k].get<double>() - rot[k].get<double>()) < 1e-6;
-        correct_rotation_ += same;
-      }
+      if (rot.is_array() && rot.size() == 3)
+        correct_rotation_ += same_glove_rotation(t, {rot[0].get<double>(), rot[1].get<double>(), rot[2].get<double>()});
     }
     if (pose->image && t.contains("hand") && t["hand"].contains("center")) {
       const auto& c = t["hand"]["center"];

@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "glove_seed_matcher.hpp"
+#include "glove_truth.hpp"
 #include "handsight/apps/glove/glove.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/progress.hpp"
@@ -87,8 +88,7 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     progress.tick();
     const auto& t = f.truth;
-    if (!t.is_object() || !t.contains("pose")) continue;
-    if (t.value("transition", false) || !t.value("in_frame", true)) continue;
+    if (!glove_frame_scored(t)) continue;
     ++scored;
     const std::string truth_pose = t["pose"].get<std::string>();
     const cv::Point2d truth_center(t["hand"]["center"][0].get<double>(), t["hand"]["center"][1].get<double>());
@@ -101,9 +101,7 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
       if (ours == truth_pose) {
         ++correct;
         ++per_pose_correct[truth_pose];
-        bool same = true;
-        for (int k = 0; k < 3; ++k) same = same && std::abs(t["rotation"][k].get<double>() - e.rotation[k]) < 1e-6;
-        correct_rot += same;
+        correct_rot += same_glove_rotation(t, e.rotation);
       }
       if (r.placement.valid) pos_err.push_back(cv::norm(r.placement.center - truth_center));
     } else {
