@@ -232,3 +232,26 @@ TEST(GloveScene, CliWritesPngsTruthAndCalibration) {
   EXPECT_NE(std::system(bad.c_str()), 0);
   std::filesystem::remove_all(dir);
 }
+
+TEST(GloveScene, SameSceneAtEveryResolution) {
+  // A sharper camera sees the same desk: seed 4 at 1280x960, shrunk to 640x480, shows the
+  // backdrop, the clutter and the hand where seed 4 at 640x480 shows them (before the clutter
+  // followed the 640-px layout, 1280x960 held four times as many objects, elsewhere).
+  // Oracle: the same seed at another size is far closer than another seed at the same size.
+  const char* q = "drift=0&noise=0&blur=0&hold=1&transition=0";
+  const Frame small = render(*open_scene(std::string("sim:glove?seed=4&") + q), 0);
+  const Frame large = render(*open_scene(std::string("sim:glove?seed=4&width=1280&height=960&") + q), 0);
+  const Frame other = render(*open_scene(std::string("sim:glove?seed=9&") + q), 0);
+  cv::Mat shrunk;
+  cv::resize(large.color, shrunk, small.color.size(), 0, 0, cv::INTER_AREA);
+  cv::Mat diff;
+  cv::absdiff(shrunk, small.color, diff);
+  const double same_seed = cv::mean(diff)[0] + cv::mean(diff)[1] + cv::mean(diff)[2];
+  cv::absdiff(other.color, small.color, diff);
+  const double other_seed = cv::mean(diff)[0] + cv::mean(diff)[1] + cv::mean(diff)[2];
+  EXPECT_LT(same_seed, 0.2 * other_seed) << "same seed " << same_seed << ", other seed " << other_seed;
+  // The hand is at the same place in the field of view.
+  const auto c_small = small.truth["hand"]["center"], c_large = large.truth["hand"]["center"];
+  EXPECT_NEAR(c_large[0].get<double>() / 2, c_small[0].get<double>(), 1.0);
+  EXPECT_NEAR(c_large[1].get<double>() / 2, c_small[1].get<double>(), 1.0);
+}

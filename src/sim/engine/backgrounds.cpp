@@ -81,14 +81,21 @@ void shaded_ellipse(cv::Mat& m, cv::Point c, cv::Size axes, double angle, cv::Ve
 }
 }  // namespace
 
-void add_colour_clutter(cv::Mat& canvas, const std::vector<cv::Vec3b>& colours, int count, std::mt19937_64& rng) {
+void add_colour_clutter(cv::Mat& canvas, const std::vector<cv::Vec3b>& colours, int count, std::mt19937_64& rng,
+                        cv::Size grid) {
   if (colours.empty()) return;
   const int W = canvas.cols, H = canvas.rows;
+  if (grid.width <= 0 || grid.height <= 0) grid = canvas.size();
   for (int i = 0; i < count; ++i) {
     const cv::Vec3b col = perturb(
         colours[static_cast<size_t>(rnd::integer(rng, 0, static_cast<int>(colours.size()) - 1))], rng, 8, 0.55, 0.6);
     const int r = static_cast<int>(W * rnd::uniform(rng, 0.01, 0.06));
-    const cv::Point c(rnd::integer(rng, 0, W - 1), rnd::integer(rng, 0, H - 1));
+    // y before x: the order GCC gave the two draws when they were a constructor's arguments
+    // (unspecified in C++), kept so the frames of earlier measurements stay byte-identical.
+    const int gy = rnd::integer(rng, 0, grid.height - 1);
+    const int gx = rnd::integer(rng, 0, grid.width - 1);
+    const cv::Point c(grid.width == W ? gx : static_cast<int>(std::lround((gx + 0.5) * W / grid.width - 0.5)),
+                      grid.height == H ? gy : static_cast<int>(std::lround((gy + 0.5) * H / grid.height - 0.5)));
     switch (rnd::integer(rng, 0, 3)) {
       case 0:
         shaded_ellipse(canvas, c, {r, static_cast<int>(r * rnd::uniform(rng, 0.4, 1.0))}, rnd::uniform(rng, 0, 180),

@@ -1,5 +1,6 @@
 // sim:glove — a white glove with coloured patches (seed 000) moving and posing in front of a
 // cluttered photo background that contains glove-like colours, seen by a drifting webcam.
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -219,12 +220,18 @@ class GloveScene final : public Scene {
     if (sw_.clutter) {
       std::vector<cv::Vec3b> glove_like;
       for (const auto& c : palette_) glove_like.push_back(c.bgr);
-      const double area = canvas_size.area() / (640.0 * 480.0);
-      add_colour_clutter(canvas_, glove_like, static_cast<int>(std::lround(12 * area)), g);
-      add_colour_clutter(canvas_, {{235, 238, 240}, {205, 210, 212}}, static_cast<int>(std::lround(3 * area)),
-                         g);  // paper, cloth
+      // The same clutter in the field of view at every resolution (a sharper camera sees the
+      // same desk): as many objects, at the same places, as the canvas of a 640-px-wide frame
+      // of this aspect would hold; their sizes follow the width.
+      const double to640 = 640.0 / opt_.size.width;
+      const cv::Size grid(std::max(1, static_cast<int>(std::lround(canvas_size.width * to640))),
+                          std::max(1, static_cast<int>(std::lround(canvas_size.height * to640))));
+      const double area = grid.area() / (640.0 * 480.0);
+      add_colour_clutter(canvas_, glove_like, static_cast<int>(std::lround(12 * area)), g, grid);
+      add_colour_clutter(canvas_, {{235, 238, 240}, {205, 210, 212}}, static_cast<int>(std::lround(3 * area)), g,
+                         grid);  // paper, cloth
       add_colour_clutter(canvas_, {{60, 60, 60}, {120, 110, 100}, {40, 70, 110}},
-                         static_cast<int>(std::lround(4 * area)), g);
+                         static_cast<int>(std::lround(4 * area)), g, grid);
     }
   }
 

@@ -25,7 +25,10 @@ cv::Mat photo_backdrop(const cv::Mat& photo, cv::Size size, std::mt19937_64& rng
 
 /// Adds `count` solid shaded objects (ellipses, boxes, polygons, stripes) in colours near
 /// `colours` (hue, saturation and value perturbed), size 1..6 % of the image width.
-void add_colour_clutter(cv::Mat& canvas, const std::vector<cv::Vec3b>& colours, int count, std::mt19937_64& rng);
+/// Centres are drawn on `grid` (whole cells, default: the canvas's pixels) and scaled to the
+/// canvas, so a scene that passes the same grid at every resolution draws the same layout.
+void add_colour_clutter(cv::Mat& canvas, const std::vector<cv::Vec3b>& colours, int count, std::mt19937_64& rng,
+                        cv::Size grid = {});
 /// A wood-grain panel (procedural rings) filling `where`.
 void draw_wood(cv::Mat& canvas, cv::Rect where, std::mt19937_64& rng);
 /// Skin-coloured distractors: shaded ellipses and a face-like oval, in tones near skin_tones().
