@@ -270,6 +270,45 @@ TEST(GloveTracker, CompactReachKeepsAFarWristBandAgainstANearerSmallerDecoy) {
   }
 }
 
+TEST(GloveTracker, CompactMaxDistanceRejectsTheOnlyBlobOfAColourFarFromTheGlove) {
+  // The fist of fist_layout with colour 2's patch hidden, and a small disc of colour 2 in a
+  // grey hole of the white cloth, about 190 px from the patches' median (almost four Gaussian
+  // radii of 50 px) but inside the searched box. Without white around it the glove-region gate
+  // drops it; the compact re-choice, where every component competes, takes it as its colour's
+  // only component unless compact_max_distance (3 radii) rules it out.
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = fist_layout(0);
+  const cv::Point2d decoy(480, 100);
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
+  cv::ellipse(img, {320, 250}, {230, 230}, 0, 0, 360, cv::Scalar(235, 235, 235), cv::FILLED);
+  cv::circle(img, decoy, 20, cv::Scalar(90, 90, 90), cv::FILLED);
+  auto disc = [&](cv::Point2d p, int r, int c) {
+    cv::circle(img, p, r, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
+  };
+  for (int c = 0; c < 7; ++c)
+    if (c != 2) disc(pts[c], 7, c);
+  disc(pts[7], 16, 7);
+  disc(decoy, 6, 2);
+  for (const double limit : {0.0, 3.0}) {
+    SCOPED_TRACE("compact_max_distance " + std::to_string(limit));
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.compact_max_distance = limit;
+    GloveTracker tracker(pal, fist_library(pal, 20), o);
+    GloveResult r;
+    tracker.process(img, r);
+    ASSERT_GT(r.blobs[7].area, 0);  // the glove itself is found either way
+    if (limit > 0) {
+      EXPECT_EQ(r.blobs[2].area, 0);
+    } else {
+      ASSERT_GT(r.blobs[2].area, 0);
+      EXPECT_NEAR(r.blobs[2].centroid.x, decoy.x, 1.0);
+      EXPECT_NEAR(r.blobs[2].centroid.y, decoy.y, 1.0);
+    }
+  }
+}
+
 TEST(GloveTracker, LayoutRefineReChoosesThePatchWhereTheMatchedLayoutPutsIt) {
   // One frame: the glove of layout 1 plus a bigger red disc at its centre (white ring, nearer
   // the patches' median), no temporal prior. The selection takes the disc; the matched entry,

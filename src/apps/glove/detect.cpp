@@ -209,7 +209,9 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
   // with its score damped by the distance to the median of the first choices (Gaussian radius:
   // the colour's reach, compact_reach_for, times their median distance to it, at least 40 px),
   // so a far blob of the same colour loses but the wrist band of a fist — far from the bunched
-  // fingertips that dominate the median — does not.
+  // fingertips that dominate the median — does not. Beyond compact_max_distance radii a
+  // component is not a candidate at all: the only blob of a colour is not the glove's patch
+  // just because nothing else has that colour.
   // Every component competes here, also those the glove region gated out above: the gate gives
   // a robust centre, but a fingertip patch whose white ring fell into another white region (the
   // cloth split by shading or a pale backdrop) is still a patch (docs/experiments/glove.md).
@@ -222,13 +224,14 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
   // of its colour gets its score multiplied by up to 1 + track_weight (Gaussian in the distance,
   // track_radius px) — a choice that was right stays right when clutter of the colour comes
   // near (docs/experiments/glove.md).
-  const double tw = opt_.track_weight, tr = opt_.track_radius;
+  const double tw = opt_.track_weight, tr = opt_.track_radius, dmax = opt_.compact_max_distance;
   choose_per_color(
       [&](size_t i) {
         const auto& comp = components_[i];
         if (ring_score_[i] < 0) return -1.0;
         const double d =
             cv::norm(comp.centroid - centre) / std::max(scale_.compact_floor, compact_reach_[comp.color] * spread);
+        if (dmax > 0 && d > dmax) return -1.0;
         double score = ring_score_[i] * std::exp(-d * d);
         if (tw > 0 && static_cast<size_t>(comp.color) < previous_.size() && previous_[comp.color].area > 0) {
           const double dp = cv::norm(comp.centroid - previous_[comp.color].centroid) / tr;

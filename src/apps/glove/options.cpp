@@ -36,6 +36,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
           .add("track_radius", &O::track_radius, 1e-3, kHuge, "px", "compact re-choice: radius of that bonus")
           .add("compact_reach_quantile", &O::compact_reach_quantile, 0.0, 1.0, "",
                "compact re-choice: per-colour reach from this quantile of the library's layouts (0 = reach 2)")
+          .add("compact_max_distance", &O::compact_max_distance, 0.0, kHuge, "radii",
+               "compact re-choice: farther components are not candidates at all (0 = no limit)")
           .add("glove_mask", &O::glove_mask, "keep only components ringed by the glove's white region")
           .add("layout_refine", &O::layout_refine, "re-choose colours where the matched layout puts them")
           .add("layout_sigma", &O::layout_sigma, 1e-3, kHuge, "hand radii",

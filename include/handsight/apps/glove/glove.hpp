@@ -71,6 +71,11 @@ struct GloveTrackerOptions {
   /// entries (compact_reach_for), so the wrist band of a fist, far from the bunched
   /// fingertips, is not traded for a nearer decoy. 0 = reach 2 for every colour.
   double compact_reach_quantile = 0.9;
+  /// Compact re-choice: a component farther than this many Gaussian radii from the first
+  /// choices' median is no patch of this glove, even when it is its colour's only component
+  /// (a few mixed pixels on a far clutter edge turned a fist into a point at 320x240).
+  /// 0 = no limit.
+  double compact_max_distance = 3.0;
   bool glove_mask = true;
   bool layout_refine = true;
   double layout_sigma = 0.25;
