@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "handsight/apps/glove/glove.hpp"
+#include "handsight/eval/entries.hpp"
 #include "handsight/io/sources.hpp"
 
 using namespace handsight;
@@ -64,4 +65,27 @@ TEST(GloveFrameSize, NoiseAndFlatFramesOfOddSizesRunWithoutAnError) {
     EXPECT_NO_THROW(tracker.process(noise, r)) << size;
     EXPECT_NO_THROW(tracker.process(flat, r)) << size;
   }
+}
+
+TEST(GloveFrameSize, LargeFramesOfTheSameSceneScoreAsWellAs640x480) {
+  // `eval glove` (simulator truth) on one stream seed at 640x480 and at 1280x720: the same
+  // glove at the same place in the field of view (the simulator draws the same scene at every
+  // size) is recognised as well at the larger size, within the 0.03 of top-1, and
+  // placed as precisely once the error is scaled to 640 px width (within 0.5 px).
+  // 320x240 is not held to this yet: seed 3 scores 0.06 below 640x480 there
+  // (docs/experiments/glove.md, "Frame sizes").
+  const RunEntry* eval = nullptr;
+  for (const auto& e : eval_entries())
+    if (e.name == "glove") eval = &e;
+  ASSERT_NE(eval, nullptr);
+  auto score = [&](int w, int h) {
+    RunOptions o;
+    o.source = "sim:glove?seed=1&width=" + std::to_string(w) + "&height=" + std::to_string(h);
+    o.frames = 200;
+    o.progress = false;
+    return eval->run(o);
+  };
+  const auto base = score(640, 480), large = score(1280, 720);
+  EXPECT_GE(large["top1_accuracy"].get<double>(), base["top1_accuracy"].get<double>() - 0.03);
+  EXPECT_NEAR(large["position_error_px"].get<double>() / 2, base["position_error_px"].get<double>(), 0.5);
 }
