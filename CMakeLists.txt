@@ -150,6 +150,10 @@ set_tests_properties(install PROPERTIES LABELS install TIMEOUT 600)
 if(TARGET test_output)
   target_link_libraries(test_output PRIVATE PkgConfig::LIBLO PkgConfig::X11 PkgConfig::XTST PkgConfig::LIBEVDEV)
 endif()
+# The desk's end-to-end test decodes its TUIO bundles and reads the X pointer back.
+if(TARGET test_desk)
+  target_link_libraries(test_desk PRIVATE PkgConfig::LIBLO PkgConfig::X11)
+endif()
 
 # Google Benchmark kernels: one binary per bench/*.cpp.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)

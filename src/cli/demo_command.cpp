@@ -7,6 +7,7 @@
 #include "handsight/core/app.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/eval/app_eval.hpp"
+#include "handsight/eval/desk.hpp"
 
 namespace fs = std::filesystem;
 
@@ -32,8 +33,10 @@ void register_demo_command(Cli& cli) {
       std::fprintf(stderr, "demo: %s on %s, %lld frames ...\n", spec.name.c_str(), spec.default_source.c_str(),
                    static_cast<long long>(n));
       try {
-        results.push_back(
-            run_app_to_folder(spec, spec.default_source, n, (fs::path(a->out) / spec.name).string(), Config(), true));
+        const std::string dir = (fs::path(a->out) / spec.name).string();
+        // The desk needs its screen calibrated first and runs the paper's application with it.
+        results.push_back(spec.name == "desk" ? run_desk_demo(spec, n, dir, true)
+                                              : run_app_to_folder(spec, spec.default_source, n, dir, Config(), true));
       } catch (const Error& e) {
         std::fprintf(stderr, "demo: %s failed: %s\n", spec.name.c_str(), e.what());
         failed.push_back(spec.name);
@@ -59,6 +62,8 @@ void register_demo_command(Cli& cli) {
       std::printf("%-10s %s%s%.2f ms/frame median, %.2f p90\n", r.app.c_str(), line.c_str(), line.empty() ? "" : "; ",
                   r.stats.process_ms_median, r.stats.process_ms_p90);
     }
+    for (const auto& r : results)
+      for (const auto& n : r.notes) std::printf("%-10s %s\n", r.app.c_str(), n.c_str());
     for (const auto& spec : app_specs())
       if (!spec.create) std::printf("%-10s not built yet\n", spec.name.c_str());
     std::printf("\nwrote %s and %s/<app>/{annotated.avi,events.jsonl,snapshot.png}\n", report.c_str(), a->out.c_str());

@@ -33,6 +33,7 @@ struct RunArgs {
   bool live = false, not_live = false;
   bool help_config = false;
   std::string calibration;
+  std::string graph;  ///< desk: the graph to draw (--set graph=FILE)
 };
 
 std::string app_list() {
@@ -50,6 +51,10 @@ void run(const RunArgs& a, Cli& cli) {
   }
   Config config = a.config.empty() ? Config() : Config::load(a.config);
   for (const auto& kv : a.set) config.set_override(kv);
+  if (!a.graph.empty()) {
+    if (a.app != "desk") throw InputError("--graph is the desk app's graph drawing (handsight run desk --graph FILE)");
+    config.set_override("graph", a.graph);
+  }
   AppRunner runner(*spec, {a.source, std::move(config), a.calibration});
   for (const auto& s : a.events.empty() ? std::vector<std::string>{"stdout"} : a.events)
     std::fprintf(stderr, "handsight: events -> %s\n", runner.add_sink(s).describe().c_str());
@@ -107,6 +112,9 @@ void register_run_command(Cli& cli) {
   c->add_option("--calibration", args->calibration,
                 "camera or stereo calibration (OpenCV YAML, e.g. from `handsight calibrate stereo`); "
                 "overrides the source's own (the simulator's)");
+  c->add_option("--graph", args->graph,
+                "desk: interactive graph drawing (seed 003 §5) on this graph JSON; the final layout goes to "
+                "NAME.layout.json beside it (--set graph_out=FILE)");
   c->add_flag("--help-config", args->help_config,
               "list the app's options (key, type, default, range, meaning) and exit");
   c->add_flag("--quiet,-q", args->quiet, "no progress bar");

@@ -50,15 +50,17 @@ std::string html_escape(const std::string& s) {
 }  // namespace
 
 AppRunResult run_app_to_folder(const AppSpec& spec, const std::string& source, int64_t frames,
-                               const std::string& out_dir, const Config& config, bool progress) {
+                               const std::string& out_dir, const Config& config, bool progress,
+                               const std::string& calibration, std::vector<std::unique_ptr<EventSink>> extra_sinks) {
   AppRunResult r;
   r.app = spec.name;
   r.source = source;
   r.out_dir = out_dir;
-  AppRunner runner(spec, {source, config, ""});
+  AppRunner runner(spec, {source, config, calibration});
   fs::create_directories(out_dir);
   runner.add_sink(
       std::make_unique<CountingSink>(open_sink("file:" + (fs::path(out_dir) / "events.jsonl").string()), r.events));
+  for (auto& s : extra_sinks) runner.add_sink(std::move(s));
   const SourceInfo& info = runner.source_info();
   AnnotatedVideoWriter video(fs::path(out_dir) / "annotated.avi", info.fps > 0 ? info.fps : 30);
   const int64_t n = frames >= 0 ? frames : info.frame_count;
@@ -140,6 +142,11 @@ void write_report(const std::string& path, const std::vector<AppRunResult>& resu
         h << row;
       }
       h << "</table>";
+    }
+    if (!r.notes.empty()) {
+      h << "<pre>";
+      for (const auto& n : r.notes) h << html_escape(n) << "\n";
+      h << "</pre>";
     }
     if (!r.snapshot.empty())
       h << "<p><img src='" << html_escape(fs::relative(r.snapshot, base.empty() ? "." : base).string())

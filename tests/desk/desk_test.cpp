@@ -12,6 +12,7 @@
 #include "handsight/apps/desk/desk.hpp"
 #include "handsight/apps/registry.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/eval/desk.hpp"
 #include "handsight/io/sources.hpp"
 #include "run_cli.hpp"
 
@@ -36,7 +37,7 @@ StereoRig rig_of(Source& s) {
 using Step = TouchHysteresis::Step;
 
 TEST(DeskTouch, HysteresisPressesBelowAndReleasesAbove) {
-  TouchHysteresis h(DeskTouchOptions{40, 50, 2});
+  TouchHysteresis h(DeskTouchOptions{40, 50, 2, 1});
   EXPECT_EQ(h.update(80, {0, 0}), Step::None);
   EXPECT_EQ(h.update(45, {0, 0}), Step::None);  // between the thresholds, not yet pressed
   EXPECT_EQ(h.update(39, {10, 10}), Step::Down);
@@ -98,7 +99,7 @@ TEST(DeskTracker, FollowsTheSimFingertip) {
     auto s = open_source("sim:desk?frames=1");
     return rig_of(*s);
   }();
-  const auto screen = calibrate_sim_screen(rig, {1024, 768});
+  const auto screen = calibrate_sim_desk_screen("sim:desk", 1);
   DeskTracker t(rig, screen, desk_app_schema().read(Config()));
   auto src = open_source("sim:desk?frames=40&seed=1");
   Frame f;
@@ -205,6 +206,51 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   r = run("run desk --help-config");
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("press_mm"), std::string::npos) << r.out;
+
+  // run desk: no screen calibration names the command that makes one; nothing is written.
+  const fs::path video = tmp("desk.avi");
+  r = run("run desk --source 'sim:desk?frames=4' -q --video " + video.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("no screen calibration"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("handsight calibrate screen"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--calibration screen.yml"), std::string::npos) << r.out;
+  r = run("run desk --source 'sim:desk?frames=4' -q --calibration " + tmp("nope.yml").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find(tmp("nope.yml").string()), std::string::npos) << r.out;
+  // A screen file made with a rig for 320x240 images, run on 640x480 frames.
+  const fs::path small = tmp("screen320.yml");
+  r = run("calibrate screen --source 'sim:desk?circles=1&frames=100&width=320&height=240' --out " + small.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("run desk --source 'sim:desk?frames=4' -q --calibration " + small.string() + " --video " + video.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("320x240"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(video));
+  // A bad graph file: named, no layout and no video written.
+  std::ofstream(tmp("bad_graph.json")) << R"({"nodes":["a"],"edges":[["a","b"]]})";
+  r = run("run desk --source 'sim:desk?frames=4' -q --calibration " + out.string() + " --graph " +
+          tmp("bad_graph.json").string() + " --video " + video.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("graph '" + tmp("bad_graph.json").string() + "'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown node"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(tmp("bad_graph.layout.json")));
+  EXPECT_FALSE(fs::exists(video));
+  // A good one: the final layout is written beside it, every node inside the screen.
+  std::ofstream(tmp("g.json")) << R"({"nodes":["a","b","c","d"],"edges":[["a","b"],["b","c"],["c","d"],["d","a"]]})";
+  r = run("run desk --source 'sim:desk?frames=6' -q --calibration " + out.string() + " --graph " +
+          tmp("g.json").string() + " --events file:" + tmp("ev2.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream lj(tmp("g.layout.json"));
+  ASSERT_TRUE(lj.good());
+  const auto layout = nlohmann::json::parse(lj);
+  ASSERT_EQ(layout["nodes"].size(), 4u);
+  for (const auto& n : layout["nodes"]) {
+    EXPECT_GE(n["x"].get<double>(), 0);
+    EXPECT_LE(n["x"].get<double>(), 1024);
+  }
+  EXPECT_EQ(layout["frames"], 6);
+  r = run("run view --source 'sim:testpattern?frames=1' -q --graph " + tmp("g.json").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("--graph is the desk app's"), std::string::npos) << r.out;
   fs::remove_all(out.parent_path());
 }
 

@@ -20,6 +20,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/output/pointer.hpp"
 #include "touch_events.hpp"
+#include "xvfb.hpp"
 
 // Last: Xlib's macros (None, Status, Success, True, ...) break OpenCV's headers.
 #include <X11/Xlib.h>
@@ -180,68 +181,6 @@ TEST(PointerSink, BadBackendStringsNameTheThing) {
 // ---- X11 on a real X server -------------------------------------------------------------------
 
 namespace {
-
-/// An Xvfb server, 1024x768, killed at the end. Xvfb picks a free display number itself and
-/// writes it to a pipe (-displayfd), so tests running in parallel never share one.
-class Xvfb {
- public:
-  Xvfb() {
-    int fds[2];
-    if (::pipe(fds) != 0) return;
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      ::close(fds[0]);
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 1);
-      ::dup2(null, 2);
-      const std::string fd = std::to_string(fds[1]);
-      ::execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1024x768x24", "-nolisten", "tcp", nullptr);
-      ::_exit(127);
-    }
-    ::close(fds[1]);
-    // Bounded wait for "N\n"; end of file means it did not start.
-    std::string number;
-    for (int i = 0; i < 100 && pid > 0; ++i) {
-      pollfd p{fds[0], POLLIN, 0};
-      if (::poll(&p, 1, 100) <= 0) continue;
-      char c;
-      if (::read(fds[0], &c, 1) != 1) break;
-      if (c == '\n') {
-        pid_ = pid;
-        display_ = ":" + number;
-        break;
-      }
-      number += c;
-    }
-    ::close(fds[0]);
-    if (pid_ <= 0) stop(pid);
-  }
-  ~Xvfb() { stop(pid_); }
-  bool running() const { return pid_ > 0; }
-  const std::string& display() const { return display_; }
-  /// Kills the server now (the sink must notice, not exit).
-  void kill() {
-    stop(pid_);
-    pid_ = -1;
-  }
-
- private:
-  static void stop(pid_t pid) {
-    if (pid <= 0) return;
-    ::kill(pid, SIGTERM);
-    int st = 0;
-    for (int i = 0; i < 250 && ::waitpid(pid, &st, WNOHANG) == 0; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (::waitpid(pid, &st, WNOHANG) == 0) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &st, 0);
-    }
-  }
-  pid_t pid_ = -1;
-  std::string display_;
-};
-
-bool have_xvfb() { return std::system("command -v Xvfb >/dev/null 2>&1") == 0; }
 
 struct PointerState {
   int x = -1, y = -1;

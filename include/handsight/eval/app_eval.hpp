@@ -33,13 +33,18 @@ struct AppRunResult {
   std::string out_dir;     ///< where annotated.avi, events.jsonl, snapshot.png went
   std::string snapshot;    ///< path of a representative annotated frame (PNG), may be empty
   int64_t events = 0;
+  std::vector<std::string> notes;  ///< extra report lines (e.g. the desk's Table 1, its TUIO / mouse lines)
 };
 
 /// Writes OUT/annotated.avi, OUT/events.jsonl and OUT/snapshot.png (the middle frame), scoring
 /// the events against the frames' truth when the app has an evaluator. Throws Error when the
 /// source or the app fails; partial outputs are removed.
+/// `calibration` is --calibration FILE ("" = the source's own); `extra_sinks` get every frame's
+/// events too (TUIO, the pointer).
 AppRunResult run_app_to_folder(const AppSpec& spec, const std::string& source, int64_t frames,
-                               const std::string& out_dir, const Config& config, bool progress);
+                               const std::string& out_dir, const Config& config, bool progress,
+                               const std::string& calibration = "",
+                               std::vector<std::unique_ptr<EventSink>> extra_sinks = {});
 
 /// out/report.html: one section per app (accuracy, speed, per-stage time, snapshot). Atomic write.
 void write_report(const std::string& path, const std::vector<AppRunResult>& results);

@@ -1,14 +1,19 @@
 // `handsight run desk` (seed 003): the tracker's stages, hover and touch events, and the
-// annotated picture. The rig comes from the source's calibration (or --calibration FILE); the
-// screen from its own file (handsight calibrate screen), or — on a simulator source without
-// one — from the same circle calibration run at start on sim:desk?circles=1.
+// annotated picture, and the seed's application (interactive graph drawing, --graph FILE). The
+// rig comes from the source's calibration (or --calibration FILE); the screen from the file
+// `handsight calibrate screen` wrote (--calibration screen.yml holds both, or --set screen=FILE).
+// Without a screen calibration the app refuses to start, naming the command that makes one: a
+// desk's screen moves, so there is no sensible default (eval and demo run the circle calibration
+// on sim:desk?circles=1 themselves).
 #include <cstdio>
+#include <filesystem>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "handsight/apps/desk/graph.hpp"
 #include "handsight/core/error.hpp"
-#include "handsight/io/sources.hpp"
+#include "handsight/core/fs.hpp"
 #include "stages.hpp"
 
 namespace handsight {
@@ -162,22 +167,6 @@ void DeskTracker::draw(const cv::Mat& left, const cv::Mat& right, cv::Mat& out) 
   cv::hconcat(pic[0], pic[1], out);
 }
 
-// ----------------------------------------------------------------------------- sim screen
-
-geometry::ScreenCalibration calibrate_sim_screen(const StereoRig& rig, cv::Size screen_size, uint64_t seed) {
-  geometry::ScreenCaptureOptions co;
-  const std::string spec = fmt::format(
-      "sim:desk?circles=1&frames={}&seed={}&width={}&height={}&baseline={}&screen_width={}&screen_height={}",
-      (co.circles + 1) * co.circle_frames, seed, rig.left.size.width, rig.left.size.height, rig.baseline(),
-      screen_size.width, screen_size.height);
-  auto src = open_source(spec);
-  const SourceCalibration cal = src->info().calibration;
-  cv::FileStorage fs = cal.open();
-  const StereoRig circles_rig = StereoRig::read(fs.root(), spec);
-  auto circles = geometry::capture_screen_circles(*src, circles_rig, screen_size, co);
-  return geometry::solve_screen_calibration(circles_rig, screen_size, std::move(circles));
-}
-
 // ----------------------------------------------------------------------------- app
 
 namespace {
@@ -196,16 +185,29 @@ class DeskApp final : public App {
           geometry::ScreenCalibration::from_yaml(ctx.calibration.yaml, "calibration '" + ctx.calibration.origin + "'");
     } else if (!opt.screen.empty()) {
       screen = geometry::ScreenCalibration::load(opt.screen);
-    } else if (ctx.calibration.origin.rfind("sim:desk", 0) == 0) {
-      cv::Size ss(1024, 768);
-      if (!fs["screen_width"].empty())
-        ss = {static_cast<int>(fs["screen_width"]), static_cast<int>(fs["screen_height"])};
-      screen = calibrate_sim_screen(rig, ss);
     } else {
       throw InputError(
-          "desk: needs the screen calibration: --set screen=screen.yml (from 'handsight calibrate screen')");
+          "desk: no screen calibration for '" + ctx.calibration.origin +
+          "'. Make one with 'handsight calibrate screen --source SRC [--rig rig.yml] --out screen.yml' (on the "
+          "simulator: --source 'sim:desk?circles=1') and pass --calibration screen.yml (or --set screen=FILE)");
     }
     tracker_ = std::make_unique<DeskTracker>(std::move(rig), std::move(screen), opt);
+    if (!opt.graph.empty()) {
+      const cv::Size ss = tracker_->screen().screen_size;
+      graph::SpringOptions so;
+      so.unit_px = opt.graph_unit_px;
+      graph_ = std::make_unique<graph::GraphSession>(graph::load_graph(opt.graph, ss, so), ss, so, opt.graph_grab_px,
+                                                     opt.graph_steps);
+      graph_out_ = opt.graph_out;
+      if (graph_out_.empty()) {
+        std::filesystem::path p(opt.graph);
+        graph_out_ = (p.parent_path() / (p.stem().string() + ".layout.json")).string();
+      }
+      // Fail before the run, not after it: the layout's folder must be writable.
+      const auto dir = std::filesystem::path(graph_out_).parent_path();
+      if (!dir.empty() && !std::filesystem::is_directory(dir))
+        throw InputError("desk: graph_out '" + graph_out_ + "': folder '" + dir.string() + "' does not exist");
+    }
   }
 
   void process(const Frame& f, AppOutput& out) override {
@@ -240,22 +242,57 @@ class DeskApp final : public App {
       fill(e, p);
       out.events.push_back(std::move(e));
       if (step == TouchHysteresis::Step::Down) ++touches_;
+      if (graph_) {  // seed 003 §5: press grabs a node, moving drags it, lifting releases it
+        if (step == TouchHysteresis::Step::Down)
+          graph_->touch_down(p.touch_id, p.screen);
+        else if (step == TouchHysteresis::Step::Move)
+          graph_->touch_move(p.touch_id, p.screen);
+        else
+          graph_->touch_up(p.touch_id, p.screen);
+      }
     }
     if (!tracker_->tracks().empty()) ++fingertip_frames_;
-    if (opt_.annotate) tracker_->draw(f.color, f.right, out.annotated);
+    if (graph_) graph_->relax();
+    if (opt_.annotate) {
+      tracker_->draw(f.color, f.right, out.annotated);
+      if (graph_) draw_graph(out.annotated);
+    }
+  }
+
+  void finish(AppOutput&) override {
+    if (!graph_) return;
+    const cv::Size ss = tracker_->screen().screen_size;
+    write_file_atomic(
+        graph_out_,
+        graph::layout_json(graph_->graph(), ss, {{"frames", frames_}, {"drags", graph_->drags()}}).dump(2) + "\n");
   }
 
   nlohmann::json summary() const override {
-    return {{"frames", frames_},
-            {"fingertip_frames", fingertip_frames_},
-            {"touches", touches_},
-            {"calibration_residual_px", tracker_->screen().residual_px}};
+    nlohmann::json s = {{"frames", frames_},
+                        {"fingertip_frames", fingertip_frames_},
+                        {"touches", touches_},
+                        {"calibration_residual_px", tracker_->screen().residual_px}};
+    if (graph_) {
+      s["graph_drags"] = graph_->drags();
+      s["graph_layout"] = graph_out_;
+    }
+    return s;
   }
   std::vector<const Stage*> stages() const override { return tracker_->stages(); }
 
  private:
+  // The graph where the user sees it: on the screen in the left view (screen px -> plane ->
+  // left camera), the left half of the annotated picture.
+  void draw_graph(cv::Mat& pic) const {
+    const auto& screen = tracker_->screen();
+    const CameraModel& cam = tracker_->rig().left;
+    graph_->draw(pic, [&](const cv::Point2d& s) { return cam.project(screen.screen_to_world(s)); });
+  }
+
   DeskAppOptions opt_;
   std::unique_ptr<DeskTracker> tracker_;
+  std::unique_ptr<graph::GraphSession> graph_;
+  std::string graph_out_;
   int64_t frames_ = 0, fingertip_frames_ = 0, touches_ = 0;
 };
 

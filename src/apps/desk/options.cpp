@@ -16,11 +16,17 @@ const OptionSchema<DeskBlobOptions>& blob_schema() {
           .add("threshold", &O::threshold, 0, 256, "grey", "luminance=fixed: hand when grey < this")
           .add("otsu_min", &O::otsu_min, 0, 256, "grey", "luminance=otsu: lowest threshold used")
           .add("otsu_max", &O::otsu_max, 0, 256, "grey", "luminance=otsu: highest threshold used")
-          .add("background", &O::background, "hand pixels must be darker than the screen picture's running maximum")
-          .add("background_decay", &O::background_decay, 0.0, 255.0, "grey/frame",
-               "the running maximum sinks this fast")
-          .add("background_contrast", &O::background_contrast, 0, 255, "grey",
-               "a hand pixel is this much darker than it")
+          .add("background", &O::background,
+               "a hand pixel must also differ in colour from the learnt screen picture (seed 003 §6.2)")
+          .add("background_contrast", &O::background_contrast, 0, 765, "grey",
+               "sum of |B|+|G|+|R| differences from the picture")
+          .add("background_rate", &O::background_rate, 0.0, 1.0, "/frame", "picture update rate outside the hand")
+          .add("background_rate_hand", &O::background_rate_hand, 0.0, 1.0, "/frame",
+               "picture update rate under the hand")
+          .add("background_guard_px", &O::background_guard_px, 0, 100, "px",
+               "the hand mask is dilated by this before updating")
+          .add("background_every", &O::background_every, 1, 1000, "frames",
+               "the picture is updated every this many frames")
           .add("open_px", &O::open_px, 0, 10, "px", "opening radius that removes thin dark lines of the picture")
           .add("border_px", &O::border_px, 0, 50, "px", "the calibrated screen area is shrunk by this")
           .add("predicted_window", &O::predicted_window, "threshold only around each fingertip's Kalman prediction")
@@ -69,7 +75,9 @@ const OptionSchema<DeskTouchOptions>& touch_schema() {
       OptionSchema<O>("desk.touch")
           .add("press_mm", &O::press_mm, -1e6, 1e6, "mm", "touch_down below this plane distance (seed: 40)")
           .add("release_mm", &O::release_mm, -1e6, 1e6, "mm", "touch_up above this plane distance")
-          .add("move_px", &O::move_px, 0.0, 1e6, "px", "touch_move when the screen point moved this far");
+          .add("move_px", &O::move_px, 0.0, 1e6, "px", "touch_move when the screen point moved this far")
+          .add("min_hits", &O::min_hits, 1, 1000, "frames",
+               "a fingertip presses/releases only when measured, after this many measured frames");
   return s;
 }
 
@@ -77,15 +85,20 @@ const OptionSchema<DeskTouchOptions>& touch_schema() {
 
 const OptionSchema<DeskAppOptions>& desk_app_schema() {
   using O = DeskAppOptions;
-  static const auto s = OptionSchema<O>("desk")
-                            .add("screen", &O::screen,
-                                 "screen calibration (handsight calibrate screen); empty on sim: calibrated at start "
-                                 "from sim:desk?circles=1")
-                            .include(&O::blob, blob_schema())
-                            .include(&O::fingertip, fingertip_schema())
-                            .include(&O::track, track_schema())
-                            .include(&O::touch, touch_schema())
-                            .add("annotate", &O::annotate, "draw the annotated picture");
+  static const auto s =
+      OptionSchema<O>("desk")
+          .add("screen", &O::screen,
+               "screen calibration file (handsight calibrate screen) when --calibration is the rig")
+          .add("graph", &O::graph, "graph drawing: the graph's JSON file (run desk --graph FILE)")
+          .add("graph_out", &O::graph_out, "the final layout (default: beside the graph, NAME.layout.json)")
+          .add("graph_unit_px", &O::graph_unit_px, 10.0, 2000.0, "px", "Eades' natural spring length")
+          .add("graph_grab_px", &O::graph_grab_px, 1.0, 500.0, "px", "a touch this close to a node grabs it")
+          .add("graph_steps", &O::graph_steps, 0, 100, "", "spring-embedder steps per frame (the layout settles)")
+          .include(&O::blob, blob_schema())
+          .include(&O::fingertip, fingertip_schema())
+          .include(&O::track, track_schema())
+          .include(&O::touch, touch_schema())
+          .add("annotate", &O::annotate, "draw the annotated picture");
   return s;
 }
 

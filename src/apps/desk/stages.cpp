@@ -101,18 +101,39 @@ void BlobStage::process(const Views& in, Masks& out) {
       threshold_[v] = t;
       cv::compare(gray_, t, out.hand[v], cv::CMP_LT);
     }
-    if (opt_.background) {
-      gray_.convertTo(gray16_, CV_16U, 16);
-      if (picture_[v].size() != gray16_.size()) gray16_.copyTo(picture_[v]);
-      cv::subtract(picture_[v], cv::Scalar(opt_.background_decay * 16), picture_[v]);  // saturates at 0
-      cv::max(picture_[v], gray16_, picture_[v]);
-      cv::subtract(picture_[v], gray16_, dark_);
-      cv::compare(dark_, opt_.background_contrast * 16, dark_, cv::CMP_GT);
-      cv::bitwise_and(out.hand[v], dark_, out.hand[v]);
+    if (opt_.background && img.channels() == 3) {
+      if (picture8_[v].size() != img.size()) {  // the first frame starts the picture
+        img.copyTo(picture8_[v]);
+        img.convertTo(picture_[v], CV_32FC3);
+      }
+      cv::absdiff(img, picture8_[v], diff3_);
+      cv::transform(diff3_, diff_, cv::Matx13f(1, 1, 1));  // |dB| + |dG| + |dR|, saturated at 255
+      cv::compare(diff_, opt_.background_contrast, diff_, cv::CMP_GT);
+      cv::bitwise_and(out.hand[v], diff_, out.hand[v]);
     }
     cv::bitwise_and(out.hand[v], *roi, out.hand[v]);
     if (!kernel_.empty()) cv::morphologyEx(out.hand[v], out.hand[v], cv::MORPH_OPEN, kernel_);
+    if (opt_.background && img.channels() == 3) learn_picture(v, img, out.hand[v]);
   }
+}
+
+void BlobStage::learn_picture(int v, const cv::Mat& img, const cv::Mat& hand) {
+  // Every `background_every` frames, with the rates scaled to match: outside the (dilated) hand
+  // quickly, under it slowly. Per-frame cost stays a fraction of one pass over the image.
+  if (frames_[v]++ % opt_.background_every != 0) return;
+  const double k = opt_.background_every;
+  if (guard_kernel_.empty() && opt_.background_guard_px > 0)
+    guard_kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE,
+                                              {2 * opt_.background_guard_px + 1, 2 * opt_.background_guard_px + 1});
+  if (!guard_kernel_.empty())
+    cv::dilate(hand, guard_, guard_kernel_);
+  else
+    hand.copyTo(guard_);
+  cv::bitwise_not(guard_, free_);
+  cv::accumulateWeighted(img, picture_[v], std::min(1.0, opt_.background_rate * k), free_);
+  if (opt_.background_rate_hand > 0)
+    cv::accumulateWeighted(img, picture_[v], std::min(1.0, opt_.background_rate_hand * k), guard_);
+  picture_[v].convertTo(picture8_[v], CV_8U);
 }
 
 // ----------------------------------------------------------------------------- contour
@@ -239,6 +260,7 @@ void StereoStage::process(const Tips& in, Tracks& out) {
   std::vector<bool> live_done(live_.size()), meas_done(meas.size());
   auto take = [&](Live& l, const Pair& p) {
     l.track.measured = true;
+    ++l.track.hits;
     l.track.unseen = 0;
     l.track.left = in.views[0][static_cast<size_t>(p.l)].image;
     l.track.right = in.views[1][static_cast<size_t>(p.r)].image;
@@ -288,7 +310,9 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
     // Seed 003 §5: the fingertip's projection on the screen, mapped to screen pixels.
     p.screen = screen_.map.map(screen_.plane.project(t.world));
     p.image = t.world.z > 0 ? rig_.left.project(t.world) : t.left;
-    const auto step = s.touch.update(p.plane_distance_mm, p.screen);
+    // Seed 003 §5 thresholds, on measured frames of a confirmed fingertip only.
+    const auto step = t.measured && t.hits >= opt_.min_hits ? s.touch.update(p.plane_distance_mm, p.screen)
+                                                            : TouchHysteresis::Step::None;
     if (step == TouchHysteresis::Step::Down) s.touch_id = next_touch_++;
     p.touching = s.touch.touching();
     p.touch_id = p.touching || step == TouchHysteresis::Step::Up ? s.touch_id : -1;

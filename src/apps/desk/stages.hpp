@@ -58,8 +58,10 @@ class BlobStage final : public StageOf<Views, Masks> {
   std::array<cv::Mat, 2> area_, area_edge_;  ///< screen area and its edge band per view
   std::array<std::vector<cv::Rect>, 2> windows_;
   std::array<int, 2> threshold_{0, 0};
-  std::array<cv::Mat, 2> picture_;  ///< running maximum of grey x 16 (CV_16UC1)
-  cv::Mat gray_, gray16_, dark_, roi_, kernel_;
+  void learn_picture(int v, const cv::Mat& img, const cv::Mat& hand);
+  std::array<cv::Mat, 2> picture_, picture8_;  ///< learnt screen picture per view (CV_32FC3 / CV_8UC3)
+  std::array<int64_t, 2> frames_{0, 0};
+  cv::Mat gray_, roi_, kernel_, guard_kernel_, diff3_, diff_, guard_, free_;
 };
 
 class ContourStage final : public StageOf<Masks, Contours> {

@@ -79,7 +79,7 @@ std::array<cv::Point2d, 9> calibration_circles(cv::Size screen, double margin) {
   return c;
 }
 
-cv::Mat make_screen_content(cv::Size size, uint64_t seed) {
+cv::Mat make_screen_content(cv::Size size, uint64_t seed, bool windows) {
   std::mt19937_64 rng(seed * 7919 + 17);
   // Uniform integer in [lo, hi) (the drawing code's ranges are half-open).
   auto uni = [&](int lo, int hi) { return rnd::integer(rng, lo, hi - 1); };
@@ -94,6 +94,7 @@ cv::Mat make_screen_content(cv::Size size, uint64_t seed) {
                          static_cast<uchar>(205 + 10 * t));
     }
   }
+  if (!windows) return img;
   const double s = size.width / 1024.0;
   // Windows with title bars and lines of "text".
   for (int w = 0; w < 4; ++w) {

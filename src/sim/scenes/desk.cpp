@@ -2,7 +2,16 @@
 // bright horizontal screen; a right hand points, hovers and taps with the index fingertip;
 // with circles=1 the 9 calibration circles are shown one after another (seed 003 §3.3).
 // World = left camera frame, mm.
+// The accuracy experiment of seed 003 §5 (Table 1) is replayed with targets=X,Y;X,Y;... (the
+// hand visits these screen points in order, cyclically, instead of random ones), hold_frames=N
+// (frames the tip stays at each target) and hold_height_mm=H (the tip's height above the screen
+// while it stays; the default 3.5 mm is the finger pad resting on the glass). content=plain
+// shows only the bright desktop gradient, content=windows (default) adds windows with dark title
+// bars, text lines, icons and a graph (seed 003 §6.2: dark picture parts are the hard case).
+// drags=1 makes every second segment a drag-and-drop: press at the previous target, move to the
+// next one touching the screen, rest, lift (seed 003: "tap-and-move of the index finger").
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/imgproc.hpp>
 
@@ -19,7 +28,9 @@ namespace handsight::sim {
 
 namespace {
 
-constexpr double kTouchMm = 40;  // seed 003 §5: press-down threshold 4 cm
+constexpr double kTouchMm = 40;     // seed 003 §5: press-down threshold 4 cm
+constexpr double kSegment = 3.0;    // s: one target's glide, tap and lift (random targets)
+constexpr double kContactMm = 3.5;  // the index tip's keypoint when the pad rests on the screen
 
 class DeskScene final : public Scene {
  public:
@@ -30,6 +41,16 @@ class DeskScene final : public Scene {
     const double baseline = util::number(o.spec, "baseline", 120, 40, 400);
     const int sw = util::integer(o.spec, "screen_width", 1024, 64, 4096),
               sh = util::integer(o.spec, "screen_height", 768, 48, 4096);
+    util::check_options(o.spec,
+                        {"circles", "hand", "circle_frames", "baseline", "screen_width", "screen_height", "skin",
+                         "noise", "gain", "jpeg", "targets", "hold_frames", "hold_height_mm", "content", "drags"});
+    drags_ = util::flag(o.spec, "drags", false);
+    targets_ = parse_targets(o.spec, {sw, sh});
+    hold_s_ = o.spec.option("hold_frames", "").empty() ? 0.13 * kSegment
+                                                       : util::integer(o.spec, "hold_frames", 12, 1, 100000) / fps();
+    hold_height_ = util::number(o.spec, "hold_height_mm", kContactMm, 0, 300);
+    const std::string content = o.spec.option("content", "windows");
+    if (content != "windows" && content != "plain") util::bad_option(o.spec, "content", "plain or windows");
     sensor_ = util::rig_sensor(o.spec, 2.0);
     look_ = HandAppearance::skin(util::skin_tone_option(o.spec, o.seed));
     model_ = HandModel(HandSubject::make(static_cast<int>(o.seed % 10), HandSide::Right));
@@ -52,7 +73,7 @@ class DeskScene final : public Scene {
     screen_ = make_screen({sw, sh}, centre, left_from_desk_.R * cv::Vec3d(1, 0, 0),
                           left_from_desk_.R * cv::Vec3d(0, -1, 0), mm_w, mm_h);
     desk_up_ = left_from_desk_.R * cv::Vec3d(0, 0, 1);
-    content_ = make_screen_content(screen_.pixels, o.seed);
+    content_ = make_screen_content(screen_.pixels, o.seed, content == "windows");
     desk_photo_ = load_photo("stuff.jpg");
 
     cams_[0].init(rig_.left, RigidPose{}, o.seed * 2 + 11);
@@ -127,7 +148,9 @@ class DeskScene final : public Scene {
              {"screen", jxy(screen_.to_screen(X))},
              {"distance_mm", d},
              {"touch", d < kTouchMm},
-             {"phase", m.phase}};
+             {"phase", m.phase},
+             {"target", m.target},
+             {"target_screen", jxy(m.target_screen)}};
       hand_json = {{"side", "right"}, {"pose", m.pose.name}, {"keypoints3d", keypoints_json(*hand)}};
     }
     out.truth = {{"scene", "desk"},   {"screen", screen}, {"fingertip", tip},
@@ -148,6 +171,8 @@ class DeskScene final : public Scene {
     HandTransform where;
     cv::Point3d tip;
     std::string phase;
+    int target = -1;  ///< index into targets_ (-1: random targets)
+    cv::Point2d target_screen{0, 0};
   };
 
   // Per camera: where each pixel meets the screen (screen pixels), and the static desk.
@@ -184,45 +209,95 @@ class DeskScene final : public Scene {
     }
   }
 
-  // The pointing hand: segments of ~3 s: glide at hover height to a target, tap, lift.
+  // "X,Y;X,Y;..." -> screen points (empty when the option is absent: random targets).
+  static std::vector<cv::Point2d> parse_targets(const SourceSpec& spec, cv::Size screen) {
+    std::vector<cv::Point2d> t;
+    const std::string text = spec.option("targets", "");
+    size_t at = 0;
+    while (at < text.size()) {
+      const size_t end = std::min(text.find(';', at), text.size());
+      const std::string item = text.substr(at, end - at);
+      double x = 0, y = 0;
+      char tail = 0;
+      if (std::sscanf(item.c_str(), "%lf,%lf%c", &x, &y, &tail) != 2 || x < 0 || y < 0 || x > screen.width ||
+          y > screen.height)
+        util::bad_option(spec, "targets",
+                         cv::format("X,Y;X,Y;... screen points inside %dx%d ('%s' is not)", screen.width, screen.height,
+                                    item.c_str()));
+      t.emplace_back(x, y);
+      at = end + 1;
+    }
+    return t;
+  }
+
+  // The pointing hand: one segment per target: glide at hover height to it (1.35 s), descend
+  // (0.51 s), stay at hold_height_mm for the hold time (0.39 s unless hold_frames), lift (0.75 s).
   Motion motion_at(int64_t index) const {
     const double t = std::max<int64_t>(index, 0) / fps();
-    constexpr double kSeg = 3.0;
-    const auto k = static_cast<int64_t>(std::floor(t / kSeg));
-    const double s = t / kSeg - k;  // phase within the segment
+    constexpr double kMove = 0.45 * kSegment, kDescend = 0.17 * kSegment, kLift = 0.25 * kSegment;
+    const double seg = kMove + kDescend + hold_s_ + kLift;
+    const auto k = static_cast<int64_t>(std::floor(t / seg));
+    const double ts = t - k * seg;  // time within the segment
     auto target = [&](int64_t kk) {
+      if (!targets_.empty()) {
+        const auto n = static_cast<int64_t>(targets_.size());
+        return targets_[static_cast<size_t>(((kk % n) + n) % n)];
+      }
       const uint64_t h = frame_seed(opt_.seed * 977 + 5, kk);
       return cv::Point2d(screen_.pixels.width * (0.15 + 0.7 * ((h & 0xFFFF) / 65535.0)),
                          screen_.pixels.height * (0.15 + 0.7 * (((h >> 16) & 0xFFFF) / 65535.0)));
     };
     const cv::Point2d a = target(k - 1), b = target(k);
     const double hover = 60 + 50 * (0.5 + 0.5 * rnd::smooth_noise(opt_.seed ^ 77, t * 0.7));
-    const double contact = 3.5;
+    const double contact = hold_height_;
     cv::Point2d uv;
     double height;
     std::string phase;
     auto ease = [](double x) { return 0.5 - 0.5 * std::cos(std::clamp(x, 0.0, 1.0) * CV_PI); };
-    if (s < 0.45) {
-      uv = a + (b - a) * ease(s / 0.45);
+    if (drags_ && k % 2 == 1) {  // drag-and-drop: press at a, move to b touching, rest, lift
+      if (ts < kDescend) {
+        uv = a;
+        height = hover + (contact - hover) * ease(ts / kDescend);
+        phase = "descend";
+      } else if (ts < kDescend + kMove) {
+        uv = a + (b - a) * ease((ts - kDescend) / kMove);
+        height = contact;
+        phase = "drag";
+      } else if (ts < kMove + kDescend + hold_s_) {
+        uv = b;
+        height = contact;
+        phase = "touch";
+      } else {
+        uv = b;
+        height = contact + (hover - contact) * ease((ts - kMove - kDescend - hold_s_) / kLift);
+        phase = "lift";
+      }
+    } else if (ts < kMove) {
+      uv = a + (b - a) * ease(ts / kMove);
       height = hover;
       phase = "move";
-    } else if (s < 0.62) {
+    } else if (ts < kMove + kDescend) {
       uv = b;
-      height = hover + (contact - hover) * ease((s - 0.45) / 0.17);
+      height = hover + (contact - hover) * ease((ts - kMove) / kDescend);
       phase = "descend";
-    } else if (s < 0.75) {
+    } else if (ts < kMove + kDescend + hold_s_) {
       uv = b;
       height = contact;
       phase = "touch";
     } else {
       uv = b;
-      height = contact + (hover - contact) * ease((s - 0.75) / 0.25);
+      height = contact + (hover - contact) * ease((ts - kMove - kDescend - hold_s_) / kLift);
       phase = "lift";
     }
     // Small tremor of a real hand.
     uv += cv::Point2d(2.5 * rnd::smooth_noise(opt_.seed ^ 91, t * 3), 2.5 * rnd::smooth_noise(opt_.seed ^ 92, t * 3));
     Motion m;
     m.phase = phase;
+    m.target =
+        targets_.empty()
+            ? -1
+            : static_cast<int>(((k % int64_t(targets_.size())) + int64_t(targets_.size())) % int64_t(targets_.size()));
+    m.target_screen = b;
     m.pose = hand_pose("point");
     m.tip = to_point(to_vec(screen_.point(uv.x, uv.y)) + desk_up_ * height);
     // The hand comes from the right; the finger points left and down (desk frame), palm
@@ -237,6 +312,9 @@ class DeskScene final : public Scene {
   SceneOptions opt_;
   bool circles_ = false, show_hand_ = true;
   int circle_frames_ = 10;
+  std::vector<cv::Point2d> targets_;
+  double hold_s_ = 0.39, hold_height_ = kContactMm;
+  bool drags_ = false;
   util::RigSensor sensor_;
   HandAppearance look_;
   HandModel model_;

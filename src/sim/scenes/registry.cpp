@@ -28,8 +28,9 @@ const std::vector<SceneInfo>& scenes() {
        make_mocap_scene},
       {"desk",
        "a stereo rig with slight toe-in over a bright desk screen; a hand points, hovers and taps (circles=1 "
-       "circle_frames=10 hand=0|1 baseline=120 screen_width=1024 screen_height=768 skin=0..5; truth: screen plane, "
-       "fingertip, touch, circle)",
+       "circle_frames=10 hand=0|1 baseline=120 screen_width=1024 screen_height=768 skin=0..5 targets=X,Y;X,Y;... "
+       "hold_frames=N hold_height_mm=3.5 drags=0|1 content=windows|plain; truth: screen plane, fingertip, touch, "
+       "target, circle)",
        make_desk_scene},
       {"board",
        "a projector picture on a wall with a hand moving and clicking over it (variant=mono|stereo|ir baseline=120 "

@@ -37,17 +37,24 @@ struct DeskBlobOptions {
   int mask = 240;
   int threshold = 160;                ///< luminance=fixed: hand when grey < threshold
   int otsu_min = 60, otsu_max = 220;  ///< luminance=otsu: the threshold is clamped to this range
-  /// Screen picture model: a per-pixel running maximum of the grey level that sinks by
-  /// `background_decay` grey levels per frame. A hand pixel must be darker than it by
-  /// `background_contrast`, so the picture's own dark parts (title bars, text, lines) never
-  /// join the hand's blob (the seed's "low luminance parts mistaken for the blob", §6.2).
-  bool background = false;
-  double background_decay = 0.5;  ///< grey levels per frame
-  int background_contrast = 40;   ///< grey levels
-  int open_px = 2;                ///< morphological opening radius (removes thin dark lines of the picture)
-  int border_px = 3;              ///< the screen area is shrunk by this (its edge blurs into the desk)
-  bool predicted_window = false;  ///< threshold only around each fingertip's Kalman prediction
-  int window_px = 160;            ///< side of that window
+  /// Screen picture model (seed 003 §6.2: "low luminance parts [of the displayed image] will be
+  /// mistaken for the blob of the hand"): a per-view colour picture of the screen learnt from the
+  /// frames, starting from the first one. A hand pixel must also differ from it by more than
+  /// `background_contrast` (sum of |B|+|G|+|R| differences), so the picture's own dark parts
+  /// (title bars, text, icons) never join the hand's blob, while a finger over them still
+  /// differs in colour. Outside the hand (dilated by `background_guard_px`) the picture follows the
+  /// frames at `background_rate` per frame; under the hand at `background_rate_hand` (a hand
+  /// resting for seconds stays, a region the hand covered in the first frame is relearnt).
+  bool background = true;
+  int background_contrast = 60;         ///< sum of channel differences, grey levels
+  double background_rate = 0.05;        ///< per frame, outside the hand
+  double background_rate_hand = 0.002;  ///< per frame, under the hand
+  int background_guard_px = 6;          ///< the hand's mask is dilated by this before updating
+  int background_every = 4;             ///< the picture is updated every this many frames (cost)
+  int open_px = 2;                      ///< morphological opening radius (removes thin dark lines of the picture)
+  int border_px = 3;                    ///< the screen area is shrunk by this (its edge blurs into the desk)
+  bool predicted_window = false;        ///< threshold only around each fingertip's Kalman prediction
+  int window_px = 160;                  ///< side of that window
 };
 
 enum class DeskTipPick { Norm, Farthest };
@@ -62,7 +69,7 @@ struct DeskFingertipOptions {
   int dcv_max_component = 12;  ///< accept |v_j| <= this
   int dcv_max_norm = 30;       ///< accept sum |v_j| <= this
   FingertipCriteria criteria() const { return {dcv_s, dcv_max_component, dcv_max_norm}; }
-  int min_area = 300;        ///< blobs below are not hands (px)
+  int min_area = 120;        ///< blobs below are not hands (px; a finger at the far corner is ~250 px at 640x480)
   bool require_edge = true;  ///< a hand blob enters the screen area from its edge
   int max_tips = 4;          ///< fingertips per view (largest blobs first)
 };
@@ -82,10 +89,19 @@ struct DeskTouchOptions {
   double press_mm = 40;    ///< seed 003 §5: press below 4 cm
   double release_mm = 50;  ///< release above (hysteresis)
   double move_px = 1;      ///< touch_move when the screen point moved this far
+  /// A fingertip presses or releases only on frames where it was measured in both views, and
+  /// only once it has been measured this many times: a Kalman prediction coasting through a
+  /// missed frame, or a one-off mismatched pair, never makes a touch.
+  int min_hits = 3;
 };
 
 struct DeskAppOptions {
-  std::string screen;  ///< screen calibration file ("" on sim: calibrated at start from sim:desk?circles=1)
+  std::string screen;          ///< screen calibration file (when --calibration is the rig alone)
+  std::string graph;           ///< interactive graph drawing (seed 003 §5): the graph's JSON file ("" = off)
+  std::string graph_out;       ///< the final layout ("" = GRAPH's folder, NAME.layout.json)
+  double graph_unit_px = 110;  ///< Eades' natural spring length in screen px
+  double graph_grab_px = 40;   ///< a touch this close to a node grabs it
+  int graph_steps = 1;         ///< spring-embedder steps per frame
   DeskBlobOptions blob;
   DeskFingertipOptions fingertip;
   DeskTrackOptions track;
@@ -105,6 +121,7 @@ struct DeskTip {
 struct DeskTrack {
   int id = -1;
   bool measured = false;  ///< seen in both views this frame
+  int hits = 0;           ///< frames it was measured in, since it started
   cv::Point2d left{0, 0}, right{0, 0};
   cv::Point3d measured_world{0, 0, 0}, world{0, 0, 0};  ///< raw and filtered, mm
   int unseen = 0;
@@ -167,9 +184,5 @@ class DeskTracker {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// Runs `handsight calibrate screen` on a simulator stream whose rig matches `rig` (the
-/// screen of sim:desk with `circles=1`). Used by the app when a sim source has no screen file.
-geometry::ScreenCalibration calibrate_sim_screen(const StereoRig& rig, cv::Size screen_size, uint64_t seed = 1);
 
 }  // namespace handsight

@@ -49,8 +49,9 @@ std::array<cv::Point2d, 9> calibration_circles(cv::Size screen, double margin = 
 
 /// A light "desktop" picture (seed 003: a light-coloured image on the desk; seed 002: a
 /// computer's video): windows with title bars, text lines, icons and a graph drawing.
-/// Deterministic in `seed`.
-cv::Mat make_screen_content(cv::Size size, uint64_t seed);
+/// Deterministic in `seed`. With `windows` = false only the light desktop gradient (a plain,
+/// bright picture: seed 003 §6.2, "only images almost bright everywhere are suitable").
+cv::Mat make_screen_content(cv::Size size, uint64_t seed, bool windows = true);
 
 /// A front projector: a pinhole (no distortion) placed in the camera frame.
 struct Projector {

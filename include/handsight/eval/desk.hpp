@@ -1,0 +1,25 @@
+#pragma once
+// The desk's simulator tooling (seed 003): the screen calibration of a sim:desk stream made the
+// way a user makes it — `handsight calibrate screen` on the same rig with circles=1 — never from
+// the simulator's truth; and the desk's demo run (graph drawing, TUIO, the pointer, Table 1).
+#include <cstdint>
+#include <string>
+
+#include "handsight/core/app.hpp"
+#include "handsight/eval/app_eval.hpp"
+#include "handsight/geometry/screen_calibration.hpp"
+
+namespace handsight {
+
+/// Runs the circle calibration (geometry::capture_screen_circles + solve_screen_calibration) on
+/// `stream_spec` with circles=1 (same rig options: width, height, baseline, screen size, seed).
+/// With `out_path`, saves it with the rig's keys (one file calibrates the desk). Throws Error.
+geometry::ScreenCalibration calibrate_sim_desk_screen(const std::string& stream_spec, uint64_t seed,
+                                                      const std::string& out_path = "");
+
+/// `handsight demo`'s desk: the screen calibrated into OUT/screen.yml, the app run with the
+/// graph (config/desk/graph.json) and a TUIO sink (and the X pointer when $DISPLAY is set), then
+/// a short Table-1 replay; the report gets its figures and the TUIO / mouse lines.
+AppRunResult run_desk_demo(const AppSpec& spec, int64_t frames, const std::string& out_dir, bool progress);
+
+}  // namespace handsight

@@ -1,0 +1,99 @@
+// `handsight demo`'s desk (seed 003): the screen calibrated by the circle path, the app run with
+// the paper's application (graph drawing) and its output sinks (TUIO, the X pointer when there
+// is a display), then a short Table-1 replay for the report.
+#include <cstdlib>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "desk_eval.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/core/paths.hpp"
+#include "handsight/eval/desk.hpp"
+#include "handsight/output/pointer.hpp"
+#include "handsight/output/tuio.hpp"
+
+namespace fs = std::filesystem;
+
+namespace handsight {
+
+namespace {
+/// Hands the runner a sink the caller keeps reading after the run (the runner owns its sinks).
+class SharedSink final : public EventSink {
+ public:
+  explicit SharedSink(std::shared_ptr<EventSink> s) : s_(std::move(s)) {}
+  void write(const FrameEvents& f) override { s_->write(f); }
+  void flush() override { s_->flush(); }
+  void close() override { s_->close(); }
+  void abort() override { s_->abort(); }
+  std::string describe() const override { return s_->describe(); }
+
+ private:
+  std::shared_ptr<EventSink> s_;
+};
+}  // namespace
+
+AppRunResult run_desk_demo(const AppSpec& spec, int64_t frames, const std::string& out_dir, bool progress) {
+  fs::create_directories(out_dir);
+  const std::string screen_file = (fs::path(out_dir) / "screen.yml").string();
+  const auto screen = calibrate_sim_desk_screen(spec.default_source, 1, screen_file);
+  Config config;
+  config.set_override("graph", resolve_data_path("config/desk/graph.json"));
+  config.set_override("graph_out", (fs::path(out_dir) / "layout.json").string());
+  std::vector<std::unique_ptr<EventSink>> sinks;
+  auto tuio_sink = std::make_shared<TuioSink>(parse_tuio_target("127.0.0.1:3333"));
+  const std::string tuio_name = tuio_sink->describe();
+  sinks.push_back(std::make_unique<SharedSink>(tuio_sink));
+  std::string mouse_line;
+  const char* display = std::getenv("DISPLAY");
+  if (display && *display) {
+    try {
+      auto m = make_pointer_sink("x11");
+      mouse_line = "mouse -> " + m->describe() + " (moves and presses the desktop pointer)";
+      sinks.push_back(std::move(m));
+    } catch (const Error& e) {
+      mouse_line = std::string("mouse: off (") + e.what() + ")";
+    }
+  } else {
+    mouse_line =
+        "mouse: off (no $DISPLAY; `handsight run desk --mouse x11` drives the desktop pointer, "
+        "`--mouse uinput` a virtual one)";
+  }
+  AppRunResult r =
+      run_app_to_folder(spec, spec.default_source, frames, out_dir, config, progress, screen_file, std::move(sinks));
+  r.notes.push_back(
+      fmt::format("calibrate screen on sim:desk?circles=1 -> {}: RMS residual {:.3f} px, plane RMS "
+                  "{:.3f} mm",
+                  screen_file, screen.residual_px, screen.plane_rms_mm));
+  r.notes.push_back(fmt::format("tuio -> {}: {} bundles (/tuio/2Dcur source, alive, set, fseq)", tuio_name,
+                                tuio_sink->bundles_sent()));
+  r.notes.push_back(mouse_line);
+  r.notes.push_back(fmt::format("graph drawing: config/desk/graph.json, {} node drags, final layout {}",
+                                r.summary.value("graph_drags", 0), (fs::path(out_dir) / "layout.json").string()));
+  // Table 1 (seed 003 §5), replayed: the five targets, 100 samples each; touches over 300 frames.
+  RunOptions eo;
+  eo.source = spec.default_source;
+  eo.frames = 300;
+  eo.progress = false;
+  const nlohmann::json t1 = run_desk_eval(eo);
+  r.notes.push_back("Table 1 replay (handsight eval desk; paper's worst: 24.86 px, 9.28 mm):");
+  r.notes.push_back(fmt::format("{:>12} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9}", "target", "m.err.x", "std.x", "m.err.y",
+                                "std.y", "m.dis.mm", "dis.std"));
+  for (const auto& t : t1["targets"])
+    r.notes.push_back(
+        fmt::format("{:>12} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>9.2f} {:>9.2f}",
+                    fmt::format("({:.0f}, {:.0f})", t["screen"][0].get<double>(), t["screen"][1].get<double>()),
+                    t["mean_err_x_px"].get<double>(), t["std_x_px"].get<double>(), t["mean_err_y_px"].get<double>(),
+                    t["std_y_px"].get<double>(), t["mean_dist_err_mm"].get<double>(), t["std_dist_mm"].get<double>()));
+  r.notes.push_back(fmt::format("touch precision {:.2f}, recall {:.2f} over {} taps; press latency {} frames",
+                                t1["touch_precision"].get<double>(), t1["touch_recall"].get<double>(),
+                                t1["touches_true"].get<int64_t>(), t1["press_latency_frames"].get<double>()));
+  r.summary["table1_worst_mean_screen_err_px"] = t1["worst_mean_screen_err_px"];
+  r.summary["table1_worst_mean_dist_err_mm"] = t1["worst_mean_dist_err_mm"];
+  r.summary["touch_precision"] = t1["touch_precision"];
+  r.summary["touch_recall"] = t1["touch_recall"];
+  r.summary["tuio_bundles"] = tuio_sink->bundles_sent();
+  return r;
+}
+
+}  // namespace handsight
