@@ -215,17 +215,22 @@ TEST(DeskEndToEnd, MouseX11MovesAndPressesTheRealPointer) {
   std::ifstream in(events);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::vector<cv::Point2d> down_at;
-  for (const auto& e : json_lines(text))
+  cv::Point2d last_hover(-1, -1);
+  for (const auto& e : json_lines(text)) {
     if (e.value("type", "") == "touch_down") down_at.emplace_back(e["screen"][0], e["screen"][1]);
+    if (e.value("type", "") == "fingertip") last_hover = {e["screen"][0], e["screen"][1]};
+  }
   ASSERT_EQ(down_at.size(), 2u);
   EXPECT_LE(std::abs(buttons[0].second.x - down_at[0].x), 1.0);
   EXPECT_LE(std::abs(buttons[0].second.y - down_at[0].y), 1.0);
-  // Afterwards the pointer is where the hovering fingertip last was, no button held.
+  // Afterwards the pointer is where the hovering fingertip last was (the app's last fingertip
+  // event), no button held.
   Window root_ret, child;
   int rx = 0, ry = 0, wx = 0, wy = 0;
   unsigned mask = 0;
   XQueryPointer(d, DefaultRootWindow(d), &root_ret, &child, &rx, &ry, &wx, &wy, &mask);
   EXPECT_EQ(mask & Button1Mask, 0u);
-  EXPECT_LT(dist(rx, ry, kDropX, kDropY), 40) << rx << "," << ry;
+  EXPECT_LE(std::abs(rx - last_hover.x), 1.0) << rx << "," << ry;
+  EXPECT_LE(std::abs(ry - last_hover.y), 1.0) << rx << "," << ry;
   XCloseDisplay(d);
 }

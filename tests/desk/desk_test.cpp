@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -94,33 +95,63 @@ TEST(DeskCalibration, CirclesOnRenderedFramesMatchTheTruth) {
   EXPECT_GT(std::abs(cal.plane.normal.dot(n / cv::norm(n))), 0.9995);
 }
 
-TEST(DeskTracker, FollowsTheSimFingertip) {
+TEST(DeskTracker, FollowsTheSimFingertipAndFindsAHandPresentAtStart) {
   const StereoRig rig = [] {
     auto s = open_source("sim:desk?frames=1");
     return rig_of(*s);
   }();
   const auto screen = calibrate_sim_desk_screen("sim:desk", 1);
-  DeskTracker t(rig, screen, desk_app_schema().read(Config()));
-  auto src = open_source("sim:desk?frames=40&seed=1");
-  Frame f;
-  int scored = 0;
-  double err = 0;
-  while (src->read(f)) {
-    t.process(f.color, f.right, f.timestamp);
-    const auto& tip = f.truth["fingertip"];
-    if (!tip.is_object() || !tip["visible_left"].get<bool>() || t.pointers().empty()) continue;
-    const cv::Point2d ts(tip["screen"][0].get<double>(), tip["screen"][1].get<double>());
-    err += cv::norm(t.pointers()[0].screen - ts);
-    ++scored;
-  }
-  ASSERT_GT(scored, 30);
-  EXPECT_LT(err / scored, 15.0);
-  EXPECT_EQ(t.stages().size(), 5u);
+  // Per frame of the first 60 (the hand is in view from frame 0): found, and screen error (px).
+  auto follow = [&](int warmup, std::vector<int>& found, std::vector<double>& err, cv::Mat* pic) {
+    Config c;
+    c.set_override("background_warmup_frames", std::to_string(warmup));
+    DeskTracker t(rig, screen, desk_app_schema().read(c));
+    auto src = open_source("sim:desk?frames=90&seed=1");
+    Frame f;
+    while (src->read(f)) {
+      t.process(f.color, f.right, f.timestamp);
+      const auto& tip = f.truth["fingertip"];
+      const DeskPointer* p = nullptr;  // the oldest fingertip still seen (as eval desk scores)
+      for (const auto& q : t.pointers())
+        if (!q.lost && (!p || q.track < p->track)) p = &q;
+      const bool ok = tip.is_object() && tip["visible_left"].get<bool>() && p;
+      found.push_back(ok);
+      err.push_back(
+          ok ? cv::norm(p->screen - cv::Point2d(tip["screen"][0].get<double>(), tip["screen"][1].get<double>())) : 0.0);
+    }
+    EXPECT_EQ(t.stages().size(), 5u);
+    if (pic) {
+      t.draw(f.color, f.right, *pic);
+      EXPECT_EQ(pic->cols, 2 * f.color.cols);
+      // Frames of another size are an error, not a crash.
+      EXPECT_THROW(t.process(cv::Mat(240, 320, CV_8UC3), cv::Mat(240, 320, CV_8UC3), 10), InputError);
+    }
+  };
+  auto count = [](const std::vector<int>& v, int a, int b) { return std::count(v.begin() + a, v.begin() + b, 1); };
+  auto mean_err = [](const std::vector<int>& found, const std::vector<double>& e, int a, int b) {
+    double s = 0;
+    int n = 0;
+    for (int i = a; i < b; ++i)
+      if (found[static_cast<size_t>(i)]) s += e[static_cast<size_t>(i)], ++n;
+    return n ? s / n : 1e9;
+  };
+  // Default: the first frame is the screen's picture, so a hand already in it is found once it
+  // has moved off where it was (seed 1: from frame 53, when its arm has left the screen's edge);
+  // from then on in every frame, within a few px.
+  std::vector<int> f0;
+  std::vector<double> e0;
   cv::Mat pic;
-  t.draw(f.color, f.right, pic);
-  EXPECT_EQ(pic.cols, 2 * f.color.cols);
-  // Frames of another size are an error, not a crash.
-  EXPECT_THROW(t.process(cv::Mat(240, 320, CV_8UC3), cv::Mat(240, 320, CV_8UC3), 10), InputError);
+  follow(0, f0, e0, &pic);
+  EXPECT_LE(count(f0, 0, 30), 10) << "a hand in the first frame is (mostly) learnt as the screen";
+  EXPECT_GE(count(f0, 55, 90), 34);
+  EXPECT_LT(mean_err(f0, e0, 55, 90), 6.0);
+  // With a warm-up the first frame's dark pixels are left to the luminance rule: found at once.
+  std::vector<int> f1;
+  std::vector<double> e1;
+  follow(30, f1, e1, nullptr);
+  EXPECT_GE(count(f1, 0, 30), 28);
+  EXPECT_LT(mean_err(f1, e1, 0, 30), 10.0);
+  EXPECT_LT(mean_err(f1, e1, 55, 90), 6.0);
 }
 
 TEST(DeskApp, MissingOrBadScreenFilesAreClearErrors) {
@@ -194,9 +225,10 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("circles=1"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(bad));
-  // The app runs with the screen file and lists its options.
+  // The app runs with the screen file and lists its options (the hand is in the first frame:
+  // with a warm-up it is found from there, see DeskTracker above).
   r = run("run desk --source 'sim:desk?frames=8' -q --calibration " + out.string() +
-          " --events file:" + tmp("ev.jsonl").string());
+          " --set background_warmup_frames=30 --events file:" + tmp("ev.jsonl").string());
   EXPECT_EQ(r.code, 0) << r.out;
   std::ifstream ev(tmp("ev.jsonl"));
   std::string line;

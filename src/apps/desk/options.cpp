@@ -27,6 +27,8 @@ const OptionSchema<DeskBlobOptions>& blob_schema() {
                "the hand mask is dilated by this before updating")
           .add("background_every", &O::background_every, 1, 1000, "frames",
                "the picture is updated every this many frames")
+          .add("background_warmup_frames", &O::background_warmup_frames, 0, 100000, "frames",
+               "0: the first frame is the picture; N: its dark pixels are learnt within N frames")
           .add("open_px", &O::open_px, 0, 10, "px", "opening radius that removes thin dark lines of the picture")
           .add("border_px", &O::border_px, 0, 50, "px", "the calibrated screen area is shrunk by this")
           .add("predicted_window", &O::predicted_window, "threshold only around each fingertip's Kalman prediction")

@@ -105,10 +105,16 @@ void BlobStage::process(const Views& in, Masks& out) {
       if (picture8_[v].size() != img.size()) {  // the first frame starts the picture
         img.copyTo(picture8_[v]);
         img.convertTo(picture_[v], CV_32FC3);
+        if (opt_.background_warmup_frames > 0)
+          out.hand[v].copyTo(unknown_[v]);  // its dark pixels: hand or dark picture parts
+        else
+          unknown_[v] = cv::Mat::zeros(img.size(), CV_8UC1);
+        unknown_age_[v] = cv::Mat::zeros(img.size(), CV_8UC1);
       }
       cv::absdiff(img, picture8_[v], diff3_);
       cv::transform(diff3_, diff_, cv::Matx13f(1, 1, 1));  // |dB| + |dG| + |dR|, saturated at 255
       cv::compare(diff_, opt_.background_contrast, diff_, cv::CMP_GT);
+      cv::bitwise_or(diff_, unknown_[v], diff_);  // where the picture is not known yet, luminance decides
       cv::bitwise_and(out.hand[v], diff_, out.hand[v]);
     }
     cv::bitwise_and(out.hand[v], *roi, out.hand[v]);
@@ -130,9 +136,27 @@ void BlobStage::learn_picture(int v, const cv::Mat& img, const cv::Mat& hand) {
   else
     hand.copyTo(guard_);
   cv::bitwise_not(guard_, free_);
+  // Pixels seen for the first time without the hand: the picture starts there from this frame
+  // (with a warm-up, a hand present when the app starts is not learnt as the screen).
+  cv::bitwise_and(free_, unknown_[v], fresh_);
+  cv::accumulateWeighted(img, picture_[v], 1.0, fresh_);
+  cv::bitwise_and(unknown_[v], guard_, unknown_[v]);  // still unknown: only what the hand covers
+  cv::bitwise_xor(free_, fresh_, free_);              // free and known before this frame
+  if (opt_.background_warmup_frames > 0) {
+    // Unknown for longer than the warm-up under the hand: take the picture as it is now.
+    cv::add(unknown_age_[v], cv::Scalar(1), unknown_age_[v], unknown_[v]);
+    const int limit =
+        std::min(255, (opt_.background_warmup_frames + opt_.background_every - 1) / opt_.background_every);
+    cv::compare(unknown_age_[v], limit, fresh_, cv::CMP_GE);
+    cv::bitwise_and(fresh_, unknown_[v], fresh_);
+    cv::accumulateWeighted(img, picture_[v], 1.0, fresh_);
+    cv::bitwise_xor(unknown_[v], fresh_, unknown_[v]);
+  }
   cv::accumulateWeighted(img, picture_[v], std::min(1.0, opt_.background_rate * k), free_);
-  if (opt_.background_rate_hand > 0)
+  if (opt_.background_rate_hand > 0) {
+    cv::bitwise_xor(guard_, unknown_[v], guard_);  // under the hand, only where the picture is known
     cv::accumulateWeighted(img, picture_[v], std::min(1.0, opt_.background_rate_hand * k), guard_);
+  }
   picture_[v].convertTo(picture8_[v], CV_8U);
 }
 

@@ -60,8 +60,10 @@ class BlobStage final : public StageOf<Views, Masks> {
   std::array<int, 2> threshold_{0, 0};
   void learn_picture(int v, const cv::Mat& img, const cv::Mat& hand);
   std::array<cv::Mat, 2> picture_, picture8_;  ///< learnt screen picture per view (CV_32FC3 / CV_8UC3)
+  std::array<cv::Mat, 2> unknown_;             ///< 255 where the picture has never been seen without the hand
   std::array<int64_t, 2> frames_{0, 0};
-  cv::Mat gray_, roi_, kernel_, guard_kernel_, diff3_, diff_, guard_, free_;
+  std::array<cv::Mat, 2> unknown_age_;  ///< updates a pixel has stayed unknown under the hand
+  cv::Mat gray_, roi_, kernel_, guard_kernel_, diff3_, diff_, guard_, free_, fresh_;
 };
 
 class ContourStage final : public StageOf<Masks, Contours> {

@@ -51,10 +51,15 @@ struct DeskBlobOptions {
   double background_rate_hand = 0.002;  ///< per frame, under the hand
   int background_guard_px = 6;          ///< the hand's mask is dilated by this before updating
   int background_every = 4;             ///< the picture is updated every this many frames (cost)
-  int open_px = 2;                      ///< morphological opening radius (removes thin dark lines of the picture)
-  int border_px = 3;                    ///< the screen area is shrunk by this (its edge blurs into the desk)
-  bool predicted_window = false;        ///< threshold only around each fingertip's Kalman prediction
-  int window_px = 160;                  ///< side of that window
+  /// Start-up: 0 = the first frame is the picture everywhere (a hand present then is found once
+  /// it moves off where it was). N > 0 = the first frame's dark pixels are unknown, the luminance
+  /// rule alone decides there, and they are learnt when first seen outside the hand or after N
+  /// frames under it (so dark picture parts count as hand for at most N frames).
+  int background_warmup_frames = 0;
+  int open_px = 2;                ///< morphological opening radius (removes thin dark lines of the picture)
+  int border_px = 3;              ///< the screen area is shrunk by this (its edge blurs into the desk)
+  bool predicted_window = false;  ///< threshold only around each fingertip's Kalman prediction
+  int window_px = 160;            ///< side of that window
 };
 
 enum class DeskTipPick { Norm, Farthest };
