@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "../../src/apps/desk/stages.hpp"
 #include "handsight/apps/desk/desk.hpp"
 #include "handsight/apps/registry.hpp"
 #include "handsight/core/error.hpp"
@@ -38,7 +39,7 @@ StereoRig rig_of(Source& s) {
 using Step = TouchHysteresis::Step;
 
 TEST(DeskTouch, HysteresisPressesBelowAndReleasesAbove) {
-  TouchHysteresis h(DeskTouchOptions{40, 50, 2, 1});
+  TouchHysteresis h(DeskTouchOptions{40, 50, 2, 1, true});
   EXPECT_EQ(h.update(80, {0, 0}), Step::None);
   EXPECT_EQ(h.update(45, {0, 0}), Step::None);  // between the thresholds, not yet pressed
   EXPECT_EQ(h.update(39, {10, 10}), Step::Down);
@@ -287,3 +288,56 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
 }
 
 }  // namespace
+
+// The touch stage's gates around the hysteresis (seed 003 §5 thresholds): only measured frames
+// of a confirmed fingertip press, and only after it was seen hovering.
+TEST(DeskTouch, OnlyMeasuredConfirmedFingertipsThatHoveredPress) {
+  geometry::ScreenCalibration screen;  // the plane z = 1000 mm, normal towards the camera
+  screen.plane.normal = {0, 0, -1};
+  screen.plane.d = 1000;
+  screen.map.A = cv::Matx<double, 2, 4>(1, 0, 0, 500, 0, 1, 0, 400);  // screen = (x + 500, y + 400)
+  StereoRig rig;
+  rig.left.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
+  DeskTouchOptions o;  // press 40, release 50, 3 hits
+  o.require_hover = true;
+  desk::TouchStage stage(o, screen, rig);
+  desk::Pointers out;
+  auto frame = [&](int id, double height, bool measured, int hits) {
+    desk::Tracks in;
+    DeskTrack t;
+    t.id = id;
+    t.measured = measured;
+    t.hits = hits;
+    t.world = {10, 20, 1000 - height};
+    in.tracks.push_back(t);
+    stage.run(in, out);
+    EXPECT_NEAR(out.pointers.at(0).plane_distance_mm, height, 1e-9);
+    EXPECT_NEAR(out.pointers.at(0).screen.x, 510, 1e-9);
+    return out.steps.empty() ? TouchHysteresis::Step::None : out.steps[0].second;
+  };
+  // A track that starts at the screen never touches (a mismatched pair), however long it lasts.
+  for (int h = 1; h < 10; ++h) EXPECT_EQ(frame(1, 10, true, h), Step::None);
+  // A track that hovers, then comes down: presses on the first measured frame below 40 mm...
+  EXPECT_EQ(frame(2, 80, true, 1), Step::None);
+  EXPECT_EQ(frame(2, 60, true, 2), Step::None);
+  EXPECT_EQ(frame(2, 20, false, 2), Step::None) << "a coasting prediction does not press";
+  EXPECT_EQ(frame(2, 20, true, 3), Step::Down);
+  EXPECT_TRUE(out.pointers[0].touching);
+  // ... and does not release on a coasting frame above the release height.
+  EXPECT_EQ(frame(2, 70, false, 3), Step::None);
+  EXPECT_TRUE(out.pointers[0].touching);
+  EXPECT_EQ(frame(2, 70, true, 4), Step::Up);
+  // Too few hits: no press even after hovering.
+  EXPECT_EQ(frame(3, 80, true, 1), Step::None);
+  EXPECT_EQ(frame(3, 20, true, 2), Step::None);
+  // require_hover off: a hand put down touching presses once confirmed.
+  o.require_hover = false;
+  desk::TouchStage eager(o, screen, rig);
+  desk::Tracks in;
+  DeskTrack t;
+  t.id = 7, t.measured = true, t.hits = 3, t.world = {0, 0, 990};
+  in.tracks.push_back(t);
+  eager.run(in, out);
+  ASSERT_EQ(out.steps.size(), 1u);
+  EXPECT_EQ(out.steps[0].second, Step::Down);
+}

@@ -79,7 +79,9 @@ const OptionSchema<DeskTouchOptions>& touch_schema() {
           .add("release_mm", &O::release_mm, -1e6, 1e6, "mm", "touch_up above this plane distance")
           .add("move_px", &O::move_px, 0.0, 1e6, "px", "touch_move when the screen point moved this far")
           .add("min_hits", &O::min_hits, 1, 1000, "frames",
-               "a fingertip presses/releases only when measured, after this many measured frames");
+               "a fingertip presses/releases only when measured, after this many measured frames")
+          .add("require_hover", &O::require_hover,
+               "a fingertip presses only after it was seen above release_mm (a tap comes from above)");
   return s;
 }
 

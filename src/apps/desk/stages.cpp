@@ -63,6 +63,8 @@ BlobStage::BlobStage(const DeskBlobOptions& o, const StereoRig& rig, const geome
     cv::Mat inner;
     cv::erode(area_[v], inner, cv::Mat(), cv::Point(-1, -1), 2);
     area_edge_[v] = area_[v] - inner;
+    area_box_[v] = cv::boundingRect(area_[v]);
+    if (area_box_[v].area() == 0) area_box_[v] = cv::Rect(0, 0, cam.size.width, cam.size.height);
   }
   if (opt_.open_px > 0)
     kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * opt_.open_px + 1, 2 * opt_.open_px + 1});
@@ -97,29 +99,33 @@ void BlobStage::process(const Views& in, Masks& out) {
     } else {
       int t = opt_.threshold;
       if (opt_.luminance == DeskLuminance::Otsu)
-        t = std::clamp(otsu_threshold(gray_, *roi), opt_.otsu_min, opt_.otsu_max);
+        t = std::clamp(otsu_threshold(gray_(area_box_[v]), (*roi)(area_box_[v])), opt_.otsu_min, opt_.otsu_max);
       threshold_[v] = t;
       cv::compare(gray_, t, out.hand[v], cv::CMP_LT);
     }
     if (opt_.background && img.channels() == 3) {
-      if (picture8_[v].size() != img.size()) {  // the first frame starts the picture
-        img.copyTo(picture8_[v]);
-        img.convertTo(picture_[v], CV_32FC3);
+      // Only inside the screen area's box: outside it the hand mask is cleared below anyway.
+      const cv::Rect b = area_box_[v];
+      const cv::Mat im = img(b);
+      if (picture8_[v].size() != im.size()) {  // the first frame starts the picture
+        im.copyTo(picture8_[v]);
+        im.convertTo(picture_[v], CV_32FC3);
         if (opt_.background_warmup_frames > 0)
-          out.hand[v].copyTo(unknown_[v]);  // its dark pixels: hand or dark picture parts
+          out.hand[v](b).copyTo(unknown_[v]);  // its dark pixels: hand or dark picture parts
         else
-          unknown_[v] = cv::Mat::zeros(img.size(), CV_8UC1);
-        unknown_age_[v] = cv::Mat::zeros(img.size(), CV_8UC1);
+          unknown_[v] = cv::Mat::zeros(im.size(), CV_8UC1);
+        unknown_age_[v] = cv::Mat::zeros(im.size(), CV_8UC1);
       }
-      cv::absdiff(img, picture8_[v], diff3_);
+      cv::absdiff(im, picture8_[v], diff3_);
       cv::transform(diff3_, diff_, cv::Matx13f(1, 1, 1));  // |dB| + |dG| + |dR|, saturated at 255
       cv::compare(diff_, opt_.background_contrast, diff_, cv::CMP_GT);
       cv::bitwise_or(diff_, unknown_[v], diff_);  // where the picture is not known yet, luminance decides
-      cv::bitwise_and(out.hand[v], diff_, out.hand[v]);
+      cv::Mat hand_box = out.hand[v](b);
+      cv::bitwise_and(hand_box, diff_, hand_box);
     }
     cv::bitwise_and(out.hand[v], *roi, out.hand[v]);
     if (!kernel_.empty()) cv::morphologyEx(out.hand[v], out.hand[v], cv::MORPH_OPEN, kernel_);
-    if (opt_.background && img.channels() == 3) learn_picture(v, img, out.hand[v]);
+    if (opt_.background && img.channels() == 3) learn_picture(v, img(area_box_[v]), out.hand[v](area_box_[v]));
   }
 }
 
@@ -325,7 +331,7 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
   std::vector<State> next;
   for (const auto& t : in.tracks) {
     auto it = std::find_if(states_.begin(), states_.end(), [&](const State& s) { return s.track == t.id; });
-    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, {}};
+    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, false, {}};
     if (it != states_.end()) it->track = -2;  // consumed
     DeskPointer p;
     p.track = t.id;
@@ -335,8 +341,9 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
     p.screen = screen_.map.map(screen_.plane.project(t.world));
     p.image = t.world.z > 0 ? rig_.left.project(t.world) : t.left;
     // Seed 003 §5 thresholds, on measured frames of a confirmed fingertip only.
-    const auto step = t.measured && t.hits >= opt_.min_hits ? s.touch.update(p.plane_distance_mm, p.screen)
-                                                            : TouchHysteresis::Step::None;
+    if (t.measured && p.plane_distance_mm > opt_.release_mm) s.armed = true;
+    const bool may = t.measured && t.hits >= opt_.min_hits && (s.armed || !opt_.require_hover || s.touch.touching());
+    const auto step = may ? s.touch.update(p.plane_distance_mm, p.screen) : TouchHysteresis::Step::None;
     if (step == TouchHysteresis::Step::Down) s.touch_id = next_touch_++;
     p.touching = s.touch.touching();
     p.touch_id = p.touching || step == TouchHysteresis::Step::Up ? s.touch_id : -1;

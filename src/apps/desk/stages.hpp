@@ -56,6 +56,7 @@ class BlobStage final : public StageOf<Views, Masks> {
   DeskBlobOptions opt_;
   std::array<std::vector<cv::Point>, 2> polygon_;
   std::array<cv::Mat, 2> area_, area_edge_;  ///< screen area and its edge band per view
+  std::array<cv::Rect, 2> area_box_;         ///< bounding box of the screen area (the picture model's work)
   std::array<std::vector<cv::Rect>, 2> windows_;
   std::array<int, 2> threshold_{0, 0};
   void learn_picture(int v, const cv::Mat& img, const cv::Mat& hand);
@@ -129,7 +130,8 @@ class TouchStage final : public StageOf<Tracks, Pointers> {
     int track = -1;
     TouchHysteresis touch;
     int touch_id = -1;
-    DeskPointer last;  ///< for the touch_up of a fingertip that was lost
+    bool armed = false;  ///< measured above release_mm at least once (require_hover)
+    DeskPointer last;    ///< for the touch_up of a fingertip that was lost
   };
   DeskTouchOptions opt_;
   const geometry::ScreenCalibration& screen_;

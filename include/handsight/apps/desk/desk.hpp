@@ -98,6 +98,11 @@ struct DeskTouchOptions {
   /// only once it has been measured this many times: a Kalman prediction coasting through a
   /// missed frame, or a one-off mismatched pair, never makes a touch.
   int min_hits = 3;
+  /// A fingertip presses only after it has been measured hovering above release_mm since it was
+  /// first seen (the seed's tap comes from above): a mismatched left/right pair that starts a
+  /// track near the screen never touches. Off (default): a track re-born during a descent still
+  /// presses (measured on sim:desk seed 4: on removes one false touch and misses one tap).
+  bool require_hover = false;
 };
 
 struct DeskAppOptions {
