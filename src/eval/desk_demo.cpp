@@ -1,12 +1,14 @@
 // `handsight demo`'s desk (seed 003): the screen calibrated by the circle path, the app run with
 // the paper's application (graph drawing) and its output sinks (TUIO, the X pointer when there
 // is a display), then a short Table-1 replay for the report.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 
 #include <fmt/format.h>
 
 #include "desk_eval.hpp"
+#include "handsight/apps/desk/graph.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/paths.hpp"
 #include "handsight/eval/desk.hpp"
@@ -37,8 +39,21 @@ AppRunResult run_desk_demo(const AppSpec& spec, int64_t frames, const std::strin
   fs::create_directories(out_dir);
   const std::string screen_file = (fs::path(out_dir) / "screen.yml").string();
   const auto screen = calibrate_sim_desk_screen(spec.default_source, 1, screen_file);
+  // The hand taps the graph's first node, then drags it across the screen (sim:desk targets and
+  // drags; the node's place is the app's initial spring-embedder layout of the same file).
+  const std::string graph_file = resolve_data_path("config/desk/graph.json");
+  // The app relaxes the layout one step a frame; the drag starts near frame 100.
+  graph::GraphSession layout(graph::load_graph(graph_file, screen.screen_size, graph::SpringOptions{}),
+                             screen.screen_size);
+  for (int i = 0; i < 100; ++i) layout.relax();
+  const graph::Graph& g = layout.graph();
+  const cv::Point2d from = g.pos.at(0);
+  const cv::Point2d to(std::clamp(screen.screen_size.width - from.x, 150.0, screen.screen_size.width - 150.0),
+                       std::clamp(screen.screen_size.height - from.y, 150.0, screen.screen_size.height - 150.0));
+  const std::string source = fmt::format("{}?targets={:.0f},{:.0f};{:.0f},{:.0f}&drags=1&hold_frames=15",
+                                         spec.default_source, from.x, from.y, to.x, to.y);
   Config config;
-  config.set_override("graph", resolve_data_path("config/desk/graph.json"));
+  config.set_override("graph", graph_file);
   config.set_override("graph_out", (fs::path(out_dir) / "layout.json").string());
   std::vector<std::unique_ptr<EventSink>> sinks;
   auto tuio_sink = std::make_shared<TuioSink>(parse_tuio_target("127.0.0.1:3333"));
@@ -59,8 +74,7 @@ AppRunResult run_desk_demo(const AppSpec& spec, int64_t frames, const std::strin
         "mouse: off (no $DISPLAY; `handsight run desk --mouse x11` drives the desktop pointer, "
         "`--mouse uinput` a virtual one)";
   }
-  AppRunResult r =
-      run_app_to_folder(spec, spec.default_source, frames, out_dir, config, progress, screen_file, std::move(sinks));
+  AppRunResult r = run_app_to_folder(spec, source, frames, out_dir, config, progress, screen_file, std::move(sinks));
   r.notes.push_back(
       fmt::format("calibrate screen on sim:desk?circles=1 -> {}: RMS residual {:.3f} px, plane RMS "
                   "{:.3f} mm",
@@ -68,8 +82,11 @@ AppRunResult run_desk_demo(const AppSpec& spec, int64_t frames, const std::strin
   r.notes.push_back(fmt::format("tuio -> {}: {} bundles (/tuio/2Dcur source, alive, set, fseq)", tuio_name,
                                 tuio_sink->bundles_sent()));
   r.notes.push_back(mouse_line);
-  r.notes.push_back(fmt::format("graph drawing: config/desk/graph.json, {} node drags, final layout {}",
-                                r.summary.value("graph_drags", 0), (fs::path(out_dir) / "layout.json").string()));
+  r.notes.push_back(
+      fmt::format("graph drawing: config/desk/graph.json, the hand taps node '{}' at ({:.0f}, {:.0f}) "
+                  "and drags it to ({:.0f}, {:.0f}); {} node grabs; final layout {}",
+                  g.ids.at(0), from.x, from.y, to.x, to.y, r.summary.value("graph_drags", 0),
+                  (fs::path(out_dir) / "layout.json").string()));
   // Table 1 (seed 003 §5), replayed: the five targets, 100 samples each; touches over 300 frames.
   RunOptions eo;
   eo.source = spec.default_source;
