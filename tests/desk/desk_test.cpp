@@ -3,15 +3,18 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include <opencv2/core.hpp>
 
+#include "../../src/apps/desk/stages.hpp"
 #include "handsight/apps/desk/desk.hpp"
 #include "handsight/apps/registry.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/eval/desk.hpp"
 #include "handsight/io/sources.hpp"
 #include "run_cli.hpp"
 
@@ -36,7 +39,7 @@ StereoRig rig_of(Source& s) {
 using Step = TouchHysteresis::Step;
 
 TEST(DeskTouch, HysteresisPressesBelowAndReleasesAbove) {
-  TouchHysteresis h(DeskTouchOptions{40, 50, 2});
+  TouchHysteresis h(DeskTouchOptions{40, 50, 2, 1, true});
   EXPECT_EQ(h.update(80, {0, 0}), Step::None);
   EXPECT_EQ(h.update(45, {0, 0}), Step::None);  // between the thresholds, not yet pressed
   EXPECT_EQ(h.update(39, {10, 10}), Step::Down);
@@ -93,33 +96,63 @@ TEST(DeskCalibration, CirclesOnRenderedFramesMatchTheTruth) {
   EXPECT_GT(std::abs(cal.plane.normal.dot(n / cv::norm(n))), 0.9995);
 }
 
-TEST(DeskTracker, FollowsTheSimFingertip) {
+TEST(DeskTracker, FollowsTheSimFingertipAndFindsAHandPresentAtStart) {
   const StereoRig rig = [] {
     auto s = open_source("sim:desk?frames=1");
     return rig_of(*s);
   }();
-  const auto screen = calibrate_sim_screen(rig, {1024, 768});
-  DeskTracker t(rig, screen, desk_app_schema().read(Config()));
-  auto src = open_source("sim:desk?frames=40&seed=1");
-  Frame f;
-  int scored = 0;
-  double err = 0;
-  while (src->read(f)) {
-    t.process(f.color, f.right, f.timestamp);
-    const auto& tip = f.truth["fingertip"];
-    if (!tip.is_object() || !tip["visible_left"].get<bool>() || t.pointers().empty()) continue;
-    const cv::Point2d ts(tip["screen"][0].get<double>(), tip["screen"][1].get<double>());
-    err += cv::norm(t.pointers()[0].screen - ts);
-    ++scored;
-  }
-  ASSERT_GT(scored, 30);
-  EXPECT_LT(err / scored, 15.0);
-  EXPECT_EQ(t.stages().size(), 5u);
+  const auto screen = calibrate_sim_desk_screen("sim:desk", 1);
+  // Per frame of the first 60 (the hand is in view from frame 0): found, and screen error (px).
+  auto follow = [&](int warmup, std::vector<int>& found, std::vector<double>& err, cv::Mat* pic) {
+    Config c;
+    c.set_override("background_warmup_frames", std::to_string(warmup));
+    DeskTracker t(rig, screen, desk_app_schema().read(c));
+    auto src = open_source("sim:desk?frames=90&seed=1");
+    Frame f;
+    while (src->read(f)) {
+      t.process(f.color, f.right, f.timestamp);
+      const auto& tip = f.truth["fingertip"];
+      const DeskPointer* p = nullptr;  // the oldest fingertip still seen (as eval desk scores)
+      for (const auto& q : t.pointers())
+        if (!q.lost && (!p || q.track < p->track)) p = &q;
+      const bool ok = tip.is_object() && tip["visible_left"].get<bool>() && p;
+      found.push_back(ok);
+      err.push_back(
+          ok ? cv::norm(p->screen - cv::Point2d(tip["screen"][0].get<double>(), tip["screen"][1].get<double>())) : 0.0);
+    }
+    EXPECT_EQ(t.stages().size(), 5u);
+    if (pic) {
+      t.draw(f.color, f.right, *pic);
+      EXPECT_EQ(pic->cols, 2 * f.color.cols);
+      // Frames of another size are an error, not a crash.
+      EXPECT_THROW(t.process(cv::Mat(240, 320, CV_8UC3), cv::Mat(240, 320, CV_8UC3), 10), InputError);
+    }
+  };
+  auto count = [](const std::vector<int>& v, int a, int b) { return std::count(v.begin() + a, v.begin() + b, 1); };
+  auto mean_err = [](const std::vector<int>& found, const std::vector<double>& e, int a, int b) {
+    double s = 0;
+    int n = 0;
+    for (int i = a; i < b; ++i)
+      if (found[static_cast<size_t>(i)]) s += e[static_cast<size_t>(i)], ++n;
+    return n ? s / n : 1e9;
+  };
+  // Default: the first frame is the screen's picture, so a hand already in it is found once it
+  // has moved off where it was (seed 1: from frame 53, when its arm has left the screen's edge);
+  // from then on in every frame, within a few px.
+  std::vector<int> f0;
+  std::vector<double> e0;
   cv::Mat pic;
-  t.draw(f.color, f.right, pic);
-  EXPECT_EQ(pic.cols, 2 * f.color.cols);
-  // Frames of another size are an error, not a crash.
-  EXPECT_THROW(t.process(cv::Mat(240, 320, CV_8UC3), cv::Mat(240, 320, CV_8UC3), 10), InputError);
+  follow(0, f0, e0, &pic);
+  EXPECT_LE(count(f0, 0, 30), 10) << "a hand in the first frame is (mostly) learnt as the screen";
+  EXPECT_GE(count(f0, 55, 90), 34);
+  EXPECT_LT(mean_err(f0, e0, 55, 90), 6.0);
+  // With a warm-up the first frame's dark pixels are left to the luminance rule: found at once.
+  std::vector<int> f1;
+  std::vector<double> e1;
+  follow(30, f1, e1, nullptr);
+  EXPECT_GE(count(f1, 0, 30), 28);
+  EXPECT_LT(mean_err(f1, e1, 0, 30), 10.0);
+  EXPECT_LT(mean_err(f1, e1, 55, 90), 6.0);
 }
 
 TEST(DeskApp, MissingOrBadScreenFilesAreClearErrors) {
@@ -193,9 +226,10 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("circles=1"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(bad));
-  // The app runs with the screen file and lists its options.
+  // The app runs with the screen file and lists its options (the hand is in the first frame:
+  // with a warm-up it is found from there, see DeskTracker above).
   r = run("run desk --source 'sim:desk?frames=8' -q --calibration " + out.string() +
-          " --events file:" + tmp("ev.jsonl").string());
+          " --set background_warmup_frames=30 --events file:" + tmp("ev.jsonl").string());
   EXPECT_EQ(r.code, 0) << r.out;
   std::ifstream ev(tmp("ev.jsonl"));
   std::string line;
@@ -205,7 +239,105 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
   r = run("run desk --help-config");
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("press_mm"), std::string::npos) << r.out;
+
+  // run desk: no screen calibration names the command that makes one; nothing is written.
+  const fs::path video = tmp("desk.avi");
+  r = run("run desk --source 'sim:desk?frames=4' -q --video " + video.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("no screen calibration"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("handsight calibrate screen"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--calibration screen.yml"), std::string::npos) << r.out;
+  r = run("run desk --source 'sim:desk?frames=4' -q --calibration " + tmp("nope.yml").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find(tmp("nope.yml").string()), std::string::npos) << r.out;
+  // A screen file made with a rig for 320x240 images, run on 640x480 frames.
+  const fs::path small = tmp("screen320.yml");
+  r = run("calibrate screen --source 'sim:desk?circles=1&frames=100&width=320&height=240' --out " + small.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("run desk --source 'sim:desk?frames=4' -q --calibration " + small.string() + " --video " + video.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("320x240"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(video));
+  // A bad graph file: named, no layout and no video written.
+  std::ofstream(tmp("bad_graph.json")) << R"({"nodes":["a"],"edges":[["a","b"]]})";
+  r = run("run desk --source 'sim:desk?frames=4' -q --calibration " + out.string() + " --graph " +
+          tmp("bad_graph.json").string() + " --video " + video.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("graph '" + tmp("bad_graph.json").string() + "'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown node"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(tmp("bad_graph.layout.json")));
+  EXPECT_FALSE(fs::exists(video));
+  // A good one: the final layout is written beside it, every node inside the screen.
+  std::ofstream(tmp("g.json")) << R"({"nodes":["a","b","c","d"],"edges":[["a","b"],["b","c"],["c","d"],["d","a"]]})";
+  r = run("run desk --source 'sim:desk?frames=6' -q --calibration " + out.string() + " --graph " +
+          tmp("g.json").string() + " --events file:" + tmp("ev2.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream lj(tmp("g.layout.json"));
+  ASSERT_TRUE(lj.good());
+  const auto layout = nlohmann::json::parse(lj);
+  ASSERT_EQ(layout["nodes"].size(), 4u);
+  for (const auto& n : layout["nodes"]) {
+    EXPECT_GE(n["x"].get<double>(), 0);
+    EXPECT_LE(n["x"].get<double>(), 1024);
+  }
+  EXPECT_EQ(layout["frames"], 6);
+  r = run("run view --source 'sim:testpattern?frames=1' -q --graph " + tmp("g.json").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("--graph is the desk app's"), std::string::npos) << r.out;
   fs::remove_all(out.parent_path());
 }
 
 }  // namespace
+
+// The touch stage's gates around the hysteresis (seed 003 §5 thresholds): only measured frames
+// of a confirmed fingertip press, and only after it was seen hovering.
+TEST(DeskTouch, OnlyMeasuredConfirmedFingertipsThatHoveredPress) {
+  geometry::ScreenCalibration screen;  // the plane z = 1000 mm, normal towards the camera
+  screen.plane.normal = {0, 0, -1};
+  screen.plane.d = 1000;
+  screen.map.A = cv::Matx<double, 2, 4>(1, 0, 0, 500, 0, 1, 0, 400);  // screen = (x + 500, y + 400)
+  StereoRig rig;
+  rig.left.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
+  DeskTouchOptions o;  // press 40, release 50, 3 hits
+  o.require_hover = true;
+  desk::TouchStage stage(o, screen, rig);
+  desk::Pointers out;
+  auto frame = [&](int id, double height, bool measured, int hits) {
+    desk::Tracks in;
+    DeskTrack t;
+    t.id = id;
+    t.measured = measured;
+    t.hits = hits;
+    t.world = {10, 20, 1000 - height};
+    in.tracks.push_back(t);
+    stage.run(in, out);
+    EXPECT_NEAR(out.pointers.at(0).plane_distance_mm, height, 1e-9);
+    EXPECT_NEAR(out.pointers.at(0).screen.x, 510, 1e-9);
+    return out.steps.empty() ? TouchHysteresis::Step::None : out.steps[0].second;
+  };
+  // A track that starts at the screen never touches (a mismatched pair), however long it lasts.
+  for (int h = 1; h < 10; ++h) EXPECT_EQ(frame(1, 10, true, h), Step::None);
+  // A track that hovers, then comes down: presses on the first measured frame below 40 mm...
+  EXPECT_EQ(frame(2, 80, true, 1), Step::None);
+  EXPECT_EQ(frame(2, 60, true, 2), Step::None);
+  EXPECT_EQ(frame(2, 20, false, 2), Step::None) << "a coasting prediction does not press";
+  EXPECT_EQ(frame(2, 20, true, 3), Step::Down);
+  EXPECT_TRUE(out.pointers[0].touching);
+  // ... and does not release on a coasting frame above the release height.
+  EXPECT_EQ(frame(2, 70, false, 3), Step::None);
+  EXPECT_TRUE(out.pointers[0].touching);
+  EXPECT_EQ(frame(2, 70, true, 4), Step::Up);
+  // Too few hits: no press even after hovering.
+  EXPECT_EQ(frame(3, 80, true, 1), Step::None);
+  EXPECT_EQ(frame(3, 20, true, 2), Step::None);
+  // require_hover off: a hand put down touching presses once confirmed.
+  o.require_hover = false;
+  desk::TouchStage eager(o, screen, rig);
+  desk::Tracks in;
+  DeskTrack t;
+  t.id = 7, t.measured = true, t.hits = 3, t.world = {0, 0, 990};
+  in.tracks.push_back(t);
+  eager.run(in, out);
+  ASSERT_EQ(out.steps.size(), 1u);
+  EXPECT_EQ(out.steps[0].second, Step::Down);
+}

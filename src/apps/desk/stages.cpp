@@ -63,6 +63,8 @@ BlobStage::BlobStage(const DeskBlobOptions& o, const StereoRig& rig, const geome
     cv::Mat inner;
     cv::erode(area_[v], inner, cv::Mat(), cv::Point(-1, -1), 2);
     area_edge_[v] = area_[v] - inner;
+    area_box_[v] = cv::boundingRect(area_[v]);
+    if (area_box_[v].area() == 0) area_box_[v] = cv::Rect(0, 0, cam.size.width, cam.size.height);
   }
   if (opt_.open_px > 0)
     kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * opt_.open_px + 1, 2 * opt_.open_px + 1});
@@ -97,22 +99,71 @@ void BlobStage::process(const Views& in, Masks& out) {
     } else {
       int t = opt_.threshold;
       if (opt_.luminance == DeskLuminance::Otsu)
-        t = std::clamp(otsu_threshold(gray_, *roi), opt_.otsu_min, opt_.otsu_max);
+        t = std::clamp(otsu_threshold(gray_(area_box_[v]), (*roi)(area_box_[v])), opt_.otsu_min, opt_.otsu_max);
       threshold_[v] = t;
       cv::compare(gray_, t, out.hand[v], cv::CMP_LT);
     }
-    if (opt_.background) {
-      gray_.convertTo(gray16_, CV_16U, 16);
-      if (picture_[v].size() != gray16_.size()) gray16_.copyTo(picture_[v]);
-      cv::subtract(picture_[v], cv::Scalar(opt_.background_decay * 16), picture_[v]);  // saturates at 0
-      cv::max(picture_[v], gray16_, picture_[v]);
-      cv::subtract(picture_[v], gray16_, dark_);
-      cv::compare(dark_, opt_.background_contrast * 16, dark_, cv::CMP_GT);
-      cv::bitwise_and(out.hand[v], dark_, out.hand[v]);
+    if (opt_.background && img.channels() == 3) {
+      // Only inside the screen area's box: outside it the hand mask is cleared below anyway.
+      const cv::Rect b = area_box_[v];
+      const cv::Mat im = img(b);
+      if (picture8_[v].size() != im.size()) {  // the first frame starts the picture
+        im.copyTo(picture8_[v]);
+        im.convertTo(picture_[v], CV_32FC3);
+        if (opt_.background_warmup_frames > 0)
+          out.hand[v](b).copyTo(unknown_[v]);  // its dark pixels: hand or dark picture parts
+        else
+          unknown_[v] = cv::Mat::zeros(im.size(), CV_8UC1);
+        unknown_age_[v] = cv::Mat::zeros(im.size(), CV_8UC1);
+      }
+      cv::absdiff(im, picture8_[v], diff3_);
+      cv::transform(diff3_, diff_, cv::Matx13f(1, 1, 1));  // |dB| + |dG| + |dR|, saturated at 255
+      cv::compare(diff_, opt_.background_contrast, diff_, cv::CMP_GT);
+      cv::bitwise_or(diff_, unknown_[v], diff_);  // where the picture is not known yet, luminance decides
+      cv::Mat hand_box = out.hand[v](b);
+      cv::bitwise_and(hand_box, diff_, hand_box);
     }
     cv::bitwise_and(out.hand[v], *roi, out.hand[v]);
     if (!kernel_.empty()) cv::morphologyEx(out.hand[v], out.hand[v], cv::MORPH_OPEN, kernel_);
+    if (opt_.background && img.channels() == 3) learn_picture(v, img(area_box_[v]), out.hand[v](area_box_[v]));
   }
+}
+
+void BlobStage::learn_picture(int v, const cv::Mat& img, const cv::Mat& hand) {
+  // Every `background_every` frames, with the rates scaled to match: outside the (dilated) hand
+  // quickly, under it slowly. Per-frame cost stays a fraction of one pass over the image.
+  if (frames_[v]++ % opt_.background_every != 0) return;
+  const double k = opt_.background_every;
+  if (guard_kernel_.empty() && opt_.background_guard_px > 0)
+    guard_kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE,
+                                              {2 * opt_.background_guard_px + 1, 2 * opt_.background_guard_px + 1});
+  if (!guard_kernel_.empty())
+    cv::dilate(hand, guard_, guard_kernel_);
+  else
+    hand.copyTo(guard_);
+  cv::bitwise_not(guard_, free_);
+  // Pixels seen for the first time without the hand: the picture starts there from this frame
+  // (with a warm-up, a hand present when the app starts is not learnt as the screen).
+  cv::bitwise_and(free_, unknown_[v], fresh_);
+  cv::accumulateWeighted(img, picture_[v], 1.0, fresh_);
+  cv::bitwise_and(unknown_[v], guard_, unknown_[v]);  // still unknown: only what the hand covers
+  cv::bitwise_xor(free_, fresh_, free_);              // free and known before this frame
+  if (opt_.background_warmup_frames > 0) {
+    // Unknown for longer than the warm-up under the hand: take the picture as it is now.
+    cv::add(unknown_age_[v], cv::Scalar(1), unknown_age_[v], unknown_[v]);
+    const int limit =
+        std::min(255, (opt_.background_warmup_frames + opt_.background_every - 1) / opt_.background_every);
+    cv::compare(unknown_age_[v], limit, fresh_, cv::CMP_GE);
+    cv::bitwise_and(fresh_, unknown_[v], fresh_);
+    cv::accumulateWeighted(img, picture_[v], 1.0, fresh_);
+    cv::bitwise_xor(unknown_[v], fresh_, unknown_[v]);
+  }
+  cv::accumulateWeighted(img, picture_[v], std::min(1.0, opt_.background_rate * k), free_);
+  if (opt_.background_rate_hand > 0) {
+    cv::bitwise_xor(guard_, unknown_[v], guard_);  // under the hand, only where the picture is known
+    cv::accumulateWeighted(img, picture_[v], std::min(1.0, opt_.background_rate_hand * k), guard_);
+  }
+  picture_[v].convertTo(picture8_[v], CV_8U);
 }
 
 // ----------------------------------------------------------------------------- contour
@@ -239,6 +290,7 @@ void StereoStage::process(const Tips& in, Tracks& out) {
   std::vector<bool> live_done(live_.size()), meas_done(meas.size());
   auto take = [&](Live& l, const Pair& p) {
     l.track.measured = true;
+    ++l.track.hits;
     l.track.unseen = 0;
     l.track.left = in.views[0][static_cast<size_t>(p.l)].image;
     l.track.right = in.views[1][static_cast<size_t>(p.r)].image;
@@ -279,7 +331,7 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
   std::vector<State> next;
   for (const auto& t : in.tracks) {
     auto it = std::find_if(states_.begin(), states_.end(), [&](const State& s) { return s.track == t.id; });
-    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, {}};
+    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, false, {}};
     if (it != states_.end()) it->track = -2;  // consumed
     DeskPointer p;
     p.track = t.id;
@@ -288,7 +340,10 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
     // Seed 003 §5: the fingertip's projection on the screen, mapped to screen pixels.
     p.screen = screen_.map.map(screen_.plane.project(t.world));
     p.image = t.world.z > 0 ? rig_.left.project(t.world) : t.left;
-    const auto step = s.touch.update(p.plane_distance_mm, p.screen);
+    // Seed 003 §5 thresholds, on measured frames of a confirmed fingertip only.
+    if (t.measured && p.plane_distance_mm > opt_.release_mm) s.armed = true;
+    const bool may = t.measured && t.hits >= opt_.min_hits && (s.armed || !opt_.require_hover || s.touch.touching());
+    const auto step = may ? s.touch.update(p.plane_distance_mm, p.screen) : TouchHysteresis::Step::None;
     if (step == TouchHysteresis::Step::Down) s.touch_id = next_touch_++;
     p.touching = s.touch.touching();
     p.touch_id = p.touching || step == TouchHysteresis::Step::Up ? s.touch_id : -1;

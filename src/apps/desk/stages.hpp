@@ -56,10 +56,15 @@ class BlobStage final : public StageOf<Views, Masks> {
   DeskBlobOptions opt_;
   std::array<std::vector<cv::Point>, 2> polygon_;
   std::array<cv::Mat, 2> area_, area_edge_;  ///< screen area and its edge band per view
+  std::array<cv::Rect, 2> area_box_;         ///< bounding box of the screen area (the picture model's work)
   std::array<std::vector<cv::Rect>, 2> windows_;
   std::array<int, 2> threshold_{0, 0};
-  std::array<cv::Mat, 2> picture_;  ///< running maximum of grey x 16 (CV_16UC1)
-  cv::Mat gray_, gray16_, dark_, roi_, kernel_;
+  void learn_picture(int v, const cv::Mat& img, const cv::Mat& hand);
+  std::array<cv::Mat, 2> picture_, picture8_;  ///< learnt screen picture per view (CV_32FC3 / CV_8UC3)
+  std::array<cv::Mat, 2> unknown_;             ///< 255 where the picture has never been seen without the hand
+  std::array<int64_t, 2> frames_{0, 0};
+  std::array<cv::Mat, 2> unknown_age_;  ///< updates a pixel has stayed unknown under the hand
+  cv::Mat gray_, roi_, kernel_, guard_kernel_, diff3_, diff_, guard_, free_, fresh_;
 };
 
 class ContourStage final : public StageOf<Masks, Contours> {
@@ -125,7 +130,8 @@ class TouchStage final : public StageOf<Tracks, Pointers> {
     int track = -1;
     TouchHysteresis touch;
     int touch_id = -1;
-    DeskPointer last;  ///< for the touch_up of a fingertip that was lost
+    bool armed = false;  ///< measured above release_mm at least once (require_hover)
+    DeskPointer last;    ///< for the touch_up of a fingertip that was lost
   };
   DeskTouchOptions opt_;
   const geometry::ScreenCalibration& screen_;
