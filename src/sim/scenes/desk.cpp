@@ -73,7 +73,11 @@ class DeskScene final : public Scene {
     screen_ = make_screen({sw, sh}, centre, left_from_desk_.R * cv::Vec3d(1, 0, 0),
                           left_from_desk_.R * cv::Vec3d(0, -1, 0), mm_w, mm_h);
     desk_up_ = left_from_desk_.R * cv::Vec3d(0, 0, 1);
-    content_ = make_screen_content(screen_.pixels, o.seed, content == "windows");
+    // While calibrating, `calibrate screen`'s full-screen window covers the desktop: a plain
+    // light picture (235 grey, as its --pattern pictures) under the circles, so no window edge
+    // or title bar changes under a circle and pulls its centroid.
+    content_ = circles_ ? cv::Mat(screen_.pixels, CV_8UC3, cv::Scalar(235, 235, 235))
+                        : make_screen_content(screen_.pixels, o.seed, content == "windows");
     desk_photo_ = load_photo("stuff.jpg");
 
     cams_[0].init(rig_.left, RigidPose{}, o.seed * 2 + 11);
