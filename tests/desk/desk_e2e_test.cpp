@@ -23,6 +23,7 @@
 
 #include "../output/tuio_receiver.hpp"
 #include "../output/xvfb.hpp"
+#include "local_socket.hpp"
 #include "run_cli.hpp"
 
 // Last: Xlib's macros (None, Status, Success, True, ...) break other headers.
@@ -57,18 +58,6 @@ const std::string& screen_file() {
   return path;
 }
 
-int free_port() {
-  const int s = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
-  ::close(s);
-  return ntohs(a.sin_port);
-}
-
 std::vector<nlohmann::json> json_lines(const std::string& text) {
   std::vector<nlohmann::json> out;
   size_t a = 0;
@@ -94,19 +83,7 @@ TEST(DeskEndToEnd, TouchesStreamOverTcpAndTuioBundlesFollowTheTapAndTheDrag) {
                           " --events tcp:" + std::to_string(port) + " --tuio " + rx.host_port() + " -q";
   CliResult result;
   std::thread runner([&] { result = run_cli(cmd); });
-  int s = -1;
-  for (int tries = 0; tries < 400 && s < 0; ++tries) {
-    s = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = htons(static_cast<uint16_t>(port));
-    if (::connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-      ::close(s);
-      s = -1;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
+  const int s = connect_local(port);
   std::string all;
   if (s >= 0) {
     char buf[65536];

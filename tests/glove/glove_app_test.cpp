@@ -25,6 +25,7 @@
 #include "handsight/io/sources.hpp"
 #include "handsight/segment/glove_mask.hpp"
 #include "handsight/sim/glove.hpp"
+#include "local_socket.hpp"
 
 using namespace handsight;
 namespace fs = std::filesystem;
@@ -497,19 +498,8 @@ TEST(GloveTracker, SimFramesOfACleanStaticPoseLocateTheHand) {
 // ----------------------------------------------------------------------------- CLI
 
 namespace {
-int free_port() {
-  const int s = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  ::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
-  const int port = ntohs(a.sin_port);
-  ::close(s);
-  return port;
-}
+using handsight::testing::connect_local;
+using handsight::testing::free_port;
 int run_cli(const std::string& args) { return std::system((std::string(HANDSIGHT_CLI) + " " + args).c_str()); }
 }  // namespace
 
@@ -520,19 +510,7 @@ TEST(GloveCli, RunStreamsTextBlocksAndPosesOverTcpAndAcksHaptics) {
       std::string(HANDSIGHT_CLI) + " run glove --source 'sim:glove?frames=120' --events tcp:" + std::to_string(port) +
       " -q --set haptics=wav:" + (dir / "haptics").string() + " > " + (dir / "log.txt").string() + " 2>&1";
   std::thread runner([&] { std::system(cmd.c_str()); });
-  int s = -1;
-  for (int tries = 0; tries < 400 && s < 0; ++tries) {
-    s = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = htons(static_cast<uint16_t>(port));
-    if (::connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-      ::close(s);
-      s = -1;
-      std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    }
-  }
+  const int s = connect_local(port, 400, 25);
   ASSERT_GE(s, 0) << "could not connect to the glove app on port " << port;
   const std::string command = "{\"haptic\":\"heartbeat\",\"duration\":0.25}\n";
   ASSERT_EQ(::send(s, command.data(), command.size(), 0), static_cast<ssize_t>(command.size()));
