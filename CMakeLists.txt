@@ -158,3 +158,26 @@ foreach(b ${BENCH_SOURCES})
   add_executable(bench_${n} ${b})
   target_link_libraries(bench_${n} PRIVATE handsight handsight_eval handsight_reference benchmark::benchmark)
 endforeach()
+
+# Node packages the tests parse outputs with (tests/mocap/node: three.js's BVHLoader), installed
+# into the build folder from the lock file by `npm ci` at build time; the tests never download.
+find_program(HANDSIGHT_NODE node)
+find_program(HANDSIGHT_NPM npm)
+set(HANDSIGHT_NODE_DIR ${CMAKE_BINARY_DIR}/node)
+if(HANDSIGHT_NODE AND HANDSIGHT_NPM)
+  set(_node_src ${CMAKE_SOURCE_DIR}/tests/mocap/node)
+  add_custom_command(OUTPUT ${HANDSIGHT_NODE_DIR}/node_modules/three/package.json
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${HANDSIGHT_NODE_DIR}
+    COMMAND ${CMAKE_COMMAND} -E copy ${_node_src}/package.json ${_node_src}/package-lock.json ${HANDSIGHT_NODE_DIR}
+    COMMAND ${HANDSIGHT_NPM} ci --prefix ${HANDSIGHT_NODE_DIR} --ignore-scripts --no-audit --no-fund
+    DEPENDS ${_node_src}/package.json ${_node_src}/package-lock.json
+    COMMENT "npm ci: three.js for the BVH test" VERBATIM)
+  add_custom_command(OUTPUT ${HANDSIGHT_NODE_DIR}/bvh_check.mjs
+    COMMAND ${CMAKE_COMMAND} -E copy ${_node_src}/bvh_check.mjs ${HANDSIGHT_NODE_DIR}/bvh_check.mjs
+    DEPENDS ${_node_src}/bvh_check.mjs ${HANDSIGHT_NODE_DIR}/node_modules/three/package.json VERBATIM)
+  add_custom_target(handsight_node_packages ALL DEPENDS ${HANDSIGHT_NODE_DIR}/node_modules/three/package.json
+    ${HANDSIGHT_NODE_DIR}/bvh_check.mjs)
+  if(TARGET test_mocap)
+    add_dependencies(test_mocap handsight_node_packages)
+  endif()
+endif()

@@ -4,6 +4,7 @@
 
 #include "handsight/apps/desk/desk.hpp"
 #include "handsight/apps/glove/glove.hpp"
+#include "handsight/apps/mocap/mocap.hpp"
 #include "handsight/apps/view/view.hpp"
 
 namespace handsight {
@@ -20,7 +21,7 @@ const std::vector<AppSpec>& app_specs() {
   static const std::vector<AppSpec> specs = {
       view_app_spec(),
       glove_app_spec(),
-      not_built("mocap", "stereo head-and-hands motion capture (seed 001)", "sim:mocap"),
+      mocap_app_spec(),
       not_built("board", "virtual smart board: hand over a projected screen drives the mouse (seed 002)", "sim:board"),
       desk_app_spec(),
       not_built("gestures", "depth + colour gesture recognition by signal cross-correlation (seed 004)", "sim:depth"),

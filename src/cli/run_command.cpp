@@ -26,6 +26,7 @@ struct RunArgs {
   std::string tuio;   ///< HOST:PORT; empty = 127.0.0.1:3333
   std::string mouse;  ///< x11, x11:DISPLAY, uinput[:WxH]; empty = none
   std::string video;
+  std::string record;
   std::string config;
   std::vector<std::string> set;
   int64_t frames = -1;
@@ -50,6 +51,14 @@ void run(const RunArgs& a, Cli& cli) {
   }
   Config config = a.config.empty() ? Config() : Config::load(a.config);
   for (const auto& kv : a.set) config.set_override(kv);
+  if (!a.record.empty()) {
+    // --record FILE is the app's `record` option (apps that can record declare it).
+    bool has = false;
+    if (spec->options)
+      for (const auto& row : spec->options()) has = has || row.key == "record";
+    if (!has) throw InputError("app '" + a.app + "' has no recording (--record); see --help-config");
+    config.set_override("record", a.record);
+  }
   AppRunner runner(*spec, {a.source, std::move(config), a.calibration});
   for (const auto& s : a.events.empty() ? std::vector<std::string>{"stdout"} : a.events)
     std::fprintf(stderr, "handsight: events -> %s\n", runner.add_sink(s).describe().c_str());
@@ -101,6 +110,8 @@ void register_run_command(Cli& cli) {
                 "drive the real pointer with touches, pointing and clicks: x11 ($DISPLAY), x11:DISPLAY, uinput, "
                 "uinput:WxH");
   c->add_option("--video", args->video, "write the annotated video here (.avi)");
+  c->add_option("--record", args->record,
+                "record the app's motion to FILE when the run ends (mocap: a BVH file), written atomically");
   c->add_option("--frames,-n", args->frames, "stop after N frames (default: until the source ends)");
   c->add_option("--config,-c", args->config, "app config file (OpenCV FileStorage YAML)");
   c->add_option("--set", args->set, "override a config key: --set KEY=VALUE (repeatable)");

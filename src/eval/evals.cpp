@@ -5,6 +5,7 @@
 #include "disparity_eval.hpp"
 #include "glove_eval.hpp"
 #include "handsight/eval/entries.hpp"
+#include "mocap_eval.hpp"
 
 namespace handsight {
 
@@ -14,6 +15,10 @@ const std::vector<RunEntry>& eval_entries() {
        run_glove_eval},
       {"desk", "desk Table 1 (5 targets, screen px and plane mm), touch precision/recall, press latency on sim:desk",
        run_desk_eval},
+      {"mocap",
+       "mocap 3-D head/hand error, labels, IK and distance error on sim:mocap at 1.15-2.5 m; on a mono video the "
+       "region-limited face labels against the full-frame detector",
+       run_mocap_eval},
       {"disparity", "disparity bad-1/bad-2/density/ms on Middlebury Aloe: default vs StereoBM/StereoSGBM defaults",
        geometry::eval_disparity},
   };

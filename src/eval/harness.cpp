@@ -3,6 +3,7 @@
 #include "desk_eval.hpp"
 #include "geometry_bench.hpp"
 #include "glove_bench.hpp"
+#include "mocap_eval.hpp"
 #include "sim_bench.hpp"
 
 #include <chrono>
@@ -30,6 +31,9 @@ const std::vector<RunEntry>& bench_entries() {
       {"glove",
        "glove per-frame path vs seed appendix A vs OpenCV chain on sim:glove 640x480; 100k-entry library query",
        bench_glove},
+      {"mocap",
+       "mocap ms per 640x480 stereo pair per stage, one thread; beside the seed's way (Haar on the full frame)",
+       bench_mocap},
       {"sim", "render rate of every simulator scene at 640x480, one thread (--frames N, --set scene=NAME)", bench_sim},
       {"stereo_calib", "stereo calibration RMS/epipolar on opencv-doc left/right01-14: ours vs the stereo_calib sample",
        bench_stereo_calib},

@@ -31,6 +31,8 @@ class MocapScene final : public Scene {
                 HandModel(HandSubject::make(static_cast<int>(o.seed % 10), HandSide::Left))} {
     sensor_ = util::rig_sensor(o.spec, 2.5);
     blur_ = util::integer(o.spec, "blur", 1, 0, 1) == 1;
+    calibration_s_ = util::number(o.spec, "calibration", 0, 0, 600);
+    distance_ = util::number(o.spec, "distance", 1150, 600, 3000);
     look_.face = util::integer(o.spec, "face", static_cast<int>(o.seed % 2), 0, faces_.count() - 1);
     look_.skin_tone = util::skin_tone_option(o.spec, o.seed);
     const cv::Vec3b shirts[] = {{150, 90, 60}, {60, 60, 150}, {70, 120, 70}, {90, 90, 90}, {40, 40, 40}};
@@ -113,7 +115,8 @@ class MocapScene final : public Scene {
     PersonState s;
     const double cx = rig_.baseline() / 2;
     s.head_center = {cx + 90 * rnd::smooth_noise(sd ^ 1, t * 0.35) + 40 * std::sin(t * 0.7),
-                     -110 + 25 * rnd::smooth_noise(sd ^ 2, t * 0.5), 1150 + 120 * rnd::smooth_noise(sd ^ 3, t * 0.25)};
+                     -110 + 25 * rnd::smooth_noise(sd ^ 2, t * 0.5),
+                     distance_ + 120 * rnd::smooth_noise(sd ^ 3, t * 0.25)};
     head_yaw_ = 16 * rnd::smooth_noise(sd ^ 4, t * 0.4);
     s.head_R =
         rig_rotation_deg(6 * rnd::smooth_noise(sd ^ 5, t * 0.5), head_yaw_, 5 * rnd::smooth_noise(sd ^ 6, t * 0.45));
@@ -129,6 +132,13 @@ class MocapScene final : public Scene {
       const cv::Vec3d base(s.chest.x + side * (230 + 90 * rnd::smooth_noise(hs ^ 12, t * 0.55)),
                            s.chest.y - 280 + 200 * rnd::smooth_noise(hs ^ 13, t * 0.5), s.chest.z - 260 - 330 * reach);
       hand.where.t = base + cv::Vec3d(60 * std::sin(t * (1.3 + 0.4 * h)), 40 * std::cos(t * (1.1 + 0.3 * h)), 0);
+      // calibration=S: the mocap app's calibration pose for the first S seconds — both arms
+      // straight forward at shoulder height — then half a second's blend into the wander.
+      if (calibration_s_ > 0 && t < calibration_s_ + 0.5) {
+        const cv::Vec3d held(s.head_center.x + side * 190, s.head_center.y + 230, s.head_center.z - 640);
+        const double w = std::clamp((t - calibration_s_) / 0.5, 0.0, 1.0);
+        hand.where.t = (1 - w) * held + w * hand.where.t;
+      }
       hand.where.R =
           rig_rotation_deg(18 * rnd::smooth_noise(hs ^ 14, t * 0.6), 20 * rnd::smooth_noise(hs ^ 15, t * 0.5),
                            side * 12 + 20 * rnd::smooth_noise(hs ^ 16, t * 0.4));
@@ -156,6 +166,8 @@ class MocapScene final : public Scene {
   PersonLook look_;
   util::RigSensor sensor_;
   bool blur_ = true;
+  double calibration_s_ = 0;  ///< seconds of the calibration pose at the start
+  double distance_ = 1150;    ///< the head's mean distance from the rig, mm
   std::array<RigCamera, 2> cams_;
   cv::Vec3d to_light_ = cv::normalize(cv::Vec3d(-0.3, -0.6, -0.75));
   double head_yaw_ = 0;

@@ -1,0 +1,178 @@
+#pragma once
+// `handsight run mocap`: seed 001's stereo head-and-hands motion capture driving an IK
+// skeleton, with the 3-D tracking of the Boulic et al. work it reviews (§2.3).
+//   stereo frame -> skin (HSV range, median filter, external contours, the three largest
+//   regions, the centre of each; seed §4.6) -> labels (Haar frontal face run only inside the
+//   candidate regions of the left view; when it drops out the head stays on the region nearest
+//   the last head; the other two are the hands, first by image side, then by identity kept
+//   over time with a motion prediction, so crossing hands do not swap) -> 3-D (each labelled
+//   left region against every right region on the same rectified row: every pairing
+//   triangulated, the one nearest the filter's prediction kept; a constant-velocity Kalman
+//   filter per end effector; impossible jumps rejected) -> skeleton (rest lengths from a
+//   calibration pose, look-at head, two-bone arms; ik/skeleton.hpp) -> events and BVH.
+// Event contract: `head` (id 0) and `hand` (id 1 = left, 2 = right; label "left"/"right",
+// the person's own sides) carry `world` (filtered, mm, left camera frame), `image` (left px)
+// and data {measured, joints: {NAME: {rotation_zxy_deg, quaternion_wxyz, position}}} for the
+// joints of that end effector's chain (Hips Spine Neck Head; Shoulder Arm ForeArm Hand),
+// data.ik_error_mm; the head adds data.face (the detector saw it this frame).
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "handsight/core/app.hpp"
+#include "handsight/core/options.hpp"
+#include "handsight/geometry/camera_model.hpp"
+#include "handsight/ik/skeleton.hpp"
+#include "handsight/track/kalman.hpp"
+
+namespace handsight {
+
+AppSpec mocap_app_spec();
+
+enum class MocapCentre { Seed, Centroid, Palm };
+
+struct MocapSkinOptions {
+  /// Where a region's point is: the centre of its minimum-area rectangle (seed §4.6), its
+  /// centroid (first moments), or the deepest point of its distance transform (the palm).
+  MocapCentre centre = MocapCentre::Palm;
+  /// HSV range, OpenCV units (H 0-180, S and V 0-255); h_min > h_max wraps through red.
+  int h_min = 4, h_max = 22, s_min = 45, s_max = 160, v_min = 50, v_max = 255;
+  int median = 5;      ///< median filter aperture (odd; seed: CV_MEDIAN)
+  int regions = 3;     ///< the largest regions kept (head and two hands)
+  int min_area = 120;  ///< smaller regions are noise (px, at full resolution)
+  int downscale = 1;   ///< segment at 1/downscale of the size (1 = full)
+};
+
+struct MocapLabelOptions {
+  std::string cascade;        ///< Haar cascade; empty = opencv-data's haarcascade_frontalface_alt2.xml
+  double scale_factor = 1.1;  ///< detectMultiScale scale step
+  int min_neighbors = 3;      ///< detectMultiScale neighbours
+  double margin = 0.25;       ///< a region's box grows by this share on each side before detection
+  int min_face_px = 24;       ///< smallest face looked for
+  double head_jump_px = 120;  ///< persistence: the head moves at most this far per frame
+  double hand_gate_px = 150;  ///< a hand farther from its prediction is a new hand
+  bool mirror = false;        ///< false: the hand on the image's left is the person's right
+  bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
+};
+
+struct MocapTrackOptions {
+  double q = 4e6;          ///< Kalman process noise, mm²/s³ (hands reach fast)
+  double r = 100;          ///< Kalman measurement noise, mm² per coordinate
+  double epipolar_px = 6;  ///< rectified rows of a pair differ at most this much
+  /// The pairing's disparity refined by matching a rectified patch of the left view along the
+  /// right view's row (the region points of two views are not the same surface point).
+  bool refine = true;
+  int refine_px = 16;  ///< search radius around the regions' disparity
+  double min_depth_mm = 300, max_depth_mm = 4000;
+  double max_speed_mm_s = 5000;  ///< faster than this is a mismatch, not a move
+  double jump_margin_mm = 120;   ///< allowance on top of the speed limit
+  int lost_frames = 8;           ///< after this many rejected or missing frames the filter restarts
+  bool filter = true;            ///< false: raw triangulated points (for measurement)
+};
+
+struct MocapSkeletonOptions {
+  int calibration_frames = 15;  ///< frames of the calibration pose at the start (0 = none)
+  double height_mm = 1750;      ///< body height when no calibration pose is seen
+  double head_cone_deg = 120;   ///< look-at cone of the head (seed §4.4.1)
+  double elbow_min_deg = 25;    ///< inner elbow angle limits
+  double elbow_max_deg = 180;
+  double elbow_swivel_deg = 30;  ///< elbows swing out this much as the hands rise
+};
+
+struct MocapAppOptions {
+  MocapSkinOptions skin;
+  MocapLabelOptions labels;
+  MocapTrackOptions track;
+  MocapSkeletonOptions skeleton;
+  std::string record;  ///< BVH file written at the end of the run (atomically); empty = none
+  bool annotate = true;
+};
+const OptionSchema<MocapAppOptions>& mocap_app_schema();
+
+/// One skin region of one view.
+struct MocapRegion {
+  cv::Point2d centre{0, 0};  ///< full-resolution px (raw, distorted image)
+  cv::Rect box;              ///< bounding box, full-resolution px
+  double area = 0;           ///< px at full resolution
+};
+
+enum MocapEffector : int { kMocapHead = 0, kMocapLeft = 1, kMocapRight = 2 };
+const char* mocap_effector_name(int e);
+
+/// Labels of the left view's regions: which region is which end effector (-1 = none).
+struct MocapLabels {
+  std::array<int, 3> region{-1, -1, -1};
+  /// The left-view point of each labelled effector: the hands' region points; the head's is
+  /// the detected face's centre (a head region also holds the neck), or, while the detector
+  /// drops out, the region's top centre plus the face's last offset from it.
+  std::array<cv::Point2d, 3> point{};
+  bool face_detected = false;          ///< the detector found a face this frame
+  std::optional<cv::Rect> face;        ///< where (full-resolution px)
+  std::array<cv::Point2d, 3> image{};  ///< last image position per effector
+  std::array<bool, 3> known{false, false, false};
+};
+
+/// One end effector after the 3-D stage.
+struct MocapEffectorState {
+  bool valid = false;                        ///< has an estimate (measured now or recently)
+  bool measured = false;                     ///< triangulated this frame
+  bool rejected = false;                     ///< a measurement this frame was an impossible jump
+  cv::Point3d raw{0, 0, 0}, world{0, 0, 0};  ///< triangulated and filtered, mm, left camera frame
+  cv::Point2d left{0, 0}, right{0, 0};       ///< the pair used (raw px)
+  int unseen = 0;
+};
+
+/// Labels for one view alone (mono sources: `eval mocap` on a video): skin + labels stages.
+class MocapLabeller {
+ public:
+  explicit MocapLabeller(const MocapAppOptions& opt = {});
+  ~MocapLabeller();
+  MocapLabeller(MocapLabeller&&) noexcept;
+  MocapLabeller& operator=(MocapLabeller&&) noexcept;
+  void process(const cv::Mat& bgr);
+  const std::vector<MocapRegion>& regions() const;
+  const MocapLabels& labels() const;
+  std::vector<const Stage*> stages() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The whole pipeline without the App wrapper (eval and bench drive it frame by frame).
+class MocapTracker {
+ public:
+  MocapTracker(StereoRig rig, MocapAppOptions opt = {});
+  ~MocapTracker();
+  MocapTracker(MocapTracker&&) noexcept;
+  MocapTracker& operator=(MocapTracker&&) noexcept;
+  /// One stereo pair (BGR) at time t seconds. Throws InputError for frames of another size
+  /// than the rig's.
+  void process(const cv::Mat& left, const cv::Mat& right, double t);
+  const std::vector<MocapRegion>& regions(int view) const;
+  const MocapLabels& labels() const;
+  const std::array<MocapEffectorState, 3>& effectors() const;
+  /// The skeleton of the last frame; empty until all three end effectors were seen once.
+  const std::optional<ik::SkeletonPose>& pose() const;
+  const ik::Skeleton* skeleton() const;
+  /// Calibration: "pose" (lengths from the calibration pose), "default" (height_mm), or
+  /// "pending"; and the reason the pose was not used.
+  const std::string& calibration() const;
+  const std::string& calibration_note() const;
+  const StereoRig& rig() const;
+  std::vector<const Stage*> stages() const;
+  /// Both views side by side: regions, labels, face box and the skeleton projected.
+  void draw(const cv::Mat& left, const cv::Mat& right, cv::Mat& out) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// opencv-data's frontal-face cascade (haarcascade_frontalface_alt2.xml, seed §4.6), or
+/// `path` when given. Throws InputError naming the file when it is missing or unreadable.
+std::string mocap_cascade_path(const std::string& path = "");
+
+}  // namespace handsight

@@ -1,0 +1,90 @@
+// The mocap app's options table (what `handsight run mocap --help-config` prints).
+#include "handsight/apps/mocap/mocap.hpp"
+
+namespace handsight {
+
+namespace {
+
+const OptionSchema<MocapSkinOptions>& skin_schema() {
+  using O = MocapSkinOptions;
+  static const auto s =
+      OptionSchema<O>("mocap.skin")
+          .add_choice("centre", &O::centre,
+                      {{"seed", MocapCentre::Seed}, {"centroid", MocapCentre::Centroid}, {"palm", MocapCentre::Palm}},
+                      "a region's point: min-area rectangle centre (seed), centroid, or distance-transform peak")
+          .add("h_min", &O::h_min, 0, 180, "", "HSV hue low end (OpenCV 0-180; above h_max: wraps through red)")
+          .add("h_max", &O::h_max, 0, 180, "", "HSV hue high end")
+          .add("s_min", &O::s_min, 0, 255, "", "HSV saturation low end")
+          .add("s_max", &O::s_max, 0, 255, "", "HSV saturation high end")
+          .add("v_min", &O::v_min, 0, 255, "", "HSV value low end")
+          .add("v_max", &O::v_max, 0, 255, "", "HSV value high end")
+          .add("median", &O::median, 1, 31, "px", "median filter aperture (odd; 1 = off)")
+          .add("regions", &O::regions, 1, 8, "", "largest regions kept (head and two hands)")
+          .add("min_area", &O::min_area, 1, 1 << 24, "px", "smaller regions are noise")
+          .add("downscale", &O::downscale, 1, 8, "", "segment at 1/downscale of the frame size");
+  return s;
+}
+
+const OptionSchema<MocapLabelOptions>& label_schema() {
+  using O = MocapLabelOptions;
+  static const auto s =
+      OptionSchema<O>("mocap.labels")
+          .add("cascade", &O::cascade, "Haar cascade file; empty = opencv-data's haarcascade_frontalface_alt2.xml")
+          .add("scale_factor", &O::scale_factor, 1.01, 2.0, "", "detectMultiScale scale step")
+          .add("min_neighbors", &O::min_neighbors, 0, 50, "", "detectMultiScale neighbours")
+          .add("margin", &O::margin, 0.0, 2.0, "", "a region's box grows by this share per side before detection")
+          .add("min_face_px", &O::min_face_px, 8, 4096, "px", "smallest face looked for")
+          .add("head_jump_px", &O::head_jump_px, 0.0, 1e5, "px", "persistence: the head moves at most this per frame")
+          .add("hand_gate_px", &O::hand_gate_px, 0.0, 1e5, "px", "a hand farther from its prediction is a new hand")
+          .add("mirror", &O::mirror, "true: the hand on the image's left is the left hand (mirror view)")
+          .add("full_frame", &O::full_frame, "run the face detector on the whole frame (the seed's way; slower)");
+  return s;
+}
+
+const OptionSchema<MocapTrackOptions>& track_schema() {
+  using O = MocapTrackOptions;
+  static const auto s =
+      OptionSchema<O>("mocap.track")
+          .add("q", &O::q, 0.0, 1e12, "mm²/s³", "Kalman Q: white-noise acceleration density")
+          .add("r", &O::r, 1e-9, 1e9, "mm²", "Kalman R: variance of a triangulated coordinate")
+          .add("epipolar_px", &O::epipolar_px, 0.0, 1000.0, "px", "rectified rows of a pair differ at most this")
+          .add("refine", &O::refine, "refine each pairing's disparity by patch correlation along the rectified row")
+          .add("refine_px", &O::refine_px, 1, 200, "px", "refinement search radius around the regions' disparity")
+          .add("min_depth_mm", &O::min_depth_mm, 0.0, 1e6, "mm", "nearer pairs are mismatches")
+          .add("max_depth_mm", &O::max_depth_mm, 0.0, 1e6, "mm", "farther pairs are mismatches")
+          .add("max_speed_mm_s", &O::max_speed_mm_s, 0.0, 1e7, "mm/s", "faster jumps are rejected")
+          .add("jump_margin_mm", &O::jump_margin_mm, 0.0, 1e6, "mm", "allowance on top of the speed limit")
+          .add("lost_frames", &O::lost_frames, 0, 1 << 20, "frames", "unseen this long: the filter restarts")
+          .add("filter", &O::filter, "Kalman smoothing (false: raw triangulated points)");
+  return s;
+}
+
+const OptionSchema<MocapSkeletonOptions>& skeleton_schema() {
+  using O = MocapSkeletonOptions;
+  static const auto s =
+      OptionSchema<O>("mocap.skeleton")
+          .add("calibration_frames", &O::calibration_frames, 0, 100000, "frames",
+               "calibration pose frames at the start (arms straight forward); 0 = default body")
+          .add("height_mm", &O::height_mm, 500.0, 2500.0, "mm", "body height without a calibration pose")
+          .add("head_cone_deg", &O::head_cone_deg, 0.0, 360.0, "°", "look-at cone of the head (seed: 120)")
+          .add("elbow_min_deg", &O::elbow_min_deg, 0.0, 180.0, "°", "smallest inner elbow angle")
+          .add("elbow_max_deg", &O::elbow_max_deg, 0.0, 180.0, "°", "largest inner elbow angle (180 = straight)")
+          .add("elbow_swivel_deg", &O::elbow_swivel_deg, -90.0, 90.0, "°", "elbows swing out this much as hands rise");
+  return s;
+}
+
+}  // namespace
+
+const OptionSchema<MocapAppOptions>& mocap_app_schema() {
+  using O = MocapAppOptions;
+  static const auto s = OptionSchema<O>("mocap")
+                            .include(&O::skin, skin_schema())
+                            .include(&O::labels, label_schema())
+                            .include(&O::track, track_schema())
+                            .include(&O::skeleton, skeleton_schema())
+                            .add("record", &O::record, "BVH file written when the run ends (handsight run --record)")
+                            .add("annotate", &O::annotate, "draw the annotated picture");
+  return s;
+}
+
+}  // namespace handsight

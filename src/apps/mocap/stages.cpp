@@ -1,0 +1,499 @@
+// The mocap stages: skin regions, labels, 3-D tracking, skeleton (seed 001 §4.6, §4.4; §2.3).
+#include "stages.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/core/error.hpp"
+#include "handsight/geometry/triangulation.hpp"
+
+namespace handsight {
+
+const char* mocap_effector_name(int e) {
+  switch (e) {
+    case kMocapHead: return "head";
+    case kMocapLeft: return "left";
+    case kMocapRight: return "right";
+    default: return "?";
+  }
+}
+
+std::string mocap_cascade_path(const std::string& path) {
+  const std::string p = path.empty() ? "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml" : path;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec))
+    throw InputError("mocap: face cascade '" + p + "': does not exist" +
+                     (path.empty() ? " (install the Debian package opencv-data, or --set cascade=FILE)" : ""));
+  return p;
+}
+
+}  // namespace handsight
+
+namespace handsight::mocap {
+
+// ----------------------------------------------------------------------------- skin
+
+SkinStage::SkinStage(const MocapSkinOptions& o, const char* name) : StageOf(name), opt_(o) {
+  if (opt_.median > 1 && opt_.median % 2 == 0)
+    throw InputError(fmt::format("mocap: skin.median must be odd (an aperture), got {}", opt_.median));
+  order_.reserve(64);
+}
+
+void SkinStage::process(const View& in, Regions& out) {
+  out.regions.clear();
+  if (in.image.empty()) return;
+  if (in.image.type() != CV_8UC3) throw InputError("mocap: skin needs BGR frames (CV_8UC3)");
+  const int ds = std::max(1, opt_.downscale);
+  const cv::Mat* src = &in.image;
+  if (ds > 1) {
+    cv::resize(in.image, small_, cv::Size(in.image.cols / ds, in.image.rows / ds), 0, 0, cv::INTER_AREA);
+    src = &small_;
+  }
+  // Seed §4.6: cvCvtColor to HSV, cvInRangeS, a median filter, external contours.
+  cv::cvtColor(*src, hsv_, cv::COLOR_BGR2HSV);
+  if (opt_.h_min <= opt_.h_max) {
+    cv::inRange(hsv_, cv::Scalar(opt_.h_min, opt_.s_min, opt_.v_min), cv::Scalar(opt_.h_max, opt_.s_max, opt_.v_max),
+                raw_);
+  } else {  // the range wraps through red (H = 180 = 0)
+    cv::inRange(hsv_, cv::Scalar(opt_.h_min, opt_.s_min, opt_.v_min), cv::Scalar(180, opt_.s_max, opt_.v_max), raw_);
+    cv::inRange(hsv_, cv::Scalar(0, opt_.s_min, opt_.v_min), cv::Scalar(opt_.h_max, opt_.s_max, opt_.v_max), raw2_);
+    cv::bitwise_or(raw_, raw2_, raw_);
+  }
+  if (opt_.median > 1)
+    cv::medianBlur(raw_, mask_, opt_.median);
+  else
+    raw_.copyTo(mask_);
+  cv::findContours(mask_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  // The largest regions (cvContourArea), at least min_area at full resolution.
+  order_.clear();
+  const double min_area = static_cast<double>(opt_.min_area) / (ds * ds);
+  for (size_t i = 0; i < contours_.size(); ++i) {
+    const double a = cv::contourArea(contours_[i]);
+    if (a >= min_area) order_.emplace_back(a, static_cast<int>(i));
+  }
+  const size_t keep = std::min(order_.size(), static_cast<size_t>(std::max(0, opt_.regions)));
+  std::partial_sort(order_.begin(), order_.begin() + static_cast<long>(keep), order_.end(),
+                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  const double half = (ds - 1) / 2.0;  // a small pixel's centre in full-resolution pixels
+  for (size_t k = 0; k < keep; ++k) {
+    const auto& c = contours_[static_cast<size_t>(order_[k].second)];
+    cv::Point2d p;
+    const cv::Rect box = cv::boundingRect(c);
+    switch (opt_.centre) {
+      case MocapCentre::Seed: p = cv::minAreaRect(c).center; break;  // cvMinAreaRect2's centre
+      case MocapCentre::Centroid: {
+        const cv::Moments m = cv::moments(c);
+        p = m.m00 > 0 ? cv::Point2d(m.m10 / m.m00, m.m01 / m.m00)
+                      : cv::Point2d(box.x + box.width / 2.0, box.y + box.height / 2.0);
+        break;
+      }
+      case MocapCentre::Palm: {
+        // The deepest point of the filled region: the palm, not the fingers' side of the blob.
+        region_.create(box.height + 2, box.width + 2, CV_8UC1);
+        region_.setTo(0);
+        cv::drawContours(region_, contours_, order_[k].second, 255, cv::FILLED, cv::LINE_8, cv::noArray(), 0,
+                         cv::Point(1 - box.x, 1 - box.y));
+        cv::distanceTransform(region_, dist_, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+        double mx = 0;
+        cv::Point at;
+        cv::minMaxLoc(dist_, nullptr, &mx, nullptr, &at);
+        p = {at.x - 1.0 + box.x, at.y - 1.0 + box.y};
+        break;
+      }
+    }
+    out.regions.push_back({.centre = {p.x * ds + half, p.y * ds + half},
+                           .box = cv::Rect(box.x * ds, box.y * ds, box.width * ds, box.height * ds),
+                           .area = order_[k].first * ds * ds});
+  }
+}
+
+// ----------------------------------------------------------------------------- labels
+
+LabelStage::LabelStage(const MocapLabelOptions& o) : StageOf("labels"), opt_(o) {
+  const std::string path = mocap_cascade_path(o.cascade);
+  if (!cascade_.load(path) || cascade_.empty())
+    throw InputError("mocap: face cascade '" + path + "': not a Haar cascade OpenCV can read");
+  found_.reserve(16);
+}
+
+void LabelStage::reset() {
+  known_ = {false, false, false};
+  vel_ = {};
+}
+
+bool LabelStage::detect_in(const cv::Mat& image, const cv::Rect& roi, cv::Rect& face) {
+  const cv::Rect r = roi & cv::Rect(0, 0, image.cols, image.rows);
+  if (r.width < opt_.min_face_px || r.height < opt_.min_face_px) return false;
+  cv::cvtColor(image(r), gray_, cv::COLOR_BGR2GRAY);
+  cv::equalizeHist(gray_, patch_);
+  const int side = std::min(r.width, r.height);
+  // Inside a region the face fills a good part of it: skip the small scales.
+  const int min_side = std::max(opt_.min_face_px, opt_.full_frame ? 0 : side / 3);
+  found_.clear();
+  cascade_.detectMultiScale(patch_, found_, opt_.scale_factor, opt_.min_neighbors, 0, cv::Size(min_side, min_side),
+                            cv::Size(side, side));
+  if (found_.empty()) return false;
+  face = *std::max_element(found_.begin(), found_.end(),
+                           [](const cv::Rect& a, const cv::Rect& b) { return a.area() < b.area(); });
+  face.x += r.x, face.y += r.y;
+  return true;
+}
+
+void LabelStage::process(const LabelInput& in, MocapLabels& out) {
+  const auto& regions = *in.regions;
+  const int n = static_cast<int>(regions.size());
+  out.region = {-1, -1, -1};
+  out.face_detected = false;
+  out.face.reset();
+  std::array<cv::Point2d, 3> pred;
+  for (int e = 0; e < 3; ++e) {
+    const double dt = std::clamp(in.t - seen_t_[e], 0.0, 0.5);  // coast at most half a second
+    pred[e] = pos_[e] + vel_[e] * dt;
+  }
+  auto nearest = [&](const cv::Point2d& p, int skip) {
+    int best = -1;
+    double bd = 1e300;
+    for (int i = 0; i < n; ++i) {
+      if (i == skip) continue;
+      const double d = cv::norm(regions[static_cast<size_t>(i)].centre - p);
+      if (d < bd) bd = d, best = i;
+    }
+    return std::pair<int, double>(best, bd);
+  };
+  // 1. The head: a face inside a candidate region (the region nearest the last head first, so a
+  //    steady head costs one detection), or on the whole frame the seed's way.
+  int head = -1;
+  cv::Rect face;
+  if (opt_.full_frame) {
+    if (detect_in(in.image, cv::Rect(0, 0, in.image.cols, in.image.rows), face)) {
+      const cv::Point2d fc(face.x + face.width / 2.0, face.y + face.height / 2.0);
+      head = nearest(fc, -1).first;
+      out.face_detected = true, out.face = face;
+    }
+  } else if (n > 0) {
+    std::array<int, 8> order{};
+    const int m = std::min(n, 8);
+    for (int i = 0; i < m; ++i) order[static_cast<size_t>(i)] = i;
+    if (known_[kMocapHead])
+      std::sort(order.begin(), order.begin() + m, [&](int a, int b) {
+        return cv::norm(regions[static_cast<size_t>(a)].centre - pred[kMocapHead]) <
+               cv::norm(regions[static_cast<size_t>(b)].centre - pred[kMocapHead]);
+      });
+    for (int k = 0; k < m && head < 0; ++k) {
+      const MocapRegion& r = regions[static_cast<size_t>(order[static_cast<size_t>(k)])];
+      const int gx = static_cast<int>(r.box.width * opt_.margin), gy = static_cast<int>(r.box.height * opt_.margin);
+      const cv::Rect roi(r.box.x - gx, r.box.y - gy, r.box.width + 2 * gx, r.box.height + 2 * gy);
+      if (detect_in(in.image, roi, face)) {
+        head = order[static_cast<size_t>(k)];
+        out.face_detected = true, out.face = face;
+      }
+    }
+  }
+  // 2. Persistence (§4.6): no face this frame, the head stays on the region nearest the last head.
+  if (head < 0 && known_[kMocapHead]) {
+    const auto [i, d] = nearest(pred[kMocapHead], -1);
+    if (i >= 0 && d <= opt_.head_jump_px) head = i;
+  }
+  if (head >= 0) {
+    out.region[kMocapHead] = head;
+    const cv::Rect& b = regions[static_cast<size_t>(head)].box;
+    const cv::Point2d top(b.x + b.width / 2.0, b.y);
+    if (out.face_detected) {
+      const cv::Point2d fc(out.face->x + out.face->width / 2.0, out.face->y + out.face->height / 2.0);
+      face_offset_ = fc - top, have_offset_ = true;
+      out.point[kMocapHead] = fc;
+    } else {
+      out.point[kMocapHead] = have_offset_ ? top + face_offset_ : regions[static_cast<size_t>(head)].centre;
+    }
+  }
+  // 3. The hands: the other regions, only once there is a head to tell them from.
+  if (head >= 0 || known_[kMocapHead]) {
+    std::array<int, 2> cand{-1, -1};
+    int nc = 0;
+    for (int i = 0; i < n && nc < 2; ++i)
+      if (i != head) cand[static_cast<size_t>(nc++)] = i;
+    const cv::Point2d head_px = head >= 0 ? regions[static_cast<size_t>(head)].centre : pred[kMocapHead];
+    // By image side: facing the cameras, the person's right hand is on the image's left.
+    auto side_of = [&](int i) {
+      const bool image_left = regions[static_cast<size_t>(i)].centre.x < head_px.x;
+      return (image_left != opt_.mirror) ? kMocapRight : kMocapLeft;
+    };
+    auto dist = [&](int i, int e) { return cv::norm(regions[static_cast<size_t>(i)].centre - pred[e]); };
+    const bool both_known = known_[kMocapLeft] && known_[kMocapRight];
+    if (nc == 2) {
+      if (both_known) {
+        // Identities over time: the assignment of least total distance to the predictions.
+        const double keep = dist(cand[0], kMocapLeft) + dist(cand[1], kMocapRight);
+        const double swap = dist(cand[0], kMocapRight) + dist(cand[1], kMocapLeft);
+        const bool s = swap < keep;
+        const int l = s ? cand[1] : cand[0], r = s ? cand[0] : cand[1];
+        if (std::min(dist(l, kMocapLeft), dist(r, kMocapRight)) <= opt_.hand_gate_px) {
+          out.region[kMocapLeft] = l, out.region[kMocapRight] = r;
+        } else {  // both far from where the hands were: start again by side
+          const bool first_right =
+              regions[static_cast<size_t>(cand[0])].centre.x < regions[static_cast<size_t>(cand[1])].centre.x;
+          const bool right0 = first_right != opt_.mirror;
+          out.region[kMocapRight] = right0 ? cand[0] : cand[1];
+          out.region[kMocapLeft] = right0 ? cand[1] : cand[0];
+        }
+      } else {
+        const bool first_image_left =
+            regions[static_cast<size_t>(cand[0])].centre.x < regions[static_cast<size_t>(cand[1])].centre.x;
+        const bool right0 = first_image_left != opt_.mirror;
+        out.region[kMocapRight] = right0 ? cand[0] : cand[1];
+        out.region[kMocapLeft] = right0 ? cand[1] : cand[0];
+      }
+    } else if (nc == 1) {
+      // One hand region (the other hidden or merged with it): the track it is nearest, else by side.
+      int e = side_of(cand[0]);
+      if (known_[kMocapLeft] || known_[kMocapRight]) {
+        const double dl = known_[kMocapLeft] ? dist(cand[0], kMocapLeft) : 1e300;
+        const double dr = known_[kMocapRight] ? dist(cand[0], kMocapRight) : 1e300;
+        if (std::min(dl, dr) <= opt_.hand_gate_px) e = dl <= dr ? kMocapLeft : kMocapRight;
+      }
+      out.region[e] = cand[0];
+    }
+  }
+  for (int e : {kMocapLeft, kMocapRight})
+    if (out.region[static_cast<size_t>(e)] >= 0)
+      out.point[static_cast<size_t>(e)] = regions[static_cast<size_t>(out.region[static_cast<size_t>(e)])].centre;
+  // 4. Update the image tracks (position, velocity) of what was labelled.
+  for (int e = 0; e < 3; ++e) {
+    const int i = out.region[e];
+    if (i < 0) {
+      if (in.t - seen_t_[e] > 0.5) vel_[e] = {0, 0};
+      continue;
+    }
+    const cv::Point2d p = regions[static_cast<size_t>(i)].centre;
+    const double dt = in.t - seen_t_[e];
+    if (known_[e] && dt > 1e-6 && dt < 0.5)
+      vel_[e] = 0.5 * vel_[e] + 0.5 * (p - pos_[e]) * (1.0 / dt);
+    else
+      vel_[e] = {0, 0};
+    pos_[e] = p, seen_t_[e] = in.t, known_[e] = true;
+  }
+  out.image = pos_;
+  out.known = known_;
+}
+
+// ----------------------------------------------------------------------------- 3-D
+
+StereoStage::StereoStage(const MocapTrackOptions& o, const StereoRig& rig)
+    : StageOf("3d"), opt_(o), rig_(rig), rect_(geometry::rectify(rig, 0)) {
+  const track::KalmanOptions ko{.process_noise = o.q, .measurement_noise = o.r, .initial_velocity_var = 1e6};
+  for (auto& f : filter_) f = track::ConstantVelocityKalman(ko);
+  in_pts_.reserve(8), out_pts_.reserve(8), rect_right_.reserve(8);
+}
+
+cv::Point2d StereoStage::rectify_point(int view, const cv::Point2d& raw) const {
+  const CameraModel& cam = view == 0 ? rig_.left : rig_.right;
+  std::vector<cv::Point2d> a{raw}, b;
+  cv::undistortPoints(a, b, cv::Mat(cam.K), cv::Mat(cam.dist), cv::Mat(view == 0 ? rect_.R1 : rect_.R2),
+                      cv::Mat(view == 0 ? rect_.P1 : rect_.P2));
+  return b[0];
+}
+
+cv::Point3d StereoStage::triangulate(const cv::Point2d& rect_left, double disparity) const {
+  const cv::Point3d X = geometry::triangulate_rectified(rect_.Q, rect_left, disparity);
+  const cv::Vec3d v = rect_.R1.t() * cv::Vec3d(X.x, X.y, X.z);  // rectified left frame -> left camera
+  return {v[0], v[1], v[2]};
+}
+
+bool StereoStage::refine(const StereoInput& in, const cv::Point2d& pl, double d0, int radius, double patch_side,
+                         cv::Point2d& pl_used, double& d, double& score) {
+  score = 0;
+  const int h = std::clamp(static_cast<int>(patch_side / 4), 7, 20);  // half side of the patch
+  const int s = radius;
+  const cv::Rect img(0, 0, rect_.size.width, rect_.size.height);
+  const cv::Rect lroi(cvRound(pl.x) - h, cvRound(pl.y) - h, 2 * h + 1, 2 * h + 1);
+  const cv::Rect rroi(cvRound(pl.x - d0) - h - s, lroi.y, 2 * (h + s) + 1, 2 * h + 1);
+  if ((lroi & img) != lroi || (rroi & img) != rroi || in.left_image.empty() || in.right_image.empty()) return false;
+  // Only the patch and the strip are rectified: the look-up tables' sub-rectangles.
+  cv::remap(in.left_image, patch_, rect_.map1x(lroi), rect_.map1y(lroi), cv::INTER_LINEAR);
+  cv::remap(in.right_image, strip_, rect_.map2x(rroi), rect_.map2y(rroi), cv::INTER_LINEAR);
+  cv::matchTemplate(strip_, patch_, score_, cv::TM_CCOEFF_NORMED);
+  double best = 0;
+  cv::Point at;
+  cv::minMaxLoc(score_, nullptr, &best, nullptr, &at);
+  score = best;
+  if (best < 0.6 || at.x == 0 || at.x == score_.cols - 1) return false;  // no clear peak inside the window
+  const float a = score_.at<float>(0, at.x - 1), b = score_.at<float>(0, at.x), c = score_.at<float>(0, at.x + 1);
+  const double den = a - 2 * b + c;
+  const double off = std::abs(den) > 1e-9 ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
+  pl_used = {static_cast<double>(lroi.x + h), pl.y};
+  d = (lroi.x + h) - (rroi.x + at.x + off + h);
+  return d > 0;
+}
+
+void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 3>& out) {
+  const auto& L = *in.left;
+  const auto& R = *in.right;
+  // Rectify every region centre once (undistortPoints with R1 P1 / R2 P2).
+  in_pts_.clear();
+  for (const auto& r : R) in_pts_.emplace_back(static_cast<float>(r.centre.x), static_cast<float>(r.centre.y));
+  rect_right_.clear();
+  if (!in_pts_.empty()) {
+    cv::undistortPoints(in_pts_, out_pts_, cv::Mat(rig_.right.K), cv::Mat(rig_.right.dist), cv::Mat(rect_.R2),
+                        cv::Mat(rect_.P2));
+    for (const auto& p : out_pts_) rect_right_.emplace_back(p.x, p.y);
+  }
+  for (int e = 0; e < 3; ++e) {
+    MocapEffectorState& s = state_[static_cast<size_t>(e)];
+    auto& kf = filter_[static_cast<size_t>(e)];
+    const double dt = kf.initialised() ? std::max(1e-3, in.t - filter_t_[static_cast<size_t>(e)]) : 0;
+    const cv::Point3d pred = kf.initialised() ? kf.position() + cv::Point3d(kf.velocity() * dt) : cv::Point3d();
+    s.measured = s.rejected = false;
+    const int li = in.labels->region[static_cast<size_t>(e)];
+    // Every candidate pairing (Boulic et al., §2.3): each right region on the same rectified row.
+    bool have = false;
+    cv::Point3d best;
+    double best_cost = 1e300;
+    int best_j = -1;
+    cv::Point2d pl;
+    if (li >= 0) {
+      // The pairing is region to region (both views' region points); the point triangulated is
+      // the effector's own (the face centre for the head) at the pairing's disparity, refined.
+      const cv::Point2d lp = in.labels->point[static_cast<size_t>(e)];
+      const cv::Point2d lc = L[static_cast<size_t>(li)].centre;
+      in_pts_.assign({cv::Point2f(static_cast<float>(lc.x), static_cast<float>(lc.y)),
+                      cv::Point2f(static_cast<float>(lp.x), static_cast<float>(lp.y))});
+      cv::undistortPoints(in_pts_, out_pts_, cv::Mat(rig_.left.K), cv::Mat(rig_.left.dist), cv::Mat(rect_.R1),
+                          cv::Mat(rect_.P1));
+      const cv::Point2d pc(out_pts_[0].x, out_pts_[0].y);
+      pl = {out_pts_[1].x, out_pts_[1].y};
+      for (size_t j = 0; j < rect_right_.size(); ++j) {
+        const double dy = std::abs(pc.y - rect_right_[j].y), d = pc.x - rect_right_[j].x;
+        // A near hand looks different from the two cameras: its region points may sit a few
+        // rows apart, so the allowance grows with the region's height.
+        const double tol = std::max(opt_.epipolar_px, 0.25 * L[static_cast<size_t>(li)].box.height);
+        if (dy > tol || d <= 0) continue;
+        cv::Point3d X = triangulate(pl, d);
+        // Refined at the effector's point: the disparity of the best-correlating patch.
+        double ncc = 0;
+        if (opt_.refine) {
+          cv::Point2d used;
+          double dr = 0;
+          const MocapRegion& lr = L[static_cast<size_t>(li)];
+          if (refine(in, pl, d, opt_.refine_px, std::min(lr.box.width, lr.box.height), used, dr, ncc))
+            X = triangulate(used, dr);
+        }
+        if (X.z < opt_.min_depth_mm || X.z > opt_.max_depth_mm) continue;
+        // Nearest the prediction; before the filter starts, the pairing whose patches agree
+        // best (then the best row agreement and size match).
+        const double area_ratio =
+            std::abs(std::log(std::max(1.0, L[static_cast<size_t>(li)].area) / std::max(1.0, R[j].area)));
+        const double cost = kf.initialised() ? cv::norm(X - pred) : -10 * ncc + 0.1 * dy + area_ratio;
+        if (cost < best_cost) best_cost = cost, best = X, best_j = static_cast<int>(j), have = true;
+      }
+    }
+    // The head with a face found: its patch searched along the whole row (every disparity of
+    // the depth range), independent of the right view's regions — a face is distinctive, and a
+    // head region may have merged with a skin-coloured background.
+    if (e == kMocapHead && li >= 0 && in.labels->face_detected && opt_.refine) {
+      const double fb = -rect_.P2(0, 3);  // f * baseline (px mm)
+      const double dmax = fb / std::max(opt_.min_depth_mm, 400.0), dmin = fb / opt_.max_depth_mm;
+      cv::Point2d used;
+      double dr = 0, ncc = 0;
+      const int side = in.labels->face ? in.labels->face->width : 40;
+      if (refine(in, pl, (dmin + dmax) / 2, static_cast<int>((dmax - dmin) / 2) + 1, side * 2.0, used, dr, ncc)) {
+        const cv::Point3d X = triangulate(used, dr);
+        if (!kf.initialised() || s.unseen > opt_.lost_frames ||
+            cv::norm(X - pred) <= opt_.max_speed_mm_s * dt + opt_.jump_margin_mm) {
+          best = X, have = true;
+          if (best_j < 0) best_j = 0;
+        }
+      }
+    }
+    if (have && kf.initialised() && s.unseen <= opt_.lost_frames &&
+        cv::norm(best - pred) > opt_.max_speed_mm_s * dt + opt_.jump_margin_mm) {
+      have = false;  // faster than a body moves: a mismatch
+      s.rejected = true;
+    }
+    if (have) {
+      s.raw = best;
+      s.left = in.labels->point[static_cast<size_t>(e)];
+      s.right = best_j >= 0 && best_j < static_cast<int>(R.size()) ? R[static_cast<size_t>(best_j)].centre : s.left;
+      if (!kf.initialised() || s.unseen > opt_.lost_frames) {
+        kf.reset(best);
+      } else {
+        kf.predict(dt);
+        kf.correct(best);
+      }
+      filter_t_[static_cast<size_t>(e)] = in.t;
+      s.measured = s.valid = true;
+      s.unseen = 0;
+      s.world = opt_.filter ? kf.position() : best;
+    } else if (kf.initialised()) {
+      ++s.unseen;
+      if (s.unseen <= opt_.lost_frames) {
+        kf.predict(dt);
+        filter_t_[static_cast<size_t>(e)] = in.t;
+        s.world = opt_.filter ? kf.position() : s.world;
+      } else {
+        s.valid = false;
+      }
+    }
+  }
+  out = state_;
+}
+
+// ----------------------------------------------------------------------------- skeleton
+
+SkeletonStage::SkeletonStage(const MocapSkeletonOptions& o) : StageOf("skeleton"), opt_(o) {
+  for (auto& s : samples_) s.reserve(static_cast<size_t>(std::max(0, o.calibration_frames)));
+}
+
+namespace {
+cv::Point3d median_point(std::vector<cv::Point3d> v) {
+  auto med = [&](auto get) {
+    std::vector<double> a;
+    a.reserve(v.size());
+    for (const auto& p : v) a.push_back(get(p));
+    std::nth_element(a.begin(), a.begin() + static_cast<long>(a.size() / 2), a.end());
+    return a[a.size() / 2];
+  };
+  return {med([](const cv::Point3d& p) { return p.x; }), med([](const cv::Point3d& p) { return p.y; }),
+          med([](const cv::Point3d& p) { return p.z; })};
+}
+}  // namespace
+
+void SkeletonStage::process(const std::array<MocapEffectorState, 3>& in, SkeletonOutput& out) {
+  const bool all = in[0].valid && in[1].valid && in[2].valid;
+  if (!skeleton_) {
+    if (!all) return;
+    ik::SkeletonOptions so;
+    so.head_cone_deg = opt_.head_cone_deg;
+    so.elbow_swivel_deg = opt_.elbow_swivel_deg;
+    so.arm_limits.elbow_min_deg = opt_.elbow_min_deg;
+    so.arm_limits.elbow_max_deg = opt_.elbow_max_deg;
+    if (opt_.calibration_frames > 0) {
+      // Frames where at least two of the three were measured (the third coasting briefly).
+      if (in[0].measured + in[1].measured + in[2].measured < 2) return;
+      for (int e = 0; e < 3; ++e) samples_[static_cast<size_t>(e)].push_back(in[static_cast<size_t>(e)].world);
+      if (static_cast<int>(samples_[0].size()) < opt_.calibration_frames) return;
+      try {
+        skeleton_.emplace(
+            ik::calibrate_lengths(median_point(samples_[0]), median_point(samples_[1]), median_point(samples_[2])), so);
+        out.calibration = "pose";
+      } catch (const InputError& e) {
+        skeleton_.emplace(ik::BodyLengths::from_height(opt_.height_mm), so);
+        out.calibration = "default";
+        out.note = std::string(e.what()) + fmt::format("; using a {:.0f} mm default body", opt_.height_mm);
+      }
+    } else {
+      skeleton_.emplace(ik::BodyLengths::from_height(opt_.height_mm), so);
+      out.calibration = "default";
+      out.note = "no calibration pose asked for (calibration_frames=0)";
+    }
+  }
+  if (!all) return;  // keep the last pose while an end effector is lost
+  skeleton_->solve(in[0].world, in[1].world, in[2].world, pose_);
+  out.pose = pose_;
+}
+
+}  // namespace handsight::mocap

@@ -1,0 +1,131 @@
+#pragma once
+// The mocap app's stages (see include/handsight/apps/mocap/mocap.hpp for the pipeline).
+#include <array>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/objdetect.hpp>
+
+#include "handsight/apps/mocap/mocap.hpp"
+#include "handsight/core/stage.hpp"
+#include "handsight/geometry/calibration.hpp"
+
+namespace handsight::mocap {
+
+struct View {
+  cv::Mat image;  ///< BGR, borrowed
+};
+
+struct Regions {
+  std::vector<MocapRegion> regions;  ///< largest first, at most `regions`
+};
+
+/// Skin regions of one view (seed §4.6): HSV range, median, external contours, the largest
+/// regions, one point each.
+class SkinStage final : public StageOf<View, Regions> {
+ public:
+  SkinStage(const MocapSkinOptions& o, const char* name);
+  const cv::Mat& mask() const { return mask_; }  ///< at 1/downscale
+
+ protected:
+  void process(const View& in, Regions& out) override;
+
+ private:
+  MocapSkinOptions opt_;
+  cv::Mat small_, hsv_, raw_, raw2_, mask_, region_, dist_;
+  std::vector<std::vector<cv::Point>> contours_;
+  std::vector<std::pair<double, int>> order_;
+};
+
+struct LabelInput {
+  cv::Mat image;                            ///< left view, BGR, borrowed
+  const std::vector<MocapRegion>* regions;  ///< its skin regions
+  double t = 0;
+};
+
+/// Head by a Haar face inside the candidate regions, with persistence; the hands by side and
+/// kept identities.
+class LabelStage final : public StageOf<LabelInput, MocapLabels> {
+ public:
+  explicit LabelStage(const MocapLabelOptions& o);
+  /// Forgets the identities (a new person).
+  void reset();
+
+ protected:
+  void process(const LabelInput& in, MocapLabels& out) override;
+
+ private:
+  bool detect_in(const cv::Mat& image, const cv::Rect& roi, cv::Rect& face);
+  MocapLabelOptions opt_;
+  cv::CascadeClassifier cascade_;
+  cv::Mat gray_, patch_;
+  std::vector<cv::Rect> found_;
+  // Per effector: last position and velocity in the image (px, px/s), and when.
+  std::array<cv::Point2d, 3> pos_{}, vel_{};
+  std::array<bool, 3> known_{false, false, false};
+  std::array<double, 3> seen_t_{0, 0, 0};
+  cv::Point2d face_offset_{0, 0};  ///< face centre - head region's top centre, last detection
+  bool have_offset_ = false;
+};
+
+struct StereoInput {
+  cv::Mat left_image, right_image;  ///< BGR, borrowed (the block-matching refinement)
+  const std::vector<MocapRegion>* left;
+  const std::vector<MocapRegion>* right;
+  const MocapLabels* labels;
+  double t = 0;
+};
+
+/// Every left/right pairing of each labelled region triangulated on the rectified rows; the
+/// candidate nearest the Kalman prediction kept; jumps faster than a body moves rejected.
+class StereoStage final : public StageOf<StereoInput, std::array<MocapEffectorState, 3>> {
+ public:
+  StereoStage(const MocapTrackOptions& o, const StereoRig& rig);
+  /// Rectified pixel of a raw pixel in view 0 (left) or 1 (right).
+  cv::Point2d rectify_point(int view, const cv::Point2d& raw) const;
+  /// The rectified pair (x_l, y_l) with disparity d, in the left camera frame (mm).
+  cv::Point3d triangulate(const cv::Point2d& rect_left, double disparity) const;
+
+ protected:
+  void process(const StereoInput& in, std::array<MocapEffectorState, 3>& out) override;
+
+ private:
+  MocapTrackOptions opt_;
+  StereoRig rig_;
+  geometry::Rectification rect_;
+  std::array<track::ConstantVelocityKalman, 3> filter_;
+  std::array<double, 3> filter_t_{0, 0, 0};
+  std::array<MocapEffectorState, 3> state_{};
+  /// Sub-pixel disparity by normalised cross-correlation of a rectified patch around the left
+  /// point along the right view's rectified row near d0; false when no clear peak.
+  bool refine(const StereoInput& in, const cv::Point2d& rect_left, double d0, int radius, double patch_side,
+              cv::Point2d& rect_left_used, double& d, double& score);
+  std::vector<cv::Point2f> in_pts_, out_pts_;
+  cv::Mat patch_, strip_, score_;
+  std::vector<cv::Point2d> rect_right_;
+};
+
+struct SkeletonOutput {
+  std::optional<ik::SkeletonPose> pose;
+  std::string calibration = "pending";
+  std::string note;
+};
+
+/// Rest lengths from the calibration pose (the first frames), then the skeleton every frame.
+class SkeletonStage final : public StageOf<std::array<MocapEffectorState, 3>, SkeletonOutput> {
+ public:
+  explicit SkeletonStage(const MocapSkeletonOptions& o);
+  const ik::Skeleton* skeleton() const { return skeleton_ ? &*skeleton_ : nullptr; }
+
+ protected:
+  void process(const std::array<MocapEffectorState, 3>& in, SkeletonOutput& out) override;
+
+ private:
+  MocapSkeletonOptions opt_;
+  std::optional<ik::Skeleton> skeleton_;
+  std::array<std::vector<cv::Point3d>, 3> samples_;
+  ik::SkeletonPose pose_;
+};
+
+}  // namespace handsight::mocap

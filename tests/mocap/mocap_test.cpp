@@ -1,0 +1,258 @@
+// The mocap app (seed 001): triangulation of the simulator's truth points through the app's
+// rectified path, label persistence when the face detector drops out and when the hands cross,
+// the BVH recording parsed by three.js's BVHLoader, and the CLI's errors (nothing written).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "../../src/apps/mocap/stages.hpp"
+#include "handsight/apps/mocap/mocap.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/io/sources.hpp"
+#include "run_cli.hpp"
+
+using namespace handsight;
+namespace fs = std::filesystem;
+
+namespace {
+
+using Result = handsight::testing::CliResult;
+Result run(const std::string& args) { return handsight::testing::run_cli(args); }
+fs::path tmp(const std::string& n) {
+  fs::path d = fs::temp_directory_path() / ("handsight_mocap_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d / n;
+}
+
+StereoRig rig_of(Source& s) {
+  cv::FileStorage fs = s.info().calibration.open();
+  return StereoRig::read(fs.root(), "sim");
+}
+
+cv::Point2d xy(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>()}; }
+cv::Point3d xyz(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+
+TEST(MocapStereo, TriangulatesTheSimulatorsTruthPointsThroughTheRectifiedPath) {
+  for (int seed : {1, 2, 3}) {
+    auto src = open_source("sim:mocap?frames=3&seed=" + std::to_string(seed) +
+                           "&distance=" + std::to_string(1000 + 500 * seed));
+    const StereoRig rig = rig_of(*src);
+    mocap::StereoStage st(MocapTrackOptions{}, rig);
+    Frame f;
+    int checked = 0;
+    while (src->read(f)) {
+      std::vector<nlohmann::json> points{f.truth["head"]};
+      for (const auto& h : f.truth["hands"]) points.push_back(h);
+      for (const auto& p : points) {
+        if (!p["visible_left"].get<bool>() || !p["visible_right"].get<bool>()) continue;
+        const cv::Point2d l = st.rectify_point(0, xy(p["left"])), r = st.rectify_point(1, xy(p["right"]));
+        EXPECT_NEAR(l.y, r.y, 0.05) << "rectified rows of one point";
+        const cv::Point3d X = st.triangulate(l, l.x - r.x);
+        const cv::Point3d T = xyz(p["world"]);
+        EXPECT_LT(cv::norm(X - T), 0.5) << "seed " << seed << " truth " << T << " got " << X;
+        ++checked;
+      }
+    }
+    EXPECT_GE(checked, 3);
+  }
+}
+
+// The head region is the one holding the truth face point.
+int truth_region(const std::vector<MocapRegion>& regions, const cv::Point2d& p) {
+  for (size_t i = 0; i < regions.size(); ++i)
+    if (regions[i].box.contains(cv::Point(cvRound(p.x), cvRound(p.y)))) return static_cast<int>(i);
+  return -1;
+}
+
+TEST(MocapLabels, HeadPersistsWhileTheFaceDetectorDropsOut) {
+  auto src = open_source("sim:mocap?frames=24&seed=2");
+  MocapLabeller lab;
+  Frame f;
+  int frames = 0, dropped = 0, detected_on_blurred = 0;
+  while (src->read(f)) {
+    cv::Mat img = f.color.clone();
+    const cv::Point2d head = xy(f.truth["head"]["left"]);
+    // Every other frame after the first four, the face is smeared: the skin stays, the face
+    // features (what the cascade looks for) go.
+    const bool blur = frames >= 4 && frames % 2 == 0;
+    if (blur) {
+      const cv::Rect box =
+          cv::Rect(cvRound(head.x) - 45, cvRound(head.y) - 55, 90, 110) & cv::Rect(0, 0, img.cols, img.rows);
+      cv::Mat roi = img(box);
+      cv::GaussianBlur(roi, roi, {0, 0}, 9);
+      ++dropped;
+    }
+    lab.process(img);
+    const auto& L = lab.labels();
+    if (blur) detected_on_blurred += L.face_detected;
+    if (frames >= 1) {
+      const int want = truth_region(lab.regions(), head);
+      ASSERT_GE(want, 0) << "frame " << frames;
+      EXPECT_EQ(L.region[kMocapHead], want) << "frame " << frames << (blur ? " (face blurred)" : "");
+    }
+    ++frames;
+  }
+  EXPECT_GE(dropped, 9);
+  EXPECT_LE(detected_on_blurred, dropped / 3) << "the blur must actually stop the detector";
+}
+
+TEST(MocapLabels, HandsKeepTheirIdentitiesWhenTheyCross) {
+  // The simulator's head (face and neck, where it was rendered) on a plain backdrop; two
+  // skin-coloured hands below start on either side, pass each other (overlapping for a few
+  // frames) and end on the other side.
+  auto src = open_source("sim:mocap?frames=1&seed=2");
+  Frame f;
+  ASSERT_TRUE(src->read(f));
+  const cv::Point2d head = xy(f.truth["head"]["left"]);
+  const cv::Rect head_box = cv::Rect(cvRound(head.x) - 70, cvRound(head.y) - 90, 140, 180) & cv::Rect(0, 0, 640, 480);
+  MocapLabeller lab;
+  const cv::Scalar skin(120, 150, 210);  // BGR inside the default HSV range
+  int scored = 0;
+  for (int k = 0; k <= 40; ++k) {
+    cv::Mat img(480, 640, CV_8UC3, cv::Scalar(140, 110, 60));
+    f.color(head_box).copyTo(img(head_box));
+    // Person's right hand: image left -> right (lower row); left hand: right -> left (upper row).
+    const cv::Point right_hand(120 + 10 * k, 420), left_hand(520 - 10 * k, 390);
+    cv::ellipse(img, right_hand, {30, 40}, 0, 0, 360, skin, cv::FILLED);
+    cv::ellipse(img, left_hand, {30, 40}, 0, 0, 360, skin, cv::FILLED);
+    lab.process(img);
+    if (k == 0) cv::imwrite(tmp("cross0.png").string(), img);
+    const auto& L = lab.labels();
+    const auto& R = lab.regions();
+    if (std::abs(right_hand.x - left_hand.x) < 90) continue;  // merged into one region
+    ASSERT_GE(L.region[kMocapLeft], 0) << k << " head " << L.region[kMocapHead] << " regions " << R.size() << " face "
+                                       << L.face_detected;
+    ASSERT_GE(L.region[kMocapRight], 0) << k;
+    EXPECT_LT(cv::norm(R[static_cast<size_t>(L.region[kMocapLeft])].centre - cv::Point2d(left_hand)), 15)
+        << "step " << k;
+    EXPECT_LT(cv::norm(R[static_cast<size_t>(L.region[kMocapRight])].centre - cv::Point2d(right_hand)), 15)
+        << "step " << k;
+    ++scored;
+  }
+  EXPECT_GE(scored, 30);
+}
+
+TEST(MocapTracker, FollowsHeadAndHandsOnAFewFrames) {
+  auto src = open_source("sim:mocap?frames=36&seed=6&distance=1600&calibration=1");
+  MocapTracker tr(rig_of(*src));
+  Frame f;
+  std::vector<double> err;
+  while (src->read(f)) {
+    tr.process(f.color, f.right, f.timestamp);
+    const auto& e = tr.effectors()[kMocapHead];
+    if (e.valid) err.push_back(cv::norm(e.world - xyz(f.truth["head"]["world"])));
+  }
+  ASSERT_GE(err.size(), 15u);
+  std::sort(err.begin(), err.end());
+  EXPECT_LT(err[err.size() / 2], 25.0);
+  EXPECT_TRUE(tr.pose().has_value());
+  EXPECT_EQ(tr.calibration(), "pose") << tr.calibration_note();
+}
+
+/// Runs the node BVH check; returns its JSON or skips the test when node is absent.
+nlohmann::json parse_bvh_with_three(const fs::path& bvh, bool& skip) {
+  skip = false;
+  if (std::system("command -v node >/dev/null 2>&1") != 0) {
+    skip = true;
+    return {};
+  }
+  const fs::path node_dir = fs::path(HANDSIGHT_CLI).parent_path() / "node";
+  if (!fs::exists(node_dir / "node_modules/three/package.json")) {
+    skip = true;  // npm was not found when the build was configured
+    return {};
+  }
+  const fs::path out = tmp("bvh_check.json");
+  const std::string cmd =
+      "cd '" + node_dir.string() + "' && node bvh_check.mjs '" + bvh.string() + "' > '" + out.string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(out);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(rc, 0) << text;
+  return nlohmann::json::parse(text, nullptr, false);
+}
+
+TEST(MocapCli, RecordsABvhThatThreeJsLoads) {
+  const fs::path bvh = tmp("take.bvh");
+  fs::remove(bvh);
+  const Result r =
+      run("run mocap --source 'sim:mocap?seed=6&distance=1600&calibration=1' --frames 12 --set calibration_frames=0 "
+          "--record '" +
+          bvh.string() + "' --events file:" + tmp("ev.jsonl").string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(fs::exists(bvh));
+  bool skip = false;
+  const nlohmann::json j = parse_bvh_with_three(bvh, skip);
+  if (skip) GTEST_SKIP() << "node (or the build's three.js, installed by npm ci) is missing: BVHLoader check skipped";
+  ASSERT_TRUE(j.is_object()) << j;
+  EXPECT_EQ(j["joints"], 12) << j;
+  EXPECT_EQ(j["frames"], 12) << j;
+  EXPECT_NEAR(j["frame_time"].get<double>(), 1.0 / 30, 1e-5) << j;
+  EXPECT_TRUE(j["finite"].get<bool>());
+  EXPECT_EQ(j["names"][0], "Hips");
+  // Head and hand events with 3-D positions and joint rotations.
+  std::ifstream ev(tmp("ev.jsonl"));
+  int heads = 0, hands = 0;
+  for (std::string line; std::getline(ev, line);) {
+    const auto e = nlohmann::json::parse(line);
+    if (e["type"] == "head") {
+      ++heads;
+      EXPECT_TRUE(e.contains("world")) << line;
+    }
+    if (e["type"] == "hand" && e["data"].contains("joints")) {
+      ++hands;
+      EXPECT_TRUE(e["data"]["joints"].contains(e["label"] == "left" ? "LeftForeArm" : "RightForeArm")) << line;
+    }
+  }
+  EXPECT_GE(heads, 10);
+  EXPECT_GE(hands, 20);
+}
+
+TEST(MocapCli, BadCalibrationAndCameraSettingsAreClearErrorsAndWriteNothing) {
+  const fs::path bvh = tmp("never.bvh");
+  fs::remove(bvh);
+  const fs::path junk = tmp("junk.yml");
+  std::ofstream(junk) << "this is : : not [ yaml\n";
+  Result r = run("run mocap --source sim:mocap --frames 3 --calibration '" + junk.string() + "' --record '" +
+                 bvh.string() + "' -q");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find(junk.string()), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(bvh));
+  // A FileStorage document without the rig's matrices: the missing key is named.
+  const fs::path norig = tmp("norig.yml");
+  std::ofstream(norig) << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
+  r = run("run mocap --source sim:mocap --frames 3 --calibration '" + norig.string() + "' --record '" + bvh.string() +
+          "' -q");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("M1"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(bvh));
+  // Camera settings that are not numbers: named file and key, before any device is touched.
+  const fs::path settings = tmp("cam.yaml");
+  std::ofstream(settings) << "%YAML:1.0\n---\nexposure: bright\n";
+  r = run("run mocap --source 'stereo:camera:0?settings=" + settings.string() +
+          ",camera:1?settings=" + settings.string() + "' --frames 3 --record '" + bvh.string() + "' -q");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("cam.yaml"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(bvh));
+  // App settings out of range or malformed.
+  r = run("run mocap --source sim:mocap --frames 3 --set median=4 --record '" + bvh.string() + "' -q");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("median"), std::string::npos) << r.out;
+  r = run("run mocap --source sim:mocap --frames 3 --set h_min=400 -q");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("h_min"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(bvh));
+  // --record on an app that cannot record.
+  r = run("run view --source sim:testpattern --frames 2 --record '" + bvh.string() + "' -q");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_FALSE(fs::exists(bvh));
+}
+
+}  // namespace
