@@ -44,10 +44,54 @@ class GloveEvaluator final : public AppEvaluator {
   std::vector<double> position_errors_;
 };
 
+/// mocap: 3-D error of the head and hand events against the truth points (mid-face surface,
+/// palm centres) on frames where both views see them, and the share of hand events whose label
+/// is the truth's side.
+class MocapEvaluator final : public AppEvaluator {
+ public:
+  void add(const Frame& f, const std::vector<Event>& events) override {
+    const auto& t = f.truth;
+    if (!t.is_object() || !t.contains("head")) return;
+    auto seen = [](const nlohmann::json& p) {
+      return p.value("visible_left", false) && p.value("visible_right", false);
+    };
+    auto world = [](const nlohmann::json& p) {
+      return cv::Point3d(p["world"][0].get<double>(), p["world"][1].get<double>(), p["world"][2].get<double>());
+    };
+    for (const auto& e : events) {
+      if (!e.world) continue;
+      if (e.type == EventType::Head && seen(t["head"])) head_.push_back(cv::norm(*e.world - world(t["head"])));
+      if (e.type != EventType::Hand) continue;
+      for (const auto& h : t["hands"]) {
+        if (h.value("side", std::string()) != e.label || !seen(h)) continue;
+        const double err = cv::norm(*e.world - world(h));
+        hand_.push_back(err);
+        ++hand_events_;
+        // The label is right when this hand's truth is nearer than the other's.
+        bool nearest = true;
+        for (const auto& o : t["hands"])
+          if (o.value("side", std::string()) != e.label && cv::norm(*e.world - world(o)) < err) nearest = false;
+        hand_labels_right_ += nearest;
+      }
+    }
+  }
+  nlohmann::json result() const override {
+    if (head_.empty() && hand_.empty()) return nlohmann::json::object();
+    return {{"head_error_mm_median", head_.empty() ? 0.0 : median(head_)},
+            {"hand_error_mm_median", hand_.empty() ? 0.0 : median(hand_)},
+            {"hand_label_accuracy", hand_events_ ? double(hand_labels_right_) / double(hand_events_) : 0.0}};
+  }
+
+ private:
+  std::vector<double> head_, hand_;
+  int64_t hand_events_ = 0, hand_labels_right_ = 0;
+};
+
 }  // namespace
 
 std::unique_ptr<AppEvaluator> make_app_evaluator(const std::string& name) {
   if (name == "glove") return std::make_unique<GloveEvaluator>();
+  if (name == "mocap") return std::make_unique<MocapEvaluator>();
   return nullptr;
 }
 

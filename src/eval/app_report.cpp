@@ -55,7 +55,15 @@ AppRunResult run_app_to_folder(const AppSpec& spec, const std::string& source, i
   r.app = spec.name;
   r.source = source;
   r.out_dir = out_dir;
-  AppRunner runner(spec, {source, config, ""});
+  // An app that records (mocap's BVH) records the demo run too: OUT/take.bvh.
+  Config run_config = config;
+  if (spec.options && !run_config.has("record"))
+    for (const auto& row : spec.options())
+      if (row.key == "record") {
+        r.recording = (fs::path(out_dir) / "take.bvh").string();
+        run_config.set_override("record", r.recording);
+      }
+  AppRunner runner(spec, {source, run_config, ""});
   fs::create_directories(out_dir);
   runner.add_sink(
       std::make_unique<CountingSink>(open_sink("file:" + (fs::path(out_dir) / "events.jsonl").string()), r.events));
@@ -145,7 +153,11 @@ void write_report(const std::string& path, const std::vector<AppRunResult>& resu
       h << "<p><img src='" << html_escape(fs::relative(r.snapshot, base.empty() ? "." : base).string())
         << "' alt='annotated frame'></p>";
     h << "<p>Files: " << html_escape(fs::relative(r.out_dir, base.empty() ? "." : base).string())
-      << "/annotated.avi, events.jsonl</p></section>";
+      << "/annotated.avi, events.jsonl";
+    if (!r.recording.empty())
+      h << ", <a href='" << html_escape(fs::relative(r.recording, base.empty() ? "." : base).string()) << "'>"
+        << html_escape(fs::path(r.recording).filename().string()) << "</a> (the recorded motion)";
+    h << "</p></section>";
   }
   h << "</body></html>\n";
   write_file_atomic(path, h.str());

@@ -32,6 +32,7 @@ struct AppRunResult {
   nlohmann::json summary;  ///< App::summary() merged with the evaluator's result
   std::string out_dir;     ///< where annotated.avi, events.jsonl, snapshot.png went
   std::string snapshot;    ///< path of a representative annotated frame (PNG), may be empty
+  std::string recording;   ///< the app's recording (mocap: OUT/take.bvh), empty when it has none
   int64_t events = 0;
 };
 

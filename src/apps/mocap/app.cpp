@@ -230,9 +230,14 @@ class MocapApp final : public App {
 
   void finish(AppOutput& out) override {
     if (opt_.record.empty()) return;
-    if (!recorder_)
-      throw InputError("mocap: nothing to record in '" + opt_.record +
-                       "': the head and both hands were never tracked together (no skeleton)");
+    if (!recorder_) {  // not an input error: the person was never seen whole; say so, write nothing
+      Event e = Event::make(EventType::Warning, "mocap", -1, last_t_);
+      e.label = "nothing_recorded";
+      e.data["bvh"] = opt_.record;
+      e.data["reason"] = "the head and both hands were never tracked together (no skeleton); nothing written";
+      out.events.push_back(std::move(e));
+      return;
+    }
     // The frame time is the source's: the mean interval of the frames' timestamps.
     double frame_time = 1.0 / 30;
     if (frames_ > 1 && last_t_ > first_t_) frame_time = (last_t_ - first_t_) / static_cast<double>(frames_ - 1);
@@ -269,7 +274,7 @@ AppSpec mocap_app_spec() {
   AppSpec s;
   s.name = "mocap";
   s.summary = "stereo head-and-hands motion capture driving an IK skeleton, BVH out (seed 001)";
-  s.default_source = "sim:mocap?calibration=1";
+  s.default_source = "sim:mocap?calibration=1&distance=1600&seed=6";
   s.demo_frames = 240;
   s.create = [](const AppContext& ctx) -> std::unique_ptr<App> {
     return std::make_unique<MocapApp>(mocap_app_schema().read(ctx.config), ctx);

@@ -35,6 +35,8 @@ const OptionSchema<MocapLabelOptions>& label_schema() {
           .add("margin", &O::margin, 0.0, 2.0, "", "a region's box grows by this share per side before detection")
           .add("min_face_px", &O::min_face_px, 8, 4096, "px", "smallest face looked for")
           .add("head_jump_px", &O::head_jump_px, 0.0, 1e5, "px", "persistence: the head moves at most this per frame")
+          .add("search_every", &O::search_every, 1, 1000, "frames",
+               "while the head is followed, the other regions are searched for a face every Nth frame")
           .add("hand_gate_px", &O::hand_gate_px, 0.0, 1e5, "px", "a hand farther from its prediction is a new hand")
           .add("mirror", &O::mirror, "true: the hand on the image's left is the left hand (mirror view)")
           .add("full_frame", &O::full_frame, "run the face detector on the whole frame (the seed's way; slower)");

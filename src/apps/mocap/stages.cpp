@@ -129,11 +129,13 @@ void LabelStage::reset() {
 bool LabelStage::detect_in(const cv::Mat& image, const cv::Rect& roi, cv::Rect& face) {
   const cv::Rect r = roi & cv::Rect(0, 0, image.cols, image.rows);
   if (r.width < opt_.min_face_px || r.height < opt_.min_face_px) return false;
+  const int side = std::min(r.width, r.height);
+  // Inside a region the face fills a good part of it: skip the small scales. (Shrinking the
+  // patch so the smallest face is the cascade's window instead loses the 40-60 px faces of
+  // sim:mocap at 1.6 m: measured, dropped.)
+  const int min_side = std::max(opt_.min_face_px, opt_.full_frame ? 0 : side / 3);
   cv::cvtColor(image(r), gray_, cv::COLOR_BGR2GRAY);
   cv::equalizeHist(gray_, patch_);
-  const int side = std::min(r.width, r.height);
-  // Inside a region the face fills a good part of it: skip the small scales.
-  const int min_side = std::max(opt_.min_face_px, opt_.full_frame ? 0 : side / 3);
   found_.clear();
   cascade_.detectMultiScale(patch_, found_, opt_.scale_factor, opt_.min_neighbors, 0, cv::Size(min_side, min_side),
                             cv::Size(side, side));
@@ -184,7 +186,12 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
         return cv::norm(regions[static_cast<size_t>(a)].centre - pred[kMocapHead]) <
                cv::norm(regions[static_cast<size_t>(b)].centre - pred[kMocapHead]);
       });
-    for (int k = 0; k < m && head < 0; ++k) {
+    // While the head is followed, the other regions are searched only every few frames (a face
+    // does not jump into a hand; the persistence rule covers the frames between).
+    ++calls_;
+    const bool following = known_[kMocapHead] && in.t - face_t_ < 1.0;
+    const int tries = following && calls_ % opt_.search_every != 0 ? 1 : m;
+    for (int k = 0; k < tries && head < 0; ++k) {
       const MocapRegion& r = regions[static_cast<size_t>(order[static_cast<size_t>(k)])];
       const int gx = static_cast<int>(r.box.width * opt_.margin), gy = static_cast<int>(r.box.height * opt_.margin);
       const cv::Rect roi(r.box.x - gx, r.box.y - gy, r.box.width + 2 * gx, r.box.height + 2 * gy);
@@ -199,6 +206,7 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
     const auto [i, d] = nearest(pred[kMocapHead], -1);
     if (i >= 0 && d <= opt_.head_jump_px) head = i;
   }
+  if (out.face_detected) face_t_ = in.t;
   if (head >= 0) {
     out.region[kMocapHead] = head;
     const cv::Rect& b = regions[static_cast<size_t>(head)].box;

@@ -52,6 +52,7 @@ struct MocapLabelOptions {
   double margin = 0.25;       ///< a region's box grows by this share on each side before detection
   int min_face_px = 24;       ///< smallest face looked for
   double head_jump_px = 120;  ///< persistence: the head moves at most this far per frame
+  int search_every = 6;       ///< while the head is followed, other regions are searched every Nth frame
   double hand_gate_px = 150;  ///< a hand farther from its prediction is a new hand
   bool mirror = false;        ///< false: the hand on the image's left is the person's right
   bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
