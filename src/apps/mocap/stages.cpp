@@ -202,11 +202,23 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
     }
   }
   // 2. Persistence (§4.6): no face this frame, the head stays on the region nearest the last head.
+  //    "Nearest" first means the region holding most of the last face box (a head region's
+  //    centre wanders as its outline changes; the face does not), then the nearest centre.
   if (head < 0 && known_[kMocapHead]) {
-    const auto [i, d] = nearest(pred[kMocapHead], -1);
-    if (i >= 0 && d <= opt_.head_jump_px) head = i;
+    int most = -1, most_area = 0;
+    if (in.t - face_t_ < 1.0)
+      for (int i = 0; i < n; ++i) {
+        const int a = (regions[static_cast<size_t>(i)].box & last_face_).area();
+        if (a > most_area) most_area = a, most = i;
+      }
+    if (most >= 0 && most_area * 4 >= last_face_.area()) {
+      head = most;
+    } else {
+      const auto [i, d] = nearest(pos_[kMocapHead], -1);
+      if (i >= 0 && d <= opt_.head_jump_px) head = i;
+    }
   }
-  if (out.face_detected) face_t_ = in.t;
+  if (out.face_detected) face_t_ = in.t, last_face_ = *out.face;
   if (head >= 0) {
     out.region[kMocapHead] = head;
     const cv::Rect& b = regions[static_cast<size_t>(head)].box;

@@ -62,6 +62,7 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   cv::Mat gray_, patch_;
   int64_t calls_ = 0;
   double face_t_ = -1e9;  ///< when the face was last detected
+  cv::Rect last_face_;    ///< and where
   std::vector<cv::Rect> found_;
   // Per effector: last position and velocity in the image (px, px/s), and when.
   std::array<cv::Point2d, 3> pos_{}, vel_{};
