@@ -255,4 +255,34 @@ TEST(MocapCli, BadCalibrationAndCameraSettingsAreClearErrorsAndWriteNothing) {
   EXPECT_FALSE(fs::exists(bvh));
 }
 
+TEST(MocapCli, TuneSkinProposesARangeHoldingTheSimulatorsSkin) {
+  const fs::path out = tmp("skin.yml");
+  fs::remove(out);
+  Result r = run("mocap tune-skin --source 'sim:mocap?seed=2' --frames 3 --out '" + out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  cv::FileStorage fs(out.string(), cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  const int h_min = fs["h_min"], h_max = fs["h_max"], s_min = fs["s_min"], s_max = fs["s_max"];
+  // The skin of sim:mocap (sampled independently in the simulator's docs and the eval): hue
+  // around 5-19, saturation 60-110 for the hands.
+  EXPECT_TRUE(h_min <= 8 || h_min > 150) << h_min;
+  EXPECT_GE(h_max, 15);
+  EXPECT_LE(h_max, 40);
+  EXPECT_LE(s_min, 65);
+  EXPECT_GE(s_max, 105);
+  // The run uses the file.
+  r = run("run mocap --source 'sim:mocap?seed=2' --frames 2 --config '" + out.string() +
+          "' -q --events file:" + tmp("tuned.jsonl").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  // A box outside the frame, or a source without truth and no box: clear errors, nothing written.
+  fs::remove(out);
+  r = run("mocap tune-skin --source 'sim:mocap' --frames 1 --box 600,400,100,100 --out '" + out.string() + "'");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("outside"), std::string::npos) << r.out;
+  r = run("mocap tune-skin --source sim:testpattern --frames 1 --out '" + out.string() + "'");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("--box"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 }  // namespace
