@@ -57,7 +57,12 @@ const OptionSchema<MocapTrackOptions>& track_schema() {
           .add("max_speed_mm_s", &O::max_speed_mm_s, 0.0, 1e7, "mm/s", "faster jumps are rejected")
           .add("jump_margin_mm", &O::jump_margin_mm, 0.0, 1e6, "mm", "allowance on top of the speed limit")
           .add("lost_frames", &O::lost_frames, 0, 1 << 20, "frames", "unseen this long: the filter restarts")
-          .add("filter", &O::filter, "Kalman smoothing (false: raw triangulated points)");
+          .add_choice(
+              "filter", &O::filter,
+              {{"kalman", MocapFilter::Kalman}, {"one_euro", MocapFilter::OneEuro}, {"none", MocapFilter::None}},
+              "output smoothing: Kalman estimate, 1€ filter of the measurements, or raw points")
+          .add("euro_min_cutoff_hz", &O::euro_min_cutoff_hz, 1e-3, 1e3, "Hz", "1€ filter: cutoff at rest")
+          .add("euro_beta", &O::euro_beta, 0.0, 10.0, "1/mm", "1€ filter: cutoff growth per mm/s of speed");
   return s;
 }
 

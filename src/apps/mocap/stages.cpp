@@ -307,6 +307,8 @@ StereoStage::StereoStage(const MocapTrackOptions& o, const StereoRig& rig)
     : StageOf("3d"), opt_(o), rig_(rig), rect_(geometry::rectify(rig, 0)) {
   const track::KalmanOptions ko{.process_noise = o.q, .measurement_noise = o.r, .initial_velocity_var = 1e6};
   for (auto& f : filter_) f = track::ConstantVelocityKalman(ko);
+  const track::OneEuroOptions eo{.min_cutoff_hz = o.euro_min_cutoff_hz, .beta = o.euro_beta, .d_cutoff_hz = 1.0};
+  for (auto& f : euro_) f = track::OneEuroFilter(eo);
   in_pts_.reserve(8), out_pts_.reserve(8), rect_right_.reserve(8);
 }
 
@@ -438,22 +440,27 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
       s.raw = best;
       s.left = in.labels->point[static_cast<size_t>(e)];
       s.right = best_j >= 0 && best_j < static_cast<int>(R.size()) ? R[static_cast<size_t>(best_j)].centre : s.left;
+      auto& euro = euro_[static_cast<size_t>(e)];
       if (!kf.initialised() || s.unseen > opt_.lost_frames) {
         kf.reset(best);
+        euro.reset(best);
       } else {
         kf.predict(dt);
         kf.correct(best);
+        euro.filter(best, in.t - euro_t_[static_cast<size_t>(e)]);
       }
-      filter_t_[static_cast<size_t>(e)] = in.t;
+      filter_t_[static_cast<size_t>(e)] = euro_t_[static_cast<size_t>(e)] = in.t;
       s.measured = s.valid = true;
       s.unseen = 0;
-      s.world = opt_.filter ? kf.position() : best;
+      s.world = opt_.filter == MocapFilter::Kalman    ? kf.position()
+                : opt_.filter == MocapFilter::OneEuro ? euro.position()
+                                                      : best;
     } else if (kf.initialised()) {
       ++s.unseen;
       if (s.unseen <= opt_.lost_frames) {
         kf.predict(dt);
         filter_t_[static_cast<size_t>(e)] = in.t;
-        s.world = opt_.filter ? kf.position() : s.world;
+        if (opt_.filter == MocapFilter::Kalman) s.world = kf.position();  // the others hold the last point
       } else {
         s.valid = false;
       }

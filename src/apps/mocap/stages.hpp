@@ -99,6 +99,8 @@ class StereoStage final : public StageOf<StereoInput, std::array<MocapEffectorSt
   geometry::Rectification rect_;
   std::array<track::ConstantVelocityKalman, 3> filter_;
   std::array<double, 3> filter_t_{0, 0, 0};
+  std::array<track::OneEuroFilter, 3> euro_;
+  std::array<double, 3> euro_t_{0, 0, 0};
   std::array<MocapEffectorState, 3> state_{};
   /// Sub-pixel disparity by normalised cross-correlation of a rectified patch around the left
   /// point along the right view's rectified row near d0; false when no clear peak.

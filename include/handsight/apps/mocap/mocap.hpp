@@ -26,6 +26,7 @@
 #include "handsight/geometry/camera_model.hpp"
 #include "handsight/ik/skeleton.hpp"
 #include "handsight/track/kalman.hpp"
+#include "handsight/track/one_euro.hpp"
 
 namespace handsight {
 
@@ -58,6 +59,8 @@ struct MocapLabelOptions {
   bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
 };
 
+enum class MocapFilter { Kalman, OneEuro, None };
+
 struct MocapTrackOptions {
   double q = 4e6;          ///< Kalman process noise, mm²/s³ (hands reach fast)
   double r = 100;          ///< Kalman measurement noise, mm² per coordinate
@@ -70,7 +73,12 @@ struct MocapTrackOptions {
   double max_speed_mm_s = 5000;  ///< faster than this is a mismatch, not a move
   double jump_margin_mm = 120;   ///< allowance on top of the speed limit
   int lost_frames = 8;           ///< after this many rejected or missing frames the filter restarts
-  bool filter = true;            ///< false: raw triangulated points (for measurement)
+  /// Smoothing of the output points: the Kalman filter's estimate, the 1€ filter of the
+  /// measurements, or none (raw triangulated points). The Kalman filter always runs: its
+  /// prediction picks the pairing and gates the jumps.
+  MocapFilter filter = MocapFilter::Kalman;
+  double euro_min_cutoff_hz = 1.0;  ///< 1€ filter: cutoff at rest
+  double euro_beta = 0.01;          ///< 1€ filter: cutoff growth per mm/s
 };
 
 struct MocapSkeletonOptions {
