@@ -20,6 +20,7 @@
 #include "handsight/core/stats.hpp"
 #include "handsight/eval/desk.hpp"
 #include "handsight/io/sources.hpp"
+#include "stereo_bench.hpp"
 
 namespace handsight {
 
@@ -27,12 +28,6 @@ namespace {
 
 // Seed 003 §5: the five test positions on a 1024 x 768 screen.
 const cv::Point2d kTargets[5] = {{100, 100}, {924, 100}, {512, 384}, {100, 668}, {924, 668}};
-
-StereoRig rig_of(Source& src, const std::string& what) {
-  const SourceCalibration cal = src.info().calibration;
-  cv::FileStorage fs = cal.open();
-  return StereoRig::read(fs.root(), what);
-}
 
 DeskAppOptions desk_options(const RunOptions& opt) {
   Config c;
@@ -60,7 +55,7 @@ geometry::ScreenCalibration calibrate_sim_desk_screen(const std::string& stream_
   const SourceSpec spec = SourceSpec::parse(src->info().spec);
   const cv::Size ss(static_cast<int>(spec.option_number("screen_width", 1024)),
                     static_cast<int>(spec.option_number("screen_height", 768)));
-  const StereoRig rig = rig_of(*src, "sim:desk?circles=1");
+  const StereoRig rig = source_rig(*src, "sim:desk?circles=1");
   auto circles = geometry::capture_screen_circles(*src, rig, ss, co);
   auto cal = geometry::solve_screen_calibration(rig, ss, std::move(circles));
   if (!out_path.empty()) cal.save(out_path, &rig);
@@ -90,7 +85,7 @@ nlohmann::json table1(const std::string& base, const std::string& seed, const st
   const int64_t frames = 5 * (79 + kHoldFrames) + 10;
   auto src = open_source(with_option(base, fmt::format("targets={}&hold_frames={}&content={}&frames={}&{}", targets,
                                                        kHoldFrames, content, frames, seed)));
-  DeskTracker tracker(rig_of(*src, base), screen, dopt);
+  DeskTracker tracker(source_rig(*src, base), screen, dopt);
   std::vector<std::vector<double>> ex(5), ey(5), ed(5);
   std::vector<std::vector<cv::Point3d>> raw(5);  // the triangulated (unfiltered) tip while it rests
   std::vector<int> missed(5, 0);
@@ -196,7 +191,7 @@ nlohmann::json run_desk_eval(const RunOptions& opt) {
   // 3. Touches over the tapping sequence (random targets on the screen, glide, tap, lift).
   const int64_t frames = opt.frames > 0 ? opt.frames : 1200;
   auto src = open_source(with_option(base, fmt::format("content={}&frames={}&{}", content, frames, seed)));
-  DeskTracker tracker(rig_of(*src, base), screen, dopt);
+  DeskTracker tracker(source_rig(*src, base), screen, dopt);
   std::vector<Interval> truth_touches, found_touches;
   bool truth_down = false, found_down = false;
   int64_t visible = 0, tracked = 0;
@@ -294,18 +289,9 @@ nlohmann::json bench_desk(const RunOptions& opt) {
   std::vector<Frame> pairs;
   Frame f;
   while (src->read(f)) pairs.push_back(f);
-  DeskTracker tracker(rig_of(*src, base), screen, desk_options(opt));
-  std::vector<double> ms;
-  for (int rep = 0; rep < 2; ++rep)  // the first pass warms caches and allocations
-    for (const auto& p : pairs) {
-      const auto a = std::chrono::steady_clock::now();
-      tracker.process(p.color, p.right, p.timestamp + rep * 1000.0);
-      if (rep == 1)
-        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
-    }
-  nlohmann::json stages = nlohmann::json::object();
-  for (const auto& s : stage_times(tracker.stages()))
-    stages[s.name] = {{"median", s.median_ms}, {"p90", s.p90_ms}, {"calls", s.calls}};
+  DeskTracker tracker(source_rig(*src, base), screen, desk_options(opt));
+  const std::vector<double> ms = time_stereo_pairs(tracker, pairs);
+  const nlohmann::json stages = stage_times_json(tracker.stages());
   // A 2,000-code contour: the outline of a long finger-like blob.
   cv::Mat mask = cv::Mat::zeros(700, 1000, CV_8U);
   cv::ellipse(mask, {500, 350}, {430, 110}, 0, 0, 360, 255, cv::FILLED);

@@ -18,6 +18,7 @@
 #include "handsight/core/stats.hpp"
 #include "handsight/io/sources.hpp"
 #include "mocap_seed.hpp"
+#include "stereo_bench.hpp"
 
 namespace handsight {
 
@@ -32,11 +33,6 @@ MocapAppOptions mocap_options(const RunOptions& opt) {
 
 std::string with_option(const std::string& spec, const std::string& kv) {
   return spec + (spec.find('?') == std::string::npos ? "?" : "&") + kv;
-}
-
-StereoRig rig_of(Source& src, const std::string& what) {
-  cv::FileStorage fs = src.info().calibration.open();
-  return StereoRig::read(fs.root(), what);
 }
 
 cv::Point3d xyz(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
@@ -65,7 +61,7 @@ struct SimScores {
 /// effector's labelled region is the one holding its truth point (the region nearest it).
 void score_sim_run(const std::string& spec, const MocapAppOptions& o, SimScores& sc, const std::string& picture) {
   auto src = open_source(spec);
-  MocapTracker tracker(rig_of(*src, spec), o);
+  MocapTracker tracker(source_rig(*src, spec), o);
   Frame f;
   int64_t i = 0;
   for (; src->read(f); ++i) {
@@ -248,18 +244,9 @@ nlohmann::json bench_mocap(const RunOptions& opt) {
   while (src->read(f)) pairs.push_back(f);
   if (pairs.empty()) throw InputError("bench mocap: '" + spec + "' gave no frames");
   const MocapAppOptions o = mocap_options(opt);
-  MocapTracker tracker(rig_of(*src, spec), o);
-  std::vector<double> ms;
-  for (int rep = 0; rep < 2; ++rep)  // the first pass warms caches and allocations
-    for (const auto& p : pairs) {
-      const auto a = std::chrono::steady_clock::now();
-      tracker.process(p.color, p.right, p.timestamp + rep * 1000.0);
-      if (rep == 1)
-        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
-    }
-  nlohmann::json stages = nlohmann::json::object();
-  for (const auto& s : stage_times(tracker.stages()))
-    stages[s.name] = {{"median", s.median_ms}, {"p90", s.p90_ms}, {"calls", s.calls}};
+  MocapTracker tracker(source_rig(*src, spec), o);
+  const std::vector<double> ms = time_stereo_pairs(tracker, pairs);
+  const nlohmann::json stages = stage_times_json(tracker.stages());
   // The seed's way on the same pairs: both views segmented, Haar on the whole left frame.
   const auto& sk = o.skin;
   reference::SeedMocap seed(mocap_cascade_path(o.labels.cascade), cv::Scalar(sk.h_min, sk.s_min, sk.v_min),
