@@ -1,7 +1,9 @@
 // The desk app (seed 003): touch hysteresis, the circle calibration on rendered sim:desk frames
 // against the truth, the tracker on a few frames, and the CLI's errors (nothing written).
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include <tuple>
 
 #include <algorithm>
 #include <cstdio>
@@ -340,4 +342,75 @@ TEST(DeskTouch, OnlyMeasuredConfirmedFingertipsThatHoveredPress) {
   eager.run(in, out);
   ASSERT_EQ(out.steps.size(), 1u);
   EXPECT_EQ(out.steps[0].second, Step::Down);
+}
+
+// A drag over dark screen content loses the fingertip's track for a few frames: the touch is
+// held grace_frames, and a new track near its last point continues it (same id, no new press).
+TEST(DeskTouch, ALostTouchIsContinuedByANearbyNewTrackWithinTheGrace) {
+  geometry::ScreenCalibration screen;  // the plane z = 1000 mm; screen = (x + 500, y + 400)
+  screen.plane.normal = {0, 0, -1};
+  screen.plane.d = 1000;
+  screen.map.A = cv::Matx<double, 2, 4>(1, 0, 0, 500, 0, 1, 0, 400);
+  StereoRig rig;
+  rig.left.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
+  DeskTouchOptions o;  // press 40, release 50, 3 hits, rejoin 80 px
+  o.grace_frames = 8;
+  desk::Pointers out;
+  struct Seen {
+    std::vector<Step> steps;
+    std::vector<int> touch_ids;  ///< of the touching pointers
+  };
+  auto frame = [&](desk::TouchStage& stage, std::vector<std::tuple<int, double, double, int>> tracks) {
+    desk::Tracks in;
+    for (const auto& [id, x, height, hits] : tracks) {
+      DeskTrack t;
+      t.id = id, t.measured = true, t.hits = hits, t.world = {x, 0, 1000 - height};
+      in.tracks.push_back(t);
+    }
+    stage.run(in, out);
+    Seen s;
+    for (const auto& st : out.steps) s.steps.push_back(st.second);
+    for (const auto& p : out.pointers)
+      if (p.touching) s.touch_ids.push_back(p.touch_id);
+    return s;
+  };
+  {
+    desk::TouchStage stage(o, screen, rig);
+    for (int h = 3; h <= 5; ++h) frame(stage, {{1, 0, 80, h}});
+    const Seen down = frame(stage, {{1, 0, 10, 6}});
+    ASSERT_EQ(down.steps, std::vector<Step>{Step::Down});
+    const int id = down.touch_ids.at(0);
+    for (int k = 0; k < 3; ++k) {  // lost: held, still touching, nothing happens
+      const Seen held = frame(stage, {});
+      EXPECT_TRUE(held.steps.empty());
+      EXPECT_EQ(held.touch_ids, std::vector<int>{id});
+    }
+    // A new track 30 px away continues the touch, before and after it is confirmed.
+    for (int h = 1; h <= 4; ++h) {
+      const Seen cont = frame(stage, {{2, 30 + h, 10, h}});
+      EXPECT_TRUE(cont.steps.empty() || cont.steps == std::vector<Step>{Step::Move});
+      EXPECT_EQ(cont.touch_ids, std::vector<int>{id});
+    }
+    const Seen up = frame(stage, {{2, 35, 80, 5}});
+    EXPECT_EQ(up.steps, std::vector<Step>{Step::Up});
+    EXPECT_TRUE(up.touch_ids.empty());
+  }
+  {
+    // No track comes back: touch_up after the grace; a far new track does not take the touch.
+    desk::TouchStage stage(o, screen, rig);
+    for (int h = 3; h <= 5; ++h) frame(stage, {{1, 0, 80, h}});
+    ASSERT_EQ(frame(stage, {{1, 0, 10, 6}}).steps, std::vector<Step>{Step::Down});
+    int frames_to_up = 0;
+    for (int k = 1; k <= 20 && frames_to_up == 0; ++k)
+      if (frame(stage, {{3, 300, 80, 1}}).steps == std::vector<Step>{Step::Up}) frames_to_up = k;
+    EXPECT_EQ(frames_to_up, o.grace_frames + 1);
+  }
+  {
+    // grace_frames 0: a lost touch ends on the frame its track ends (the seed's behaviour).
+    o.grace_frames = 0;
+    desk::TouchStage stage(o, screen, rig);
+    for (int h = 3; h <= 5; ++h) frame(stage, {{1, 0, 80, h}});
+    ASSERT_EQ(frame(stage, {{1, 0, 10, 6}}).steps, std::vector<Step>{Step::Down});
+    EXPECT_EQ(frame(stage, {}).steps, std::vector<Step>{Step::Up});
+  }
 }

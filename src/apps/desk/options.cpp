@@ -81,7 +81,11 @@ const OptionSchema<DeskTouchOptions>& touch_schema() {
           .add("min_hits", &O::min_hits, 1, 1000, "frames",
                "a fingertip presses/releases only when measured, after this many measured frames")
           .add("require_hover", &O::require_hover,
-               "a fingertip presses only after it was seen above release_mm (a tap comes from above)");
+               "a fingertip presses only after it was seen above release_mm (a tap comes from above)")
+          .add("grace_frames", &O::grace_frames, 0, 1000, "frames",
+               "a lost touching fingertip holds its touch this long for a new track to continue it")
+          .add("rejoin_px", &O::rejoin_px, 0.0, 1e6, "px",
+               "a new track this close to a held touch's last screen point continues it");
   return s;
 }
 

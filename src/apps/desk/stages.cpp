@@ -328,17 +328,34 @@ void StereoStage::process(const Tips& in, Tracks& out) {
 void TouchStage::process(const Tracks& in, Pointers& out) {
   out.pointers.clear();
   out.steps.clear();
+  // Fingertips that ended while touching: their touch is held (below) for a new track to continue.
+  for (const auto& s : states_)
+    if (s.touch.touching() &&
+        std::none_of(in.tracks.begin(), in.tracks.end(), [&](const DeskTrack& t) { return t.id == s.track; }))
+      held_.push_back(s);
   std::vector<State> next;
   for (const auto& t : in.tracks) {
     auto it = std::find_if(states_.begin(), states_.end(), [&](const State& s) { return s.track == t.id; });
-    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, false, {}};
-    if (it != states_.end()) it->track = -2;  // consumed
+    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, false, {}, 0};
     DeskPointer p;
     p.track = t.id;
     p.world = t.world;
     p.plane_distance_mm = screen_.plane.signed_distance(t.world);
     // Seed 003 §5: the fingertip's projection on the screen, mapped to screen pixels.
     p.screen = screen_.map.map(screen_.plane.project(t.world));
+    if (it == states_.end()) {
+      // A new track near a held touch continues it: same touch id, still down, no new press.
+      auto best = held_.end();
+      double best_d = opt_.rejoin_px;
+      for (auto h = held_.begin(); h != held_.end(); ++h) {
+        const double d = cv::norm(h->last.screen - p.screen);
+        if (d <= best_d) best_d = d, best = h;
+      }
+      if (best != held_.end()) {
+        s.touch = best->touch, s.touch_id = best->touch_id, s.armed = true;
+        held_.erase(best);
+      }
+    }
     p.image = t.world.z > 0 ? rig_.left.project(t.world) : t.left;
     // Seed 003 §5 thresholds, on measured frames of a confirmed fingertip only.
     if (t.measured && p.plane_distance_mm > opt_.release_mm) s.armed = true;
@@ -352,16 +369,22 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
     s.last = p;
     next.push_back(s);
   }
-  // Fingertips that ended: a touch they held ends too.
-  for (auto& s : states_) {
-    if (s.track == -2 || !s.touch.touching()) continue;
-    s.touch.lost();
-    DeskPointer p = s.last;
+  // A held touch stays down at its last point (sinks keep it alive: a TUIO cursor does not
+  // vanish and come back) for grace_frames, then ends (touch_up there, marked lost).
+  for (auto h = held_.begin(); h != held_.end();) {
+    DeskPointer p = h->last;
+    p.touch_id = h->touch_id;
+    if (h->lost_frames++ < opt_.grace_frames) {
+      out.pointers.push_back(p);
+      ++h;
+      continue;
+    }
+    h->touch.lost();
     p.touching = false;
     p.lost = true;
-    p.touch_id = s.touch_id;
     out.steps.emplace_back(static_cast<int>(out.pointers.size()), TouchHysteresis::Step::Up);
     out.pointers.push_back(p);
+    h = held_.erase(h);
   }
   states_ = std::move(next);
 }

@@ -103,6 +103,14 @@ struct DeskTouchOptions {
   /// track near the screen never touches. Off (default): a track re-born during a descent still
   /// presses (measured on sim:desk seed 4: on removes one false touch and misses one tap).
   bool require_hover = false;
+  /// A touching fingertip whose track ends holds its touch this many frames: a track that is
+  /// born within rejoin_px of its last screen point meanwhile continues the same touch (a drag
+  /// over dark screen content loses the tip for a few frames; that is not a release and a new
+  /// press). 0 (default) = a lost track releases at once; measured in docs/experiments/desk.md
+  /// (the demo's tip is lost for 20-30 frames over the drawn graph and, in a drag, comes back
+  /// more than rejoin_px away: a motion-predicted rejoin is the next step).
+  int grace_frames = 0;
+  double rejoin_px = 80;  ///< screen px
 };
 
 struct DeskAppOptions {
