@@ -242,11 +242,13 @@ class DeskScene final : public Scene {
     const double seg = kMove + kDescend + hold_s_ + kLift;
     const auto k = static_cast<int64_t>(std::floor(t / seg));
     const double ts = t - k * seg;  // time within the segment
+    // Index of segment kk's target in the targets option (kk may be -1).
+    auto target_index = [&](int64_t kk) {
+      const auto n = static_cast<int64_t>(targets_.size());
+      return static_cast<int>(((kk % n) + n) % n);
+    };
     auto target = [&](int64_t kk) {
-      if (!targets_.empty()) {
-        const auto n = static_cast<int64_t>(targets_.size());
-        return targets_[static_cast<size_t>(((kk % n) + n) % n)];
-      }
+      if (!targets_.empty()) return targets_[static_cast<size_t>(target_index(kk))];
       const uint64_t h = frame_seed(opt_.seed * 977 + 5, kk);
       return cv::Point2d(screen_.pixels.width * (0.15 + 0.7 * ((h & 0xFFFF) / 65535.0)),
                          screen_.pixels.height * (0.15 + 0.7 * (((h >> 16) & 0xFFFF) / 65535.0)));
@@ -254,53 +256,41 @@ class DeskScene final : public Scene {
     const cv::Point2d a = target(k - 1), b = target(k);
     const double hover = 60 + 50 * (0.5 + 0.5 * rnd::smooth_noise(opt_.seed ^ 77, t * 0.7));
     const double contact = hold_height_;
-    cv::Point2d uv;
-    double height;
+    cv::Point2d uv = b;
+    double height = contact;
     std::string phase;
     auto ease = [](double x) { return 0.5 - 0.5 * std::cos(std::clamp(x, 0.0, 1.0) * CV_PI); };
-    if (drags_ && k % 2 == 1) {  // drag-and-drop: press at a, move to b touching, rest, lift
+    // Both scripts reach b touching after kMove + kDescend, rest there hold_s_ and lift; before
+    // that a tap moves to b hovering and comes down, a drag (drags=1, every other segment)
+    // comes down at a and moves to b touching.
+    const double reach = kMove + kDescend;
+    if (ts >= reach + hold_s_) {
+      height = contact + (hover - contact) * ease((ts - reach - hold_s_) / kLift);
+      phase = "lift";
+    } else if (ts >= reach) {
+      phase = "touch";
+    } else if (drags_ && k % 2 == 1) {
       if (ts < kDescend) {
         uv = a;
         height = hover + (contact - hover) * ease(ts / kDescend);
         phase = "descend";
-      } else if (ts < kDescend + kMove) {
-        uv = a + (b - a) * ease((ts - kDescend) / kMove);
-        height = contact;
-        phase = "drag";
-      } else if (ts < kMove + kDescend + hold_s_) {
-        uv = b;
-        height = contact;
-        phase = "touch";
       } else {
-        uv = b;
-        height = contact + (hover - contact) * ease((ts - kMove - kDescend - hold_s_) / kLift);
-        phase = "lift";
+        uv = a + (b - a) * ease((ts - kDescend) / kMove);
+        phase = "drag";
       }
     } else if (ts < kMove) {
       uv = a + (b - a) * ease(ts / kMove);
       height = hover;
       phase = "move";
-    } else if (ts < kMove + kDescend) {
-      uv = b;
+    } else {
       height = hover + (contact - hover) * ease((ts - kMove) / kDescend);
       phase = "descend";
-    } else if (ts < kMove + kDescend + hold_s_) {
-      uv = b;
-      height = contact;
-      phase = "touch";
-    } else {
-      uv = b;
-      height = contact + (hover - contact) * ease((ts - kMove - kDescend - hold_s_) / kLift);
-      phase = "lift";
     }
     // Small tremor of a real hand.
     uv += cv::Point2d(2.5 * rnd::smooth_noise(opt_.seed ^ 91, t * 3), 2.5 * rnd::smooth_noise(opt_.seed ^ 92, t * 3));
     Motion m;
     m.phase = phase;
-    m.target =
-        targets_.empty()
-            ? -1
-            : static_cast<int>(((k % int64_t(targets_.size())) + int64_t(targets_.size())) % int64_t(targets_.size()));
+    m.target = targets_.empty() ? -1 : target_index(k);
     m.target_screen = b;
     m.pose = hand_pose("point");
     m.tip = to_point(to_vec(screen_.point(uv.x, uv.y)) + desk_up_ * height);
