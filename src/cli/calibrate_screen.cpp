@@ -63,12 +63,9 @@ void run_screen(ScreenArgs a) {
   const SourceInfo info = src->info();
   StereoRig rig;
   if (!a.rig.empty()) {
-    const SourceCalibration cal = SourceCalibration::load(a.rig);
-    cv::FileStorage f = cal.open();
-    rig = StereoRig::read(f.root(), "rig '" + a.rig + "'");
+    rig = StereoRig::read(SourceCalibration::load(a.rig), "rig '" + a.rig + "'");
   } else if (!info.calibration.empty()) {
-    cv::FileStorage f = info.calibration.open();
-    rig = StereoRig::read(f.root(), "the calibration of " + a.source);
+    rig = StereoRig::read(info.calibration, "the calibration of " + a.source);
   } else {
     throw InputError(
         "calibrate screen: the source carries no calibration; give --rig rig.yml (handsight calibrate stereo)");

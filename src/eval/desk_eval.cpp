@@ -55,7 +55,7 @@ geometry::ScreenCalibration calibrate_sim_desk_screen(const std::string& stream_
   const SourceSpec spec = SourceSpec::parse(src->info().spec);
   const cv::Size ss(static_cast<int>(spec.option_number("screen_width", 1024)),
                     static_cast<int>(spec.option_number("screen_height", 768)));
-  const StereoRig rig = source_rig(*src, "sim:desk?circles=1");
+  const StereoRig rig = StereoRig::read(src->info().calibration, "sim:desk?circles=1");
   auto circles = geometry::capture_screen_circles(*src, rig, ss, co);
   auto cal = geometry::solve_screen_calibration(rig, ss, std::move(circles));
   if (!out_path.empty()) cal.save(out_path, &rig);
@@ -85,7 +85,7 @@ nlohmann::json table1(const std::string& base, const std::string& seed, const st
   const int64_t frames = 5 * (79 + kHoldFrames) + 10;
   auto src = open_source(with_option(base, fmt::format("targets={}&hold_frames={}&content={}&frames={}&{}", targets,
                                                        kHoldFrames, content, frames, seed)));
-  DeskTracker tracker(source_rig(*src, base), screen, dopt);
+  DeskTracker tracker(StereoRig::read(src->info().calibration, base), screen, dopt);
   std::vector<std::vector<double>> ex(5), ey(5), ed(5);
   std::vector<std::vector<cv::Point3d>> raw(5);  // the triangulated (unfiltered) tip while it rests
   std::vector<int> missed(5, 0);
@@ -191,7 +191,7 @@ nlohmann::json run_desk_eval(const RunOptions& opt) {
   // 3. Touches over the tapping sequence (random targets on the screen, glide, tap, lift).
   const int64_t frames = opt.frames > 0 ? opt.frames : 1200;
   auto src = open_source(with_option(base, fmt::format("content={}&frames={}&{}", content, frames, seed)));
-  DeskTracker tracker(source_rig(*src, base), screen, dopt);
+  DeskTracker tracker(StereoRig::read(src->info().calibration, base), screen, dopt);
   std::vector<Interval> truth_touches, found_touches;
   bool truth_down = false, found_down = false;
   int64_t visible = 0, tracked = 0;
@@ -289,7 +289,7 @@ nlohmann::json bench_desk(const RunOptions& opt) {
   std::vector<Frame> pairs;
   Frame f;
   while (src->read(f)) pairs.push_back(f);
-  DeskTracker tracker(source_rig(*src, base), screen, desk_options(opt));
+  DeskTracker tracker(StereoRig::read(src->info().calibration, base), screen, desk_options(opt));
   const std::vector<double> ms = time_stereo_pairs(tracker, pairs);
   const nlohmann::json stages = stage_times_json(tracker.stages());
   // A 2,000-code contour: the outline of a long finger-like blob.

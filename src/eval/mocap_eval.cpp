@@ -61,7 +61,7 @@ struct SimScores {
 /// effector's labelled region is the one holding its truth point (the region nearest it).
 void score_sim_run(const std::string& spec, const MocapAppOptions& o, SimScores& sc, const std::string& picture) {
   auto src = open_source(spec);
-  MocapTracker tracker(source_rig(*src, spec), o);
+  MocapTracker tracker(StereoRig::read(src->info().calibration, spec), o);
   Frame f;
   int64_t i = 0;
   for (; src->read(f); ++i) {
@@ -244,7 +244,7 @@ nlohmann::json bench_mocap(const RunOptions& opt) {
   while (src->read(f)) pairs.push_back(f);
   if (pairs.empty()) throw InputError("bench mocap: '" + spec + "' gave no frames");
   const MocapAppOptions o = mocap_options(opt);
-  MocapTracker tracker(source_rig(*src, spec), o);
+  MocapTracker tracker(StereoRig::read(src->info().calibration, spec), o);
   const std::vector<double> ms = time_stereo_pairs(tracker, pairs);
   const nlohmann::json stages = stage_times_json(tracker.stages());
   // The seed's way on the same pairs: both views segmented, Haar on the whole left frame.

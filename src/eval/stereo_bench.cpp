@@ -2,11 +2,6 @@
 
 namespace handsight {
 
-StereoRig source_rig(Source& src, const std::string& what) {
-  cv::FileStorage fs = src.info().calibration.open();
-  return StereoRig::read(fs.root(), what);
-}
-
 nlohmann::json stage_times_json(const std::vector<const Stage*>& stages) {
   nlohmann::json out = nlohmann::json::object();
   for (const auto& s : stage_times(stages))

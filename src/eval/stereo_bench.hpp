@@ -1,21 +1,15 @@
 #pragma once
-// Pieces the stereo apps' evaluations and benches share (desk, mocap): the rig a source
-// carries, timing a tracker over stereo pairs, the stages' clocks as JSON.
+// Pieces the stereo apps' benches share (desk, mocap): timing a tracker over stereo pairs, the
+// stages' clocks as JSON.
 #include <chrono>
-#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "handsight/core/frame.hpp"
-#include "handsight/core/source.hpp"
 #include "handsight/core/stage.hpp"
-#include "handsight/geometry/camera_model.hpp"
 
 namespace handsight {
-
-/// The stereo rig in `src`'s calibration document; `what` names the source in errors.
-StereoRig source_rig(Source& src, const std::string& what);
 
 /// Calls tracker.process(left, right, t) over `pairs` twice — the first pass warms caches and
 /// allocations, the second (its timestamps a second later, so filters see time go on) is timed —

@@ -92,6 +92,11 @@ cv::Mat read_fs_matrix(const cv::FileNode& root, const char* key, int rows, int 
   return m.reshape(1, rows);
 }
 
+StereoRig StereoRig::read(const SourceCalibration& calibration, const std::string& what) {
+  cv::FileStorage fs = calibration.open();
+  return read(fs.root(), what);
+}
+
 StereoRig StereoRig::read(const cv::FileNode& root, const std::string& what) {
   StereoRig r;
   auto mat = [&](const char* key, int rows, int cols) { return read_fs_matrix(root, key, rows, cols, what); };

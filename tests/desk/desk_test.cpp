@@ -33,10 +33,7 @@ fs::path tmp(const std::string& n) {
   return d / n;
 }
 
-StereoRig rig_of(Source& s) {
-  cv::FileStorage fs = s.info().calibration.open();
-  return StereoRig::read(fs.root(), "sim");
-}
+StereoRig rig_of(Source& s) { return StereoRig::read(s.info().calibration, "sim"); }
 
 using Step = TouchHysteresis::Step;
 

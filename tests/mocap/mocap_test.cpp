@@ -32,10 +32,7 @@ fs::path tmp(const std::string& n) {
   return d / n;
 }
 
-StereoRig rig_of(Source& s) {
-  cv::FileStorage fs = s.info().calibration.open();
-  return StereoRig::read(fs.root(), "sim");
-}
+StereoRig rig_of(Source& s) { return StereoRig::read(s.info().calibration, "sim"); }
 
 cv::Point2d xy(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>()}; }
 cv::Point3d xyz(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }

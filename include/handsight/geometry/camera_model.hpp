@@ -10,6 +10,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "handsight/core/source.hpp"
+
 namespace handsight {
 
 struct CameraModel {
@@ -52,6 +54,8 @@ struct StereoRig {
   /// Keys: M1 D1 M2 D2 R T image_width image_height (as OpenCV's stereo_calib sample).
   void write(cv::FileStorage& fs) const;
   static StereoRig read(const cv::FileNode& root, const std::string& what);
+  /// The rig in a source's or a file's calibration document (SourceCalibration::open()).
+  static StereoRig read(const SourceCalibration& calibration, const std::string& what);
 };
 
 }  // namespace handsight

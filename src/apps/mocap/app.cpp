@@ -174,8 +174,7 @@ class MocapApp final : public App {
     if (ctx.calibration.empty())
       throw InputError(
           "mocap: needs the stereo rig's calibration (--calibration rig.yml from 'handsight calibrate stereo')");
-    cv::FileStorage fs = ctx.calibration.open();
-    StereoRig rig = StereoRig::read(fs.root(), "calibration '" + ctx.calibration.origin + "'");
+    StereoRig rig = StereoRig::read(ctx.calibration, "calibration '" + ctx.calibration.origin + "'");
     tracker_ = std::make_unique<MocapTracker>(std::move(rig), opt);
   }
 
