@@ -94,8 +94,9 @@ void add_colour_clutter(cv::Mat& canvas, const std::vector<cv::Vec3b>& colours, 
     // (unspecified in C++), kept so the frames of earlier measurements stay byte-identical.
     const int gy = rnd::integer(rng, 0, grid.height - 1);
     const int gx = rnd::integer(rng, 0, grid.width - 1);
-    const cv::Point c(grid.width == W ? gx : static_cast<int>(std::lround((gx + 0.5) * W / grid.width - 0.5)),
-                      grid.height == H ? gy : static_cast<int>(std::lround((gy + 0.5) * H / grid.height - 0.5)));
+    // The grid cell's centre on the canvas (exactly gx, gy when the grid is the canvas).
+    const cv::Point c(static_cast<int>(std::lround((gx + 0.5) * W / grid.width - 0.5)),
+                      static_cast<int>(std::lround((gy + 0.5) * H / grid.height - 0.5)));
     switch (rnd::integer(rng, 0, 3)) {
       case 0:
         shaded_ellipse(canvas, c, {r, static_cast<int>(r * rnd::uniform(rng, 0.4, 1.0))}, rnd::uniform(rng, 0, 180),
