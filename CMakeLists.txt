@@ -121,7 +121,7 @@ include(GoogleTest)
 file(GLOB TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*)
 add_library(handsight_test_support STATIC ${CMAKE_SOURCE_DIR}/tests/support/cli_path.cpp
   ${CMAKE_SOURCE_DIR}/tests/support/source_dir.cpp ${CMAKE_SOURCE_DIR}/tests/support/run_cli.cpp
-  ${CMAKE_SOURCE_DIR}/tests/support/local_socket.cpp)
+  ${CMAKE_SOURCE_DIR}/tests/support/local_socket.cpp ${CMAKE_SOURCE_DIR}/tests/support/temp_dir.cpp)
 target_include_directories(handsight_test_support PUBLIC ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(handsight_test_support PRIVATE HANDSIGHT_CLI_PATH="$<TARGET_FILE:handsight_cli>"
   HANDSIGHT_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

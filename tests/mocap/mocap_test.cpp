@@ -18,6 +18,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/io/sources.hpp"
 #include "run_cli.hpp"
+#include "temp_dir.hpp"
 
 using namespace handsight;
 namespace fs = std::filesystem;
@@ -26,11 +27,7 @@ namespace {
 
 using Result = handsight::testing::CliResult;
 Result run(const std::string& args) { return handsight::testing::run_cli(args); }
-fs::path tmp(const std::string& n) {
-  fs::path d = fs::temp_directory_path() / ("handsight_mocap_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / n;
-}
+fs::path tmp(const std::string& n) { return handsight::testing::temp_dir("mocap") / n; }
 
 StereoRig rig_of(Source& s) { return StereoRig::read(s.info().calibration, "sim"); }
 
