@@ -67,25 +67,29 @@ TEST(GloveFrameSize, NoiseAndFlatFramesOfOddSizesRunWithoutAnError) {
   }
 }
 
-TEST(GloveFrameSize, LargeFramesOfTheSameSceneScoreAsWellAs640x480) {
-  // `eval glove` (simulator truth) on one stream seed at 640x480 and at 1280x720: the same
-  // glove at the same place in the field of view (the simulator draws the same scene at every
-  // size) is recognised as well at the larger size, within the 0.03 of top-1, and
+TEST(GloveFrameSize, SmallAndLargeFramesOfTheSameSceneScoreAsWellAs640x480) {
+  // `eval glove` (simulator truth) on one stream seed (3, the one whose 320x240 figure was the
+  // last to come within the margin) at 640x480, 320x240 and 1280x720: the
+  // same glove at the same place in the field of view (the simulator draws the same scene at
+  // every size) is recognised as well at the other sizes, within the 0.03 of top-1, and
   // placed as precisely once the error is scaled to 640 px width (within 0.5 px).
-  // 320x240 is not held to this yet: seed 3 scores 0.06 below 640x480 there
-  // (docs/experiments/glove.md, "Frame sizes").
   const RunEntry* eval = nullptr;
   for (const auto& e : eval_entries())
     if (e.name == "glove") eval = &e;
   ASSERT_NE(eval, nullptr);
   auto score = [&](int w, int h) {
     RunOptions o;
-    o.source = "sim:glove?seed=1&width=" + std::to_string(w) + "&height=" + std::to_string(h);
-    o.frames = 200;
+    o.source = "sim:glove?seed=3&width=" + std::to_string(w) + "&height=" + std::to_string(h);
+    o.frames = 400;
     o.progress = false;
     return eval->run(o);
   };
-  const auto base = score(640, 480), large = score(1280, 720);
-  EXPECT_GE(large["top1_accuracy"].get<double>(), base["top1_accuracy"].get<double>() - 0.03);
-  EXPECT_NEAR(large["position_error_px"].get<double>() / 2, base["position_error_px"].get<double>(), 0.5);
+  const auto base = score(640, 480);
+  for (const cv::Size size : {cv::Size(320, 240), cv::Size(1280, 720)}) {
+    const auto other = score(size.width, size.height);
+    const double to_640 = 640.0 / size.width;
+    EXPECT_GE(other["top1_accuracy"].get<double>(), base["top1_accuracy"].get<double>() - 0.03) << size;
+    EXPECT_NEAR(other["position_error_px"].get<double>() * to_640, base["position_error_px"].get<double>(), 0.5)
+        << size;
+  }
 }

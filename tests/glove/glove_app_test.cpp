@@ -310,6 +310,57 @@ TEST(GloveTracker, CompactMaxDistanceRejectsTheOnlyBlobOfAColourFarFromTheGlove)
   }
 }
 
+TEST(GloveTracker, SpeckleRatioRejectsAFragmentAmongManyOfItsColour) {
+  // The fist of fist_layout with colour 2's patch hidden; where it would be, a grey hole with a
+  // 7x7 square of colour 2 (49 px, above min_area) among 3x3 fragments of the same colour, one
+  // grey pixel apart (not 4-connected): what sensor noise makes of a dark object of a glove
+  // colour. Off, the square is colour 2's blob; with speckle_ratio 0.3 the fragments around it
+  // (far more than 0.3 x 49 px within the ring's width) mark it as noise. The same square
+  // alone is kept: only a fragment among fragments is dropped. (In a real frame the noise sits on
+  // an object whose 1/4-size picture has the colour, so its pixels are looked up; here the cloth
+  // mask is off so that they are.)
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = fist_layout(0);
+  const cv::Scalar colour2(paint[2].bgr[0], paint[2].bgr[1], paint[2].bgr[2]);
+  const cv::Point at(static_cast<int>(pts[2].x), static_cast<int>(pts[2].y));
+  for (const bool fragments : {true, false}) {
+    cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
+    cv::ellipse(img, {320, 250}, {230, 230}, 0, 0, 360, cv::Scalar(235, 235, 235), cv::FILLED);
+    cv::rectangle(img, cv::Rect(at.x - 15, at.y - 15, 30, 30), cv::Scalar(90, 90, 90), cv::FILLED);
+    for (int c = 0; c < 7; ++c)
+      if (c != 2) cv::circle(img, pts[c], 7, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
+    cv::circle(img, pts[7], 16, cv::Scalar(paint[7].bgr[0], paint[7].bgr[1], paint[7].bgr[2]), cv::FILLED);
+    const cv::Rect square(at.x - 3, at.y - 3, 7, 7);
+    if (fragments)
+      for (int y = at.y - 15; y < at.y + 12; y += 4)
+        for (int x = at.x - 15; x < at.x + 12; x += 4) {
+          const cv::Rect frag(x, y, 3, 3);
+          if ((frag & cv::Rect(square.x - 1, square.y - 1, square.width + 2, square.height + 2)).empty())
+            cv::rectangle(img, frag, colour2, cv::FILLED);
+        }
+    cv::rectangle(img, square, colour2, cv::FILLED);
+    for (const double ratio : {0.0, 0.3}) {
+      SCOPED_TRACE(std::string(fragments ? "among fragments" : "alone") + ", speckle_ratio " + std::to_string(ratio));
+      GloveTrackerOptions o;
+      o.background_frames = 0;
+      o.speckle_ratio = ratio;
+      o.glove_mask = false;  // every pixel looked up: the 1/4-size look would average the grid away
+      GloveTracker tracker(pal, fist_library(pal, 20), o);
+      GloveResult r;
+      tracker.process(img, r);
+      ASSERT_GT(r.blobs[7].area, 0);  // the glove itself is found either way
+      if (fragments && ratio > 0) {
+        EXPECT_EQ(r.blobs[2].area, 0);
+      } else {
+        ASSERT_EQ(r.blobs[2].area, 49);
+        EXPECT_NEAR(r.blobs[2].centroid.x, at.x, 1e-9);
+        EXPECT_NEAR(r.blobs[2].centroid.y, at.y, 1e-9);
+      }
+    }
+  }
+}
+
 TEST(GloveTracker, LayoutRefineReChoosesThePatchWhereTheMatchedLayoutPutsIt) {
   // One frame: the glove of layout 1 plus a bigger red disc at its centre (white ring, nearer
   // the patches' median), no temporal prior. The selection takes the disc; the matched entry,
@@ -507,7 +558,9 @@ TEST(GloveCli, RunStreamsTextBlocksAndPosesOverTcpAndAcksHaptics) {
   const int port = free_port();
   const auto dir = temp_dir("tcp");
   const std::string cmd =
-      std::string(HANDSIGHT_CLI) + " run glove --source 'sim:glove?frames=120' --events tcp:" + std::to_string(port) +
+      // 400 frames: the sim is not paced, and under a loaded machine 120 frames could end before
+      // this client had connected and sent its command (seen once in a parallel ctest).
+      std::string(HANDSIGHT_CLI) + " run glove --source 'sim:glove?frames=400' --events tcp:" + std::to_string(port) +
       " -q --set haptics=wav:" + (dir / "haptics").string() + " > " + (dir / "log.txt").string() + " 2>&1";
   std::thread runner([&] { std::system(cmd.c_str()); });
   const int s = connect_local(port, 400, 25);

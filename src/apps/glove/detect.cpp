@@ -140,6 +140,18 @@ void DetectStage::detect_on_glove(const DetectInput& in, std::vector<ColorBlob>&
   previous_ = out;
 }
 
+bool DetectStage::speckled(size_t ci, const cv::Rect& grown) const {
+  const auto& comp = components_[ci];
+  int64_t others = 0;
+  for (size_t k = 0; k < components_.size(); ++k) {
+    const auto& o = components_[k];
+    if (k == ci || o.color != comp.color) continue;
+    if (grown.contains(cv::Point(static_cast<int>(std::lround(o.centroid.x)), static_cast<int>(std::lround(o.centroid.y)))))
+      others += o.area;
+  }
+  return static_cast<double>(others) > opt_.speckle_ratio * static_cast<double>(comp.area);
+}
+
 void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* glove_mask,
                                           std::vector<ColorBlob>& out) {
   const int n = static_cast<int>(palette_.colors.size());
@@ -174,6 +186,7 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
     for (int y = g.y; y < g.y + g.height; y += step) test(g.x, y), test(g.x + g.width - 1, y);
     const double frac = samples ? static_cast<double>(white) / samples : 0.0;
     rl.samples = samples;
+    if (opt_.speckle_ratio > 0 && speckled(ci, g)) continue;
     ring_score_[ci] = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
   }
   int glove_label = 0;

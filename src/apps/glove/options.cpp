@@ -38,6 +38,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
                "compact re-choice: per-colour reach from this quantile of the library's layouts (0 = reach 2)")
           .add("compact_max_distance", &O::compact_max_distance, 0.0, kHuge, "radii",
                "compact re-choice: farther components are not candidates at all (0 = no limit)")
+          .add("speckle_ratio", &O::speckle_ratio, 0.0, kHuge, "",
+               "a component among more than this many times its pixels of same-colour fragments is noise (0 = off)")
           .add("glove_mask", &O::glove_mask, "keep only components ringed by the glove's white region")
           .add("layout_refine", &O::layout_refine, "re-choose colours where the matched layout puts them")
           .add("layout_sigma", &O::layout_sigma, 1e-3, kHuge, "hand radii",

@@ -92,6 +92,9 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
   /// Every component of the last frame and its ring score (< 0 = not a candidate).
   const std::vector<ColorBlob>& components() const { return components_; }
   const std::vector<double>& ring_scores() const { return ring_score_; }
+  /// Component ci lies among same-colour fragments holding more than speckle_ratio times its
+  /// pixels within `grown` (its box grown by the ring's width).
+  bool speckled(size_t ci, const cv::Rect& grown) const;
   /// Per colour: some library entry shows it (a colour no entry shows cannot tell poses apart).
   bool library_color(int c) const { return library_color_[c] != 0; }
   /// The temporal prior follows the blobs finally reported: the refine stage, which may change

@@ -76,6 +76,11 @@ struct GloveTrackerOptions {
   /// (a few mixed pixels on a far clutter edge turned a fist into a point at 320x240).
   /// 0 = no limit.
   double compact_max_distance = 3.0;
+  /// A component is no patch when the same colour's other components within its box grown by
+  /// the ring's width hold more than this many times its own pixels: a patch is one solid blob,
+  /// sensor noise on a dark or pale object of the colour breaks into many fragments, a few of
+  /// them above min_area on a small frame (0 = off; 0.3 measured in docs/experiments/glove.md).
+  double speckle_ratio = 0.3;
   bool glove_mask = true;
   bool layout_refine = true;
   double layout_sigma = 0.25;
