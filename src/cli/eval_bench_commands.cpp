@@ -25,8 +25,17 @@ void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cl
     c->add_option("--json", a->json, "write the results here as JSON");
     c->add_option("--set", a->set, "entry parameter KEY=VALUE (repeatable)");
     c->add_flag("--quiet,-q", a->quiet, "no progress bar");
+    CLI::Option* seeds = nullptr;
+    if (entry.takes_seeds) {
+      seeds = c->add_option("--seeds", a->opt.seeds,
+                    "run one stream per seed and pool them: A-B, a,b,c or both (e.g. 1-40, 2,4,9)");
+      c->add_option("--jobs,-j", a->opt.jobs, "streams run at once with --seeds (e.g. 2 for both cores)")
+          ->capture_default_str()
+          ->check(CLI::Range(1, 64));
+    }
     const RunEntry* e = &entry;
-    c->callback([a, e, is_bench] {
+    c->callback([a, e, is_bench, seeds] {
+      if (seeds && seeds->count() > 0 && a->opt.seeds.empty()) parse_seed_list("");  // the error for an empty list
       for (const auto& kv : a->set) {
         const auto eq = kv.find('=');
         if (eq == std::string::npos || eq == 0) throw InputError("--set '" + kv + "': expected KEY=VALUE");

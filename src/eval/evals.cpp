@@ -7,12 +7,60 @@
 #include "handsight/eval/entries.hpp"
 #include "mocap_eval.hpp"
 
+#include <algorithm>
+#include <charconv>
+#include <set>
+
+#include "handsight/core/error.hpp"
+
 namespace handsight {
+
+namespace {
+uint64_t parse_seed(const std::string& text, const std::string& part) {
+  uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || p != end)
+    throw InputError("--seeds: '" + part + "' is not a seed or a range A-B of seeds (whole numbers >= 0)");
+  return v;
+}
+}  // namespace
+
+std::vector<uint64_t> parse_seed_list(const std::string& text) {
+  constexpr size_t kMaxSeeds = 10000;
+  std::vector<uint64_t> out;
+  std::set<uint64_t> seen;
+  if (text.empty()) throw InputError("--seeds: empty (give e.g. 1-40 or 2,4,9)");
+  size_t a = 0;
+  while (a <= text.size()) {
+    size_t b = text.find(',', a);
+    if (b == std::string::npos) b = text.size();
+    const std::string part = text.substr(a, b - a);
+    if (part.empty()) throw InputError("--seeds '" + text + "': an empty item between commas");
+    const size_t dash = part.find('-');
+    uint64_t lo = 0, hi = 0;
+    if (dash == std::string::npos) {
+      lo = hi = parse_seed(part, part);
+    } else {
+      lo = parse_seed(part.substr(0, dash), part);
+      hi = parse_seed(part.substr(dash + 1), part);
+      if (lo > hi) throw InputError("--seeds: range '" + part + "' runs backwards (want A <= B)");
+    }
+    if (hi - lo >= kMaxSeeds || out.size() + (hi - lo + 1) > kMaxSeeds)
+      throw InputError("--seeds '" + text + "': more than " + std::to_string(kMaxSeeds) + " seeds");
+    for (uint64_t s = lo;; ++s) {
+      if (seen.insert(s).second) out.push_back(s);
+      if (s == hi) break;
+    }
+    a = b + 1;
+  }
+  return out;
+}
 
 const std::vector<RunEntry>& eval_entries() {
   static const std::vector<RunEntry> entries = {
       {"glove", "glove pose top-1 / hand position error on sim:glove (drift + clutter), ours vs the seed's matcher",
-       run_glove_eval},
+       run_glove_eval, /*takes_seeds=*/true},
       {"desk", "desk Table 1 (5 targets, screen px and plane mm), touch precision/recall, press latency on sim:desk",
        run_desk_eval},
       {"mocap",

@@ -6,7 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <atomic>
 #include <map>
+#include <mutex>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -41,7 +44,10 @@ std::vector<reference::SeedColor> seed_colors(const std::vector<ColorBlob>& blob
 
 }  // namespace
 
-nlohmann::json run_glove_eval(const RunOptions& opt) {
+namespace {
+
+/// One stream. `pos_err_out` (optional) gets every scored frame's position error (px).
+nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_err_out) {
   const int64_t frames = opt.frames > 0 ? opt.frames : 1000;
   std::string source = opt.source.empty() ? "sim:glove" : opt.source;
   const bool sim = source.rfind("sim:glove", 0) == 0;
@@ -175,7 +181,7 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
   nlohmann::json per_pose = nlohmann::json::object();
   for (const auto& [p, total] : per_pose_total) per_pose[p] = static_cast<double>(per_pose_correct[p]) / total;
 
-  return {{"source", source},
+  nlohmann::json out = {{"source", source},
           {"library", {{"entries", lib.entries.size()}, {"poses", lib.pose_counts().size()}}},
           {"frames", n},
           {"frames_scored", scored},
@@ -197,6 +203,100 @@ nlohmann::json run_glove_eval(const RunOptions& opt) {
            {{"rematches_per_frame", static_cast<double>(tracker.layout_rematches()) / std::max<int64_t>(1, n)},
             {"frames_refined", tracker.layout_refinements()}}},
           {"failure_pictures", pictures}};
+  if (pos_err_out) *pos_err_out = std::move(pos_err);
+  return out;
+}
+
+/// --seeds: each stream seed on its own sim:glove stream (the same --source otherwise), `jobs`
+/// at once, then the figures per seed and pooled over all scored frames.
+nlohmann::json run_glove_seeds(const RunOptions& opt) {
+  const std::vector<uint64_t> seeds = parse_seed_list(opt.seeds);
+  const std::string base = opt.source.empty() ? "sim:glove" : opt.source;
+  if (base.rfind("sim:glove", 0) != 0)
+    throw InputError("eval glove --seeds: the source must be a sim:glove stream, not '" + base + "'");
+  if (SourceSpec::parse(base).options.count("seed"))
+    throw InputError("eval glove --seeds: '" + base + "' names its own seed=; give the seeds with --seeds only");
+  struct Stream {
+    nlohmann::json result;
+    std::vector<double> pos_err;
+    std::string error;
+  };
+  std::vector<Stream> streams(seeds.size());
+  std::atomic<size_t> next{0};
+  std::mutex progress_mutex;
+  Progress progress("eval glove seeds", static_cast<int64_t>(seeds.size()), opt.progress);
+  auto worker = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < seeds.size();) {
+      RunOptions one = opt;
+      one.seeds.clear();
+      one.progress = false;
+      one.seed = seeds[i];
+      if (!opt.out_dir.empty()) one.out_dir = (fs::path(opt.out_dir) / ("seed_" + std::to_string(seeds[i]))).string();
+      try {
+        streams[i].result = run_glove_stream(one, &streams[i].pos_err);
+      } catch (const std::exception& e) {
+        streams[i].error = e.what();
+      }
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress.tick();
+    }
+  };
+  const int jobs = std::clamp(opt.jobs, 1, static_cast<int>(seeds.size()));
+  std::vector<std::thread> pool;
+  for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  progress.finish();
+  for (size_t i = 0; i < seeds.size(); ++i)
+    if (!streams[i].error.empty())
+      throw InputError("eval glove --seeds: seed " + std::to_string(seeds[i]) + ": " + streams[i].error);
+
+  nlohmann::json per_seed = nlohmann::json::array();
+  std::vector<double> top1, rot, pooled_pos;
+  double correct = 0, correct_rot = 0;
+  int64_t scored = 0;
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    const auto& r = streams[i].result;
+    const double t = r["top1_accuracy"].get<double>(), ra = r["rotation_accuracy"].get<double>();
+    const int64_t n = r["frames_scored"].get<int64_t>();
+    per_seed.push_back({{"seed", seeds[i]},
+                        {"top1_accuracy", t},
+                        {"position_error_px", r["position_error_px"]},
+                        {"rotation_accuracy", ra},
+                        {"frames_scored", n},
+                        {"blobs", r["blobs"]},
+                        {"truth_centroids_top1_accuracy", r["truth_centroids_top1_accuracy"]},
+                        {"seed_top1_accuracy", r["seed_top1_accuracy"]}});
+    top1.push_back(t);
+    rot.push_back(ra);
+    correct += t * static_cast<double>(n);
+    correct_rot += ra * static_cast<double>(n);
+    scored += n;
+    pooled_pos.insert(pooled_pos.end(), streams[i].pos_err.begin(), streams[i].pos_err.end());
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+  };
+  const auto worst = std::min_element(top1.begin(), top1.end());
+  return {{"source", base},
+          {"seeds", seeds},
+          {"per_seed", per_seed},
+          {"top1_mean", mean(top1)},
+          {"top1_min", *worst},
+          {"top1_min_seed", seeds[static_cast<size_t>(worst - top1.begin())]},
+          {"top1_pooled", scored ? correct / static_cast<double>(scored) : 0.0},
+          {"position_error_px_median", median(pooled_pos)},
+          {"rotation_accuracy_mean", mean(rot)},
+          {"rotation_accuracy_pooled", scored ? correct_rot / static_cast<double>(scored) : 0.0},
+          {"frames_scored", scored}};
+}
+
+}  // namespace
+
+nlohmann::json run_glove_eval(const RunOptions& opt) {
+  return opt.seeds.empty() ? run_glove_stream(opt, nullptr) : run_glove_seeds(opt);
 }
 
 }  // namespace handsight

@@ -18,6 +18,8 @@ struct RunOptions {
   uint64_t seed = 1;                       ///< --seed
   std::string out_dir;                     ///< --out: folder for pictures / extra files (may be empty)
   std::map<std::string, std::string> set;  ///< --set KEY=VALUE
+  std::string seeds;                       ///< --seeds A-B or a,b,c (eval entries that take many streams)
+  int jobs = 1;                            ///< --jobs: streams run at once (with --seeds)
   bool progress = true;
   std::string get(const std::string& k, const std::string& fallback) const {
     auto it = set.find(k);
@@ -30,7 +32,13 @@ struct RunEntry {
   std::string summary;
   /// Returns the result object; throws Error on bad input.
   std::function<nlohmann::json(const RunOptions&)> run;
+  /// The entry runs one stream per seed of --seeds and pools them (else --seeds is refused).
+  bool takes_seeds = false;
 };
+
+/// Parses --seeds: ranges and lists, "1-40", "2,4,9", "1-5,9" (each seed once, in the order
+/// given). Throws InputError naming the bad part (empty, not a number, A > B, over 10,000 seeds).
+std::vector<uint64_t> parse_seed_list(const std::string& text);
 
 /// `handsight eval NAME` entries (src/eval/evals.cpp lists them).
 const std::vector<RunEntry>& eval_entries();
