@@ -2,6 +2,7 @@
 // When an app lands, replace its placeholder line with its spec function.
 #include "handsight/apps/registry.hpp"
 
+#include "handsight/apps/board/board.hpp"
 #include "handsight/apps/desk/desk.hpp"
 #include "handsight/apps/glove/glove.hpp"
 #include "handsight/apps/mocap/mocap.hpp"
@@ -22,7 +23,7 @@ const std::vector<AppSpec>& app_specs() {
       view_app_spec(),
       glove_app_spec(),
       mocap_app_spec(),
-      not_built("board", "virtual smart board: hand over a projected screen drives the mouse (seed 002)", "sim:board"),
+      board_app_spec(),
       desk_app_spec(),
       not_built("gestures", "depth + colour gesture recognition by signal cross-correlation (seed 004)", "sim:depth"),
   };

@@ -35,6 +35,8 @@ struct RunArgs {
   bool help_config = false;
   std::string calibration;
   std::string graph;  ///< desk: the graph to draw (--set graph=FILE)
+  std::string mode;      ///< board: mono | stereo | ir (--set mode=...)
+  std::string switches;  ///< board: the IR glove's switches (--set switches=...)
 };
 
 std::string app_list() {
@@ -55,6 +57,11 @@ void run(const RunArgs& a, Cli& cli) {
   if (!a.graph.empty()) {
     if (a.app != "desk") throw InputError("--graph is the desk app's graph drawing (handsight run desk --graph FILE)");
     config.set_override("graph", a.graph);
+  }
+  if (!a.mode.empty() || !a.switches.empty()) {
+    if (a.app != "board") throw InputError("--mode and --switches are the board app's (handsight run board --mode ir)");
+    if (!a.mode.empty()) config.set_override("mode", a.mode);
+    if (!a.switches.empty()) config.set_override("switches", a.switches);
   }
   if (!a.record.empty()) {
     // --record FILE is the app's `record` option (apps that can record declare it).
@@ -126,6 +133,9 @@ void register_run_command(Cli& cli) {
   c->add_option("--graph", args->graph,
                 "desk: interactive graph drawing (seed 003 §5) on this graph JSON; the final layout goes to "
                 "NAME.layout.json beside it (--set graph_out=FILE)");
+  c->add_option("--mode", args->mode, "board: mono (one camera), stereo (acts on touch) or ir (LED glove)");
+  c->add_option("--switches", args->switches,
+                "board --mode ir: the glove's switches: sim, none or an evdev device /dev/input/eventN");
   c->add_flag("--help-config", args->help_config,
               "list the app's options (key, type, default, range, meaning) and exit");
   c->add_flag("--quiet,-q", args->quiet, "no progress bar");

@@ -37,6 +37,7 @@ class BoardScene final : public Scene {
  public:
   explicit BoardScene(const SceneOptions& o) : opt_(o) {
     variant_ = o.spec.option("variant", "mono");
+    mask_ = o.spec.option("mask", "0") == "1";
     if (variant_ != "mono" && variant_ != "stereo" && variant_ != "ir")
       throw InputError("sim:board: option 'variant=" + variant_ + "' must be mono, stereo or ir");
     const bool ir = variant_ == "ir";
@@ -158,6 +159,25 @@ class BoardScene final : public Scene {
                  {"led", led},
                  {"touch_threshold_mm", kTouchMm}};
     if (ncam == 2) out.truth["corners_right"] = corners_in(1);
+    if (mask_ && !ir) {
+      // mask=1: the skin pixels of the (left) view as runs [y, x_begin, x_end) — for skin error
+      // ratios and for training skin models.
+      nlohmann::json runs = nlohmann::json::array();
+      const cv::Mat& lab = cams_[0].target.label;
+      for (int y = 0; y < lab.rows; ++y) {
+        const uchar* l = lab.ptr<uchar>(y);
+        for (int x = 0; x < lab.cols;) {
+          if (!is_hand_label(l[x])) {
+            ++x;
+            continue;
+          }
+          const int x0 = x;
+          while (x < lab.cols && is_hand_label(l[x])) ++x;
+          runs.push_back({y, x0, x});
+        }
+      }
+      out.truth["skin_runs"] = std::move(runs);
+    }
   }
 
   void write_camera(cv::FileStorage& fs) const override {
@@ -320,6 +340,7 @@ class BoardScene final : public Scene {
 
   SceneOptions opt_;
   std::string variant_;
+  bool mask_ = false;
   util::RigSensor sensor_;
   HandAppearance look_;
   HandModel model_;

@@ -34,7 +34,7 @@ const std::vector<SceneInfo>& scenes() {
        make_desk_scene},
       {"board",
        "a projector picture on a wall with a hand moving and clicking over it (variant=mono|stereo|ir baseline=120 "
-       "skin=0..5; truth: picture corners, gesture, fingertip, screen point, touch, LED)",
+       "skin=0..5 mask=0|1; truth: picture corners, gesture, fingertip, screen point, touch, LED, skin runs with mask=1)",
        make_board_scene},
       {"depth",
        "Kinect-like 640x480 depth (mm, quantised, holes, noise) + registered colour of a person making 10 gestures "

@@ -1,0 +1,325 @@
+// The board's features, networks, gesture map, debounce and IR spot (apps/board/board.hpp).
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
+#include <unistd.h>
+
+#include "handsight/apps/board/board.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/core/fs.hpp"
+#include "handsight/core/progress.hpp"
+
+namespace handsight::board {
+
+std::vector<float> rowcol_features(const cv::Mat& m) {
+  if (m.rows != 100 || m.cols != 100 || m.type() != CV_8UC1)
+    throw InputError(fmt::format("board: row/column features need a 100x100 8-bit crop, got {}x{}", m.cols, m.rows));
+  std::vector<float> f(200, 0.f);
+  for (int y = 0; y < 100; ++y) {
+    const uchar* p = m.ptr<uchar>(y);
+    for (int x = 0; x < 100; ++x)
+      if (p[x]) f[static_cast<size_t>(y)] += 1, f[static_cast<size_t>(100 + x)] += 1;
+  }
+  for (auto& v : f) v /= 100.f;
+  return f;
+}
+
+namespace {
+const cv::HOGDescriptor& hog() {
+  static const cv::HOGDescriptor h({48, 48}, {16, 16}, {8, 8}, {8, 8}, 9);
+  return h;
+}
+}  // namespace
+
+std::vector<float> hog_features(const cv::Mat& g) {
+  if (g.rows != 48 || g.cols != 48 || g.type() != CV_8UC1)
+    throw InputError(fmt::format("board: HOG features need a 48x48 grey crop, got {}x{}", g.cols, g.rows));
+  std::vector<float> f;
+  hog().compute(g, f);
+  return f;
+}
+
+Region make_region(const cv::Mat& bgr, const cv::Mat& labels, int id, const cv::Rect& box, int area,
+                   const cv::Point2d& centroid) {
+  Region r;
+  r.box = box, r.area = area, r.centroid = centroid;
+  // Topmost point: mean x of the component's pixels in its top 3 rows.
+  double sx = 0;
+  int n = 0;
+  for (int y = box.y; y < std::min(box.y + 3, box.y + box.height); ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = box.x; x < box.x + box.width; ++x)
+      if (l[x] == id) sx += x, ++n;
+  }
+  r.tip = {n ? sx / n : box.x + box.width / 2.0, static_cast<double>(box.y)};
+  const int side = static_cast<int>(std::max(box.width, box.height) * 1.1) + 2;
+  const cv::Point c(box.x + box.width / 2, box.y + box.height / 2);
+  const cv::Rect sq(c.x - side / 2, c.y - side / 2, side, side);
+  const cv::Rect in = sq & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  cv::Mat m(side, side, CV_8UC1, cv::Scalar(0)), g(side, side, CV_8UC1, cv::Scalar(0));
+  for (int y = in.y; y < in.y + in.height; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const auto* p = bgr.ptr<cv::Vec3b>(y);
+    uchar* mr = m.ptr<uchar>(y - sq.y);
+    uchar* gr = g.ptr<uchar>(y - sq.y);
+    for (int x = in.x; x < in.x + in.width; ++x) {
+      mr[x - sq.x] = l[x] == id ? 255 : 0;
+      gr[x - sq.x] = static_cast<uchar>((p[x][0] * 29 + p[x][1] * 150 + p[x][2] * 77) >> 8);
+    }
+  }
+  cv::resize(m, r.mask, {100, 100}, 0, 0, cv::INTER_NEAREST);
+  cv::resize(g, r.grey, {48, 48}, 0, 0, cv::INTER_AREA);
+  return r;
+}
+
+const char* to_string(ModelKind k) { return k == ModelKind::Seed ? "seed" : "default"; }
+
+std::vector<float> Models::features(const Region& r) const {
+  return kind == ModelKind::Seed ? rowcol_features(r.mask) : hog_features(r.grey);
+}
+
+double Models::hand_score(const std::vector<float>& f) const {
+  cv::Mat out;
+  hand->predict(cv::Mat(1, static_cast<int>(f.size()), CV_32F, const_cast<float*>(f.data())), out);
+  const double a = out.at<float>(0, 0), b = out.at<float>(0, 1);
+  // Outputs are trained to +-1 (symmetric sigmoid): a soft-max of the two gives a 0..1 score.
+  return 1.0 / (1.0 + std::exp(2.0 * (a - b)));
+}
+
+std::pair<int, double> Models::digit(const std::vector<float>& f) const {
+  cv::Mat out;
+  gesture->predict(cv::Mat(1, static_cast<int>(f.size()), CV_32F, const_cast<float*>(f.data())), out);
+  cv::Point best;
+  double v = 0;
+  cv::minMaxLoc(out, nullptr, &v, nullptr, &best);
+  return {best.x, v};
+}
+
+void Models::save(const std::string& path) const {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  if (!p.parent_path().empty()) fs::create_directories(p.parent_path());
+  // FileStorage picks compression from the name: the temporary keeps the final extension.
+  const std::string ext = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0 ? ".yml.gz" : ".yml";
+  const fs::path tmp = temp_sibling(p).string() + ext;
+  {
+    cv::FileStorage f(tmp.string(), cv::FileStorage::WRITE);
+    if (!f.isOpened()) throw Error("board: cannot write '" + tmp.string() + "'");
+    f << "kind" << "handsight.board_models";
+    f << "model" << to_string(kind);
+    f << "made_by" << made_by;
+    f << "feature" << (kind == ModelKind::Seed ? "rowcol200" : "hog900");
+    f << "hand" << "{";
+    hand->write(f);
+    f << "}";
+    f << "gesture" << "{";
+    gesture->write(f);
+    f << "}";
+  }
+  std::error_code ec;
+  fs::rename(tmp, p, ec);
+  if (ec) {
+    fs::remove(tmp);
+    throw Error("board: cannot write '" + path + "': " + ec.message());
+  }
+}
+
+namespace {
+cv::Ptr<cv::ml::ANN_MLP> read_net(const cv::FileNode& n, const std::string& name, int inputs, int outputs,
+                                  const std::string& what) {
+  if (n.empty() || !n.isMap()) throw InputError(what + ": the '" + name + "' network is missing");
+  cv::Ptr<cv::ml::ANN_MLP> net = cv::ml::ANN_MLP::create();
+  try {
+    net->read(n);
+  } catch (const cv::Exception& e) {
+    throw InputError(what + ": the '" + name + "' network is malformed (" + e.msg + ")");
+  }
+  const cv::Mat ls = net->getLayerSizes();
+  if (ls.total() < 2 || !net->isTrained())
+    throw InputError(what + ": the '" + name + "' network is malformed (no layers or weights)");
+  cv::Mat l;
+  ls.convertTo(l, CV_32S);
+  const int in = l.at<int>(0), out = l.at<int>(static_cast<int>(l.total()) - 1);
+  if (in != inputs || out != outputs)
+    throw InputError(fmt::format("{}: the '{}' network is {} -> {} but the feature needs {} -> {}", what, name, in, out,
+                                 inputs, outputs));
+  for (int i = 0; i < static_cast<int>(l.total()) + 1; ++i) {
+    const cv::Mat w = net->getWeights(i);
+    if (w.empty()) throw InputError(what + ": the '" + name + "' network has missing weights (truncated file?)");
+    if (!cv::checkRange(w)) throw InputError(what + ": the '" + name + "' network has weights that are not numbers");
+  }
+  return net;
+}
+}  // namespace
+
+Models Models::load(const std::string& path) {
+  const std::string what = "board model '" + path + "'";
+  require_file(path, "board model");
+  cv::FileStorage f;
+  try {
+    f.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw InputError(what + ": not a readable OpenCV YAML file (truncated or corrupt: " + e.msg + ")");
+  }
+  if (!f.isOpened()) throw InputError(what + ": not a readable OpenCV YAML file");
+  std::string kind, model;
+  f["kind"] >> kind;
+  if (kind != "handsight.board_models")
+    throw InputError(what + ": kind is '" + kind + "', expected 'handsight.board_models' (make one with 'handsight board train')");
+  f["model"] >> model;
+  Models m;
+  if (model == "seed")
+    m.kind = ModelKind::Seed;
+  else if (model == "default")
+    m.kind = ModelKind::Default;
+  else
+    throw InputError(what + ": 'model' is '" + model + "', expected seed or default");
+  f["made_by"] >> m.made_by;
+  m.hand = read_net(f["hand"], "hand", m.feature_size(), 2, what);
+  m.gesture = read_net(f["gesture"], "gesture", m.feature_size(), kDigits, what);
+  return m;
+}
+
+Models train_models(const std::vector<TrainSample>& samples, const TrainOptions& opt) {
+  Models m;
+  m.kind = opt.kind;
+  const int fs = m.feature_size();
+  int hands = 0, others = 0, digits = 0;
+  for (const auto& s : samples) {
+    if (static_cast<int>(s.features.size()) != fs)
+      throw InputError(fmt::format("board train: a sample has {} features, the {} model needs {}", s.features.size(),
+                                   to_string(opt.kind), fs));
+    (s.hand ? hands : others) += 1;
+    digits += s.digit >= 0;
+  }
+  if (hands == 0 || others == 0 || digits == 0)
+    throw InputError(fmt::format("board train: need hands ({}), non-hands ({}) and digit-labelled hands ({})", hands,
+                                 others, digits));
+  cv::theRNG().state = opt.seed * 0x9E3779B97F4A7C15ull + 1;
+  const int hidden = opt.hidden > 0 ? opt.hidden : (opt.kind == ModelKind::Seed ? 400 : 48);
+  auto build = [&](int outputs) {
+    auto net = cv::ml::ANN_MLP::create();
+    net->setLayerSizes(std::vector<int>{fs, hidden, outputs});
+    net->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1, 1);
+    if (opt.kind == ModelKind::Seed) {
+      net->setTrainMethod(cv::ml::ANN_MLP::BACKPROP, 0.01, 0.1);  // the seed: back-propagation
+    } else {
+      net->setTrainMethod(cv::ml::ANN_MLP::RPROP);
+    }
+    return net;
+  };
+  auto fit = [&](cv::Ptr<cv::ml::ANN_MLP>& net, const cv::Mat& X, const cv::Mat& Y, const std::string& label) {
+    Progress p("train " + label, opt.iterations, opt.progress);
+    constexpr int kChunk = 10;
+    auto data = cv::ml::TrainData::create(X, cv::ml::ROW_SAMPLE, Y);
+    for (int done = 0; done < opt.iterations; done += kChunk) {
+      net->setTermCriteria({cv::TermCriteria::MAX_ITER, std::min(kChunk, opt.iterations - done), 0});
+      net->train(data, done == 0 ? 0 : cv::ml::ANN_MLP::UPDATE_WEIGHTS);
+      p.update(std::min(done + kChunk, opt.iterations));
+    }
+    p.finish();
+  };
+  cv::Mat Xh(static_cast<int>(samples.size()), fs, CV_32F), Yh(static_cast<int>(samples.size()), 2, CV_32F);
+  cv::Mat Xg(digits, fs, CV_32F), Yg(digits, kDigits, CV_32F, cv::Scalar(-1));
+  int gi = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const auto& s = samples[i];
+    std::copy(s.features.begin(), s.features.end(), Xh.ptr<float>(static_cast<int>(i)));
+    Yh.at<float>(static_cast<int>(i), 0) = s.hand ? 1.f : -1.f;
+    Yh.at<float>(static_cast<int>(i), 1) = s.hand ? -1.f : 1.f;
+    if (s.digit >= 0) {
+      std::copy(s.features.begin(), s.features.end(), Xg.ptr<float>(gi));
+      Yg.at<float>(gi, s.digit) = 1.f;
+      ++gi;
+    }
+  }
+  m.hand = build(2);
+  fit(m.hand, Xh, Yh, std::string(to_string(opt.kind)) + " hand");
+  m.gesture = build(kDigits);
+  fit(m.gesture, Xg, Yg, std::string(to_string(opt.kind)) + " gesture");
+  m.made_by = fmt::format("handsight board train --model {} (seed {}, {} iterations, {} hands, {} others)",
+                          to_string(opt.kind), opt.seed, opt.iterations, hands, others);
+  return m;
+}
+
+const char* to_string(Action a) {
+  switch (a) {
+    case Action::Move: return "move";
+    case Action::LeftClick: return "left_click";
+    case Action::RightClick: return "right_click";
+    default: return "none";
+  }
+}
+
+GestureMap GestureMap::parse(const std::string& move, const std::string& left, const std::string& right) {
+  GestureMap g;
+  g.of.fill(Action::None);
+  auto put = [&](const std::string& list, Action a, const char* name) {
+    std::stringstream ss(list);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      if (item.empty()) continue;
+      if (item.size() != 1 || item[0] < '0' || item[0] > '9')
+        throw InputError(fmt::format("board: gesture_{} '{}': expected digits 0-9 separated by commas", name, list));
+      const int d = item[0] - '0';
+      if (g.of[static_cast<size_t>(d)] != Action::None)
+        throw InputError(fmt::format("board: digit {} is mapped to two actions", d));
+      g.of[static_cast<size_t>(d)] = a;
+    }
+  };
+  put(move, Action::Move, "move");
+  put(left, Action::LeftClick, "left");
+  put(right, Action::RightClick, "right");
+  return g;
+}
+
+Action Debounce::update(Action raw, bool* changed) {
+  if (changed) *changed = false;
+  if (raw == stable_) {
+    candidate_ = raw, count_ = 0;
+    return stable_;
+  }
+  if (raw != candidate_) candidate_ = raw, count_ = 0;
+  if (++count_ >= frames_) {
+    stable_ = raw, count_ = 0;
+    if (changed) *changed = true;
+  }
+  return stable_;
+}
+
+std::optional<cv::Point2d> ir_spot(const cv::Mat& image, int threshold, int min_area, cv::Mat& scratch) {
+  cv::Mat grey;
+  if (image.channels() == 3)
+    cv::extractChannel(image, grey, 1);  // the IR camera's image is grey in all three channels
+  else
+    grey = image;
+  cv::threshold(grey, scratch, threshold - 1, 255, cv::THRESH_BINARY);
+  cv::Mat labels, stats, cents;
+  const int n = cv::connectedComponentsWithStats(scratch, labels, stats, cents, 8, CV_32S);
+  int best = -1, best_area = 0;
+  for (int i = 1; i < n; ++i) {
+    const int a = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (a >= min_area && a > best_area) best = i, best_area = a;
+  }
+  if (best < 0) return std::nullopt;
+  const cv::Rect box(stats.at<int>(best, 0), stats.at<int>(best, 1), stats.at<int>(best, 2), stats.at<int>(best, 3));
+  // Intensity-weighted centroid over the box grown by 2 px (the glow's rim adds sub-pixel detail).
+  const cv::Rect g = (box + cv::Size(4, 4) - cv::Point(2, 2)) & cv::Rect(0, 0, grey.cols, grey.rows);
+  double sw = 0, sx = 0, sy = 0;
+  for (int y = g.y; y < g.y + g.height; ++y) {
+    const uchar* p = grey.ptr<uchar>(y);
+    for (int x = g.x; x < g.x + g.width; ++x) {
+      const double w = std::max(0, p[x] - threshold / 2);
+      sw += w, sx += w * x, sy += w * y;
+    }
+  }
+  if (sw <= 0) return cv::Point2d(cents.at<double>(best, 0), cents.at<double>(best, 1));
+  return cv::Point2d(sx / sw, sy / sw);
+}
+
+}  // namespace handsight::board

@@ -1,0 +1,216 @@
+// The board's per-frame path (apps/board/board.hpp): skin -> components -> hand network ->
+// gesture -> debounce -> homography; stereo touch by triangulation; the IR spot.
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/apps/board/board.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/core/paths.hpp"
+#include "handsight/geometry/triangulation.hpp"
+
+namespace handsight {
+
+using board::Action;
+
+struct BoardTracker::Impl {
+  BoardAppOptions opt;
+  geometry::CornerCalibration corners;
+  std::optional<StereoRig> rig;
+  std::optional<geometry::RigTriangulator> tri;
+  std::shared_ptr<const SkinLut> skin;
+  std::shared_ptr<const board::Models> models;
+  board::GestureMap map;
+  board::Debounce debounce;
+  cv::Rect roi;
+  std::array<cv::Mat, 2> mask, hsv, labels, stats, cents;
+  std::vector<board::Region> regions;
+  std::vector<double> scores;
+  cv::Mat scratch;
+  BoardResult result;
+  std::optional<cv::Point2d> held_screen;  ///< the cursor stays here while a click gesture is held
+
+  // Components of view v's skin mask inside the ROI, largest first (area >= min_area).
+  std::vector<int> components(int v, const cv::Mat& img) {
+    const cv::Mat sub = img(roi);
+    skin->classify(sub, mask[v], hsv[v]);
+    const int n = cv::connectedComponentsWithStats(mask[v], labels[v], stats[v], cents[v], 8, CV_32S);
+    std::vector<int> ids;
+    for (int i = 1; i < n; ++i)
+      if (stats[v].at<int>(i, cv::CC_STAT_AREA) >= opt.min_area) ids.push_back(i);
+    std::sort(ids.begin(), ids.end(), [&](int a, int b) {
+      return stats[v].at<int>(a, cv::CC_STAT_AREA) > stats[v].at<int>(b, cv::CC_STAT_AREA);
+    });
+    if (static_cast<int>(ids.size()) > opt.max_regions) ids.resize(static_cast<size_t>(opt.max_regions));
+    return ids;
+  }
+  board::Region region(int v, const cv::Mat& img, int id) const {
+    const cv::Mat& s = stats[v];
+    const cv::Rect box(s.at<int>(id, 0), s.at<int>(id, 1), s.at<int>(id, 2), s.at<int>(id, 3));
+    board::Region r = board::make_region(img(roi), labels[v], id, box, s.at<int>(id, cv::CC_STAT_AREA),
+                                         {cents[v].at<double>(id, 0), cents[v].at<double>(id, 1)});
+    const cv::Point2d off(roi.x, roi.y);
+    r.box += roi.tl(), r.tip += off, r.centroid += off;
+    return r;
+  }
+  // The most hand-like region of the left view (score >= hand_threshold), or -1.
+  int best_hand(const cv::Mat& img) {
+    regions.clear(), scores.clear();
+    int best = -1;
+    for (int id : components(0, img)) {
+      regions.push_back(region(0, img, id));
+      scores.push_back(models->hand_score(models->features(regions.back())));
+      if (scores.back() >= opt.hand_threshold && (best < 0 || scores.back() > scores[static_cast<size_t>(best)]))
+        best = static_cast<int>(regions.size()) - 1;
+    }
+    return best;
+  }
+};
+
+BoardTracker::BoardTracker(const BoardAppOptions& opt, geometry::CornerCalibration corners,
+                           std::optional<StereoRig> rig, std::shared_ptr<const SkinLut> skin,
+                           std::shared_ptr<const board::Models> models)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.opt = opt;
+  m.corners = std::move(corners);
+  m.skin = std::move(skin);
+  m.models = std::move(models);
+  m.map = board::GestureMap::parse(opt.gesture_move, opt.gesture_left, opt.gesture_right);
+  m.debounce = board::Debounce(opt.debounce_frames);
+  if (opt.mode != BoardMode::Ir && (!m.skin || m.skin->empty() || !m.models))
+    throw InputError("board: mono and stereo modes need a skin model and a model set");
+  if (opt.mode == BoardMode::Stereo) {
+    if (!rig) throw InputError("board: stereo mode needs the stereo rig's calibration (M1 D1 M2 D2 R T)");
+    if (!m.corners.plane)
+      throw InputError(
+          "board: stereo mode needs the picture's plane: make the corner calibration on the stereo source "
+          "('handsight calibrate corners --source SRC' writes 'plane' from both views)");
+    m.rig = rig;
+    m.tri.emplace(*rig);
+  }
+  const cv::Size is = m.corners.image_size;
+  m.roi = cv::Rect(0, 0, is.width, is.height);
+  if (opt.roi) {
+    std::vector<cv::Point2f> c;
+    for (size_t i = 0; i < std::min<size_t>(4, m.corners.image_pts.size()); ++i)
+      c.emplace_back(m.corners.image_pts[i]);
+    const int margin = std::max(8, is.width / 20);
+    cv::Rect b = cv::boundingRect(c);
+    b = cv::Rect(b.x - margin, b.y - margin, b.width + 2 * margin, b.height + 2 * margin) & m.roi;
+    if (b.area() > 0) m.roi = b;
+  }
+}
+BoardTracker::~BoardTracker() = default;
+BoardTracker::BoardTracker(BoardTracker&&) noexcept = default;
+BoardTracker& BoardTracker::operator=(BoardTracker&&) noexcept = default;
+
+const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& right) {
+  Impl& m = *impl_;
+  const cv::Size is = m.corners.image_size;
+  if (left.size() != is)
+    throw InputError(fmt::format("board: the corner calibration is for {}x{} images, the frames are {}x{} "
+                                 "(calibrate the corners again with this camera)",
+                                 is.width, is.height, left.cols, left.rows));
+  if (left.type() != CV_8UC3) throw InputError("board: needs colour (BGR) frames");
+  BoardResult r;
+  if (m.opt.mode == BoardMode::Ir) {
+    m.regions.clear();
+    if (auto p = board::ir_spot(left(m.roi), m.opt.ir_threshold, m.opt.ir_min_area, m.scratch)) {
+      r.hand = true;
+      r.image = *p + cv::Point2d(m.roi.x, m.roi.y);
+      r.screen = m.corners.to_screen(r.image);
+      r.raw = r.action = Action::Move;
+    }
+    m.result = r;
+    return m.result;
+  }
+  if (m.opt.mode == BoardMode::Stereo && (right.size() != left.size() || right.type() != CV_8UC3))
+    throw InputError("board: stereo mode needs a stereo source (two colour views of one size)");
+  const int best = m.best_hand(left);
+  if (best >= 0) {
+    const board::Region& reg = m.regions[static_cast<size_t>(best)];
+    r.hand = true;
+    r.image = reg.tip;
+    const auto [d, score] = m.models->digit(m.models->features(reg));
+    r.digit = d;
+    r.raw = m.map.of[static_cast<size_t>(d)];
+    if (m.opt.mode == BoardMode::Stereo) {
+      // The same hand in the right view: the largest region whose tip is on (nearly) the same
+      // row and left of the left tip (positive disparity).
+      const cv::Mat sub = right;
+      double best_gap = 1e9;
+      std::optional<cv::Point2d> tip_r;
+      for (int id : m.components(1, sub)) {
+        const board::Region rr = m.region(1, right, id);
+        if (rr.tip.x > r.image.x + 2) continue;
+        const double gap = std::abs(rr.tip.y - r.image.y);
+        if (gap < best_gap) best_gap = gap, tip_r = rr.tip;
+      }
+      if (tip_r && best_gap < 20) {
+        const cv::Point3d X = m.tri->midpoint(r.image, *tip_r);
+        const cv::Vec4d& P = *m.corners.plane;
+        r.world = X;
+        r.distance_mm = std::abs(P[0] * X.x + P[1] * X.y + P[2] * X.z + P[3]) /
+                        std::sqrt(P[0] * P[0] + P[1] * P[1] + P[2] * P[2]);
+        r.touching = *r.distance_mm < m.opt.touch_mm;
+      } else {
+        r.touching = false;
+      }
+      if (!r.touching) r.raw = Action::None;
+    }
+  }
+  r.action = m.debounce.update(r.hand ? r.raw : Action::None, &r.action_changed);
+  if (r.hand) {
+    // While a click gesture is held the cursor stays where the gesture began (a fist's
+    // topmost point is not the pointing fingertip's).
+    const cv::Point2d s = m.corners.to_screen(r.image);
+    if (r.action == Action::Move || r.action == Action::None || !m.held_screen) m.held_screen = s;
+    r.screen = (r.action == Action::LeftClick || r.action == Action::RightClick) ? *m.held_screen : s;
+  }
+  m.result = r;
+  return m.result;
+}
+
+const cv::Mat& BoardTracker::skin_mask(int view) const { return impl_->mask[view & 1]; }
+const std::vector<board::Region>& BoardTracker::regions() const { return impl_->regions; }
+const geometry::CornerCalibration& BoardTracker::corners() const { return impl_->corners; }
+
+void BoardTracker::draw(const cv::Mat& left, cv::Mat& out) const {
+  const Impl& m = *impl_;
+  left.copyTo(out);
+  if (!m.mask[0].empty() && m.opt.mode != BoardMode::Ir) {
+    cv::Mat sub = out(m.roi);
+    sub.setTo(cv::Scalar(60, 60, 230), m.mask[0]);
+  }
+  std::vector<cv::Point> quad;
+  for (size_t i = 0; i < std::min<size_t>(4, m.corners.image_pts.size()); ++i) quad.emplace_back(m.corners.image_pts[i]);
+  cv::polylines(out, quad, true, {0, 200, 0}, 1, cv::LINE_AA);
+  for (size_t i = 0; i < m.regions.size(); ++i) {
+    const bool hand = m.scores[i] >= m.opt.hand_threshold;
+    cv::rectangle(out, m.regions[i].box, hand ? cv::Scalar(0, 255, 255) : cv::Scalar(128, 128, 128), 1);
+  }
+  const BoardResult& r = m.result;
+  if (r.hand) {
+    cv::drawMarker(out, r.image, {255, 255, 0}, cv::MARKER_CROSS, 18, 2);
+    std::string text = fmt::format("screen ({:.0f}, {:.0f}) {}", r.screen.x, r.screen.y, to_string(r.action));
+    if (r.digit >= 0) text += fmt::format(" digit {}", r.digit);
+    if (r.distance_mm) text += fmt::format(" {:.0f} mm{}", *r.distance_mm, r.touching ? " TOUCH" : "");
+    cv::putText(out, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 3, cv::LINE_AA);
+    cv::putText(out, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1, cv::LINE_AA);
+  }
+}
+
+std::shared_ptr<const board::Models> load_board_models(const BoardAppOptions& opt) {
+  std::string path = opt.model;
+  if (opt.model == "seed" || opt.model == "default") path = opt.model_dir + "/" + opt.model + "_models.yml.gz";
+  return std::make_shared<const board::Models>(board::Models::load(resolve_data_path(path)));
+}
+
+std::shared_ptr<const SkinLut> load_board_skin(const BoardAppOptions& opt) {
+  return std::make_shared<const SkinLut>(SkinLut::load(resolve_data_path(opt.skin)));
+}
+
+}  // namespace handsight
