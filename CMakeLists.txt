@@ -89,7 +89,9 @@ target_link_libraries(handsight_eval PUBLIC handsight handsight_reference)
 file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(handsight_cli ${CLI_SOURCES})
 set_target_properties(handsight_cli PROPERTIES OUTPUT_NAME handsight)
-target_link_libraries(handsight_cli PRIVATE handsight handsight_eval)
+# highgui only for the program: `calibrate corners` shows its crosshairs full-screen.
+find_package(OpenCV 4 REQUIRED COMPONENTS highgui)
+target_link_libraries(handsight_cli PRIVATE handsight handsight_eval opencv_highgui)
 
 # Install: the public headers, libhandsight, the program, the data files, a CMake package
 # (find_package(Handsight) -> Handsight::handsight) and handsight.pc. examples/ builds against

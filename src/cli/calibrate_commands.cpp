@@ -8,6 +8,7 @@ void register_calibrate_commands(Cli& cli) {
   register_geometry_calibrate_commands(cli);
   register_screen_calibrate_command(cli);
   register_calibrate_palette(cli);
+  register_corners_calibrate_command(cli);
 }
 
 }  // namespace handsight::cli

@@ -33,6 +33,8 @@ void register_studio_command(Cli& cli);
 void register_glove_commands(Cli& cli);
 void register_haptics_commands(Cli& cli);  ///< haptics play (src/cli/haptics_commands.cpp)
 void register_mocap_commands(Cli& cli);    ///< mocap tune-skin (src/cli/mocap_commands.cpp)
+void register_board_commands(Cli& cli);    ///< board train-skin / train (src/cli/board_commands.cpp)
+void register_corners_calibrate_command(Cli& cli);  ///< calibrate corners (src/cli/calibrate_corners.cpp)
 
 /// Writes `j` (pretty) to PATH atomically, or does nothing when PATH is empty.
 void write_json_output(const std::string& path, const nlohmann::json& j);

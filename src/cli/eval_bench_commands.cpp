@@ -14,7 +14,7 @@ void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cl
     struct Args {
       RunOptions opt;
       std::vector<std::string> set;
-      std::string json;
+      std::string json, dataset;
       bool quiet = false;
     };
     auto a = std::make_shared<Args>();
@@ -24,6 +24,8 @@ void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cl
     c->add_option("--out,-o", a->opt.out_dir, "folder for pictures and extra files");
     c->add_option("--json", a->json, "write the results here as JSON");
     c->add_option("--set", a->set, "entry parameter KEY=VALUE (repeatable)");
+    if (!is_bench)
+      c->add_option("--dataset", a->dataset, "labelled photos DIR/<digit>/*.JPG (entries that score data sets)");
     c->add_flag("--quiet,-q", a->quiet, "no progress bar");
     const RunEntry* e = &entry;
     c->callback([a, e, is_bench] {
@@ -33,6 +35,7 @@ void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cl
         a->opt.set[kv.substr(0, eq)] = kv.substr(eq + 1);
       }
       a->opt.progress = !a->quiet;
+      if (!a->dataset.empty()) a->opt.set["dataset"] = a->dataset;
       nlohmann::json r = e->run(a->opt);
       std::printf("%s\n", r.dump(2).c_str());
       write_json_output(a->json, r);

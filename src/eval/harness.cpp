@@ -1,5 +1,6 @@
 #include "handsight/eval/entries.hpp"
 
+#include "board_eval.hpp"
 #include "desk_eval.hpp"
 #include "geometry_bench.hpp"
 #include "glove_bench.hpp"
@@ -26,6 +27,8 @@ nlohmann::json time_ms(int warmup, int reps, const std::function<void()>& fn) {
 
 const std::vector<RunEntry>& bench_entries() {
   static const std::vector<RunEntry> entries = {
+      {"board", "board ms per frame at 320x240..1280x960, mono and stereo, ours vs the seed's path, one thread",
+       bench_board},
       {"desk", "desk ms per 640x480 stereo pair per stage, one thread; O(n) fingertip vs direct O(n*s) on 2,000 codes",
        bench_desk},
       {"glove",

@@ -52,7 +52,7 @@ cv::Point2d CornerCalibration::to_screen(const cv::Point2d& p) const {
   return {q[0] / q[2], q[1] / q[2]};
 }
 
-void CornerCalibration::save(const std::string& path) const {
+void CornerCalibration::save(const std::string& path, const std::function<void(cv::FileStorage&)>& extra) const {
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs << "kind" << "handsight.board_corners";
   fs << "made_by" << "handsight calibrate corners";
@@ -66,6 +66,7 @@ void CornerCalibration::save(const std::string& path) const {
   fs << "image_points" << ip << "screen_points" << sp << "homography" << cv::Mat(H);
   fs << "residual_px" << residual_px;
   if (plane) fs << "plane" << cv::Mat(*plane);
+  if (extra) extra(fs);
   write_file_atomic(path, fs.releaseAndGetString());
 }
 
@@ -73,7 +74,20 @@ bool CornerCalibration::is_corner_document(const std::string& yaml) {
   return yaml.find("handsight.board_corners") != std::string::npos;
 }
 
+namespace {
+CornerCalibration parse_corners(const std::string& yaml, const std::string& what);
+}
+
 CornerCalibration CornerCalibration::from_yaml(const std::string& yaml, const std::string& what) {
+  try {
+    return parse_corners(yaml, what);
+  } catch (const cv::Exception& e) {
+    throw InputError(what + ": malformed (truncated or not a corner calibration: " + e.msg + ")");
+  }
+}
+
+namespace {
+CornerCalibration parse_corners(const std::string& yaml, const std::string& what) {
   cv::FileStorage fs;
   try {
     fs.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
@@ -102,9 +116,20 @@ CornerCalibration CornerCalibration::from_yaml(const std::string& yaml, const st
   }
   CornerCalibration c;
   try {
-    c = solve({iw, ih}, {sw, sh}, a, b);  // the homography is recomputed, never trusted from the file
+    c = CornerCalibration::solve({iw, ih}, {sw, sh}, a, b);  // the homography is recomputed, never trusted from the file
   } catch (const InputError& e) {
     throw InputError(what + ": " + e.what());
+  }
+  // A file cut short loses its last keys; a hand-edited one may disagree with itself.
+  cv::Mat Hf;
+  fs["homography"] >> Hf;
+  if (Hf.rows != 3 || Hf.cols != 3 || fs["residual_px"].empty())
+    throw InputError(what + ": 'homography' or 'residual_px' is missing (a truncated file?)");
+  Hf.convertTo(Hf, CV_64F);
+  for (size_t i = 0; i < c.image_pts.size(); ++i) {
+    const cv::Vec3d q = cv::Matx33d(Hf) * cv::Vec3d(c.image_pts[i].x, c.image_pts[i].y, 1);
+    if (cv::norm(cv::Point2d(q[0] / q[2], q[1] / q[2]) - c.to_screen(c.image_pts[i])) > 0.5)
+      throw InputError(what + ": its 'homography' does not match its points (edited by hand? calibrate again)");
   }
   if (!fs["plane"].empty()) {
     cv::Mat p;
@@ -115,6 +140,7 @@ CornerCalibration CornerCalibration::from_yaml(const std::string& yaml, const st
   }
   return c;
 }
+}  // namespace
 
 CornerCalibration CornerCalibration::load(const std::string& path) {
   return from_yaml(read_file(path), "corner calibration '" + path + "'");

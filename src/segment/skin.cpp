@@ -50,7 +50,7 @@ void SkinBayes::add(const cv::Mat& bgr, const cv::Mat& mask, const cv::Mat& vali
   }
 }
 
-void SkinBayes::fit() {
+void SkinBayes::fit(double prior) {
   const char* names[2] = {"not-skin", "skin"};
   double n[2] = {0, 0};
   for (int c = 0; c < 2; ++c) {
@@ -83,7 +83,7 @@ void SkinBayes::fit() {
                         shs / s1 - g.mean[0] * g.mean[1], sss / s1 - g.mean[1] * g.mean[1] + 0.25);
     (c ? skin : other) = g;
   }
-  prior_skin = n[1] / (n[0] + n[1]);
+  prior_skin = prior > 0 && prior < 1 ? prior : n[1] / (n[0] + n[1]);
 }
 
 SkinLut::SkinLut(const SkinBayes& model) : model_(model), table_(180, 256, CV_8UC1) {
@@ -139,6 +139,14 @@ void SkinLut::save(const std::string& path, const std::string& made_by) const {
 }
 
 SkinLut SkinLut::load(const std::string& path) {
+  try {
+    return load_unchecked(path);
+  } catch (const cv::Exception& e) {
+    throw InputError("skin model '" + path + "': malformed (truncated? " + e.msg + ")");
+  }
+}
+
+SkinLut SkinLut::load_unchecked(const std::string& path) {
   const std::string what = "skin model '" + path + "'";
   const std::string text = read_file(path);
   cv::FileStorage fs;

@@ -3,6 +3,7 @@
 // the projected picture as the camera sees them (more points allowed: RANSAC then) and the
 // homography that maps camera pixels to screen pixels. OpenCV YAML, kind
 // "handsight.board_corners"; written by `handsight calibrate corners`.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,8 +29,8 @@ struct CornerCalibration {
                                  std::vector<cv::Point2d> screen_pts);
   cv::Point2d to_screen(const cv::Point2d& image_px) const;
 
-  /// Writes atomically.
-  void save(const std::string& path) const;
+  /// Writes atomically; `extra` may add keys (the camera or rig the points were marked with).
+  void save(const std::string& path, const std::function<void(cv::FileStorage&)>& extra = {}) const;
   /// Throws InputError naming the file and the reason (missing, not YAML, wrong kind, keys).
   static CornerCalibration load(const std::string& path);
   static CornerCalibration from_yaml(const std::string& yaml, const std::string& what);

@@ -31,7 +31,10 @@ struct SkinBayes {
   /// `valid` (optional, non-zero = use) leaves pixels out. Accumulates: call add() per image
   /// then fit(). Throws InputError when a class has fewer than 10 pixels.
   void add(const cv::Mat& bgr, const cv::Mat& mask, const cv::Mat& valid = cv::Mat());
-  void fit();
+  /// `prior` in (0, 1) sets P(skin); 0 = the share of skin among the labelled pixels. Labelled
+  /// frames are mostly background, so the measured share (~1 %) would call almost nothing skin:
+  /// `board train-skin` uses 0.5 (the maximum-likelihood decision) unless told otherwise.
+  void fit(double prior = 0);
 
   /// Accumulated counts per class (0 = other, 1 = skin): 180 x 256 CV_64F over (H, S).
   cv::Mat hs_hist[2];
@@ -60,6 +63,7 @@ class SkinLut {
   static SkinLut load(const std::string& path);
 
  private:
+  static SkinLut load_unchecked(const std::string& path);
   SkinBayes model_;
   cv::Mat table_;  ///< 180 x 256 CV_8U, 255 = skin
 };

@@ -80,7 +80,17 @@ Region make_region(const cv::Mat& bgr, const cv::Mat& labels, int id, const cv::
 const char* to_string(ModelKind k) { return k == ModelKind::Seed ? "seed" : "default"; }
 
 std::vector<float> Models::features(const Region& r) const {
-  return kind == ModelKind::Seed ? rowcol_features(r.mask) : hog_features(r.grey);
+  if (kind == ModelKind::Seed) return rowcol_features(r.mask);
+  // Default: the grey crop's HOG (shading of the fingers), the mask's HOG (the silhouette's
+  // edges) and the seed's row/column sums (its mass), 900 + 900 + 200.
+  std::vector<float> f = hog_features(r.grey);
+  cv::Mat m48;
+  cv::resize(r.mask, m48, {48, 48}, 0, 0, cv::INTER_AREA);
+  const auto fm = hog_features(m48);
+  const auto rc = rowcol_features(r.mask);
+  f.insert(f.end(), fm.begin(), fm.end());
+  f.insert(f.end(), rc.begin(), rc.end());
+  return f;
 }
 
 double Models::hand_score(const std::vector<float>& f) const {
@@ -88,7 +98,7 @@ double Models::hand_score(const std::vector<float>& f) const {
   hand->predict(cv::Mat(1, static_cast<int>(f.size()), CV_32F, const_cast<float*>(f.data())), out);
   const double a = out.at<float>(0, 0), b = out.at<float>(0, 1);
   // Outputs are trained to +-1 (symmetric sigmoid): a soft-max of the two gives a 0..1 score.
-  return 1.0 / (1.0 + std::exp(2.0 * (a - b)));
+  return 1.0 / (1.0 + std::exp(2.0 * (b - a)));
 }
 
 std::pair<int, double> Models::digit(const std::vector<float>& f) const {
@@ -113,7 +123,7 @@ void Models::save(const std::string& path) const {
     f << "kind" << "handsight.board_models";
     f << "model" << to_string(kind);
     f << "made_by" << made_by;
-    f << "feature" << (kind == ModelKind::Seed ? "rowcol200" : "hog900");
+    f << "feature" << (kind == ModelKind::Seed ? "rowcol200" : "hog900_grey+hog900_mask+rowcol200");
     f << "hand" << "{";
     hand->write(f);
     f << "}";
@@ -158,6 +168,14 @@ cv::Ptr<cv::ml::ANN_MLP> read_net(const cv::FileNode& n, const std::string& name
 }  // namespace
 
 Models Models::load(const std::string& path) {
+  try {
+    return load_unchecked(path);
+  } catch (const cv::Exception& e) {
+    throw InputError("board model '" + path + "': malformed (truncated? " + e.msg + ")");
+  }
+}
+
+Models Models::load_unchecked(const std::string& path) {
   const std::string what = "board model '" + path + "'";
   require_file(path, "board model");
   cv::FileStorage f;
@@ -320,6 +338,57 @@ std::optional<cv::Point2d> ir_spot(const cv::Mat& image, int threshold, int min_
   }
   if (sw <= 0) return cv::Point2d(cents.at<double>(best, 0), cents.at<double>(best, 1));
   return cv::Point2d(sx / sw, sy / sw);
+}
+
+}  // namespace handsight::board
+
+namespace handsight::board {
+
+std::vector<DatasetImage> list_digit_dataset(const std::string& dir) {
+  namespace fs = std::filesystem;
+  require_dir(dir, "data set");
+  std::vector<DatasetImage> out;
+  for (int d = 0; d < kDigits; ++d) {
+    const fs::path sub = fs::path(dir) / std::to_string(d);
+    if (!fs::is_directory(sub)) continue;
+    for (const auto& e : fs::directory_iterator(sub)) {
+      std::string ext = e.path().extension().string();
+      for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      if (ext != ".jpg" && ext != ".jpeg" && ext != ".png") continue;
+      DatasetImage im;
+      im.path = e.path().string(), im.digit = d;
+      const std::string stem = e.path().stem().string();
+      const auto pos = stem.find_first_of("0123456789");
+      if (pos != std::string::npos) {
+        try {
+          im.number = std::stoi(stem.substr(pos));
+        } catch (const std::exception&) {
+          im.number = -1;
+        }
+      }
+      out.push_back(std::move(im));
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.path < b.path; });
+  if (out.empty()) throw InputError("data set '" + dir + "': no images in " + dir + "/0 .. " + dir + "/9");
+  return out;
+}
+
+bool held_out(const DatasetImage& im, int folds, int fold) {
+  if (im.number < 0) return false;
+  return (im.number / 100) % folds == fold;
+}
+
+std::optional<Region> photo_region(const cv::Mat& bgr, const SkinLut& skin, int min_area) {
+  cv::Mat mask, labels, stats, cents;
+  skin.classify(bgr, mask);
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
+  int best = -1, area = 0;
+  for (int i = 1; i < n; ++i)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > area) best = i, area = stats.at<int>(i, cv::CC_STAT_AREA);
+  if (best < 0 || area < min_area) return std::nullopt;
+  const cv::Rect box(stats.at<int>(best, 0), stats.at<int>(best, 1), stats.at<int>(best, 2), stats.at<int>(best, 3));
+  return make_region(bgr, labels, best, box, area, {cents.at<double>(best, 0), cents.at<double>(best, 1)});
 }
 
 }  // namespace handsight::board

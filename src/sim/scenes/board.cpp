@@ -164,15 +164,19 @@ class BoardScene final : public Scene {
       // ratios and for training skin models.
       nlohmann::json runs = nlohmann::json::array();
       const cv::Mat& lab = cams_[0].target.label;
+      // A sleeved forearm is cloth, not skin.
+      auto skin = [&](uchar l) {
+        return is_hand_label(l) && (look_.bare_forearm || (l - kLabelHandFirst) % 32 != kPartForearm);
+      };
       for (int y = 0; y < lab.rows; ++y) {
         const uchar* l = lab.ptr<uchar>(y);
         for (int x = 0; x < lab.cols;) {
-          if (!is_hand_label(l[x])) {
+          if (!skin(l[x])) {
             ++x;
             continue;
           }
           const int x0 = x;
-          while (x < lab.cols && is_hand_label(l[x])) ++x;
+          while (x < lab.cols && skin(l[x])) ++x;
           runs.push_back({y, x0, x});
         }
       }

@@ -12,7 +12,7 @@
 //           or the simulator's truth).
 // Two model sets, same files and the same interface: `seed` (the seed's 200 row + column sums
 // of the 100 x 100 binary crop into MLPs 200-400-2 and 200-400-10) and `default` (HOG of the
-// 48 x 48 grey crop into smaller MLPs), both OpenCV ml::ANN_MLP, both made by `board train`.
+// 48 x 48 grey and mask crops plus the row/column sums into a smaller MLP), both OpenCV ml::ANN_MLP, both made by `board train`.
 #include <array>
 #include <memory>
 #include <optional>
@@ -47,7 +47,8 @@ struct Region {
 /// The seed's feature: 100 row sums then 100 column sums of a 100 x 100 binary crop, each
 /// divided by 100 (0..1). Throws InputError for another size/type.
 std::vector<float> rowcol_features(const cv::Mat& mask100);
-/// The default feature: HOG (window 48, block 16, stride 8, cell 8, 9 bins: 900 values).
+/// HOG of a 48 x 48 crop (window 48, block 16, stride 8, cell 8, 9 bins: 900 values). The
+/// default model's feature is HOG(grey) + HOG(mask) + the row/column sums (2000 values).
 std::vector<float> hog_features(const cv::Mat& grey48);
 
 /// Square crops of one component (label `id` in `labels`) around its box, margin 10 %.
@@ -69,7 +70,7 @@ class Models {
   double hand_score(const std::vector<float>& f) const;
   /// Digit 0..9 and its score.
   std::pair<int, double> digit(const std::vector<float>& f) const;
-  int feature_size() const { return kind == ModelKind::Seed ? 200 : 900; }
+  int feature_size() const { return kind == ModelKind::Seed ? 200 : 2000; }
 
   /// One file, OpenCV YAML (".yml" or ".yml.gz"), kind "handsight.board_models", written
   /// atomically.
@@ -77,6 +78,9 @@ class Models {
   /// Throws InputError naming the file and the reason (missing, truncated, not YAML, wrong
   /// kind, network layer sizes that do not match the feature).
   static Models load(const std::string& path);
+
+ private:
+  static Models load_unchecked(const std::string& path);
 };
 
 struct TrainSample {
@@ -118,6 +122,24 @@ class Debounce {
   Action stable_ = Action::None, candidate_ = Action::None;
   int count_ = 0;
 };
+
+/// A photo of a labelled hand data set in the Sign-Language-Digits layout (DIR/<digit>/*.JPG).
+struct DatasetImage {
+  std::string path;
+  int digit = 0;
+  int number = -1;  ///< the file's number (IMG_1234 -> 1234), -1 when it has none
+};
+/// Every image of DIR/0 .. DIR/9 (jpg, jpeg, png, any case), sorted. Throws InputError when
+/// DIR is missing or holds none.
+std::vector<DatasetImage> list_digit_dataset(const std::string& dir);
+/// The split by people used to estimate accuracy on unseen people: the photos are numbered in
+/// the order they were taken, one person after another, so blocks of 100 numbers (about ten
+/// people) go together; one block in `folds` is held out (fold 0: numbers 0-99, 500-599, ...).
+bool held_out(const DatasetImage& im, int folds = 5, int fold = 0);
+
+/// The hand region of a single-hand photo: the largest skin component (>= min_area) of the
+/// whole photo; nullopt when there is none.
+std::optional<Region> photo_region(const cv::Mat& bgr, const SkinLut& skin, int min_area);
 
 /// The IR spot: the largest component above `threshold`, its intensity-weighted centroid.
 std::optional<cv::Point2d> ir_spot(const cv::Mat& image, int threshold, int min_area, cv::Mat& scratch);
