@@ -8,6 +8,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/eval/app_eval.hpp"
 #include "handsight/eval/desk.hpp"
+#include "handsight/eval/board.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,6 +36,10 @@ void register_demo_command(Cli& cli) {
       try {
         const std::string dir = (fs::path(a->out) / spec.name).string();
         // The desk needs its screen calibrated first and runs the paper's application with it.
+        if (spec.name == "board") {  // three modes, each calibrated first (src/eval/board_eval.cpp)
+          for (auto& r : run_board_demo(spec, n, dir, true)) results.push_back(std::move(r));
+          continue;
+        }
         results.push_back(spec.name == "desk" ? run_desk_demo(spec, n, dir, true)
                                               : run_app_to_folder(spec, spec.default_source, n, dir, Config(), true));
       } catch (const Error& e) {

@@ -21,6 +21,8 @@
 #include "handsight/eval/rendered_frames.hpp"
 #include "handsight/geometry/triangulation.hpp"
 #include "handsight/io/sources.hpp"
+#include "handsight/output/pointer.hpp"
+#include <filesystem>
 
 namespace handsight {
 
@@ -343,6 +345,78 @@ nlohmann::json bench_board(const RunOptions& opt) {
           {"note", "ours: the board tracker (skin LUT inside the calibrated picture, components, networks); "
                    "reference: the seed's per-pixel Bayes predict, two-pass labelling, row/column sums, its networks "
                    "(stereo: both views plus full-frame block matching)"}};
+}
+
+// ------------------------------------------------------------------ demo
+
+std::vector<AppRunResult> run_board_demo(const AppSpec& spec, int64_t frames, const std::string& out_dir,
+                                         bool progress) {
+  namespace fs = std::filesystem;
+  std::vector<AppRunResult> out;
+  for (const char* mode : {"mono", "stereo", "ir"}) {
+    const std::string dir = (fs::path(out_dir) / mode).string();
+    fs::create_directories(dir);
+    const std::string source = fmt::format("{}?variant={}", spec.default_source, mode);
+    // calibrate corners, the simulator playing the user.
+    auto src = open_source(with_option(source, "frames=1"));
+    Frame f;
+    if (!src->read(f)) throw InputError("demo board: '" + source + "' gave no frame");
+    const SimSetup setup = sim_setup(*src, f);
+    const std::string corners = (fs::path(dir) / "corners.yml").string();
+    const CameraModel cam = setup.rig ? setup.rig->left : CameraModel::read(src->info().calibration.open().root(), "", "sim:board");
+    setup.corners.save(corners, [&](cv::FileStorage& fsw) {
+      if (setup.rig)
+        setup.rig->write(fsw);
+      else
+        cam.write(fsw);
+    });
+    Config config;
+    config.set_override("mode", mode);
+    std::vector<std::unique_ptr<EventSink>> sinks;
+    std::string mouse_line;
+    const char* display = std::getenv("DISPLAY");
+    if (display && *display) {
+      try {
+        auto m = make_pointer_sink("x11");
+        mouse_line = "mouse -> " + m->describe();
+        sinks.push_back(std::move(m));
+      } catch (const Error& e) {
+        mouse_line = std::string("mouse: off (") + e.what() + ")";
+      }
+    } else {
+      mouse_line = "mouse: off (no $DISPLAY; `handsight run board --mouse x11|uinput` drives a pointer)";
+    }
+    AppRunResult r = run_app_to_folder(spec, source, frames, dir, config, progress, corners, std::move(sinks));
+    r.app = std::string("board ") + mode;
+    r.notes.push_back(fmt::format("calibrate corners on {} -> {}: residual {:.2g} px{}", source, corners,
+                                  setup.corners.residual_px, setup.corners.plane ? ", plane from both views" : ""));
+    r.notes.push_back(mouse_line);
+    RunOptions eo;
+    eo.source = source;
+    eo.frames = 450;
+    eo.progress = false;
+    const nlohmann::json e = eval_sim(eo);
+    std::string line = fmt::format("eval board --source {} (450 frames): cursor error median {:.1f} px (p90 {:.1f})",
+                                   source, e["cursor_error_px"]["median"].get<double>(),
+                                   e["cursor_error_px"]["p90"].get<double>());
+    if (e.contains("skin_error_ratio"))
+      line += fmt::format(", skin error {:.2f} % (seed 1.317 %)", 100 * e["skin_error_ratio"].get<double>());
+    if (std::string(mode) != "ir")
+      line += fmt::format(", clicks precision {:.2f} recall {:.2f} ({} true)", e["click_precision"].get<double>(),
+                          e["click_recall"].get<double>(), e["clicks_truth"].get<int64_t>());
+    if (e.contains("distance_error_ratio"))
+      line += fmt::format(", distance error {:.2f} % (seed 3-4 %)", 100 * e["distance_error_ratio"].get<double>());
+    if (e.contains("ir_detection_ratio")) line += fmt::format(", IR detection {:.3f}", e["ir_detection_ratio"].get<double>());
+    r.notes.push_back(line);
+    for (auto it = e.begin(); it != e.end(); ++it) {
+      const bool clicks = it.key().rfind("click", 0) == 0;
+      if (it.value().is_number() && it.key() != "frames" && !(clicks && std::string(mode) == "ir"))
+        r.summary[it.key()] = it.value();
+    }
+    r.summary["cursor_error_px_median"] = e["cursor_error_px"]["median"];
+    out.push_back(std::move(r));
+  }
+  return out;
 }
 
 }  // namespace handsight

@@ -2,6 +2,7 @@
 // Evaluation and bench of the board app (seed 002).
 #include <nlohmann/json.hpp>
 
+#include "handsight/eval/board.hpp"
 #include "handsight/eval/entries.hpp"
 
 namespace handsight {
@@ -13,5 +14,6 @@ namespace handsight {
 nlohmann::json run_board_eval(const RunOptions& opt);
 /// `bench board`: ms per frame at 320x240 .. 1280x960, mono and stereo, ours and the seed's.
 nlohmann::json bench_board(const RunOptions& opt);
+
 
 }  // namespace handsight
