@@ -204,15 +204,11 @@ nlohmann::json eval_sim(const RunOptions& opt) {
       cv::Mat ours = cv::Mat::zeros(f.color.size(), CV_8UC1);
       const cv::Mat& m = tracker.skin_mask(0);
       // The tracker looks inside the calibrated picture only; elsewhere it calls nothing skin.
-      if (m.size() == ours.size()) {
-        m.copyTo(ours);
-      } else if (!m.empty()) {
-        std::vector<cv::Point2f> c(setup.corners.image_pts.begin(), setup.corners.image_pts.end());
-        const int margin = std::max(8, f.color.cols / 20);
-        cv::Rect b = cv::boundingRect(c);
-        b = cv::Rect(b.x - margin, b.y - margin, b.width + 2 * margin, b.height + 2 * margin) &
-            cv::Rect(0, 0, f.color.cols, f.color.rows);
-        if (b.size() == m.size()) m.copyTo(ours(b));
+      if (!m.empty()) {
+        const cv::Rect b = tracker.roi();
+        cv::Mat full;
+        cv::resize(m, full, b.size(), 0, 0, cv::INTER_NEAREST);
+        full.copyTo(ours(b));
       }
       cv::Mat diff;
       cv::bitwise_xor(ours, truth_mask, diff);

@@ -241,6 +241,9 @@ const OptionSchema<BoardAppOptions>& board_app_schema() {
                "{\"switch\":\"left|right\",\"state\":\"down|up|click\"} on the control channel always works")
           .add("control_port", &O::control_port, 0, 65535, "", "ir: serve the control channel on 127.0.0.1:PORT (0 = off)")
           .add("roi", &O::roi, "look only inside the calibrated picture (and a margin)")
+          .add("scale", &O::scale, 0, 8, "px",
+               "skin and components on every N-th pixel, regions and fingertip scaled back (0 = 2 for a picture >= 360 px "
+               "wide, else 1)")
           .add("annotate", &O::annotate, "draw the annotated picture");
   return s;
 }

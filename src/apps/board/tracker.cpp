@@ -25,7 +25,8 @@ struct BoardTracker::Impl {
   board::GestureMap map;
   board::Debounce debounce;
   cv::Rect roi;
-  std::array<cv::Mat, 2> mask, hsv, labels, stats, cents;
+  std::array<cv::Mat, 2> small, mask, hsv, labels, stats, cents;
+  int scale = 1;  ///< skin and components on every scale-th pixel of the ROI
   std::vector<board::Region> regions;
   std::vector<double> scores;
   cv::Mat scratch;
@@ -35,11 +36,15 @@ struct BoardTracker::Impl {
   // Components of view v's skin mask inside the ROI, largest first (area >= min_area).
   std::vector<int> components(int v, const cv::Mat& img) {
     const cv::Mat sub = img(roi);
-    skin->classify(sub, mask[v], hsv[v]);
+    if (scale > 1)
+      cv::resize(sub, small[v], {roi.width / scale, roi.height / scale}, 0, 0, cv::INTER_NEAREST);
+    else
+      small[v] = sub;
+    skin->classify(small[v], mask[v], hsv[v]);
     const int n = cv::connectedComponentsWithStats(mask[v], labels[v], stats[v], cents[v], 8, CV_32S);
     std::vector<int> ids;
     for (int i = 1; i < n; ++i)
-      if (stats[v].at<int>(i, cv::CC_STAT_AREA) >= opt.min_area) ids.push_back(i);
+      if (stats[v].at<int>(i, cv::CC_STAT_AREA) * scale * scale >= opt.min_area) ids.push_back(i);
     std::sort(ids.begin(), ids.end(), [&](int a, int b) {
       return stats[v].at<int>(a, cv::CC_STAT_AREA) > stats[v].at<int>(b, cv::CC_STAT_AREA);
     });
@@ -49,12 +54,38 @@ struct BoardTracker::Impl {
   board::Region region(int v, const cv::Mat& img, int id) const {
     const cv::Mat& s = stats[v];
     const cv::Rect box(s.at<int>(id, 0), s.at<int>(id, 1), s.at<int>(id, 2), s.at<int>(id, 3));
-    board::Region r = board::make_region(img(roi), labels[v], id, box, s.at<int>(id, cv::CC_STAT_AREA),
+    (void)img;
+    board::Region r = board::make_region(small[v], labels[v], id, box, s.at<int>(id, cv::CC_STAT_AREA),
                                          {cents[v].at<double>(id, 0), cents[v].at<double>(id, 1)});
-    const cv::Point2d off(roi.x, roi.y);
-    r.box += roi.tl(), r.tip += off, r.centroid += off;
+    // Back to full-resolution image pixels (a small pixel's centre is at scale * (x + 0.5) - 0.5).
+    const double k = scale, c = 0.5 * (scale - 1);
+    const cv::Point2d off(roi.x + c, roi.y + c);
+    r.box = cv::Rect(r.box.x * scale + roi.x, r.box.y * scale + roi.y, r.box.width * scale, r.box.height * scale);
+    r.area *= scale * scale;
+    r.tip = r.tip * k + off, r.centroid = r.centroid * k + off;
     return r;
   }
+  // The fingertip at full resolution: the topmost skin pixels near the coarse tip (the seed's
+  // topmost point: the first skin row, mean x of the skin in its top 3 rows).
+  cv::Point2d refine_tip(const cv::Mat& img, const cv::Point2d& coarse) {
+    if (scale == 1) return coarse;
+    const int r = 3 * scale;
+    const cv::Rect w = cv::Rect(cvRound(coarse.x) - r, cvRound(coarse.y) - r, 2 * r + 1, 2 * r + 1) & roi;
+    if (w.area() == 0) return coarse;
+    skin->classify(img(w), tip_mask, tip_hsv);
+    for (int y = 0; y < tip_mask.rows; ++y) {
+      double sx = 0;
+      int n = 0;
+      for (int yy = y; yy < std::min(y + 3, tip_mask.rows); ++yy)
+        for (int x = 0; x < tip_mask.cols; ++x)
+          if (tip_mask.at<uchar>(yy, x) && (yy > y || cv::countNonZero(tip_mask.row(y)) > 0)) sx += x, ++n;
+      if (cv::countNonZero(tip_mask.row(y)) == 0) continue;
+      return {w.x + sx / n, double(w.y + y)};
+    }
+    return coarse;
+  }
+  cv::Mat tip_mask, tip_hsv;
+
   // The most hand-like region of the left view (score >= hand_threshold), or -1.
   int best_hand(const cv::Mat& img) {
     regions.clear(), scores.clear();
@@ -102,6 +133,7 @@ BoardTracker::BoardTracker(const BoardAppOptions& opt, geometry::CornerCalibrati
     b = cv::Rect(b.x - margin, b.y - margin, b.width + 2 * margin, b.height + 2 * margin) & m.roi;
     if (b.area() > 0) m.roi = b;
   }
+  m.scale = opt.scale > 0 ? opt.scale : (m.roi.width >= 360 ? 2 : 1);
 }
 BoardTracker::~BoardTracker() = default;
 BoardTracker::BoardTracker(BoardTracker&&) noexcept = default;
@@ -133,7 +165,7 @@ const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& rig
   if (best >= 0) {
     const board::Region& reg = m.regions[static_cast<size_t>(best)];
     r.hand = true;
-    r.image = reg.tip;
+    r.image = m.refine_tip(left, reg.tip);
     const auto [d, score] = m.models->digit(m.models->features(reg));
     r.digit = d;
     r.raw = m.map.of[static_cast<size_t>(d)];
@@ -150,7 +182,7 @@ const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& rig
         if (gap < best_gap) best_gap = gap, tip_r = rr.tip;
       }
       if (tip_r && best_gap < 20) {
-        const cv::Point3d X = m.tri->midpoint(r.image, *tip_r);
+        const cv::Point3d X = m.tri->midpoint(r.image, m.refine_tip(right, *tip_r));
         const cv::Vec4d& P = *m.corners.plane;
         r.world = X;
         r.distance_mm = std::abs(P[0] * X.x + P[1] * X.y + P[2] * X.z + P[3]) /
@@ -175,6 +207,7 @@ const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& rig
 }
 
 const cv::Mat& BoardTracker::skin_mask(int view) const { return impl_->mask[view & 1]; }
+cv::Rect BoardTracker::roi() const { return impl_->roi; }
 const std::vector<board::Region>& BoardTracker::regions() const { return impl_->regions; }
 const geometry::CornerCalibration& BoardTracker::corners() const { return impl_->corners; }
 
@@ -182,8 +215,9 @@ void BoardTracker::draw(const cv::Mat& left, cv::Mat& out) const {
   const Impl& m = *impl_;
   left.copyTo(out);
   if (!m.mask[0].empty() && m.opt.mode != BoardMode::Ir) {
-    cv::Mat sub = out(m.roi);
-    sub.setTo(cv::Scalar(60, 60, 230), m.mask[0]);
+    cv::Mat sub = out(m.roi), full;
+    cv::resize(m.mask[0], full, sub.size(), 0, 0, cv::INTER_NEAREST);
+    sub.setTo(cv::Scalar(60, 60, 230), full);
   }
   std::vector<cv::Point> quad;
   for (size_t i = 0; i < std::min<size_t>(4, m.corners.image_pts.size()); ++i) quad.emplace_back(m.corners.image_pts[i]);

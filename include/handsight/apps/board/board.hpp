@@ -167,6 +167,7 @@ struct BoardAppOptions {
   std::string switches = "sim";  ///< sim | none | /dev/input/eventN
   int control_port = 0;          ///< >0: serve the control channel (switch commands) on 127.0.0.1:PORT
   bool roi = true;               ///< look only inside the calibrated picture (plus a margin)
+  int scale = 0;                 ///< skin on every N-th pixel (0 = 2 when the picture is >= 360 px wide)
   bool annotate = true;
 };
 const OptionSchema<BoardAppOptions>& board_app_schema();
@@ -194,7 +195,10 @@ class BoardTracker {
   BoardTracker(BoardTracker&&) noexcept;
   BoardTracker& operator=(BoardTracker&&) noexcept;
   const BoardResult& process(const cv::Mat& left, const cv::Mat& right = cv::Mat());
+  /// The skin mask of the last frame: the ROI's, at 1/scale resolution.
   const cv::Mat& skin_mask(int view = 0) const;
+  /// Where the tracker looks (image px).
+  cv::Rect roi() const;
   const std::vector<board::Region>& regions() const;
   const geometry::CornerCalibration& corners() const;
   void draw(const cv::Mat& left, cv::Mat& out) const;
