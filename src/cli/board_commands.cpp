@@ -64,14 +64,6 @@ void train_skin(const SkinArgs& a) {
         if (!f.truth.is_object() || !f.truth.contains("skin_runs"))
           throw InputError("board train-skin: '" + a.source + "' gives no skin masks (use sim:board)");
         const cv::Mat m = runs_mask(f.truth["skin_runs"], f.color.size());
-        if (std::getenv("HS_DEBUG_SKIN") && images < 3) {
-          cv::imwrite(fmt::format("/tmp/skin_{}_img.png", images), f.color);
-          cv::imwrite(fmt::format("/tmp/skin_{}_mask.png", images), m);
-          cv::Mat hsv;
-          cv::cvtColor(f.color, hsv, cv::COLOR_BGR2HSV);
-          std::printf("mean bgr skin %s hsv %s, n %d\n", fmt::format("{}", cv::mean(f.color, m)[0]).c_str(),
-                      fmt::format("{} {} {}", cv::mean(hsv, m)[0], cv::mean(hsv, m)[1], cv::mean(hsv, m)[2]).c_str(), cv::countNonZero(m));
-        }
         model.add(f.color, m);
         ++images;
       }
