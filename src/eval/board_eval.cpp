@@ -178,7 +178,7 @@ nlohmann::json eval_sim(const RunOptions& opt) {
   int64_t led_visible = 0, led_found = 0, hand_frames = 0, hand_found = 0;
   std::vector<Click> truth_clicks;
   std::vector<std::pair<int64_t, std::string>> predicted;
-  std::string prev_gesture = "none";
+  std::string prev_gesture = "none", prev_switch = "none";
   Progress p("board", frames, opt.progress);
   cv::Mat truth_mask;
   do {
@@ -197,6 +197,13 @@ nlohmann::json eval_sim(const RunOptions& opt) {
     if (r.action_changed && (r.action == board::Action::LeftClick || r.action == board::Action::RightClick) &&
         r.touching && r.hand)
       predicted.emplace_back(f.index, to_string(r.action));
+    if (bo.mode == BoardMode::Ir) {
+      // IR clicks come from the glove's switches (here the simulator's, as `--switches sim`):
+      // a switch pressed while the LED is found clicks.
+      const std::string sw = t["led"].value("switch", std::string("none"));
+      if (sw != prev_switch && sw != "none" && r.hand) predicted.emplace_back(f.index, sw + "_click");
+      prev_switch = sw;
+    }
     if (bo.mode != BoardMode::Ir) {
       truth_mask = cv::Mat::zeros(f.color.size(), CV_8UC1);
       for (const auto& run : t["skin_runs"])
@@ -271,7 +278,10 @@ nlohmann::json eval_sim(const RunOptions& opt) {
     j["distance_error_ratio"] = dist_ratio.empty() ? 0.0 : median(dist_ratio);
     j["plane_distance_error_mm"] = stats(plane_err);
   }
-  if (bo.mode == BoardMode::Ir) j["ir_detection_ratio"] = led_visible ? double(led_found) / double(led_visible) : 0.0;
+  if (bo.mode == BoardMode::Ir) {
+    j["ir_detection_ratio"] = led_visible ? double(led_found) / double(led_visible) : 0.0;
+    j["click_source"] = "the glove's switches (simulator truth, as --switches sim)";
+  }
   return j;
 }
 
@@ -405,8 +415,7 @@ std::vector<AppRunResult> run_board_demo(const AppSpec& spec, int64_t frames, co
     if (e.contains("ir_detection_ratio")) line += fmt::format(", IR detection {:.3f}", e["ir_detection_ratio"].get<double>());
     r.notes.push_back(line);
     for (auto it = e.begin(); it != e.end(); ++it) {
-      const bool clicks = it.key().rfind("click", 0) == 0;
-      if (it.value().is_number() && it.key() != "frames" && !(clicks && std::string(mode) == "ir"))
+      if (it.value().is_number() && it.key() != "frames")
         r.summary[it.key()] = it.value();
     }
     r.summary["cursor_error_px_median"] = e["cursor_error_px"]["median"];
