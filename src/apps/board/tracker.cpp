@@ -27,6 +27,7 @@ struct BoardTracker::Impl {
   cv::Rect roi;
   std::array<cv::Mat, 2> small, mask, hsv, labels, stats, cents;
   int scale = 1;  ///< skin and components on every scale-th pixel of the ROI
+  int since_touch = 1 << 20;  ///< stereo: frames since the fingertip last touched
   std::vector<board::Region> regions;
   std::vector<double> scores;
   cv::Mat scratch;
@@ -191,7 +192,13 @@ const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& rig
       } else {
         r.touching = false;
       }
-      if (!r.touching) r.raw = Action::None;
+      // A click gesture made at the picture counts: a fist's topmost point is its knuckles, a
+      // finger's width or more off the wall, so a hand that touched within the last half
+      // second may click.
+      m.since_touch = r.touching ? 0 : m.since_touch + 1;
+      const bool click = r.raw == Action::LeftClick || r.raw == Action::RightClick;
+      if (!r.touching && !(click && m.since_touch <= 15)) r.raw = Action::None;
+      if (click && m.since_touch <= 15) r.touching = true;
     }
   }
   r.action = m.debounce.update(r.hand ? r.raw : Action::None, &r.action_changed);
