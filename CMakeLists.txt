@@ -38,6 +38,8 @@ pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)
 pkg_check_modules(XTST REQUIRED IMPORTED_TARGET xtst)
 pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET libevdev)
+# The gestures grammar (src/recognise/grammar.cpp): YAML with line numbers for every error.
+pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 
 # One module per folder: src/<module>/**.cpp all go into libhandsight. The modules are the
 # folders present in src/, except the programs (cli, studio) and eval, its own library.
@@ -64,7 +66,8 @@ target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_js
   spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::SNDFILE PkgConfig::PORTAUDIO)
 # Private: no public header includes them. The library is static, so consumers link them too
 # (CMake passes them on as link-only dependencies; an installed package must find them again).
-target_link_libraries(handsight PRIVATE PkgConfig::LIBLO PkgConfig::X11 PkgConfig::XTST PkgConfig::LIBEVDEV)
+target_link_libraries(handsight PRIVATE PkgConfig::LIBLO PkgConfig::X11 PkgConfig::XTST PkgConfig::LIBEVDEV
+  PkgConfig::YAMLCPP)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
   COMPILE_DEFINITIONS "HANDSIGHT_BUILD_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 # GCC's -O2 vectorises only loops that need no run-time checks; the row-sum loops of the box

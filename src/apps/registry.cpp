@@ -3,6 +3,7 @@
 #include "handsight/apps/registry.hpp"
 
 #include "handsight/apps/desk/desk.hpp"
+#include "handsight/apps/gestures/gestures.hpp"
 #include "handsight/apps/glove/glove.hpp"
 #include "handsight/apps/mocap/mocap.hpp"
 #include "handsight/apps/view/view.hpp"
@@ -24,7 +25,7 @@ const std::vector<AppSpec>& app_specs() {
       mocap_app_spec(),
       not_built("board", "virtual smart board: hand over a projected screen drives the mouse (seed 002)", "sim:board"),
       desk_app_spec(),
-      not_built("gestures", "depth + colour gesture recognition by signal cross-correlation (seed 004)", "sim:depth"),
+      gestures_app_spec(),
   };
   return specs;
 }
