@@ -74,6 +74,9 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
 # downsampler need them (measured 0.64 -> 0.17 ms per 640x480 frame with the dynamic model).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/downsample.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+  # The same for the gestures database query (7,000 profiles x 42 samples) and LCFC's search.
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/apps/gestures/model.cpp ${CMAKE_SOURCE_DIR}/src/recognise/lcfc.cpp
+    PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
 endif()
 
 # Faithful re-implementations of the seeds' algorithms: for tests and benchmarks only.

@@ -32,7 +32,8 @@ void register_calibrate_palette(Cli& cli);            ///< calibrate palette (sr
 void register_studio_command(Cli& cli);
 void register_glove_commands(Cli& cli);
 void register_haptics_commands(Cli& cli);  ///< haptics play (src/cli/haptics_commands.cpp)
-void register_mocap_commands(Cli& cli);    ///< mocap tune-skin (src/cli/mocap_commands.cpp)
+void register_mocap_commands(Cli& cli);
+void register_gestures_commands(Cli& cli);  ///< gestures train (src/cli/gestures_commands.cpp)    ///< mocap tune-skin (src/cli/mocap_commands.cpp)
 
 /// Writes `j` (pretty) to PATH atomically, or does nothing when PATH is empty.
 void write_json_output(const std::string& path, const nlohmann::json& j);

@@ -15,6 +15,7 @@ void register_all(Cli& cli) {
   register_glove_commands(cli);
   register_haptics_commands(cli);
   register_mocap_commands(cli);
+  register_gestures_commands(cli);
 }
 
 void write_json_output(const std::string& path, const nlohmann::json& j) {

@@ -1,5 +1,6 @@
 // handsight eval NAME / handsight bench NAME — one option set for every entry.
 #include <cstdio>
+#include <map>
 
 #include "cli.hpp"
 #include "handsight/core/error.hpp"
@@ -25,8 +26,12 @@ void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cl
     c->add_option("--json", a->json, "write the results here as JSON");
     c->add_option("--set", a->set, "entry parameter KEY=VALUE (repeatable)");
     c->add_flag("--quiet,-q", a->quiet, "no progress bar");
+    auto extra = std::make_shared<std::map<std::string, std::string>>();
+    for (const auto& fl : entry.flags) c->add_option("--" + fl.flag, (*extra)[fl.key], fl.doc);
     const RunEntry* e = &entry;
-    c->callback([a, e, is_bench] {
+    c->callback([a, e, extra, is_bench] {
+      for (const auto& [k, v] : *extra)
+        if (!v.empty()) a->opt.set[k] = v;
       for (const auto& kv : a->set) {
         const auto eq = kv.find('=');
         if (eq == std::string::npos || eq == 0) throw InputError("--set '" + kv + "': expected KEY=VALUE");

@@ -5,6 +5,7 @@
 #include "disparity_eval.hpp"
 #include "glove_eval.hpp"
 #include "handsight/eval/entries.hpp"
+#include "handsight/eval/gestures.hpp"
 #include "mocap_eval.hpp"
 
 namespace handsight {
@@ -21,6 +22,13 @@ const std::vector<RunEntry>& eval_entries() {
        run_mocap_eval},
       {"disparity", "disparity bad-1/bad-2/density/ms on Middlebury Aloe: default vs StereoBM/StereoSGBM defaults",
        geometry::eval_disparity},
+      {"gestures",
+       "gestures: the seed's NTU protocol on sim:depth (train variations 1-6, test 7-10; Table I's four and all ten, "
+       "ours vs the seed's model), or --dataset DIR --model DB on a labelled folder",
+       run_gestures_eval,
+       {{"protocol", "protocol", "the seed's protocol on --source (ntu)"},
+        {"dataset", "dataset", "a labelled folder DIR/<label>/<image> to score instead"},
+        {"model", "model_db", "the database of 'handsight gestures train' (with --dataset)"}}},
   };
   return entries;
 }

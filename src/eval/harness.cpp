@@ -2,6 +2,7 @@
 
 #include "desk_eval.hpp"
 #include "geometry_bench.hpp"
+#include "handsight/eval/gestures.hpp"
 #include "glove_bench.hpp"
 #include "mocap_eval.hpp"
 #include "sim_bench.hpp"
@@ -28,6 +29,9 @@ const std::vector<RunEntry>& bench_entries() {
   static const std::vector<RunEntry> entries = {
       {"desk", "desk ms per 640x480 stereo pair per stage, one thread; O(n) fingertip vs direct O(n*s) on 2,000 codes",
        bench_desk},
+      {"gestures",
+       "gestures ms per 640x480 depth+colour frame per stage (one thread), ms per query against 7,000 profiles",
+       bench_gestures},
       {"glove",
        "glove per-frame path vs seed appendix A vs OpenCV chain on sim:glove 640x480; 100k-entry library query",
        bench_glove},

@@ -39,6 +39,7 @@ bool HandSegmenter::largest_blob(const cv::Mat& bin, cv::Rect roi, HandSegment& 
   int best = -1, area = 0;
   for (int i = 1; i < n; ++i)
     if (stats_.at<int>(i, cv::CC_STAT_AREA) > area) area = stats_.at<int>(i, cv::CC_STAT_AREA), best = i;
+  out.largest_pixels = area;
   if (best < 0 || area < opt_.min_pixels) return false;
   const cv::Rect b(stats_.at<int>(best, cv::CC_STAT_LEFT), stats_.at<int>(best, cv::CC_STAT_TOP),
                    stats_.at<int>(best, cv::CC_STAT_WIDTH), stats_.at<int>(best, cv::CC_STAT_HEIGHT));
@@ -80,19 +81,26 @@ bool HandSegmenter::segment_color(const cv::Mat& color, HandSegment& out) {
 
 void HandSegmenter::segment(const cv::Mat& depth, const cv::Mat& color, HandSegment& out) {
   out.found = out.from_color = out.has_cog_rgb = false;
-  out.pixels = 0;
+  out.pixels = out.largest_pixels = 0;
   out.d_min = out.d_thr = 0;
   const bool has_color = !color.empty() && color.type() == CV_8UC3;
   if (depth.empty() || depth.type() != CV_16UC1) {
     if (has_color) out.found = segment_color(color, out);
     return;
   }
-  // D_min from a 10 mm histogram (one pass).
+  // D_min from a 10 mm histogram and each bin's smallest reading (one pass).
   hist_.fill(0);
+  bin_min_.fill(65535);
+  const int lo = opt_.min_depth, hi = opt_.max_depth;
   for (int y = 0; y < depth.rows; ++y) {
     const uint16_t* d = depth.ptr<uint16_t>(y);
-    for (int x = 0; x < depth.cols; ++x)
-      if (d[x] >= opt_.min_depth && d[x] <= opt_.max_depth) ++hist_[std::min<size_t>(d[x] / 10, hist_.size() - 1)];
+    for (int x = 0; x < depth.cols; ++x) {
+      const int v = d[x];
+      if (v < lo || v > hi) continue;
+      const size_t b = std::min<size_t>(static_cast<size_t>(v) / 10, hist_.size() - 1);
+      ++hist_[b];
+      if (v < bin_min_[b]) bin_min_[b] = static_cast<uint16_t>(v);
+    }
   }
   int bin = -1;
   for (size_t i = 0; i < hist_.size(); ++i)
@@ -104,12 +112,8 @@ void HandSegmenter::segment(const cv::Mat& depth, const cv::Mat& color, HandSegm
     if (has_color && opt_.use_color) out.found = segment_color(color, out);
     return;
   }
-  int dmin = 65535;
-  for (int y = 0; y < depth.rows; ++y) {
-    const uint16_t* d = depth.ptr<uint16_t>(y);
-    for (int x = 0; x < depth.cols; ++x)
-      if (d[x] >= bin * 10 && d[x] < dmin) dmin = d[x];
-  }
+  const size_t b0 = static_cast<size_t>(bin);
+  const int dmin = std::min(bin_min_[b0], b0 + 1 < bin_min_.size() ? bin_min_[b0 + 1] : uint16_t(65535));
   // The band at the widest threshold; its box bounds the work for the narrower ones.
   band_.create(depth.size(), CV_8U);
   const int hi_max = dmin + opt_.d_thr_max;

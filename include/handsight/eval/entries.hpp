@@ -30,6 +30,11 @@ struct RunEntry {
   std::string summary;
   /// Returns the result object; throws Error on bad input.
   std::function<nlohmann::json(const RunOptions&)> run;
+  /// Extra flags of this entry: --FLAG VALUE lands in RunOptions::set[key].
+  struct Flag {
+    std::string flag, key, doc;
+  };
+  std::vector<Flag> flags = {};
 };
 
 /// `handsight eval NAME` entries (src/eval/evals.cpp lists them).

@@ -41,7 +41,10 @@ double membership(double d1, double d2, double m = 2.0);
 class Clusterer {
  public:
   explicit Clusterer(Options o = {}) : opt_(o) {}
-  void reset() { clusters_.clear(); }
+  void reset() {
+    clusters_.clear();
+    cx_.clear(), cy_.clear(), cz_.clear();
+  }
   /// Feeds one input; returns the index of the cluster it went to.
   int add(const cv::Vec3d& x);
   const std::vector<Cluster>& clusters() const { return clusters_; }
@@ -51,6 +54,7 @@ class Clusterer {
  private:
   Options opt_;
   std::vector<Cluster> clusters_;
+  std::vector<float> cx_, cy_, cz_;  ///< the centres again, for the nearest-centre search
 };
 
 /// All inputs in order through one Clusterer.

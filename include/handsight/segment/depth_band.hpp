@@ -49,6 +49,7 @@ struct HandSegment {
   cv::Point2d cog_d{0, 0}, cog_rgb{0, 0};
   bool has_cog_rgb = false;
   int pixels = 0;
+  int largest_pixels = 0;    ///< the largest blob seen (also when it was too small)
 };
 
 class HandSegmenter {
@@ -72,6 +73,7 @@ class HandSegmenter {
   std::vector<uint8_t> lut_;
   cv::Mat band_, skin_, labels_, stats_, cents_;
   std::array<int, 512> hist_{};
+  std::array<uint16_t, 512> bin_min_{};
 };
 
 }  // namespace handsight

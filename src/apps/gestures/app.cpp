@@ -42,6 +42,12 @@ class GesturesApp final : public App {
       e.data["clusters"] = g.clusters.size();
       if (!g.segment.from_color) e.data["d_min_mm"] = g.segment.d_min, e.data["d_thr_mm"] = g.segment.d_thr;
       out.events.push_back(std::move(e));
+    } else {
+      Event e = Event::make(EventType::Warning, "gestures", fr.index, fr.timestamp);
+      e.label = "no_hand";
+      e.data["d_min_mm"] = g.segment.d_min;
+      e.data["largest_blob_px"] = g.segment.largest_pixels;
+      out.events.push_back(std::move(e));
     }
     for (const auto& h : grammar_.update(observation_of(g), fr.index, fr.timestamp)) out.events.push_back(event(h));
     last_frame_ = fr.index, last_t_ = fr.timestamp;

@@ -2,7 +2,7 @@
 // the shape descriptors of the default classifier. Binary, little-endian:
 //   "HSGESTDB" u32 version=1 | str made_by | u32 samples f64 t1 f64 amplitude_norm
 //   | u32 n_labels {str} | u32 n_profiles {u16 joint u16 gesture u16 n {f32 A f32 f}}
-//   | u32 dim u32 n_shapes {u16 gesture f32 x dim} | "END."          (str = u32 length + bytes)
+//   | u32 dim u32 n_shapes {u16 gesture u8 x dim (value * 255)} | "END."          (str = u32 length + bytes)
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -80,7 +80,7 @@ bool GestureModel::add_profile(const std::string& joint, const std::string& gest
     if (xcorr::ccoef(&waves_[i * L], w.data(), L) >= dedupe) return false;
   same.push_back(prof_.size());
   prof_.push_back(std::move(p));
-  waves_.insert(waves_.end(), w.begin(), w.end());
+  push_wave(w);
   return true;
 }
 
@@ -95,16 +95,53 @@ void GestureModel::add_shape(const std::string& gesture, const std::vector<float
 }
 
 int GestureModel::query(const std::vector<float>& wave, double* score) const {
+  // The seed's Fig. 20 grade (xcorr::seed_grade) for every profile in one pass of float
+  // arithmetic: the product wave's negatives, its minimum and its sum, then eq. (6) from the
+  // stored means and centred norms only for the profiles that pass the first stage.
   const size_t L = static_cast<size_t>(popt_.samples);
   int best = -1;
   double bs = 0;
-  if (wave.size() == L)
+  if (wave.size() == L && L >= 2) {
+    double my = 0, syy = 0;
+    for (float v : wave) my += v;
+    my /= static_cast<double>(L);
+    for (float v : wave) syy += (v - my) * (v - my);
+    const float* y = wave.data();
     for (size_t i = 0; i < prof_.size(); ++i) {
-      const double s = xcorr::seed_grade(&waves_[i * L], wave.data(), L).score;
+      const float* x = &waves_[i * L];
+      int neg = 0;
+      float mn = 0, dot = 0;
+      for (size_t d = 0; d + 1 < L; ++d) {
+        const float p = x[d] * y[d];
+        neg += p < 0.f;
+        mn = std::min(mn, p);
+        dot += p;
+      }
+      const float pl = x[L - 1] * y[L - 1];
+      neg += pl < 0.f;
+      dot += pl;
+      double s = 0;
+      if (neg < 10 && mn < 0 && mn >= -0.2f) s = 0.75;
+      if (neg < 10 && mn < -0.2f && mn >= -0.4f) s = 0.5;
+      if (neg < 5 && mn <= 0 && mn >= -0.05f) {
+        const double den = std::sqrt(wave_sxx_[i] * syy);
+        s = den > 0 ? (dot - static_cast<double>(L) * wave_mean_[i] * my) / den : 0.0;  // eq. (6)
+      }
       if (s > bs) bs = s, best = static_cast<int>(i);
     }
+  }
   if (score) *score = bs;
   return best;
+}
+
+void GestureModel::push_wave(const std::vector<float>& w) {
+  double m = 0, sxx = 0;
+  for (float v : w) m += v;
+  m /= static_cast<double>(w.size());
+  for (float v : w) sxx += (v - m) * (v - m);
+  wave_mean_.push_back(m);
+  wave_sxx_.push_back(sxx);
+  waves_.insert(waves_.end(), w.begin(), w.end());
 }
 
 void GestureModel::label_joints(std::vector<HandJoint>& joints) const {
@@ -194,7 +231,8 @@ void GestureModel::save(const std::string& path, const std::string& made_by) con
   w.put<uint32_t>(static_cast<uint32_t>(shape_label_.size()));
   for (size_t i = 0; i < shape_label_.size(); ++i) {
     w.put<uint16_t>(shape_label_[i]);
-    w.b.append(reinterpret_cast<const char*>(&shapes_[i * shape_dim_]), shape_dim_ * sizeof(float));
+    for (size_t j = 0; j < shape_dim_; ++j)  // descriptors are in [0, 1]: 8 bits each
+      w.put<uint8_t>(static_cast<uint8_t>(std::lround(std::clamp(shapes_[i * shape_dim_ + j], 0.f, 1.f) * 255)));
   }
   w.b.append("END.", 4);
   write_file_atomic(path, w.b);
@@ -234,19 +272,20 @@ GestureModel GestureModel::parse(const std::string& bytes, const std::string& or
     profiles::synthesize(p.features, m.popt_, w);
     m.by_label_[(uint32_t(j) << 16) | g].push_back(m.prof_.size());
     m.prof_.push_back(std::move(p));
-    m.waves_.insert(m.waves_.end(), w.begin(), w.end());
+    m.push_wave(w);
   }
   const uint32_t dim = r.get<uint32_t>("shape dimension"), ns = r.get<uint32_t>("shape count");
-  if (dim > 100000 || (ns > 0 && dim == 0) || uint64_t(ns) * dim * 4 > bytes.size()) r.fail("corrupt shape table");
+  if (dim > 100000 || (ns > 0 && dim == 0) || uint64_t(ns) * dim > bytes.size()) r.fail("corrupt shape table");
   m.shape_dim_ = dim;
   m.shapes_.resize(size_t(ns) * dim);
   for (uint32_t i = 0; i < ns; ++i) {
     const uint16_t g = r.get<uint16_t>("shape label");
     if (g >= nl) r.fail(fmt::format("shape {} names label {} of {}", i, g, nl));
     m.shape_label_.push_back(g);
-    if (bytes.size() - r.pos < dim * sizeof(float)) r.fail("truncated while reading a shape descriptor");
-    std::memcpy(&m.shapes_[size_t(i) * dim], bytes.data() + r.pos, dim * sizeof(float));
-    r.pos += dim * sizeof(float);
+    if (bytes.size() - r.pos < dim) r.fail("truncated while reading a shape descriptor");
+    for (uint32_t j = 0; j < dim; ++j)
+      m.shapes_[size_t(i) * dim + j] = static_cast<uint8_t>(bytes[r.pos + j]) / 255.f;
+    r.pos += dim;
   }
   if (bytes.size() - r.pos < 4 || bytes.compare(r.pos, 4, "END.") != 0) r.fail("truncated (no end marker)");
   r.pos += 4;

@@ -130,7 +130,9 @@ class GestureModel {
   profiles::Options popt_;
   std::vector<std::string> labels_;
   std::vector<StoredProfile> prof_;
+  void push_wave(const std::vector<float>& w);
   std::vector<float> waves_;  ///< prof_.size() x samples, format1
+  std::vector<double> wave_mean_, wave_sxx_;  ///< per profile: mean and centred sum of squares (eq. 6)
   std::map<uint32_t, std::vector<size_t>> by_label_;  ///< (joint << 16 | gesture) -> profiles, for dedupe
   size_t shape_dim_ = 0;
   std::vector<float> shapes_;
