@@ -35,6 +35,9 @@ class DepthScene final : public Scene {
     fixed_subject_ = fixed("subject");
     fixed_gesture_ = fixed("gesture");
     fixed_variation_ = fixed("variation");
+    // motion=1: one subject moves the hand through a script of gestures (for dynamic gestures).
+    motion_ = o.spec.options.count("motion") ? util::integer(o.spec, "motion", 0, 0, 1) == 1 : false;
+    hold_ = o.spec.options.count("hold") ? util::integer(o.spec, "hold", 20, 1, 1000) : 20;
     sensor_ = util::rig_sensor(o.spec, 2.0);
     cam_ = CameraModel::from_hfov(o.size, 58.5);  // Kinect v1 depth: ~58.5 x 46 degrees
     cam_.dist = {0.018, -0.035, 0.0002, -0.0003, 0};
@@ -62,7 +65,18 @@ class DepthScene final : public Scene {
       k /= 10;
       return v;
     };
-    const int variation = next(fixed_variation_), gesture = next(fixed_gesture_), subject = next(fixed_subject_);
+    int variation = next(fixed_variation_), gesture = next(fixed_gesture_), subject = next(fixed_subject_);
+    // motion=1: hi, fist, hi, pointing, number_two, ok, thumbs_up, fist ... each for `hold`
+    // frames, one subject and variation, the hand moving on a smooth path (truth: motion_mm).
+    static constexpr int kScript[] = {5, 0, 5, 1, 2, 8, 6, 0};
+    cv::Point3d motion_mm(0, 0, 0);
+    if (motion_) {
+      subject = fixed_subject_ >= 0 ? fixed_subject_ : static_cast<int>(opt_.seed % 10);
+      variation = fixed_variation_ >= 0 ? fixed_variation_ : 0;
+      gesture = kScript[(index / hold_) % 8];
+      const double ph = 2 * M_PI * static_cast<double>(index) / 90.0;
+      motion_mm = {70 * std::sin(ph), 35 * std::sin(2 * ph), 0};
+    }
     const uint64_t cs = frame_seed(opt_.seed * 1000 + subject * 100 + gesture * 10 + variation, 0);
     auto u01 = [&](int i) { return static_cast<double>(frame_seed(cs, i) >> 11) / static_cast<double>(1ull << 53); };
     auto sym = [&](int i) { return u01(i) * 2 - 1; };
@@ -95,6 +109,7 @@ class DepthScene final : public Scene {
     // the forearm, is the nearest thing.
     right.where.R = rig_rotation_deg(25 + 15 * u01(8), 28 * sym(9), -10 + 25 * sym(10));
     right.where.t = {s.chest.x - 150 + 90 * sym(11), s.chest.y - 250 + 90 * sym(12), body_z - 300 - 180 * u01(13)};
+    right.where.t += cv::Vec3d(motion_mm.x, motion_mm.y, motion_mm.z);
     PersonHand& left = s.hands[1];
     left.side = HandSide::Left;
     left.pose = hand_pose("open_palm");
@@ -159,6 +174,7 @@ class DepthScene final : public Scene {
                  {"gesture", gesture},
                  {"gesture_name", kDepthGestures[gesture].name},
                  {"variation", variation},
+                 {"motion_mm", jxyz(motion_mm)},
                  {"hand", hand},
                  {"head", head}};
   }
@@ -176,6 +192,8 @@ class DepthScene final : public Scene {
   SceneOptions opt_;
   FaceTextures faces_;
   int fixed_subject_ = -1, fixed_gesture_ = -1, fixed_variation_ = -1;
+  bool motion_ = false;
+  int hold_ = 20;
   util::RigSensor sensor_;
   CameraModel cam_;
   RigCamera camera_;
