@@ -135,24 +135,47 @@ class DepthSource final : public Source {
  public:
   explicit DepthSource(const SourceSpec& spec) : spec_(spec) {
     require_dir(spec.arg, "depth folder");
-    std::vector<fs::path> all = sorted_images(spec.arg), named;
+    const std::string format = spec.option("format", "png");
+    if (format != "png" && format != "text")
+      throw InputError("depth: format must be png or text, got '" + format + "'");
+    text_ = format == "text";
+    const char* ext = text_ ? ".txt" : ".png";
+    std::vector<fs::path> all, named;
+    if (text_) {
+      for (const auto& e : fs::directory_iterator(spec.arg))
+        if (e.is_regular_file() && e.path().extension() == ".txt") all.push_back(e.path());
+      std::sort(all.begin(), all.end());
+    } else {
+      all = sorted_images(spec.arg);
+    }
     for (const auto& p : all)
-      if (p.extension() == ".png" && p.filename().string().find("depth") != std::string::npos) named.push_back(p);
+      if (p.extension() == ext && p.filename().string().find("depth") != std::string::npos) named.push_back(p);
     if (named.empty())
       for (const auto& p : all)
-        if (p.extension() == ".png") named.push_back(p);
+        if (p.extension() == ext) named.push_back(p);
     files_ = named;
-    if (files_.empty()) throw SourceError("depth folder '" + spec.arg + "': holds no PNG depth maps");
+    if (files_.empty())
+      throw SourceError("depth folder '" + spec.arg + "': holds no " +
+                        (text_ ? "text depth maps (*.txt)" : "PNG depth maps"));
     fps_ = spec.option_number("fps", 30);
     if (fps_ <= 0) throw InputError("depth: fps must be positive");
   }
   bool read(Frame& out) override {
     if (index_ >= static_cast<int64_t>(files_.size())) return false;
     const auto& f = files_[index_];
-    cv::Mat d = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
-    if (d.empty()) throw SourceError("depth map '" + f.string() + "': cannot be decoded (corrupt?)");
-    if (d.type() != CV_16UC1)
-      throw SourceError("depth map '" + f.string() + "': expected a 16-bit single-channel PNG (mm)");
+    cv::Mat d;
+    if (text_) {
+      try {
+        d = parse_depth_text(read_file(f), f.string());
+      } catch (const InputError& e) {
+        throw SourceError(e.what());
+      }
+    } else {
+      d = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
+      if (d.empty()) throw SourceError("depth map '" + f.string() + "': cannot be decoded (corrupt?)");
+      if (d.type() != CV_16UC1)
+        throw SourceError("depth map '" + f.string() + "': expected a 16-bit single-channel PNG (mm)");
+    }
     out = Frame{};
     out.kind = FrameKind::Depth;
     out.index = index_;
@@ -192,9 +215,52 @@ class DepthSource final : public Source {
   std::vector<fs::path> files_;
   double fps_;
   int64_t index_ = 0;
+  bool text_ = false;
 };
 
 }  // namespace
+
+cv::Mat parse_depth_text(const std::string& text, const std::string& origin) {
+  // Seed 004 Fig. 14: lines are rows (height), values split by commas are columns (width), mm.
+  std::vector<uint16_t> values;
+  int cols = -1, rows = 0;
+  size_t pos = 0;
+  int line = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string l = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line;
+    if (!l.empty() && l.back() == '\r') l.pop_back();
+    if (l.find_first_not_of(" \t,") == std::string::npos) continue;  // blank line
+    int n = 0;
+    size_t p = 0;
+    while (p <= l.size()) {
+      size_t q = l.find(',', p);
+      if (q == std::string::npos) q = l.size();
+      std::string tok = l.substr(p, q - p);
+      const size_t a = tok.find_first_not_of(" \t"), b = tok.find_last_not_of(" \t");
+      tok = a == std::string::npos ? "" : tok.substr(a, b - a + 1);
+      if (tok.empty() && q == l.size() && n > 0) break;  // a trailing comma
+      char* e = nullptr;
+      const double v = std::strtod(tok.c_str(), &e);
+      if (tok.empty() || *e != '\0' || !(v >= 0 && v <= 65535))
+        throw InputError("depth text '" + origin + "' line " + std::to_string(line) + " value " + std::to_string(n + 1) +
+                         ": '" + tok + "' is not a depth in mm (0-65535)");
+      values.push_back(static_cast<uint16_t>(std::lround(v)));
+      ++n;
+      p = q + 1;
+    }
+    if (cols < 0) cols = n;
+    if (n != cols)
+      throw InputError("depth text '" + origin + "' line " + std::to_string(line) + ": " + std::to_string(n) +
+                       " values, the first row has " + std::to_string(cols));
+    ++rows;
+  }
+  if (rows == 0 || cols <= 0) throw InputError("depth text '" + origin + "': holds no depth values");
+  return cv::Mat(rows, cols, CV_16UC1, values.data()).clone();
+}
 
 std::unique_ptr<Source> open_video_source(const SourceSpec& s) { return std::make_unique<VideoSource>(s); }
 std::unique_ptr<Source> open_images_source(const SourceSpec& s) { return std::make_unique<ImagesSource>(s); }

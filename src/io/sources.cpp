@@ -14,8 +14,10 @@ const std::vector<SourceScheme>& source_schemes() {
       {"video", "video:PATH", "a video file (any format FFmpeg decodes)", open_video_source},
       {"images", "images:DIR[?fps=F]", "the images in DIR, in sorted name order", open_images_source},
       {"stereo", "stereo:LEFT,RIGHT", "two sources grabbed together as a stereo pair", open_stereo_source},
-      {"depth", "depth:DIR[?fps=F]",
-       "16-bit PNG depth maps in mm (*depth*.png), registered colour beside them (*color*.png)", open_depth_source},
+      {"depth", "depth:DIR[?fps=F&format=png|text]",
+       "16-bit PNG depth maps in mm (*depth*.png), or seed 004's text matrices (format=text: *.txt, one line per "
+       "row, comma-separated mm); registered colour beside them (*color*.png)",
+       open_depth_source},
       {"sim", "sim:SCENE[?frames=N&seed=S]", "the synthetic camera: a rendered scene with exact ground truth",
        open_sim_source},
   };

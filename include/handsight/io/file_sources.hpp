@@ -1,6 +1,9 @@
 #pragma once
 // Concrete sources. Most callers use open_source("scheme:...") instead.
 #include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
 
 #include "handsight/core/source.hpp"
 
@@ -9,6 +12,9 @@ namespace handsight {
 std::unique_ptr<Source> open_video_source(const SourceSpec& spec);
 std::unique_ptr<Source> open_images_source(const SourceSpec& spec);
 std::unique_ptr<Source> open_depth_source(const SourceSpec& spec);
+/// The seed 004 text depth format (Fig. 14): one line per row, comma-separated values in mm.
+/// Throws InputError naming `origin`, the line and the value for ragged rows or bad numbers.
+cv::Mat parse_depth_text(const std::string& text, const std::string& origin);
 std::unique_ptr<Source> open_camera_source(const SourceSpec& spec);
 std::unique_ptr<Source> open_stereo_source(const SourceSpec& spec);
 
