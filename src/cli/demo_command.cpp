@@ -8,6 +8,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/eval/app_eval.hpp"
 #include "handsight/eval/desk.hpp"
+#include "handsight/eval/gestures.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,8 +36,9 @@ void register_demo_command(Cli& cli) {
       try {
         const std::string dir = (fs::path(a->out) / spec.name).string();
         // The desk needs its screen calibrated first and runs the paper's application with it.
-        results.push_back(spec.name == "desk" ? run_desk_demo(spec, n, dir, true)
-                                              : run_app_to_folder(spec, spec.default_source, n, dir, Config(), true));
+        results.push_back(spec.name == "desk"       ? run_desk_demo(spec, n, dir, true)
+                          : spec.name == "gestures" ? run_gestures_demo(spec, n, dir, true)
+                                                    : run_app_to_folder(spec, spec.default_source, n, dir, Config(), true));
       } catch (const Error& e) {
         std::fprintf(stderr, "demo: %s failed: %s\n", spec.name.c_str(), e.what());
         failed.push_back(spec.name);

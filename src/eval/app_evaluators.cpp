@@ -87,11 +87,40 @@ class MocapEvaluator final : public AppEvaluator {
   int64_t hand_events_ = 0, hand_labels_right_ = 0;
 };
 
+/// gestures: the per-frame pose class against sim:depth's gesture, the share of frames with a
+/// hand, and how many gesture events (dynamic ones apart) the grammar fired.
+class GesturesEvaluator final : public AppEvaluator {
+ public:
+  void add(const Frame& f, const std::vector<Event>& events) override {
+    for (const auto& e : events)
+      if (e.type == EventType::Gesture) ++(e.data.value("dynamic", false) ? dynamic_ : static_);
+    if (!f.truth.is_object() || !f.truth.contains("gesture_name")) return;
+    ++scored_;
+    for (const auto& e : events)
+      if (e.type == EventType::Pose) {
+        ++hands_;
+        correct_ += e.label == f.truth["gesture_name"].get<std::string>();
+      }
+  }
+  nlohmann::json result() const override {
+    if (scored_ == 0) return nlohmann::json::object();
+    return {{"frames_scored", scored_},
+            {"pose_accuracy", double(correct_) / scored_},
+            {"hand_found_rate", double(hands_) / scored_},
+            {"static_gesture_events", static_},
+            {"dynamic_gesture_events", dynamic_}};
+  }
+
+ private:
+  int64_t scored_ = 0, hands_ = 0, correct_ = 0, static_ = 0, dynamic_ = 0;
+};
+
 }  // namespace
 
 std::unique_ptr<AppEvaluator> make_app_evaluator(const std::string& name) {
   if (name == "glove") return std::make_unique<GloveEvaluator>();
   if (name == "mocap") return std::make_unique<MocapEvaluator>();
+  if (name == "gestures") return std::make_unique<GesturesEvaluator>();
   return nullptr;
 }
 

@@ -392,4 +392,22 @@ nlohmann::json bench_gestures(const RunOptions& o) {
           {"checksum", sink > 0 ? 1 : 0}};
 }
 
+AppRunResult run_gestures_demo(const AppSpec& spec, int64_t frames, const std::string& dir, bool progress) {
+  AppRunResult r = run_app_to_folder(spec, spec.default_source, frames, dir, Config(), progress);
+  RunOptions o;
+  o.progress = false;
+  const nlohmann::json e = run_gestures_eval(o);
+  r.notes.push_back(fmt::format(
+      "NTU protocol on sim:depth (seed 004 §5.2, train variations 1-6, test 7-10): Table I's four {:.3f} (paper 0.90), "
+      "all ten {:.3f}; the seed's model {:.3f} / {:.3f}; hands found {:.3f}",
+      e["accuracy_four"].get<double>(), e["accuracy_ten"].get<double>(), e["seed_model"]["accuracy_four"].get<double>(),
+      e["seed_model"]["accuracy_ten"].get<double>(), e["hand_found_rate"].get<double>()));
+  const nlohmann::json b = bench_gestures(o);
+  r.notes.push_back(fmt::format("bench: {:.2f} ms per 640x480 depth+colour frame (median, one thread), {:.3f} ms per "
+                                "query against {} profiles",
+                                b["ms_per_frame"]["median"].get<double>(), b["query_ms"]["median"].get<double>(),
+                                b["profiles"].get<size_t>()));
+  return r;
+}
+
 }  // namespace handsight

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "handsight/apps/gestures/gestures.hpp"
+#include "handsight/eval/app_eval.hpp"
 #include "handsight/eval/entries.hpp"
 
 namespace handsight {
@@ -34,6 +35,9 @@ nlohmann::json train_gestures(const GestureTrainOptions& o, GestureModel& model)
 std::string joint_type_from_truth(const nlohmann::json& hand, const cv::Point2d& p, double max_px);
 
 nlohmann::json run_gestures_eval(const RunOptions& o);
+/// `handsight demo`: the app on its scene into `dir`, with the NTU protocol's figures and the
+/// bench's as report notes.
+AppRunResult run_gestures_demo(const AppSpec& spec, int64_t frames, const std::string& dir, bool progress);
 nlohmann::json bench_gestures(const RunOptions& o);
 
 }  // namespace handsight

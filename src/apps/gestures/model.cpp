@@ -111,12 +111,19 @@ int GestureModel::query(const std::vector<float>& wave, double* score) const {
       const float* x = &waves_[i * L];
       int neg = 0;
       float mn = 0, dot = 0;
-      for (size_t d = 0; d + 1 < L; ++d) {
-        const float p = x[d] * y[d];
-        neg += p < 0.f;
-        mn = std::min(mn, p);
-        dot += p;
+      // Every grade needs fewer than 10 negatives: stop a profile once it has 10 (the result is
+      // the same; most profiles of other joints get there within the first chunks).
+      size_t d = 0;
+      for (size_t end = std::min<size_t>(14, L - 1); d < L - 1; end = std::min(end + 14, L - 1)) {
+        for (; d < end; ++d) {
+          const float p = x[d] * y[d];
+          neg += p < 0.f;
+          mn = std::min(mn, p);
+          dot += p;
+        }
+        if (neg >= 10) break;
       }
+      if (neg >= 10) continue;
       const float pl = x[L - 1] * y[L - 1];
       neg += pl < 0.f;
       dot += pl;

@@ -44,7 +44,7 @@ const OptionSchema<GestureOptions>& gestures_schema() {
       OptionSchema<O>("gestures")
           .include(&O::segment, segment_all())
           .add("edge_min", &O::edge_min, 1, 255, "grey", "Sobel |Gx|+|Gy| from which a pixel is an edge")
-          .add("m_thr_color", &O::lcfc_color_m, 0.001, 1.0, "", "LCFC M_thr on colour edges (seed 0.07-0.12)")
+          .add("m_thr_color", &O::lcfc_color_m, 0.001, 1.0, "", "LCFC M_thr on colour edges (seed 0.08-0.12 in §3.3.2, 0.07 in §5.1.3)")
           .add("m_thr_depth", &O::lcfc_depth_m, 0.001, 1.0, "", "LCFC M_thr on depth edges (seed 0.05-0.07)")
           .add("md_thr", &O::md_thr, 0.0, 1.0, "", "LCFC Md_thr (seed 0.4-0.5)")
           .add("mask_w", &O::mask_w, 1, 200, "px", "neighbourhood mask width (seed 19)")

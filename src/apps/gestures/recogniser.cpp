@@ -278,13 +278,43 @@ void GestureRecogniser::draw(const cv::Mat& depth, const cv::Mat& color, cv::Mat
       const int v = static_cast<int>(c.v * 255);
       cv::circle(out, c.center, std::max(1, cvRound(c.radius_px)), cv::Scalar(255 - v, 80, v), 1, cv::LINE_AA);
     }
-    for (const auto& j : f.joints) {
-      cv::drawMarker(out, j.image, {0, 0, 255}, cv::MARKER_CROSS, 10, 2);
-      cv::rectangle(out, cv::Rect2d(j.image.x - impl_->opt.mask_w / 2.0, j.image.y - impl_->opt.mask_h / 2.0,
-                                    impl_->opt.mask_w, impl_->opt.mask_h),
-                    {0, 0, 255}, 1);
-      if (!j.type.empty())
-        cv::putText(out, j.type, j.image + cv::Point2d(6, -4), cv::FONT_HERSHEY_SIMPLEX, 0.35, {255, 255, 255}, 1);
+    for (const auto& j : f.joints) cv::drawMarker(out, j.image, {0, 0, 255}, cv::MARKER_CROSS, 8, 1);
+    // A magnified inset of the hand: LCFC clusters (circles, blue = dark ... red = bright
+    // edges), the joints' 19x9 masks (red) and their types, the 4x4 grid.
+    const cv::Mat base = out.clone();
+    const cv::Rect full(0, 0, out.cols, out.rows);
+    const cv::Rect hb = f.segment.box;
+    const int pad = std::max(hb.width, hb.height) / 8 + 2;
+    const cv::Rect crop = cv::Rect(hb.x - pad, hb.y - pad, hb.width + 2 * pad, hb.height + 2 * pad) & full;
+    const double k = std::min(6.0, std::min(0.45 * out.rows, 0.45 * out.cols) / std::max(crop.width, crop.height));
+    if (k > 1.2 && !crop.empty()) {
+      cv::Mat inset;
+      cv::Mat src = color.empty() ? base(crop) : color(crop);
+      cv::resize(src, inset, cv::Size(), k, k, cv::INTER_LINEAR);
+      auto T = [&](const cv::Point2d& p) { return cv::Point2d((p.x - crop.x) * k, (p.y - crop.y) * k); };
+      for (int q = 1; q < 4; ++q) {
+        const double x = hb.x + hb.width * q / 4.0, y = hb.y + hb.height * q / 4.0;
+        cv::line(inset, T({x, double(hb.y)}), T({x, double(hb.br().y)}), {0, 160, 160}, 1);
+        cv::line(inset, T({double(hb.x), y}), T({double(hb.br().x), y}), {0, 160, 160}, 1);
+      }
+      cv::rectangle(inset, T(hb.tl()), T(hb.br()), {0, 255, 255}, 1);
+      for (const auto& c : f.clusters) {
+        const int v = static_cast<int>(c.v * 255);
+        cv::circle(inset, T(c.center), std::max(2, cvRound(c.radius_px * k)), cv::Scalar(255 - v, 60, v), 1, cv::LINE_AA);
+      }
+      for (const auto& j : f.joints) {
+        const cv::Point2d h(impl_->opt.mask_w / 2.0, impl_->opt.mask_h / 2.0);
+        cv::rectangle(inset, T(j.image - h), T(j.image + h), {0, 0, 255}, 2);
+        cv::drawMarker(inset, T(j.image), {0, 0, 255}, cv::MARKER_CROSS, 12, 2);
+        if (!j.type.empty())
+          cv::putText(inset, j.type, T(j.image) + cv::Point2d(8, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1,
+                      cv::LINE_AA);
+      }
+      const cv::Rect at(out.cols - inset.cols - 6, 30, inset.cols, inset.rows);
+      if ((at & full) == at) {
+        inset.copyTo(out(at));
+        cv::rectangle(out, at, {255, 255, 255}, 1);
+      }
     }
     const std::string text = fmt::format("{} {:.2f}  D_min {} D_thr {}  clusters {} joints {}",
                                          f.label.empty() ? "?" : f.label, f.score, f.segment.d_min, f.segment.d_thr,

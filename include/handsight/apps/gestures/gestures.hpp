@@ -34,7 +34,9 @@ enum class GestureModelKind { Shape, Seed };
 struct GestureOptions {
   HandSegmentOptions segment;
   int edge_min = 40;          ///< Sobel |G| below this is not an edge (the seed: non-zero)
-  double lcfc_color_m = 0.07;  ///< seed §5.1.3: M_thr 0.07 on colour edges
+  /// Seed §3.3.2: M_thr 0.08-0.12 on colour (30-40 clusters); §5.1.3 used 0.07 (40-55). At our
+  /// hand sizes 0.07 gives 220-256 clusters and 12 crowded joints; 0.12 gives fewer and is 2x faster.
+  double lcfc_color_m = 0.12;
   double lcfc_depth_m = 0.06;  ///< seed §3.3.2: M_thr 0.05-0.07 on depth
   double md_thr = 0.4;         ///< seed: Md_thr 0.4
   int samples = 42;            ///< seed §5.1.4
