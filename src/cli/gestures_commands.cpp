@@ -40,7 +40,8 @@ void register_gestures_commands(Cli& cli) {
     if (model.shapes() == 0)
       throw InputError("gestures train: no hand was found in any image of '" +
                        (a->dataset.empty() ? a->source : a->dataset) + "' (check the skin / depth options)");
-    model.save(a->out, "handsight gestures train " + (a->dataset.empty() ? "--source " + a->source : "--dataset " + a->dataset));
+    model.save(a->out, "handsight gestures train " +
+                           (a->dataset.empty() ? "--source " + a->source : "--dataset " + a->dataset));
     std::printf("%s\n", r.dump(2).c_str());
     std::fprintf(stderr, "wrote %s (%zu profiles, %zu shapes)\n", a->out.c_str(), model.profiles(), model.shapes());
   });

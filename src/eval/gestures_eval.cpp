@@ -126,8 +126,10 @@ std::string joint_type_from_truth(const nlohmann::json& hand, const cv::Point2d&
   // A finger is stretched when its tip is far from its base compared with its length.
   const int base = 1 + finger * 4;
   double len = 0;
-  for (int j = base; j < base + 3; ++j) len += cv::norm(p3(k3[static_cast<size_t>(j + 1)]) - p3(k3[static_cast<size_t>(j)]));
-  const bool stretched = cv::norm(p3(k3[static_cast<size_t>(base + 3)]) - p3(k3[static_cast<size_t>(base)])) > 0.8 * len;
+  for (int j = base; j < base + 3; ++j)
+    len += cv::norm(p3(k3[static_cast<size_t>(j + 1)]) - p3(k3[static_cast<size_t>(j)]));
+  const bool stretched =
+      cv::norm(p3(k3[static_cast<size_t>(base + 3)]) - p3(k3[static_cast<size_t>(base)])) > 0.8 * len;
   if (k == 0) return "palm";
   return stretched ? names[finger] : "fist";
 }
@@ -172,7 +174,8 @@ bool read_labelled(const LabelledImage& li, cv::Mat& color, cv::Mat& depth) {
 }
 
 /// Every frame of a gesture source, processed without a model, with truth-labelled joints.
-std::vector<Sample> process_source(const std::string& source, int64_t frames, const GestureOptions& opt, bool progress) {
+std::vector<Sample> process_source(const std::string& source, int64_t frames, const GestureOptions& opt,
+                                   bool progress) {
   auto src = open_source(source);
   GestureRecogniser rec(opt);
   std::vector<Sample> out;
@@ -216,13 +219,17 @@ nlohmann::json train_gestures(const GestureTrainOptions& o, GestureModel& model)
     p.finish();
   } else {
     const int64_t n = o.frames > 0 ? o.frames : 1000;
-    const auto samples = process_source(with_frames(o.source.empty() ? "sim:depth" : o.source, n), n, o.options, o.progress);
+    const auto samples =
+        process_source(with_frames(o.source.empty() ? "sim:depth" : o.source, n), n, o.options, o.progress);
     for (const auto& s : samples) {
       ++images, hands += s.hand;
       add_to_model(model, s);
     }
   }
-  return {{"images", images}, {"hands", hands}, {"profiles", model.profiles()}, {"shapes", model.shapes()},
+  return {{"images", images},
+          {"hands", hands},
+          {"profiles", model.profiles()},
+          {"shapes", model.shapes()},
           {"gestures", model.gestures()}};
 }
 
@@ -380,8 +387,9 @@ nlohmann::json bench_gestures(const RunOptions& o) {
     sink += s;
   });
   return {{"source", source},
-          {"size", {frames[0].depth.empty() ? frames[0].color.cols : frames[0].depth.cols,
-                    frames[0].depth.empty() ? frames[0].color.rows : frames[0].depth.rows}},
+          {"size",
+           {frames[0].depth.empty() ? frames[0].color.cols : frames[0].depth.cols,
+            frames[0].depth.empty() ? frames[0].color.rows : frames[0].depth.rows}},
           {"frames", frames.size()},
           {"ms_per_frame", per_frame},
           {"ms_per_frame_seed_model", seed_frame},
@@ -403,10 +411,10 @@ AppRunResult run_gestures_demo(const AppSpec& spec, int64_t frames, const std::s
       e["accuracy_four"].get<double>(), e["accuracy_ten"].get<double>(), e["seed_model"]["accuracy_four"].get<double>(),
       e["seed_model"]["accuracy_ten"].get<double>(), e["hand_found_rate"].get<double>()));
   const nlohmann::json b = bench_gestures(o);
-  r.notes.push_back(fmt::format("bench: {:.2f} ms per 640x480 depth+colour frame (median, one thread), {:.3f} ms per "
-                                "query against {} profiles",
-                                b["ms_per_frame"]["median"].get<double>(), b["query_ms"]["median"].get<double>(),
-                                b["profiles"].get<size_t>()));
+  r.notes.push_back(fmt::format(
+      "bench: {:.2f} ms per 640x480 depth+colour frame (median, one thread), {:.3f} ms per "
+      "query against {} profiles",
+      b["ms_per_frame"]["median"].get<double>(), b["query_ms"]["median"].get<double>(), b["profiles"].get<size_t>()));
   return r;
 }
 

@@ -111,8 +111,8 @@ bool holds(Relation r, uint16_t a, uint16_t b) {
 }
 
 bool seed_relation_above(uint16_t hjl1, uint16_t hjl2) {
-  if (hjl1 >= 16384) {                      // the first HJ is UP positioned
-    const uint16_t masked = hjl2 & 255;     // 0000000011111111
+  if (hjl1 >= 16384) {                          // the first HJ is UP positioned
+    const uint16_t masked = hjl2 & 255;         // 0000000011111111
     if (((masked >> 2) & 1) == 1) return true;  // the second bit in HJL2
   }
   return false;
@@ -201,9 +201,9 @@ Grammar parse_grammar(const std::string& text, const std::string& origin) {
   }
   const YAML::Node list = root["gestures"];
   if (!list || !list.IsSequence()) throw InputError("grammar '" + origin + "': key 'gestures' must be a list");
-  static const std::set<std::string> known = {"name",          "nameG",          "min_fingers",        "HJs",
-                                              "pose",          "beginning_pose", "beginning_relation", "beginning_HJs",
-                                              "ending_pose",   "ending_relation", "ending_HJs",        "runtime"};
+  static const std::set<std::string> known = {"name",        "nameG",           "min_fingers",        "HJs",
+                                              "pose",        "beginning_pose",  "beginning_relation", "beginning_HJs",
+                                              "ending_pose", "ending_relation", "ending_HJs",         "runtime"};
   std::set<std::string> names;
   for (const auto& item : list) {
     if (!item.IsMap()) fail(origin, item, "each gesture must be a map (name, HJs, beginning_..., ending_..., runtime)");
@@ -222,17 +222,22 @@ Grammar parse_grammar(const std::string& text, const std::string& origin) {
       if (item[key]) s.name = scalar(origin, item[key], key);
     if (s.name.empty()) fail(origin, item, "key 'name': every gesture needs a name");
     if (!names.insert(s.name).second) fail(origin, item, "key 'name': gesture '" + s.name + "' is declared twice");
-    if (item["min_fingers"]) s.min_fingers = static_cast<int>(number(origin, item["min_fingers"], "min_fingers", 0, 10));
+    if (item["min_fingers"])
+      s.min_fingers = static_cast<int>(number(origin, item["min_fingers"], "min_fingers", 0, 10));
     if (item["HJs"]) s.joints = joints_of(origin, item["HJs"], "HJs");
     if (item["runtime"]) s.runtime_ms = number(origin, item["runtime"], "runtime", 0, 3.6e6);
     if (item["pose"]) s.begin.pose = s.end.pose = scalar(origin, item["pose"], "pose");
-    if (item["beginning_HJs"]) s.begin.joints = joints_of(origin, item["beginning_HJs"], "beginning_HJs"), has_begin_joints = true;
-    if (item["beginning_relation"]) s.begin.relation = relation_of(origin, item["beginning_relation"], "beginning_relation");
+    if (item["beginning_HJs"])
+      s.begin.joints = joints_of(origin, item["beginning_HJs"], "beginning_HJs"), has_begin_joints = true;
+    if (item["beginning_relation"])
+      s.begin.relation = relation_of(origin, item["beginning_relation"], "beginning_relation");
     if (item["beginning_pose"]) s.begin.pose = scalar(origin, item["beginning_pose"], "beginning_pose");
     if (!has_begin_joints) s.begin.joints = s.joints;
     PoseSpec end = s.begin;
-    if (item["ending_HJs"]) end.joints = joints_of(origin, item["ending_HJs"], "ending_HJs"), has_end = has_end_joints = true;
-    if (item["ending_relation"]) end.relation = relation_of(origin, item["ending_relation"], "ending_relation"), has_end = true;
+    if (item["ending_HJs"])
+      end.joints = joints_of(origin, item["ending_HJs"], "ending_HJs"), has_end = has_end_joints = true;
+    if (item["ending_relation"])
+      end.relation = relation_of(origin, item["ending_relation"], "ending_relation"), has_end = true;
     if (item["ending_pose"]) end.pose = scalar(origin, item["ending_pose"], "ending_pose"), has_end = true;
     if (has_end && !has_end_joints && !item["ending_relation"]) end.relation = s.begin.relation;
     s.end = end;
@@ -292,7 +297,8 @@ std::vector<GestureHit> GrammarRunner::update(const PoseObservation& obs, int64_
       continue;
     }
     // Dynamic: remember the last time the beginning pose held; the ending pose completes it.
-    if (b) st.active = true, st.t0 = t, st.f0 = frame;
+    if (b)
+      st.active = true, st.t0 = t, st.f0 = frame;
     else if (st.active && matches(s.end, s.min_fingers, obs)) {
       if ((t - st.t0) * 1000 <= s.runtime_ms) hits.push_back({s.name, true, st.t0, t, st.f0, frame});
       st.active = false;

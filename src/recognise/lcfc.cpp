@@ -10,8 +10,10 @@ namespace handsight::lcfc {
 double membership(double d1, double d2, double m) {
   const double e = 2.0 / (m - 1.0);
   double md = 1.0 - std::pow(d1, e);  // the absolute term of eq. (2)
-  if (d2 > 0) md = std::min(md, 1.0 / (1.0 + std::pow(d1 / d2, e)));
-  else if (d2 == 0) md = std::min(md, d1 == 0 ? 1.0 : 0.0);  // two clusters at x: undecided
+  if (d2 > 0)
+    md = std::min(md, 1.0 / (1.0 + std::pow(d1 / d2, e)));
+  else if (d2 == 0)
+    md = std::min(md, d1 == 0 ? 1.0 : 0.0);  // two clusters at x: undecided
   return std::clamp(md, 0.0, 1.0);
 }
 

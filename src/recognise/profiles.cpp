@@ -7,8 +7,8 @@ namespace handsight::profiles {
 
 double phase(int i) {
   // Seed §4.1: 0, pi/6, pi/4, pi/3, pi/2, 2pi/3, 3pi/4, 5pi/6, ... (then the same past pi).
-  static constexpr double k[16] = {0,        1.0 / 6, 1.0 / 4, 1.0 / 3,  1.0 / 2, 2.0 / 3, 3.0 / 4,  5.0 / 6,
-                                   1.0,      7.0 / 6, 5.0 / 4, 4.0 / 3,  3.0 / 2, 5.0 / 3, 7.0 / 4,  11.0 / 6};
+  static constexpr double k[16] = {0,   1.0 / 6, 1.0 / 4, 1.0 / 3, 1.0 / 2, 2.0 / 3, 3.0 / 4, 5.0 / 6,
+                                   1.0, 7.0 / 6, 5.0 / 4, 4.0 / 3, 3.0 / 2, 5.0 / 3, 7.0 / 4, 11.0 / 6};
   return M_PI * (k[i % 16] + 2.0 * (i / 16));
 }
 

@@ -14,9 +14,12 @@ bool HandSegmenter::skin_direct(const cv::Vec3b& bgr, const SkinHsv& s) {
   const double mx = std::max({r, g, b}), mn = std::min({r, g, b}), c = mx - mn;
   double h = 0;
   if (c > 0) {
-    if (mx == r) h = std::fmod((g - b) / c + 6.0, 6.0);
-    else if (mx == g) h = (b - r) / c + 2.0;
-    else h = (r - g) / c + 4.0;
+    if (mx == r)
+      h = std::fmod((g - b) / c + 6.0, 6.0);
+    else if (mx == g)
+      h = (b - r) / c + 2.0;
+    else
+      h = (r - g) / c + 4.0;
     h *= 60.0;
   }
   const double hn = h / 360.0, sat = mx > 0 ? c / mx : 0.0, v = mx;
@@ -27,8 +30,8 @@ HandSegmenter::HandSegmenter(HandSegmentOptions o) : opt_(o), lut_(65536) {
   // The table is indexed by the 5-6-5 bits; each entry judges the cell's centre colour.
   for (int k = 0; k < 65536; ++k) {
     const int r = ((k >> 11) & 31) * 8 + 4, g = ((k >> 5) & 63) * 4 + 2, b = (k & 31) * 8 + 4;
-    lut_[static_cast<size_t>(k)] = skin_direct(cv::Vec3b(static_cast<uchar>(b), static_cast<uchar>(g),
-                                                         static_cast<uchar>(r)), opt_.skin);
+    lut_[static_cast<size_t>(k)] =
+        skin_direct(cv::Vec3b(static_cast<uchar>(b), static_cast<uchar>(g), static_cast<uchar>(r)), opt_.skin);
   }
 }
 
@@ -104,7 +107,8 @@ void HandSegmenter::segment(const cv::Mat& depth, const cv::Mat& color, HandSegm
   }
   int bin = -1;
   for (size_t i = 0; i < hist_.size(); ++i)
-    if (hist_[i] >= opt_.min_near_pixels || (i + 1 < hist_.size() && hist_[i] + hist_[i + 1] >= 2 * opt_.min_near_pixels)) {
+    if (hist_[i] >= opt_.min_near_pixels ||
+        (i + 1 < hist_.size() && hist_[i] + hist_[i + 1] >= 2 * opt_.min_near_pixels)) {
       bin = static_cast<int>(i);
       break;
     }

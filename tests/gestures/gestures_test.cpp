@@ -45,8 +45,8 @@ TEST(Lcfc, MembershipIsEquationTwoWithMTwo) {
 }
 
 TEST(Lcfc, TwoSeparateGroupsGiveTwoClustersAtTheirMeans) {
-  const std::vector<cv::Vec3d> xs = {{0.10, 0.10, 0.2}, {0.12, 0.10, 0.2}, {0.10, 0.13, 0.2},
-                                     {0.60, 0.60, 0.8}, {0.62, 0.61, 0.8}};
+  const std::vector<cv::Vec3d> xs = {
+      {0.10, 0.10, 0.2}, {0.12, 0.10, 0.2}, {0.10, 0.13, 0.2}, {0.60, 0.60, 0.8}, {0.62, 0.61, 0.8}};
   const auto c = lcfc::cluster(xs, {0.4, 0.07, 2.0, 256});
   ASSERT_EQ(c.size(), 2u);
   // Eq. (1): the centre is the mean of the inputs assigned.
@@ -202,7 +202,9 @@ TEST(Grammar, ParsesTheSeedsSentenceAndTheShippedFile) {
   EXPECT_FALSE(g.gestures[0].dynamic());
   EXPECT_TRUE(g.gestures[1].dynamic());
   EXPECT_EQ(g.gestures[1].line, 10);
-  EXPECT_GT(grammar::load_grammar(std::string(handsight_test_source_dir()) + "/config/gestures/grammar.yaml").gestures.size(), 5u);
+  EXPECT_GT(
+      grammar::load_grammar(std::string(handsight_test_source_dir()) + "/config/gestures/grammar.yaml").gestures.size(),
+      5u);
 }
 
 TEST(Grammar, ErrorsNameTheLineAndTheKey) {
@@ -232,7 +234,8 @@ TEST(Grammar, ErrorsNameTheLineAndTheKey) {
 
 TEST(Grammar, RunnerReportsStaticRunsAndDynamicChanges) {
   auto g = grammar::parse_grammar(
-      "gestures:\n  - {name: fist, pose: fist, runtime: 10000}\n  - {name: grab, beginning_pose: hi, ending_pose: fist, "
+      "gestures:\n  - {name: fist, pose: fist, runtime: 10000}\n  - {name: grab, beginning_pose: hi, ending_pose: "
+      "fist, "
       "runtime: 500}\n",
       "t");
   grammar::GrammarRunner r(g);
@@ -357,7 +360,7 @@ TEST(Segment, SkinTableAgreesWithTheSeedsRule) {
         agree += s.skin(p) == HandSegmenter::skin_direct(p, SkinHsv{});
         ++n;
       }
-  EXPECT_EQ(agree, n);  // at the cell centres the table is the rule
+  EXPECT_EQ(agree, n);                                                  // at the cell centres the table is the rule
   EXPECT_TRUE(HandSegmenter::skin_direct({120, 150, 210}, SkinHsv{}));  // a light skin tone
   EXPECT_FALSE(HandSegmenter::skin_direct({200, 120, 40}, SkinHsv{}));  // blue
 }
@@ -412,8 +415,10 @@ TEST(GesturesCli, TrainEvalAndBadDatabase) {
     fs::create_directories(dir / std::to_string(label));
     for (int i = 0; i < 3; ++i) {
       cv::Mat img(100, 100, CV_8UC3, cv::Scalar(200, 120, 40));
-      if (label == 0) cv::circle(img, {50 + i, 50}, 25, cv::Scalar(120, 150, 210), cv::FILLED);
-      else cv::rectangle(img, cv::Rect(40 + i, 10, 18, 80), cv::Scalar(120, 150, 210), cv::FILLED);
+      if (label == 0)
+        cv::circle(img, {50 + i, 50}, 25, cv::Scalar(120, 150, 210), cv::FILLED);
+      else
+        cv::rectangle(img, cv::Rect(40 + i, 10, 18, 80), cv::Scalar(120, 150, 210), cv::FILLED);
       cv::imwrite((dir / std::to_string(label) / ("img" + std::to_string(i) + ".png")).string(), img);
     }
   }
@@ -427,10 +432,12 @@ TEST(GesturesCli, TrainEvalAndBadDatabase) {
   EXPECT_NE(r.out.find("\"hand_found_rate\": 1.0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"images\": 6"), std::string::npos) << r.out;
   std::ofstream(dir.parent_path() / "bad.db") << "garbage";
-  r = handsight::testing::run_cli("eval gestures --dataset " + dir.string() + " --model " + (dir.parent_path() / "bad.db").string());
+  r = handsight::testing::run_cli("eval gestures --dataset " + dir.string() + " --model " +
+                                  (dir.parent_path() / "bad.db").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("not a gestures database"), std::string::npos) << r.out;
-  r = handsight::testing::run_cli("run gestures --source 'sim:depth?frames=2' --set grammar=" + (dir.parent_path() / "bad.db").string());
+  r = handsight::testing::run_cli("run gestures --source 'sim:depth?frames=2' --set grammar=" +
+                                  (dir.parent_path() / "bad.db").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("grammar"), std::string::npos) << r.out;
 }

@@ -20,9 +20,9 @@ struct LabelledImage {
 std::vector<LabelledImage> list_labelled_folder(const std::string& dir);
 
 struct GestureTrainOptions {
-  std::string dataset;       ///< DIR/<label>/* (or)
-  std::string source;        ///< a simulator source with gesture truth (sim:depth)
-  int64_t frames = -1;       ///< source frames (-1 = all)
+  std::string dataset;  ///< DIR/<label>/* (or)
+  std::string source;   ///< a simulator source with gesture truth (sim:depth)
+  int64_t frames = -1;  ///< source frames (-1 = all)
   GestureOptions options;
   bool progress = true;
 };

@@ -47,9 +47,7 @@ struct PoseSpec {
   std::vector<std::string> joints;
   Relation relation = Relation::Any;
   std::string pose;  ///< "" = any
-  bool operator==(const PoseSpec& o) const {
-    return joints == o.joints && relation == o.relation && pose == o.pose;
-  }
+  bool operator==(const PoseSpec& o) const { return joints == o.joints && relation == o.relation && pose == o.pose; }
 };
 
 struct GestureSentence {

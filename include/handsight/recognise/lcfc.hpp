@@ -20,19 +20,19 @@
 namespace handsight::lcfc {
 
 struct Options {
-  double md_thr = 0.4;  ///< Md threshold (seed: 0.4-0.5)
-  double m_thr = 0.07;  ///< mean-distance threshold (seed: 0.3 coarse, 0.05-0.07 depth, 0.07-0.12 colour)
-  double m = 2.0;       ///< weighting exponent (seed: 2)
+  double md_thr = 0.4;     ///< Md threshold (seed: 0.4-0.5)
+  double m_thr = 0.07;     ///< mean-distance threshold (seed: 0.3 coarse, 0.05-0.07 depth, 0.07-0.12 colour)
+  double m = 2.0;          ///< weighting exponent (seed: 2)
   int max_clusters = 256;  ///< a bound on work per frame; inputs beyond it join their nearest cluster
 };
 
 struct Cluster {
   cv::Vec3d center{0, 0, 0};  ///< Mc, eq. (1)
   cv::Vec3d sum{0, 0, 0};
-  int count = 0;              ///< cp: inputs assigned
-  double radius = 0;          ///< Ru
-  bool frozen = false;        ///< radius no longer grows
-  int far = 0;                ///< inputs that fell in the far half of the radius
+  int count = 0;        ///< cp: inputs assigned
+  double radius = 0;    ///< Ru
+  bool frozen = false;  ///< radius no longer grows
+  int far = 0;          ///< inputs that fell in the far half of the radius
 };
 
 /// Eq. (2) with m = 2 (or any m > 1): membership of the nearest cluster. d2 < 0 = no second.

@@ -17,9 +17,9 @@ struct Feature {
 };
 
 struct Options {
-  int samples = 42;              ///< N
-  double t1 = 0.5;               ///< sampling period
-  double amplitude_norm = 300;   ///< pixels per unit amplitude
+  int samples = 42;             ///< N
+  double t1 = 0.5;              ///< sampling period
+  double amplitude_norm = 300;  ///< pixels per unit amplitude
 };
 
 /// phi_i of the i-th feature (0-based), radians.

@@ -16,9 +16,9 @@ double ccoef(const float* x, const float* y, size_t n);
 double cc_mean(const float* x, const float* y, size_t n);
 
 struct SeedGrade {
-  int negatives = 0;      ///< negative samples of CC(n)
-  double min_cc = 0;      ///< minimal amplitude of CC(n)
-  double score = 0;       ///< 0 = rejected, 0.5 / 0.75 fixed grades, else eq. (6)
+  int negatives = 0;  ///< negative samples of CC(n)
+  double min_cc = 0;  ///< minimal amplitude of CC(n)
+  double score = 0;   ///< 0 = rejected, 0.5 / 0.75 fixed grades, else eq. (6)
 };
 /// The seed's Fig. 20 for one database profile `db` and an observed wave `obs`.
 SeedGrade seed_grade(const float* db, const float* obs, size_t n);

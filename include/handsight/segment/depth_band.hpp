@@ -21,35 +21,35 @@
 namespace handsight {
 
 struct SkinHsv {
-  double h_min = 0, h_max = 0.14;   ///< H normalised by 360
+  double h_min = 0, h_max = 0.14;  ///< H normalised by 360
   double s_min = 0.2, s_max = 0.68;
   double v_min = 0.36, v_max = 1.0;
   bool operator==(const SkinHsv&) const = default;
 };
 
 struct HandSegmentOptions {
-  int d_thr_min = 90;     ///< mm (seed: 90-100)
-  int d_thr_max = 100;    ///< mm
-  int d_thr_step = 2;     ///< mm per widening step
-  double cog_tol_px = 6;  ///< COG_D "meets" COG_rgb within this
-  int min_depth = 200;    ///< mm; nearer readings are noise
-  int max_depth = 4000;   ///< mm
+  int d_thr_min = 90;        ///< mm (seed: 90-100)
+  int d_thr_max = 100;       ///< mm
+  int d_thr_step = 2;        ///< mm per widening step
+  double cog_tol_px = 6;     ///< COG_D "meets" COG_rgb within this
+  int min_depth = 200;       ///< mm; nearer readings are noise
+  int max_depth = 4000;      ///< mm
   int min_near_pixels = 30;  ///< readings the nearest 10 mm bin needs to be D_min
-  int min_pixels = 120;   ///< a smaller blob is not a hand
-  bool use_color = true;  ///< refine D_thr by COG_rgb, fall back to skin when depth fails
+  int min_pixels = 120;      ///< a smaller blob is not a hand
+  bool use_color = true;     ///< refine D_thr by COG_rgb, fall back to skin when depth fails
   SkinHsv skin;
 };
 
 struct HandSegment {
   bool found = false;
-  bool from_color = false;    ///< the colour path found it (no depth, or no hand in the band)
-  cv::Rect box;               ///< the hand's box (the seed's adjacent grid)
-  cv::Mat mask;               ///< full frame, 255 = hand (only inside `box`)
-  int d_min = 0, d_thr = 0;   ///< mm (depth path)
+  bool from_color = false;   ///< the colour path found it (no depth, or no hand in the band)
+  cv::Rect box;              ///< the hand's box (the seed's adjacent grid)
+  cv::Mat mask;              ///< full frame, 255 = hand (only inside `box`)
+  int d_min = 0, d_thr = 0;  ///< mm (depth path)
   cv::Point2d cog_d{0, 0}, cog_rgb{0, 0};
   bool has_cog_rgb = false;
   int pixels = 0;
-  int largest_pixels = 0;    ///< the largest blob seen (also when it was too small)
+  int largest_pixels = 0;  ///< the largest blob seen (also when it was too small)
 };
 
 class HandSegmenter {

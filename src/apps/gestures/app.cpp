@@ -17,10 +17,11 @@ class GesturesApp final : public App {
         model_(GestureModel::load(resolve_data_path(o.model_path))),
         grammar_(grammar::load_grammar(resolve_data_path(o.grammar_path))) {
     if (model_.profile_options().samples != o.profile.samples || model_.profile_options().t1 != o.profile.t1)
-      throw InputError(fmt::format("gestures: the database '{}' holds profiles of {} samples at t1 = {}; the options "
-                                   "ask for {} at {} (train again, or leave samples / t1 alone)",
-                                   o.model_path, model_.profile_options().samples, model_.profile_options().t1,
-                                   o.profile.samples, o.profile.t1));
+      throw InputError(
+          fmt::format("gestures: the database '{}' holds profiles of {} samples at t1 = {}; the options "
+                      "ask for {} at {} (train again, or leave samples / t1 alone)",
+                      o.model_path, model_.profile_options().samples, model_.profile_options().t1, o.profile.samples,
+                      o.profile.t1));
   }
 
   void process(const Frame& fr, AppOutput& out) override {
@@ -35,7 +36,8 @@ class GesturesApp final : public App {
       e.image = g.segment.cog_d;
       nlohmann::json joints = nlohmann::json::array();
       for (const auto& j : g.joints)
-        joints.push_back({{"type", j.type}, {"location", j.location}, {"image", {j.image.x, j.image.y}}, {"score", j.score}});
+        joints.push_back(
+            {{"type", j.type}, {"location", j.location}, {"image", {j.image.x, j.image.y}}, {"score", j.score}});
       e.data["joints"] = joints;
       e.data["box"] = {g.segment.box.x, g.segment.box.y, g.segment.box.width, g.segment.box.height};
       e.data["model"] = opt_.model == GestureModelKind::Seed ? "seed" : "shape";
@@ -59,8 +61,11 @@ class GesturesApp final : public App {
   }
 
   nlohmann::json summary() const override {
-    return {{"frames", frames_}, {"hand_frames", hand_frames_}, {"gestures", gestures_},
-            {"dynamic_gestures", dynamic_}, {"profiles", model_.profiles()}};
+    return {{"frames", frames_},
+            {"hand_frames", hand_frames_},
+            {"gestures", gestures_},
+            {"dynamic_gestures", dynamic_},
+            {"profiles", model_.profiles()}};
   }
   std::vector<const Stage*> stages() const override { return rec_.stages(); }
 

@@ -88,8 +88,8 @@ void GestureModel::add_shape(const std::string& gesture, const std::vector<float
   if (d.empty()) return;
   if (shape_dim_ == 0) shape_dim_ = d.size();
   if (d.size() != shape_dim_)
-    throw InputError(fmt::format("gestures database: shape descriptor of {} values, the others have {}", d.size(),
-                                 shape_dim_));
+    throw InputError(
+        fmt::format("gestures database: shape descriptor of {} values, the others have {}", d.size(), shape_dim_));
   shape_label_.push_back(label_id(gesture));
   shapes_.insert(shapes_.end(), d.begin(), d.end());
 }
@@ -290,8 +290,7 @@ GestureModel GestureModel::parse(const std::string& bytes, const std::string& or
     if (g >= nl) r.fail(fmt::format("shape {} names label {} of {}", i, g, nl));
     m.shape_label_.push_back(g);
     if (bytes.size() - r.pos < dim) r.fail("truncated while reading a shape descriptor");
-    for (uint32_t j = 0; j < dim; ++j)
-      m.shapes_[size_t(i) * dim + j] = static_cast<uint8_t>(bytes[r.pos + j]) / 255.f;
+    for (uint32_t j = 0; j < dim; ++j) m.shapes_[size_t(i) * dim + j] = static_cast<uint8_t>(bytes[r.pos + j]) / 255.f;
     r.pos += dim;
   }
   if (bytes.size() - r.pos < 4 || bytes.compare(r.pos, 4, "END.") != 0) r.fail("truncated (no end marker)");

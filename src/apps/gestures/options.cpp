@@ -6,16 +6,17 @@ namespace handsight {
 namespace {
 const OptionSchema<HandSegmentOptions>& segment_schema() {
   using O = HandSegmentOptions;
-  static const auto s = OptionSchema<O>("gestures.segment")
-                            .add("d_thr_min", &O::d_thr_min, 10, 1000, "mm", "depth band D_min + D_thr: narrowest (seed: 90)")
-                            .add("d_thr_max", &O::d_thr_max, 10, 1000, "mm", "widest D_thr while COG_D meets COG_rgb (seed: 100)")
-                            .add("d_thr_step", &O::d_thr_step, 1, 100, "mm", "widening step")
-                            .add("cog_tol_px", &O::cog_tol_px, 0.0, 1000.0, "px", "COG_D meets COG_rgb within this")
-                            .add("min_depth", &O::min_depth, 0, 65535, "mm", "nearer readings are noise")
-                            .add("max_depth", &O::max_depth, 1, 65535, "mm", "farther readings are ignored")
-                            .add("min_near_pixels", &O::min_near_pixels, 1, 100000, "px", "readings D_min's 10 mm bin needs")
-                            .add("min_pixels", &O::min_pixels, 1, 1 << 24, "px", "smaller blobs are not hands")
-                            .add("use_color", &O::use_color, "refine D_thr by COG_rgb; skin colour when depth finds no hand");
+  static const auto s =
+      OptionSchema<O>("gestures.segment")
+          .add("d_thr_min", &O::d_thr_min, 10, 1000, "mm", "depth band D_min + D_thr: narrowest (seed: 90)")
+          .add("d_thr_max", &O::d_thr_max, 10, 1000, "mm", "widest D_thr while COG_D meets COG_rgb (seed: 100)")
+          .add("d_thr_step", &O::d_thr_step, 1, 100, "mm", "widening step")
+          .add("cog_tol_px", &O::cog_tol_px, 0.0, 1000.0, "px", "COG_D meets COG_rgb within this")
+          .add("min_depth", &O::min_depth, 0, 65535, "mm", "nearer readings are noise")
+          .add("max_depth", &O::max_depth, 1, 65535, "mm", "farther readings are ignored")
+          .add("min_near_pixels", &O::min_near_pixels, 1, 100000, "px", "readings D_min's 10 mm bin needs")
+          .add("min_pixels", &O::min_pixels, 1, 1 << 24, "px", "smaller blobs are not hands")
+          .add("use_color", &O::use_color, "refine D_thr by COG_rgb; skin colour when depth finds no hand");
   return s;
 }
 const OptionSchema<SkinHsv>& skin_schema() {
@@ -44,7 +45,8 @@ const OptionSchema<GestureOptions>& gestures_schema() {
       OptionSchema<O>("gestures")
           .include(&O::segment, segment_all())
           .add("edge_min", &O::edge_min, 1, 255, "grey", "Sobel |Gx|+|Gy| from which a pixel is an edge")
-          .add("m_thr_color", &O::lcfc_color_m, 0.001, 1.0, "", "LCFC M_thr on colour edges (seed 0.08-0.12 in §3.3.2, 0.07 in §5.1.3)")
+          .add("m_thr_color", &O::lcfc_color_m, 0.001, 1.0, "",
+               "LCFC M_thr on colour edges (seed 0.08-0.12 in §3.3.2, 0.07 in §5.1.3)")
           .add("m_thr_depth", &O::lcfc_depth_m, 0.001, 1.0, "", "LCFC M_thr on depth edges (seed 0.05-0.07)")
           .add("md_thr", &O::md_thr, 0.0, 1.0, "", "LCFC Md_thr (seed 0.4-0.5)")
           .add("mask_w", &O::mask_w, 1, 200, "px", "neighbourhood mask width (seed 19)")

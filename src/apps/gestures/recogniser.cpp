@@ -106,8 +106,8 @@ struct GestureRecogniser::Impl {
       for (const auto& x : inputs) clusterer.add(x);
       f.clusters.clear();
       for (const auto& c : clusterer.clusters())
-        f.clusters.push_back({{c.center[0] * scale + r.x, c.center[1] * scale + r.y}, c.center[2], c.count,
-                              c.radius * scale});
+        f.clusters.push_back(
+            {{c.center[0] * scale + r.x, c.center[1] * scale + r.y}, c.center[2], c.count, c.radius * scale});
       std::sort(f.clusters.begin(), f.clusters.end(),
                 [](const GestureCluster& a, const GestureCluster& b) { return a.center.x < b.center.x; });
     }
@@ -130,7 +130,8 @@ struct GestureRecogniser::Impl {
       if (cl[i].v < opt.min_v) continue;
       int n = 0;
       for (const auto& c : cl)
-        if (c.v >= opt.min_v && std::abs(c.center.x - cl[i].center.x) <= hw && std::abs(c.center.y - cl[i].center.y) <= hh)
+        if (c.v >= opt.min_v && std::abs(c.center.x - cl[i].center.x) <= hw &&
+            std::abs(c.center.y - cl[i].center.y) <= hh)
           ++n;
       if (n >= opt.min_overlap) cands.push_back({n, i});
     }
@@ -213,7 +214,8 @@ const GestureFrame& GestureRecogniser::process(const cv::Mat& depth, const cv::M
     m.segmenter.segment(depth, color, f.segment);
   }
   if (!f.segment.found) return f;
-  const cv::Rect r = (f.segment.box + cv::Size(2, 2) - cv::Point(1, 1)) & cv::Rect(0, 0, f.segment.mask.cols, f.segment.mask.rows);
+  const cv::Rect r =
+      (f.segment.box + cv::Size(2, 2) - cv::Point(1, 1)) & cv::Rect(0, 0, f.segment.mask.cols, f.segment.mask.rows);
   // make_grey works in the box grown by one pixel; pad if the box touches the border.
   cv::Rect g = f.segment.box + cv::Size(2, 2) - cv::Point(1, 1);
   const cv::Rect full(0, 0, f.segment.mask.cols, f.segment.mask.rows);
@@ -300,15 +302,16 @@ void GestureRecogniser::draw(const cv::Mat& depth, const cv::Mat& color, cv::Mat
       cv::rectangle(inset, T(hb.tl()), T(hb.br()), {0, 255, 255}, 1);
       for (const auto& c : f.clusters) {
         const int v = static_cast<int>(c.v * 255);
-        cv::circle(inset, T(c.center), std::max(2, cvRound(c.radius_px * k)), cv::Scalar(255 - v, 60, v), 1, cv::LINE_AA);
+        cv::circle(inset, T(c.center), std::max(2, cvRound(c.radius_px * k)), cv::Scalar(255 - v, 60, v), 1,
+                   cv::LINE_AA);
       }
       for (const auto& j : f.joints) {
         const cv::Point2d h(impl_->opt.mask_w / 2.0, impl_->opt.mask_h / 2.0);
         cv::rectangle(inset, T(j.image - h), T(j.image + h), {0, 0, 255}, 2);
         cv::drawMarker(inset, T(j.image), {0, 0, 255}, cv::MARKER_CROSS, 12, 2);
         if (!j.type.empty())
-          cv::putText(inset, j.type, T(j.image) + cv::Point2d(8, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1,
-                      cv::LINE_AA);
+          cv::putText(inset, j.type, T(j.image) + cv::Point2d(8, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255},
+                      1, cv::LINE_AA);
       }
       const cv::Rect at(out.cols - inset.cols - 6, 30, inset.cols, inset.rows);
       if ((at & full) == at) {
@@ -316,9 +319,9 @@ void GestureRecogniser::draw(const cv::Mat& depth, const cv::Mat& color, cv::Mat
         cv::rectangle(out, at, {255, 255, 255}, 1);
       }
     }
-    const std::string text = fmt::format("{} {:.2f}  D_min {} D_thr {}  clusters {} joints {}",
-                                         f.label.empty() ? "?" : f.label, f.score, f.segment.d_min, f.segment.d_thr,
-                                         f.clusters.size(), f.joints.size());
+    const std::string text =
+        fmt::format("{} {:.2f}  D_min {} D_thr {}  clusters {} joints {}", f.label.empty() ? "?" : f.label, f.score,
+                    f.segment.d_min, f.segment.d_thr, f.clusters.size(), f.joints.size());
     cv::putText(out, text, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 3, cv::LINE_AA);
     cv::putText(out, text, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {255, 255, 255}, 1, cv::LINE_AA);
   }

@@ -33,7 +33,7 @@ enum class GestureModelKind { Shape, Seed };
 
 struct GestureOptions {
   HandSegmentOptions segment;
-  int edge_min = 40;          ///< Sobel |G| below this is not an edge (the seed: non-zero)
+  int edge_min = 40;  ///< Sobel |G| below this is not an edge (the seed: non-zero)
   /// Seed §3.3.2: M_thr 0.08-0.12 on colour (30-40 clusters); §5.1.3 used 0.07 (40-55). At our
   /// hand sizes 0.07 gives 220-256 clusters and 12 crowded joints; 0.12 gives fewer and is 2x faster.
   double lcfc_color_m = 0.12;
@@ -49,7 +49,7 @@ struct GestureOptions {
   int max_joints = 12;
   profiles::Options profile;
   GestureModelKind model = GestureModelKind::Shape;
-  int knn = 3;                  ///< shape classifier: neighbours that vote
+  int knn = 3;  ///< shape classifier: neighbours that vote
   std::string model_path = "config/gestures/sim_model.db";
   std::string grammar_path = "config/gestures/grammar.yaml";
   bool annotate = true;
@@ -70,11 +70,11 @@ struct GestureCluster {
 
 /// One hand-joint candidate (> 4 clusters in the mask) and its profile.
 struct HandJoint {
-  cv::Point2d image;                      ///< mean of its clusters, px
+  cv::Point2d image;                        ///< mean of its clusters, px
   std::vector<profiles::Feature> features;  ///< format2, clusters ordered by x
-  std::vector<float> wave;                ///< format1
-  uint16_t location = 0;                  ///< 4x4 grid bit over the hand box
-  std::string type;                       ///< from the model's best profile ("" = unknown)
+  std::vector<float> wave;                  ///< format1
+  uint16_t location = 0;                    ///< 4x4 grid bit over the hand box
+  std::string type;                         ///< from the model's best profile ("" = unknown)
   double score = 0;
 };
 
@@ -133,8 +133,8 @@ class GestureModel {
   std::vector<std::string> labels_;
   std::vector<StoredProfile> prof_;
   void push_wave(const std::vector<float>& w);
-  std::vector<float> waves_;  ///< prof_.size() x samples, format1
-  std::vector<double> wave_mean_, wave_sxx_;  ///< per profile: mean and centred sum of squares (eq. 6)
+  std::vector<float> waves_;                          ///< prof_.size() x samples, format1
+  std::vector<double> wave_mean_, wave_sxx_;          ///< per profile: mean and centred sum of squares (eq. 6)
   std::map<uint32_t, std::vector<size_t>> by_label_;  ///< (joint << 16 | gesture) -> profiles, for dedupe
   size_t shape_dim_ = 0;
   std::vector<float> shapes_;
