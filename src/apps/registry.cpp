@@ -4,6 +4,7 @@
 
 #include "handsight/apps/board/board.hpp"
 #include "handsight/apps/desk/desk.hpp"
+#include "handsight/apps/gestures/gestures.hpp"
 #include "handsight/apps/glove/glove.hpp"
 #include "handsight/apps/mocap/mocap.hpp"
 #include "handsight/apps/view/view.hpp"
@@ -25,7 +26,7 @@ const std::vector<AppSpec>& app_specs() {
       mocap_app_spec(),
       board_app_spec(),
       desk_app_spec(),
-      not_built("gestures", "depth + colour gesture recognition by signal cross-correlation (seed 004)", "sim:depth"),
+      gestures_app_spec(),
   };
   return specs;
 }

@@ -9,6 +9,7 @@
 #include "handsight/eval/app_eval.hpp"
 #include "handsight/eval/desk.hpp"
 #include "handsight/eval/board.hpp"
+#include "handsight/eval/gestures.hpp"
 
 namespace fs = std::filesystem;
 
@@ -40,8 +41,9 @@ void register_demo_command(Cli& cli) {
           for (auto& r : run_board_demo(spec, n, dir, true)) results.push_back(std::move(r));
           continue;
         }
-        results.push_back(spec.name == "desk" ? run_desk_demo(spec, n, dir, true)
-                                              : run_app_to_folder(spec, spec.default_source, n, dir, Config(), true));
+        results.push_back(spec.name == "desk"       ? run_desk_demo(spec, n, dir, true)
+                          : spec.name == "gestures" ? run_gestures_demo(spec, n, dir, true)
+                                                    : run_app_to_folder(spec, spec.default_source, n, dir, Config(), true));
       } catch (const Error& e) {
         std::fprintf(stderr, "demo: %s failed: %s\n", spec.name.c_str(), e.what());
         failed.push_back(spec.name);

@@ -1,5 +1,6 @@
 // handsight eval NAME / handsight bench NAME — one option set for every entry.
 #include <cstdio>
+#include <map>
 
 #include "cli.hpp"
 #include "handsight/core/error.hpp"
@@ -14,7 +15,7 @@ void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cl
     struct Args {
       RunOptions opt;
       std::vector<std::string> set;
-      std::string json, dataset;
+      std::string json;
       bool quiet = false;
     };
     auto a = std::make_shared<Args>();
@@ -24,27 +25,28 @@ void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cl
     c->add_option("--out,-o", a->opt.out_dir, "folder for pictures and extra files");
     c->add_option("--json", a->json, "write the results here as JSON");
     c->add_option("--set", a->set, "entry parameter KEY=VALUE (repeatable)");
-    if (!is_bench)
-      c->add_option("--dataset", a->dataset, "labelled photos DIR/<digit>/*.JPG (entries that score data sets)");
     c->add_flag("--quiet,-q", a->quiet, "no progress bar");
+    auto extra = std::make_shared<std::map<std::string, std::string>>();
+    for (const auto& fl : entry.flags) c->add_option("--" + fl.flag, (*extra)[fl.key], fl.doc);
     CLI::Option* seeds = nullptr;
     if (entry.takes_seeds) {
       seeds = c->add_option("--seeds", a->opt.seeds,
-                    "run one stream per seed and pool them: A-B, a,b,c or both (e.g. 1-40, 2,4,9)");
+                            "run one stream per seed and pool them: A-B, a,b,c or both (e.g. 1-40, 2,4,9)");
       c->add_option("--jobs,-j", a->opt.jobs, "streams run at once with --seeds (e.g. 2 for both cores)")
           ->capture_default_str()
           ->check(CLI::Range(1, 64));
     }
     const RunEntry* e = &entry;
-    c->callback([a, e, is_bench, seeds] {
+    c->callback([a, e, extra, is_bench, seeds] {
       if (seeds && seeds->count() > 0 && a->opt.seeds.empty()) parse_seed_list("");  // the error for an empty list
+      for (const auto& [k, v] : *extra)
+        if (!v.empty()) a->opt.set[k] = v;
       for (const auto& kv : a->set) {
         const auto eq = kv.find('=');
         if (eq == std::string::npos || eq == 0) throw InputError("--set '" + kv + "': expected KEY=VALUE");
         a->opt.set[kv.substr(0, eq)] = kv.substr(eq + 1);
       }
       a->opt.progress = !a->quiet;
-      if (!a->dataset.empty()) a->opt.set["dataset"] = a->dataset;
       nlohmann::json r = e->run(a->opt);
       std::printf("%s\n", r.dump(2).c_str());
       write_json_output(a->json, r);

@@ -6,6 +6,7 @@
 #include "disparity_eval.hpp"
 #include "glove_eval.hpp"
 #include "handsight/eval/entries.hpp"
+#include "handsight/eval/gestures.hpp"
 #include "mocap_eval.hpp"
 
 #include <algorithm>
@@ -61,11 +62,12 @@ std::vector<uint64_t> parse_seed_list(const std::string& text) {
 const std::vector<RunEntry>& eval_entries() {
   static const std::vector<RunEntry> entries = {
       {"glove", "glove pose top-1 / hand position error on sim:glove (drift + clutter), ours vs the seed's matcher",
-       run_glove_eval, /*takes_seeds=*/true},
+       run_glove_eval, /*flags=*/{}, /*takes_seeds=*/true},
       {"board",
        "board: --dataset DIR (hand detected, ten-digit accuracy, confusion; default vs seed model) or --source "
        "sim:board[?variant=mono|stereo|ir] (skin error, cursor error, clicks, distance error, IR detection)",
-       run_board_eval},
+       run_board_eval,
+       {{"dataset", "dataset", "labelled photos DIR/<digit>/*.JPG to score instead of --source"}}},
       {"desk", "desk Table 1 (5 targets, screen px and plane mm), touch precision/recall, press latency on sim:desk",
        run_desk_eval},
       {"mocap",
@@ -74,6 +76,13 @@ const std::vector<RunEntry>& eval_entries() {
        run_mocap_eval},
       {"disparity", "disparity bad-1/bad-2/density/ms on Middlebury Aloe: default vs StereoBM/StereoSGBM defaults",
        geometry::eval_disparity},
+      {"gestures",
+       "gestures: the seed's NTU protocol on sim:depth (train variations 1-6, test 7-10; Table I's four and all ten, "
+       "ours vs the seed's model), or --dataset DIR --model DB on a labelled folder",
+       run_gestures_eval,
+       {{"protocol", "protocol", "the seed's protocol on --source (ntu)"},
+        {"dataset", "dataset", "a labelled folder DIR/<label>/<image> to score instead"},
+        {"model", "model_db", "the database of 'handsight gestures train' (with --dataset)"}}},
   };
   return entries;
 }

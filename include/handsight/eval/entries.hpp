@@ -32,6 +32,11 @@ struct RunEntry {
   std::string summary;
   /// Returns the result object; throws Error on bad input.
   std::function<nlohmann::json(const RunOptions&)> run;
+  /// Extra flags of this entry: --FLAG VALUE lands in RunOptions::set[key].
+  struct Flag {
+    std::string flag, key, doc;
+  };
+  std::vector<Flag> flags = {};
   /// The entry runs one stream per seed of --seeds and pools them (else --seeds is refused).
   bool takes_seeds = false;
 };
