@@ -1,5 +1,5 @@
-// The one list of apps. An app that is not built yet has no `create` and `run` says so.
-// When an app lands, replace its placeholder line with its spec function.
+// The one list of apps: each app folder's spec function. (An AppSpec without `create` is an
+// app that is not built yet; `run` says so.)
 #include "handsight/apps/registry.hpp"
 
 #include "handsight/apps/board/board.hpp"
@@ -10,14 +10,6 @@
 #include "handsight/apps/view/view.hpp"
 
 namespace handsight {
-
-namespace {
-AppSpec not_built(const char* name, const char* summary, const char* source) {
-  AppSpec s;
-  s.name = name, s.summary = summary, s.default_source = source;
-  return s;
-}
-}  // namespace
 
 const std::vector<AppSpec>& app_specs() {
   static const std::vector<AppSpec> specs = {
