@@ -40,6 +40,13 @@ pkg_check_modules(XTST REQUIRED IMPORTED_TARGET xtst)
 pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET libevdev)
 # The gestures grammar (src/recognise/grammar.cpp): YAML with line numbers for every error.
 pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
+# Optional: the live Kinect v1 source (kinect:N, src/io/kinect_source.cpp) through libfreenect.
+pkg_check_modules(FREENECT QUIET IMPORTED_TARGET libfreenect)
+if(FREENECT_FOUND)
+  message(STATUS "Kinect v1 source (kinect:N): in (libfreenect ${FREENECT_VERSION})")
+else()
+  message(STATUS "Kinect v1 source (kinect:N): not in (install libfreenect-dev to build it)")
+endif()
 
 # One module per folder: src/<module>/**.cpp all go into libhandsight. The modules are the
 # folders present in src/, except the programs (cli, studio) and eval, its own library.
@@ -68,6 +75,11 @@ target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_js
 # (CMake passes them on as link-only dependencies; an installed package must find them again).
 target_link_libraries(handsight PRIVATE PkgConfig::LIBLO PkgConfig::X11 PkgConfig::XTST PkgConfig::LIBEVDEV
   PkgConfig::YAMLCPP)
+if(FREENECT_FOUND)
+  target_compile_definitions(handsight PRIVATE HANDSIGHT_HAVE_FREENECT=1)
+  # freenect_sync lives in its own library beside libfreenect (no .pc of its own).
+  target_link_libraries(handsight PRIVATE PkgConfig::FREENECT freenect_sync)
+endif()
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/paths.cpp PROPERTIES
   COMPILE_DEFINITIONS "HANDSIGHT_BUILD_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 # GCC's -O2 vectorises only loops that need no run-time checks; the row-sum loops of the box

@@ -18,6 +18,9 @@ const std::vector<SourceScheme>& source_schemes() {
        "16-bit PNG depth maps in mm (*depth*.png), or seed 004's text matrices (format=text: *.txt, one line per "
        "row, comma-separated mm); registered colour beside them (*color*.png)",
        open_depth_source},
+      {"kinect", "kinect:N",
+       "a live Kinect v1 through libfreenect: registered depth in mm + RGB, 640x480 (optional at build time)",
+       open_kinect_source},
       {"sim", "sim:SCENE[?frames=N&seed=S]", "the synthetic camera: a rendered scene with exact ground truth",
        open_sim_source},
   };

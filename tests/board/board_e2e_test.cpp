@@ -79,10 +79,8 @@ TEST(BoardEndToEnd, MonoMovesTheRealPointerAndClicks) {
   ASSERT_EQ(run_cli("calibrate corners --source 'sim:board?frames=2' --out " + corners).code, 0);
   Xvfb x;
   ASSERT_TRUE(x.running()) << "Xvfb did not start";
-  Display* d = XOpenDisplay(x.display().c_str());
+  Display* d = open_button_watcher(x);
   ASSERT_NE(d, nullptr);
-  XSelectInput(d, DefaultRootWindow(d), ButtonPressMask | ButtonReleaseMask);
-  XSync(d, False);
   const std::string events = dir() + "/mono_events.jsonl";
   // 320 frames: the first left click (segment 1) and the first right click (segment 3).
   const auto r = run_cli("run board --mode mono --source 'sim:board?frames=320' --calibration " + corners +
@@ -117,10 +115,8 @@ TEST(BoardEndToEnd, IrMovesThePointerAndTheGlovesSwitchPressesAndReleases) {
   ASSERT_EQ(run_cli("calibrate corners --mode ir --source 'sim:board?variant=ir&frames=2' --out " + corners).code, 0);
   Xvfb x;
   ASSERT_TRUE(x.running());
-  Display* d = XOpenDisplay(x.display().c_str());
+  Display* d = open_button_watcher(x);
   ASSERT_NE(d, nullptr);
-  XSelectInput(d, DefaultRootWindow(d), ButtonPressMask | ButtonReleaseMask);
-  XSync(d, False);
   const std::string events = dir() + "/ir_events.jsonl";
   const auto r = run_cli("run board --mode ir --switches sim --source 'sim:board?variant=ir&frames=170' --calibration " +
                          corners + " --mouse x11:" + x.display() + " --events file:" + events + " -q");

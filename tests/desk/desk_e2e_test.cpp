@@ -166,10 +166,8 @@ TEST(DeskEndToEnd, MouseX11MovesAndPressesTheRealPointer) {
   ASSERT_FALSE(screen_file().empty());
   Xvfb x;
   ASSERT_TRUE(x.running()) << "Xvfb did not start";
-  Display* d = XOpenDisplay(x.display().c_str());
+  Display* d = open_button_watcher(x);
   ASSERT_NE(d, nullptr);
-  XSelectInput(d, DefaultRootWindow(d), ButtonPressMask | ButtonReleaseMask);
-  XSync(d, False);
   const std::string events = (dir() / "mouse_events.jsonl").string();
   const auto r = run_cli(std::string("run desk --source '") + kSource + "' --calibration " + screen_file() +
                          " --mouse x11:" + x.display() + " --events file:" + events + " -q");

@@ -3,6 +3,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/io/camera.hpp"
+#include "handsight/io/file_sources.hpp"
 #include "handsight/io/sources.hpp"
 #include "test_files.hpp"
 
@@ -200,4 +201,26 @@ TEST(CameraSettings, RoundTripThroughYamlAndRejectMalformed) {
   EXPECT_THROW(CameraSettings::load((d / "bad.yaml").string()), InputError);
   std::ofstream(d / "worse.yaml") << "{{{{ not yaml";
   EXPECT_THROW(CameraSettings::load((d / "worse.yaml").string()), InputError);
+}
+
+TEST(KinectSource, NoDeviceOrABadNumberIsAClearErrorNeverACrash) {
+  // This machine has no Kinect: with libfreenect built in, opening it says so in words (a
+  // SourceError naming the device); without it, the scheme says how to get it (InputError).
+  bool listed = false;
+  for (const auto& s : source_schemes()) listed = listed || s.scheme == "kinect";
+  EXPECT_TRUE(listed);
+  try {
+    open_source("kinect:0");
+    ADD_FAILURE() << "a Kinect opened on a machine without one";
+  } catch (const SourceError& e) {
+    EXPECT_TRUE(kinect_support_built());
+    EXPECT_NE(std::string(e.what()).find("kinect:0"), std::string::npos) << e.what();
+  } catch (const InputError& e) {
+    EXPECT_FALSE(kinect_support_built());
+    EXPECT_NE(std::string(e.what()).find("libfreenect-dev"), std::string::npos) << e.what();
+  }
+  if (kinect_support_built()) {
+    EXPECT_THROW(open_source("kinect:abc"), InputError);
+    EXPECT_THROW(open_source("kinect:-1"), InputError);
+  }
 }

@@ -217,10 +217,8 @@ TEST(PointerX11, MovesPressesDragsAndReleasesTheRealPointer) {
   if (!have_xvfb()) GTEST_SKIP() << "Xvfb is not installed (Debian package xvfb, in scripts/packages.txt)";
   Xvfb x;
   ASSERT_TRUE(x.running()) << "Xvfb did not start";
-  Display* d = XOpenDisplay(x.display().c_str());
+  Display* d = open_button_watcher(x);
   ASSERT_NE(d, nullptr);
-  XSelectInput(d, DefaultRootWindow(d), ButtonPressMask | ButtonReleaseMask);
-  XSync(d, False);
 
   auto sink = make_pointer_sink("x11:" + x.display());
   EXPECT_EQ(sink->describe(), "x11 " + x.display() + " (1024x768)");

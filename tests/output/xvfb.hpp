@@ -1,5 +1,5 @@
 #pragma once
-// An Xvfb server for the tests that drive the real pointer (tests/output, tests/desk).
+// An Xvfb server for the tests that drive the real pointer (tests/output, tests/desk, tests/board).
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <string>
 #include <thread>
+
+#include <X11/Xlib.h>
 
 namespace handsight::testing {
 
@@ -72,6 +74,16 @@ class Xvfb {
   pid_t pid_ = -1;
   std::string display_;
 };
+
+/// A client of the server that receives the root window's button presses and releases (read
+/// them with XCheckMaskEvent); null when it cannot connect. Close it with XCloseDisplay.
+inline Display* open_button_watcher(const Xvfb& x) {
+  Display* d = XOpenDisplay(x.display().c_str());
+  if (!d) return nullptr;
+  XSelectInput(d, DefaultRootWindow(d), ButtonPressMask | ButtonReleaseMask);
+  XSync(d, False);
+  return d;
+}
 
 inline bool have_xvfb() { return std::system("command -v Xvfb >/dev/null 2>&1") == 0; }
 

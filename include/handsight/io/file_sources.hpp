@@ -17,5 +17,10 @@ std::unique_ptr<Source> open_depth_source(const SourceSpec& spec);
 cv::Mat parse_depth_text(const std::string& text, const std::string& origin);
 std::unique_ptr<Source> open_camera_source(const SourceSpec& spec);
 std::unique_ptr<Source> open_stereo_source(const SourceSpec& spec);
+/// `kinect:N` (libfreenect, optional at build time: without it the scheme throws InputError
+/// saying how to get it). Throws SourceError when no Kinect answers.
+std::unique_ptr<Source> open_kinect_source(const SourceSpec& spec);
+/// Whether this build has the Kinect source (libfreenect-dev was found).
+bool kinect_support_built();
 
 }  // namespace handsight
