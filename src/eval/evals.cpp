@@ -82,7 +82,7 @@ const std::vector<RunEntry>& eval_entries() {
        run_gestures_eval,
        {{"protocol", "protocol", "the seed's protocol on --source (ntu)"},
         {"dataset", "dataset", "a labelled folder DIR/<label>/<image> to score instead"},
-        {"model", "model_db", "the database of 'handsight gestures train' (with --dataset)"}}},
+        {"model", "model_db", "with --dataset: the database of 'handsight gestures train'; else seed | shape, the classifier"}}},
   };
   return entries;
 }

@@ -100,10 +100,16 @@ std::string with_frames(std::string source, int64_t n) {
   return source + (source.find('?') == std::string::npos ? "?" : "&") + "frames=" + std::to_string(n);
 }
 
+/// --model names either a classifier (seed | shape: `eval gestures --model seed` is the seed's
+/// two-stage cross-correlation) or a database file from `gestures train`.
+bool names_a_classifier(const std::string& model) { return model == "seed" || model == "shape"; }
+
 GestureOptions options_from(const RunOptions& o) {
   Config c;
   for (const auto& [k, v] : o.set)
     if (k != "dataset" && k != "model_db" && k != "protocol") c.set_override(k, v);
+  const std::string model = o.get("model_db", "");
+  if (names_a_classifier(model)) c.set_override("model", model);
   return read_gesture_options(c);
 }
 }  // namespace
@@ -238,7 +244,9 @@ nlohmann::json run_gestures_eval(const RunOptions& o) {
   const std::string dataset = o.get("dataset", "");
   if (!dataset.empty()) {
     const std::string db = o.get("model_db", "");
-    if (db.empty()) throw InputError("eval gestures --dataset: needs --model DB (from 'handsight gestures train')");
+    if (db.empty() || names_a_classifier(db))
+      throw InputError("eval gestures --dataset: needs --model DB (a database from 'handsight gestures train'; the "
+                       "classifier is --set model=seed|shape)");
     const GestureModel model = GestureModel::load(db);
     opt.profile = model.profile_options();
     GestureRecogniser rec(opt);
