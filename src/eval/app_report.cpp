@@ -17,17 +17,13 @@ namespace fs = std::filesystem;
 namespace handsight {
 namespace {
 /// Counts events while passing them through to a file sink.
-class CountingSink final : public EventSink {
+class CountingSink final : public ForwardingSink {
  public:
-  explicit CountingSink(std::unique_ptr<EventSink> inner, int64_t& n) : inner_(std::move(inner)), n_(n) {}
+  CountingSink(std::unique_ptr<EventSink> inner, int64_t& n) : ForwardingSink(*inner), inner_(std::move(inner)), n_(n) {}
   void write(const FrameEvents& f) override {
     n_ += static_cast<int64_t>(f.events.size());
-    inner_->write(f);
+    ForwardingSink::write(f);
   }
-  void flush() override { inner_->flush(); }
-  void close() override { inner_->close(); }
-  void abort() override { inner_->abort(); }
-  std::string describe() const override { return inner_->describe(); }
 
  private:
   std::unique_ptr<EventSink> inner_;

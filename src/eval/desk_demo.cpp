@@ -21,14 +21,9 @@ namespace handsight {
 
 namespace {
 /// Hands the runner a sink the caller keeps reading after the run (the runner owns its sinks).
-class SharedSink final : public EventSink {
+class SharedSink final : public ForwardingSink {
  public:
-  explicit SharedSink(std::shared_ptr<EventSink> s) : s_(std::move(s)) {}
-  void write(const FrameEvents& f) override { s_->write(f); }
-  void flush() override { s_->flush(); }
-  void close() override { s_->close(); }
-  void abort() override { s_->abort(); }
-  std::string describe() const override { return s_->describe(); }
+  explicit SharedSink(std::shared_ptr<EventSink> s) : ForwardingSink(*s), s_(std::move(s)) {}
 
  private:
   std::shared_ptr<EventSink> s_;

@@ -34,6 +34,21 @@ class EventSink {
   virtual std::string describe() const = 0;
 };
 
+/// Forwards every call to another sink: the base of wrappers that add one thing to a sink (a
+/// counter, a shared owner) so each names only what it adds. `inner` must outlive it.
+class ForwardingSink : public EventSink {
+ public:
+  explicit ForwardingSink(EventSink& inner) : inner_(inner) {}
+  void write(const FrameEvents& f) override { inner_.write(f); }
+  void flush() override { inner_.flush(); }
+  void close() override { inner_.close(); }
+  void abort() override { inner_.abort(); }
+  std::string describe() const override { return inner_.describe(); }
+
+ private:
+  EventSink& inner_;
+};
+
 /// A text wire format an app speaks besides JSON lines (e.g. the glove's "i j angle" blocks):
 /// stream sinks (tcp) send its lines after each frame's JSON lines. Threading: the output thread.
 class LineProtocol {
