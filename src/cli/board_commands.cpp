@@ -3,8 +3,8 @@
 //               masks (sim:board?mask=1, several skin tones) and/or real photos labelled by
 //               boxes (--boxes FILE: lines "IMAGE X Y W H", the box on skin only; pixels beyond
 //               the box grown by half its size count as not skin).
-//   train       fits the hand/not-hand and the ten-digit gesture networks (seed or default
-//               model) from a Sign-Language-Digits folder (hands with their digit) and the
+//   train       fits the hand/not-hand and the ten-digit classifiers (the seed's networks or the
+//               default SVMs) from a Sign-Language-Digits folder (hands with their digit) and the
 //               simulator (its hands with the digit of their gesture, every other skin region
 //               as a non-hand). Progress bar; files written atomically.
 #include <cstdio>
@@ -110,7 +110,8 @@ void train_skin(const SkinArgs& a) {
 
 struct TrainArgs {
   std::string dataset, sim = "sim:board", skin = "config/board/skin.yml", out, model = "default";
-  int sim_frames = 150, iterations = 300, hidden = 0, folds = 5, fold = -1, min_area = 400;
+  int sim_frames = 150, iterations = 300, hidden = 0, folds = 5, fold = -1, min_area = 400, components = 150;
+  double svm_c = 30, svm_gamma = 10;
   uint64_t seed = 1;
   bool quiet = false;
 };
@@ -118,7 +119,8 @@ struct TrainArgs {
 void train(const TrainArgs& a) {
   const board::ModelKind kind = a.model == "seed" ? board::ModelKind::Seed : board::ModelKind::Default;
   if (a.model != "seed" && a.model != "default") throw InputError("board train: --model must be seed or default");
-  const SkinLut skin = SkinLut::load(resolve_data_path(a.skin));
+  const auto skin_ptr = std::make_shared<const SkinLut>(SkinLut::load(resolve_data_path(a.skin)));
+  const SkinLut& skin = *skin_ptr;
   board::Models probe;
   probe.kind = kind;
   std::vector<board::TrainSample> samples;
@@ -147,27 +149,29 @@ void train(const TrainArgs& a) {
     const std::map<std::string, int> digit_of = {{"move", 1}, {"left_click", 0}, {"right_click", 5}};
     Progress p("sim", a.sim_frames, !a.quiet);
     constexpr int kStreams = 3;
+    // The simulator cycles move, left click, move, right click in 2.5 s segments (the hand away
+    // every 8th): each stream is sampled evenly over two cycles (600 frames) so every gesture is
+    // in the training set however few frames are asked for.
+    const int per_stream = std::max(1, a.sim_frames / kStreams), stream_frames = std::max(per_stream, 600);
+    const int stride = stream_frames / per_stream;
     for (int k = 0; k < kStreams; ++k) {
-      auto src = open_source(with_option(a.sim, fmt::format("seed={}&frames={}", 11 + k, a.sim_frames / kStreams)));
+      auto src = open_source(with_option(a.sim, fmt::format("seed={}&frames={}", 11 + k, per_stream * stride)));
       Frame f;
-      cv::Mat mask, labels, stats, cents;
+      cv::Mat mask;
+      // The hands as the tracker will crop them: the same finder, scale and area limit.
+      board::RegionFinder finder(skin_ptr, a.min_area, 1 << 20);
       while (src->read(f)) {
+        if (f.index % stride != 0) continue;
         p.tick();
-        skin.classify(f.color, mask);
-        const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
         cv::Rect hand_box;
         const auto& t = f.truth;
         if (t.is_object() && t.contains("hand") && t["hand"].is_object()) {
           const auto& b = t["hand"]["bbox"];
           hand_box = {b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>()};
         }
-        for (int i = 1; i < n; ++i) {
-          const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-          if (area < a.min_area) continue;
-          const cv::Rect box(stats.at<int>(i, 0), stats.at<int>(i, 1), stats.at<int>(i, 2), stats.at<int>(i, 3));
-          const board::Region r =
-              board::make_region(f.color, labels, i, box, area, {cents.at<double>(i, 0), cents.at<double>(i, 1)});
-          const double overlap = (box & hand_box).area() / double(box.area());
+        const cv::Rect whole(0, 0, f.color.cols, f.color.rows);
+        for (const board::Region& r : finder.find(f.color, whole, board::RegionFinder::auto_scale(0, whole.width))) {
+          const double overlap = (r.box & hand_box).area() / double(r.box.area());
           if (overlap > 0.5) {
             const std::string g = t.value("gesture", std::string("none"));
             const auto it = digit_of.find(g);
@@ -177,6 +181,7 @@ void train(const TrainArgs& a) {
             samples.push_back({probe.features(r), 0, -1});
           }
         }
+        skin.classify(f.color, mask);
         // Skin-free crops of the picture are not hands either (the seed's "something else").
         cv::RNG rng(static_cast<uint64_t>(f.index) * 7919 + static_cast<uint64_t>(k));
         for (int j = 0; j < 2; ++j) {
@@ -193,6 +198,7 @@ void train(const TrainArgs& a) {
   }
   board::TrainOptions o;
   o.kind = kind, o.iterations = a.iterations, o.hidden = a.hidden, o.seed = a.seed, o.progress = !a.quiet;
+  o.components = a.components, o.svm_c = a.svm_c, o.svm_gamma = a.svm_gamma;
   board::Models m = board::train_models(samples, o);
   m.made_by += fmt::format("; data: {} photos of '{}'{} ({} without a skin region), {} simulator hands from {} frames",
                            photos, a.dataset,
@@ -207,7 +213,7 @@ void train(const TrainArgs& a) {
 }  // namespace
 
 void register_board_commands(Cli& cli) {
-  auto* board = cli.root.add_subcommand("board", "the virtual smart board (seed 002): skin and network training");
+  auto* board = cli.root.add_subcommand("board", "the virtual smart board (seed 002): skin and model training");
   board->require_subcommand(1);
   auto s = std::make_shared<SkinArgs>();
   auto* ts = board->add_subcommand("train-skin", "fit the Bayes H x S skin classifier and bake its look-up table");
@@ -222,16 +228,21 @@ void register_board_commands(Cli& cli) {
   ts->callback([s] { train_skin(*s); });
 
   auto t = std::make_shared<TrainArgs>();
-  auto* tr = board->add_subcommand("train", "train the hand/not-hand and gesture networks (seed or default model)");
+  auto* tr = board->add_subcommand("train", "train the hand/not-hand and digit classifiers (seed or default model)");
   tr->add_option("--dataset,-d", t->dataset, "labelled hand photos DIR/<digit>/*.JPG (Sign-Language-Digits layout)");
   tr->add_option("--sim", t->sim, "simulator source for non-hand regions and its hands ('none' = off)")
       ->capture_default_str();
   tr->add_option("--sim-frames", t->sim_frames, "simulator frames")->capture_default_str();
   tr->add_option("--skin", t->skin, "skin model")->capture_default_str();
-  tr->add_option("--model,-m", t->model, "seed (row/column sums, 200-400-N, back-propagation) or default (HOG)")
+  tr->add_option("--model,-m", t->model, "seed (row/column sums, 200-400-N, back-propagation) or default (HOG; digit by PCA + RBF SVM)")
       ->capture_default_str();
-  tr->add_option("--hidden", t->hidden, "hidden units (0 = the model's own: seed 400, default 48)");
-  tr->add_option("--iterations", t->iterations, "training epochs")->capture_default_str();
+  tr->add_option("--hidden", t->hidden, "seed model: hidden units (0 = the seed's 400)");
+  tr->add_option("--components", t->components, "default model: principal components the digit SVM sees")
+      ->capture_default_str();
+  tr->add_option("--svm-c", t->svm_c, "default model: the digit SVM's C")->capture_default_str();
+  tr->add_option("--svm-gamma", t->svm_gamma, "default model: the digit SVM's RBF gamma times the components")
+      ->capture_default_str();
+  tr->add_option("--iterations", t->iterations, "seed model: training epochs")->capture_default_str();
   tr->add_option("--seed", t->seed, "random seed of the initial weights")->capture_default_str();
   tr->add_option("--hold-out", t->fold,
                  "leave fold K of the split by people out of training (see eval board --set fold=K); -1 = use all")

@@ -95,7 +95,7 @@ nlohmann::json eval_photos(const RunOptions& opt) {
         const auto f = m.features(*r);
         if (m.hand_score(f) >= bo.hand_threshold) {
           ++s.detected;
-          predicted = m.digit(f).first;
+          predicted = m.digit(f);
         }
       }
       s.correct += predicted == im.digit;
@@ -175,7 +175,7 @@ nlohmann::json eval_sim(const RunOptions& opt) {
 
   double skin_wrong = 0, skin_total = 0;
   std::vector<double> cursor, cursor_touch, dist_ratio, plane_err;
-  int64_t led_visible = 0, led_found = 0, hand_frames = 0, hand_found = 0;
+  int64_t led_visible = 0, led_found = 0, hand_frames = 0, hand_found = 0, away_frames = 0, away_found = 0;
   std::vector<Click> truth_clicks;
   std::vector<std::pair<int64_t, std::string>> predicted;
   std::string prev_gesture = "none", prev_switch = "none";
@@ -188,8 +188,10 @@ nlohmann::json eval_sim(const RunOptions& opt) {
     const bool present = t["hand"].is_object();
     const std::string g = t.value("gesture", std::string("none"));
     const bool touching = present && t["hand"].value("touching", false);
-    // Truth clicks: each left/right-click gesture segment (stereo: only those touching the wall).
-    if (g != prev_gesture && (g == "left_click" || g == "right_click") && (bo.mode != BoardMode::Stereo || touching))
+    // Truth clicks: each left/right-click gesture segment (stereo: only those made with the hand
+    // on the wall; a fist's curled fingertip is off it, so the sim says so per segment).
+    const bool at_wall = present && t["hand"].value("at_wall", touching);
+    if (g != prev_gesture && (g == "left_click" || g == "right_click") && (bo.mode != BoardMode::Stereo || at_wall))
       truth_clicks.push_back({f.index, f.index, g});
     if (!truth_clicks.empty() && g == truth_clicks.back().kind && truth_clicks.back().end == f.index - 1)
       truth_clicks.back().end = f.index;
@@ -222,6 +224,7 @@ nlohmann::json eval_sim(const RunOptions& opt) {
       skin_wrong += cv::countNonZero(diff);
       skin_total += static_cast<double>(diff.total());
     }
+    if (!present) ++away_frames, away_found += r.hand;
     if (present) {
       ++hand_frames;
       const bool seen = bo.mode == BoardMode::Ir ? t["led"].value("visible", false) : true;
@@ -267,6 +270,9 @@ nlohmann::json eval_sim(const RunOptions& opt) {
                       {"frames", frames},
                       {"model", bo.model},
                       {"hand_found_ratio", hand_frames ? double(hand_found) / double(hand_frames) : 0.0},
+                      // A hand (or LED) reported while the simulator's hand is away.
+                      {"false_hand_ratio", away_frames ? double(away_found) / double(away_frames) : 0.0},
+                      {"away_frames", away_frames},
                       {"cursor_error_px", stats(cursor)},
                       {"cursor_error_px_touching", stats(cursor_touch)},
                       {"clicks_truth", truth_clicks.size()},
@@ -348,7 +354,7 @@ nlohmann::json bench_board(const RunOptions& opt) {
           {"threads", 1},
           {"model", bo.model},
           {"seed_table_ms", {{"mono", "154 (320x240) ... 1035 (1280x960)"}, {"stereo", "334 ... 1564"}}},
-          {"note", "ours: the board tracker (skin LUT inside the calibrated picture, components, networks); "
+          {"note", "ours: the board tracker (skin LUT inside the calibrated picture, components, PCA + SVMs); "
                    "reference: the seed's per-pixel Bayes predict, two-pass labelling, row/column sums, its networks "
                    "(stereo: both views plus full-frame block matching)"}};
 }

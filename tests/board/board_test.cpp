@@ -265,7 +265,7 @@ TEST(BoardModels, SaveLoadRoundTripGivesTheSameOutputs) {
       std::vector<float> f(static_cast<size_t>(m.feature_size()));
       for (auto& v : f) v = static_cast<float>(rng.uniform(0.0, 1.0));
       EXPECT_NEAR(l.hand_score(f), m.hand_score(f), 1e-5);
-      EXPECT_EQ(l.digit(f).first, m.digit(f).first);
+      EXPECT_EQ(l.digit(f), m.digit(f));
     }
   }
 }
@@ -278,16 +278,31 @@ TEST(BoardModels, BadTruncatedOrMismatchedFilesFailNamingTheFileAndNothingIsWrit
   const std::string trunc = write("trunc_models.yml", text.substr(0, text.size() * 2 / 3));
   const std::string e1 = error_of([&] { board::Models::load(trunc); });
   EXPECT_NE(e1.find("trunc_models.yml"), std::string::npos) << e1;
-  // The seed's file relabelled "default": its 200-input networks do not fit the 2000 features.
+  // The seed's file relabelled "default": networks where the default set has SVMs.
   std::string relabelled = text;
   relabelled.replace(relabelled.find("model: seed"), 11, "model: default");
   const std::string e2 = error_of([&] { board::Models::load(write("mismatch.yml", relabelled)); });
   EXPECT_NE(e2.find("mismatch.yml"), std::string::npos);
-  EXPECT_NE(e2.find("200"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("handsight board train"), std::string::npos) << e2;
   const std::string e3 = error_of([&] { board::Models::load(write("garbage.yml", "not yaml at all: [")); });
   EXPECT_NE(e3.find("garbage.yml"), std::string::npos) << e3;
   const std::string e4 = error_of([&] { board::Models::load((dir() / "none.yml").string()); });
   EXPECT_NE(e4.find("none.yml"), std::string::npos) << e4;
+  // The default set (a projection and two SVMs): truncated, or relabelled seed (no networks).
+  const board::Models d = tiny_models(board::ModelKind::Default);
+  const std::string dgood = (dir() / "dgood.yml").string();
+  d.save(dgood);
+  const std::string dtext = read(dgood);
+  for (const double keep : {0.2, 0.5, 0.9}) {
+    const std::string name = fmt::format("dtrunc_{}.yml", static_cast<int>(keep * 10));
+    const std::string e = error_of([&] { board::Models::load(write(name, dtext.substr(0, size_t(dtext.size() * keep)))); });
+    EXPECT_NE(e.find(name), std::string::npos) << e;
+  }
+  std::string dseed = dtext;
+  dseed.replace(dseed.find("model: default"), 14, "model: seed");
+  const std::string e5 = error_of([&] { board::Models::load(write("dseed.yml", dseed)); });
+  EXPECT_NE(e5.find("dseed.yml"), std::string::npos);
+  EXPECT_NE(e5.find("'hand' network is missing"), std::string::npos) << e5;
   // A failed save leaves no file behind.
   EXPECT_ANY_THROW(m.save("/proc/handsight_no_such_dir/x.yml"));
   // Training refuses data without both classes.
@@ -380,4 +395,49 @@ TEST(BoardReference, SeedPerPixelSkinAgreesWithTheTable) {
   lut.classify(img, a);
   const cv::Mat b = reference::seed_skin_per_pixel(img, m);
   EXPECT_LT(cv::countNonZero(a != b), 64 * 64 / 50);
+}
+
+TEST(BoardRegions, TheFinderAtHalfResolutionFindsTheFullResolutionComponentsLargestFirst) {
+  const SkinLut lut(toy_skin());
+  // A skin and a non-skin colour of the toy model, through OpenCV's own HSV conversion.
+  auto colour_where = [&](bool skin) {
+    for (int h = 0; h < 180; h += 3)
+      for (int s = 40; s < 256; s += 5) {
+        cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(h, s, 200)), bgr, back;
+        cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+        cv::cvtColor(bgr, back, cv::COLOR_BGR2HSV);
+        const auto q = back.at<cv::Vec3b>(0, 0);
+        if (lut.at(q[0], q[1]) == skin) return cv::Scalar(bgr.at<cv::Vec3b>(0, 0)[0], bgr.at<cv::Vec3b>(0, 0)[1], bgr.at<cv::Vec3b>(0, 0)[2]);
+      }
+    ADD_FAILURE() << "no " << (skin ? "skin" : "non-skin") << " colour in the toy model";
+    return cv::Scalar();
+  };
+  cv::Mat img(240, 320, CV_8UC3, colour_where(false));
+  const cv::Scalar skin = colour_where(true);
+  cv::rectangle(img, cv::Rect(40, 30, 60, 80), skin, cv::FILLED);    // 4800 px
+  cv::rectangle(img, cv::Rect(200, 100, 40, 30), skin, cv::FILLED);  // 1200 px
+  cv::rectangle(img, cv::Rect(280, 200, 10, 10), skin, cv::FILLED);  // 100 px: below min_area
+  cv::Mat mask, labels, stats, cents;
+  lut.classify(img, mask);
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
+  ASSERT_EQ(n, 4);
+  board::RegionFinder finder(std::make_shared<const SkinLut>(toy_skin()), 400, 8);
+  const auto& regions = finder.find(img, {0, 0, img.cols, img.rows}, 2);
+  ASSERT_EQ(regions.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    const int id = i + 1;  // OpenCV labels in raster order: the tall box first, then the wide one
+    const cv::Rect truth(stats.at<int>(id, 0), stats.at<int>(id, 1), stats.at<int>(id, 2), stats.at<int>(id, 3));
+    const board::Region& r = regions[static_cast<size_t>(i)];
+    EXPECT_LE(std::abs(r.box.x - truth.x) + std::abs(r.box.y - truth.y), 2) << r.box << " vs " << truth;
+    EXPECT_LE(std::abs(r.box.width - truth.width) + std::abs(r.box.height - truth.height), 2) << r.box << " vs " << truth;
+    EXPECT_NEAR(r.area, stats.at<int>(id, cv::CC_STAT_AREA), 0.1 * stats.at<int>(id, cv::CC_STAT_AREA));
+    EXPECT_NEAR(r.centroid.x, cents.at<double>(id, 0), 1.0);
+    EXPECT_NEAR(r.centroid.y, cents.at<double>(id, 1), 1.0);
+    EXPECT_EQ(r.mask.size(), cv::Size(100, 100));
+    EXPECT_EQ(r.grey.size(), cv::Size(48, 48));
+  }
+  EXPECT_EQ(finder.mask().size(), cv::Size(160, 120));
+  board::RegionFinder largest(std::make_shared<const SkinLut>(toy_skin()), 400, 1);
+  ASSERT_EQ(largest.find(img, {0, 0, img.cols, img.rows}, 1).size(), 1u);
+  EXPECT_EQ(largest.regions()[0].area, 4800);
 }

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -94,20 +95,28 @@ std::vector<float> Models::features(const Region& r) const {
 }
 
 double Models::hand_score(const std::vector<float>& f) const {
+  const cv::Mat row(1, static_cast<int>(f.size()), CV_32F, const_cast<float*>(f.data()));
+  if (kind == ModelKind::Default) {
+    // The SVM's signed decision value (0 at the margin's middle) squashed to 0..1.
+    cv::Mat raw;
+    hand_svm->predict(pca.project(row), raw, cv::ml::StatModel::RAW_OUTPUT);
+    return 1.0 / (1.0 + std::exp(-2.0 * hand_sign * raw.at<float>(0)));
+  }
   cv::Mat out;
-  hand->predict(cv::Mat(1, static_cast<int>(f.size()), CV_32F, const_cast<float*>(f.data())), out);
+  hand->predict(row, out);
   const double a = out.at<float>(0, 0), b = out.at<float>(0, 1);
   // Outputs are trained to +-1 (symmetric sigmoid): a soft-max of the two gives a 0..1 score.
   return 1.0 / (1.0 + std::exp(2.0 * (b - a)));
 }
 
-std::pair<int, double> Models::digit(const std::vector<float>& f) const {
+int Models::digit(const std::vector<float>& f) const {
+  const cv::Mat row(1, static_cast<int>(f.size()), CV_32F, const_cast<float*>(f.data()));
+  if (kind == ModelKind::Default) return static_cast<int>(digit_svm->predict(pca.project(row)));
   cv::Mat out;
-  gesture->predict(cv::Mat(1, static_cast<int>(f.size()), CV_32F, const_cast<float*>(f.data())), out);
+  gesture->predict(row, out);
   cv::Point best;
-  double v = 0;
-  cv::minMaxLoc(out, nullptr, &v, nullptr, &best);
-  return {best.x, v};
+  cv::minMaxLoc(out, nullptr, nullptr, nullptr, &best);
+  return best.x;
 }
 
 void Models::save(const std::string& path) const {
@@ -124,12 +133,25 @@ void Models::save(const std::string& path) const {
     f << "model" << to_string(kind);
     f << "made_by" << made_by;
     f << "feature" << (kind == ModelKind::Seed ? "rowcol200" : "hog900_grey+hog900_mask+rowcol200");
-    f << "hand" << "{";
-    hand->write(f);
-    f << "}";
-    f << "gesture" << "{";
-    gesture->write(f);
-    f << "}";
+    if (kind == ModelKind::Seed) {
+      f << "hand" << "{";
+      hand->write(f);
+      f << "}";
+      f << "gesture" << "{";
+      gesture->write(f);
+      f << "}";
+    } else {
+      f << "pca" << "{";
+      pca.write(f);
+      f << "}";
+      f << "hand_svm" << "{";
+      hand_svm->write(f);
+      f << "}";
+      f << "hand_sign" << hand_sign;
+      f << "digit_svm" << "{";
+      digit_svm->write(f);
+      f << "}";
+    }
   }
   std::error_code ec;
   fs::rename(tmp, p, ec);
@@ -165,6 +187,36 @@ cv::Ptr<cv::ml::ANN_MLP> read_net(const cv::FileNode& n, const std::string& name
   }
   return net;
 }
+
+cv::PCA read_pca(const cv::FileNode& n, int inputs, const std::string& what) {
+  if (n.empty() || !n.isMap()) throw InputError(what + ": the 'pca' projection is missing");
+  cv::PCA pca;
+  pca.read(n);
+  if (pca.mean.cols != inputs || pca.mean.rows != 1 || pca.eigenvectors.cols != inputs || pca.eigenvectors.rows < 1)
+    throw InputError(fmt::format("{}: the 'pca' projection is {}x{} over {} values, the feature has {}", what,
+                                 pca.eigenvectors.rows, pca.eigenvectors.cols, pca.mean.cols, inputs));
+  if (pca.mean.type() != CV_32F || pca.eigenvectors.type() != CV_32F || !cv::checkRange(pca.mean) ||
+      !cv::checkRange(pca.eigenvectors))
+    throw InputError(what + ": the 'pca' projection holds values that are not 32-bit numbers");
+  return pca;
+}
+
+cv::Ptr<cv::ml::SVM> read_svm(const cv::FileNode& n, const std::string& name, int inputs, const std::string& what) {
+  if (n.empty() || !n.isMap()) throw InputError(what + ": the '" + name + "' classifier is missing");
+  cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
+  try {
+    svm->read(n);
+  } catch (const cv::Exception& e) {
+    throw InputError(what + ": the '" + name + "' classifier is malformed (" + e.msg + ")");
+  }
+  if (!svm->isTrained()) throw InputError(what + ": the '" + name + "' classifier has no support vectors");
+  if (svm->getVarCount() != inputs)
+    throw InputError(fmt::format("{}: the '{}' classifier takes {} values, the projection gives {}", what, name,
+                                 svm->getVarCount(), inputs));
+  const cv::Mat sv = svm->getSupportVectors();
+  if (!cv::checkRange(sv)) throw InputError(what + ": the '" + name + "' support vectors are not numbers");
+  return svm;
+}
 }  // namespace
 
 Models Models::load(const std::string& path) {
@@ -198,37 +250,34 @@ Models Models::load_unchecked(const std::string& path) {
   else
     throw InputError(what + ": 'model' is '" + model + "', expected seed or default");
   f["made_by"] >> m.made_by;
-  m.hand = read_net(f["hand"], "hand", m.feature_size(), 2, what);
-  m.gesture = read_net(f["gesture"], "gesture", m.feature_size(), kDigits, what);
+  if (m.kind == ModelKind::Seed) {
+    m.hand = read_net(f["hand"], "hand", m.feature_size(), 2, what);
+    m.gesture = read_net(f["gesture"], "gesture", m.feature_size(), kDigits, what);
+  } else {
+    if (!f["gesture"].empty())
+      throw InputError(what + ": a default model set of networks, from before the SVMs; make it again with "
+                              "'handsight board train'");
+    m.pca = read_pca(f["pca"], m.feature_size(), what);
+    m.hand_svm = read_svm(f["hand_svm"], "hand_svm", m.pca.eigenvectors.rows, what);
+    m.digit_svm = read_svm(f["digit_svm"], "digit_svm", m.pca.eigenvectors.rows, what);
+    f["hand_sign"] >> m.hand_sign;
+    if (m.hand_sign != 1 && m.hand_sign != -1) throw InputError(what + ": 'hand_sign' must be 1 or -1");
+  }
   return m;
 }
 
-Models train_models(const std::vector<TrainSample>& samples, const TrainOptions& opt) {
-  Models m;
-  m.kind = opt.kind;
+namespace {
+
+// The seed's two networks: fs-400-2 and fs-400-10, symmetric sigmoid, back-propagation.
+void train_seed_networks(Models& m, const std::vector<TrainSample>& samples, int digits, const TrainOptions& opt) {
   const int fs = m.feature_size();
-  int hands = 0, others = 0, digits = 0;
-  for (const auto& s : samples) {
-    if (static_cast<int>(s.features.size()) != fs)
-      throw InputError(fmt::format("board train: a sample has {} features, the {} model needs {}", s.features.size(),
-                                   to_string(opt.kind), fs));
-    (s.hand ? hands : others) += 1;
-    digits += s.digit >= 0;
-  }
-  if (hands == 0 || others == 0 || digits == 0)
-    throw InputError(fmt::format("board train: need hands ({}), non-hands ({}) and digit-labelled hands ({})", hands,
-                                 others, digits));
   cv::theRNG().state = opt.seed * 0x9E3779B97F4A7C15ull + 1;
-  const int hidden = opt.hidden > 0 ? opt.hidden : (opt.kind == ModelKind::Seed ? 400 : 48);
+  const int hidden = opt.hidden > 0 ? opt.hidden : 400;
   auto build = [&](int outputs) {
     auto net = cv::ml::ANN_MLP::create();
     net->setLayerSizes(std::vector<int>{fs, hidden, outputs});
     net->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1, 1);
-    if (opt.kind == ModelKind::Seed) {
-      net->setTrainMethod(cv::ml::ANN_MLP::BACKPROP, 0.01, 0.1);  // the seed: back-propagation
-    } else {
-      net->setTrainMethod(cv::ml::ANN_MLP::RPROP);
-    }
+    net->setTrainMethod(cv::ml::ANN_MLP::BACKPROP, 0.01, 0.1);
     return net;
   };
   auto fit = [&](cv::Ptr<cv::ml::ANN_MLP>& net, const cv::Mat& X, const cv::Mat& Y, const std::string& label) {
@@ -257,11 +306,83 @@ Models train_models(const std::vector<TrainSample>& samples, const TrainOptions&
     }
   }
   m.hand = build(2);
-  fit(m.hand, Xh, Yh, std::string(to_string(opt.kind)) + " hand");
+  fit(m.hand, Xh, Yh, "seed hand");
   m.gesture = build(kDigits);
-  fit(m.gesture, Xg, Yg, std::string(to_string(opt.kind)) + " gesture");
-  m.made_by = fmt::format("handsight board train --model {} (seed {}, {} iterations, {} hands, {} others)",
-                          to_string(opt.kind), opt.seed, opt.iterations, hands, others);
+  fit(m.gesture, Xg, Yg, "seed gesture");
+}
+
+cv::Ptr<cv::ml::SVM> rbf_svm(const TrainOptions& opt, int dims) {
+  auto svm = cv::ml::SVM::create();
+  svm->setType(cv::ml::SVM::C_SVC);
+  svm->setKernel(cv::ml::SVM::RBF);
+  svm->setC(opt.svm_c);
+  svm->setGamma(opt.svm_gamma / dims);
+  return svm;
+}
+
+// The default model: the digit-labelled hands' first principal components, and over them an
+// RBF SVM for the digit and one for hand / not hand (docs/experiments/board.md: 0.97 on
+// held-out people against 0.85 for networks; the projection makes the file ~10x smaller than
+// SVMs over all 2000 values).
+void train_default_svms(Models& m, const std::vector<TrainSample>& samples, int digits, const TrainOptions& opt) {
+  const int fs = m.feature_size(), n = static_cast<int>(samples.size());
+  std::set<int> classes;
+  for (const auto& s : samples)
+    if (s.digit >= 0) classes.insert(s.digit);
+  if (classes.size() < 2) throw InputError("board train: the digit classifier needs at least two digits");
+  Progress p("train default (PCA + 2 SVMs)", 3, opt.progress);
+  cv::Mat X(n, fs, CV_32F), Xg(digits, fs, CV_32F), hand(n, 1, CV_32S), digit(digits, 1, CV_32S);
+  for (int i = 0, j = 0; i < n; ++i) {
+    const auto& s = samples[static_cast<size_t>(i)];
+    std::copy(s.features.begin(), s.features.end(), X.ptr<float>(i));
+    hand.at<int>(i) = s.hand ? 1 : 0;
+    if (s.digit >= 0) X.row(i).copyTo(Xg.row(j)), digit.at<int>(j++) = s.digit;
+  }
+  const int k = std::clamp(opt.components, 1, std::min(fs, digits));
+  m.pca = cv::PCA(Xg, cv::noArray(), cv::PCA::DATA_AS_ROW, k);
+  p.update(1);
+  m.digit_svm = rbf_svm(opt, k);
+  m.digit_svm->train(m.pca.project(Xg), cv::ml::ROW_SAMPLE, digit);
+  p.update(2);
+  const cv::Mat P = m.pca.project(X);
+  m.hand_svm = rbf_svm(opt, k);
+  m.hand_svm->train(P, cv::ml::ROW_SAMPLE, hand);
+  // OpenCV's raw decision value has no fixed sign per label: take the hands' side.
+  double on_hands = 0;
+  cv::Mat raw;
+  m.hand_svm->predict(P, raw, cv::ml::StatModel::RAW_OUTPUT);
+  for (int i = 0; i < n; ++i) on_hands += hand.at<int>(i) ? raw.at<float>(i) : -raw.at<float>(i);
+  m.hand_sign = on_hands >= 0 ? 1.0 : -1.0;
+  p.finish();
+}
+
+}  // namespace
+
+Models train_models(const std::vector<TrainSample>& samples, const TrainOptions& opt) {
+  Models m;
+  m.kind = opt.kind;
+  const int fs = m.feature_size();
+  int hands = 0, others = 0, digits = 0;
+  for (const auto& s : samples) {
+    if (static_cast<int>(s.features.size()) != fs)
+      throw InputError(fmt::format("board train: a sample has {} features, the {} model needs {}", s.features.size(),
+                                   to_string(opt.kind), fs));
+    (s.hand ? hands : others) += 1;
+    digits += s.digit >= 0;
+  }
+  if (hands == 0 || others == 0 || digits == 0)
+    throw InputError(fmt::format("board train: need hands ({}), non-hands ({}) and digit-labelled hands ({})", hands,
+                                 others, digits));
+  if (opt.kind == ModelKind::Seed) {
+    train_seed_networks(m, samples, digits, opt);
+    m.made_by = fmt::format("handsight board train --model seed (seed {}, {} iterations, {} hands, {} others)", opt.seed,
+                            opt.iterations, hands, others);
+  } else {
+    train_default_svms(m, samples, digits, opt);
+    m.made_by = fmt::format("handsight board train --model default ({} hands, {} others; {} principal components, "
+                            "RBF SVMs C {} gamma {}/{})",
+                            hands, others, m.pca.eigenvectors.rows, opt.svm_c, opt.svm_gamma, m.pca.eigenvectors.rows);
+  }
   return m;
 }
 

@@ -25,47 +25,17 @@ struct BoardTracker::Impl {
   board::GestureMap map;
   board::Debounce debounce;
   cv::Rect roi;
-  std::array<cv::Mat, 2> small, mask, hsv, labels, stats, cents;
+  std::vector<board::RegionFinder> finders;  ///< one per view (none in IR mode)
   int scale = 1;  ///< skin and components on every scale-th pixel of the ROI
-  int since_touch = 1 << 20;  ///< stereo: frames since the fingertip last touched
-  std::vector<board::Region> regions;
-  std::vector<double> scores;
+  int since_touch = 1 << 20;  ///< stereo: frames since the fingertip last touched (two frames running)
+  int touch_run = 0;          ///< stereo: frames in a row the fingertip touched
+  std::vector<double> scores;  ///< hand score of each of finders[0]'s regions
+  static inline const std::vector<board::Region> kNoRegions{};
+  static inline const cv::Mat kNoMask{};
   cv::Mat scratch;
   BoardResult result;
   std::optional<cv::Point2d> held_screen;  ///< the cursor stays here while a click gesture is held
 
-  // Components of view v's skin mask inside the ROI, largest first (area >= min_area).
-  std::vector<int> components(int v, const cv::Mat& img) {
-    const cv::Mat sub = img(roi);
-    if (scale > 1)
-      cv::resize(sub, small[v], {roi.width / scale, roi.height / scale}, 0, 0, cv::INTER_NEAREST);
-    else
-      small[v] = sub;
-    skin->classify(small[v], mask[v], hsv[v]);
-    const int n = cv::connectedComponentsWithStats(mask[v], labels[v], stats[v], cents[v], 8, CV_32S);
-    std::vector<int> ids;
-    for (int i = 1; i < n; ++i)
-      if (stats[v].at<int>(i, cv::CC_STAT_AREA) * scale * scale >= opt.min_area) ids.push_back(i);
-    std::sort(ids.begin(), ids.end(), [&](int a, int b) {
-      return stats[v].at<int>(a, cv::CC_STAT_AREA) > stats[v].at<int>(b, cv::CC_STAT_AREA);
-    });
-    if (static_cast<int>(ids.size()) > opt.max_regions) ids.resize(static_cast<size_t>(opt.max_regions));
-    return ids;
-  }
-  board::Region region(int v, const cv::Mat& img, int id) const {
-    const cv::Mat& s = stats[v];
-    const cv::Rect box(s.at<int>(id, 0), s.at<int>(id, 1), s.at<int>(id, 2), s.at<int>(id, 3));
-    (void)img;
-    board::Region r = board::make_region(small[v], labels[v], id, box, s.at<int>(id, cv::CC_STAT_AREA),
-                                         {cents[v].at<double>(id, 0), cents[v].at<double>(id, 1)});
-    // Back to full-resolution image pixels (a small pixel's centre is at scale * (x + 0.5) - 0.5).
-    const double k = scale, c = 0.5 * (scale - 1);
-    const cv::Point2d off(roi.x + c, roi.y + c);
-    r.box = cv::Rect(r.box.x * scale + roi.x, r.box.y * scale + roi.y, r.box.width * scale, r.box.height * scale);
-    r.area *= scale * scale;
-    r.tip = r.tip * k + off, r.centroid = r.centroid * k + off;
-    return r;
-  }
   // The fingertip at full resolution: the topmost skin pixels near the coarse tip (the seed's
   // topmost point: the first skin row, mean x of the skin in its top 3 rows).
   cv::Point2d refine_tip(const cv::Mat& img, const cv::Point2d& coarse) {
@@ -89,16 +59,16 @@ struct BoardTracker::Impl {
 
   // The most hand-like region of the left view (score >= hand_threshold), or -1.
   int best_hand(const cv::Mat& img) {
-    regions.clear(), scores.clear();
+    scores.clear();
     int best = -1;
-    for (int id : components(0, img)) {
-      regions.push_back(region(0, img, id));
-      scores.push_back(models->hand_score(models->features(regions.back())));
+    for (const board::Region& reg : finders[0].find(img, roi, scale)) {
+      scores.push_back(models->hand_score(models->features(reg)));
       if (scores.back() >= opt.hand_threshold && (best < 0 || scores.back() > scores[static_cast<size_t>(best)]))
-        best = static_cast<int>(regions.size()) - 1;
+        best = static_cast<int>(scores.size()) - 1;
     }
     return best;
   }
+  const std::vector<board::Region>& regions() const { return finders.empty() ? kNoRegions : finders[0].regions(); }
 };
 
 BoardTracker::BoardTracker(const BoardAppOptions& opt, geometry::CornerCalibration corners,
@@ -134,7 +104,9 @@ BoardTracker::BoardTracker(const BoardAppOptions& opt, geometry::CornerCalibrati
     b = cv::Rect(b.x - margin, b.y - margin, b.width + 2 * margin, b.height + 2 * margin) & m.roi;
     if (b.area() > 0) m.roi = b;
   }
-  m.scale = opt.scale > 0 ? opt.scale : (m.roi.width >= 360 ? 2 : 1);
+  m.scale = board::RegionFinder::auto_scale(opt.scale, m.roi.width);
+  if (opt.mode != BoardMode::Ir)
+    for (int v = 0; v < 2; ++v) m.finders.emplace_back(m.skin, opt.min_area, opt.max_regions);
 }
 BoardTracker::~BoardTracker() = default;
 BoardTracker::BoardTracker(BoardTracker&&) noexcept = default;
@@ -150,7 +122,6 @@ const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& rig
   if (left.type() != CV_8UC3) throw InputError("board: needs colour (BGR) frames");
   BoardResult r;
   if (m.opt.mode == BoardMode::Ir) {
-    m.regions.clear();
     if (auto p = board::ir_spot(left(m.roi), m.opt.ir_threshold, m.opt.ir_min_area, m.scratch)) {
       r.hand = true;
       r.image = *p + cv::Point2d(m.roi.x, m.roi.y);
@@ -164,20 +135,18 @@ const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& rig
     throw InputError("board: stereo mode needs a stereo source (two colour views of one size)");
   const int best = m.best_hand(left);
   if (best >= 0) {
-    const board::Region& reg = m.regions[static_cast<size_t>(best)];
+    const board::Region& reg = m.regions()[static_cast<size_t>(best)];
     r.hand = true;
     r.image = m.refine_tip(left, reg.tip);
-    const auto [d, score] = m.models->digit(m.models->features(reg));
+    const int d = m.models->digit(m.models->features(reg));
     r.digit = d;
     r.raw = m.map.of[static_cast<size_t>(d)];
     if (m.opt.mode == BoardMode::Stereo) {
       // The same hand in the right view: the largest region whose tip is on (nearly) the same
       // row and left of the left tip (positive disparity).
-      const cv::Mat sub = right;
       double best_gap = 1e9;
       std::optional<cv::Point2d> tip_r;
-      for (int id : m.components(1, sub)) {
-        const board::Region rr = m.region(1, right, id);
+      for (const board::Region& rr : m.finders[1].find(right, m.roi, m.scale)) {
         if (rr.tip.x > r.image.x + 2) continue;
         const double gap = std::abs(rr.tip.y - r.image.y);
         if (gap < best_gap) best_gap = gap, tip_r = rr.tip;
@@ -195,7 +164,10 @@ const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& rig
       // A click gesture made at the picture counts: a fist's topmost point is its knuckles, a
       // finger's width or more off the wall, so a hand that touched within the last half
       // second may click.
-      m.since_touch = r.touching ? 0 : m.since_touch + 1;
+      // Only a touch seen on two frames in a row opens the window: a single frame's wrong
+      // right-view match can put a hovering fingertip on the wall.
+      m.touch_run = r.touching ? m.touch_run + 1 : 0;
+      m.since_touch = m.touch_run >= 2 ? 0 : m.since_touch + 1;
       const bool click = r.raw == Action::LeftClick || r.raw == Action::RightClick;
       if (!r.touching && !(click && m.since_touch <= 15)) r.raw = Action::None;
       if (click && m.since_touch <= 15) r.touching = true;
@@ -213,25 +185,29 @@ const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& rig
   return m.result;
 }
 
-const cv::Mat& BoardTracker::skin_mask(int view) const { return impl_->mask[view & 1]; }
+const cv::Mat& BoardTracker::skin_mask(int view) const {
+  const auto& f = impl_->finders;
+  return static_cast<size_t>(view) < f.size() ? f[static_cast<size_t>(view)].mask() : Impl::kNoMask;
+}
 cv::Rect BoardTracker::roi() const { return impl_->roi; }
-const std::vector<board::Region>& BoardTracker::regions() const { return impl_->regions; }
+const std::vector<board::Region>& BoardTracker::regions() const { return impl_->regions(); }
 const geometry::CornerCalibration& BoardTracker::corners() const { return impl_->corners; }
 
 void BoardTracker::draw(const cv::Mat& left, cv::Mat& out) const {
   const Impl& m = *impl_;
   left.copyTo(out);
-  if (!m.mask[0].empty() && m.opt.mode != BoardMode::Ir) {
+  if (!skin_mask(0).empty()) {
     cv::Mat sub = out(m.roi), full;
-    cv::resize(m.mask[0], full, sub.size(), 0, 0, cv::INTER_NEAREST);
+    cv::resize(skin_mask(0), full, sub.size(), 0, 0, cv::INTER_NEAREST);
     sub.setTo(cv::Scalar(60, 60, 230), full);
   }
   std::vector<cv::Point> quad;
   for (size_t i = 0; i < std::min<size_t>(4, m.corners.image_pts.size()); ++i) quad.emplace_back(m.corners.image_pts[i]);
   cv::polylines(out, quad, true, {0, 200, 0}, 1, cv::LINE_AA);
-  for (size_t i = 0; i < m.regions.size(); ++i) {
+  const auto& regions = m.regions();
+  for (size_t i = 0; i < regions.size() && i < m.scores.size(); ++i) {
     const bool hand = m.scores[i] >= m.opt.hand_threshold;
-    cv::rectangle(out, m.regions[i].box, hand ? cv::Scalar(0, 255, 255) : cv::Scalar(128, 128, 128), 1);
+    cv::rectangle(out, regions[i].box, hand ? cv::Scalar(0, 255, 255) : cv::Scalar(128, 128, 128), 1);
   }
   const BoardResult& r = m.result;
   if (r.hand) {

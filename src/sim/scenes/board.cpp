@@ -138,6 +138,9 @@ class BoardScene final : public Scene {
                    {"fingertip3d", jxyz(tip)},
                    {"screen", jxy(projector_.pixel_of(on_wall))},
                    {"touching", d < kTouchMm},
+                   // The segment's hand rests on the wall: a click gesture made there is made at
+                   // the picture even though a fist's curled fingertip lifts off it.
+                   {"at_wall", m.at_wall},
                    {"distance_mm", d},
                    {"pose", m.pose.name},
                    {"keypoints3d", keypoints_json(*hand)}};
@@ -212,6 +215,7 @@ class BoardScene final : public Scene {
     HandPose pose;
     HandTransform where;
     cv::Point3d tip;
+    bool at_wall = false;  ///< a touching segment: the hand rests on the wall
   };
 
   void prepare_camera(int c) {
@@ -327,6 +331,7 @@ class BoardScene final : public Scene {
     const cv::Point3d on_wall = projector_.hit(uv, wall);
     // Touching segments slide on the wall; others hover 30-150 mm off it.
     const bool touching = ((h >> 16) % 2) == 0;
+    m.at_wall = touching;
     const double d = touching ? 4.0 : 30 + 120 * (0.5 + 0.5 * rnd::smooth_noise(opt_.seed ^ 0xB0, t * 0.8));
     m.tip = to_point(to_vec(on_wall) + wall_n_ * d);
     // Fingers up and into the wall, palm towards the wall; the arm comes from below right.

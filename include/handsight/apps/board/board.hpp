@@ -2,7 +2,7 @@
 // `board` (seed 002): the virtual smart board. A hand (mono, stereo) or an IR LED on a glove
 // (ir) over a projected picture drives the real pointer.
 //   mono:   skin (Bayes H x S look-up table) -> connected components -> area filter -> each
-//           region cropped -> hand / not-hand network -> gesture network (a Sign-Language
+//           region cropped -> hand / not-hand classifier -> digit classifier (a Sign-Language
 //           digit) -> gesture map (move / left click / right click) -> debounce; the fingertip
 //           (the region's topmost point) through the corner homography is the cursor.
 //   stereo: the same regions in both views; the fingertip triangulated; it acts only while it
@@ -10,9 +10,12 @@
 //   ir:     the brightest spot (intensity-weighted centroid); clicks from the glove's switches
 //           (evdev device, control-channel command {"switch":"left|right","state":"down|up"},
 //           or the simulator's truth).
-// Two model sets, same files and the same interface: `seed` (the seed's 200 row + column sums
-// of the 100 x 100 binary crop into MLPs 200-400-2 and 200-400-10) and `default` (HOG of the
-// 48 x 48 grey and mask crops plus the row/column sums into a smaller MLP), both OpenCV ml::ANN_MLP, both made by `board train`.
+// Two model sets, same files and the same interface, both made by `board train`: `seed` (the
+// seed's 200 row + column sums of the 100 x 100 binary crop into MLPs 200-400-2 and 200-400-10)
+// and `default` (HOG of the 48 x 48 grey and mask crops plus the row/column sums, projected on
+// their first principal components, into two RBF SVMs: hand / not hand and the digit; on
+// ~1,100 photos they generalise to unseen people far better than networks do;
+// docs/experiments/board.md).
 #include <array>
 #include <memory>
 #include <optional>
@@ -55,21 +58,47 @@ std::vector<float> hog_features(const cv::Mat& grey48);
 Region make_region(const cv::Mat& bgr, const cv::Mat& labels, int id, const cv::Rect& box, int area,
                    const cv::Point2d& centroid);
 
+/// Skin regions of one view the way the tracker sees them: skin on every `scale`-th pixel of
+/// the ROI, 8-connected components largest first (area >= min_area full-resolution px, at
+/// most max_regions), each cropped by make_region and mapped back to full-resolution image
+/// pixels. `board train` takes the simulator's hands through the same finder, so the model
+/// learns the crops it will be shown.
+class RegionFinder {
+ public:
+  RegionFinder(std::shared_ptr<const SkinLut> skin, int min_area, int max_regions);
+  /// The scale the tracker uses for a ROI `width` px wide when the option is 0 (auto).
+  static int auto_scale(int option, int width) { return option > 0 ? option : (width >= 360 ? 2 : 1); }
+  const std::vector<Region>& find(const cv::Mat& bgr, const cv::Rect& roi, int scale);
+  const std::vector<Region>& regions() const { return regions_; }
+  /// The last skin mask: the ROI's, at 1/scale resolution.
+  const cv::Mat& mask() const { return mask_; }
+
+ private:
+  std::shared_ptr<const SkinLut> skin_;
+  int min_area_, max_regions_;
+  cv::Mat small_, mask_, hsv_, labels_, stats_, cents_;
+  std::vector<int> ids_;
+  std::vector<Region> regions_;
+};
+
 enum class ModelKind { Seed, Default };
 const char* to_string(ModelKind k);
 
-/// A hand/not-hand network and a ten-digit gesture network over one feature.
+/// A hand/not-hand and a ten-digit classifier over one feature.
 class Models {
  public:
   ModelKind kind = ModelKind::Default;
-  cv::Ptr<cv::ml::ANN_MLP> hand, gesture;
+  cv::Ptr<cv::ml::ANN_MLP> hand, gesture;  ///< seed: the two networks
+  cv::PCA pca;                             ///< default: the feature's first principal components...
+  cv::Ptr<cv::ml::SVM> hand_svm, digit_svm;  ///< ...and the two RBF SVMs over them
+  double hand_sign = 1;  ///< default: +1 when hand_svm's raw output is positive for hands
   std::string made_by;
 
   std::vector<float> features(const Region& r) const;
   /// Probability-like hand score (network output for "hand", 0..1 after clamping).
   double hand_score(const std::vector<float>& f) const;
-  /// Digit 0..9 and its score.
-  std::pair<int, double> digit(const std::vector<float>& f) const;
+  /// The digit 0..9.
+  int digit(const std::vector<float>& f) const;
   int feature_size() const { return kind == ModelKind::Seed ? 200 : 2000; }
 
   /// One file, OpenCV YAML (".yml" or ".yml.gz"), kind "handsight.board_models", written
@@ -91,8 +120,11 @@ struct TrainSample {
 
 struct TrainOptions {
   ModelKind kind = ModelKind::Default;
-  int hidden = 0;         ///< 0 = the kind's own (seed 400, default 48)
-  int iterations = 300;   ///< epochs of RPROP (default) / back-propagation (seed)
+  int hidden = 0;         ///< seed: hidden units (0 = the seed's 400)
+  int iterations = 300;   ///< seed: epochs of back-propagation
+  int components = 150;   ///< default: principal components kept
+  double svm_c = 30;      ///< default: the SVMs' C
+  double svm_gamma = 10;  ///< default: the SVMs' RBF gamma x components
   uint64_t seed = 1;      ///< weights' initialisation (cv::theRNG)
   bool progress = true;
 };
