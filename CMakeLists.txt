@@ -111,12 +111,20 @@ file(GLOB_RECURSE EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/eval/*.
 add_library(handsight_eval STATIC ${EVAL_SOURCES})
 target_link_libraries(handsight_eval PUBLIC handsight handsight_reference)
 
+# The studio (src/studio): the HTTP/WebSocket server over the apps, a library of its own so its
+# tests link it without the program. Boost.Beast/Asio are header-only (Debian's libboost-dev).
+find_package(Boost 1.74 REQUIRED)
+file(GLOB_RECURSE STUDIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/studio/*.cpp)
+add_library(handsight_studio STATIC ${STUDIO_SOURCES})
+target_link_libraries(handsight_studio PUBLIC handsight handsight_eval Boost::headers)
+target_compile_definitions(handsight_studio PUBLIC BOOST_ASIO_NO_DEPRECATED)
+
 file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(handsight_cli ${CLI_SOURCES})
 set_target_properties(handsight_cli PROPERTIES OUTPUT_NAME handsight)
 # highgui only for the program: `calibrate corners` shows its crosshairs full-screen.
 find_package(OpenCV 4 REQUIRED COMPONENTS highgui)
-target_link_libraries(handsight_cli PRIVATE handsight handsight_eval opencv_highgui)
+target_link_libraries(handsight_cli PRIVATE handsight handsight_eval handsight_studio opencv_highgui)
 
 # Install: the public headers, libhandsight, the program, the data files, a CMake package
 # (find_package(Handsight) -> Handsight::handsight) and handsight.pc. examples/ builds against
@@ -129,6 +137,9 @@ install(TARGETS handsight EXPORT HandsightTargets
 install(TARGETS handsight_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # config/glove/... lands in share/handsight/config/glove/...: HANDSIGHT_DATA=<prefix>/share/handsight.
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/config DESTINATION ${HANDSIGHT_DATA_DIR})
+# The studio's pages with three.js beside them: <prefix>/share/handsight/studio/web, where the
+# installed program looks (src/studio/static_files.cpp).
+install(DIRECTORY ${CMAKE_BINARY_DIR}/studio/web DESTINATION ${HANDSIGHT_DATA_DIR}/studio OPTIONAL)
 install(EXPORT HandsightTargets NAMESPACE Handsight:: DESTINATION ${HANDSIGHT_CMAKE_DIR})
 configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/HandsightConfig.cmake.in
   ${CMAKE_BINARY_DIR}/HandsightConfig.cmake INSTALL_DESTINATION ${HANDSIGHT_CMAKE_DIR})
@@ -212,4 +223,47 @@ if(HANDSIGHT_NODE AND HANDSIGHT_NPM)
   if(TARGET test_mocap)
     add_dependencies(test_mocap handsight_node_packages)
   endif()
+endif()
+
+# The studio's page folder in the build tree (build/studio/web, found beside the program):
+# studio/web as it is, plus three.js from the npm package the build installed (no CDN).
+set(HANDSIGHT_WEB_DIR ${CMAKE_BINARY_DIR}/studio/web)
+file(GLOB_RECURSE _web_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/studio/web/*)
+set(_web_outputs ${HANDSIGHT_WEB_DIR}/index.html)
+set(_web_commands COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_SOURCE_DIR}/studio/web ${HANDSIGHT_WEB_DIR})
+set(_web_depends ${_web_files})
+if(TARGET handsight_node_packages)
+  list(APPEND _web_commands COMMAND ${CMAKE_COMMAND} -E copy
+    ${HANDSIGHT_NODE_DIR}/node_modules/three/build/three.module.js ${HANDSIGHT_WEB_DIR}/vendor/three.module.js)
+  list(APPEND _web_depends ${HANDSIGHT_NODE_DIR}/node_modules/three/package.json)
+endif()
+add_custom_command(OUTPUT ${HANDSIGHT_WEB_DIR}/.stamp ${_web_outputs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${HANDSIGHT_WEB_DIR}/vendor
+  ${_web_commands}
+  COMMAND ${CMAKE_COMMAND} -E touch ${HANDSIGHT_WEB_DIR}/.stamp
+  DEPENDS ${_web_depends} COMMENT "studio pages -> build/studio/web" VERBATIM)
+add_custom_target(handsight_studio_web ALL DEPENDS ${HANDSIGHT_WEB_DIR}/.stamp)
+add_dependencies(handsight_cli handsight_studio_web)
+if(TARGET test_studio)
+  target_link_libraries(test_studio PRIVATE handsight_studio)
+  target_compile_definitions(test_studio PRIVATE HANDSIGHT_TEST_WEB_DIR="${HANDSIGHT_WEB_DIR}")
+endif()
+
+# The studio in a real browser (tests/e2e/browser): Debian's chromium driven by playwright-core
+# (installed above from the lock file), against `handsight studio` on sim: sources. Screenshots
+# of every page go to build/artefacts/studio/.
+find_program(HANDSIGHT_CHROMIUM NAMES chromium chromium-browser)
+if(HANDSIGHT_NODE AND HANDSIGHT_NPM AND HANDSIGHT_CHROMIUM)
+  add_custom_command(OUTPUT ${HANDSIGHT_NODE_DIR}/studio_browser_test.mjs
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/tests/e2e/browser/studio_browser_test.mjs
+      ${HANDSIGHT_NODE_DIR}/studio_browser_test.mjs
+    DEPENDS ${CMAKE_SOURCE_DIR}/tests/e2e/browser/studio_browser_test.mjs
+      ${HANDSIGHT_NODE_DIR}/node_modules/three/package.json VERBATIM)
+  add_custom_target(handsight_studio_browser_test ALL DEPENDS ${HANDSIGHT_NODE_DIR}/studio_browser_test.mjs)
+  add_test(NAME studio_browser COMMAND ${HANDSIGHT_NODE} ${HANDSIGHT_NODE_DIR}/studio_browser_test.mjs
+    --handsight $<TARGET_FILE:handsight_cli> --chromium ${HANDSIGHT_CHROMIUM}
+    --artefacts ${CMAKE_BINARY_DIR}/artefacts/studio --work ${CMAKE_BINARY_DIR}/studio-e2e)
+  set_tests_properties(studio_browser PROPERTIES LABELS "e2e;studio;browser" TIMEOUT 300)
+else()
+  message(STATUS "studio browser test: off (needs node, npm and chromium)")
 endif()

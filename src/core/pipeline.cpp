@@ -94,7 +94,7 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
 
   std::thread capture([&] {
     try {
-      while (!stop && (opt.max_frames < 0 || frames_read < opt.max_frames)) {
+      while (!stop && !(opt.cancel && *opt.cancel) && (opt.max_frames < 0 || frames_read < opt.max_frames)) {
         Captured c;
         if (!source.read(c.frame)) break;
         c.captured_at = Clock::now();
@@ -117,6 +117,7 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
         const auto a = Clock::now();
         app.process(c->frame, p.out);
         p.process_ms = ms_between(a, Clock::now());
+        if (opt.on_processed) opt.on_processed(c->frame, p.out);
         p.frame = std::move(c->frame);
         if (!processed.push(std::move(p))) break;
       }

@@ -30,23 +30,35 @@ class SharedSink final : public ForwardingSink {
 };
 }  // namespace
 
-AppRunResult run_desk_demo(const AppSpec& spec, int64_t frames, const std::string& out_dir, bool progress) {
+DeskGraphDemo prepare_desk_graph_demo(const std::string& base_source, const std::string& out_dir) {
   fs::create_directories(out_dir);
-  const std::string screen_file = (fs::path(out_dir) / "screen.yml").string();
-  const auto screen = calibrate_sim_desk_screen(spec.default_source, 1, screen_file);
+  DeskGraphDemo d;
+  d.screen_file = (fs::path(out_dir) / "screen.yml").string();
+  d.screen = calibrate_sim_desk_screen(base_source, 1, d.screen_file);
   // The hand taps the graph's first node, then drags it across the screen (sim:desk targets and
   // drags; the node's place is the app's initial spring-embedder layout of the same file).
-  const std::string graph_file = resolve_data_path("config/desk/graph.json");
+  d.graph_file = resolve_data_path("config/desk/graph.json");
   // The app relaxes the layout one step a frame; the drag starts near frame 100.
-  graph::GraphSession layout(graph::load_graph(graph_file, screen.screen_size, graph::SpringOptions{}),
-                             screen.screen_size);
+  const cv::Size ss = d.screen.screen_size;
+  graph::GraphSession layout(graph::load_graph(d.graph_file, ss, graph::SpringOptions{}), ss);
   for (int i = 0; i < 100; ++i) layout.relax();
   const graph::Graph& g = layout.graph();
-  const cv::Point2d from = g.pos.at(0);
-  const cv::Point2d to(std::clamp(screen.screen_size.width - from.x, 150.0, screen.screen_size.width - 150.0),
-                       std::clamp(screen.screen_size.height - from.y, 150.0, screen.screen_size.height - 150.0));
-  const std::string source = fmt::format("{}?targets={:.0f},{:.0f};{:.0f},{:.0f}&drags=1&hold_frames=15",
-                                         spec.default_source, from.x, from.y, to.x, to.y);
+  d.node = g.ids.at(0);
+  d.from = g.pos.at(0);
+  d.to = cv::Point2d(std::clamp(ss.width - d.from.x, 150.0, ss.width - 150.0),
+                     std::clamp(ss.height - d.from.y, 150.0, ss.height - 150.0));
+  d.source = fmt::format("{}?targets={:.0f},{:.0f};{:.0f},{:.0f}&drags=1&hold_frames=15", base_source, d.from.x,
+                         d.from.y, d.to.x, d.to.y);
+  return d;
+}
+
+AppRunResult run_desk_demo(const AppSpec& spec, int64_t frames, const std::string& out_dir, bool progress) {
+  const DeskGraphDemo demo = prepare_desk_graph_demo(spec.default_source, out_dir);
+  const auto& screen = demo.screen;
+  const std::string& screen_file = demo.screen_file;
+  const std::string& graph_file = demo.graph_file;
+  const std::string& source = demo.source;
+  const cv::Point2d from = demo.from, to = demo.to;
   Config config;
   config.set_override("graph", graph_file);
   config.set_override("graph_out", (fs::path(out_dir) / "layout.json").string());
@@ -80,7 +92,7 @@ AppRunResult run_desk_demo(const AppSpec& spec, int64_t frames, const std::strin
   r.notes.push_back(
       fmt::format("graph drawing: config/desk/graph.json, the hand taps node '{}' at ({:.0f}, {:.0f}) "
                   "and drags it to ({:.0f}, {:.0f}); {} node grabs; final layout {}",
-                  g.ids.at(0), from.x, from.y, to.x, to.y, r.summary.value("graph_drags", 0),
+                  demo.node, from.x, from.y, to.x, to.y, r.summary.value("graph_drags", 0),
                   (fs::path(out_dir) / "layout.json").string()));
   // Table 1 (seed 003 §5), replayed: the five targets, 100 samples each; touches over 300 frames.
   RunOptions eo;

@@ -2,6 +2,7 @@
 // capture -> process -> output on three threads joined by bounded queues.
 // Live sources use DropOldest between capture and process (stay current, count drops);
 // files and the simulator use Block (never drop a frame).
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -22,6 +23,14 @@ struct PipelineOptions {
   bool progress = true;       ///< progress bar on stderr (when it is a terminal)
   /// Called on the output thread for each processed frame (annotated video, snapshots).
   std::function<void(const Frame&, const AppOutput&)> on_output;
+  /// Called on the processing thread right after App::process, before the frame moves on: the
+  /// one place a stage's last-frame state may be read (Stage::draw_debug), since the next
+  /// process() call overwrites it. May change `out` (the studio swaps in a stage's picture).
+  std::function<void(const Frame&, AppOutput&)> on_processed;
+  /// Set from another thread to end the run early: no frame is read after it is seen, the
+  /// frames in flight are finished and the sinks closed as at the source's end (the studio
+  /// switching app or source). Borrowed; must outlive the run.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct PipelineStats {

@@ -17,6 +17,20 @@ namespace handsight {
 geometry::ScreenCalibration calibrate_sim_desk_screen(const std::string& stream_spec, uint64_t seed,
                                                       const std::string& out_path = "");
 
+/// The graph-drawing scene of the demo, ready to run: the screen of `base_source` (a sim:desk
+/// stream) calibrated into OUT/screen.yml, and a source whose hand taps the graph's first node
+/// (config/desk/graph.json, where the app's layout puts it near frame 100) and drags it across
+/// the screen. `handsight demo` and the studio's graph page run it.
+struct DeskGraphDemo {
+  std::string source;       ///< sim:desk?targets=...&drags=1&hold_frames=15
+  std::string graph_file;   ///< config/desk/graph.json, resolved
+  std::string screen_file;  ///< OUT/screen.yml
+  geometry::ScreenCalibration screen;
+  cv::Point2d from, to;  ///< the drag, screen px
+  std::string node;      ///< the node dragged
+};
+DeskGraphDemo prepare_desk_graph_demo(const std::string& base_source, const std::string& out_dir);
+
 /// `handsight demo`'s desk: the screen calibrated into OUT/screen.yml, the app run with the
 /// graph (config/desk/graph.json) and a TUIO sink (and the X pointer when $DISPLAY is set), then
 /// a short Table-1 replay; the report gets its figures and the TUIO / mouse lines.

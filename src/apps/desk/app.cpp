@@ -253,6 +253,12 @@ class DeskApp final : public App {
     }
     if (!tracker_->tracks().empty()) ++fingertip_frames_;
     if (graph_) graph_->relax();
+    if (graph_ && opt_.graph_events) {
+      Event e = Event::make(EventType::Status, "desk", f.index, f.timestamp);
+      e.label = "graph";
+      e.data = graph::layout_json(graph_->graph(), tracker_->screen().screen_size, {{"drags", graph_->drags()}});
+      out.events.push_back(std::move(e));
+    }
     if (opt_.annotate) {
       tracker_->draw(f.color, f.right, out.annotated);
       if (graph_) draw_graph(out.annotated);

@@ -102,6 +102,7 @@ const OptionSchema<DeskAppOptions>& desk_app_schema() {
           .add("graph_unit_px", &O::graph_unit_px, 10.0, 2000.0, "px", "Eades' natural spring length")
           .add("graph_grab_px", &O::graph_grab_px, 1.0, 500.0, "px", "a touch this close to a node grabs it")
           .add("graph_steps", &O::graph_steps, 0, 100, "", "spring-embedder steps per frame (the layout settles)")
+          .add("graph_events", &O::graph_events, "emit the graph's layout each frame (status event 'graph'; the studio)")
           .include(&O::blob, blob_schema())
           .include(&O::fingertip, fingertip_schema())
           .include(&O::track, track_schema())

@@ -149,9 +149,14 @@ class GloveApp final : public App {
       ev.label = e.pose;
       ev.score = r_.match.distance;
       if (r_.placement.valid) ev.image = r_.placement.center;
-      nlohmann::json seen = nlohmann::json::array();
-      for (int c = 0; c < r_.identifier.num_colors; ++c)
+      nlohmann::json seen = nlohmann::json::array(), centroids = nlohmann::json::array();
+      for (int c = 0; c < r_.identifier.num_colors; ++c) {
         if (r_.identifier.areas[c] > 0) seen.push_back(c);
+        // Per colour, null where absent: with the angles, what a library entry needs (the studio's Capture).
+        centroids.push_back(r_.identifier.color_present[c]
+                                ? nlohmann::json{r_.identifier.centroids[c].x, r_.identifier.centroids[c].y}
+                                : nlohmann::json(nullptr));
+      }
       ev.data = {{"rotation", {e.rotation[0], e.rotation[1], e.rotation[2]}},
                  {"scale", r_.placement.scale},
                  {"angle", r_.placement.angle_deg},
@@ -159,7 +164,8 @@ class GloveApp final : public App {
                  {"colors", r_.identifier.colors_present()},
                  {"margin", r_.runner_up.valid() ? r_.runner_up.distance - r_.match.distance : 0.0},
                  {"identifier", identifier_json(r_.identifier)},
-                 {"seen", std::move(seen)}};
+                 {"seen", std::move(seen)},
+                 {"centroids", std::move(centroids)}};
       if (r_.at_edge) ev.data["at_edge"] = true;
       out.events.push_back(std::move(ev));
     }

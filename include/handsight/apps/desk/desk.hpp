@@ -120,6 +120,7 @@ struct DeskAppOptions {
   double graph_unit_px = 110;  ///< Eades' natural spring length in screen px
   double graph_grab_px = 40;   ///< a touch this close to a node grabs it
   int graph_steps = 1;         ///< spring-embedder steps per frame
+  bool graph_events = false;   ///< a `status` event labelled "graph" with the layout each frame (the studio's graph page)
   DeskBlobOptions blob;
   DeskFingertipOptions fingertip;
   DeskTrackOptions track;

@@ -1,0 +1,116 @@
+#pragma once
+// Runs one app on one source for the studio, through the same AppRunner as `handsight run`,
+// on a thread of its own, and keeps running: a source that ends (a video, a sim: scene) starts
+// again, and the app or source or options can be switched while it runs (the current run is
+// cancelled, a new runner made). What the studio shows comes out through the Observer:
+// frames into a latest-frame slot the browser side reads at its own pace, events and stage
+// timings as they happen. The pipeline never waits for a browser.
+//
+// Threading: start/stop/restart and the query methods from any thread (they serialise);
+// the Observer is called from the pipeline's threads.
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "handsight/core/app.hpp"
+#include "handsight/core/sink.hpp"
+
+namespace handsight {
+class AppRunner;
+}
+
+namespace handsight::studio {
+
+/// What to run: the app, its source, its option overrides (on top of the config file).
+struct RunChoice {
+  std::string app;
+  std::string source;  ///< empty = the app's default source
+  std::string config_file;
+  std::map<std::string, std::string> overrides;  ///< key -> value, as --set
+  std::string calibration;
+};
+
+/// The newest frame, for whoever looks next (older ones are simply replaced).
+struct StudioFrame {
+  uint64_t seq = 0;  ///< increases with every frame published
+  int64_t index = -1;
+  double t = 0;
+  cv::Mat shown;  ///< annotated picture, a stage's debug picture, or the frame itself
+  cv::Mat raw;    ///< the source's colour frame (own copy)
+};
+
+class FrameSlot {
+ public:
+  void put(StudioFrame f);
+  /// Waits until a frame newer than `after` exists (or `stop` is set / timeout); copies it.
+  bool wait_newer(uint64_t after, StudioFrame& out, const std::atomic<bool>& stop, int timeout_ms = 200);
+  /// The latest frame (seq 0 when none yet).
+  StudioFrame latest() const;
+
+ private:
+  mutable std::mutex m_;
+  std::condition_variable cv_;
+  StudioFrame f_;
+};
+
+class PipelineHost {
+ public:
+  struct Observer {
+    std::function<void(const FrameEvents&)> on_events;       ///< output thread
+    std::function<void(const nlohmann::json&)> on_stats;     ///< processing thread, twice a second
+    std::function<void(const nlohmann::json&)> on_status;    ///< started / failed / restarted
+    /// Before a runner is made: may add keys the app needs on this source (the desk's screen
+    /// calibration on the simulator). Throws Error to refuse the choice.
+    std::function<void(RunChoice&)> prepare;
+  };
+  explicit PipelineHost(Observer observer);
+  ~PipelineHost();
+
+  /// Makes a runner for `choice` (checking the options and opening the source) and runs it.
+  /// On failure the previous choice is started again and the error is thrown (InputError /
+  /// SourceError / Error with the runner's message).
+  void start(const RunChoice& choice);
+  void stop();
+  RunChoice choice() const;
+  /// The running app's spec (nullptr when none is running).
+  const AppSpec* spec() const;
+  /// Sends one line to the running app's control channel; the reply line.
+  std::string control(const std::string& line);
+  /// Which stage's debug picture to show instead of the annotated frame ("" = annotated).
+  void show_stage(const std::string& name);
+  std::string shown_stage() const;
+  /// Names of the running app's stages, in order.
+  std::vector<std::string> stage_names() const;
+  FrameSlot& frames() { return frames_; }
+  /// Pacing: a file or simulator source plays at its own fps (a camera paces itself).
+  void set_real_time(bool on) { real_time_ = on; }
+
+ private:
+  void run_loop(std::shared_ptr<AppRunner> runner, RunChoice choice);
+  std::unique_ptr<AppRunner> make_runner(RunChoice& choice);
+  void stop_locked();
+
+  Observer obs_;
+  mutable std::mutex m_;  ///< guards runner_, choice_, thread_
+  std::shared_ptr<AppRunner> runner_;
+  RunChoice choice_;
+  std::thread thread_;
+  std::atomic<bool> cancel_{false};
+  mutable std::mutex stage_m_;
+  std::string stage_;
+  std::vector<std::string> stage_names_;
+  FrameSlot frames_;
+  std::atomic<bool> real_time_{true};
+  std::atomic<uint64_t> seq_{0};
+};
+
+}  // namespace handsight::studio

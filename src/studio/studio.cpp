@@ -1,0 +1,318 @@
+// `handsight studio`: the protocol between the pages and the running app (studio.hpp).
+#include "handsight/studio/studio.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <spdlog/spdlog.h>
+
+#include "handsight/apps/desk/desk.hpp"
+#include "handsight/apps/glove/glove.hpp"
+#include "handsight/apps/registry.hpp"
+#include "handsight/core/error.hpp"
+#include "handsight/eval/desk.hpp"
+#include "tools.hpp"
+
+namespace handsight::studio {
+namespace {
+nlohmann::json error_reply(const std::string& why) { return {{"type", "reply"}, {"ok", false}, {"error", why}}; }
+
+std::string str(const nlohmann::json& c, const char* key, const std::string& fallback = "") {
+  if (!c.contains(key)) return fallback;
+  if (!c[key].is_string()) throw InputError(std::string("'") + key + "' must be a string");
+  return c[key].get<std::string>();
+}
+
+/// A JSON value as the text --set takes (strings as they are, numbers and bools printed).
+std::string option_text(const nlohmann::json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  if (v.is_number_integer()) return std::to_string(v.get<int64_t>());
+  if (v.is_number()) return fmt::format("{}", v.get<double>());
+  throw InputError("an option's value must be a string, number or true/false");
+}
+}  // namespace
+
+Studio::Studio(StudioOptions options) : opt_(std::move(options)) {
+  tools_ = std::make_unique<StudioTools>(opt_.out_dir);
+  add_commands();
+  PipelineHost::Observer obs;
+  obs.on_events = [this](const FrameEvents& f) {
+    tools_->observe(f);
+    if (f.events.empty() || !server_) return;
+    nlohmann::json events = nlohmann::json::array();
+    for (const auto& e : f.events) events.push_back(to_json(e));
+    server_->broadcast_text(nlohmann::json{{"type", "events"}, {"frame", f.frame}, {"events", events}}.dump());
+  };
+  obs.on_stats = [this](const nlohmann::json& s) {
+    if (server_) server_->broadcast_text(s.dump());
+  };
+  obs.on_status = [this](const nlohmann::json& s) {
+    {
+      std::lock_guard<std::mutex> lock(status_m_);
+      status_ = s;
+    }
+    publish({{"type", "status"}, {"status", s}});
+  };
+  obs.prepare = [this](RunChoice& c) { tools_->prepare(c); };
+  host_ = std::make_unique<PipelineHost>(std::move(obs));
+  // The server first, so the pipeline's first status and frames find it.
+  server_ = std::make_unique<Server>(opt_.server, *this);
+  try {
+    host_->start(opt_.run);
+  } catch (...) {
+    server_->stop();
+    throw;
+  }
+  encoder_ = std::thread(&Studio::encode_loop, this);
+  worker_ = std::thread(&Studio::command_loop, this);
+}
+
+Studio::~Studio() { stop(); }
+
+void Studio::stop() {
+  if (stopping_.exchange(true)) return;
+  queue_cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+  if (encoder_.joinable()) encoder_.join();
+  if (server_) server_->stop();
+  host_->stop();
+}
+
+void Studio::publish(const nlohmann::json& message) {
+  if (server_) server_->broadcast_text(message.dump());
+}
+
+void Studio::encode_loop() {
+  // The latest-frame slot decouples the pipeline from the browsers: this thread encodes the
+  // newest frame when there is someone to send it to, and skips the frames it had no time for.
+  uint64_t seen = 0;
+  std::vector<uint8_t> jpeg;
+  while (!stopping_) {
+    StudioFrame f;
+    if (!host_->frames().wait_newer(seen, f, stopping_)) continue;
+    seen = f.seq;
+    if (!server_ || server_->clients() == 0 || f.shown.empty()) continue;
+    cv::imencode(".jpg", f.shown, jpeg, {cv::IMWRITE_JPEG_QUALITY, opt_.jpeg_quality});
+    server_->broadcast_frame(std::make_shared<const std::string>(jpeg.begin(), jpeg.end()));
+  }
+}
+
+void Studio::command_loop() {
+  while (true) {
+    std::function<void()> job;
+    {
+      std::unique_lock<std::mutex> lock(queue_m_);
+      queue_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      job = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    job();
+  }
+}
+
+void Studio::on_open(const std::shared_ptr<Peer>& peer) { peer->send_text(hello().dump()); }
+
+void Studio::on_text(const std::shared_ptr<Peer>& peer, const std::string& text) {
+  std::lock_guard<std::mutex> lock(queue_m_);
+  if (queue_.size() >= opt_.max_queued_commands) {
+    peer->send_text(error_reply("busy: too many commands waiting; try again").dump());
+    return;
+  }
+  queue_.push_back([this, peer, text] { peer->send_text(execute(text).dump()); });
+  queue_cv_.notify_one();
+}
+
+nlohmann::json Studio::execute(const std::string& text) {
+  nlohmann::json cmd;
+  try {
+    cmd = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    return error_reply("not JSON: send one JSON object {\"cmd\": NAME, ...}");
+  }
+  if (!cmd.is_object()) return error_reply("a command is a JSON object {\"cmd\": NAME, ...}");
+  nlohmann::json reply;
+  const nlohmann::json id = cmd.contains("id") ? cmd["id"] : nlohmann::json(nullptr);
+  const auto name_it = cmd.find("cmd");
+  if (name_it == cmd.end() || !name_it->is_string()) {
+    reply = error_reply("no \"cmd\" (a string) in the command");
+  } else {
+    const std::string name = name_it->get<std::string>();
+    const auto c = commands_.find(name);
+    if (c == commands_.end()) {
+      std::string known;
+      for (const auto& [k, v] : commands_) known += (known.empty() ? "" : ", ") + k;
+      reply = error_reply("unknown command '" + name + "' (commands: " + known + ")");
+    } else {
+      try {
+        reply = c->second(cmd);
+        reply["type"] = "reply";
+        if (!reply.contains("ok")) reply["ok"] = true;
+      } catch (const std::exception& e) {
+        reply = error_reply(e.what());
+      }
+    }
+    reply["cmd"] = name;
+  }
+  reply["id"] = id;
+  return reply;
+}
+
+nlohmann::json Studio::options_json() const {
+  const AppSpec* spec = host_->spec();
+  const RunChoice run = host_->choice();
+  nlohmann::json rows = nlohmann::json::array();
+  if (spec && spec->options)
+    for (const auto& r : spec->options()) {
+      nlohmann::json j = r.to_json();
+      const auto it = run.overrides.find(r.key);
+      j["current"] = it != run.overrides.end() ? it->second : r.value;
+      j["changed"] = it != run.overrides.end();
+      rows.push_back(std::move(j));
+    }
+  return {{"app", run.app}, {"options", rows}};
+}
+
+nlohmann::json Studio::hello() const {
+  nlohmann::json apps = nlohmann::json::array();
+  for (const auto& a : app_specs())
+    apps.push_back(
+        {{"name", a.name}, {"summary", a.summary}, {"default_source", a.default_source}, {"built", bool(a.create)}});
+  const RunChoice run = host_->choice();
+  nlohmann::json status;
+  {
+    std::lock_guard<std::mutex> lock(const_cast<std::mutex&>(status_m_));
+    status = status_;
+  }
+  return {{"type", "hello"},
+          {"app", run.app},
+          {"source", run.source},
+          {"status", status},
+          {"apps", apps},
+          {"stages", host_->stage_names()},
+          {"stage", host_->shown_stage()},
+          {"commands", [&] {
+             nlohmann::json c = nlohmann::json::array();
+             for (const auto& [k, v] : commands_) c.push_back(k);
+             return c;
+           }()},
+          {"out_dir", opt_.out_dir.string()}};
+}
+
+void Studio::add_commands() {
+  auto restart = [this](RunChoice next) {
+    host_->start(next);
+    const nlohmann::json h = hello();
+    publish(h);  // every page learns the new app, source and stages
+    return nlohmann::json{{"app", next.app}, {"source", next.source}};
+  };
+  commands_["hello"] = [this](const nlohmann::json&) { return hello(); };
+  commands_["options"] = [this](const nlohmann::json&) { return options_json(); };
+  commands_["set"] = [this, restart](const nlohmann::json& c) {
+    // Options are read when an app is made (typed, range-checked): a change makes the app
+    // anew on the same source; a refused value leaves the running app as it was.
+    if (!c.contains("values") || !c["values"].is_object()) throw InputError("set needs \"values\": {KEY: VALUE}");
+    RunChoice next = host_->choice();
+    for (auto it = c["values"].begin(); it != c["values"].end(); ++it) {
+      if (it.value().is_null())
+        next.overrides.erase(it.key());
+      else
+        next.overrides[it.key()] = option_text(it.value());
+    }
+    nlohmann::json r = restart(next);
+    r["options"] = options_json()["options"];
+    return r;
+  };
+  commands_["save_settings"] = [this](const nlohmann::json& c) {
+    const AppSpec* spec = host_->spec();
+    const RunChoice run = host_->choice();
+    return tools_->save_settings(str(c, "name", run.app + "-settings"), run,
+                                 spec && spec->options ? spec->options() : std::vector<OptionInfo>{});
+  };
+  commands_["switch"] = [this, restart](const nlohmann::json& c) {
+    // Another app starts with its own defaults; the same app keeps its options.
+    RunChoice next = host_->choice();
+    const std::string app = str(c, "app", next.app);
+    if (app != next.app) {
+      next = RunChoice{};
+      next.app = app;
+    }
+    if (c.contains("source")) next.source = str(c, "source");
+    return restart(next);
+  };
+  commands_["stage"] = [this](const nlohmann::json& c) {
+    host_->show_stage(str(c, "name"));
+    return nlohmann::json{{"stage", host_->shown_stage()}, {"stages", host_->stage_names()}};
+  };
+  commands_["control"] = [this](const nlohmann::json& c) {
+    // The app's own commands (the glove's haptics, the board's switches): its control channel.
+    if (!c.contains("line") || !c["line"].is_object()) throw InputError("control needs \"line\": {...}");
+    return nlohmann::json{{"reply", nlohmann::json::parse(host_->control(c["line"].dump()))}};
+  };
+  commands_["capture"] = [this](const nlohmann::json&) {
+    return tools_->capture(host_->frames().latest(), host_->choice().app);
+  };
+  commands_["freeze"] = [this](const nlohmann::json&) { return tools_->freeze(host_->frames().latest()); };
+  commands_["palette_sample"] = [this](const nlohmann::json& c) {
+    const auto& b = c.value("box", nlohmann::json());
+    if (!b.is_array() || b.size() != 4 || !std::all_of(b.begin(), b.end(), [](auto& v) { return v.is_number(); }))
+      throw InputError("palette_sample needs \"box\": [x, y, w, h] (pixels of the frozen frame)");
+    const cv::Rect box(b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>());
+    return tools_->palette_sample(box, str(c, "name"));
+  };
+  commands_["palette_load"] = [this](const nlohmann::json& c) {
+    // "current": the running glove's palette file; "": start empty.
+    std::string which = str(c, "from", "");
+    if (which == "current") {
+      const RunChoice run = host_->choice();
+      const auto it = run.overrides.find("palette");
+      which = glove_resolve_path(it != run.overrides.end() ? it->second : kDefaultGlovePalette);
+    } else if (!which.empty()) {
+      which = (tools_->out_dir() / (safe_file_name(which) + ".yaml")).string();
+    }
+    return tools_->palette_load(which);
+  };
+  commands_["palette_remove"] = [this](const nlohmann::json& c) { return tools_->palette_remove(str(c, "name")); };
+  commands_["palette_save"] = [this, restart](const nlohmann::json& c) {
+    nlohmann::json r = tools_->palette_save(str(c, "name", "palette"));
+    if (c.value("apply", false)) {
+      RunChoice next = host_->choice();
+      if (next.app != "glove") throw InputError("the palette is the glove's: switch to the glove app to apply it");
+      next.overrides["palette"] = r["path"].get<std::string>();
+      restart(next);
+      r["applied"] = true;
+    }
+    return r;
+  };
+  commands_["poses"] = [](const nlohmann::json&) { return StudioTools::poses(); };
+  commands_["library_capture"] = [this](const nlohmann::json& c) {
+    const RunChoice run = host_->choice();
+    if (run.app != "glove") throw InputError("Capture needs the glove app running (switch app to glove)");
+    cv::Vec3d rot(0, 0, 0);
+    if (c.contains("rotation")) {
+      const auto& r = c["rotation"];
+      if (!r.is_array() || r.size() != 3) throw InputError("rotation is [rx, ry, rz] in degrees");
+      for (int i = 0; i < 3; ++i) rot[i] = r[i].get<double>();
+    }
+    const auto it = run.overrides.find("palette");
+    const Palette pal = load_glove_palette(it != run.overrides.end() ? it->second : kDefaultGlovePalette);
+    std::vector<std::string> names;
+    for (const auto& col : pal.colors) names.push_back(col.name);
+    return tools_->library_capture(str(c, "library", "library"), str(c, "pose"), rot, names);
+  };
+  commands_["graph_demo"] = [this, restart](const nlohmann::json&) {
+    // The demo's scene: the simulated hand taps the graph's first node and drags it.
+    const DeskGraphDemo d = prepare_desk_graph_demo("sim:desk", (tools_->out_dir() / "graph").string());
+    RunChoice next;
+    next.app = "desk";
+    next.source = d.source;
+    next.calibration = d.screen_file;
+    next.overrides = {{"graph", d.graph_file},
+                      {"graph_out", (tools_->out_dir() / "graph" / "layout.json").string()},
+                      {"graph_events", "true"}};
+    nlohmann::json r = restart(next);
+    r["drag"] = {{"node", d.node}, {"from", {d.from.x, d.from.y}}, {"to", {d.to.x, d.to.y}}};
+    return r;
+  };
+}
+
+}  // namespace handsight::studio

@@ -1,0 +1,263 @@
+#include "tools.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "handsight/core/error.hpp"
+#include "handsight/core/fs.hpp"
+#include "handsight/eval/desk.hpp"
+#include "handsight/recognise/pose_library.hpp"
+#include "handsight/sim/hand.hpp"
+
+namespace fs = std::filesystem;
+
+namespace handsight::studio {
+
+std::string safe_file_name(const std::string& name) {
+  std::string out;
+  for (char c : name) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+    if (ok)
+      out += c;
+    else if (!out.empty() && out.back() != '_')
+      out += '_';
+  }
+  while (!out.empty() && out.back() == '_') out.pop_back();
+  if (out.size() > 64) out.resize(64);
+  if (out.empty()) throw InputError("give a name made of letters, digits, '-' or '_' (got '" + name + "')");
+  return out;
+}
+
+std::string base64(const std::vector<uint8_t>& bytes) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const uint32_t v = (uint32_t(bytes[i]) << 16) | (uint32_t(bytes[i + 1]) << 8) | bytes[i + 2];
+    out += k[v >> 18], out += k[(v >> 12) & 63], out += k[(v >> 6) & 63], out += k[v & 63];
+  }
+  if (i + 1 == bytes.size()) {
+    const uint32_t v = uint32_t(bytes[i]) << 16;
+    out += k[v >> 18], out += k[(v >> 12) & 63], out += "==";
+  } else if (i + 2 == bytes.size()) {
+    const uint32_t v = (uint32_t(bytes[i]) << 16) | (uint32_t(bytes[i + 1]) << 8);
+    out += k[v >> 18], out += k[(v >> 12) & 63], out += k[(v >> 6) & 63], out += '=';
+  }
+  return out;
+}
+
+std::string jpeg_base64(const cv::Mat& bgr, int quality) {
+  std::vector<uint8_t> buf;
+  cv::imencode(".jpg", bgr, buf, {cv::IMWRITE_JPEG_QUALITY, quality});
+  return base64(buf);
+}
+
+StudioTools::StudioTools(fs::path out_dir) : out_(std::move(out_dir)) { fs::create_directories(out_); }
+
+void StudioTools::observe(const FrameEvents& f) {
+  for (const auto& e : f.events)
+    if (e.type == EventType::Pose && e.data.contains("identifier") && e.data.contains("centroids")) {
+      std::lock_guard<std::mutex> lock(m_);
+      last_pose_ = e;
+    }
+}
+
+nlohmann::json StudioTools::freeze(const StudioFrame& frame) {
+  if (frame.raw.empty()) throw InputError("no frame yet: is the source running?");
+  std::lock_guard<std::mutex> lock(m_);
+  frozen_ = frame.raw.clone();
+  frozen_index_ = frame.index;
+  return {{"width", frozen_.cols}, {"height", frozen_.rows}, {"frame", frozen_index_}, {"jpeg", jpeg_base64(frozen_)},
+          {"palette", palette_json()}};
+}
+
+cv::Mat StudioTools::preview(const cv::Mat& bgr) const {
+  cv::Mat out = bgr * 0.25;
+  if (palette_.colors.empty()) return out;
+  const ColorLut lut(palette_);
+  cv::Mat classes;
+  lut.classify_image(bgr, classes);
+  std::vector<cv::Vec3b> paint;
+  for (const auto& c : palette_.colors) {
+    cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(c.hue_mean / 2.0, 255, 255)), rgb;
+    cv::cvtColor(hsv, rgb, cv::COLOR_HSV2BGR);
+    paint.push_back(rgb.at<cv::Vec3b>(0, 0));
+  }
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uint8_t* k = classes.ptr<uint8_t>(y);
+    auto* o = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < bgr.cols; ++x)
+      if (k[x]) o[x] = paint[k[x] - 1];
+  }
+  return out;
+}
+
+nlohmann::json StudioTools::palette_json() const {
+  nlohmann::json colors = nlohmann::json::array();
+  for (const auto& c : palette_.colors)
+    colors.push_back({{"name", c.name},
+                      {"hue_mean", c.hue_mean},
+                      {"hue_std", c.hue_std},
+                      {"sat_min", c.sat_min},
+                      {"sat_max", c.sat_max},
+                      {"val_min", c.val_min},
+                      {"val_max", c.val_max}});
+  return {{"colors", colors}, {"hue_sigmas", palette_.hue_sigmas}};
+}
+
+nlohmann::json StudioTools::palette_sample(const cv::Rect& box, const std::string& name) {
+  std::lock_guard<std::mutex> lock(m_);
+  if (frozen_.empty()) throw InputError("freeze a frame first");
+  if (name.empty()) throw InputError("name the colour");
+  const PaletteColor c = Palette::from_region(frozen_, box, name);
+  palette_.add_or_replace(c);
+  const cv::Scalar mean = cv::mean(frozen_(box & cv::Rect(0, 0, frozen_.cols, frozen_.rows)));
+  return {{"color", palette_json()["colors"][palette_.find(name)]},
+          {"box_mean_bgr", {mean[0], mean[1], mean[2]}},
+          {"palette", palette_json()},
+          {"preview", jpeg_base64(preview(frozen_))}};
+}
+
+nlohmann::json StudioTools::palette_load(const std::string& path) {
+  std::lock_guard<std::mutex> lock(m_);
+  palette_ = path.empty() ? Palette{} : Palette::load(path);
+  nlohmann::json r = {{"palette", palette_json()}};
+  if (!frozen_.empty()) r["preview"] = jpeg_base64(preview(frozen_));
+  return r;
+}
+
+nlohmann::json StudioTools::palette_remove(const std::string& name) {
+  std::lock_guard<std::mutex> lock(m_);
+  const int i = palette_.find(name);
+  if (i < 0) throw InputError("no colour '" + name + "' in the palette");
+  palette_.colors.erase(palette_.colors.begin() + i);
+  nlohmann::json r = {{"palette", palette_json()}};
+  if (!frozen_.empty()) r["preview"] = jpeg_base64(preview(frozen_));
+  return r;
+}
+
+nlohmann::json StudioTools::palette_save(const std::string& name) {
+  std::lock_guard<std::mutex> lock(m_);
+  if (palette_.colors.empty()) throw InputError("the palette has no colours yet: drag a box over a patch");
+  palette_.validate("studio palette");
+  const fs::path path = out_ / (safe_file_name(name) + ".yaml");
+  palette_.save(path.string());
+  return {{"path", path.string()}, {"palette", palette_json()}};
+}
+
+nlohmann::json StudioTools::library_capture(const std::string& name, const std::string& pose, cv::Vec3d rotation,
+                                            const std::vector<std::string>& color_names) {
+  if (pose.empty()) throw InputError("which pose? (the shown preset's name)");
+  std::optional<Event> ev;
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    ev = last_pose_;
+  }
+  if (!ev) throw InputError("no glove seen yet: run the glove app and hold the glove in view");
+  const auto& angles = ev->data["identifier"];
+  const auto& centroids = ev->data["centroids"];
+  const int n = static_cast<int>(centroids.size());
+  if (n != static_cast<int>(color_names.size()) || static_cast<int>(angles.size()) != PoseIdentifier::pair_count(n))
+    throw InputError(fmt::format("the glove's pose has {} colours, the palette {}", n, color_names.size()));
+  PoseIdentifier id;
+  id.num_colors = n;
+  id.centroids.assign(n, {0, 0});
+  id.areas.assign(n, 0);
+  id.color_present.assign(n, 0);
+  for (int c = 0; c < n; ++c)
+    if (centroids[c].is_array()) {
+      id.centroids[c] = {centroids[c][0].get<double>(), centroids[c][1].get<double>()};
+      id.color_present[c] = 1;
+    }
+  id.angles.assign(angles.size(), std::nan(""));
+  for (size_t p = 0; p < angles.size(); ++p)
+    if (angles[p].is_number()) id.angles[p] = angles[p].get<double>();
+  PoseLibraryEntry e = PoseLibraryEntry::from_identifier(id, pose, rotation);
+  e.areas.clear();  // the event carries no patch areas: leave the area term out, as for older files
+  const fs::path path = out_ / (safe_file_name(name) + ".yaml");
+  PoseLibrary lib;
+  if (fs::exists(path)) {
+    lib = PoseLibrary::load(path.string());
+    if (lib.color_names != color_names)
+      throw InputError("library '" + path.string() + "' was made with other colours than the running palette");
+  } else {
+    lib.color_names = color_names;
+    lib.made_by = "handsight studio (glove library builder: Capture)";
+  }
+  lib.add(std::move(e));
+  lib.save(path.string());
+  return {{"path", path.string()},
+          {"entries", lib.entries.size()},
+          {"pose", pose},
+          {"frame", ev->frame},
+          {"colors_seen", id.colors_present()}};
+}
+
+nlohmann::json StudioTools::poses() {
+  const sim::HandModel model;
+  sim::HandTransform at_origin;
+  at_origin.t = {0, 0, 0};
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& name : sim::hand_pose_names()) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (const auto& p : model.keypoints3d(sim::hand_pose(name), at_origin)) pts.push_back({p.x, p.y, p.z});
+    list.push_back({{"name", name}, {"keypoints", pts}});
+  }
+  nlohmann::json bones = nlohmann::json::array();
+  for (int f = 0; f < 5; ++f) {
+    bones.push_back({0, 1 + 4 * f});
+    for (int j = 0; j < 3; ++j) bones.push_back({1 + 4 * f + j, 2 + 4 * f + j});
+  }
+  for (int f = 1; f < 4; ++f) bones.push_back({1 + 4 * f, 5 + 4 * f});  // across the knuckles
+  return {{"poses", list}, {"bones", bones}, {"keypoint_names", sim::hand_keypoint_names()}};
+}
+
+nlohmann::json StudioTools::save_settings(const std::string& name, const RunChoice& run,
+                                          const std::vector<OptionInfo>& rows) {
+  const fs::path path = out_ / (safe_file_name(name) + ".yaml");
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs.writeComment(fmt::format("made by handsight studio: {} settings (handsight run {} --config {})", run.app,
+                              run.app, path.string()));
+  for (const auto& [key, value] : run.overrides) {
+    const auto row = std::find_if(rows.begin(), rows.end(), [&](const OptionInfo& r) { return r.key == key; });
+    const std::string type = row == rows.end() ? "string" : row->type;
+    if (type == "int")
+      fs << key << std::stoi(value);
+    else if (type == "number")
+      fs << key << std::stod(value);
+    else
+      fs << key << value;
+  }
+  write_file_atomic(path, fs.releaseAndGetString());
+  return {{"path", path.string()}, {"keys", run.overrides.size()}};
+}
+
+nlohmann::json StudioTools::capture(const StudioFrame& frame, const std::string& app) {
+  if (frame.raw.empty()) throw InputError("no frame yet: is the source running?");
+  const fs::path dir = out_ / "captures";
+  fs::create_directories(dir);
+  const std::string stem = fmt::format("{}-{:06d}", safe_file_name(app), frame.index);
+  std::vector<uint8_t> buf;
+  cv::imencode(".png", frame.raw, buf);
+  write_file_atomic(dir / (stem + ".png"), std::string(buf.begin(), buf.end()));
+  cv::imencode(".png", frame.shown, buf);
+  write_file_atomic(dir / (stem + "-shown.png"), std::string(buf.begin(), buf.end()));
+  return {{"frame", (dir / (stem + ".png")).string()}, {"shown", (dir / (stem + "-shown.png")).string()}};
+}
+
+void StudioTools::prepare(RunChoice& run) {
+  if (run.app != "desk" || !run.calibration.empty() || run.overrides.count("screen")) return;
+  const std::string source = run.source.empty() ? "sim:desk" : run.source;
+  if (source.rfind("sim:desk", 0) != 0) return;  // a real rig: the user calibrates (Screen page)
+  // The simulator's screen, calibrated from its circles as `handsight calibrate screen` does
+  // (never from the simulator's truth); one file per rig, made once.
+  const fs::path file = out_ / fmt::format("desk-screen-{:016x}.yml", std::hash<std::string>{}(source));
+  if (!fs::exists(file)) calibrate_sim_desk_screen(source, 1, file.string());
+  run.calibration = file.string();
+}
+
+}  // namespace handsight::studio

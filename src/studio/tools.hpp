@@ -1,0 +1,84 @@
+#pragma once
+// The studio's calibration and capture tools behind the pages' commands: the palette from
+// boxes on a frozen frame (seed 000 §3.4), library capture (the shown preset pose + the
+// glove's live identifier), the preset poses as 3-D keypoints, settings saved to YAML, frame
+// captures, and the desk's screen calibration on the simulator. Everything written goes into
+// the studio's output folder under a sanitised name; a page never names a path.
+//
+// Threading: called from the studio's command thread, except observe() (the output thread).
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "handsight/core/event.hpp"
+#include "handsight/core/options.hpp"
+#include "handsight/core/sink.hpp"
+#include "handsight/segment/palette.hpp"
+#include "handsight/studio/pipeline_host.hpp"
+
+namespace handsight::studio {
+
+/// "my palette!" -> "my_palette"; throws InputError when nothing usable is left.
+std::string safe_file_name(const std::string& name);
+/// Standard base64 (RFC 4648) of `bytes`.
+std::string base64(const std::vector<uint8_t>& bytes);
+/// The image as a JPEG in base64 (for replies that carry one picture).
+std::string jpeg_base64(const cv::Mat& bgr, int quality = 85);
+
+class StudioTools {
+ public:
+  explicit StudioTools(std::filesystem::path out_dir);
+  const std::filesystem::path& out_dir() const { return out_; }
+
+  /// Remembers what the tools need from the running app's events (the glove's last pose
+  /// with its identifier). Output thread.
+  void observe(const FrameEvents& f);
+
+  /// Freezes `frame` for the palette tool; {"width","height","frame","jpeg"}.
+  nlohmann::json freeze(const StudioFrame& frame);
+  /// Measures the box on the frozen frame as colour `name` (Palette::from_region), adds or
+  /// replaces it in the working palette; the colour, the box's mean BGR, and the preview.
+  nlohmann::json palette_sample(const cv::Rect& box, const std::string& name);
+  /// Starts the working palette from a file (or empty when `path` is "").
+  nlohmann::json palette_load(const std::string& path);
+  /// Removes a colour from the working palette.
+  nlohmann::json palette_remove(const std::string& name);
+  /// Saves the working palette as OUT/NAME.yaml; {"path", "colors"}.
+  nlohmann::json palette_save(const std::string& name);
+  nlohmann::json palette_json() const;
+
+  /// A library entry from the glove's last Pose event labelled `pose` at `rotation` (deg),
+  /// appended to OUT/NAME.yaml (made with the palette's colour names when new).
+  nlohmann::json library_capture(const std::string& name, const std::string& pose, cv::Vec3d rotation,
+                                 const std::vector<std::string>& color_names);
+
+  /// The simulator's preset poses as 3-D keypoints (mm, hand frame) and the bones joining them.
+  static nlohmann::json poses();
+
+  /// The overrides as an OpenCV YAML config file OUT/NAME.yaml (`handsight run APP --config`).
+  nlohmann::json save_settings(const std::string& name, const RunChoice& run, const std::vector<OptionInfo>& rows);
+
+  /// OUT/captures/<app>-<frame>.png (the frame) and ...-shown.png (what the page showed).
+  nlohmann::json capture(const StudioFrame& frame, const std::string& app);
+
+  /// Adds what an app needs on a simulator source that `handsight run` asks the user for:
+  /// the desk's screen calibration (made as `handsight calibrate screen` would).
+  void prepare(RunChoice& run);
+
+ private:
+  cv::Mat preview(const cv::Mat& bgr) const;
+
+  std::filesystem::path out_;
+  mutable std::mutex m_;
+  std::optional<Event> last_pose_;
+  cv::Mat frozen_;
+  int64_t frozen_index_ = -1;
+  Palette palette_;
+};
+
+}  // namespace handsight::studio
