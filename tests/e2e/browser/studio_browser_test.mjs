@@ -1,1 +1,229 @@
-// placeholder
+// The studio in a real browser: Debian's chromium (headless) driven by playwright-core against
+// `handsight studio` on sim: sources. Each check does what a person at the desk would do on a
+// page and reads back what the server and the files say; each page's screenshot is saved.
+//   node studio_browser_test.mjs --handsight BIN --chromium BIN --artefacts DIR --work DIR
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+const args = Object.fromEntries(process.argv.slice(2).reduce((a, v, i, all) => (v.startsWith('--') ? [...a, [v.slice(2), all[i + 1]]] : a), []));
+for (const k of ['handsight', 'chromium', 'artefacts', 'work']) if (!args[k]) { console.error(`missing --${k}`); process.exit(2); }
+fs.rmSync(args.work, { recursive: true, force: true });
+fs.mkdirSync(args.work, { recursive: true });
+fs.mkdirSync(args.artefacts, { recursive: true });
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+async function until(what, fn, timeoutMs) {
+  const t0 = Date.now();
+  for (;;) {
+    const v = await fn();
+    if (v) return v;
+    if (Date.now() - t0 > timeoutMs) throw new Error(`timed out (${timeoutMs / 1000} s) waiting for ${what}`);
+    await sleep(200);
+  }
+}
+
+// The studio on any free port; it prints its address on stderr.
+const studio = spawn(args.handsight, ['studio', '--port', '0', '--app', 'glove', '--source', 'sim:glove?frames=-1', '--out', args.work],
+  { stdio: ['ignore', 'ignore', 'pipe'] });
+let studioLog = '';
+studio.stderr.on('data', (d) => { studioLog += d; });
+const exited = new Promise((r) => studio.on('exit', (code, sig) => r(`exit ${code} ${sig}`)));
+let base;
+try {
+  base = await until('the studio to listen', () => (studioLog.match(/http:\/\/127\.0\.0\.1:(\d+)\//) || [])[0], 30000);
+} catch (e) { console.error(studioLog); throw e; }
+
+const browser = await chromium.launch({
+  executablePath: args.chromium, headless: true,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+    '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+});
+const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+const pageErrors = [];
+page.on('pageerror', (e) => pageErrors.push(String(e)));
+async function open(name) {
+  await page.goto(`${base}${name}`);
+  await page.waitForFunction(() => !window.studio || window.studio.hello, null, { timeout: 20000 });
+}
+const shot = (name) => page.screenshot({ path: path.join(args.artefacts, `${name}.png`) });
+
+let passed = 0, failed = 0;
+async function check(name, fn) {
+  const t0 = Date.now();
+  try {
+    await fn();
+    passed++;
+    console.log(`ok    ${name} (${((Date.now() - t0) / 1000).toFixed(1)} s)`);
+  } catch (e) {
+    failed++;
+    console.log(`FAIL  ${name}: ${e.message}`);
+    await shot(`${name}-failed`).catch(() => {});
+  }
+  if (pageErrors.length) { console.log(`      page errors: ${pageErrors.join(' | ')}`); pageErrors.length = 0; }
+}
+
+await check('live_frames_arrive_and_change', async () => {
+  await open('live.html');
+  await page.waitForFunction(() => window.studio.frames >= 5, null, { timeout: 20000 });
+  const differ = await page.evaluate(async () => {
+    const [a, b] = await Promise.all(window.studio.recent.map(async (blob) => new Uint8Array(await blob.arrayBuffer())));
+    if (a[0] !== 0xff || a[1] !== 0xd8) return 'not JPEG';
+    return a.length !== b.length || a.some((v, i) => v !== b[i]);
+  });
+  if (differ !== true) throw new Error(`consecutive frames ${differ === false ? 'are identical' : differ}`);
+  await until('an event in the log', () => page.evaluate(() => document.getElementById('log').textContent.length > 0), 10000);
+  await page.waitForFunction(() => document.getElementById('stats').textContent.includes('fps'), null, { timeout: 5000 });
+  await shot('live');
+});
+
+// Pose events the page receives in `ms` milliseconds.
+const poseEvents = (ms) => page.evaluate((ms) => new Promise((resolve) => {
+  let n = 0;
+  window.studio.on('events', (m) => { n += m.events.filter((e) => e.type === 'pose').length; });
+  setTimeout(() => resolve(n), ms);
+}), ms);
+
+await check('settings_option_changes_behaviour', async () => {
+  await open('settings.html');
+  await page.waitForSelector('input[data-key="min_colors"]', { timeout: 10000 });
+  await until('the glove to report poses', async () => (await poseEvents(1500)) > 0, 20000);
+  // An impossible demand (all 11 colours of a glove that shows fewer): the glove is never "in view".
+  await page.fill('input[data-key="min_colors"]', '11');
+  await page.dispatchEvent('input[data-key="min_colors"]', 'change');
+  await page.waitForFunction(() => document.getElementById('msg').className === 'ok', null, { timeout: 20000 });
+  await sleep(2500);  // past the background-learning frames of the new app
+  const after = await poseEvents(2500);
+  if (after !== 0) throw new Error(`min_colors=11 still gave ${after} pose events`);
+  // A value out of range is refused with the table's message and the app keeps running.
+  await page.fill('input[data-key="min_colors"]', '1');
+  await page.dispatchEvent('input[data-key="min_colors"]', 'change');
+  await page.waitForFunction(() => document.getElementById('msg').className === 'error', null, { timeout: 20000 });
+  const msg = await page.textContent('#msg');
+  if (!/min_colors/.test(msg)) throw new Error(`refusal does not name the key: ${msg}`);
+  await shot('settings');
+  await page.fill('input[data-key="min_colors"]', '3');
+  await page.dispatchEvent('input[data-key="min_colors"]', 'change');
+  await page.waitForFunction(() => document.getElementById('msg').className === 'ok', null, { timeout: 20000 });
+  const saved = await page.evaluate(() => window.studio.command('save_settings', { name: 'e2e-settings' }));
+  if (!/min_colors: 3/.test(fs.readFileSync(saved.path, 'utf8'))) throw new Error(`${saved.path} lacks min_colors: 3`);
+});
+
+await check('palette_box_saves_patch_colour', async () => {
+  await open('palette.html');
+  await page.click('#start-empty');
+  await page.click('#freeze');
+  await page.waitForFunction(() => window.paletteState.frozen, null, { timeout: 15000 });
+  // Find a patch on the frozen frame: the 10x10 cell whose pixels are most uniformly one
+  // saturated hue (the hexcone HSV of src/segment/palette.hpp), and its circular mean hue.
+  const patch = await page.evaluate(() => {
+    const c = document.getElementById('frozen');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    const hsv = (i) => {
+      const r = d[i], g = d[i + 1], b = d[i + 2], mx = Math.max(r, g, b), mn = Math.min(r, g, b);
+      if (mx === mn) return [0, 0, mx / 255];
+      let h = mx === r ? (g - b) / (mx - mn) : mx === g ? 2 + (b - r) / (mx - mn) : 4 + (r - g) / (mx - mn);
+      h = (h * 60 + 360) % 360;
+      return [h, (mx - mn) / mx, mx / 255];
+    };
+    const S = 10;
+    let best = null;
+    for (let y = 0; y + S <= c.height; y += 5) for (let x = 0; x + S <= c.width; x += 5) {
+      let sx = 0, sy = 0, n = 0;
+      for (let j = 0; j < S; j++) for (let k = 0; k < S; k++) {
+        const [h, s, v] = hsv(((y + j) * c.width + x + k) * 4);
+        if (s < 0.5 || v < 0.35) continue;
+        sx += Math.cos(h * Math.PI / 180); sy += Math.sin(h * Math.PI / 180); n++;
+      }
+      if (n < S * S) continue;
+      const r = Math.hypot(sx, sy) / n;  // 1 = one hue everywhere in the cell
+      if (!best || r > best.r) best = { x, y, r, hue: (Math.atan2(sy, sx) * 180 / Math.PI + 360) % 360 };
+    }
+    if (!best) return null;
+    const b = c.getBoundingClientRect();
+    return { ...best, size: S, scale: b.width / c.width, left: b.left, top: b.top };
+  });
+  if (!patch) throw new Error('no uniformly coloured patch on the frozen frame');
+  await page.fill('#name', 'e2e_patch');
+  const at = (x, y) => [patch.left + x * patch.scale, patch.top + y * patch.scale];
+  await page.mouse.move(...at(patch.x, patch.y));
+  await page.mouse.down();
+  await page.mouse.move(...at(patch.x + patch.size / 2, patch.y + patch.size / 2), { steps: 4 });
+  await page.mouse.move(...at(patch.x + patch.size, patch.y + patch.size), { steps: 4 });
+  await page.mouse.up();
+  const sample = await until('the box to be measured', () => page.evaluate(() => window.paletteState.lastSample), 10000);
+  const dh = Math.abs(((sample.color.hue_mean - patch.hue + 540) % 360) - 180);
+  if (dh > 6) throw new Error(`palette hue ${sample.color.hue_mean.toFixed(1)} vs patch ${patch.hue.toFixed(1)}`);
+  await page.fill('#save-name', 'e2e_palette');
+  await page.click('#save');
+  const saved = await until('the palette to be saved', () => page.evaluate(() => window.paletteState.saved), 10000);
+  const text = fs.readFileSync(saved.path, 'utf8');
+  const m = text.match(/name:\s*e2e_patch,\s*hue_mean:\s*([-\d.e+]+)/);
+  if (!m) throw new Error(`${saved.path} has no e2e_patch colour:\n${text}`);
+  const dfile = Math.abs(((Number(m[1]) - patch.hue + 540) % 360) - 180);
+  if (dfile > 6) throw new Error(`saved hue ${m[1]} vs patch ${patch.hue.toFixed(1)}`);
+  await page.waitForFunction(() => document.getElementById('preview').complete, null, { timeout: 5000 });
+  await shot('palette');
+});
+
+await check('library_arrows_change_pose_and_capture_writes_entry', async () => {
+  await open('library.html');
+  await page.waitForFunction(() => window.libraryState.pose !== '', null, { timeout: 15000 });
+  const first = await page.evaluate(() => window.libraryState.pose);
+  const canvasBefore = await page.locator('#hand canvas').screenshot();
+  await page.keyboard.press('ArrowRight');
+  await page.keyboard.press('ArrowRight');
+  const second = await page.evaluate(() => window.libraryState.pose);
+  if (second === first) throw new Error(`the pose stayed ${first}`);
+  if ((await page.textContent('#pose')) !== second) throw new Error('the page does not show the new pose name');
+  const canvasAfter = await page.locator('#hand canvas').screenshot();
+  if (canvasBefore.equals(canvasAfter)) throw new Error('the 3-D hand did not change');
+  await until('the glove to be matched', () => page.evaluate(() => document.getElementById('matched').textContent.length > 0), 20000);
+  await page.fill('#library', 'e2e_library');
+  await page.click('#capture');
+  const cap = await until('the capture', () => page.evaluate(() => window.libraryState.lastCapture || (document.getElementById('msg').className === 'error' && document.getElementById('msg').textContent)), 10000);
+  if (typeof cap === 'string') throw new Error(cap);
+  const text = fs.readFileSync(cap.path, 'utf8');
+  if (cap.entries !== 1 || !text.includes(second)) throw new Error(`${cap.path}: ${cap.entries} entries, pose ${second} ${text.includes(second) ? '' : 'missing'}`);
+  await shot('library');
+});
+
+await check('graph_node_follows_simulated_drag', async () => {
+  await open('graph.html');
+  const drag = await until('the drag demo to start', () => page.evaluate(() => window.graphState.drag), 60000);
+  // The node the finger grabbed ends where the drag went, far from where it was at the start.
+  const moved = await until('a node to be dragged to the drag\'s end', () => page.evaluate((to) => {
+    const s = window.graphState;
+    if (s.drags < 1) return null;
+    for (const [id, b] of Object.entries(s.nodes)) {
+      const a = s.first[id];
+      if (a && Math.hypot(b[0] - to[0], b[1] - to[1]) < 60 && Math.hypot(a[0] - to[0], a[1] - to[1]) > 100) return { id, a, b };
+    }
+    return null;
+  }, drag.to), 60000);
+  console.log(`      node ${moved.id}: (${moved.a.map(Math.round)}) -> (${moved.b.map(Math.round)}), the drag ended at (${drag.to.map(Math.round)})`);
+  await shot('graph');
+});
+
+for (const [name, wait] of [['stereo', 2500], ['avatar', 4000], ['gestures', 4000], ['screen', 500], ['index', 500]])
+  await check(`page_${name}_shows`, async () => {
+    await open(`${name === 'index' ? '' : name + '.html'}`);
+    await sleep(wait);
+    if (name !== 'screen' && name !== 'index') {
+      const msg = await page.textContent('#msg');
+      if (/error|unknown|failed/i.test(msg)) throw new Error(msg);
+      await page.waitForFunction(() => window.studio.frames > 0, null, { timeout: 20000 });
+    }
+    if (name === 'index' && (await page.locator('a[href]').count()) < 10) throw new Error('the index links fewer than 10 pages');
+    await shot(name);
+  });
+
+await browser.close();
+const alive = studio.exitCode === null;
+studio.kill('SIGTERM');
+console.log(await Promise.race([exited, sleep(5000).then(() => 'did not stop')]));
+if (!alive) { failed++; console.log('FAIL  the studio died during the run'); }
+console.log(`screenshots in ${args.artefacts}`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
