@@ -246,7 +246,6 @@ add_custom_target(handsight_studio_web ALL DEPENDS ${HANDSIGHT_WEB_DIR}/.stamp)
 add_dependencies(handsight_cli handsight_studio_web)
 if(TARGET test_studio)
   target_link_libraries(test_studio PRIVATE handsight_studio)
-  target_compile_definitions(test_studio PRIVATE HANDSIGHT_TEST_WEB_DIR="${HANDSIGHT_WEB_DIR}")
 endif()
 
 # The studio in a real browser (tests/e2e/browser): Debian's chromium driven by playwright-core

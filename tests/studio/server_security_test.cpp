@@ -2,6 +2,7 @@
 // A studio runs the view app on sim:testpattern; each test checks `GET /` still answers 200.
 #include <fstream>
 #include <thread>
+#include <utility>  // before Asio: its awaitable.hpp uses std::exchange without including it
 
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -205,6 +206,22 @@ TEST_F(StudioServer, ClosesOnHugeMessageAndServesTheNextClient) {
   }
   WsClient next(port_, own_origin());
   EXPECT_EQ(next.next("hello")["app"], "view");
+}
+
+TEST_F(StudioServer, ASlowBrowserLosesFramesNotThePipeline) {
+  // A client that never reads: its socket fills, its frames are replaced, the pipeline goes on.
+  studio_->execute(R"({"cmd":"switch","source":"sim:testpattern?frames=-1&width=640&height=480"})");
+  WsClient stalled(port_, own_origin());
+  const uint64_t before = studio_->latest_frame_seq();
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  EXPECT_GT(studio_->latest_frame_seq(), before + 20) << "the pipeline waited for the stalled client";
+  WsClient reading(port_, own_origin());
+  for (int i = 0; i < 100; ++i) {
+    beast::flat_buffer b;
+    reading.ws.read(b);
+    if (!reading.ws.got_text()) return SUCCEED();
+  }
+  FAIL() << "the reading client got no frame";
 }
 
 TEST_F(StudioServer, RefusesAnUnknownOptionAndKeepsRunning) {

@@ -91,6 +91,7 @@ class PipelineHost {
   /// Names of the running app's stages, in order.
   std::vector<std::string> stage_names() const;
   FrameSlot& frames() { return frames_; }
+  const FrameSlot& frames() const { return frames_; }
   /// Pacing: a file or simulator source plays at its own fps (a camera paces itself).
   void set_real_time(bool on) { real_time_ = on; }
 

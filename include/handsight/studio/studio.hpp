@@ -48,6 +48,8 @@ class Studio final : public WebSocketHandler {
   /// One command (a JSON text) -> its reply object. What the WebSocket commands run; public
   /// for tests. Never throws.
   nlohmann::json execute(const std::string& text);
+  /// How many frames the pipeline has published so far (tests: it never waits for a page).
+  uint64_t latest_frame_seq() const { return host_->frames().latest().seq; }
 
   void on_open(const std::shared_ptr<Peer>& peer) override;
   void on_text(const std::shared_ptr<Peer>& peer, const std::string& text) override;

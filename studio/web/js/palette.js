@@ -36,7 +36,7 @@ async function freeze() {
   await studio.ensureApp('glove');
   const r = await studio.command('freeze');
   const img = new Image();
-  img.onload = () => { canvas.width = r.width; canvas.height = r.height; frozen = img; draw(); window.paletteState.frozen = true; };
+  img.onload = () => { canvas.width = r.width; canvas.height = r.height; frozen = img; draw(); window.paletteState.frozen = r.frame; };
   img.src = `data:image/jpeg;base64,${r.jpeg}`;
   $('msg').textContent = `frozen frame ${r.frame} (${r.width}×${r.height})`;
   shown(r);

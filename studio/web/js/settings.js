@@ -22,6 +22,7 @@ function input(row) {
   el.dataset.key = row.key;
   el.onchange = () => {
     const value = row.type === 'bool' ? (el.checked ? 'true' : 'false') : el.value;
+    if (value === row.current || el.isConnected === false) return;  // redrawing the table blurs: no second request
     $('msg').className = 'stats'; $('msg').textContent = `setting ${row.key} = ${value} …`;
     studio.command('set', { values: { [row.key]: value } })
       .then((r) => { $('msg').className = 'ok'; $('msg').textContent = `${row.key} = ${value}: ${r.app} restarted with it`; draw(r.options); })

@@ -101,7 +101,7 @@ await check('settings_option_changes_behaviour', async () => {
   await page.dispatchEvent('input[data-key="min_colors"]', 'change');
   await page.waitForFunction(() => document.getElementById('msg').className === 'error', null, { timeout: 20000 });
   const msg = await page.textContent('#msg');
-  if (!/min_colors/.test(msg)) throw new Error(`refusal does not name the key: ${msg}`);
+  if (!/min_colors must be in \[2, /.test(msg)) throw new Error(`the refusal does not give the key's range: ${msg}`);
   await shot('settings');
   await page.fill('input[data-key="min_colors"]', '3');
   await page.dispatchEvent('input[data-key="min_colors"]', 'change');
@@ -113,8 +113,14 @@ await check('settings_option_changes_behaviour', async () => {
 await check('palette_box_saves_patch_colour', async () => {
   await open('palette.html');
   await page.click('#start-empty');
+  // Where the glove app saw its patches, per frame: the box goes on one of the glove's own patches.
+  await page.evaluate(() => {
+    window.poseCentroids = {};
+    window.studio.on('events', (m) => { for (const e of m.events) if (e.type === 'pose') window.poseCentroids[e.frame] = e.data.centroids.filter(Boolean); });
+  });
+  await until('the glove to be matched', () => page.evaluate(() => Object.keys(window.poseCentroids).length > 3), 20000);
   await page.click('#freeze');
-  await page.waitForFunction(() => window.paletteState.frozen, null, { timeout: 15000 });
+  await page.waitForFunction(() => window.paletteState.frozen !== false, null, { timeout: 15000 });
   // Find a patch on the frozen frame: the 10x10 cell whose pixels are most uniformly one
   // saturated hue (the hexcone HSV of src/segment/palette.hpp), and its circular mean hue.
   const patch = await page.evaluate(() => {
@@ -128,8 +134,11 @@ await check('palette_box_saves_patch_colour', async () => {
       return [h, (mx - mn) / mx, mx / 255];
     };
     const S = 10;
+    const centroids = window.poseCentroids[window.paletteState.frozen] || [];
+    const onGlove = (x, y) => centroids.some(([cx, cy]) => Math.hypot(cx - x - S / 2, cy - y - S / 2) < 20);
     let best = null;
-    for (let y = 0; y + S <= c.height; y += 5) for (let x = 0; x + S <= c.width; x += 5) {
+    for (let y = 0; y + S <= c.height; y += 2) for (let x = 0; x + S <= c.width; x += 2) {
+      if (!onGlove(x, y)) continue;
       let sx = 0, sy = 0, n = 0;
       for (let j = 0; j < S; j++) for (let k = 0; k < S; k++) {
         const [h, s, v] = hsv(((y + j) * c.width + x + k) * 4);
@@ -144,7 +153,7 @@ await check('palette_box_saves_patch_colour', async () => {
     const b = c.getBoundingClientRect();
     return { ...best, size: S, scale: b.width / c.width, left: b.left, top: b.top };
   });
-  if (!patch) throw new Error('no uniformly coloured patch on the frozen frame');
+  if (!patch) throw new Error('no uniformly coloured glove patch on the frozen frame (no pose event for it?)');
   await page.fill('#name', 'e2e_patch');
   const at = (x, y) => [patch.left + x * patch.scale, patch.top + y * patch.scale];
   await page.mouse.move(...at(patch.x, patch.y));
