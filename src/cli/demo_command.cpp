@@ -74,6 +74,10 @@ void register_demo_command(Cli& cli) {
     for (const auto& spec : app_specs())
       if (!spec.create) std::printf("%-10s not built yet\n", spec.name.c_str());
     std::printf("\nwrote %s and %s/<app>/{annotated.avi,events.jsonl,snapshot.png}\n", report.c_str(), a->out.c_str());
+    std::printf(
+        "\nthe studio: run `handsight studio` (from the checkout: build/handsight studio; any app: --app desk) and "
+        "open http://127.0.0.1:8080/ for the live view, settings, palette calibration, the glove library builder, "
+        "graph drawing and every app's page (docs/studio.md)\n");
     if (!failed.empty()) cli.exit_code = 1;
   });
 }

@@ -283,6 +283,27 @@ void Studio::add_commands() {
     }
     return r;
   };
+  commands_["record"] = [this, restart](const nlohmann::json& c) {
+    // A take is one run with the app's `record` option set: stopping makes the app anew without
+    // it, and the take's run ends as at the source's end (the app writes the file in finish()).
+    RunChoice next = host_->choice();
+    const AppSpec* spec = host_->spec();
+    bool records = false;
+    if (spec && spec->options)
+      for (const auto& row : spec->options()) records = records || row.key == "record";
+    if (!records) throw InputError("app '" + next.app + "' does not record (no `record` option)");
+    nlohmann::json r;
+    if (c.value("stop", false)) {
+      r["stopped"] = next.overrides.count("record") ? next.overrides["record"] : "";
+      next.overrides.erase("record");
+    } else {
+      const std::string path = (tools_->out_dir() / (safe_file_name(str(c, "name", "take")) + ".bvh")).string();
+      next.overrides["record"] = path;
+      r["path"] = path;
+    }
+    restart(next);
+    return r;
+  };
   commands_["poses"] = [](const nlohmann::json&) { return StudioTools::poses(); };
   commands_["library_capture"] = [this](const nlohmann::json& c) {
     const RunChoice run = host_->choice();

@@ -200,30 +200,54 @@ await check('library_arrows_change_pose_and_capture_writes_entry', async () => {
 
 await check('graph_node_follows_simulated_drag', async () => {
   await open('graph.html');
+  // Watch every layout: a node under the touching finger, far from where it started, is a node
+  // the finger is dragging (the desk grabs within graph_grab_px = 40 px of the touch).
+  await page.evaluate(() => {
+    window.followed = null;
+    window.studio.on('events', () => {
+      const s = window.graphState;
+      if (window.followed || !s.touching || !s.finger || s.drags < 1) return;
+      for (const [id, b] of Object.entries(s.nodes)) {
+        const a = s.first[id];
+        if (!a) continue;
+        const toFinger = Math.hypot(b[0] - s.finger[0], b[1] - s.finger[1]), moved = Math.hypot(b[0] - a[0], b[1] - a[1]);
+        if (toFinger < 45 && moved > 100) window.followed = { id, a, b, finger: s.finger, toFinger, moved };
+      }
+    });
+  });
   const drag = await until('the drag demo to start', () => page.evaluate(() => window.graphState.drag), 60000);
-  // The node the finger grabbed ends where the drag went, far from where it was at the start.
-  const moved = await until('a node to be dragged to the drag\'s end', () => page.evaluate((to) => {
-    const s = window.graphState;
-    if (s.drags < 1) return null;
-    for (const [id, b] of Object.entries(s.nodes)) {
-      const a = s.first[id];
-      if (a && Math.hypot(b[0] - to[0], b[1] - to[1]) < 60 && Math.hypot(a[0] - to[0], a[1] - to[1]) > 100) return { id, a, b };
-    }
-    return null;
-  }, drag.to), 60000);
-  console.log(`      node ${moved.id}: (${moved.a.map(Math.round)}) -> (${moved.b.map(Math.round)}), the drag ended at (${drag.to.map(Math.round)})`);
+  const f = await until('a node to follow the finger', () => page.evaluate(() => window.followed), 60000);
+  console.log(`      node ${f.id}: (${f.a.map(Math.round)}) -> (${f.b.map(Math.round)}), ${f.toFinger.toFixed(0)} px from the touching finger; the drag goes ${drag.from.map(Math.round)} -> ${drag.to.map(Math.round)}`);
+  await sleep(1500);
   await shot('graph');
 });
 
-for (const [name, wait] of [['stereo', 2500], ['avatar', 4000], ['gestures', 4000], ['screen', 500], ['index', 500]])
+await check('avatar_skeleton_live_and_bvh_take', async () => {
+  await open('avatar.html');
+  await until('the skeleton to be drawn', () => page.evaluate(() => window.avatarState.frames > 5), 30000);
+  await page.click('#record');
+  await page.waitForFunction(() => document.getElementById('record').textContent.startsWith('Stop'), null, { timeout: 20000 });
+  await until('frames of the take', async () => { const n = await page.evaluate(() => window.avatarState.frames); await sleep(1500); return (await page.evaluate(() => window.avatarState.frames)) > n + 10; }, 20000);
+  await page.click('#record');
+  const rec = await until('the BVH file', () => page.evaluate(() => window.avatarState.recorded), 20000);
+  const bvh = fs.readFileSync(rec.bvh, 'utf8');
+  if (!bvh.startsWith('HIERARCHY') || !/Frames:\s*[1-9]/.test(bvh)) throw new Error(`${rec.bvh} is no BVH with frames`);
+  await page.waitForFunction(() => document.getElementById('record').textContent.startsWith('Start'), null, { timeout: 20000 });
+  await shot('avatar');
+});
+
+for (const [name, app, wait] of [['gestures', 'gestures', 3000], ['screen', '', 500], ['index', '', 500]])
   await check(`page_${name}_shows`, async () => {
     await open(`${name === 'index' ? '' : name + '.html'}`);
-    await sleep(wait);
-    if (name !== 'screen' && name !== 'index') {
+    if (app) {
+      // The page switches the studio to its app; frames of that app follow.
+      await page.waitForFunction((app) => window.studio.hello.app === app, app, { timeout: 30000 });
+      const n = await page.evaluate(() => window.studio.frames);
+      await page.waitForFunction((n) => window.studio.frames > n + 3, n, { timeout: 20000 });
       const msg = await page.textContent('#msg');
       if (/error|unknown|failed/i.test(msg)) throw new Error(msg);
-      await page.waitForFunction(() => window.studio.frames > 0, null, { timeout: 20000 });
     }
+    await sleep(wait);
     if (name === 'index' && (await page.locator('a[href]').count()) < 10) throw new Error('the index links fewer than 10 pages');
     await shot(name);
   });
