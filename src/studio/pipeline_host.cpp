@@ -229,6 +229,7 @@ void PipelineHost::run_loop(std::shared_ptr<AppRunner> runner, RunChoice choice)
       sf.index = f.index;
       sf.t = f.timestamp;
       if (!f.color.empty()) sf.raw = f.color.clone();
+      if (!f.right.empty()) sf.right = f.right.clone();
       sf.shown = out.annotated.empty() ? sf.raw : out.annotated.clone();
       frames_.put(std::move(sf));
       if (!paced) return;

@@ -4,7 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
 
-#include "handsight/apps/desk/desk.hpp"
+#include "handsight/geometry/chessboard.hpp"
 #include "handsight/apps/glove/glove.hpp"
 #include "handsight/apps/registry.hpp"
 #include "handsight/core/error.hpp"
@@ -304,6 +304,12 @@ void Studio::add_commands() {
     restart(next);
     return r;
   };
+  commands_["stereo_reset"] = [this](const nlohmann::json& c) {
+    return tools_->stereo_reset(
+        geometry::BoardSpec::parse(str(c, "board", "9x6"), c.contains("square_mm") ? c["square_mm"].get<double>() : 25.0));
+  };
+  commands_["stereo_capture"] = [this](const nlohmann::json&) { return tools_->stereo_capture(host_->frames().latest()); };
+  commands_["stereo_calibrate"] = [this](const nlohmann::json&) { return tools_->stereo_calibrate(); };
   commands_["poses"] = [](const nlohmann::json&) { return StudioTools::poses(); };
   commands_["library_capture"] = [this](const nlohmann::json& c) {
     const RunChoice run = host_->choice();

@@ -9,6 +9,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
 #include "handsight/eval/desk.hpp"
+#include "handsight/geometry/chessboard.hpp"
 #include "handsight/recognise/pose_library.hpp"
 #include "handsight/sim/hand.hpp"
 
@@ -247,6 +248,59 @@ nlohmann::json StudioTools::capture(const StudioFrame& frame, const std::string&
   cv::imencode(".png", frame.shown, buf);
   write_file_atomic(dir / (stem + "-shown.png"), std::string(buf.begin(), buf.end()));
   return {{"frame", (dir / (stem + ".png")).string()}, {"shown", (dir / (stem + "-shown.png")).string()}};
+}
+
+nlohmann::json StudioTools::stereo_reset(const geometry::BoardSpec& board) {
+  std::lock_guard<std::mutex> lock(m_);
+  board_ = board;
+  left_views_.clear();
+  right_views_.clear();
+  coverage_.release();
+  return {{"board", board.to_string()}, {"pairs", 0}};
+}
+
+nlohmann::json StudioTools::stereo_capture(const StudioFrame& frame) {
+  if (frame.raw.empty() || frame.right.empty())
+    throw InputError("the source gives no stereo pairs (try sim:chessboard?stereo=1 or stereo:L,R)");
+  std::lock_guard<std::mutex> lock(m_);
+  if (!left_views_.empty() && frame.raw.size() != stereo_size_)
+    throw InputError("the image size changed since the first view: start again");
+  const std::string name = fmt::format("frame{:06d}", frame.index);
+  geometry::BoardView l{name, geometry::detect_board(frame.raw, board_)};
+  geometry::BoardView r{name, geometry::detect_board(frame.right, board_)};
+  const bool kept = l.detection.found && r.detection.found;
+  if (kept) {
+    stereo_size_ = frame.raw.size();
+    left_views_.push_back(l);
+    right_views_.push_back(r);
+  }
+  // Coverage: where on the left image the kept views put corners (a good set fills it).
+  cv::Mat cover = frame.raw * 0.5;
+  cv::Mat areas = cv::Mat::zeros(frame.raw.size(), CV_8UC3);
+  for (const auto& v : left_views_) {
+    std::vector<cv::Point> hull;
+    std::vector<cv::Point> pts(v.detection.corners.begin(), v.detection.corners.end());
+    cv::convexHull(pts, hull);
+    cv::fillConvexPoly(areas, hull, cv::Scalar(0, 60, 0), cv::LINE_AA);
+    cover += areas;
+    areas.setTo(0);
+  }
+  coverage_ = cover;
+  return {{"kept", kept},
+          {"pairs", left_views_.size()},
+          {"left", l.detection.found ? "found" : l.detection.reason},
+          {"right", r.detection.found ? "found" : r.detection.reason},
+          {"coverage", jpeg_base64(coverage_)}};
+}
+
+nlohmann::json StudioTools::stereo_calibrate() {
+  std::lock_guard<std::mutex> lock(m_);
+  const geometry::StereoCalibration c = geometry::calibrate_stereo(left_views_, right_views_, stereo_size_, board_);
+  const fs::path path = out_ / "stereo.yml";
+  geometry::write_stereo_calibration(path.string(), c);
+  nlohmann::json r = geometry::stereo_report_json(c);
+  r["path"] = path.string();
+  return r;
 }
 
 void StudioTools::prepare(RunChoice& run) {

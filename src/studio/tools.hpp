@@ -18,6 +18,7 @@
 #include "handsight/core/event.hpp"
 #include "handsight/core/options.hpp"
 #include "handsight/core/sink.hpp"
+#include "handsight/geometry/calibration.hpp"
 #include "handsight/segment/palette.hpp"
 #include "handsight/studio/pipeline_host.hpp"
 
@@ -66,6 +67,16 @@ class StudioTools {
   /// OUT/captures/<app>-<frame>.png (the frame) and ...-shown.png (what the page showed).
   nlohmann::json capture(const StudioFrame& frame, const std::string& app);
 
+  /// The stereo wizard: a new session for `board` (clears the views).
+  nlohmann::json stereo_reset(const geometry::BoardSpec& board);
+  /// Detects the board in both images of `frame`; keeps the pair when both see it. The reply
+  /// has the pair count, each side's reason, and the coverage map (every kept view's corner
+  /// area drawn over the left image) as base64 JPEG.
+  nlohmann::json stereo_capture(const StudioFrame& frame);
+  /// geometry::calibrate_stereo on the kept pairs; writes OUT/stereo.yml; the report (RMS,
+  /// epipolar error, per pair) as JSON.
+  nlohmann::json stereo_calibrate();
+
   /// Adds what an app needs on a simulator source that `handsight run` asks the user for:
   /// the desk's screen calibration (made as `handsight calibrate screen` would).
   void prepare(RunChoice& run);
@@ -79,6 +90,10 @@ class StudioTools {
   cv::Mat frozen_;
   int64_t frozen_index_ = -1;
   Palette palette_;
+  geometry::BoardSpec board_;
+  std::vector<geometry::BoardView> left_views_, right_views_;
+  cv::Size stereo_size_;
+  cv::Mat coverage_;  ///< left image of the last kept pair with every kept view's area drawn
 };
 
 }  // namespace handsight::studio

@@ -46,6 +46,7 @@ struct StudioFrame {
   double t = 0;
   cv::Mat shown;  ///< annotated picture, a stage's debug picture, or the frame itself
   cv::Mat raw;    ///< the source's colour frame (own copy)
+  cv::Mat right;  ///< a stereo source's right image (own copy; empty otherwise)
 };
 
 class FrameSlot {

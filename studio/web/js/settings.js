@@ -22,7 +22,7 @@ function input(row) {
   el.dataset.key = row.key;
   el.onchange = () => {
     const value = row.type === 'bool' ? (el.checked ? 'true' : 'false') : el.value;
-    if (value === row.current || el.isConnected === false) return;  // redrawing the table blurs: no second request
+    if (drawing || value === row.current) return;  // redrawing the table blurs the old input: no second request
     $('msg').className = 'stats'; $('msg').textContent = `setting ${row.key} = ${value} …`;
     studio.command('set', { values: { [row.key]: value } })
       .then((r) => { $('msg').className = 'ok'; $('msg').textContent = `${row.key} = ${value}: ${r.app} restarted with it`; draw(r.options); })
@@ -30,9 +30,12 @@ function input(row) {
   };
   return el;
 }
+let drawing = false;
 function draw(rows) {
   const body = $('options').querySelector('tbody');
+  drawing = true;
   body.innerHTML = '';
+  drawing = false;
   for (const row of rows) {
     const tr = document.createElement('tr');
     const cells = [row.key, null, row.range, row.unit, row.doc];

@@ -112,6 +112,7 @@ await check('settings_option_changes_behaviour', async () => {
 
 await check('palette_box_saves_patch_colour', async () => {
   await open('palette.html');
+  await page.evaluate(() => window.studio.command('set', { values: { min_colors: null } }));  // the default, whatever the settings check left
   await page.click('#start-empty');
   // Where the glove app saw its patches, per frame: the box goes on one of the glove's own patches.
   await page.evaluate(() => {
@@ -178,6 +179,7 @@ await check('palette_box_saves_patch_colour', async () => {
 
 await check('library_arrows_change_pose_and_capture_writes_entry', async () => {
   await open('library.html');
+  await page.evaluate(() => window.studio.command('set', { values: { min_colors: null } }));
   await page.waitForFunction(() => window.libraryState.pose !== '', null, { timeout: 15000 });
   const first = await page.evaluate(() => window.libraryState.pose);
   const canvasBefore = await page.locator('#hand canvas').screenshot();
@@ -234,6 +236,25 @@ await check('avatar_skeleton_live_and_bvh_take', async () => {
   if (!bvh.startsWith('HIERARCHY') || !/Frames:\s*[1-9]/.test(bvh)) throw new Error(`${rec.bvh} is no BVH with frames`);
   await page.waitForFunction(() => document.getElementById('record').textContent.startsWith('Start'), null, { timeout: 20000 });
   await shot('avatar');
+});
+
+await check('stereo_wizard_captures_views_and_calibrates', async () => {
+  await open('stereo.html');
+  await page.waitForFunction(() => window.studio.hello.app === 'view' && window.studio.hello.source.includes('chessboard'), null, { timeout: 30000 });
+  const n = await page.evaluate(() => window.studio.frames);
+  await page.waitForFunction((n) => window.studio.frames > n + 3, n, { timeout: 20000 });
+  await until('8 chessboard pairs', async () => {
+    await page.click('#capture');
+    await sleep(700);
+    return (await page.evaluate(() => window.stereoState.pairs)) >= 8;
+  }, 40000);
+  await page.click('#calibrate');
+  const r = await until('the calibration', () => page.evaluate(() => window.stereoState.report || (document.getElementById('msg').className === 'error' && document.getElementById('msg').textContent)), 60000);
+  if (typeof r === 'string') throw new Error(r);
+  console.log(`      ${r.pairs_used}/${r.pairs_total} pairs: RMS ${r.stereo_rms_px.toFixed(3)} px, epipolar ${r.epipolar_error_px.toFixed(3)} px, baseline ${r.baseline_mm.toFixed(1)} mm`);
+  if (!(r.stereo_rms_px < 1.0) || !(r.epipolar_error_px < 1.0)) throw new Error('the simulator rig should calibrate below 1 px');
+  if (!fs.existsSync(r.path)) throw new Error(`no ${r.path}`);
+  await shot('stereo');
 });
 
 for (const [name, app, wait] of [['gestures', 'gestures', 3000], ['screen', '', 500], ['index', '', 500]])
