@@ -3,6 +3,7 @@
 // (the app writes the file when the take's run ends).
 import * as THREE from '../vendor/three.module.js';
 import { Studio, navigation, statsLine, showError } from './studio.js';
+import { createView } from './view3d.js';
 navigation('avatar.html');
 const studio = new Studio();
 const $ = (id) => document.getElementById(id);
@@ -11,15 +12,7 @@ statsLine(studio, $('stats'));
 
 const CHAINS = [['Hips', 'Spine', 'Neck', 'Head'], ['LeftShoulder', 'LeftArm', 'LeftForeArm', 'LeftHand'],
   ['RightShoulder', 'RightArm', 'RightForeArm', 'RightHand']];
-const view = $('avatar');
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-renderer.setSize(view.clientWidth, view.clientHeight);
-view.appendChild(renderer.domElement);
-const scene = new THREE.Scene();
-scene.background = new THREE.Color(0x101216);
-const camera = new THREE.PerspectiveCamera(45, 1, 10, 20000);
-camera.position.set(0, 0, 2600);
-scene.add(new THREE.AmbientLight(0xffffff, 0.7));
+const { renderer, scene } = createView($('avatar'), { background: 0x101216, distance: 2600, fov: 45, ambient: 0.7 });
 const body = new THREE.Group();
 scene.add(body);
 const grid = new THREE.GridHelper(2000, 10, 0x334, 0x223);
@@ -65,7 +58,6 @@ let drag = null;
 renderer.domElement.onmousedown = (e) => { drag = e.clientX; };
 window.addEventListener('mouseup', () => { drag = null; });
 window.addEventListener('mousemove', (e) => { if (drag === null) return; body.rotation.y += (e.clientX - drag) * 0.01; drag = e.clientX; });
-(function render() { renderer.render(scene, camera); requestAnimationFrame(render); })();
 
 let recording = false;
 $('record').onclick = () => {

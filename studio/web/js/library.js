@@ -5,20 +5,13 @@
 // hand shows the pose the glove app matched, at its rotation.
 import * as THREE from '../vendor/three.module.js';
 import { Studio, navigation, showError } from './studio.js';
+import { createView } from './view3d.js';
 navigation('library.html');
 const studio = new Studio();
 const $ = (id) => document.getElementById(id);
 studio.showFrames($('frame'));
 
-const view = $('hand');
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-renderer.setSize(view.clientWidth, view.clientHeight);
-view.appendChild(renderer.domElement);
-const scene = new THREE.Scene();
-scene.background = new THREE.Color(0x1f2227);
-const camera = new THREE.PerspectiveCamera(40, view.clientWidth / view.clientHeight, 1, 5000);
-camera.position.set(0, 0, 520);
-scene.add(new THREE.AmbientLight(0xffffff, 0.6));
+const { renderer, scene } = createView($('hand'), { distance: 520 });
 const sun = new THREE.DirectionalLight(0xffffff, 1.2); sun.position.set(200, 300, 500); scene.add(sun);
 const hand = new THREE.Group();
 scene.add(hand);
@@ -59,8 +52,6 @@ function applyRotation() {
   hand.rotation.set(THREE.MathUtils.degToRad(rotation[0]), THREE.MathUtils.degToRad(rotation[1]), THREE.MathUtils.degToRad(rotation[2]));
   $('rotation').textContent = rotation.map((r) => r.toFixed(0)).join(', ');
 }
-function render() { renderer.render(scene, camera); requestAnimationFrame(render); }
-render();
 
 document.addEventListener('keydown', (e) => {
   if (e.target.tagName === 'INPUT' && e.target.type === 'text') return;
