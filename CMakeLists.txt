@@ -131,7 +131,9 @@ target_link_libraries(handsight_cli PRIVATE handsight handsight_eval handsight_s
 # it and the `install` test checks both (tests/install/check_install.cmake).
 set(HANDSIGHT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Handsight)
 set(HANDSIGHT_DATA_DIR ${CMAKE_INSTALL_DATADIR}/handsight)
-install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/handsight DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The studio's headers stay out: it is part of the program, not of libhandsight.
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/handsight DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  PATTERN studio EXCLUDE)
 install(TARGETS handsight EXPORT HandsightTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS handsight_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -69,7 +69,7 @@ std::unique_ptr<AppRunner> PipelineHost::make_runner(RunChoice& choice) {
 
 void PipelineHost::start(const RunChoice& wanted) {
   std::lock_guard<std::mutex> lock(m_);
-  const RunChoice previous = choice_;
+  const RunChoice previous = choice();
   const bool had_previous = runner_ != nullptr;
   stop_locked();
   RunChoice choice = wanted;
@@ -81,7 +81,7 @@ void PipelineHost::start(const RunChoice& wanted) {
       RunChoice back = previous;
       try {
         runner_ = make_runner(back);
-        choice_ = back;
+        set_running(back, &runner_->spec());
         cancel_ = false;
         thread_ = std::thread(&PipelineHost::run_loop, this, runner_, back);
       } catch (const std::exception& e2) {
@@ -91,7 +91,7 @@ void PipelineHost::start(const RunChoice& wanted) {
     throw;
   }
   runner_ = runner;
-  choice_ = choice;
+  set_running(choice, &runner->spec());
   cancel_ = false;
   thread_ = std::thread(&PipelineHost::run_loop, this, runner, choice);
 }
@@ -108,16 +108,23 @@ void PipelineHost::stop_locked() {
     thread_.join();
   }
   runner_.reset();
+  set_running(choice(), nullptr);
 }
 
 RunChoice PipelineHost::choice() const {
-  std::lock_guard<std::mutex> lock(m_);
+  std::lock_guard<std::mutex> lock(running_m_);
   return choice_;
 }
 
 const AppSpec* PipelineHost::spec() const {
-  std::lock_guard<std::mutex> lock(m_);
-  return runner_ ? &runner_->spec() : nullptr;
+  std::lock_guard<std::mutex> lock(running_m_);
+  return spec_;
+}
+
+void PipelineHost::set_running(const RunChoice& choice, const AppSpec* spec) {
+  std::lock_guard<std::mutex> lock(running_m_);
+  choice_ = choice;
+  spec_ = spec;
 }
 
 std::string PipelineHost::control(const std::string& line) {

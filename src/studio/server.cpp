@@ -346,6 +346,10 @@ Server::Server(ServerOptions options, WebSocketHandler& handler, int io_threads)
   auto& o = impl_->options;
   if (!is_loopback_address(o.address) && o.token.empty())
     throw InputError("studio: listening on " + o.address + " (not loopback) needs --token T");
+  // The token travels in a URL, a header and a cookie: keep to characters none of them escapes.
+  for (char ch : o.token)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_' && ch != '.' && ch != '~')
+      throw InputError("studio: --token may hold only letters, digits and - _ . ~");
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(o.address == "localhost" ? "127.0.0.1" : o.address, ec);
   if (ec) throw InputError("studio: '" + o.address + "' is not an IP address");

@@ -180,7 +180,7 @@ nlohmann::json Studio::hello() const {
   const RunChoice run = host_->choice();
   nlohmann::json status;
   {
-    std::lock_guard<std::mutex> lock(const_cast<std::mutex&>(status_m_));
+    std::lock_guard<std::mutex> lock(status_m_);
     status = status_;
   }
   return {{"type", "hello"},

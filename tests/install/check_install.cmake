@@ -49,7 +49,7 @@ run(_ ${CMAKE_COMMAND} --build ${BUILD_DIR} --target handsight handsight_cli)
 file(REMOVE_RECURSE ${WORK_DIR})
 run(_ ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
 foreach(f include/handsight/core/app.hpp include/handsight/sim/sim_source.hpp bin/handsight
-    share/handsight/config/glove/sim_palette.yaml)
+    share/handsight/config/glove/sim_palette.yaml share/handsight/studio/web/index.html)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "not installed: ${prefix}/${f}")
   endif()

@@ -234,6 +234,9 @@ TEST_F(StudioServer, RefusesAnUnknownOptionAndKeepsRunning) {
 TEST(StudioToken, NonLoopbackListenerNeedsAToken) {
   const fs::path root = make_web_root("studio_token_missing");
   EXPECT_THROW(start_studio(root, "0.0.0.0", ""), handsight::InputError);
+  // It travels in URLs, headers and a cookie: no character that needs escaping there.
+  EXPECT_THROW(start_studio(root, "0.0.0.0", "a;b"), handsight::InputError);
+  EXPECT_THROW(start_studio(root, "0.0.0.0", "a b"), handsight::InputError);
 }
 
 TEST(StudioToken, EveryRequestMustCarryIt) {

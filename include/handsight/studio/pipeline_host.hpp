@@ -100,9 +100,12 @@ class PipelineHost {
   void run_loop(std::shared_ptr<AppRunner> runner, RunChoice choice);
   std::unique_ptr<AppRunner> make_runner(RunChoice& choice);
   void stop_locked();
+  void set_running(const RunChoice& choice, const AppSpec* spec);
 
   Observer obs_;
-  mutable std::mutex m_;  ///< guards runner_, choice_, thread_
+  mutable std::mutex m_;  ///< guards runner_, thread_; held through a whole start (seconds)
+  mutable std::mutex running_m_;  ///< guards choice_ and spec_ only: hello() never waits for a start
+  const AppSpec* spec_ = nullptr;
   std::shared_ptr<AppRunner> runner_;
   RunChoice choice_;
   std::thread thread_;

@@ -73,7 +73,7 @@ class Studio final : public WebSocketHandler {
   std::mutex queue_m_;
   std::condition_variable queue_cv_;
   std::deque<std::function<void()>> queue_;
-  std::mutex status_m_;
+  mutable std::mutex status_m_;
   nlohmann::json status_ = nlohmann::json::object();
 };
 
