@@ -125,6 +125,15 @@ void PipelineHost::set_running(const RunChoice& choice, const AppSpec* spec) {
   std::lock_guard<std::mutex> lock(running_m_);
   choice_ = choice;
   spec_ = spec;
+  std::shared_ptr<AppRunner> r = runner_;  // callers hold m_
+  calibration_ = r && spec ? (choice.calibration.empty() ? r->source_info().calibration
+                                                          : SourceCalibration::load(choice.calibration))
+                           : SourceCalibration{};
+}
+
+SourceCalibration PipelineHost::source_calibration() const {
+  std::lock_guard<std::mutex> lock(running_m_);
+  return calibration_;
 }
 
 std::string PipelineHost::control(const std::string& line) {

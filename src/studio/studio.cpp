@@ -310,6 +310,14 @@ void Studio::add_commands() {
   };
   commands_["stereo_capture"] = [this](const nlohmann::json&) { return tools_->stereo_capture(host_->frames().latest()); };
   commands_["stereo_calibrate"] = [this](const nlohmann::json&) { return tools_->stereo_calibrate(); };
+  commands_["disparity"] = [this](const nlohmann::json& c) {
+    std::map<std::string, std::string> params;
+    if (c.contains("params")) {
+      if (!c["params"].is_object()) throw InputError("disparity \"params\" is {KEY: VALUE} (DisparityParams keys)");
+      for (auto it = c["params"].begin(); it != c["params"].end(); ++it) params[it.key()] = option_text(it.value());
+    }
+    return tools_->disparity(host_->frames().latest(), host_->source_calibration(), params);
+  };
   commands_["poses"] = [](const nlohmann::json&) { return StudioTools::poses(); };
   commands_["library_capture"] = [this](const nlohmann::json& c) {
     const RunChoice run = host_->choice();

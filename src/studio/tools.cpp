@@ -1,5 +1,6 @@
 #include "tools.hpp"
 
+#include <chrono>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -10,6 +11,7 @@
 #include "handsight/core/fs.hpp"
 #include "handsight/eval/desk.hpp"
 #include "handsight/geometry/chessboard.hpp"
+#include "handsight/geometry/disparity.hpp"
 #include "handsight/recognise/pose_library.hpp"
 #include "handsight/sim/hand.hpp"
 
@@ -298,9 +300,50 @@ nlohmann::json StudioTools::stereo_calibrate() {
   const geometry::StereoCalibration c = geometry::calibrate_stereo(left_views_, right_views_, stereo_size_, board_);
   const fs::path path = out_ / "stereo.yml";
   geometry::write_stereo_calibration(path.string(), c);
+  calibrated_rig_ = c.rig;  // the matcher tuning rectifies with it from now on
+  rectified_for_.clear();
   nlohmann::json r = geometry::stereo_report_json(c);
   r["path"] = path.string();
   return r;
+}
+
+nlohmann::json StudioTools::disparity(const StudioFrame& frame, const SourceCalibration& calibration,
+                                      const std::map<std::string, std::string>& params) {
+  if (frame.raw.empty() || frame.right.empty())
+    throw InputError("the source gives no stereo pairs (try sim:mocap or stereo:L,R)");
+  geometry::DisparityParams p;
+  p.set_all(params);
+  p.validate();
+  std::lock_guard<std::mutex> lock(m_);
+  // Rectify with the rig just calibrated here, else the source's own; remake the maps only
+  // when the rig or the image size changes.
+  std::string which;
+  StereoRig rig;
+  if (calibrated_rig_ && calibrated_rig_->left.size == frame.raw.size()) {
+    rig = *calibrated_rig_;
+    which = "studio";
+  } else {
+    if (calibration.empty()) throw InputError("no stereo calibration: calibrate above, or use a calibrated source");
+    rig = StereoRig::read(calibration, "the source's calibration");
+    which = calibration.origin;
+  }
+  const std::string key = fmt::format("{}:{}x{}", which, frame.raw.cols, frame.raw.rows);
+  if (key != rectified_for_) {
+    rect_ = geometry::rectify(rig);
+    rectified_for_ = key;
+  }
+  cv::Mat l, r, d;
+  geometry::rectify_pair(rect_, frame.raw, frame.right, l, r);
+  const auto t0 = std::chrono::steady_clock::now();
+  geometry::DisparityMatcher matcher(p);
+  matcher.compute(l, r, d);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double valid = d.empty() ? 0.0 : cv::countNonZero(d >= p.min_disparity) / static_cast<double>(d.total());
+  return {{"jpeg", jpeg_base64(geometry::colorize_disparity(d, p.min_disparity + p.num_disparities))},
+          {"valid_fraction", valid},
+          {"ms", ms},
+          {"rectified_with", which},
+          {"frame", frame.index}};
 }
 
 void StudioTools::prepare(RunChoice& run) {

@@ -7,6 +7,7 @@
 //
 // Threading: called from the studio's command thread, except observe() (the output thread).
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -77,6 +78,12 @@ class StudioTools {
   /// epipolar error, per pair) as JSON.
   nlohmann::json stereo_calibrate();
 
+  /// Matcher tuning: `frame`'s stereo pair rectified (with the wizard's last calibration, else
+  /// `calibration`, the source's) and matched with `params` (geometry::DisparityMatcher); the
+  /// colourised disparity as base64 JPEG, the valid fraction and the time taken.
+  nlohmann::json disparity(const StudioFrame& frame, const SourceCalibration& calibration,
+                           const std::map<std::string, std::string>& params);
+
   /// Adds what an app needs on a simulator source that `handsight run` asks the user for:
   /// the desk's screen calibration (made as `handsight calibrate screen` would).
   void prepare(RunChoice& run);
@@ -94,6 +101,9 @@ class StudioTools {
   std::vector<geometry::BoardView> left_views_, right_views_;
   cv::Size stereo_size_;
   cv::Mat coverage_;  ///< left image of the last kept pair with every kept view's area drawn
+  std::optional<StereoRig> calibrated_rig_;  ///< from the wizard's last calibration
+  std::string rectified_for_;                           ///< which rig rect_ belongs to
+  geometry::Rectification rect_;
 };
 
 }  // namespace handsight::studio

@@ -89,6 +89,8 @@ class PipelineHost {
   /// Which stage's debug picture to show instead of the annotated frame ("" = annotated).
   void show_stage(const std::string& name);
   std::string shown_stage() const;
+  /// The running source's calibration (the simulator's, or --calibration; may be empty).
+  SourceCalibration source_calibration() const;
   /// Names of the running app's stages, in order.
   std::vector<std::string> stage_names() const;
   FrameSlot& frames() { return frames_; }
@@ -106,6 +108,7 @@ class PipelineHost {
   mutable std::mutex m_;  ///< guards runner_, thread_; held through a whole start (seconds)
   mutable std::mutex running_m_;  ///< guards choice_ and spec_ only: hello() never waits for a start
   const AppSpec* spec_ = nullptr;
+  SourceCalibration calibration_;  ///< guarded by running_m_
   std::shared_ptr<AppRunner> runner_;
   RunChoice choice_;
   std::thread thread_;

@@ -39,5 +39,20 @@ $('calibrate').onclick = () => {
       r.pairs.map((p) => `<tr><td>${p.name}</td><td>${p.used ? 'yes' : p.reason}</td><td>${(p.rms_px ?? 0).toFixed(3)}</td><td>${(p.epipolar_px ?? 0).toFixed(3)}</td></tr>`).join('');
   }).catch((e) => { $('result').textContent = ''; showError($('msg'), e); });
 };
+// Matcher tuning: the newest pair rectified and matched with these settings (DisparityParams).
+const KEYS = ['algorithm', 'num_disparities', 'block_size', 'uniqueness', 'speckle_window'];
+async function match() {
+  const params = Object.fromEntries(KEYS.map((k) => [k, $(`d-${k}`).value]));
+  const r = await studio.command('disparity', { params });
+  state.disparity = r;
+  $('disparity').src = `data:image/jpeg;base64,${r.jpeg}`;
+  $('d-info').className = 'stats';
+  $('d-info').textContent = `frame ${r.frame}: ${(100 * r.valid_fraction).toFixed(1)} % matched in ${r.ms.toFixed(1)} ms (rectified with ${r.rectified_with})`;
+}
+const matchShown = () => match().catch((e) => showError($('d-info'), e));
+$('match').onclick = matchShown;
+for (const k of KEYS) $(`d-${k}`).onchange = matchShown;
+let liveTimer = null;
+$('live-d').onchange = () => { clearInterval(liveTimer); if ($('live-d').checked) liveTimer = setInterval(matchShown, 500); };
 $('use').onclick = () => studio.command('switch', { app: 'view', source: $('source').value }).then(reset).catch((e) => showError($('msg'), e));
 studio.ensureApp('view', $('source').value).then(reset).catch((e) => showError($('msg'), e));

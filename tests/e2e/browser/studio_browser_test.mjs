@@ -254,6 +254,16 @@ await check('stereo_wizard_captures_views_and_calibrates', async () => {
   console.log(`      ${r.pairs_used}/${r.pairs_total} pairs: RMS ${r.stereo_rms_px.toFixed(3)} px, epipolar ${r.epipolar_error_px.toFixed(3)} px, baseline ${r.baseline_mm.toFixed(1)} mm`);
   if (!(r.stereo_rms_px < 1.0) || !(r.epipolar_error_px < 1.0)) throw new Error('the simulator rig should calibrate below 1 px');
   if (!fs.existsSync(r.path)) throw new Error(`no ${r.path}`);
+  // Matcher tuning on the rig just calibrated: a disparity picture; a bad range is refused.
+  await page.click('#match');
+  const d = await until('a disparity picture', () => page.evaluate(() => window.stereoState.disparity), 20000);
+  if (d.rectified_with !== 'studio' || !(d.valid_fraction > 0.2)) throw new Error(`disparity: ${JSON.stringify({ ...d, jpeg: undefined })}`);
+  await page.fill('#d-num_disparities', '100');
+  await page.dispatchEvent('#d-num_disparities', 'change');
+  await page.waitForFunction(() => document.getElementById('d-info').className === 'error', null, { timeout: 10000 });
+  await page.fill('#d-num_disparities', '64');
+  await page.dispatchEvent('#d-num_disparities', 'change');
+  await page.waitForFunction(() => document.getElementById('d-info').className === 'stats', null, { timeout: 10000 });
   await shot('stereo');
 });
 
