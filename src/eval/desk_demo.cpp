@@ -89,11 +89,16 @@ AppRunResult run_desk_demo(const AppSpec& spec, int64_t frames, const std::strin
   r.notes.push_back(fmt::format("tuio -> {}: {} bundles (/tuio/2Dcur source, alive, set, fseq)", tuio_name,
                                 tuio_sink->bundles_sent()));
   r.notes.push_back(mouse_line);
-  r.notes.push_back(
-      fmt::format("graph drawing: config/desk/graph.json, the hand taps node '{}' at ({:.0f}, {:.0f}) "
-                  "and drags it to ({:.0f}, {:.0f}); {} node grabs; final layout {}",
-                  demo.node, from.x, from.y, to.x, to.y, r.summary.value("graph_drags", 0),
-                  (fs::path(out_dir) / "layout.json").string()));
+  // Which node the app grabbed is the app's own report: the layout it relaxes while the hand
+  // comes in need not be where the prediction above put node `demo.node`.
+  std::string grabbed;
+  for (const auto& id : r.summary.value("graph_grabbed", nlohmann::json::array()))
+    grabbed += (grabbed.empty() ? "" : ", ") + id.get<std::string>();
+  r.notes.push_back(fmt::format(
+      "graph drawing: config/desk/graph.json, the hand touches ({:.0f}, {:.0f}), where node '{}' is expected, "
+      "and drags to ({:.0f}, {:.0f}); the app grabbed {} ({} grabs); final layout {}",
+      from.x, from.y, demo.node, to.x, to.y, grabbed.empty() ? std::string("no node") : "node " + grabbed,
+      r.summary.value("graph_drags", 0), (fs::path(out_dir) / "layout.json").string()));
   // Table 1 (seed 003 §5), replayed: the five targets, 100 samples each; touches over 300 frames.
   RunOptions eo;
   eo.source = spec.default_source;

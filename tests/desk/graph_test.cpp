@@ -105,6 +105,7 @@ TEST(GraphSession, GrabDragReleaseAndSettle) {
   s.touch_up(7, {500, 300});
   EXPECT_FALSE(s.held(0));
   EXPECT_EQ(s.drags(), 1);
+  EXPECT_EQ(s.grabbed(), std::vector<std::string>{s.graph().ids[0]});
   for (int i = 0; i < 400; ++i) s.relax();
   // A triangle of springs settles with every side at the natural length.
   const auto& q = s.graph().pos;

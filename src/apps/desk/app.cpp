@@ -280,6 +280,7 @@ class DeskApp final : public App {
                         {"calibration_residual_px", tracker_->screen().residual_px}};
     if (graph_) {
       s["graph_drags"] = graph_->drags();
+      s["graph_grabbed"] = graph_->grabbed();
       s["graph_layout"] = graph_out_;
     }
     return s;

@@ -187,6 +187,7 @@ int GraphSession::touch_down(int touch, const cv::Point2d& s) {
   pinned_[static_cast<size_t>(best)] = 1;
   holds_.emplace_back(touch, best);
   ++drags_;
+  grabbed_.push_back(g_.ids[static_cast<size_t>(best)]);
   return best;
 }
 

@@ -69,6 +69,8 @@ class GraphSession {
   int held_by(int touch) const;
   bool held(int node) const { return pinned_[static_cast<size_t>(node)] != 0; }
   int drags() const { return drags_; }
+  /// The ids of the nodes grabbed, in the order they were grabbed.
+  const std::vector<std::string>& grabbed() const { return grabbed_; }
   /// Draws edges and nodes; `to_image` maps a screen point to the picture (e.g. onto the
   /// screen as a camera sees it).
   void draw(cv::Mat& img, const std::function<cv::Point2d(const cv::Point2d&)>& to_image) const;
@@ -83,6 +85,7 @@ class GraphSession {
   std::vector<std::pair<int, int>> holds_;  ///< (touch, node)
   std::vector<cv::Point2d> scratch_;
   int drags_ = 0;
+  std::vector<std::string> grabbed_;
 };
 
 }  // namespace handsight::graph
