@@ -201,7 +201,13 @@ void BvhRecorder::set_frame_time(double s) {
 
 BvhRecorder::BvhRecorder(const Skeleton& sk, double frame_time_s) {
   set_frame_time(frame_time_s);
+  set_skeleton(sk);
+  motion_.reserve(1 << 16);
+}
+
+void BvhRecorder::set_skeleton(const Skeleton& sk) {
   constexpr double cm = 0.1;
+  rest_hips_cm_ = sk.lengths().hips_height * cm;
   std::string& h = hierarchy_;
   auto vec = [](const cv::Vec3d& v) { return fmt::format("{:.4f} {:.4f} {:.4f}", v[0] * cm, v[1] * cm, v[2] * cm); };
   // Depth-first over the joint list (its order is the BVH's channel order).
@@ -220,17 +226,28 @@ BvhRecorder::BvhRecorder(const Skeleton& sk, double frame_time_s) {
   };
   h = "HIERARCHY\n";
   emit(kHips, 0);
-  motion_.reserve(1 << 16);
+}
+
+void BvhRecorder::hold() {
+  if (last_.empty()) {
+    last_ = fmt::format("{:.3f} {:.3f} {:.3f}", 0.0, rest_hips_cm_, 0.0);
+    for (int j = 0; j < kJointCount; ++j) last_ += " 0.0000 0.0000 0.0000";
+    last_ += '\n';
+  }
+  motion_ += last_;
+  ++frames_;
 }
 
 void BvhRecorder::add(const SkeletonPose& pose) {
   const cv::Point3d& r = pose.root_skeleton;
-  fmt::format_to(std::back_inserter(motion_), "{:.3f} {:.3f} {:.3f}", r.x * 0.1, r.y * 0.1, r.z * 0.1);
+  last_.clear();
+  fmt::format_to(std::back_inserter(last_), "{:.3f} {:.3f} {:.3f}", r.x * 0.1, r.y * 0.1, r.z * 0.1);
   for (int j = 0; j < kJointCount; ++j) {
     const cv::Vec3d e = euler_zxy_deg(pose.local[j]);
-    fmt::format_to(std::back_inserter(motion_), " {:.4f} {:.4f} {:.4f}", e[0], e[1], e[2]);
+    fmt::format_to(std::back_inserter(last_), " {:.4f} {:.4f} {:.4f}", e[0], e[1], e[2]);
   }
-  motion_ += '\n';
+  last_ += '\n';
+  motion_ += last_;
   ++frames_;
 }
 

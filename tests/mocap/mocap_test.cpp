@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -207,6 +209,46 @@ TEST(MocapCli, RecordsABvhThatThreeJsLoads) {
   }
   EXPECT_GE(heads, 10);
   EXPECT_GE(hands, 20);
+}
+
+TEST(MocapCli, UntrackedFramesStillRecordARestPoseFramePerFrame) {
+  // A skin range nothing in the scene falls in: nobody is tracked, yet the animator gets a take
+  // with one frame per processed frame (the rest pose) and a warning saying why.
+  const fs::path bvh = tmp("rest.bvh");
+  fs::remove(bvh);
+  const Result r = run("run mocap --source 'sim:mocap?seed=2' --frames 7 --set h_min=100 --set h_max=101 --record '" +
+                       bvh.string() + "' --events file:" + tmp("rest.jsonl").string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(fs::exists(bvh));
+  std::ifstream in(bvh);
+  std::string line;
+  int frames = -1, motion_lines = 0;
+  bool in_motion = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("Frames:", 0) == 0) frames = std::stoi(line.substr(7));
+    if (line.rfind("Frame Time:", 0) == 0) {
+      in_motion = true;
+      continue;
+    }
+    if (in_motion && !line.empty()) {
+      ++motion_lines;
+      std::istringstream vals(line);
+      std::vector<double> v{std::istream_iterator<double>(vals), std::istream_iterator<double>()};
+      ASSERT_EQ(v.size(), 6u + 3u * 11u) << line;  // root 6 channels, 11 joints x 3
+      for (size_t k = 3; k < v.size(); ++k) EXPECT_EQ(v[k], 0.0) << "rest pose: no rotation";
+      EXPECT_GT(v[1], 50.0) << "hips above the floor (cm)";
+    }
+  }
+  EXPECT_EQ(frames, 7);
+  EXPECT_EQ(motion_lines, 7);
+  std::ifstream ev(tmp("rest.jsonl"));
+  std::string text((std::istreambuf_iterator<char>(ev)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("rest_pose_only"), std::string::npos) << text;
+  bool skip = false;
+  const nlohmann::json j = parse_bvh_with_three(bvh, skip);
+  if (skip) GTEST_SKIP() << "node (or the build's three.js) is missing: BVHLoader check skipped";
+  EXPECT_EQ(j["frames"], 7) << j;
+  EXPECT_EQ(j["joints"], 12) << j;
 }
 
 TEST(MocapCli, BadCalibrationAndCameraSettingsAreClearErrorsAndWriteNothing) {

@@ -122,6 +122,11 @@ class BvhRecorder {
  public:
   BvhRecorder(const Skeleton& skeleton, double frame_time_s);
   void add(const SkeletonPose& pose);
+  /// A frame that holds the last added pose, or the skeleton's rest pose (T-pose, hips at
+  /// their height above the origin) before the first: an untracked frame keeps its place.
+  void hold();
+  /// Rebuilds the HIERARCHY from `skeleton` (the rest lengths found after the first frames).
+  void set_skeleton(const Skeleton& skeleton);
   int64_t frames() const { return frames_; }
   /// The MOTION section's "Frame Time" (s); throws InputError unless positive.
   void set_frame_time(double s);
@@ -133,6 +138,8 @@ class BvhRecorder {
  private:
   std::string hierarchy_;
   std::string motion_;
+  std::string last_;  ///< the last frame's line
+  double rest_hips_cm_ = 0;
   double frame_time_ = 1.0 / 30;
   int64_t frames_ = 0;
 };

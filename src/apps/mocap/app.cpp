@@ -20,6 +20,7 @@ struct MocapLabeller::Impl {
   mocap::LabelStage labels;
   mocap::Regions regions;
   MocapLabels out;
+  std::vector<cv::Rect> protect;
   double t = 0;
   explicit Impl(const MocapAppOptions& o) : opt(o), skin(o.skin, "skin"), labels(o.labels) {}
 };
@@ -31,8 +32,9 @@ MocapLabeller& MocapLabeller::operator=(MocapLabeller&&) noexcept = default;
 
 void MocapLabeller::process(const cv::Mat& bgr) {
   Impl& m = *impl_;
-  m.skin.run({bgr}, m.regions);
+  m.skin.run({bgr, &m.protect}, m.regions);
   m.labels.run({.image = bgr, .regions = &m.regions.regions, .t = m.t}, m.out);
+  mocap::protect_face(m.labels, {0, 0}, m.protect);
   m.t += 1.0 / 30;
 }
 const std::vector<MocapRegion>& MocapLabeller::regions() const { return impl_->regions.regions; }
@@ -52,6 +54,7 @@ struct MocapTracker::Impl {
   MocapLabels label_out;
   std::array<MocapEffectorState, 3> effectors{};
   mocap::SkeletonOutput skel;
+  std::array<std::vector<cv::Rect>, 2> protect;
   Impl(StereoRig r, const MocapAppOptions& o)
       : rig(std::move(r)),
         opt(o),
@@ -72,8 +75,8 @@ void MocapTracker::process(const cv::Mat& left, const cv::Mat& right, double t) 
   if (left.size() != m.rig.left.size || right.size() != m.rig.right.size)
     throw InputError(fmt::format("mocap: the rig is calibrated for {}x{} images, the frames are {}x{}",
                                  m.rig.left.size.width, m.rig.left.size.height, left.cols, left.rows));
-  m.skin_left.run({left}, m.regions[0]);
-  m.skin_right.run({right}, m.regions[1]);
+  m.skin_left.run({left, &m.protect[0]}, m.regions[0]);
+  m.skin_right.run({right, &m.protect[1]}, m.regions[1]);
   m.labels.run({.image = left, .regions = &m.regions[0].regions, .t = t}, m.label_out);
   m.stereo.run({.left_image = left,
                 .right_image = right,
@@ -83,6 +86,10 @@ void MocapTracker::process(const cv::Mat& left, const cv::Mat& right, double t) 
                 .t = t},
                m.effectors);
   m.skeleton.run(m.effectors, m.skel);
+  // The followed face is not background in either view (the right one by the head's disparity).
+  const MocapEffectorState& h = m.effectors[kMocapHead];
+  mocap::protect_face(m.labels, {0, 0}, m.protect[0]);
+  mocap::protect_face(m.labels, h.valid ? h.right - h.left : cv::Point2d(0, 0), m.protect[1]);
 }
 
 const std::vector<MocapRegion>& MocapTracker::regions(int view) const { return impl_->regions[view & 1].regions; }
@@ -198,9 +205,15 @@ class MocapApp final : public App {
                               {"spine", L.spine},         {"neck", L.neck},       {"palm", L.palm}};
       out.events.push_back(std::move(e));
     }
-    if (pose && !recorder_ && !opt_.record.empty())
-      recorder_ = std::make_unique<ik::BvhRecorder>(*tracker_->skeleton(), 1.0 / 30);
-    if (pose && recorder_) recorder_->add(*pose);
+    // A BVH frame for every processed frame: the solved pose, else the last one held (the rest
+    // pose before the first), so the take keeps the source's timing.
+    if (!opt_.record.empty()) {
+      if (!recorder_) recorder_ = std::make_unique<ik::BvhRecorder>(rest_skeleton_, 1.0 / 30);
+      if (pose)
+        recorder_->add(*pose);
+      else
+        recorder_->hold();
+    }
     if (pose) ++skeleton_frames_;
     static constexpr int kChains[3][4] = {{ik::kHips, ik::kSpine, ik::kNeck, ik::kHead},
                                           {ik::kLeftShoulder, ik::kLeftArm, ik::kLeftForeArm, ik::kLeftHand},
@@ -229,14 +242,23 @@ class MocapApp final : public App {
 
   void finish(AppOutput& out) override {
     if (opt_.record.empty()) return;
-    if (!recorder_) {  // not an input error: the person was never seen whole; say so, write nothing
+    if (!recorder_) {  // no frame was processed
       Event e = Event::make(EventType::Warning, "mocap", -1, last_t_);
       e.label = "nothing_recorded";
       e.data["bvh"] = opt_.record;
-      e.data["reason"] = "the head and both hands were never tracked together (no skeleton); nothing written";
+      e.data["reason"] = "no frame was processed; nothing written";
       out.events.push_back(std::move(e));
       return;
     }
+    if (skeleton_frames_ == 0) {  // the take is the rest pose throughout: say why
+      Event e = Event::make(EventType::Warning, "mocap", -1, last_t_);
+      e.label = "rest_pose_only";
+      e.data["bvh"] = opt_.record;
+      e.data["reason"] = "the head and both hands were never tracked together; the BVH holds the rest pose";
+      out.events.push_back(std::move(e));
+    }
+    // The hierarchy of the skeleton the poses were solved on (the calibrated lengths).
+    if (const ik::Skeleton* sk = tracker_->skeleton()) recorder_->set_skeleton(*sk);
     // The frame time is the source's: the mean interval of the frames' timestamps.
     double frame_time = 1.0 / 30;
     if (frames_ > 1 && last_t_ > first_t_) frame_time = (last_t_ - first_t_) / static_cast<double>(frames_ - 1);
@@ -262,6 +284,7 @@ class MocapApp final : public App {
   MocapAppOptions opt_;
   std::unique_ptr<MocapTracker> tracker_;
   std::unique_ptr<ik::BvhRecorder> recorder_;
+  ik::Skeleton rest_skeleton_{ik::BodyLengths::from_height(opt_.skeleton.height_mm)};
   int64_t frames_ = 0, skeleton_frames_ = 0;
   double first_t_ = 0, last_t_ = 0;
   bool calibration_reported_ = false;

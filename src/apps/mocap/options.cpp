@@ -21,7 +21,11 @@ const OptionSchema<MocapSkinOptions>& skin_schema() {
           .add("median", &O::median, 1, 31, "px", "median filter aperture (odd; 1 = off)")
           .add("regions", &O::regions, 1, 8, "", "largest regions kept (head and two hands)")
           .add("min_area", &O::min_area, 1, 1 << 24, "px", "smaller regions are noise")
-          .add("downscale", &O::downscale, 1, 8, "", "segment at 1/downscale of the frame size");
+          .add("downscale", &O::downscale, 1, 8, "", "segment at 1/downscale of the frame size")
+          .add("background", &O::background, "suppress the static background (skin-coloured wood, walls)")
+          .add("bg_frames", &O::bg_frames, 1, 100000, "frames", "a pixel steady this long is background")
+          .add("bg_steady", &O::bg_steady, 0, 255, "levels", "a steady pixel's colour stays within this")
+          .add("bg_diff", &O::bg_diff, 0, 255, "levels", "a skin pixel this close to its background is background");
   return s;
 }
 

@@ -44,6 +44,57 @@ SkinStage::SkinStage(const MocapSkinOptions& o, const char* name) : StageOf(name
   order_.reserve(64);
 }
 
+void SkinStage::reset() { ref_.release(), bg_.release(), has_bg_.release(), steady_.release(); }
+
+void SkinStage::suppress_background(const cv::Mat& img, cv::Mat& skin, const std::vector<cv::Rect>* protect,
+                                    int ds) {
+  if (ref_.size() != img.size()) {
+    img.copyTo(ref_);
+    img.copyTo(bg_);
+    has_bg_.create(img.size(), CV_8UC1);
+    has_bg_.setTo(0);
+    steady_.create(img.size(), CV_8UC1);
+    steady_.setTo(0);
+    guard_.create(img.size(), CV_8UC1);
+  }
+  guard_.setTo(0);
+  if (protect)
+    for (const cv::Rect& r : *protect) {
+      const cv::Rect s(r.x / ds, r.y / ds, (r.width + ds - 1) / ds + 1, (r.height + ds - 1) / ds + 1);
+      guard_(s & cv::Rect(0, 0, img.cols, img.rows)).setTo(255);
+    }
+  const int steady_tol = opt_.bg_steady, diff_tol = opt_.bg_diff;
+  const int need = std::min(opt_.bg_frames, 255);
+  for (int y = 0; y < img.rows; ++y) {
+    const uchar* p = img.ptr<uchar>(y);
+    uchar* ref = ref_.ptr<uchar>(y);
+    uchar* bg = bg_.ptr<uchar>(y);
+    uchar* known = has_bg_.ptr<uchar>(y);
+    uchar* cnt = steady_.ptr<uchar>(y);
+    const uchar* guard = guard_.ptr<uchar>(y);
+    uchar* m = skin.ptr<uchar>(y);
+    for (int x = 0; x < img.cols; ++x, p += 3, ref += 3, bg += 3) {
+      // Steadiness: the colour stays near a reference that follows slow drift (exposure).
+      const int dr = std::max({std::abs(p[0] - ref[0]), std::abs(p[1] - ref[1]), std::abs(p[2] - ref[2])});
+      if (dr > steady_tol) {
+        ref[0] = p[0], ref[1] = p[1], ref[2] = p[2];
+        cnt[x] = 0;
+      } else {
+        for (int c = 0; c < 3; ++c) ref[c] = static_cast<uchar>(ref[c] + (p[c] - ref[c]) / 8);
+        if (cnt[x] < 255) ++cnt[x];
+      }
+      if (cnt[x] >= need && !guard[x]) {
+        bg[0] = ref[0], bg[1] = ref[1], bg[2] = ref[2];
+        known[x] = 255;
+      }
+      if (known[x] && m[x]) {
+        const int db = std::max({std::abs(p[0] - bg[0]), std::abs(p[1] - bg[1]), std::abs(p[2] - bg[2])});
+        if (db <= diff_tol) m[x] = 0;
+      }
+    }
+  }
+}
+
 void SkinStage::process(const View& in, Regions& out) {
   out.regions.clear();
   if (in.image.empty()) return;
@@ -64,6 +115,7 @@ void SkinStage::process(const View& in, Regions& out) {
     cv::inRange(hsv_, cv::Scalar(0, opt_.s_min, opt_.v_min), cv::Scalar(opt_.h_max, opt_.s_max, opt_.v_max), raw2_);
     cv::bitwise_or(raw_, raw2_, raw_);
   }
+  if (opt_.background) suppress_background(*src, raw_, in.protect, ds);
   if (opt_.median > 1)
     cv::medianBlur(raw_, mask_, opt_.median);
   else
@@ -219,6 +271,7 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
     }
   }
   if (out.face_detected) face_t_ = in.t, last_face_ = *out.face;
+  now_ = in.t;
   if (head >= 0) {
     out.region[kMocapHead] = head;
     const cv::Rect& b = regions[static_cast<size_t>(head)].box;
@@ -299,6 +352,15 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
   }
   out.image = pos_;
   out.known = known_;
+}
+
+void protect_face(const LabelStage& labels, const cv::Point2d& shift, std::vector<cv::Rect>& out) {
+  out.clear();
+  if (const auto f = labels.recent_face(2.0)) {
+    const int gx = f->width / 2, gy = f->height / 2;
+    out.emplace_back(f->x - gx + cvRound(shift.x), f->y - gy + cvRound(shift.y), f->width + 2 * gx,
+                     f->height + 2 * gy + f->height / 2);
+  }
 }
 
 // ----------------------------------------------------------------------------- 3-D

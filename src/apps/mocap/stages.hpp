@@ -15,6 +15,9 @@ namespace handsight::mocap {
 
 struct View {
   cv::Mat image;  ///< BGR, borrowed
+  /// Boxes (full-resolution px) the background model must not learn: the followed face (a
+  /// head can hold still longer than the model's steadiness time).
+  const std::vector<cv::Rect>* protect = nullptr;
 };
 
 struct Regions {
@@ -27,13 +30,20 @@ class SkinStage final : public StageOf<View, Regions> {
  public:
   SkinStage(const MocapSkinOptions& o, const char* name);
   const cv::Mat& mask() const { return mask_; }  ///< at 1/downscale
+  /// 255 where the background model knows the background colour (at 1/downscale).
+  const cv::Mat& background_known() const { return has_bg_; }
+  /// Forgets the background model.
+  void reset();
 
  protected:
   void process(const View& in, Regions& out) override;
 
  private:
+  /// Updates the background model with `img` and clears the skin pixels of `skin` that match it.
+  void suppress_background(const cv::Mat& img, cv::Mat& skin, const std::vector<cv::Rect>* protect, int ds);
   MocapSkinOptions opt_;
   cv::Mat small_, hsv_, raw_, raw2_, mask_, region_, dist_;
+  cv::Mat ref_, bg_, has_bg_, steady_, guard_;  ///< background model (1/downscale)
   std::vector<std::vector<cv::Point>> contours_;
   std::vector<std::pair<double, int>> order_;
 };
@@ -51,6 +61,10 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   explicit LabelStage(const MocapLabelOptions& o);
   /// Forgets the identities (a new person).
   void reset();
+  /// The last detected face box when it was found at most `within_s` before the last frame.
+  std::optional<cv::Rect> recent_face(double within_s) const {
+    return now_ - face_t_ <= within_s ? std::optional<cv::Rect>(last_face_) : std::nullopt;
+  }
 
  protected:
   void process(const LabelInput& in, MocapLabels& out) override;
@@ -62,6 +76,7 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   cv::Mat gray_, patch_;
   int64_t calls_ = 0;
   double face_t_ = -1e9;  ///< when the face was last detected
+  double now_ = 0;        ///< the last frame's time
   cv::Rect last_face_;    ///< and where
   std::vector<cv::Rect> found_;
   // Per effector: last position and velocity in the image (px, px/s), and when.
@@ -71,6 +86,10 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   cv::Point2d face_offset_{0, 0};  ///< face centre - head region's top centre, last detection
   bool have_offset_ = false;
 };
+
+/// The boxes the background model must not learn: the recently detected face (grown by half its
+/// size each side, shifted by `shift` px for the other view); empty when no face is followed.
+void protect_face(const LabelStage& labels, const cv::Point2d& shift, std::vector<cv::Rect>& out);
 
 struct StereoInput {
   cv::Mat left_image, right_image;  ///< BGR, borrowed (the block-matching refinement)

@@ -39,11 +39,19 @@ struct MocapSkinOptions {
   /// centroid (first moments), or the deepest point of its distance transform (the palm).
   MocapCentre centre = MocapCentre::Palm;
   /// HSV range, OpenCV units (H 0-180, S and V 0-255); h_min > h_max wraps through red.
-  int h_min = 4, h_max = 22, s_min = 45, s_max = 160, v_min = 50, v_max = 255;
+  int h_min = 4, h_max = 22, s_min = 45, s_max = 255, v_min = 40, v_max = 255;
   int median = 5;      ///< median filter aperture (odd; seed: CV_MEDIAN)
   int regions = 3;     ///< the largest regions kept (head and two hands)
   int min_area = 120;  ///< smaller regions are noise (px, at full resolution)
-  int downscale = 1;   ///< segment at 1/downscale of the size (1 = full)
+  int downscale = 2;   ///< segment at 1/downscale of the size (1 = full)
+  /// Static-background suppression (the cameras do not move): a pixel whose colour has stayed
+  /// within `bg_steady` levels for `bg_frames` frames is learned as background (outside the
+  /// face box the labels protect), and a skin pixel within `bg_diff` of its background is not
+  /// skin of the person. Skin-coloured wood, cloth and walls drop out after `bg_frames`.
+  bool background = true;
+  int bg_frames = 20;  ///< frames of steadiness before a pixel is learned as background
+  int bg_steady = 8;   ///< a steady pixel's colour stays within this (levels, per channel)
+  int bg_diff = 18;    ///< a skin pixel this close to its background colour is background
 };
 
 struct MocapLabelOptions {
