@@ -38,8 +38,13 @@ std::string with_option(const std::string& spec, const std::string& kv) {
 cv::Point3d xyz(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
 cv::Point2d xy(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>()}; }
 
+/// {median, p95, n}; null figures when nothing was measured (an empty run is not a 0 mm error).
 nlohmann::json med_p95(const std::vector<double>& v) {
-  return {{"median", v.empty() ? 0.0 : median(v)}, {"p95", v.empty() ? 0.0 : quantile(v, 0.95)}, {"n", v.size()}};
+  if (v.empty()) return {{"median", nullptr}, {"p95", nullptr}, {"n", 0}};
+  return {{"median", median(v)}, {"p95", quantile(v, 0.95)}, {"n", v.size()}};
+}
+nlohmann::json ratio_or_null(int64_t num, int64_t den) {
+  return den > 0 ? nlohmann::json(double(num) / double(den)) : nlohmann::json(nullptr);
 }
 
 /// The truth of effector e (head, left, right) in a sim:mocap frame; null when absent.
@@ -78,12 +83,14 @@ void score_sim_run(const std::string& spec, const MocapAppOptions& o, SimScores&
     std::array<int, 3> truth_region{-1, -1, -1};
     bool all_visible = true;
     for (int e = 0; e < 3; ++e) {
+      // In the left view: the truth point projects inside the image. (Not the occlusion test: a
+      // palm centre behind its own curled fingers is still inside its hand's region.)
       const nlohmann::json* te = truth_of(t, e);
-      if (!te || !(*te)["visible_left"].get<bool>()) {
+      const cv::Point2d p = te ? xy((*te)["left"]) : cv::Point2d(-1, -1);
+      if (!te || p.x < 0 || p.y < 0 || p.x >= f.color.cols || p.y >= f.color.rows) {
         all_visible = false;
         continue;
       }
-      const cv::Point2d p = xy((*te)["left"]);
       double bd = 1e300;
       for (size_t r = 0; r < regions.size(); ++r) {
         const cv::Rect& b = regions[r].box;
@@ -152,9 +159,9 @@ nlohmann::json eval_sim(const RunOptions& opt) {
                   {"frames", sc.frames},
                   {"head_error_mm", med_p95(sc.head)},
                   {"hand_error_mm", med_p95(sc.hand)},
-                  {"label_accuracy", sc.label_frames ? double(sc.label_correct) / double(sc.label_frames) : 0.0},
+                  {"label_accuracy", ratio_or_null(sc.label_correct, sc.label_frames)},
                   {"label_frames", sc.label_frames},
-                  {"distance_error_ratio", sc.ratio.empty() ? 0.0 : median(sc.ratio)},
+                  {"distance_error_ratio", sc.ratio.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(sc.ratio))},
                   {"ik_error_mm", med_p95(sc.ik)}});
     if (d <= 2000) {
       near.head.insert(near.head.end(), sc.head.begin(), sc.head.end());
@@ -169,10 +176,8 @@ nlohmann::json eval_sim(const RunOptions& opt) {
   }
   nlohmann::json per = nlohmann::json::object();
   for (int e = 0; e < 3; ++e)
-    per[mocap_effector_name(e)] = near.effector_scored[static_cast<size_t>(e)]
-                                      ? double(near.effector_correct[static_cast<size_t>(e)]) /
-                                            double(near.effector_scored[static_cast<size_t>(e)])
-                                      : 0.0;
+    per[mocap_effector_name(e)] =
+        ratio_or_null(near.effector_correct[static_cast<size_t>(e)], near.effector_scored[static_cast<size_t>(e)]);
   return {{"source", base},
           {"seed", opt.seed},
           {"frames", all_frames},
@@ -180,10 +185,10 @@ nlohmann::json eval_sim(const RunOptions& opt) {
            "head_error_mm, hand_error_mm, label_accuracy, distance_error_ratio, ik_error_mm: the runs at <= 2 m"},
           {"head_error_mm", med_p95(near.head)},
           {"hand_error_mm", med_p95(near.hand)},
-          {"label_accuracy", near.label_frames ? double(near.label_correct) / double(near.label_frames) : 0.0},
+          {"label_accuracy", ratio_or_null(near.label_correct, near.label_frames)},
           {"label_frames", near.label_frames},
           {"label_accuracy_per_effector", per},
-          {"distance_error_ratio", near.ratio.empty() ? 0.0 : median(near.ratio)},
+          {"distance_error_ratio", near.ratio.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(near.ratio))},
           {"ik_error_mm", med_p95(near.ik)},
           {"by_distance", by}};
 }

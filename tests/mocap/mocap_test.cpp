@@ -92,7 +92,13 @@ TEST(MocapLabels, HeadPersistsWhileTheFaceDetectorDropsOut) {
     if (frames >= 1) {
       const int want = truth_region(lab.regions(), head);
       ASSERT_GE(want, 0) << "frame " << frames;
-      EXPECT_EQ(L.region[kMocapHead], want) << "frame " << frames << (blur ? " (face blurred)" : "");
+      std::string boxes;
+      for (const auto& r : lab.regions())
+        boxes += " [" + std::to_string(r.box.x) + "," + std::to_string(r.box.y) + " " + std::to_string(r.box.width) +
+                 "x" + std::to_string(r.box.height) + "]";
+      EXPECT_EQ(L.region[kMocapHead], want) << "frame " << frames << (blur ? " (face blurred)" : "") << " head "
+                                            << head << " regions" << boxes << " face " << L.face_detected << " "
+                                            << (L.face ? L.face->x : -1) << "," << (L.face ? L.face->y : -1);
     }
     ++frames;
   }

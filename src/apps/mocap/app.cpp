@@ -62,7 +62,7 @@ struct MocapTracker::Impl {
         skin_right(o.skin, "skin_right"),
         labels(o.labels),
         stereo(o.track, rig),
-        skeleton(o.skeleton) {}
+        skeleton(o.skeleton, o.skin.background ? o.skin.bg_frames : 0) {}
 };
 
 MocapTracker::MocapTracker(StereoRig rig, MocapAppOptions opt) : impl_(std::make_unique<Impl>(std::move(rig), opt)) {}

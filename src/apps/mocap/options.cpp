@@ -42,6 +42,8 @@ const OptionSchema<MocapLabelOptions>& label_schema() {
           .add("search_every", &O::search_every, 1, 1000, "frames",
                "while the head is followed, the other regions are searched for a face every Nth frame")
           .add("hand_gate_px", &O::hand_gate_px, 0.0, 1e5, "px", "a hand farther from its prediction is a new hand")
+          .add("side_frames", &O::side_frames, 1, 100000, "frames",
+               "both hands this long beyond the head on the wrong image sides: their identities swap")
           .add("mirror", &O::mirror, "true: the hand on the image's left is the left hand (mirror view)")
           .add("full_frame", &O::full_frame, "run the face detector on the whole frame (the seed's way; slower)");
   return s;

@@ -198,9 +198,77 @@ bool LabelStage::detect_in(const cv::Mat& image, const cv::Rect& roi, cv::Rect& 
   return true;
 }
 
+bool LabelStage::redetect(const cv::Mat& image, cv::Rect& face) {
+  const cv::Rect& f = last_face_;
+  const int gx = f.width * 6 / 10, gy = f.height * 6 / 10;
+  const cv::Rect r = cv::Rect(f.x - gx, f.y - gy, f.width + 2 * gx, f.height + 2 * gy) & cv::Rect(0, 0, image.cols, image.rows);
+  const int lo = std::max(opt_.min_face_px, f.width * 7 / 10), hi = f.width * 3 / 2;
+  if (r.width < lo || r.height < lo) return false;
+  // The smallest face looked for becomes 28 px (the cascade's window is 20): fewer pixels, fewer scales.
+  const double scale = std::min(1.0, 28.0 / lo);
+  cv::cvtColor(image(r), gray_, cv::COLOR_BGR2GRAY);
+  if (scale < 1.0) {
+    cv::resize(gray_, small_, cv::Size(), scale, scale, cv::INTER_AREA);
+  } else {
+    gray_.copyTo(small_);
+  }
+  cv::equalizeHist(small_, patch_);
+  found_.clear();
+  const int slo = std::max(20, cvRound(lo * scale)), shi = std::max(slo, cvRound(hi * scale));
+  cascade_.detectMultiScale(patch_, found_, opt_.scale_factor, opt_.min_neighbors, 0, cv::Size(slo, slo),
+                            cv::Size(shi, shi));
+  if (found_.empty()) return false;
+  // The one nearest the last face's centre.
+  const cv::Point2d c0(f.x + f.width / 2.0, f.y + f.height / 2.0);
+  double bd = 1e300;
+  for (const cv::Rect& q : found_) {
+    const cv::Rect g(r.x + cvRound(q.x / scale), r.y + cvRound(q.y / scale), cvRound(q.width / scale),
+                     cvRound(q.height / scale));
+    const double d = cv::norm(cv::Point2d(g.x + g.width / 2.0, g.y + g.height / 2.0) - c0);
+    if (d < bd) bd = d, face = g;
+  }
+  return true;
+}
+
+int LabelStage::merge_head(std::vector<MocapRegion>& regions, const cv::Rect& face) {
+  // The head's pieces: centres across the face's width, from its top to half a face below it.
+  const cv::Rect zone(face.x - face.width / 5, face.y, face.width + 2 * (face.width / 5), face.height * 3 / 2);
+  int head = -1;
+  MocapRegion merged{.centre = {face.x + face.width / 2.0, face.y + face.height / 2.0}, .box = face, .area = 0};
+  for (int i = 0; i < static_cast<int>(regions.size()); ++i) {
+    const MocapRegion& r = regions[static_cast<size_t>(i)];
+    if (!zone.contains(cv::Point(cvRound(r.centre.x), cvRound(r.centre.y)))) continue;
+    // A hand held against the face is wider or taller than the zone: not a piece of the head.
+    if ((r.box & zone).area() * 2 < r.box.area()) continue;
+    merged.box |= r.box;
+    merged.area += r.area;
+    if (head < 0) head = i;
+  }
+  merged.area = std::max(merged.area, 0.5 * face.area());
+  if (head < 0) {  // no skin region on the face (its colours outside the range): the face box is the region
+    regions.push_back(merged);
+    return static_cast<int>(regions.size()) - 1;
+  }
+  // The merged region replaces the first piece; the others go.
+  int kept = 0;
+  for (int i = 0; i < static_cast<int>(regions.size()); ++i) {
+    const MocapRegion& r = regions[static_cast<size_t>(i)];
+    const bool piece = zone.contains(cv::Point(cvRound(r.centre.x), cvRound(r.centre.y))) &&
+                       (r.box & zone).area() * 2 >= r.box.area();
+    if (i == head) {
+      regions[static_cast<size_t>(kept++)] = merged;
+      head = kept - 1;
+    } else if (!piece) {
+      regions[static_cast<size_t>(kept++)] = r;
+    }
+  }
+  regions.resize(static_cast<size_t>(kept));
+  return head;
+}
+
 void LabelStage::process(const LabelInput& in, MocapLabels& out) {
-  const auto& regions = *in.regions;
-  const int n = static_cast<int>(regions.size());
+  auto& regions = *in.regions;
+  int n = static_cast<int>(regions.size());
   out.region = {-1, -1, -1};
   out.face_detected = false;
   out.face.reset();
@@ -229,6 +297,9 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
       head = nearest(fc, -1).first;
       out.face_detected = true, out.face = face;
     }
+  } else if (known_[kMocapHead] && in.t - face_t_ < 1.0 && redetect(in.image, face)) {
+    // Followed: the face again near where it was (a face region may have split or shrunk).
+    out.face_detected = true, out.face = face;
   } else if (n > 0) {
     std::array<int, 8> order{};
     const int m = std::min(n, 8);
@@ -245,13 +316,30 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
     const int tries = following && calls_ % opt_.search_every != 0 ? 1 : m;
     for (int k = 0; k < tries && head < 0; ++k) {
       const MocapRegion& r = regions[static_cast<size_t>(order[static_cast<size_t>(k)])];
-      const int gx = static_cast<int>(r.box.width * opt_.margin), gy = static_cast<int>(r.box.height * opt_.margin);
+      // The region grown by the margin, and to a square of its longer side: a face's skin region
+      // may be a piece of the face (its shaded half, the chin and neck).
+      const bool piece = std::max(r.box.width, r.box.height) < 4 * opt_.min_face_px;
+      const int side = piece ? std::max(r.box.width, r.box.height) : 0;
+      const int gx = static_cast<int>(r.box.width * opt_.margin) + std::max(0, side - r.box.width) / 2;
+      const int gy = static_cast<int>(r.box.height * opt_.margin) + std::max(0, side - r.box.height) / 2;
       const cv::Rect roi(r.box.x - gx, r.box.y - gy, r.box.width + 2 * gx, r.box.height + 2 * gy);
-      if (detect_in(in.image, roi, face)) {
+      // While a face is followed, one of another size is a false detection (a hand's folds).
+      // Nor is one far from it: a head does not jump across the picture within a second.
+      const auto near_last = [&](const cv::Rect& q) {
+        const cv::Point2d a(q.x + q.width / 2.0, q.y + q.height / 2.0);
+        const cv::Point2d b(last_face_.x + last_face_.width / 2.0, last_face_.y + last_face_.height / 2.0);
+        return q.width * 10 >= last_face_.width * 6 && q.width * 10 <= last_face_.width * 16 &&
+               cv::norm(a - b) <= 2.0 * last_face_.width;
+      };
+      if (detect_in(in.image, roi, face) && (!following || near_last(face))) {
         head = order[static_cast<size_t>(k)];
         out.face_detected = true, out.face = face;
       }
     }
+  }
+  if (out.face_detected && !opt_.full_frame) {
+    head = merge_head(regions, *out.face);
+    n = static_cast<int>(regions.size());
   }
   // 2. Persistence (§4.6): no face this frame, the head stays on the region nearest the last head.
   //    "Nearest" first means the region holding most of the last face box (a head region's
@@ -331,6 +419,23 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
       }
       out.region[e] = cand[0];
     }
+  }
+  // Identities against the sides: both hands clearly beyond the head on the wrong sides for a
+  // while is a wrong start (a track begun on background), not crossed arms (those stay near
+  // the body's middle, or uncross): swap. A short crossing keeps its identities.
+  if (head >= 0 && out.region[kMocapLeft] >= 0 && out.region[kMocapRight] >= 0) {
+    const cv::Rect& hb = regions[static_cast<size_t>(head)].box;
+    const double xl = regions[static_cast<size_t>(out.region[kMocapLeft])].centre.x;
+    const double xr = regions[static_cast<size_t>(out.region[kMocapRight])].centre.x;
+    // Not mirrored: the person's right hand is on the image's left.
+    const bool wrong = opt_.mirror ? xl > hb.x + hb.width && xr < hb.x : xl < hb.x && xr > hb.x + hb.width;
+    side_count_ = wrong ? side_count_ + 1 : 0;
+    if (side_count_ >= opt_.side_frames) {
+      std::swap(out.region[kMocapLeft], out.region[kMocapRight]);
+      side_count_ = 0;
+    }
+  } else {
+    side_count_ = 0;
   }
   for (int e : {kMocapLeft, kMocapRight})
     if (out.region[static_cast<size_t>(e)] >= 0)
@@ -493,8 +598,11 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
         }
       }
     }
+    // The jump is judged against the last accepted measurement over the time since it (not
+    // against a prediction, which a wrong velocity can carry away while measurements are missing).
+    const double since = in.t - filter_t_[static_cast<size_t>(e)];
     if (have && kf.initialised() && s.unseen <= opt_.lost_frames &&
-        cv::norm(best - pred) > opt_.max_speed_mm_s * dt + opt_.jump_margin_mm) {
+        cv::norm(best - s.raw) > opt_.max_speed_mm_s * since + opt_.jump_margin_mm) {
       have = false;  // faster than a body moves: a mismatch
       s.rejected = true;
     }
@@ -503,7 +611,8 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
       s.left = in.labels->point[static_cast<size_t>(e)];
       s.right = best_j >= 0 && best_j < static_cast<int>(R.size()) ? R[static_cast<size_t>(best_j)].centre : s.left;
       auto& euro = euro_[static_cast<size_t>(e)];
-      if (!kf.initialised() || s.unseen > opt_.lost_frames) {
+      // After a gap (missing or rejected frames) the velocity is stale: start again at the point.
+      if (!kf.initialised() || s.unseen > 2) {
         kf.reset(best);
         euro.reset(best);
       } else {
@@ -520,9 +629,7 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
     } else if (kf.initialised()) {
       ++s.unseen;
       if (s.unseen <= opt_.lost_frames) {
-        kf.predict(dt);
-        filter_t_[static_cast<size_t>(e)] = in.t;
-        if (opt_.filter == MocapFilter::Kalman) s.world = kf.position();  // the others hold the last point
+        // Coasting holds the last estimate (an extrapolated velocity runs away within frames).
       } else {
         s.valid = false;
       }
@@ -533,7 +640,8 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
 
 // ----------------------------------------------------------------------------- skeleton
 
-SkeletonStage::SkeletonStage(const MocapSkeletonOptions& o) : StageOf("skeleton"), opt_(o) {
+SkeletonStage::SkeletonStage(const MocapSkeletonOptions& o, int warmup_frames)
+    : StageOf("skeleton"), opt_(o), warmup_(warmup_frames) {
   for (auto& s : samples_) s.reserve(static_cast<size_t>(std::max(0, o.calibration_frames)));
 }
 
@@ -554,7 +662,7 @@ cv::Point3d median_point(std::vector<cv::Point3d> v) {
 void SkeletonStage::process(const std::array<MocapEffectorState, 3>& in, SkeletonOutput& out) {
   const bool all = in[0].valid && in[1].valid && in[2].valid;
   if (!skeleton_) {
-    if (!all) return;
+    if (!all || (opt_.calibration_frames > 0 && ++seen_ <= warmup_)) return;
     ik::SkeletonOptions so;
     so.head_cone_deg = opt_.head_cone_deg;
     so.elbow_swivel_deg = opt_.elbow_swivel_deg;

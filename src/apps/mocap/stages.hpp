@@ -50,7 +50,9 @@ class SkinStage final : public StageOf<View, Regions> {
 
 struct LabelInput {
   cv::Mat image;                            ///< left view, BGR, borrowed
-  const std::vector<MocapRegion>* regions;  ///< its skin regions
+  /// Its skin regions; the stage merges the pieces of the head (face, neck) around a detected
+  /// face into one region whose box holds the face.
+  std::vector<MocapRegion>* regions;
   double t = 0;
 };
 
@@ -71,9 +73,15 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
 
  private:
   bool detect_in(const cv::Mat& image, const cv::Rect& roi, cv::Rect& face);
+  /// The face again near the last one: a window around it, sizes 0.7-1.5 of it, the patch
+  /// scaled so the smallest is the cascade's window plus a margin.
+  bool redetect(const cv::Mat& image, cv::Rect& face);
+  /// Merges the regions whose centres lie on the face or just below it (the neck) into one head
+  /// region holding the face box; returns its index.
+  int merge_head(std::vector<MocapRegion>& regions, const cv::Rect& face);
   MocapLabelOptions opt_;
   cv::CascadeClassifier cascade_;
-  cv::Mat gray_, patch_;
+  cv::Mat gray_, patch_, small_;
   int64_t calls_ = 0;
   double face_t_ = -1e9;  ///< when the face was last detected
   double now_ = 0;        ///< the last frame's time
@@ -85,6 +93,7 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   std::array<double, 3> seen_t_{0, 0, 0};
   cv::Point2d face_offset_{0, 0};  ///< face centre - head region's top centre, last detection
   bool have_offset_ = false;
+  int side_count_ = 0;  ///< frames both hands sat on the wrong sides of the head
 };
 
 /// The boxes the background model must not learn: the recently detected face (grown by half its
@@ -139,7 +148,9 @@ struct SkeletonOutput {
 /// Rest lengths from the calibration pose (the first frames), then the skeleton every frame.
 class SkeletonStage final : public StageOf<std::array<MocapEffectorState, 3>, SkeletonOutput> {
  public:
-  explicit SkeletonStage(const MocapSkeletonOptions& o);
+  /// `warmup_frames`: the first frames are not calibration samples (the background model is
+  /// still learning what is not the person).
+  explicit SkeletonStage(const MocapSkeletonOptions& o, int warmup_frames = 0);
   const ik::Skeleton* skeleton() const { return skeleton_ ? &*skeleton_ : nullptr; }
 
  protected:
@@ -150,6 +161,8 @@ class SkeletonStage final : public StageOf<std::array<MocapEffectorState, 3>, Sk
   std::optional<ik::Skeleton> skeleton_;
   std::array<std::vector<cv::Point3d>, 3> samples_;
   ik::SkeletonPose pose_;
+  int warmup_ = 0;
+  int64_t seen_ = 0;
 };
 
 }  // namespace handsight::mocap

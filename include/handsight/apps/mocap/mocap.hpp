@@ -41,7 +41,7 @@ struct MocapSkinOptions {
   /// HSV range, OpenCV units (H 0-180, S and V 0-255); h_min > h_max wraps through red.
   int h_min = 4, h_max = 22, s_min = 45, s_max = 255, v_min = 40, v_max = 255;
   int median = 5;      ///< median filter aperture (odd; seed: CV_MEDIAN)
-  int regions = 3;     ///< the largest regions kept (head and two hands)
+  int regions = 5;     ///< the largest regions kept (head and its pieces, two hands)
   int min_area = 120;  ///< smaller regions are noise (px, at full resolution)
   int downscale = 2;   ///< segment at 1/downscale of the size (1 = full)
   /// Static-background suppression (the cameras do not move): a pixel whose colour has stayed
@@ -49,7 +49,7 @@ struct MocapSkinOptions {
   /// face box the labels protect), and a skin pixel within `bg_diff` of its background is not
   /// skin of the person. Skin-coloured wood, cloth and walls drop out after `bg_frames`.
   bool background = true;
-  int bg_frames = 20;  ///< frames of steadiness before a pixel is learned as background
+  int bg_frames = 10;  ///< frames of steadiness before a pixel is learned as background
   int bg_steady = 8;   ///< a steady pixel's colour stays within this (levels, per channel)
   int bg_diff = 18;    ///< a skin pixel this close to its background colour is background
 };
@@ -63,6 +63,7 @@ struct MocapLabelOptions {
   double head_jump_px = 120;  ///< persistence: the head moves at most this far per frame
   int search_every = 6;       ///< while the head is followed, other regions are searched every Nth frame
   double hand_gate_px = 150;  ///< a hand farther from its prediction is a new hand
+  int side_frames = 15;       ///< both hands this long beyond the head on the wrong sides: swapped
   bool mirror = false;        ///< false: the hand on the image's left is the person's right
   bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
 };
