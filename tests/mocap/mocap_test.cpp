@@ -68,6 +68,65 @@ int truth_region(const std::vector<MocapRegion>& regions, const cv::Point2d& p) 
   return -1;
 }
 
+TEST(MocapSkin, MaskIsOpenCvsInRangeThenMedianBlur) {
+  // The stage's box-majority filter against OpenCV's own medianBlur of the inRange mask, on
+  // noise-coloured frames, every aperture: the same mask.
+  cv::RNG rng(7);
+  cv::Mat img(120, 160, CV_8UC3);
+  for (int k = 3; k <= 31; k += 4) {
+    rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+    // Blobs of skin colour so the range holds large parts, not just isolated pixels.
+    for (int b = 0; b < 12; ++b)
+      cv::circle(img, {rng.uniform(0, 160), rng.uniform(0, 120)}, rng.uniform(4, 20), cv::Scalar(110, 150, 210),
+                 cv::FILLED);
+    MocapSkinOptions o;
+    o.background = false, o.downscale = 1, o.median = k;
+    mocap::SkinStage st(o, "skin");
+    mocap::Regions out;
+    st.run({img, nullptr}, out);
+    cv::Mat hsv, want, want_med;
+    cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv, cv::Scalar(o.h_min, o.s_min, o.v_min), cv::Scalar(o.h_max, o.s_max, o.v_max), want);
+    cv::medianBlur(want, want_med, k);
+    cv::Mat diff;
+    cv::absdiff(st.mask(), want_med, diff);
+    EXPECT_EQ(cv::countNonZero(diff), 0) << "aperture " << k;
+  }
+}
+
+TEST(MocapSkin, StaticSkinColouredBackgroundDropsOutAMovingHandStays) {
+  // A skin-coloured panel that never moves (wood, a wall) and a skin-coloured disc that does.
+  MocapSkinOptions o;
+  o.downscale = 2;
+  mocap::SkinStage st(o, "skin");
+  mocap::Regions out;
+  cv::RNG rng(3);
+  const cv::Scalar skin(110, 150, 210);
+  for (int i = 0; i < 30; ++i) {
+    cv::Mat img(240, 320, CV_8UC3, cv::Scalar(90, 60, 40));
+    cv::rectangle(img, {20, 20, 100, 80}, skin, cv::FILLED);
+    const cv::Point disc(150 + 4 * i, 170);
+    cv::circle(img, disc, 22, cv::Scalar(100, 135, 225), cv::FILLED);
+    cv::Mat noise(img.size(), CV_8UC3);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 2);
+    img += noise;
+    st.run({img, nullptr}, out);
+    if (i < o.bg_frames + 2) continue;
+    ASSERT_EQ(out.regions.size(), 1u) << "frame " << i << ": only the moving disc";
+    EXPECT_LT(cv::norm(out.regions[0].centre - cv::Point2d(disc)), 4.0) << "frame " << i;
+  }
+  // A protected box is never learned: the panel stays skin when it is the followed face.
+  mocap::SkinStage guarded(o, "skin");
+  const std::vector<cv::Rect> protect{{10, 10, 120, 100}};
+  for (int i = 0; i < 30; ++i) {
+    cv::Mat img(240, 320, CV_8UC3, cv::Scalar(90, 60, 40));
+    cv::rectangle(img, {20, 20, 100, 80}, skin, cv::FILLED);
+    guarded.run({img, &protect}, out);
+  }
+  ASSERT_EQ(out.regions.size(), 1u);
+  EXPECT_TRUE(out.regions[0].box.contains({70, 60}));
+}
+
 TEST(MocapLabels, HeadPersistsWhileTheFaceDetectorDropsOut) {
   auto src = open_source("sim:mocap?frames=24&seed=2");
   MocapLabeller lab;

@@ -42,6 +42,7 @@ const OptionSchema<MocapLabelOptions>& label_schema() {
           .add("search_every", &O::search_every, 1, 1000, "frames",
                "while the head is followed, the other regions are searched for a face every Nth frame")
           .add("hand_gate_px", &O::hand_gate_px, 0.0, 1e5, "px", "a hand farther from its prediction is a new hand")
+          .add("face_y", &O::face_y, 0.0, 1.0, "", "head point: this share of the face box's height below its top")
           .add("side_frames", &O::side_frames, 1, 100000, "frames",
                "both hands this long beyond the head on the wrong image sides: their identities swap")
           .add("mirror", &O::mirror, "true: the hand on the image's left is the left hand (mirror view)")
@@ -58,6 +59,8 @@ const OptionSchema<MocapTrackOptions>& track_schema() {
           .add("epipolar_px", &O::epipolar_px, 0.0, 1000.0, "px", "rectified rows of a pair differ at most this")
           .add("refine", &O::refine, "refine each pairing's disparity by patch correlation along the rectified row")
           .add("refine_px", &O::refine_px, 1, 200, "px", "refinement search radius around the regions' disparity")
+          .add("hand_depth_mm", &O::hand_depth_mm, -200.0, 200.0, "mm",
+               "a hand's point lies this far behind its visible surface (along the ray)")
           .add("min_depth_mm", &O::min_depth_mm, 0.0, 1e6, "mm", "nearer pairs are mismatches")
           .add("max_depth_mm", &O::max_depth_mm, 0.0, 1e6, "mm", "farther pairs are mismatches")
           .add("max_speed_mm_s", &O::max_speed_mm_s, 0.0, 1e7, "mm/s", "faster jumps are rejected")

@@ -105,7 +105,8 @@ void SkinStage::process(const View& in, Regions& out) {
     cv::resize(in.image, small_, cv::Size(in.image.cols / ds, in.image.rows / ds), 0, 0, cv::INTER_AREA);
     src = &small_;
   }
-  // Seed §4.6: cvCvtColor to HSV, cvInRangeS, a median filter, external contours.
+  // Seed §4.6: cvCvtColor to HSV, cvInRangeS, a median filter, external contours. (A 6-bit
+  // BGR table instead of the conversion moved the range's edges: seed 3's labels 0.929 -> 0.875.)
   cv::cvtColor(*src, hsv_, cv::COLOR_BGR2HSV);
   if (opt_.h_min <= opt_.h_max) {
     cv::inRange(hsv_, cv::Scalar(opt_.h_min, opt_.s_min, opt_.v_min), cv::Scalar(opt_.h_max, opt_.s_max, opt_.v_max),
@@ -116,8 +117,13 @@ void SkinStage::process(const View& in, Regions& out) {
     cv::bitwise_or(raw_, raw2_, raw_);
   }
   if (opt_.background) suppress_background(*src, raw_, in.protect, ds);
-  if (opt_.median > 1)
-    cv::medianBlur(raw_, mask_, opt_.median);
+  if (opt_.median > 1) {
+    // The median of a 0/255 mask is the majority of its window: a box mean >= 128 (at least
+    // (k*k+1)/2 of k*k set; the mean of (k*k+1)/2 is above 127.5, of one fewer below). A box
+    // filter is a fraction of medianBlur's time; the result is the same mask.
+    cv::blur(raw_, mask_, cv::Size(opt_.median, opt_.median), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    cv::threshold(mask_, mask_, 127, 255, cv::THRESH_BINARY);
+  }
   else
     raw_.copyTo(mask_);
   cv::findContours(mask_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
@@ -215,8 +221,9 @@ bool LabelStage::redetect(const cv::Mat& image, cv::Rect& face) {
   cv::equalizeHist(small_, patch_);
   found_.clear();
   const int slo = std::max(20, cvRound(lo * scale)), shi = std::max(slo, cvRound(hi * scale));
-  cascade_.detectMultiScale(patch_, found_, opt_.scale_factor, opt_.min_neighbors, 0, cv::Size(slo, slo),
-                            cv::Size(shi, shi));
+  // The sizes span only 0.7-1.5 of the last face: coarser steps suffice.
+  cascade_.detectMultiScale(patch_, found_, std::max(opt_.scale_factor, 1.15), opt_.min_neighbors, 0,
+                            cv::Size(slo, slo), cv::Size(shi, shi));
   if (found_.empty()) return false;
   // The one nearest the last face's centre.
   const cv::Point2d c0(f.x + f.width / 2.0, f.y + f.height / 2.0);
@@ -365,7 +372,7 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
     const cv::Rect& b = regions[static_cast<size_t>(head)].box;
     const cv::Point2d top(b.x + b.width / 2.0, b.y);
     if (out.face_detected) {
-      const cv::Point2d fc(out.face->x + out.face->width / 2.0, out.face->y + out.face->height / 2.0);
+      const cv::Point2d fc(out.face->x + out.face->width / 2.0, out.face->y + out.face->height * opt_.face_y);
       face_offset_ = fc - top, have_offset_ = true;
       out.point[kMocapHead] = fc;
     } else {
@@ -585,7 +592,15 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
     // head region may have merged with a skin-coloured background.
     if (e == kMocapHead && li >= 0 && in.labels->face_detected && opt_.refine) {
       const double fb = -rect_.P2(0, 3);  // f * baseline (px mm)
-      const double dmax = fb / std::max(opt_.min_depth_mm, 400.0), dmin = fb / opt_.max_depth_mm;
+      double dmax = fb / std::max(opt_.min_depth_mm, 400.0), dmin = fb / opt_.max_depth_mm;
+      // A head measured last frame: only the depths it can reach by now (a body's speed).
+      if (kf.initialised() && s.unseen == 0) {
+        const double gap = std::max(in.t - filter_t_[static_cast<size_t>(e)], 1.0 / 30);
+        const double reach = opt_.max_speed_mm_s * gap + opt_.jump_margin_mm;
+        const double z = s.raw.z;
+        if (z - reach > 1.0) dmax = std::min(dmax, fb / (z - reach));
+        dmin = std::max(dmin, fb / (z + reach));
+      }
       cv::Point2d used;
       double dr = 0, ncc = 0;
       const int side = in.labels->face ? in.labels->face->width : 40;
@@ -597,6 +612,12 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
           if (best_j < 0) best_j = 0;
         }
       }
+    }
+    // A hand's point is inside it (the palm centre), not on the surface the cameras see (the
+    // palm, or the curled fingers in front of it): pushed back along the viewing ray.
+    if (have && e != kMocapHead && opt_.hand_depth_mm != 0) {
+      const double r = cv::norm(best);
+      if (r > 1) best *= (r + opt_.hand_depth_mm) / r;
     }
     // The jump is judged against the last accepted measurement over the time since it (not
     // against a prediction, which a wrong velocity can carry away while measurements are missing).

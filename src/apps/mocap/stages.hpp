@@ -41,6 +41,7 @@ class SkinStage final : public StageOf<View, Regions> {
  private:
   /// Updates the background model with `img` and clears the skin pixels of `skin` that match it.
   void suppress_background(const cv::Mat& img, cv::Mat& skin, const std::vector<cv::Rect>* protect, int ds);
+
   MocapSkinOptions opt_;
   cv::Mat small_, hsv_, raw_, raw2_, mask_, region_, dist_;
   cv::Mat ref_, bg_, has_bg_, steady_, guard_;  ///< background model (1/downscale)

@@ -63,6 +63,9 @@ struct MocapLabelOptions {
   double head_jump_px = 120;  ///< persistence: the head moves at most this far per frame
   int search_every = 6;       ///< while the head is followed, other regions are searched every Nth frame
   double hand_gate_px = 150;  ///< a hand farther from its prediction is a new hand
+  /// The head's point: this fraction of the detected face box's height below its top (the
+  /// cascade's box reaches below the mouth, so the mid-face point is above its centre).
+  double face_y = 0.42;
   int side_frames = 15;       ///< both hands this long beyond the head on the wrong sides: swapped
   bool mirror = false;        ///< false: the hand on the image's left is the person's right
   bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
@@ -78,6 +81,9 @@ struct MocapTrackOptions {
   /// right view's row (the region points of two views are not the same surface point).
   bool refine = true;
   int refine_px = 16;  ///< search radius around the regions' disparity
+  /// A hand's point lies this far behind the surface the cameras see (the palm centre inside
+  /// the hand, behind the palm or the curled fingers), along the viewing ray.
+  double hand_depth_mm = 25;
   double min_depth_mm = 300, max_depth_mm = 4000;
   double max_speed_mm_s = 5000;  ///< faster than this is a mismatch, not a move
   double jump_margin_mm = 120;   ///< allowance on top of the speed limit
