@@ -221,9 +221,9 @@ bool LabelStage::redetect(const cv::Mat& image, cv::Rect& face) {
   cv::equalizeHist(small_, patch_);
   found_.clear();
   const int slo = std::max(20, cvRound(lo * scale)), shi = std::max(slo, cvRound(hi * scale));
-  // The sizes span only 0.7-1.5 of the last face: coarser steps suffice.
-  cascade_.detectMultiScale(patch_, found_, std::max(opt_.scale_factor, 1.15), opt_.min_neighbors, 0,
-                            cv::Size(slo, slo), cv::Size(shi, shi));
+  // (Coarser steps, 1.15, lost Megamind frames: 0.988 -> 0.968.)
+  cascade_.detectMultiScale(patch_, found_, opt_.scale_factor, opt_.min_neighbors, 0, cv::Size(slo, slo),
+                            cv::Size(shi, shi));
   if (found_.empty()) return false;
   // The one nearest the last face's centre.
   const cv::Point2d c0(f.x + f.width / 2.0, f.y + f.height / 2.0);

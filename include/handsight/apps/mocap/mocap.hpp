@@ -1,11 +1,12 @@
 #pragma once
 // `handsight run mocap`: seed 001's stereo head-and-hands motion capture driving an IK
 // skeleton, with the 3-D tracking of the Boulic et al. work it reviews (§2.3).
-//   stereo frame -> skin (HSV range, median filter, external contours, the three largest
-//   regions, the centre of each; seed §4.6) -> labels (Haar frontal face run only inside the
-//   candidate regions of the left view; when it drops out the head stays on the region nearest
-//   the last head; the other two are the hands, first by image side, then by identity kept
-//   over time with a motion prediction, so crossing hands do not swap) -> 3-D (each labelled
+//   stereo frame -> skin (HSV range minus the static background the model has learned, median
+//   filter, external contours, the largest regions, a point each; seed §4.6) -> labels (Haar
+//   frontal face run only inside the candidate regions of the left view, or round the followed
+//   face; the head's pieces merge round a found face; when it drops out the head stays on the
+//   region nearest the last head; the next two are the hands, first by image side, then by
+//   identity kept over time with a motion prediction, so crossing hands do not swap) -> 3-D (each labelled
 //   left region against every right region on the same rectified row: every pairing
 //   triangulated, the one nearest the filter's prediction kept; a constant-velocity Kalman
 //   filter per end effector; impossible jumps rejected) -> skeleton (rest lengths from a
