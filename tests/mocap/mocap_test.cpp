@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -66,6 +68,65 @@ int truth_region(const std::vector<MocapRegion>& regions, const cv::Point2d& p) 
   return -1;
 }
 
+TEST(MocapSkin, MaskIsOpenCvsInRangeThenMedianBlur) {
+  // The stage's box-majority filter against OpenCV's own medianBlur of the inRange mask, on
+  // noise-coloured frames, every aperture: the same mask.
+  cv::RNG rng(7);
+  cv::Mat img(120, 160, CV_8UC3);
+  for (int k = 3; k <= 31; k += 4) {
+    rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+    // Blobs of skin colour so the range holds large parts, not just isolated pixels.
+    for (int b = 0; b < 12; ++b)
+      cv::circle(img, {rng.uniform(0, 160), rng.uniform(0, 120)}, rng.uniform(4, 20), cv::Scalar(110, 150, 210),
+                 cv::FILLED);
+    MocapSkinOptions o;
+    o.background = false, o.downscale = 1, o.median = k;
+    mocap::SkinStage st(o, "skin");
+    mocap::Regions out;
+    st.run({img, nullptr}, out);
+    cv::Mat hsv, want, want_med;
+    cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv, cv::Scalar(o.h_min, o.s_min, o.v_min), cv::Scalar(o.h_max, o.s_max, o.v_max), want);
+    cv::medianBlur(want, want_med, k);
+    cv::Mat diff;
+    cv::absdiff(st.mask(), want_med, diff);
+    EXPECT_EQ(cv::countNonZero(diff), 0) << "aperture " << k;
+  }
+}
+
+TEST(MocapSkin, StaticSkinColouredBackgroundDropsOutAMovingHandStays) {
+  // A skin-coloured panel that never moves (wood, a wall) and a skin-coloured disc that does.
+  MocapSkinOptions o;
+  o.downscale = 2;
+  mocap::SkinStage st(o, "skin");
+  mocap::Regions out;
+  cv::RNG rng(3);
+  const cv::Scalar skin(110, 150, 210);
+  for (int i = 0; i < 30; ++i) {
+    cv::Mat img(240, 320, CV_8UC3, cv::Scalar(90, 60, 40));
+    cv::rectangle(img, {20, 20, 100, 80}, skin, cv::FILLED);
+    const cv::Point disc(150 + 4 * i, 170);
+    cv::circle(img, disc, 22, cv::Scalar(100, 135, 225), cv::FILLED);
+    cv::Mat noise(img.size(), CV_8UC3);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 2);
+    img += noise;
+    st.run({img, nullptr}, out);
+    if (i < o.bg_frames + 2) continue;
+    ASSERT_EQ(out.regions.size(), 1u) << "frame " << i << ": only the moving disc";
+    EXPECT_LT(cv::norm(out.regions[0].centre - cv::Point2d(disc)), 4.0) << "frame " << i;
+  }
+  // A protected box is never learned: the panel stays skin when it is the followed face.
+  mocap::SkinStage guarded(o, "skin");
+  const std::vector<cv::Rect> protect{{10, 10, 120, 100}};
+  for (int i = 0; i < 30; ++i) {
+    cv::Mat img(240, 320, CV_8UC3, cv::Scalar(90, 60, 40));
+    cv::rectangle(img, {20, 20, 100, 80}, skin, cv::FILLED);
+    guarded.run({img, &protect}, out);
+  }
+  ASSERT_EQ(out.regions.size(), 1u);
+  EXPECT_TRUE(out.regions[0].box.contains({70, 60}));
+}
+
 TEST(MocapLabels, HeadPersistsWhileTheFaceDetectorDropsOut) {
   auto src = open_source("sim:mocap?frames=24&seed=2");
   MocapLabeller lab;
@@ -90,7 +151,13 @@ TEST(MocapLabels, HeadPersistsWhileTheFaceDetectorDropsOut) {
     if (frames >= 1) {
       const int want = truth_region(lab.regions(), head);
       ASSERT_GE(want, 0) << "frame " << frames;
-      EXPECT_EQ(L.region[kMocapHead], want) << "frame " << frames << (blur ? " (face blurred)" : "");
+      std::string boxes;
+      for (const auto& r : lab.regions())
+        boxes += " [" + std::to_string(r.box.x) + "," + std::to_string(r.box.y) + " " + std::to_string(r.box.width) +
+                 "x" + std::to_string(r.box.height) + "]";
+      EXPECT_EQ(L.region[kMocapHead], want) << "frame " << frames << (blur ? " (face blurred)" : "") << " head "
+                                            << head << " regions" << boxes << " face " << L.face_detected << " "
+                                            << (L.face ? L.face->x : -1) << "," << (L.face ? L.face->y : -1);
     }
     ++frames;
   }
@@ -207,6 +274,46 @@ TEST(MocapCli, RecordsABvhThatThreeJsLoads) {
   }
   EXPECT_GE(heads, 10);
   EXPECT_GE(hands, 20);
+}
+
+TEST(MocapCli, UntrackedFramesStillRecordARestPoseFramePerFrame) {
+  // A skin range nothing in the scene falls in: nobody is tracked, yet the animator gets a take
+  // with one frame per processed frame (the rest pose) and a warning saying why.
+  const fs::path bvh = tmp("rest.bvh");
+  fs::remove(bvh);
+  const Result r = run("run mocap --source 'sim:mocap?seed=2' --frames 7 --set h_min=100 --set h_max=101 --record '" +
+                       bvh.string() + "' --events file:" + tmp("rest.jsonl").string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(fs::exists(bvh));
+  std::ifstream in(bvh);
+  std::string line;
+  int frames = -1, motion_lines = 0;
+  bool in_motion = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("Frames:", 0) == 0) frames = std::stoi(line.substr(7));
+    if (line.rfind("Frame Time:", 0) == 0) {
+      in_motion = true;
+      continue;
+    }
+    if (in_motion && !line.empty()) {
+      ++motion_lines;
+      std::istringstream vals(line);
+      std::vector<double> v{std::istream_iterator<double>(vals), std::istream_iterator<double>()};
+      ASSERT_EQ(v.size(), 6u + 3u * 11u) << line;  // root 6 channels, 11 joints x 3
+      for (size_t k = 3; k < v.size(); ++k) EXPECT_EQ(v[k], 0.0) << "rest pose: no rotation";
+      EXPECT_GT(v[1], 50.0) << "hips above the floor (cm)";
+    }
+  }
+  EXPECT_EQ(frames, 7);
+  EXPECT_EQ(motion_lines, 7);
+  std::ifstream ev(tmp("rest.jsonl"));
+  std::string text((std::istreambuf_iterator<char>(ev)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("rest_pose_only"), std::string::npos) << text;
+  bool skip = false;
+  const nlohmann::json j = parse_bvh_with_three(bvh, skip);
+  if (skip) GTEST_SKIP() << "node (or the build's three.js) is missing: BVHLoader check skipped";
+  EXPECT_EQ(j["frames"], 7) << j;
+  EXPECT_EQ(j["joints"], 12) << j;
 }
 
 TEST(MocapCli, BadCalibrationAndCameraSettingsAreClearErrorsAndWriteNothing) {

@@ -15,6 +15,9 @@ namespace handsight::mocap {
 
 struct View {
   cv::Mat image;  ///< BGR, borrowed
+  /// Boxes (full-resolution px) the background model must not learn: the followed face (a
+  /// head can hold still longer than the model's steadiness time).
+  const std::vector<cv::Rect>* protect = nullptr;
 };
 
 struct Regions {
@@ -27,20 +30,30 @@ class SkinStage final : public StageOf<View, Regions> {
  public:
   SkinStage(const MocapSkinOptions& o, const char* name);
   const cv::Mat& mask() const { return mask_; }  ///< at 1/downscale
+  /// 255 where the background model knows the background colour (at 1/downscale).
+  const cv::Mat& background_known() const { return has_bg_; }
+  /// Forgets the background model.
+  void reset();
 
  protected:
   void process(const View& in, Regions& out) override;
 
  private:
+  /// Updates the background model with `img` and clears the skin pixels of `skin` that match it.
+  void suppress_background(const cv::Mat& img, cv::Mat& skin, const std::vector<cv::Rect>* protect, int ds);
+
   MocapSkinOptions opt_;
   cv::Mat small_, hsv_, raw_, raw2_, mask_, region_, dist_;
+  cv::Mat ref_, bg_, has_bg_, steady_, guard_;  ///< background model (1/downscale)
   std::vector<std::vector<cv::Point>> contours_;
   std::vector<std::pair<double, int>> order_;
 };
 
 struct LabelInput {
   cv::Mat image;                            ///< left view, BGR, borrowed
-  const std::vector<MocapRegion>* regions;  ///< its skin regions
+  /// Its skin regions; the stage merges the pieces of the head (face, neck) around a detected
+  /// face into one region whose box holds the face.
+  std::vector<MocapRegion>* regions;
   double t = 0;
 };
 
@@ -51,17 +64,28 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   explicit LabelStage(const MocapLabelOptions& o);
   /// Forgets the identities (a new person).
   void reset();
+  /// The last detected face box when it was found at most `within_s` before the last frame.
+  std::optional<cv::Rect> recent_face(double within_s) const {
+    return now_ - face_t_ <= within_s ? std::optional<cv::Rect>(last_face_) : std::nullopt;
+  }
 
  protected:
   void process(const LabelInput& in, MocapLabels& out) override;
 
  private:
   bool detect_in(const cv::Mat& image, const cv::Rect& roi, cv::Rect& face);
+  /// The face again near the last one: a window around it, sizes 0.7-1.5 of it, the patch
+  /// scaled so the smallest is the cascade's window plus a margin.
+  bool redetect(const cv::Mat& image, cv::Rect& face);
+  /// Merges the regions whose centres lie on the face or just below it (the neck) into one head
+  /// region holding the face box; returns its index.
+  int merge_head(std::vector<MocapRegion>& regions, const cv::Rect& face);
   MocapLabelOptions opt_;
   cv::CascadeClassifier cascade_;
-  cv::Mat gray_, patch_;
+  cv::Mat gray_, patch_, small_;
   int64_t calls_ = 0;
   double face_t_ = -1e9;  ///< when the face was last detected
+  double now_ = 0;        ///< the last frame's time
   cv::Rect last_face_;    ///< and where
   std::vector<cv::Rect> found_;
   // Per effector: last position and velocity in the image (px, px/s), and when.
@@ -70,7 +94,12 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   std::array<double, 3> seen_t_{0, 0, 0};
   cv::Point2d face_offset_{0, 0};  ///< face centre - head region's top centre, last detection
   bool have_offset_ = false;
+  int side_count_ = 0;  ///< frames both hands sat on the wrong sides of the head
 };
+
+/// The boxes the background model must not learn: the recently detected face (grown by half its
+/// size each side, shifted by `shift` px for the other view); empty when no face is followed.
+void protect_face(const LabelStage& labels, const cv::Point2d& shift, std::vector<cv::Rect>& out);
 
 struct StereoInput {
   cv::Mat left_image, right_image;  ///< BGR, borrowed (the block-matching refinement)
@@ -120,7 +149,9 @@ struct SkeletonOutput {
 /// Rest lengths from the calibration pose (the first frames), then the skeleton every frame.
 class SkeletonStage final : public StageOf<std::array<MocapEffectorState, 3>, SkeletonOutput> {
  public:
-  explicit SkeletonStage(const MocapSkeletonOptions& o);
+  /// `warmup_frames`: the first frames are not calibration samples (the background model is
+  /// still learning what is not the person).
+  explicit SkeletonStage(const MocapSkeletonOptions& o, int warmup_frames = 0);
   const ik::Skeleton* skeleton() const { return skeleton_ ? &*skeleton_ : nullptr; }
 
  protected:
@@ -131,6 +162,8 @@ class SkeletonStage final : public StageOf<std::array<MocapEffectorState, 3>, Sk
   std::optional<ik::Skeleton> skeleton_;
   std::array<std::vector<cv::Point3d>, 3> samples_;
   ik::SkeletonPose pose_;
+  int warmup_ = 0;
+  int64_t seen_ = 0;
 };
 
 }  // namespace handsight::mocap

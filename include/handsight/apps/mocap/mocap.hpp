@@ -1,11 +1,12 @@
 #pragma once
 // `handsight run mocap`: seed 001's stereo head-and-hands motion capture driving an IK
 // skeleton, with the 3-D tracking of the Boulic et al. work it reviews (§2.3).
-//   stereo frame -> skin (HSV range, median filter, external contours, the three largest
-//   regions, the centre of each; seed §4.6) -> labels (Haar frontal face run only inside the
-//   candidate regions of the left view; when it drops out the head stays on the region nearest
-//   the last head; the other two are the hands, first by image side, then by identity kept
-//   over time with a motion prediction, so crossing hands do not swap) -> 3-D (each labelled
+//   stereo frame -> skin (HSV range minus the static background the model has learned, median
+//   filter, external contours, the largest regions, a point each; seed §4.6) -> labels (Haar
+//   frontal face run only inside the candidate regions of the left view, or round the followed
+//   face; the head's pieces merge round a found face; when it drops out the head stays on the
+//   region nearest the last head; the next two are the hands, first by image side, then by
+//   identity kept over time with a motion prediction, so crossing hands do not swap) -> 3-D (each labelled
 //   left region against every right region on the same rectified row: every pairing
 //   triangulated, the one nearest the filter's prediction kept; a constant-velocity Kalman
 //   filter per end effector; impossible jumps rejected) -> skeleton (rest lengths from a
@@ -39,11 +40,19 @@ struct MocapSkinOptions {
   /// centroid (first moments), or the deepest point of its distance transform (the palm).
   MocapCentre centre = MocapCentre::Palm;
   /// HSV range, OpenCV units (H 0-180, S and V 0-255); h_min > h_max wraps through red.
-  int h_min = 4, h_max = 22, s_min = 45, s_max = 160, v_min = 50, v_max = 255;
+  int h_min = 4, h_max = 22, s_min = 45, s_max = 255, v_min = 40, v_max = 255;
   int median = 5;      ///< median filter aperture (odd; seed: CV_MEDIAN)
-  int regions = 3;     ///< the largest regions kept (head and two hands)
+  int regions = 5;     ///< the largest regions kept (head and its pieces, two hands)
   int min_area = 120;  ///< smaller regions are noise (px, at full resolution)
-  int downscale = 1;   ///< segment at 1/downscale of the size (1 = full)
+  int downscale = 2;   ///< segment at 1/downscale of the size (1 = full)
+  /// Static-background suppression (the cameras do not move): a pixel whose colour has stayed
+  /// within `bg_steady` levels for `bg_frames` frames is learned as background (outside the
+  /// face box the labels protect), and a skin pixel within `bg_diff` of its background is not
+  /// skin of the person. Skin-coloured wood, cloth and walls drop out after `bg_frames`.
+  bool background = true;
+  int bg_frames = 10;  ///< frames of steadiness before a pixel is learned as background
+  int bg_steady = 8;   ///< a steady pixel's colour stays within this (levels, per channel)
+  int bg_diff = 18;    ///< a skin pixel this close to its background colour is background
 };
 
 struct MocapLabelOptions {
@@ -55,6 +64,10 @@ struct MocapLabelOptions {
   double head_jump_px = 120;  ///< persistence: the head moves at most this far per frame
   int search_every = 6;       ///< while the head is followed, other regions are searched every Nth frame
   double hand_gate_px = 150;  ///< a hand farther from its prediction is a new hand
+  /// The head's point: this fraction of the detected face box's height below its top (the
+  /// cascade's box reaches below the mouth, so the mid-face point is above its centre).
+  double face_y = 0.42;
+  int side_frames = 15;       ///< both hands this long beyond the head on the wrong sides: swapped
   bool mirror = false;        ///< false: the hand on the image's left is the person's right
   bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
 };
@@ -69,6 +82,9 @@ struct MocapTrackOptions {
   /// right view's row (the region points of two views are not the same surface point).
   bool refine = true;
   int refine_px = 16;  ///< search radius around the regions' disparity
+  /// A hand's point lies this far behind the surface the cameras see (the palm centre inside
+  /// the hand, behind the palm or the curled fingers), along the viewing ray.
+  double hand_depth_mm = 25;
   double min_depth_mm = 300, max_depth_mm = 4000;
   double max_speed_mm_s = 5000;  ///< faster than this is a mismatch, not a move
   double jump_margin_mm = 120;   ///< allowance on top of the speed limit
