@@ -1,6 +1,7 @@
 // handsight calibrate screen — the desk's screen (seed 003 §3.3-3.4): circles shown one after
 // another, found in both views, triangulated through the rig, SVD plane + 2x4 world -> screen
-// map, residuals per circle, OpenCV YAML written atomically (nothing written on error).
+// map, residuals per circle, OpenCV YAML written atomically (nothing written on error). The
+// work is run_screen_calibration (eval/calibrate.hpp), which the studio's page runs too.
 #include <cstdio>
 #include <filesystem>
 
@@ -11,6 +12,7 @@
 #include "cli.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
+#include "handsight/eval/calibrate.hpp"
 #include "handsight/geometry/screen_calibration.hpp"
 #include "handsight/io/sources.hpp"
 
@@ -48,45 +50,23 @@ void write_pattern(const ScreenArgs& a) {
 
 void run_screen(ScreenArgs a) {
   if (!a.pattern.empty()) return write_pattern(a);
+  ScreenRunOptions o;
+  o.source = a.source;
+  o.rig = a.rig;
+  o.circles = a.circles;
+  o.circle_frames = a.circle_frames;
+  o.settle = a.settle;
+  o.width = a.width;
+  o.height = a.height;
+  o.min_difference = a.min_difference;
+  o.min_circularity = a.min_circularity;
   if (a.source.empty()) throw InputError("calibrate screen: give --source (e.g. sim:desk?circles=1)");
-  const SourceSpec spec = SourceSpec::parse(a.source);
-  if (spec.scheme == "sim") {
-    // The simulator shows the circles itself: follow its schedule and screen size.
-    a.circle_frames = static_cast<int>(spec.option_number("circle_frames", a.circle_frames));
-    a.width = static_cast<int>(spec.option_number("screen_width", a.width));
-    a.height = static_cast<int>(spec.option_number("screen_height", a.height));
-    if (spec.option("circles", "0") != "1")
-      throw InputError("calibrate screen: the simulator shows the circles only with circles=1 (sim:desk?circles=1)");
-    a.circles = 9;
-  }
-  auto src = open_source(a.source);
-  const SourceInfo info = src->info();
-  StereoRig rig;
-  if (!a.rig.empty()) {
-    rig = StereoRig::read(SourceCalibration::load(a.rig), "rig '" + a.rig + "'");
-  } else if (!info.calibration.empty()) {
-    rig = StereoRig::read(info.calibration, "the calibration of " + a.source);
-  } else {
-    throw InputError(
-        "calibrate screen: the source carries no calibration; give --rig rig.yml (handsight calibrate stereo)");
-  }
-  if (info.size.width > 0 && info.size != rig.left.size)
-    throw InputError(fmt::format("calibrate screen: the rig is calibrated for {}x{} images but {} gives {}x{}",
-                                 rig.left.size.width, rig.left.size.height, a.source, info.size.width,
-                                 info.size.height));
-  geometry::ScreenCaptureOptions co;
-  co.circles = a.circles;
-  co.circle_frames = a.circle_frames;
-  co.settle_frames = a.settle;
-  co.detect.min_difference = a.min_difference;
-  co.detect.min_circularity = a.min_circularity;
-  const cv::Size ss(a.width, a.height);
-  auto circles = geometry::capture_screen_circles(*src, rig, ss, co);
-  for (const auto& c : circles)
+  const ScreenRunResult r = run_screen_calibration(o, a.out);
+  const geometry::ScreenCalibration& cal = r.calibration;
+  for (const auto& c : cal.circles)
     if (!c.found)
       std::printf("circle %d at screen (%.0f, %.0f) not found: %s\n", c.index + 1, c.screen.x, c.screen.y,
                   c.why.c_str());
-  const geometry::ScreenCalibration cal = geometry::solve_screen_calibration(rig, ss, circles);
   std::printf("%-7s %-12s %-18s %-18s %10s %10s %9s\n", "circle", "screen", "left px", "right px", "screen px",
               "plane mm", "gap mm");
   nlohmann::json per = nlohmann::json::array();
@@ -101,17 +81,14 @@ void run_screen(ScreenArgs a) {
                    {"plane_residual_mm", c.plane_residual_mm},
                    {"ray_gap_mm", c.ray_gap_mm}});
   }
-  cal.save(a.out, &rig);  // the rig too: the file alone calibrates the desk
-  int found = 0;
-  for (const auto& c : cal.circles) found += c.found;
   std::printf(
       "screen plane n = (%.4f, %.4f, %.4f), d = %.2f mm; RMS screen residual %.3f px, plane RMS %.3f mm; "
       "%d of %zu circles; wrote %s\n",
       cal.plane.normal[0], cal.plane.normal[1], cal.plane.normal[2], cal.plane.d, cal.residual_px, cal.plane_rms_mm,
-      found, cal.circles.size(), a.out.c_str());
+      r.found, cal.circles.size(), a.out.c_str());
   write_json_output(a.json, {{"residual_px", cal.residual_px},
                              {"plane_rms_mm", cal.plane_rms_mm},
-                             {"circles_found", found},
+                             {"circles_found", r.found},
                              {"circles", per},
                              {"output", a.out}});
 }

@@ -246,6 +246,7 @@ std::vector<CircleResult> capture_screen_circles(Source& src, const StereoRig& r
         sum[slot][v] += grayf;
     }
     ++count[slot];
+    if (o.on_slot && (i + 1) % o.circle_frames == 0) o.on_slot(static_cast<int>(slot), slots);
   }
   for (size_t s = 0; s < sum.size(); ++s)
     for (auto& m : sum[s]) m /= count[s];

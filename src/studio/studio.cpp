@@ -318,6 +318,39 @@ void Studio::add_commands() {
     }
     return tools_->disparity(host_->frames().latest(), host_->source_calibration(), params);
   };
+  // The screen and corner calibrations run on a source of their own; a camera the running app
+  // holds is freed for the run (the app starts again after it, as it was).
+  auto calibrate = [this, restart](const nlohmann::json& c, const std::function<nlohmann::json(const std::string&)>& run) {
+    const RunChoice prev = host_->choice();
+    const std::string source = str(c, "source", prev.source);
+    if (source.empty()) throw InputError("give \"source\" (e.g. sim:desk?circles=1)");
+    const SourceSpec spec = SourceSpec::parse(source);
+    const bool frees = source == prev.source && spec.scheme != "sim" && spec.scheme != "file";
+    if (!frees) return run(source);
+    host_->stop();
+    nlohmann::json r;
+    try {
+      r = run(source);
+    } catch (...) {
+      restart(prev);
+      throw;
+    }
+    restart(prev);
+    return r;
+  };
+  auto progress = [this](const nlohmann::json& p) {
+    nlohmann::json m = p;
+    m["type"] = "calibration";
+    publish(m);
+  };
+  commands_["calibrate_screen"] = [this, calibrate, progress](const nlohmann::json& c) {
+    const std::string name = str(c, "name", "screen");
+    return calibrate(c, [&](const std::string& source) { return tools_->calibrate_screen(source, name, progress); });
+  };
+  commands_["calibrate_corners"] = [this, calibrate, progress](const nlohmann::json& c) {
+    const std::string name = str(c, "name", "corners"), mode = str(c, "mode", "mono");
+    return calibrate(c, [&](const std::string& source) { return tools_->calibrate_corners(source, name, mode, progress); });
+  };
   commands_["poses"] = [](const nlohmann::json&) { return StudioTools::poses(); };
   commands_["library_capture"] = [this](const nlohmann::json& c) {
     const RunChoice run = host_->choice();

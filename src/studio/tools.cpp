@@ -9,6 +9,7 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
+#include "handsight/eval/calibrate.hpp"
 #include "handsight/eval/desk.hpp"
 #include "handsight/geometry/chessboard.hpp"
 #include "handsight/geometry/disparity.hpp"
@@ -344,6 +345,87 @@ nlohmann::json StudioTools::disparity(const StudioFrame& frame, const SourceCali
           {"ms", ms},
           {"rectified_with", which},
           {"frame", frame.index}};
+}
+
+nlohmann::json StudioTools::calibrate_screen(const std::string& source, const std::string& name,
+                                             const std::function<void(const nlohmann::json&)>& progress) {
+  const fs::path path = out_ / (safe_file_name(name) + ".yml");
+  ScreenRunOptions o;
+  o.source = source;
+  o.on_slot = [&](int slot, int slots) {
+    if (!progress) return;
+    progress({{"kind", "screen"},
+              {"slot", slot},
+              {"slots", slots},
+              {"text", slot == 0 ? std::string("background captured")
+                                 : fmt::format("circle {} of {} captured", slot, slots - 1)}});
+  };
+  const ScreenRunResult r = run_screen_calibration(o, path.string());
+  const auto& cal = r.calibration;
+  nlohmann::json circles = nlohmann::json::array();
+  for (const auto& c : cal.circles) {
+    nlohmann::json j{{"index", c.index}, {"screen", {c.screen.x, c.screen.y}}, {"found", c.found}};
+    if (c.found) {
+      j["left"] = {c.left.x, c.left.y};
+      j["right"] = {c.right.x, c.right.y};
+      j["screen_residual_px"] = c.screen_residual_px;
+      j["plane_residual_mm"] = c.plane_residual_mm;
+      j["ray_gap_mm"] = c.ray_gap_mm;
+    } else {
+      j["why"] = c.why;
+    }
+    circles.push_back(std::move(j));
+  }
+  return {{"path", path.string()},
+          {"source", source},
+          {"residual_px", cal.residual_px},
+          {"plane_rms_mm", cal.plane_rms_mm},
+          {"plane", {{"normal", {cal.plane.normal[0], cal.plane.normal[1], cal.plane.normal[2]}}, {"d", cal.plane.d}}},
+          {"found", r.found},
+          {"screen_size", {r.screen.width, r.screen.height}},
+          {"circles", circles}};
+}
+
+nlohmann::json StudioTools::calibrate_corners(const std::string& source, const std::string& name,
+                                              const std::string& mode,
+                                              const std::function<void(const nlohmann::json&)>& progress) {
+  const fs::path path = out_ / (safe_file_name(name) + ".yml");
+  CornersRunOptions o;
+  o.source = source;
+  o.mode = mode;
+  int shown = -1, held = -1;
+  o.progress = [&](const CornerProgress& p) {
+    // Each corner when it is first shown, as its mark grows (every 5 frames) and when marked.
+    if (!progress || (p.corner == shown && !p.marked && (p.held == held || p.held % 5 != 0))) return true;
+    shown = p.corner, held = p.held;
+    nlohmann::json j{{"kind", "corners"},
+                     {"corner", p.corner},
+                     {"target", {p.target.x, p.target.y}},
+                     {"held", p.held},
+                     {"marked", p.marked}};
+    if (p.marked) j["at"] = {p.at.x, p.at.y};
+    j["text"] = p.marked ? fmt::format("corner {} of 4 marked at ({:.1f}, {:.1f}) px", p.corner + 1, p.at.x, p.at.y)
+                         : fmt::format("corner {} of 4: hold still on the cross ({} frames)", p.corner + 1, p.held);
+    progress(j);
+    return true;
+  };
+  const CornersRunResult r = run_corner_calibration(o, path.string());
+  const auto& cal = r.calibration;
+  nlohmann::json marks = nlohmann::json::array();
+  for (size_t i = 0; i < cal.image_pts.size(); ++i) {
+    const cv::Point2d s = cal.to_screen(cal.image_pts[i]);
+    marks.push_back({{"image", {cal.image_pts[i].x, cal.image_pts[i].y}},
+                     {"screen", {cal.screen_pts[i].x, cal.screen_pts[i].y}},
+                     {"error_px", cv::norm(s - cal.screen_pts[i])}});
+  }
+  return {{"path", path.string()},
+          {"source", source},
+          {"residual_px", cal.residual_px},
+          {"screen_size", {cal.screen_size.width, cal.screen_size.height}},
+          {"image_size", {cal.image_size.width, cal.image_size.height}},
+          {"plane", cal.plane.has_value()},
+          {"simulated", r.simulated},
+          {"marks", marks}};
 }
 
 void StudioTools::prepare(RunChoice& run) {

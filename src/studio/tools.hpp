@@ -7,6 +7,7 @@
 //
 // Threading: called from the studio's command thread, except observe() (the output thread).
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -83,6 +84,18 @@ class StudioTools {
   /// colourised disparity as base64 JPEG, the valid fraction and the time taken.
   nlohmann::json disparity(const StudioFrame& frame, const SourceCalibration& calibration,
                            const std::map<std::string, std::string>& params);
+
+  /// The desk's screen calibration on `source` (run_screen_calibration, as `handsight calibrate
+  /// screen`): OUT/NAME.yml; `progress` gets {"kind":"screen","slot","slots","text"} after each
+  /// circle's frames. The reply: residual_px, plane_rms_mm, circles (each found or why not), path.
+  nlohmann::json calibrate_screen(const std::string& source, const std::string& name,
+                                  const std::function<void(const nlohmann::json&)>& progress);
+  /// The board's corner calibration on `source` (run_corner_calibration, as `handsight calibrate
+  /// corners`): OUT/NAME.yml; `progress` gets {"kind":"corners","corner","target","held","marked"}
+  /// as a corner is shown and marked. The reply: residual_px (the homography's corner error),
+  /// the marks, the screen size, whether a plane was fitted, path.
+  nlohmann::json calibrate_corners(const std::string& source, const std::string& name, const std::string& mode,
+                                   const std::function<void(const nlohmann::json&)>& progress);
 
   /// Adds what an app needs on a simulator source that `handsight run` asks the user for:
   /// the desk's screen calibration (made as `handsight calibrate screen` would).

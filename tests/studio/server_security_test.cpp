@@ -257,3 +257,38 @@ TEST(StudioToken, EveryRequestMustCarryIt) {
   EXPECT_EQ(get(port, "/"), 401);  // still refused without it
   studio->stop();
 }
+
+TEST_F(StudioServer, CalibratesTheBoardCornersOnItsSimulator) {
+  // The page's command: the same run as `handsight calibrate corners`, progress per corner
+  // broadcast, the file under --out; the running app goes on.
+  WsClient watcher(port_, own_origin());
+  watcher.next("hello");
+  const auto r = studio_->execute(R"({"cmd":"calibrate_corners","source":"sim:board","name":"my corners"})");
+  ASSERT_TRUE(r["ok"].get<bool>()) << r.dump();
+  EXPECT_EQ(r["path"], (root_ / "out" / "my_corners.yml").string());
+  EXPECT_TRUE(fs::exists(r["path"].get<std::string>()));
+  EXPECT_LT(r["residual_px"].get<double>(), 0.5);
+  EXPECT_EQ(r["marks"].size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    const auto p = watcher.next("calibration");
+    EXPECT_EQ(p["kind"], "corners");
+    EXPECT_EQ(p["corner"], k);
+    EXPECT_TRUE(p["marked"].get<bool>());
+  }
+  EXPECT_EQ(studio_->execute(R"({"cmd":"hello"})")["app"], "view");
+}
+
+TEST_F(StudioServer, RefusesCalibrationsOnTheWrongSource) {
+  // sim:testpattern shows no board and no circles: clear errors, nothing written.
+  auto r = studio_->execute(R"({"cmd":"calibrate_screen","source":"sim:desk","name":"s"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  EXPECT_NE(r["error"].get<std::string>().find("circles=1"), std::string::npos) << r.dump();
+  r = studio_->execute(R"({"cmd":"calibrate_screen","name":"s"})");  // the running sim:testpattern
+  EXPECT_FALSE(r["ok"].get<bool>());
+  r = studio_->execute(R"({"cmd":"calibrate_corners","source":"sim:testpattern?frames=2","mode":"laser"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  r = studio_->execute(R"({"cmd":"calibrate_corners","source":"sim:board","name":"../x"})");
+  EXPECT_TRUE(r["ok"].get<bool>()) << r.dump();
+  EXPECT_EQ(r["path"], (root_ / "out" / "x.yml").string());
+  EXPECT_FALSE(fs::exists(root_ / "out" / "s.yml"));
+}

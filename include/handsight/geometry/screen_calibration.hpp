@@ -4,6 +4,7 @@
 // views by background subtraction and a circularity check; triangulated; an SVD plane fit and
 // the 2x4 least-squares world -> screen map. The result is an OpenCV YAML file of its own
 // (the rig stays in its file), written atomically.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,9 @@ struct ScreenCaptureOptions {
   int settle_frames = 2;   ///< frames at the start of each slot left out (display and camera lag)
   double margin = 0.15;
   CircleDetectOptions detect;
+  /// Called after each slot's frames are read (slot 0 the background, slot k circle k-1),
+  /// with the slot count; for progress (the studio's page). May be empty.
+  std::function<void(int slot, int slots)> on_slot;
 };
 
 /// Reads (circles + 1) slots of circle_frames stereo frames from `src` (frame i belongs to slot

@@ -24,7 +24,7 @@ export function navigation(current) {
 
 export class Studio {
   constructor() {
-    this.handlers = { events: [], stats: [], status: [], hello: [], frame: [] };
+    this.handlers = { events: [], stats: [], status: [], hello: [], frame: [], calibration: [] };
     this.pending = new Map();
     this.nextId = 1;
     this.frames = 0;

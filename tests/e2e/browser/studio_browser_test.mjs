@@ -267,6 +267,45 @@ await check('stereo_wizard_captures_views_and_calibrates', async () => {
   await shot('stereo');
 });
 
+await check('screen_calibration_runs_from_the_page', async () => {
+  await open('screen.html');
+  await page.fill('#screen-source', 'sim:desk?circles=1');
+  await page.fill('#screen-name', 'browser-screen');
+  await page.click('#run-screen');
+  const r = await until('the screen calibration', () => page.evaluate(() => window.screenState.screen || window.screenState.error), 120000);
+  if (typeof r === 'string') throw new Error(r);
+  const steps = await page.evaluate(() => window.screenState.progress.filter((p) => p.kind === 'screen').length);
+  console.log(`      ${r.found}/${r.circles.length} circles, residual ${r.residual_px.toFixed(3)} px, plane RMS ${r.plane_rms_mm.toFixed(3)} mm, ${steps} progress steps`);
+  if (steps !== 10) throw new Error(`expected 10 progress steps (background + 9 circles), got ${steps}`);
+  if (!(r.found >= 8) || !(r.residual_px < 1.5)) throw new Error(`screen calibration: ${JSON.stringify(r)}`);
+  if (r.path !== path.join(args.work, 'browser-screen.yml') || !fs.existsSync(r.path)) throw new Error(`no ${r.path}`);
+  if (!/residual/.test(fs.readFileSync(r.path, 'utf8'))) throw new Error(`${r.path} holds no residual`);
+  if (!(await page.textContent('#msg')).includes('residual')) throw new Error('the page does not show the residual');
+  await shot('screen-calibration');
+});
+
+await check('corner_calibration_runs_from_the_page', async () => {
+  await open('screen.html');
+  await page.fill('#corners-source', 'sim:board');
+  await page.fill('#corners-name', 'browser-corners');
+  await page.click('#run-corners');
+  const r = await until('the corner calibration', () => page.evaluate(() => window.screenState.corners || window.screenState.error), 60000);
+  if (typeof r === 'string') throw new Error(r);
+  const marked = await page.evaluate(() => window.screenState.progress.filter((p) => p.kind === 'corners' && p.marked).length);
+  console.log(`      ${r.marks.length} corners (${marked} marked), homography corner error ${r.residual_px.toFixed(4)} px`);
+  if (marked !== 4 || r.marks.length !== 4 || !(r.residual_px < 0.5)) throw new Error(`corner calibration: ${JSON.stringify(r)}`);
+  if (r.path !== path.join(args.work, 'browser-corners.yml') || !fs.existsSync(r.path)) throw new Error(`no ${r.path}`);
+  if (!/handsight.board_corners/.test(fs.readFileSync(r.path, 'utf8'))) throw new Error(`${r.path} is no corner calibration`);
+  // A source that is no board: a clear error on the page, the studio keeps running.
+  await page.fill('#corners-source', 'sim:nothing');
+  await page.click('#run-corners');
+  await page.waitForFunction(() => document.getElementById('msg').className === 'error', null, { timeout: 20000 });
+  await page.fill('#corners-source', 'sim:board');
+  await page.click('#run-corners');
+  await until('the corner calibration again', () => page.evaluate(() => window.screenState.corners), 60000);
+  await shot('corners-calibration');
+});
+
 for (const [name, app, wait] of [['gestures', 'gestures', 3000], ['screen', '', 500], ['index', '', 500]])
   await check(`page_${name}_shows`, async () => {
     await open(`${name === 'index' ? '' : name + '.html'}`);
