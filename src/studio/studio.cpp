@@ -318,6 +318,13 @@ void Studio::add_commands() {
     }
     return tools_->disparity(host_->frames().latest(), host_->source_calibration(), params);
   };
+  commands_["disparity_save"] = [this](const nlohmann::json& c) {
+    std::map<std::string, std::string> params;
+    if (!c.contains("params") || !c["params"].is_object())
+      throw InputError("disparity_save needs \"params\": {KEY: VALUE} (DisparityParams keys)");
+    for (auto it = c["params"].begin(); it != c["params"].end(); ++it) params[it.key()] = option_text(it.value());
+    return tools_->disparity_save(host_->source_calibration(), params, str(c, "name", "stereo"));
+  };
   // The screen and corner calibrations run on a source of their own; a camera the running app
   // holds is freed for the run (the app starts again after it, as it was).
   auto calibrate = [this, restart](const nlohmann::json& c, const std::function<nlohmann::json(const std::string&)>& run) {

@@ -347,6 +347,50 @@ nlohmann::json StudioTools::disparity(const StudioFrame& frame, const SourceCali
           {"frame", frame.index}};
 }
 
+nlohmann::json StudioTools::disparity_save(const SourceCalibration& calibration,
+                                           const std::map<std::string, std::string>& params, const std::string& name) {
+  geometry::DisparityParams p;
+  p.set_all(params);
+  p.validate();
+  const fs::path path = out_ / (safe_file_name(name) + ".yml");
+  std::lock_guard<std::mutex> lock(m_);
+  geometry::StereoCalibration c;
+  std::string which;
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) {
+    c = geometry::read_stereo_calibration(path.string());  // keeps its rig and report
+    which = path.string();
+  } else if (calibrated_rig_) {
+    c.rig = *calibrated_rig_;
+    which = "studio";
+  } else {
+    if (calibration.empty()) throw InputError("no stereo calibration to save the matcher into: calibrate above, or use a calibrated source");
+    c.rig = StereoRig::read(calibration, "the source's calibration");
+    which = calibration.origin;
+  }
+  if (!(c.rig.baseline() > 0))
+    throw InputError("the calibration is no stereo rig (no baseline): the matcher settings belong to a stereo rig");
+  if (c.E == cv::Matx33d()) {
+    c.E = geometry::essential_matrix(c.rig);
+    c.F = geometry::fundamental_matrix(c.rig);
+    c.rect = geometry::rectify(c.rig, 0);
+  }
+  c.disparity = p;
+  geometry::write_stereo_calibration(path.string(), c);
+  // Read back what the stereo code will read.
+  const geometry::DisparityParams back = geometry::read_stereo_calibration(path.string()).disparity;
+  return {{"path", path.string()},
+          {"rig", which},
+          {"disparity",
+           {{"algorithm", back.algorithm},
+            {"min_disparity", back.min_disparity},
+            {"num_disparities", back.num_disparities},
+            {"block_size", back.block_size},
+            {"uniqueness", back.uniqueness},
+            {"speckle_window", back.speckle_window},
+            {"speckle_range", back.speckle_range}}}};
+}
+
 nlohmann::json StudioTools::calibrate_screen(const std::string& source, const std::string& name,
                                              const std::function<void(const nlohmann::json&)>& progress) {
   const fs::path path = out_ / (safe_file_name(name) + ".yml");

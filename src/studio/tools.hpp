@@ -85,6 +85,14 @@ class StudioTools {
   nlohmann::json disparity(const StudioFrame& frame, const SourceCalibration& calibration,
                            const std::map<std::string, std::string>& params);
 
+  /// Saves the tuned matcher settings (validated DisparityParams) into the stereo calibration
+  /// OUT/NAME.yml as its "disparity" map, which read_stereo_calibration reads back: the file
+  /// is updated when it is one already (the wizard's OUT/stereo.yml), else made from the rig
+  /// the tuning rectifies with (the wizard's, else `calibration`, the source's). Atomic.
+  /// The reply: path, the saved settings as read back, which rig.
+  nlohmann::json disparity_save(const SourceCalibration& calibration, const std::map<std::string, std::string>& params,
+                                const std::string& name);
+
   /// The desk's screen calibration on `source` (run_screen_calibration, as `handsight calibrate
   /// screen`): OUT/NAME.yml; `progress` gets {"kind":"screen","slot","slots","text"} after each
   /// circle's frames. The reply: residual_px, plane_rms_mm, circles (each found or why not), path.

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "handsight/core/error.hpp"
+#include "handsight/geometry/calibration.hpp"
 #include "handsight/studio/studio.hpp"
 #include "temp_dir.hpp"
 
@@ -291,4 +292,45 @@ TEST_F(StudioServer, RefusesCalibrationsOnTheWrongSource) {
   EXPECT_TRUE(r["ok"].get<bool>()) << r.dump();
   EXPECT_EQ(r["path"], (root_ / "out" / "x.yml").string());
   EXPECT_FALSE(fs::exists(root_ / "out" / "s.yml"));
+}
+
+TEST(StudioDisparity, SavesTheTunedMatcherIntoTheRigFile) {
+  // The stereo page's Save: the settings land in the stereo calibration's "disparity" map,
+  // which read_stereo_calibration (what the stereo code loads) reads back.
+  const fs::path root = make_web_root("studio_disparity");
+  StudioOptions o;
+  o.server.port = 0;
+  o.server.web_root = root / "web";
+  o.run.app = "view";
+  o.run.source = "sim:mocap?frames=-1";
+  o.out_dir = root / "out";
+  Studio studio(std::move(o));
+  auto r = studio.execute(
+      R"({"cmd":"disparity_save","params":{"algorithm":"bm","num_disparities":64,"block_size":9},"name":"rig"})");
+  ASSERT_TRUE(r["ok"].get<bool>()) << r.dump();
+  const std::string path = (root / "out" / "rig.yml").string();
+  EXPECT_EQ(r["path"], path);
+  auto c = handsight::geometry::read_stereo_calibration(path);
+  EXPECT_EQ(c.disparity.algorithm, "bm");
+  EXPECT_EQ(c.disparity.num_disparities, 64);
+  EXPECT_EQ(c.disparity.block_size, 9);
+  EXPECT_GT(c.rig.baseline(), 0);
+  // Saving again updates the same file (its rig kept); a bad value changes nothing.
+  r = studio.execute(R"({"cmd":"disparity_save","params":{"num_disparities":96},"name":"rig"})");
+  ASSERT_TRUE(r["ok"].get<bool>()) << r.dump();
+  EXPECT_EQ(handsight::geometry::read_stereo_calibration(path).disparity.num_disparities, 96);
+  r = studio.execute(R"({"cmd":"disparity_save","params":{"num_disparities":100},"name":"rig"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  r = studio.execute(R"({"cmd":"disparity_save","params":{"no_such_key":1},"name":"rig"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  r = studio.execute(R"({"cmd":"disparity_save","name":"rig"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  EXPECT_EQ(handsight::geometry::read_stereo_calibration(path).disparity.num_disparities, 96);
+  studio.stop();
+}
+
+TEST_F(StudioServer, RefusesToSaveTheMatcherWithoutAStereoRig) {
+  const auto r = studio_->execute(R"({"cmd":"disparity_save","params":{"num_disparities":64}})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  EXPECT_FALSE(fs::exists(root_ / "out" / "stereo.yml"));
 }

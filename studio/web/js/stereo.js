@@ -52,6 +52,16 @@ async function match() {
 const matchShown = () => match().catch((e) => showError($('d-info'), e));
 $('match').onclick = matchShown;
 for (const k of KEYS) $(`d-${k}`).onchange = matchShown;
+// Saved into the stereo calibration's "disparity" map (what read_stereo_calibration reads).
+$('d-save').onclick = async () => {
+  const params = Object.fromEntries(KEYS.map((k) => [k, $(`d-${k}`).value]));
+  try {
+    const r = await studio.command('disparity_save', { params, name: $('d-name').value });
+    state.saved = r;
+    $('d-saved').className = 'ok';
+    $('d-saved').textContent = `range ${r.disparity.num_disparities}, block ${r.disparity.block_size} → ${r.path}`;
+  } catch (e) { showError($('d-saved'), e); }
+};
 let liveTimer = null;
 $('live-d').onchange = () => { clearInterval(liveTimer); if ($('live-d').checked) liveTimer = setInterval(matchShown, 500); };
 $('use').onclick = () => studio.command('switch', { app: 'view', source: $('source').value }).then(reset).catch((e) => showError($('msg'), e));

@@ -264,6 +264,13 @@ await check('stereo_wizard_captures_views_and_calibrates', async () => {
   await page.fill('#d-num_disparities', '64');
   await page.dispatchEvent('#d-num_disparities', 'change');
   await page.waitForFunction(() => document.getElementById('d-info').className === 'stats', null, { timeout: 10000 });
+  // Saved into the rig file the wizard wrote: its disparity map holds the tuned range.
+  await page.fill('#d-block_size', '7');
+  await page.click('#d-save');
+  const saved = await until('the saved matcher', () => page.evaluate(() => window.stereoState.saved), 10000);
+  if (saved.path !== r.path || saved.disparity.num_disparities !== 64 || saved.disparity.block_size !== 7) throw new Error(`saved: ${JSON.stringify(saved)}`);
+  const rigText = fs.readFileSync(r.path, 'utf8');
+  if (!/disparity:[\s\S]*num_disparities: 64/.test(rigText) || !/M1:/.test(rigText)) throw new Error(`${r.path} lacks the tuned matcher or the rig`);
   await shot('stereo');
 });
 
