@@ -9,6 +9,7 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
+#include "handsight/eval/calibrate.hpp"
 #include "handsight/eval/desk.hpp"
 #include "handsight/geometry/chessboard.hpp"
 #include "handsight/geometry/disparity.hpp"
@@ -344,6 +345,131 @@ nlohmann::json StudioTools::disparity(const StudioFrame& frame, const SourceCali
           {"ms", ms},
           {"rectified_with", which},
           {"frame", frame.index}};
+}
+
+nlohmann::json StudioTools::disparity_save(const SourceCalibration& calibration,
+                                           const std::map<std::string, std::string>& params, const std::string& name) {
+  geometry::DisparityParams p;
+  p.set_all(params);
+  p.validate();
+  const fs::path path = out_ / (safe_file_name(name) + ".yml");
+  std::lock_guard<std::mutex> lock(m_);
+  geometry::StereoCalibration c;
+  std::string which;
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) {
+    c = geometry::read_stereo_calibration(path.string());  // keeps its rig and report
+    which = path.string();
+  } else if (calibrated_rig_) {
+    c.rig = *calibrated_rig_;
+    which = "studio";
+  } else {
+    if (calibration.empty()) throw InputError("no stereo calibration to save the matcher into: calibrate above, or use a calibrated source");
+    c.rig = StereoRig::read(calibration, "the source's calibration");
+    which = calibration.origin;
+  }
+  if (!(c.rig.baseline() > 0))
+    throw InputError("the calibration is no stereo rig (no baseline): the matcher settings belong to a stereo rig");
+  if (c.E == cv::Matx33d()) {
+    c.E = geometry::essential_matrix(c.rig);
+    c.F = geometry::fundamental_matrix(c.rig);
+    c.rect = geometry::rectify(c.rig, 0);
+  }
+  c.disparity = p;
+  geometry::write_stereo_calibration(path.string(), c);
+  // Read back what the stereo code will read.
+  const geometry::DisparityParams back = geometry::read_stereo_calibration(path.string()).disparity;
+  return {{"path", path.string()},
+          {"rig", which},
+          {"disparity",
+           {{"algorithm", back.algorithm},
+            {"min_disparity", back.min_disparity},
+            {"num_disparities", back.num_disparities},
+            {"block_size", back.block_size},
+            {"uniqueness", back.uniqueness},
+            {"speckle_window", back.speckle_window},
+            {"speckle_range", back.speckle_range}}}};
+}
+
+nlohmann::json StudioTools::calibrate_screen(const std::string& source, const std::string& name,
+                                             const std::function<void(const nlohmann::json&)>& progress) {
+  const fs::path path = out_ / (safe_file_name(name) + ".yml");
+  ScreenRunOptions o;
+  o.source = source;
+  o.on_slot = [&](int slot, int slots) {
+    if (!progress) return;
+    progress({{"kind", "screen"},
+              {"slot", slot},
+              {"slots", slots},
+              {"text", slot == 0 ? std::string("background captured")
+                                 : fmt::format("circle {} of {} captured", slot, slots - 1)}});
+  };
+  const ScreenRunResult r = run_screen_calibration(o, path.string());
+  const auto& cal = r.calibration;
+  nlohmann::json circles = nlohmann::json::array();
+  for (const auto& c : cal.circles) {
+    nlohmann::json j{{"index", c.index}, {"screen", {c.screen.x, c.screen.y}}, {"found", c.found}};
+    if (c.found) {
+      j["left"] = {c.left.x, c.left.y};
+      j["right"] = {c.right.x, c.right.y};
+      j["screen_residual_px"] = c.screen_residual_px;
+      j["plane_residual_mm"] = c.plane_residual_mm;
+      j["ray_gap_mm"] = c.ray_gap_mm;
+    } else {
+      j["why"] = c.why;
+    }
+    circles.push_back(std::move(j));
+  }
+  return {{"path", path.string()},
+          {"source", source},
+          {"residual_px", cal.residual_px},
+          {"plane_rms_mm", cal.plane_rms_mm},
+          {"plane", {{"normal", {cal.plane.normal[0], cal.plane.normal[1], cal.plane.normal[2]}}, {"d", cal.plane.d}}},
+          {"found", r.found},
+          {"screen_size", {r.screen.width, r.screen.height}},
+          {"circles", circles}};
+}
+
+nlohmann::json StudioTools::calibrate_corners(const std::string& source, const std::string& name,
+                                              const std::string& mode,
+                                              const std::function<void(const nlohmann::json&)>& progress) {
+  const fs::path path = out_ / (safe_file_name(name) + ".yml");
+  CornersRunOptions o;
+  o.source = source;
+  o.mode = mode;
+  int shown = -1, held = -1;
+  o.progress = [&](const CornerProgress& p) {
+    // Each corner when it is first shown, as its mark grows (every 5 frames) and when marked.
+    if (!progress || (p.corner == shown && !p.marked && (p.held == held || p.held % 5 != 0))) return true;
+    shown = p.corner, held = p.held;
+    nlohmann::json j{{"kind", "corners"},
+                     {"corner", p.corner},
+                     {"target", {p.target.x, p.target.y}},
+                     {"held", p.held},
+                     {"marked", p.marked}};
+    if (p.marked) j["at"] = {p.at.x, p.at.y};
+    j["text"] = p.marked ? fmt::format("corner {} of 4 marked at ({:.1f}, {:.1f}) px", p.corner + 1, p.at.x, p.at.y)
+                         : fmt::format("corner {} of 4: hold still on the cross ({} frames)", p.corner + 1, p.held);
+    progress(j);
+    return true;
+  };
+  const CornersRunResult r = run_corner_calibration(o, path.string());
+  const auto& cal = r.calibration;
+  nlohmann::json marks = nlohmann::json::array();
+  for (size_t i = 0; i < cal.image_pts.size(); ++i) {
+    const cv::Point2d s = cal.to_screen(cal.image_pts[i]);
+    marks.push_back({{"image", {cal.image_pts[i].x, cal.image_pts[i].y}},
+                     {"screen", {cal.screen_pts[i].x, cal.screen_pts[i].y}},
+                     {"error_px", cv::norm(s - cal.screen_pts[i])}});
+  }
+  return {{"path", path.string()},
+          {"source", source},
+          {"residual_px", cal.residual_px},
+          {"screen_size", {cal.screen_size.width, cal.screen_size.height}},
+          {"image_size", {cal.image_size.width, cal.image_size.height}},
+          {"plane", cal.plane.has_value()},
+          {"simulated", r.simulated},
+          {"marks", marks}};
 }
 
 void StudioTools::prepare(RunChoice& run) {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "handsight/core/error.hpp"
+#include "handsight/geometry/calibration.hpp"
 #include "handsight/studio/studio.hpp"
 #include "temp_dir.hpp"
 
@@ -256,4 +257,80 @@ TEST(StudioToken, EveryRequestMustCarryIt) {
   EXPECT_EQ(ok.next("hello")["app"], "view");
   EXPECT_EQ(get(port, "/"), 401);  // still refused without it
   studio->stop();
+}
+
+TEST_F(StudioServer, CalibratesTheBoardCornersOnItsSimulator) {
+  // The page's command: the same run as `handsight calibrate corners`, progress per corner
+  // broadcast, the file under --out; the running app goes on.
+  WsClient watcher(port_, own_origin());
+  watcher.next("hello");
+  const auto r = studio_->execute(R"({"cmd":"calibrate_corners","source":"sim:board","name":"my corners"})");
+  ASSERT_TRUE(r["ok"].get<bool>()) << r.dump();
+  EXPECT_EQ(r["path"], (root_ / "out" / "my_corners.yml").string());
+  EXPECT_TRUE(fs::exists(r["path"].get<std::string>()));
+  EXPECT_LT(r["residual_px"].get<double>(), 0.5);
+  EXPECT_EQ(r["marks"].size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    const auto p = watcher.next("calibration");
+    EXPECT_EQ(p["kind"], "corners");
+    EXPECT_EQ(p["corner"], k);
+    EXPECT_TRUE(p["marked"].get<bool>());
+  }
+  EXPECT_EQ(studio_->execute(R"({"cmd":"hello"})")["app"], "view");
+}
+
+TEST_F(StudioServer, RefusesCalibrationsOnTheWrongSource) {
+  // sim:testpattern shows no board and no circles: clear errors, nothing written.
+  auto r = studio_->execute(R"({"cmd":"calibrate_screen","source":"sim:desk","name":"s"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  EXPECT_NE(r["error"].get<std::string>().find("circles=1"), std::string::npos) << r.dump();
+  r = studio_->execute(R"({"cmd":"calibrate_screen","name":"s"})");  // the running sim:testpattern
+  EXPECT_FALSE(r["ok"].get<bool>());
+  r = studio_->execute(R"({"cmd":"calibrate_corners","source":"sim:testpattern?frames=2","mode":"laser"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  r = studio_->execute(R"({"cmd":"calibrate_corners","source":"sim:board","name":"../x"})");
+  EXPECT_TRUE(r["ok"].get<bool>()) << r.dump();
+  EXPECT_EQ(r["path"], (root_ / "out" / "x.yml").string());
+  EXPECT_FALSE(fs::exists(root_ / "out" / "s.yml"));
+}
+
+TEST(StudioDisparity, SavesTheTunedMatcherIntoTheRigFile) {
+  // The stereo page's Save: the settings land in the stereo calibration's "disparity" map,
+  // which read_stereo_calibration (what the stereo code loads) reads back.
+  const fs::path root = make_web_root("studio_disparity");
+  StudioOptions o;
+  o.server.port = 0;
+  o.server.web_root = root / "web";
+  o.run.app = "view";
+  o.run.source = "sim:mocap?frames=-1";
+  o.out_dir = root / "out";
+  Studio studio(std::move(o));
+  auto r = studio.execute(
+      R"({"cmd":"disparity_save","params":{"algorithm":"bm","num_disparities":64,"block_size":9},"name":"rig"})");
+  ASSERT_TRUE(r["ok"].get<bool>()) << r.dump();
+  const std::string path = (root / "out" / "rig.yml").string();
+  EXPECT_EQ(r["path"], path);
+  auto c = handsight::geometry::read_stereo_calibration(path);
+  EXPECT_EQ(c.disparity.algorithm, "bm");
+  EXPECT_EQ(c.disparity.num_disparities, 64);
+  EXPECT_EQ(c.disparity.block_size, 9);
+  EXPECT_GT(c.rig.baseline(), 0);
+  // Saving again updates the same file (its rig kept); a bad value changes nothing.
+  r = studio.execute(R"({"cmd":"disparity_save","params":{"num_disparities":96},"name":"rig"})");
+  ASSERT_TRUE(r["ok"].get<bool>()) << r.dump();
+  EXPECT_EQ(handsight::geometry::read_stereo_calibration(path).disparity.num_disparities, 96);
+  r = studio.execute(R"({"cmd":"disparity_save","params":{"num_disparities":100},"name":"rig"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  r = studio.execute(R"({"cmd":"disparity_save","params":{"no_such_key":1},"name":"rig"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  r = studio.execute(R"({"cmd":"disparity_save","name":"rig"})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  EXPECT_EQ(handsight::geometry::read_stereo_calibration(path).disparity.num_disparities, 96);
+  studio.stop();
+}
+
+TEST_F(StudioServer, RefusesToSaveTheMatcherWithoutAStereoRig) {
+  const auto r = studio_->execute(R"({"cmd":"disparity_save","params":{"num_disparities":64}})");
+  EXPECT_FALSE(r["ok"].get<bool>());
+  EXPECT_FALSE(fs::exists(root_ / "out" / "stereo.yml"));
 }
