@@ -20,22 +20,14 @@ namespace handsight::cli {
 
 namespace {
 
+// The flags bind straight into the run's options (eval/calibrate.hpp): one set of defaults.
 struct CornersArgs {
-  std::string source = "sim:board", out = "corners.yml", mode = "mono", skin = "config/board/skin.yml";
-  int width = 1024, height = 768, hold = 20, timeout_frames = 900;
-  double still_px = 3;
+  CornersRunOptions run;
+  std::string out = "corners.yml";
 };
 
 void calibrate(const CornersArgs& a) {
-  CornersRunOptions o;
-  o.source = a.source;
-  o.mode = a.mode;
-  o.skin = a.skin;
-  o.width = a.width;
-  o.height = a.height;
-  o.hold = a.hold;
-  o.timeout_frames = a.timeout_frames;
-  o.still_px = a.still_px;
+  CornersRunOptions o = a.run;
   // A person: the crosshairs full-screen, one after another (the simulator marks them itself).
   const char* win = "handsight calibrate corners";
   int shown = -1;
@@ -47,10 +39,10 @@ void calibrate(const CornersArgs& a) {
         cv::setWindowProperty(win, cv::WND_PROP_FULLSCREEN, cv::WINDOW_FULLSCREEN);
       }
       shown = p.corner;
-      const cv::Size screen(a.width, a.height);
+      const cv::Size screen(o.width, o.height);
       cv::Mat pic(screen, CV_8UC3, cv::Scalar(235, 235, 235));
       cv::drawMarker(pic, p.target, {0, 0, 255}, cv::MARKER_CROSS, 60, 3);
-      cv::putText(pic, fmt::format("hold your {} on the cross ({} of 4)", a.mode == "ir" ? "LED" : "fingertip", p.corner + 1),
+      cv::putText(pic, fmt::format("hold your {} on the cross ({} of 4)", o.mode == "ir" ? "LED" : "fingertip", p.corner + 1),
                   {screen.width / 4, screen.height / 2}, cv::FONT_HERSHEY_SIMPLEX, 1.0, {40, 40, 40}, 2, cv::LINE_AA);
       cv::imshow(win, pic);
     }
@@ -70,13 +62,13 @@ void register_corners_calibrate_command(Cli& cli) {
   auto a = std::make_shared<CornersArgs>();
   auto* c = cli.calibrate->add_subcommand(
       "corners", "the board: mark the projected picture's four corners; camera -> screen homography (OpenCV YAML)");
-  c->add_option("--source,-s", a->source, "the board's camera (sim:board plays the user)")->capture_default_str();
+  c->add_option("--source,-s", a->run.source, "the board's camera (sim:board plays the user)")->capture_default_str();
   c->add_option("--out,-o", a->out, "corner calibration file, written atomically")->capture_default_str();
-  c->add_option("--mode", a->mode, "what marks a corner: mono/stereo (fingertip) or ir (LED)")->capture_default_str();
-  c->add_option("--skin", a->skin, "skin model for the fingertip")->capture_default_str();
-  c->add_option("--width", a->width, "screen width, px")->capture_default_str();
-  c->add_option("--height", a->height, "screen height, px")->capture_default_str();
-  c->add_option("--hold", a->hold, "frames the mark must be held still")->capture_default_str();
+  c->add_option("--mode", a->run.mode, "what marks a corner: mono/stereo (fingertip) or ir (LED)")->capture_default_str();
+  c->add_option("--skin", a->run.skin, "skin model for the fingertip")->capture_default_str();
+  c->add_option("--width", a->run.width, "screen width, px")->capture_default_str();
+  c->add_option("--height", a->run.height, "screen height, px")->capture_default_str();
+  c->add_option("--hold", a->run.hold, "frames the mark must be held still")->capture_default_str();
   c->callback([a] { calibrate(*a); });
 }
 

@@ -22,17 +22,17 @@ namespace handsight::cli {
 
 namespace {
 
+// The flags bind straight into the run's options (eval/calibrate.hpp): one set of defaults.
 struct ScreenArgs {
-  std::string source, rig, out = "screen.yml", json, pattern;
-  int circles = 9, circle_frames = 10, settle = 2, width = 1024, height = 768;
-  double min_difference = 25, min_circularity = 0.7;
+  ScreenRunOptions run;
+  std::string out = "screen.yml", json, pattern;
 };
 
 void write_pattern(const ScreenArgs& a) {
-  const cv::Size ss(a.width, a.height);
-  const auto layout = geometry::screen_circle_layout(ss, a.circles);
+  const cv::Size ss(a.run.width, a.run.height);
+  const auto layout = geometry::screen_circle_layout(ss, a.run.circles);
   fs::create_directories(a.pattern);
-  for (int k = 0; k <= a.circles; ++k) {
+  for (int k = 0; k <= a.run.circles; ++k) {
     cv::Mat img(ss, CV_8UC3, cv::Scalar(235, 235, 235));
     if (k > 0) {
       const cv::Point2d c = layout[static_cast<size_t>(k - 1)];
@@ -44,23 +44,14 @@ void write_pattern(const ScreenArgs& a) {
     write_file_atomic(fs::path(a.pattern) / fmt::format("{:02d}_{}.png", k, k ? "circle" : "background"),
                       std::string(png.begin(), png.end()));
   }
-  std::printf("wrote %d pictures to %s: show them full-screen in order, %d camera frames each\n", a.circles + 1,
-              a.pattern.c_str(), a.circle_frames);
+  std::printf("wrote %d pictures to %s: show them full-screen in order, %d camera frames each\n", a.run.circles + 1,
+              a.pattern.c_str(), a.run.circle_frames);
 }
 
 void run_screen(ScreenArgs a) {
   if (!a.pattern.empty()) return write_pattern(a);
-  ScreenRunOptions o;
-  o.source = a.source;
-  o.rig = a.rig;
-  o.circles = a.circles;
-  o.circle_frames = a.circle_frames;
-  o.settle = a.settle;
-  o.width = a.width;
-  o.height = a.height;
-  o.min_difference = a.min_difference;
-  o.min_circularity = a.min_circularity;
-  if (a.source.empty()) throw InputError("calibrate screen: give --source (e.g. sim:desk?circles=1)");
+  const ScreenRunOptions& o = a.run;
+  if (o.source.empty()) throw InputError("calibrate screen: give --source (e.g. sim:desk?circles=1)");
   const ScreenRunResult r = run_screen_calibration(o, a.out);
   const geometry::ScreenCalibration& cal = r.calibration;
   for (const auto& c : cal.circles)
@@ -99,17 +90,17 @@ void register_screen_calibrate_command(Cli& cli) {
   auto* c = cli.calibrate->add_subcommand(
       "screen", "desk screen plane and world->screen map from circles shown one after another (seed 003)");
   auto a = std::make_shared<ScreenArgs>();
-  c->add_option("--source,-s", a->source, "stereo source watching the screen (sim:desk?circles=1 shows them itself)");
-  c->add_option("--rig", a->rig, "stereo rig file (handsight calibrate stereo); default: the source's own calibration");
+  c->add_option("--source,-s", a->run.source, "stereo source watching the screen (sim:desk?circles=1 shows them itself)");
+  c->add_option("--rig", a->run.rig, "stereo rig file (handsight calibrate stereo); default: the source's own calibration");
   c->add_option("--out,-o", a->out, "screen calibration file to write (OpenCV YAML)")->capture_default_str();
-  c->add_option("--circles", a->circles, "circles shown (real screens)")->capture_default_str();
-  c->add_option("--circle-frames", a->circle_frames, "frames per circle (and for the background before them)")
+  c->add_option("--circles", a->run.circles, "circles shown (real screens)")->capture_default_str();
+  c->add_option("--circle-frames", a->run.circle_frames, "frames per circle (and for the background before them)")
       ->capture_default_str();
-  c->add_option("--settle", a->settle, "frames left out at the start of each circle")->capture_default_str();
-  c->add_option("--screen-width", a->width, "screen width, px")->capture_default_str();
-  c->add_option("--screen-height", a->height, "screen height, px")->capture_default_str();
-  c->add_option("--min-difference", a->min_difference, "grey levels a circle must change")->capture_default_str();
-  c->add_option("--min-circularity", a->min_circularity, "4 pi area / perimeter^2 a circle must reach")
+  c->add_option("--settle", a->run.settle, "frames left out at the start of each circle")->capture_default_str();
+  c->add_option("--screen-width", a->run.width, "screen width, px")->capture_default_str();
+  c->add_option("--screen-height", a->run.height, "screen height, px")->capture_default_str();
+  c->add_option("--min-difference", a->run.min_difference, "grey levels a circle must change")->capture_default_str();
+  c->add_option("--min-circularity", a->run.min_circularity, "4 pi area / perimeter^2 a circle must reach")
       ->capture_default_str();
   c->add_option("--pattern", a->pattern, "only write the background + circle pictures to this folder (real screens)");
   c->add_option("--json", a->json, "write the report here as JSON");

@@ -29,7 +29,8 @@ struct BoardTracker::Impl {
   int scale = 1;  ///< skin and components on every scale-th pixel of the ROI
   int since_touch = 1 << 20;  ///< stereo: frames since the fingertip last touched (two frames running)
   int touch_run = 0;          ///< stereo: frames in a row the fingertip touched
-  std::vector<double> scores;  ///< hand score of each of finders[0]'s regions
+  std::vector<double> scores;                 ///< hand score of each of finders[0]'s regions
+  std::vector<std::vector<float>> features;  ///< and its features (the digit reads the best one's)
   static inline const std::vector<board::Region> kNoRegions{};
   static inline const cv::Mat kNoMask{};
   cv::Mat scratch;
@@ -59,10 +60,11 @@ struct BoardTracker::Impl {
 
   // The most hand-like region of the left view (score >= hand_threshold), or -1.
   int best_hand(const cv::Mat& img) {
-    scores.clear();
+    scores.clear(), features.clear();
     int best = -1;
     for (const board::Region& reg : finders[0].find(img, roi, scale)) {
-      scores.push_back(models->hand_score(models->features(reg)));
+      features.push_back(models->features(reg));
+      scores.push_back(models->hand_score(features.back()));
       if (scores.back() >= opt.hand_threshold && (best < 0 || scores.back() > scores[static_cast<size_t>(best)]))
         best = static_cast<int>(scores.size()) - 1;
     }
@@ -138,7 +140,7 @@ const BoardResult& BoardTracker::process(const cv::Mat& left, const cv::Mat& rig
     const board::Region& reg = m.regions()[static_cast<size_t>(best)];
     r.hand = true;
     r.image = m.refine_tip(left, reg.tip);
-    const int d = m.models->digit(m.models->features(reg));
+    const int d = m.models->digit(m.features[static_cast<size_t>(best)]);
     r.digit = d;
     r.raw = m.map.of[static_cast<size_t>(d)];
     if (m.opt.mode == BoardMode::Stereo) {
