@@ -132,7 +132,7 @@ TEST(DeskTracker, FollowsTheSimFingertipAndFindsAHandPresentAtStart) {
       if (found[static_cast<size_t>(i)]) s += e[static_cast<size_t>(i)], ++n;
     return n ? s / n : 1e9;
   };
-  // Default: the first frame is the screen's picture, so a hand already in it is found once it
+  // Without a warm-up the first frame is the screen's picture, so a hand already in it is found once it
   // has moved off where it was (seed 1: from frame 53, when its arm has left the screen's edge);
   // from then on in every frame, within a few px.
   std::vector<int> f0;
@@ -142,13 +142,61 @@ TEST(DeskTracker, FollowsTheSimFingertipAndFindsAHandPresentAtStart) {
   EXPECT_LE(count(f0, 0, 30), 10) << "a hand in the first frame is (mostly) learnt as the screen";
   EXPECT_GE(count(f0, 55, 90), 34);
   EXPECT_LT(mean_err(f0, e0, 55, 90), 6.0);
-  // With a warm-up the first frame's dark pixels are left to the luminance rule: found at once.
+  // With a warm-up (the default) the first frame's dark pixels are left to the luminance rule:
+  // found at once.
   std::vector<int> f1;
   std::vector<double> e1;
   follow(30, f1, e1, nullptr);
   EXPECT_GE(count(f1, 0, 30), 28);
   EXPECT_LT(mean_err(f1, e1, 0, 30), 10.0);
   EXPECT_LT(mean_err(f1, e1, 55, 90), 6.0);
+}
+
+// Seed 4's hand starts over two windows' title bars. Learnt as the screen in the first frame,
+// they stayed "hand" after it left (the hand's guard kept them from being relearnt), joined its
+// blob and gave a fingertip on the screen at 20 mm: a false touch at frames 104-111. With the
+// warm-up, and no presses on unknown picture, no touch is reported while the truth has none.
+TEST(DeskTracker, DarkScreenPartsUnderTheStartingHandMakeNoTouch) {
+  auto src = open_source("sim:desk?content=windows&frames=1200&seed=4");  // eval desk's taps stream
+  const StereoRig rig = rig_of(*src);
+  const auto screen = calibrate_sim_desk_screen("sim:desk", 4);
+  DeskTracker t(rig, screen, DeskAppOptions{});
+  DeskAppOptions first_frame;  // the old start: the first frame is the picture everywhere
+  first_frame.blob.background_warmup_frames = 0;
+  DeskTracker old(rig, screen, first_frame);
+  Frame f;
+  auto touching = [](const DeskTracker& k) {
+    for (const auto& p : k.pointers())
+      if (p.touching && !p.lost) return true;
+    return false;
+  };
+  // Touches as eval desk scores them: a found touch (a run of touching frames) is false when no
+  // frame of it is touching in the truth (it presses at 40 mm, a little before the contact).
+  struct Runs {
+    bool down = false, overlaps = false;
+    int false_touches = 0, touches = 0;
+    void step(bool found, bool truth) {
+      if (found && !down) ++touches, overlaps = false;
+      if (found) overlaps = overlaps || truth;
+      if (!found && down && !overlaps) ++false_touches;
+      down = found;
+    }
+  } ours, first;
+  int truth_frames = 0;
+  for (int i = 0; i < 130 && src->read(f); ++i) {
+    t.process(f.color, f.right, f.timestamp);
+    old.process(f.color, f.right, f.timestamp);
+    const auto& tip = f.truth["fingertip"];
+    const bool truth = tip.is_object() && tip["touch"].get<bool>();
+    truth_frames += truth;
+    ours.step(touching(t), truth);
+    first.step(touching(old), truth);
+  }
+  ours.step(false, false), first.step(false, false);
+  ASSERT_GT(truth_frames, 0) << "the stream has a true touch in these frames";
+  EXPECT_GE(first.false_touches, 1) << "the case: the first-frame picture makes a false touch here";
+  EXPECT_EQ(ours.false_touches, 0);
+  EXPECT_GE(ours.touches, 1) << "the true touch is found";
 }
 
 TEST(DeskApp, MissingOrBadScreenFilesAreClearErrors) {
@@ -336,6 +384,25 @@ TEST(DeskTouch, OnlyMeasuredConfirmedFingertipsThatHoveredPress) {
   eager.run(in, out);
   ASSERT_EQ(out.steps.size(), 1u);
   EXPECT_EQ(out.steps[0].second, Step::Down);
+  // On picture not learnt yet (the start-up warm-up) a fingertip at the screen does not press;
+  // once the picture under it is known it does, and a touch already down is not released by it.
+  desk::TouchStage warming(o, screen, rig);
+  t.picture_known = false;
+  for (int i = 0; i < 5; ++i) {
+    in.tracks = {t};
+    warming.run(in, out);
+    EXPECT_TRUE(out.steps.empty()) << "frame " << i;
+  }
+  t.picture_known = true;
+  in.tracks = {t};
+  warming.run(in, out);
+  ASSERT_EQ(out.steps.size(), 1u);
+  EXPECT_EQ(out.steps[0].second, Step::Down);
+  t.picture_known = false;
+  in.tracks = {t};
+  warming.run(in, out);
+  EXPECT_TRUE(out.steps.empty());
+  EXPECT_TRUE(out.pointers.at(0).touching);
 }
 
 // A drag over dark screen content loses the fingertip's track for a few frames: the touch is

@@ -117,6 +117,7 @@ void DeskTracker::process(const cv::Mat& left, const cv::Mat& right, double t) {
   m.fingertip.run(m.contours, m.tips);
   m.stereo.set_time(t);
   m.stereo.run(m.tips, m.tracks);
+  for (auto& tr : m.tracks.tracks) tr.picture_known = m.blob.known(0, tr.left) && m.blob.known(1, tr.right);
   m.touch.run(m.tracks, m.pointers);
   // A predicted window that lost its fingertip: search everywhere next frame.
   if (m.opt.blob.predicted_window)

@@ -125,8 +125,19 @@ void BlobStage::process(const Views& in, Masks& out) {
     }
     cv::bitwise_and(out.hand[v], *roi, out.hand[v]);
     if (!kernel_.empty()) cv::morphologyEx(out.hand[v], out.hand[v], cv::MORPH_OPEN, kernel_);
-    if (opt_.background && img.channels() == 3) learn_picture(v, img(area_box_[v]), out.hand[v](area_box_[v]));
+    if (opt_.background && img.channels() == 3) {
+      // The unknown picture this frame's mask was made with (learning below may resolve it).
+      if (frames_[v] <= opt_.background_warmup_frames + 2 * opt_.background_every) unknown_[v].copyTo(unknown_used_[v]);
+      learn_picture(v, img(area_box_[v]), out.hand[v](area_box_[v]));
+    }
   }
+}
+
+bool BlobStage::known(int v, const cv::Point2d& p) const {
+  const cv::Mat& u = unknown_used_[v];
+  if (u.empty()) return true;
+  const cv::Point q(cvRound(p.x) - area_box_[v].x, cvRound(p.y) - area_box_[v].y);
+  return !cv::Rect(0, 0, u.cols, u.rows).contains(q) || u.at<uchar>(q) == 0;
 }
 
 void BlobStage::learn_picture(int v, const cv::Mat& img, const cv::Mat& hand) {
@@ -359,7 +370,8 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
     p.image = t.world.z > 0 ? rig_.left.project(t.world) : t.left;
     // Seed 003 §5 thresholds, on measured frames of a confirmed fingertip only.
     if (t.measured && p.plane_distance_mm > opt_.release_mm) s.armed = true;
-    const bool may = t.measured && t.hits >= opt_.min_hits && (s.armed || !opt_.require_hover || s.touch.touching());
+    const bool may = t.measured && t.hits >= opt_.min_hits && (t.picture_known || s.touch.touching()) &&
+                     (s.armed || !opt_.require_hover || s.touch.touching());
     const auto step = may ? s.touch.update(p.plane_distance_mm, p.screen) : TouchHysteresis::Step::None;
     if (step == TouchHysteresis::Step::Down) s.touch_id = next_touch_++;
     p.touching = s.touch.touching();

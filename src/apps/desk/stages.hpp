@@ -46,6 +46,9 @@ class BlobStage final : public StageOf<Views, Masks> {
   /// Windows (per view) for the next frame; empty = the whole screen area.
   void set_windows(std::array<std::vector<cv::Rect>, 2> w) { windows_ = std::move(w); }
   const std::array<std::vector<cv::Point>, 2>& screen_polygons() const { return polygon_; }
+  /// False where view v's picture was unknown at image point p when the last frame's hand mask
+  /// was made (the start-up warm-up).
+  bool known(int v, const cv::Point2d& p) const;
   /// The grey threshold used on the last frame per view (luminance = fixed or otsu).
   const std::array<int, 2>& thresholds() const { return threshold_; }
 
@@ -62,6 +65,7 @@ class BlobStage final : public StageOf<Views, Masks> {
   void learn_picture(int v, const cv::Mat& img, const cv::Mat& hand);
   std::array<cv::Mat, 2> picture_, picture8_;  ///< learnt screen picture per view (CV_32FC3 / CV_8UC3)
   std::array<cv::Mat, 2> unknown_;             ///< 255 where the picture has never been seen without the hand
+  std::array<cv::Mat, 2> unknown_used_;        ///< unknown_ as the last frame's mask was made (warm-up only)
   std::array<int64_t, 2> frames_{0, 0};
   std::array<cv::Mat, 2> unknown_age_;  ///< updates a pixel has stayed unknown under the hand
   cv::Mat gray_, roi_, kernel_, guard_kernel_, diff3_, diff_, guard_, free_, fresh_;

@@ -52,10 +52,11 @@ struct DeskBlobOptions {
   int background_guard_px = 6;          ///< the hand's mask is dilated by this before updating
   int background_every = 4;             ///< the picture is updated every this many frames (cost)
   /// Start-up: 0 = the first frame is the picture everywhere (a hand present then is found once
-  /// it moves off where it was). N > 0 = the first frame's dark pixels are unknown, the luminance
-  /// rule alone decides there, and they are learnt when first seen outside the hand or after N
-  /// frames under it (so dark picture parts count as hand for at most N frames).
-  int background_warmup_frames = 0;
+  /// it moves off where it was, and the screen's dark parts it covered stay "hand" until then).
+  /// N > 0 (default) = the first frame's dark pixels are unknown, the luminance rule alone decides
+  /// there, and they are learnt when first seen outside the hand or after N frames under it. Fingertips do not press on unknown picture (a dark title bar joined to the hand in
+  /// the first second is not a finger).
+  int background_warmup_frames = 30;
   int open_px = 2;                ///< morphological opening radius (removes thin dark lines of the picture)
   int border_px = 3;              ///< the screen area is shrunk by this (its edge blurs into the desk)
   bool predicted_window = false;  ///< threshold only around each fingertip's Kalman prediction
@@ -144,6 +145,9 @@ struct DeskTrack {
   cv::Point2d left{0, 0}, right{0, 0};
   cv::Point3d measured_world{0, 0, 0}, world{0, 0, 0};  ///< raw and filtered, mm
   int unseen = 0;
+  /// The screen picture under its tip is learnt in both views (false in the start-up warm-up
+  /// where the first frame was dark): a fingertip only presses where it is.
+  bool picture_known = true;
 };
 
 /// One fingertip's state after the touch stage.
