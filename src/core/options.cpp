@@ -7,7 +7,7 @@ namespace handsight {
 
 nlohmann::json OptionInfo::to_json() const {
   return {{"key", key},   {"type", type}, {"default", value}, {"range", range},
-          {"unit", unit}, {"doc", doc},   {"owner", owner}};
+          {"unit", unit}, {"doc", doc},   {"owner", owner}, {"live", live}};
 }
 
 std::string format_option_table(const std::vector<OptionInfo>& rows) {
@@ -18,8 +18,8 @@ std::string format_option_table(const std::vector<OptionInfo>& rows) {
   std::string out =
       fmt::format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}\n", "key", wk, "type", wt, "default", wv, "range", wr, "meaning");
   for (const auto& r : rows)
-    out += fmt::format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}{}\n", r.key, wk, r.type, wt, r.value, wv, r.range, wr, r.doc,
-                       r.unit.empty() ? "" : " (" + r.unit + ")");
+    out += fmt::format("{:<{}}  {:<{}}  {:<{}}  {:<{}}  {}{}{}\n", r.key, wk, r.type, wt, r.value, wv, r.range, wr, r.doc,
+                       r.unit.empty() ? "" : " (" + r.unit + ")", r.live ? " [live]" : "");
   return out;
 }
 

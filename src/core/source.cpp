@@ -1,7 +1,11 @@
 // Source strings and calibrations: the parts of the source interface every layer shares.
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+
+#include <fmt/format.h>
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
@@ -81,6 +85,29 @@ cv::FileStorage SourceCalibration::open() const {
   } catch (const cv::Exception& e) {
     throw InputError("malformed calibration (" + e.err + ")");
   }
+}
+
+SourceControl check_control(const std::vector<SourceControl>& list, const std::string& name, double value,
+                            const std::string& who) {
+  const auto it = std::find_if(list.begin(), list.end(), [&](const SourceControl& c) { return c.name == name; });
+  if (it == list.end()) {
+    std::string known;
+    for (const auto& c : list) known += (known.empty() ? "" : ", ") + c.name;
+    throw InputError(who + ": no camera control '" + name + "' (" +
+                     (known.empty() ? std::string("this source has none") : "controls: " + known) + ")");
+  }
+  if (!std::isfinite(value)) throw InputError(who + ": " + name + " must be a finite number");
+  if (it->kind == SourceControl::Kind::Toggle && value != 0 && value != 1)
+    throw InputError(fmt::format("{}: {} is on (1) or off (0), got {}", who, name, value));
+  if (value < it->min || value > it->max)
+    throw InputError(fmt::format("{}: {} must be in [{}, {}]{}, got {}", who, name, it->min, it->max,
+                                 it->unit.empty() ? "" : " " + it->unit, value));
+  return *it;
+}
+
+double Source::set_control(const std::string& name, double value) {
+  check_control(controls(), name, value, info().spec);
+  throw InputError(info().spec + ": control '" + name + "' cannot be set");  // listed but not settable: a source's bug
 }
 
 }  // namespace handsight

@@ -95,6 +95,20 @@ TEST(Options, TheTableListsEveryKeyWithDefaultRangeUnitAndDoc) {
   EXPECT_EQ(option_table_json(rows).size(), 5u);
 }
 
+TEST(Options, LiveMarksTheRowAddedLastAndTheTableSaysSo) {
+  struct O {
+    int a = 1, b = 2;
+  };
+  const auto s = OptionSchema<O>("t").add("a", &O::a, 0, 9, "", "first").add("b", &O::b, 0, 9, "", "second").live();
+  ASSERT_EQ(s.rows().size(), 2u);
+  EXPECT_FALSE(s.rows()[0].live);
+  EXPECT_TRUE(s.rows()[1].live);
+  EXPECT_EQ(s.rows()[1].to_json()["live"], true);
+  EXPECT_EQ(s.rows()[0].to_json()["live"], false);
+  EXPECT_NE(format_option_table(s.rows()).find("second [live]"), std::string::npos) << format_option_table(s.rows());
+  EXPECT_THROW(OptionSchema<O>("t").live(), Error);
+}
+
 TEST(Options, AnUnknownKeyIsAnErrorThatSuggestsTheNearestKey) {
   Config c;
   c.set_override("raduis=3");

@@ -45,6 +45,11 @@ class App {
   virtual nlohmann::json summary() const { return nlohmann::json::object(); }
   /// The stages in processing order (timed and drawable; see core/stage.hpp).
   virtual std::vector<const Stage*> stages() const { return {}; }
+  /// Takes the options its table marks live (OptionSchema::live) from `config` (the whole
+  /// configuration: file + overrides) while running. Called on the processing thread between
+  /// frames. The whole table is read and checked first, so a bad value throws InputError and
+  /// changes nothing. An app whose table marks no key live keeps this default.
+  virtual void apply_live_options(const Config& config) {}
 };
 
 /// What an app is created with. Ownership: the runner owns the channel and outlives the app.

@@ -30,4 +30,10 @@ class SinkError : public Error {
   using Error::Error;
 };
 
+/// An operation the user cancelled before it finished (a calibration run): nothing was written.
+class Cancelled : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace handsight

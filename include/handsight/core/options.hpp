@@ -8,7 +8,7 @@
 //     static const auto s = OptionSchema<MyOptions>("my")
 //         .add("radius", &MyOptions::radius, 1, 100, "px", "search radius")
 //         .add("gain", &MyOptions::gain, 0.0, 10.0, "", "output gain")
-//         .add("draw", &MyOptions::draw, "draw the overlay");
+//         .add("draw", &MyOptions::draw, "draw the overlay").live();  // taken while running
 //     return s;
 //   }
 //   MyOptions o = schema().read(config);   // throws InputError naming the key and its range
@@ -35,6 +35,9 @@ struct OptionInfo {
   std::string unit;   ///< e.g. "px", "ms"; "" = none
   std::string doc;    ///< one line
   std::string owner;  ///< the app or stage that declared it
+  /// A running app takes a change without being made anew (App::apply_live_options); the
+  /// studio restarts the app for a change of any other key.
+  bool live = false;
   nlohmann::json to_json() const;
 };
 
@@ -77,7 +80,7 @@ class OptionSchema {
       range += (range.empty() ? "" : "|") + name;
       if (v == d.*field) value = name;
     }
-    rows_.push_back({key, "choice", value, range, "", doc, owner_});
+    rows_.push_back({key, "choice", value, range, "", doc, owner_, false});
     readers_.push_back([key = std::string(key), field, choices, range, owner = owner_](const Config& c, Options& o) {
       if (!c.has(key)) return;
       const std::string got = c.get(key, std::string());
@@ -92,6 +95,13 @@ class OptionSchema {
   OptionSchema& include(Sub Options::*member, const OptionSchema<Sub>& sub) {
     for (const auto& r : sub.rows()) rows_.push_back(r);
     readers_.push_back([member, &sub](const Config& c, Options& o) { sub.read_into(c, o.*member); });
+    return *this;
+  }
+
+  /// Marks the row added last as live: the app re-reads it while running (App::apply_live_options).
+  OptionSchema& live() {
+    if (rows_.empty()) throw Error(owner_ + ": live() before any add()");
+    rows_.back().live = true;
     return *this;
   }
 
@@ -113,7 +123,7 @@ class OptionSchema {
   template <class T>
   OptionSchema& add_unranged(const char* key, T Options::*field, const char* type, std::string value, const char* range,
                              const char* doc) {
-    rows_.push_back({key, type, std::move(value), range, "", doc, owner_});
+    rows_.push_back({key, type, std::move(value), range, "", doc, owner_, false});
     readers_.push_back(
         [key = std::string(key), field](const Config& c, Options& o) { o.*field = c.get(key, o.*field); });
     return *this;
@@ -122,7 +132,8 @@ class OptionSchema {
   OptionSchema& add_ranged(const char* key, T Options::*field, T lo, T hi, const char* unit, const char* doc,
                            const char* type) {
     const Options d{};
-    rows_.push_back({key, type, fmt::format("{}", d.*field), fmt::format("[{}, {}]", lo, hi), unit, doc, owner_});
+    rows_.push_back({key, type, fmt::format("{}", d.*field), fmt::format("[{}, {}]", lo, hi), unit, doc, owner_,
+                     false});
     readers_.push_back(
         [key = std::string(key), field, lo, hi, unit = std::string(unit), owner = owner_](const Config& c, Options& o) {
           const T v = c.get(key, o.*field);

@@ -36,9 +36,31 @@ struct SourceInfo {
   SourceCalibration calibration;  ///< empty for uncalibrated sources
 };
 
+/// One setting a source reports and takes while it runs (a camera's exposure, gain, white
+/// balance, focus, ...): what the studio's Settings page draws a slider or checkbox for.
+struct SourceControl {
+  enum class Kind { Range, Toggle };  ///< Toggle: 0 = off, 1 = on
+  std::string name;   ///< what set_control takes: "exposure", "gain", "auto_exposure", ...
+  std::string label;  ///< for people: "Exposure"
+  Kind kind = Kind::Range;
+  double min = 0, max = 1;
+  double step = 0;  ///< 0 = any value in [min, max]
+  double value = 0;  ///< what the source holds now (a device's read-back)
+  double default_value = 0;
+  std::string unit;  ///< "EV", "K", "" ...
+  std::string kind_name() const { return kind == Kind::Toggle ? "toggle" : "range"; }
+};
+
+/// The control `name` of `list` after checking `value` against it: throws InputError naming
+/// `who`, the control and the reason (unknown name with the known ones, NaN, outside [min, max],
+/// a toggle given anything but 0 or 1).
+SourceControl check_control(const std::vector<SourceControl>& list, const std::string& name, double value,
+                            const std::string& who);
+
 /// Yields frames. Ownership: the caller owns the Source (unique_ptr); frames returned by
 /// read() own their pixels (safe to keep after the next read).
-/// Threading: a Source is used from one thread at a time.
+/// Threading: read() and info() from one thread at a time; controls() and set_control() may be
+/// called from any other thread while read() runs (a source that has controls locks).
 class Source {
  public:
   virtual ~Source() = default;
@@ -46,6 +68,12 @@ class Source {
   /// Throws SourceError when the source fails (corrupt file, camera vanished).
   virtual bool read(Frame& out) = 0;
   virtual SourceInfo info() const = 0;
+  /// The controls this source reports, with their current values (none by default).
+  virtual std::vector<SourceControl> controls() const { return {}; }
+  /// Sets control `name` (check_control's rules); frames read after it returns show it.
+  /// Returns the value now held (a device may round it). Throws InputError for a bad name or
+  /// value (nothing changes), SourceError when a device refuses.
+  virtual double set_control(const std::string& name, double value);
 };
 
 /// "scheme:rest?key=value&key2=value2" split into its parts.
