@@ -9,6 +9,7 @@
 
 #include "handsight/core/frame.hpp"
 #include "handsight/core/source.hpp"
+#include "handsight/sim/engine/imaging.hpp"
 
 namespace handsight::sim {
 
@@ -30,6 +31,14 @@ class Scene {
   /// Camera parameters, written once as OpenCV FileStorage YAML like a real calibration
   /// (CameraModel / StereoRig keys), plus anything else fixed for the whole stream.
   virtual void write_camera(cv::FileStorage& fs) const = 0;
+
+  /// The camera's user controls (exposure, gain, white balance): the source sets them between
+  /// renders, and every scene passes its imaging settings through with_controls(p, controls()).
+  void set_controls(const SensorControls& c) { controls_ = c; }
+  const SensorControls& controls() const { return controls_; }
+
+ private:
+  SensorControls controls_;
 };
 
 struct SceneInfo {

@@ -30,6 +30,16 @@ nlohmann::json ImagingParams::to_json() const {
           {"jpeg_quality", jpeg_quality}};
 }
 
+ImagingParams with_controls(ImagingParams p, const SensorControls& c) {
+  const double g = std::pow(10.0, c.gain_db / 20.0);
+  p.exposure *= std::exp2(c.exposure_ev) * g;
+  p.gain *= g;
+  const double t = c.white_balance_k / SensorControls::kSceneLightK;
+  p.white_balance[2] *= std::pow(t, 0.9);   // red
+  p.white_balance[0] *= std::pow(t, -0.9);  // blue
+  return p;
+}
+
 ImagingParams drifted(const ImagingParams& base, uint64_t seed, double t, double amount) {
   ImagingParams p = base;
   if (amount <= 0) return p;

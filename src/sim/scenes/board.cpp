@@ -113,7 +113,7 @@ class BoardScene final : public Scene {
         cam.target.color.setTo(cv::Scalar::all(10));
       }
       if (ir && hand) draw_led(cam, hand->keypoints[8]);
-      cam.finish(sensor_.at(opt_.seed, c, index / fps()), frame_seed(opt_.seed, index));
+      cam.finish(with_controls(sensor_.at(opt_.seed, c, index / fps()), controls()), frame_seed(opt_.seed, index));
     }
     out.kind = kind();
     out.color = cams_[0].target.color.clone();

@@ -202,7 +202,7 @@ class ChessboardScene final : public Scene {
     cv::cvtColor(grey8_, out, cv::COLOR_GRAY2BGR);
     ImagingParams p;
     p.noise_sigma = noise_;
-    imager_->apply(out, p, noise_seed);
+    imager_->apply(out, with_controls(p, controls()), noise_seed);
   }
 
   SceneOptions opt_;

@@ -123,7 +123,7 @@ class DepthScene final : public Scene {
     draw_person(camera_.raster(), camera_.target, person, look, faces_);
     // Depth first (from the exact z), then the registered colour's sensor effects.
     sensor_depth_.measure(camera_.target.depth, depth_, frame_seed(opt_.seed, index));
-    camera_.finish(sensor_.at(opt_.seed, 0, index / fps()), frame_seed(opt_.seed, index) ^ 0xC0102);
+    camera_.finish(with_controls(sensor_.at(opt_.seed, 0, index / fps()), controls()), frame_seed(opt_.seed, index) ^ 0xC0102);
 
     out.kind = FrameKind::Depth;
     out.depth = depth_.clone();

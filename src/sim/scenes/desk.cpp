@@ -126,7 +126,7 @@ class DeskScene final : public Scene {
       if (hand)
         cam.draw_moving_hand(transformed(*hand, cam.from_world), look_,
                              (cam.project_world(m.tip) - cam.project_world(prev.tip)) * 0.5);
-      cam.finish(sensor_.at(opt_.seed, c, index / fps()), frame_seed(opt_.seed, index));
+      cam.finish(with_controls(sensor_.at(opt_.seed, c, index / fps()), controls()), frame_seed(opt_.seed, index));
     }
     out.kind = FrameKind::Stereo;
     out.color = cams_[0].target.color.clone();

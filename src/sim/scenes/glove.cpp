@@ -175,7 +175,7 @@ class GloveScene final : public Scene {
     }
     ImagingParams img = drifting_imaging(opt_.seed, tsec, sw_.drift, sw_.noise);
     img.jpeg_quality = sw_.jpeg;
-    imager_->apply(target_.color, img, rng());
+    imager_->apply(target_.color, with_controls(img, controls()), rng());
     nlohmann::json lighting = img.to_json();
     lighting["light_direction"] = {light.direction[0], light.direction[1], light.direction[2]};
     lighting["ambient"] = light.ambient;

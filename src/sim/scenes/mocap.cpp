@@ -65,7 +65,7 @@ class MocapScene final : public Scene {
         for (int h = 0; h < 2; ++h)
           motion[h] = (cam.project_world(s.hands[h].where.t) - cam.project_world(prev.hands[h].where.t)) * 0.5;
       draw_person(cam.raster(), cam.target, transformed(person, cam.from_world), look_, faces_, motion);
-      cam.finish(sensor_.at(opt_.seed, c, index / fps()), frame_seed(opt_.seed, index));
+      cam.finish(with_controls(sensor_.at(opt_.seed, c, index / fps()), controls()), frame_seed(opt_.seed, index));
     }
     nlohmann::json hands = nlohmann::json::array();
     out.kind = FrameKind::Stereo;

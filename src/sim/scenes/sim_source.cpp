@@ -1,6 +1,8 @@
 // sim:SCENE[?frames=N&seed=S&width=W&height=H&...] — the synthetic camera.
 #include "handsight/sim/sim_source.hpp"
 
+#include <mutex>
+
 #include "handsight/core/error.hpp"
 #include "handsight/sim/scene.hpp"
 
@@ -29,6 +31,10 @@ class SimSource final : public Source {
   }
   bool read(Frame& out) override {
     if (opt_.frames >= 0 && index_ >= opt_.frames) return false;
+    {
+      std::lock_guard<std::mutex> lock(controls_m_);
+      scene_->set_controls(controls_);
+    }
     out = Frame{};
     scene_->render(index_, out);
     out.index = index_;
@@ -48,12 +54,34 @@ class SimSource final : public Source {
   }
   const sim::Scene& scene() const { return *scene_; }
 
+  // The simulated camera's controls, taken by the scene's imaging chain from the next frame on.
+  std::vector<SourceControl> controls() const override {
+    sim::SensorControls c;
+    {
+      std::lock_guard<std::mutex> lock(controls_m_);
+      c = controls_;
+    }
+    const sim::SensorControls d;
+    using K = SourceControl::Kind;
+    return {{"exposure", "Exposure", K::Range, -3, 3, 0.1, c.exposure_ev, d.exposure_ev, "EV"},
+            {"gain", "Gain", K::Range, 0, 24, 0.5, c.gain_db, d.gain_db, "dB"},
+            {"white_balance", "White balance", K::Range, 2800, 10000, 100, c.white_balance_k, d.white_balance_k, "K"}};
+  }
+  double set_control(const std::string& name, double value) override {
+    check_control(controls(), name, value, "sim:" + spec_.arg);
+    std::lock_guard<std::mutex> lock(controls_m_);
+    (name == "exposure" ? controls_.exposure_ev : name == "gain" ? controls_.gain_db : controls_.white_balance_k) = value;
+    return value;
+  }
+
  private:
   SourceSpec spec_;
   sim::SceneOptions opt_;
   std::unique_ptr<sim::Scene> scene_;
   SourceCalibration calibration_;
   int64_t index_ = 0;
+  mutable std::mutex controls_m_;
+  sim::SensorControls controls_;  ///< guarded by controls_m_ (set from another thread)
 };
 
 }  // namespace

@@ -1,11 +1,13 @@
 // sim:testpattern — a moving white disc over a gradient: the smoke test for every pipeline,
 // with a trivially checkable truth.
 #include <cmath>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
 #include "factories.hpp"
 #include "handsight/geometry/camera_model.hpp"
+#include "handsight/sim/engine/imaging.hpp"
 
 namespace handsight::sim {
 
@@ -25,6 +27,11 @@ class TestPatternScene final : public Scene {
     const cv::Point c(static_cast<int>(opt_.size.width / 2 + opt_.size.width / 3 * std::sin(index * 0.05)),
                       opt_.size.height / 2);
     cv::circle(out.color, c, 30, cv::Scalar(255, 255, 255), cv::FILLED);
+    // A clean camera: only the user's controls (exposure, gain, white balance) touch the picture.
+    if (controls() != SensorControls{}) {
+      if (!imager_) imager_.emplace(opt_.seed);  // its noise table only when first needed
+      imager_->apply(out.color, with_controls(ImagingParams{}, controls()), 0);
+    }
     out.truth = {{"scene", "testpattern"}, {"circle", {c.x, c.y}}, {"radius", 30}};
   }
   void write_camera(cv::FileStorage& fs) const override { cam_.write(fs); }
@@ -32,6 +39,7 @@ class TestPatternScene final : public Scene {
  private:
   SceneOptions opt_;
   CameraModel cam_;
+  std::optional<Imager> imager_;
 };
 }  // namespace
 

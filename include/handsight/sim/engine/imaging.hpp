@@ -23,6 +23,22 @@ struct ImagingParams {
   nlohmann::json to_json() const;
 };
 
+/// The simulated camera's user controls (the sim: source's Source controls, what a person turns
+/// on a webcam), applied on top of a scene's own imaging settings by with_controls(). The
+/// defaults change nothing.
+struct SensorControls {
+  double exposure_ev = 0;          ///< exposure compensation: linear light x 2^EV
+  double gain_db = 0;              ///< analogue gain: signal and noise x 10^(dB/20)
+  double white_balance_k = 6500;   ///< the light the camera corrects for; the scenes are lit at 6500 K
+  static constexpr double kSceneLightK = 6500;
+  bool operator==(const SensorControls&) const = default;
+};
+
+/// `p` as the controls change it: exposure x 2^EV and x the gain's factor; noise gain x the gain's
+/// factor; white balance: red x (T / 6500)^0.9 and blue x (6500 / T)^0.9 (a camera told the light
+/// is warmer than it is turns the picture blue, as a tungsten preset does in daylight).
+ImagingParams with_controls(ImagingParams p, const SensorControls& c);
+
 /// `base` with its camera settings drifting smoothly over the stream (auto exposure hunting,
 /// white balance wandering warm / cool, gain riding up and down) at time `t_seconds` for a
 /// stream seeded with `seed`. `amount` scales the swings: 1 = a hunting webcam (exposure
