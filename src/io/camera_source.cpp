@@ -1,9 +1,18 @@
 // camera:N — V4L2 through OpenCV. Settings come from the per-camera YAML file, then the
 // source options (camera:0?width=1280&height=720&exposure=150&settings=FILE); they are
 // applied, read back from the device, reported and saved (what the device gave).
+#include <fcntl.h>
+#include <linux/videodev2.h>
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 
+#include <fmt/format.h>
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -92,6 +101,65 @@ std::string default_camera_settings_path(int index) {
 
 namespace {
 
+/// The camera controls the studio offers: the OpenCV property set and read back, and the V4L2
+/// control its range, step and default come from (VIDIOC_QUERYCTRL).
+struct CameraControlDef {
+  const char* name;
+  const char* label;
+  int prop;
+  uint32_t cid;
+  SourceControl::Kind kind;
+  const char* unit;
+};
+constexpr SourceControl::Kind kRange = SourceControl::Kind::Range, kToggle = SourceControl::Kind::Toggle;
+const CameraControlDef kCameraControls[] = {
+    {"brightness", "Brightness", cv::CAP_PROP_BRIGHTNESS, V4L2_CID_BRIGHTNESS, kRange, ""},
+    {"contrast", "Contrast", cv::CAP_PROP_CONTRAST, V4L2_CID_CONTRAST, kRange, ""},
+    {"saturation", "Saturation", cv::CAP_PROP_SATURATION, V4L2_CID_SATURATION, kRange, ""},
+    {"hue", "Hue", cv::CAP_PROP_HUE, V4L2_CID_HUE, kRange, ""},
+    {"gamma", "Gamma", cv::CAP_PROP_GAMMA, V4L2_CID_GAMMA, kRange, ""},
+    {"sharpness", "Sharpness", cv::CAP_PROP_SHARPNESS, V4L2_CID_SHARPNESS, kRange, ""},
+    {"gain", "Gain", cv::CAP_PROP_GAIN, V4L2_CID_GAIN, kRange, ""},
+    // V4L2's exposure mode is a menu (1 = manual, 3 = aperture priority): offered as a toggle.
+    {"auto_exposure", "Auto exposure", cv::CAP_PROP_AUTO_EXPOSURE, V4L2_CID_EXPOSURE_AUTO, kToggle, ""},
+    {"exposure", "Exposure", cv::CAP_PROP_EXPOSURE, V4L2_CID_EXPOSURE_ABSOLUTE, kRange, "100 us"},
+    {"auto_white_balance", "Auto white balance", cv::CAP_PROP_AUTO_WB, V4L2_CID_AUTO_WHITE_BALANCE, kToggle, ""},
+    {"white_balance", "White balance", cv::CAP_PROP_WB_TEMPERATURE, V4L2_CID_WHITE_BALANCE_TEMPERATURE, kRange, "K"},
+    {"autofocus", "Autofocus", cv::CAP_PROP_AUTOFOCUS, V4L2_CID_FOCUS_AUTO, kToggle, ""},
+    {"focus", "Focus", cv::CAP_PROP_FOCUS, V4L2_CID_FOCUS_ABSOLUTE, kRange, ""},
+    {"zoom", "Zoom", cv::CAP_PROP_ZOOM, V4L2_CID_ZOOM_ABSOLUTE, kRange, ""},
+    {"backlight", "Backlight compensation", cv::CAP_PROP_BACKLIGHT, V4L2_CID_BACKLIGHT_COMPENSATION, kRange, ""},
+};
+
+/// The controls of `dev` that answer VIDIOC_QUERYCTRL and are not disabled (ranges, steps,
+/// defaults); empty when the device cannot be opened for the query.
+std::vector<std::pair<const CameraControlDef*, SourceControl>> query_v4l2_controls(const std::string& dev) {
+  std::vector<std::pair<const CameraControlDef*, SourceControl>> out;
+  const int fd = ::open(dev.c_str(), O_RDWR | O_NONBLOCK);
+  if (fd < 0) return out;
+  for (const auto& d : kCameraControls) {
+    v4l2_queryctrl q{};
+    q.id = d.cid;
+    if (::ioctl(fd, VIDIOC_QUERYCTRL, &q) != 0 || (q.flags & V4L2_CTRL_FLAG_DISABLED)) continue;
+    SourceControl c;
+    c.name = d.name;
+    c.label = d.label;
+    c.kind = d.kind;
+    c.unit = d.unit;
+    if (d.kind == kToggle) {
+      c.min = 0, c.max = 1, c.step = 1;
+      c.default_value =
+          d.cid == V4L2_CID_EXPOSURE_AUTO ? (q.default_value != static_cast<int>(V4L2_EXPOSURE_MANUAL)) : (q.default_value != 0);
+    } else {
+      c.min = q.minimum, c.max = q.maximum, c.step = q.step > 0 ? q.step : 1;
+      c.default_value = q.default_value;
+    }
+    out.emplace_back(&d, c);
+  }
+  ::close(fd);
+  return out;
+}
+
 class CameraSource final : public Source {
  public:
   explicit CameraSource(const SourceSpec& spec) : spec_(spec) {
@@ -118,20 +186,21 @@ class CameraSource final : public Source {
                         " could not be opened (busy or not a capture device)");
     apply();
     read_back();
-    try {
-      settings_.save(settings_path_);
-    } catch (const Error& e) {
-      spdlog::warn("camera {}: settings not saved: {}", index_, e.what());
-    }
+    save_settings();
+    controls_ = query_v4l2_controls(dev);
+    spdlog::info("camera {}: {} controls ({})", index_, controls_.size(), [&] {
+      std::string names;
+      for (const auto& [d, c] : controls_) names += (names.empty() ? "" : " ") + c.name;
+      return names;
+    }());
   }
 
   bool read(Frame& out) override {
+    std::lock_guard<std::mutex> lock(cap_m_);  // set_control() talks to the same device
     cv::Mat img;
-    if (!cap_.read(img) || img.empty()) {
+    while (!cap_.read(img) || img.empty())
       if (++failures_ >= 10)
         throw SourceError("camera " + std::to_string(index_) + " stopped delivering frames (unplugged?)");
-      return read(out);
-    }
     failures_ = 0;
     if (settings_.flip_horizontal || settings_.flip_vertical)
       cv::flip(img, img, settings_.flip_horizontal && settings_.flip_vertical ? -1 : settings_.flip_horizontal ? 1 : 0);
@@ -150,7 +219,55 @@ class CameraSource final : public Source {
         "camera:" + spec_.arg, "camera", {settings_.width, settings_.height}, settings_.fps, true, -1, details_, {}};
   }
 
+  /// The V4L2 controls found at open, each with the value the device reports now.
+  std::vector<SourceControl> controls() const override {
+    std::lock_guard<std::mutex> lock(cap_m_);
+    std::vector<SourceControl> out;
+    for (const auto& [d, c] : controls_) {
+      SourceControl now = c;
+      now.value = device_value(*d);
+      out.push_back(now);
+    }
+    return out;
+  }
+
+  double set_control(const std::string& name, double value) override {
+    check_control(controls(), name, value, "camera " + std::to_string(index_));
+    std::lock_guard<std::mutex> lock(cap_m_);
+    const auto it = std::find_if(controls_.begin(), controls_.end(), [&](const auto& e) { return e.second.name == name; });
+    const CameraControlDef& d = *it->first;
+    const double raw = d.cid == V4L2_CID_EXPOSURE_AUTO ? (value != 0 ? 3 : 1) : value;
+    if (!cap_.set(d.prop, raw))
+      throw SourceError("camera " + std::to_string(index_) + ": the device refused " + name + " = " +
+                        fmt::format("{}", value));
+    const double now = device_value(d);
+    // Remembered in the per-camera file, so the next start comes up the same.
+    if (name == "exposure") settings_.exposure = now;
+    if (name == "auto_exposure") settings_.auto_exposure = now != 0;
+    if (name == "gain") settings_.gain = now;
+    if (name == "white_balance") settings_.white_balance = now;
+    if (name == "auto_white_balance") settings_.auto_white_balance = now != 0;
+    if (name == "brightness") settings_.brightness = now;
+    if (name == "contrast") settings_.contrast = now;
+    if (name == "saturation") settings_.saturation = now;
+    save_settings();
+    return now;
+  }
+
  private:
+  /// What the device reports for `d` (a toggle as 0 / 1). cap_m_ held (or not yet shared).
+  double device_value(const CameraControlDef& d) const {
+    const double v = cap_.get(d.prop);
+    if (d.kind != kToggle) return v;
+    return d.cid == V4L2_CID_EXPOSURE_AUTO ? (v != static_cast<int>(V4L2_EXPOSURE_MANUAL) ? 1 : 0) : (v != 0 ? 1 : 0);
+  }
+  void save_settings() {
+    try {
+      settings_.save(settings_path_);
+    } catch (const Error& e) {
+      spdlog::warn("camera {}: settings not saved: {}", index_, e.what());
+    }
+  }
   void apply() {
     cap_.set(cv::CAP_PROP_FRAME_WIDTH, settings_.width);
     cap_.set(cv::CAP_PROP_FRAME_HEIGHT, settings_.height);
@@ -189,7 +306,9 @@ class CameraSource final : public Source {
   int index_ = 0;
   std::string settings_path_, details_;
   CameraSettings settings_;
+  mutable std::mutex cap_m_;  ///< read() and the controls share the device
   cv::VideoCapture cap_;
+  std::vector<std::pair<const CameraControlDef*, SourceControl>> controls_;
   int failures_ = 0;
   int64_t index_counter_ = 0;
   double t0_ = 0;
@@ -238,6 +357,42 @@ class StereoSource final : public Source {
             n,
             "left: " + a.details + "; right: " + b.details,
             {}};
+  }
+  /// A control both views have keeps its name and sets both (the value shown is the left's);
+  /// one only a view has is "left.NAME" or "right.NAME".
+  std::vector<SourceControl> controls() const override {
+    const auto l = left_->controls(), r = right_->controls();
+    auto has = [](const std::vector<SourceControl>& v, const std::string& n) {
+      return std::any_of(v.begin(), v.end(), [&](const SourceControl& c) { return c.name == n; });
+    };
+    std::vector<SourceControl> out;
+    for (const auto& c : l) {
+      if (has(r, c.name)) {
+        out.push_back(c);
+        continue;
+      }
+      SourceControl s = c;
+      s.name = "left." + c.name;
+      s.label = "Left " + c.label;
+      out.push_back(s);
+    }
+    for (const auto& c : r) {
+      if (has(l, c.name)) continue;
+      SourceControl s = c;
+      s.name = "right." + c.name;
+      s.label = "Right " + c.label;
+      out.push_back(s);
+    }
+    return out;
+  }
+  double set_control(const std::string& name, double value) override {
+    check_control(controls(), name, value, "stereo:" + spec_.arg);
+    if (name.rfind("left.", 0) == 0) return left_->set_control(name.substr(5), value);
+    if (name.rfind("right.", 0) == 0) return right_->set_control(name.substr(6), value);
+    // Both views share the range only when they are alike: each checks the value itself.
+    const double held = left_->set_control(name, value);
+    right_->set_control(name, value);
+    return held;
   }
 
  private:
