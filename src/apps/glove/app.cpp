@@ -182,6 +182,17 @@ class GloveApp final : public App {
   }
   std::vector<const Stage*> stages() const override { return tracker_.stages(); }
 
+  void apply_live_options(const Config& config) override {
+    const GloveAppOptions o = glove_app_schema().read(config);  // checks every key first
+    tracker_.set_live_options(o.tracker);
+    opt_.tracker.min_colors = o.tracker.min_colors;
+    opt_.tracker.hold_frames = o.tracker.hold_frames;
+    opt_.tracker.hold_margin = o.tracker.hold_margin;
+    opt_.warning_frames = o.warning_frames;
+    opt_.annotate = o.annotate;
+    left_.frames = edge_.frames = o.warning_frames;
+  }
+
  private:
   /// One haptic command -> its ack (thread: the control channel's caller, serialised by it).
   nlohmann::json play(const std::string& line) {

@@ -12,6 +12,7 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
       OptionSchema<O>("glove")
           .add("min_area", &O::min_area, 1, kBig, "px", "blob pixels below which a colour is missing")
           .add("min_colors", &O::min_colors, 2, kBig, "", "fewer visible colours = no glove in view (angles need two)")
+          .live()
           .add("background_frames", &O::background_frames, 0, kBig, "frames",
                "frames learned as background at start; static glove-coloured clutter is masked (0 = off)")
           .add("background_scale", &O::background_scale, 1, 8, "",
@@ -27,7 +28,9 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
                "re-rank: the residual may leave one colour out at this cost (< 0 = off)")
           .add("hold_frames", &O::hold_frames, 0, kBig, "frames",
                "hysteresis: a new pose must win this many frames in a row (0 = off)")
+          .live()
           .add("hold_margin", &O::hold_margin, 0.0, kHuge, "", "hysteresis: by this score margin")
+          .live()
           .add("outlier_penalty", &O::outlier_penalty, -kHuge, kHuge, "",
                "also match with each colour left out, at this extra cost (< 0 = off)")
           .add("compact", &O::compact, "re-choose each colour near the first choices' median")
@@ -65,7 +68,9 @@ const OptionSchema<GloveAppOptions>& glove_app_schema() {
           .include(&O::tracker, glove_tracker_schema())
           .add("warning_frames", &O::warning_frames, 1, 1 << 30, "frames",
                "a warning state must hold this long before it is reported")
+          .live()
           .add("annotate", &O::annotate, "draw the annotated picture")
+          .live()
           .add("haptics", &O::haptics, "haptic output: none, wav:DIR, device or device:NAME")
           .add("haptic_port", &O::haptic_port, 0, 65535, "",
                "also take haptic commands on this TCP port of 127.0.0.1 (0 = only on tcp event sinks)");

@@ -107,6 +107,15 @@ GloveTracker& GloveTracker::operator=(GloveTracker&&) noexcept = default;
 const Palette& GloveTracker::palette() const { return impl_->palette; }
 const PoseLibrary& GloveTracker::library() const { return impl_->library; }
 const GloveTrackerOptions& GloveTracker::options() const { return impl_->opt; }
+void GloveTracker::set_live_options(const GloveTrackerOptions& o) {
+  // Read by the stages every frame and not scaled with the frame size: the configured and the
+  // effective options take them alike.
+  for (GloveTrackerOptions* t : {&impl_->opt, &impl_->eff}) {
+    t->min_colors = o.min_colors;
+    t->hold_frames = o.hold_frames;
+    t->hold_margin = o.hold_margin;
+  }
+}
 cv::Rect GloveTracker::searched_box() const { return impl_->detect->searched_box(); }
 int64_t GloveTracker::layout_rematches() const { return impl_->refine.rematches(); }
 int64_t GloveTracker::layout_refinements() const { return impl_->refine.refinements(); }

@@ -136,6 +136,9 @@ class GloveTracker {
   const Palette& palette() const;
   const PoseLibrary& library() const;
   const GloveTrackerOptions& options() const;
+  /// Takes the keys the options table marks live (min_colors, hold_frames, hold_margin) from
+  /// `o` between frames; every other key stays as the tracker was made with.
+  void set_live_options(const GloveTrackerOptions& o);
   /// The options at the last frame's size: pixel lengths and areas scaled by width / 640
   /// (the defaults are tuned at 640x480; the glove spans proportionally more pixels on a
   /// larger frame of the same field of view).
