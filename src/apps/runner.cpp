@@ -6,13 +6,40 @@
 
 namespace handsight {
 
+namespace {
+/// The config's `camera: {NAME: VALUE, ...}` map (what the studio's Settings page saves) set on
+/// the source's controls. Throws InputError naming the file and the control.
+void apply_source_controls(const Config& config, Source& source) {
+  const cv::FileNode n = config.node(kSourceControlsKey);
+  if (n.empty()) {
+    if (config.has(kSourceControlsKey))
+      throw InputError(std::string(kSourceControlsKey) + " is a map {CONTROL: VALUE} in a config file, not a --set value");
+    return;
+  }
+  const std::string where = "config '" + config.path() + "': " + kSourceControlsKey;
+  if (!n.isMap()) throw InputError(where + " must be a map {CONTROL: VALUE}");
+  for (const auto& c : n) {
+    if (!c.isReal() && !c.isInt()) throw InputError(where + "." + c.name() + " must be a number");
+    try {
+      source.set_control(c.name(), static_cast<double>(c));
+    } catch (const Error& e) {
+      throw InputError(where + ": " + e.what());
+    }
+  }
+}
+}  // namespace
+
 AppRunner::AppRunner(const AppSpec& spec, RunSetup setup) : spec_(spec) {
   if (!spec.create)
     throw InputError("app '" + spec.name + "' is not built yet (see `handsight run --help` for the apps that are)");
-  // A misspelt key must not be silently ignored: every key set must be in the app's table.
-  check_known_keys(setup.config, spec.options ? spec.options() : std::vector<OptionInfo>{}, spec.name);
+  // A misspelt key must not be silently ignored: every key set must be in the app's table (or
+  // be the source's controls, below).
+  std::vector<OptionInfo> rows = spec.options ? spec.options() : std::vector<OptionInfo>{};
+  rows.push_back({kSourceControlsKey, "map", "", "", "", "the source's controls", "runner", false});
+  check_known_keys(setup.config, rows, spec.name);
   source_ = open_source(setup.source.empty() ? spec.default_source : setup.source);
   info_ = source_->info();
+  apply_source_controls(setup.config, *source_);
   AppContext ctx;
   ctx.config = std::move(setup.config);
   ctx.calibration =
@@ -56,7 +83,9 @@ PipelineStats AppRunner::run(const PipelineOptions& opt) {
 std::string app_config_help(const AppSpec& spec) {
   const auto rows = spec.options ? spec.options() : std::vector<OptionInfo>{};
   if (rows.empty()) return spec.name + " takes no options.\n";
-  return "Options of " + spec.name + " (config file keys, or --set KEY=VALUE):\n" + format_option_table(rows);
+  return "Options of " + spec.name + " (config file keys, or --set KEY=VALUE; [live]: the studio changes it without a restart):\n" +
+         format_option_table(rows) + "A config file may also hold " + kSourceControlsKey +
+         ": {CONTROL: VALUE, ...}, set on the source's controls when it opens (sim: exposure, gain, white_balance).\n";
 }
 
 }  // namespace handsight

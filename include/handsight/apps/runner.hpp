@@ -16,6 +16,10 @@ namespace handsight {
 
 class ControlServer;
 
+/// The config key holding the source's controls, `camera: {exposure: 1.5, gain: 6}`: set on
+/// the source (Source::set_control) when the runner opens it. The studio's Settings page saves it.
+inline constexpr const char* kSourceControlsKey = "camera";
+
 struct RunSetup {
   std::string source;            ///< empty = the app's default source
   Config config;                 ///< file + --set
