@@ -50,6 +50,7 @@ ScreenRunResult run_screen_calibration(ScreenRunOptions a, const std::string& ou
   co.detect.min_difference = a.min_difference;
   co.detect.min_circularity = a.min_circularity;
   co.on_slot = a.on_slot;
+  co.cancel = a.cancel;
   r.screen = cv::Size(a.width, a.height);
   auto circles = geometry::capture_screen_circles(*src, r.rig, r.screen, co);
   r.calibration = geometry::solve_screen_calibration(r.rig, r.screen, std::move(circles));
@@ -95,7 +96,8 @@ CornersRunResult run_corner_calibration(const CornersRunOptions& a, const std::s
   std::vector<cv::Point2d> left, right;
   CornersRunResult result;
   auto report = [&](const CornerProgress& p) {
-    if (a.progress && !a.progress(p)) throw InputError("calibrate corners: cancelled; nothing written");
+    if ((a.cancel && *a.cancel) || (a.progress && !a.progress(p)))
+      throw Cancelled(fmt::format("calibrate corners: cancelled at corner {} of 4; nothing written", p.corner + 1));
   };
   if (f.truth.is_object() && f.truth.contains("corners")) {
     // The simulator plays the user: the four picture corners as its camera sees them.

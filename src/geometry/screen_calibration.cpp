@@ -221,6 +221,8 @@ std::vector<CircleResult> capture_screen_circles(Source& src, const StereoRig& r
   Frame f;
   cv::Mat gray, grayf;
   for (int64_t i = 0; i < static_cast<int64_t>(slots) * o.circle_frames; ++i) {
+    if (o.cancel && *o.cancel)
+      throw Cancelled(fmt::format("screen calibration: cancelled after {} of {} frames", i, slots * o.circle_frames));
     if (!src.read(f))
       throw InputError(
           fmt::format("screen calibration: the source ended after {} frames, {} needed ({} circles x {} "

@@ -4,6 +4,7 @@
 // views by background subtraction and a circularity check; triangulated; an SVD plane fit and
 // the 2x4 least-squares world -> screen map. The result is an OpenCV YAML file of its own
 // (the rig stays in its file), written atomically.
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -88,12 +89,15 @@ struct ScreenCaptureOptions {
   /// Called after each slot's frames are read (slot 0 the background, slot k circle k-1),
   /// with the slot count; for progress (the studio's page). May be empty.
   std::function<void(int slot, int slots)> on_slot;
+  /// Checked before every frame: set = stop (throws Cancelled). May be null.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /// Reads (circles + 1) slots of circle_frames stereo frames from `src` (frame i belongs to slot
 /// i / circle_frames), averages each slot's frames and detects every circle in both views.
 /// Returns one CircleResult per circle (found or not, with the reason). Throws InputError when
-/// the source ends early, is not stereo, or its images are not rig-sized.
+/// the source ends early, is not stereo, or its images are not rig-sized; Cancelled when
+/// `o.cancel` is set.
 std::vector<CircleResult> capture_screen_circles(Source& src, const StereoRig& rig, cv::Size screen_size,
                                                  const ScreenCaptureOptions& o);
 
