@@ -1,7 +1,9 @@
 #include "handsight/studio/pipeline_host.hpp"
 
+#include <algorithm>
 #include <chrono>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "handsight/apps/registry.hpp"
@@ -64,7 +66,111 @@ std::unique_ptr<AppRunner> PipelineHost::make_runner(RunChoice& choice) {
   for (const auto& [k, v] : choice.overrides) config.set_override(k, v);
   auto runner = std::make_unique<AppRunner>(*spec, RunSetup{choice.source, std::move(config), choice.calibration});
   runner->add_sink(std::make_unique<ObserverSink>(obs_.on_events));
+  // The camera controls set on this source before: a new runner opens the source anew.
+  std::map<std::string, double> controls;
+  {
+    std::lock_guard<std::mutex> lock(camera_m_);
+    if (camera_source_ == effective_source(choice)) controls = camera_settings_;
+  }
+  for (const auto& [name, value] : controls) {
+    try {
+      runner->source().set_control(name, value);
+    } catch (const Error& e) {
+      spdlog::warn("studio: camera control {} = {} not set again: {}", name, value, e.what());
+    }
+  }
   return runner;
+}
+
+std::string PipelineHost::effective_source(const RunChoice& choice) {
+  if (!choice.source.empty()) return choice.source;
+  const AppSpec* spec = find_app(choice.app);
+  return spec ? spec->default_source : "";
+}
+
+std::shared_ptr<AppRunner> PipelineHost::runner() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return runner_;
+}
+
+void PipelineHost::apply_live(const std::map<std::string, std::optional<std::string>>& changes, int wait_ms) {
+  const std::shared_ptr<AppRunner> r = runner();
+  const AppSpec* sp = spec();
+  if (!r || !sp) throw Error("no app is running");
+  const std::vector<OptionInfo> rows = sp->options ? sp->options() : std::vector<OptionInfo>{};
+  RunChoice next = choice();
+  for (const auto& [key, value] : changes) {
+    const auto row = std::find_if(rows.begin(), rows.end(), [&](const OptionInfo& o) { return o.key == key; });
+    if (row == rows.end()) throw InputError(next.app + ": unknown option '" + key + "'");
+    if (!row->live) throw InputError(next.app + ": " + key + " is not taken while running (the app must restart)");
+    if (value)
+      next.overrides[key] = *value;
+    else
+      next.overrides.erase(key);
+  }
+  auto change = std::make_shared<LiveChange>();
+  change->config = next.config_file.empty() ? Config() : Config::load(next.config_file);
+  for (const auto& [k, v] : next.overrides) change->config.set_override(k, v);
+  change->overrides = next.overrides;
+  std::future<void> done = change->done.get_future();
+  {
+    std::lock_guard<std::mutex> lock(live_m_);
+    if (live_) throw Error("another live change is still waiting for the app");
+    live_ = change;
+  }
+  if (done.wait_for(std::chrono::milliseconds(wait_ms)) != std::future_status::ready) {
+    std::lock_guard<std::mutex> lock(live_m_);
+    if (live_ == change) {  // not taken: withdrawn, nothing changed
+      live_.reset();
+      throw Error(fmt::format("{} took no frame in {:.1f} s: the change was not applied", next.app, wait_ms / 1000.0));
+    }
+  }
+  done.get();  // being applied or applied: its outcome (the app's InputError for a bad value)
+}
+
+void PipelineHost::take_live_change(App& app) {
+  std::shared_ptr<LiveChange> c;
+  {
+    std::lock_guard<std::mutex> lock(live_m_);
+    c.swap(live_);
+  }
+  if (!c) return;
+  try {
+    app.apply_live_options(c->config);
+    {
+      // Before anyone hears of it: a runner made from here on (the source's end) has it too.
+      std::lock_guard<std::mutex> lock(running_m_);
+      choice_.overrides = c->overrides;
+    }
+    c->done.set_value();
+  } catch (...) {
+    c->done.set_exception(std::current_exception());
+  }
+}
+
+std::vector<SourceControl> PipelineHost::camera_controls() const {
+  const std::shared_ptr<AppRunner> r = runner();
+  return r ? r->source().controls() : std::vector<SourceControl>{};
+}
+
+double PipelineHost::set_camera_control(const std::string& name, double value) {
+  const std::shared_ptr<AppRunner> r = runner();
+  if (!r) throw Error("no app is running: no camera to set");
+  const std::string source = effective_source(choice());
+  const double held = r->source().set_control(name, value);  // checks name and value first
+  std::lock_guard<std::mutex> lock(camera_m_);
+  if (camera_source_ != source) {
+    camera_settings_.clear();
+    camera_source_ = source;
+  }
+  camera_settings_[name] = held;
+  return held;
+}
+
+std::map<std::string, double> PipelineHost::camera_settings() const {
+  const std::string source = effective_source(choice());
+  std::lock_guard<std::mutex> lock(camera_m_);
+  return camera_source_ == source ? camera_settings_ : std::map<std::string, double>{};
 }
 
 void PipelineHost::start(const RunChoice& wanted) {
@@ -166,6 +272,10 @@ std::vector<std::string> PipelineHost::stage_names() const {
 void PipelineHost::run_loop(std::shared_ptr<AppRunner> runner, RunChoice choice) {
   for (int round = 0; !cancel_; ++round) {
     if (round > 0) {  // the source ended: the same choice again from the start
+      {
+        std::lock_guard<std::mutex> lock(running_m_);
+        choice.overrides = choice_.overrides;  // with the live changes made meanwhile
+      }
       try {
         auto next = std::shared_ptr<AppRunner>(make_runner(choice));
         std::unique_lock<std::mutex> lock(m_, std::try_to_lock);
@@ -207,7 +317,9 @@ void PipelineHost::run_loop(std::shared_ptr<AppRunner> runner, RunChoice choice)
     opt.progress = false;
     opt.cancel = &cancel_;
     opt.on_processed = [&](const Frame& f, AppOutput& out) {
-      // Processing thread: stages are quiescent here, so their pictures and clocks may be read.
+      // Processing thread: stages are quiescent here, so their pictures and clocks may be read
+      // and the app may take a live option change before its next frame.
+      take_live_change(app);
       std::string stage;
       {
         std::lock_guard<std::mutex> lock(stage_m_);

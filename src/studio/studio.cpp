@@ -1,6 +1,8 @@
 // `handsight studio`: the protocol between the pages and the running app (studio.hpp).
 #include "handsight/studio/studio.hpp"
 
+#include <optional>
+
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
 
@@ -28,6 +30,11 @@ std::string option_text(const nlohmann::json& v) {
   if (v.is_number_integer()) return std::to_string(v.get<int64_t>());
   if (v.is_number()) return fmt::format("{}", v.get<double>());
   throw InputError("an option's value must be a string, number or true/false");
+}
+
+nlohmann::json control_json(const SourceControl& c) {
+  return {{"name", c.name}, {"label", c.label}, {"kind", c.kind_name()}, {"min", c.min},   {"max", c.max},
+          {"step", c.step}, {"value", c.value}, {"default", c.default_value},      {"unit", c.unit}};
 }
 }  // namespace
 
@@ -113,6 +120,12 @@ void Studio::command_loop() {
 void Studio::on_open(const std::shared_ptr<Peer>& peer) { peer->send_text(hello().dump()); }
 
 void Studio::on_text(const std::shared_ptr<Peer>& peer, const std::string& text) {
+  // Cancelling only sets a flag the running calibration (a queued command) checks: at once.
+  const nlohmann::json quick = nlohmann::json::parse(text, nullptr, false);
+  if (quick.is_object() && quick.contains("cmd") && quick["cmd"] == "cancel_calibration") {
+    peer->send_text(execute(text).dump());
+    return;
+  }
   std::lock_guard<std::mutex> lock(queue_m_);
   if (queue_.size() >= opt_.max_queued_commands) {
     peer->send_text(error_reply("busy: too many commands waiting; try again").dump());
@@ -208,25 +221,63 @@ void Studio::add_commands() {
   commands_["hello"] = [this](const nlohmann::json&) { return hello(); };
   commands_["options"] = [this](const nlohmann::json&) { return options_json(); };
   commands_["set"] = [this, restart](const nlohmann::json& c) {
-    // Options are read when an app is made (typed, range-checked): a change makes the app
-    // anew on the same source; a refused value leaves the running app as it was.
-    if (!c.contains("values") || !c["values"].is_object()) throw InputError("set needs \"values\": {KEY: VALUE}");
-    RunChoice next = host_->choice();
-    for (auto it = c["values"].begin(); it != c["values"].end(); ++it) {
-      if (it.value().is_null())
-        next.overrides.erase(it.key());
-      else
-        next.overrides[it.key()] = option_text(it.value());
+    // Options are read when an app is made (typed, range-checked): a change of keys the table
+    // marks live goes to the running app (it takes them before its next frame); any other key
+    // makes the app anew on the same source. A refused value leaves the running app as it was.
+    if (!c.contains("values") || !c["values"].is_object() || c["values"].empty())
+      throw InputError("set needs \"values\": {KEY: VALUE, ...} (null = back to the default)");
+    std::map<std::string, std::optional<std::string>> changes;
+    for (auto it = c["values"].begin(); it != c["values"].end(); ++it)
+      changes[it.key()] = it.value().is_null() ? std::nullopt : std::optional<std::string>(option_text(it.value()));
+    const AppSpec* spec = host_->spec();
+    const std::vector<OptionInfo> rows = spec && spec->options ? spec->options() : std::vector<OptionInfo>{};
+    const bool all_live = spec && std::all_of(changes.begin(), changes.end(), [&](const auto& ch) {
+      return std::any_of(rows.begin(), rows.end(), [&](const OptionInfo& r) { return r.key == ch.first && r.live; });
+    });
+    nlohmann::json keys = nlohmann::json::array();
+    for (const auto& [k, v] : changes) keys.push_back(k);
+    nlohmann::json r;
+    if (all_live) {
+      host_->apply_live(changes);
+      r = {{"app", host_->choice().app}, {"source", host_->choice().source}, {"applied", "live"}};
+    } else {
+      RunChoice next = host_->choice();
+      for (const auto& [k, v] : changes) {
+        if (v)
+          next.overrides[k] = *v;
+        else
+          next.overrides.erase(k);
+      }
+      r = restart(next);
+      r["applied"] = "restarted";
     }
-    nlohmann::json r = restart(next);
+    r["keys"] = keys;
     r["options"] = options_json()["options"];
     return r;
+  };
+  commands_["camera_controls"] = [this](const nlohmann::json&) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& ctl : host_->camera_controls()) list.push_back(control_json(ctl));
+    return nlohmann::json{{"source", host_->choice().source}, {"controls", list}, {"set", host_->camera_settings()}};
+  };
+  commands_["set_camera_control"] = [this](const nlohmann::json& c) {
+    // Taken by the running source from its next frame (no restart); remembered for the source.
+    const std::string name = str(c, "name");
+    if (name.empty()) throw InputError("set_camera_control needs \"name\" (a control camera_controls lists)");
+    if (!c.contains("value") || !(c["value"].is_number() || c["value"].is_boolean()))
+      throw InputError("set_camera_control needs \"value\": a number (a toggle: true/false or 1/0)");
+    const double value = c["value"].is_boolean() ? (c["value"].get<bool>() ? 1.0 : 0.0) : c["value"].get<double>();
+    const double held = host_->set_camera_control(name, value);
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& ctl : host_->camera_controls()) list.push_back(control_json(ctl));
+    return nlohmann::json{{"name", name}, {"value", held}, {"controls", list}};
   };
   commands_["save_settings"] = [this](const nlohmann::json& c) {
     const AppSpec* spec = host_->spec();
     const RunChoice run = host_->choice();
     return tools_->save_settings(str(c, "name", run.app + "-settings"), run,
-                                 spec && spec->options ? spec->options() : std::vector<OptionInfo>{});
+                                 spec && spec->options ? spec->options() : std::vector<OptionInfo>{},
+                                 host_->camera_settings());
   };
   commands_["switch"] = [this, restart](const nlohmann::json& c) {
     // Another app starts with its own defaults; the same app keeps its options.
@@ -350,13 +401,52 @@ void Studio::add_commands() {
     m["type"] = "calibration";
     publish(m);
   };
-  commands_["calibrate_screen"] = [this, calibrate, progress](const nlohmann::json& c) {
-    const std::string name = str(c, "name", "screen");
-    return calibrate(c, [&](const std::string& source) { return tools_->calibrate_screen(source, name, progress); });
+  // A run ends early when cancel_calibration sets the flag (checked before every frame): the
+  // reply then says "cancelled" and nothing is written.
+  auto cancellable = [this](const char* kind, const std::function<nlohmann::json()>& run) {
+    calibration_cancel_ = false;
+    {
+      std::lock_guard<std::mutex> lock(calibration_m_);
+      calibrating_ = kind;
+    }
+    nlohmann::json r;
+    try {
+      r = run();
+      r["status"] = "done";
+    } catch (const Cancelled& e) {
+      r = {{"status", "cancelled"}, {"cancelled", true}, {"written", false}, {"message", e.what()}};
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(calibration_m_);
+      calibrating_.clear();
+      throw;
+    }
+    std::lock_guard<std::mutex> lock(calibration_m_);
+    calibrating_.clear();
+    return r;
   };
-  commands_["calibrate_corners"] = [this, calibrate, progress](const nlohmann::json& c) {
+  commands_["calibrate_screen"] = [this, calibrate, progress, cancellable](const nlohmann::json& c) {
+    const std::string name = str(c, "name", "screen");
+    return cancellable("screen", [&] {
+      return calibrate(c, [&](const std::string& source) {
+        return tools_->calibrate_screen(source, name, progress, &calibration_cancel_);
+      });
+    });
+  };
+  commands_["calibrate_corners"] = [this, calibrate, progress, cancellable](const nlohmann::json& c) {
     const std::string name = str(c, "name", "corners"), mode = str(c, "mode", "mono");
-    return calibrate(c, [&](const std::string& source) { return tools_->calibrate_corners(source, name, mode, progress); });
+    return cancellable("corners", [&] {
+      return calibrate(c, [&](const std::string& source) {
+        return tools_->calibrate_corners(source, name, mode, progress, &calibration_cancel_);
+      });
+    });
+  };
+  commands_["cancel_calibration"] = [this](const nlohmann::json&) {
+    // Answered at once, beside the queue (on_text): the running calibration is the command
+    // the queue is waiting for.
+    std::lock_guard<std::mutex> lock(calibration_m_);
+    if (calibrating_.empty()) throw InputError("no calibration is running");
+    calibration_cancel_ = true;
+    return nlohmann::json{{"cancelling", calibrating_}};
   };
   commands_["poses"] = [](const nlohmann::json&) { return StudioTools::poses(); };
   commands_["library_capture"] = [this](const nlohmann::json& c) {

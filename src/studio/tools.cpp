@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "handsight/apps/runner.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
 #include "handsight/eval/calibrate.hpp"
@@ -221,7 +222,8 @@ nlohmann::json StudioTools::poses() {
 }
 
 nlohmann::json StudioTools::save_settings(const std::string& name, const RunChoice& run,
-                                          const std::vector<OptionInfo>& rows) {
+                                          const std::vector<OptionInfo>& rows,
+                                          const std::map<std::string, double>& camera) {
   const fs::path path = out_ / (safe_file_name(name) + ".yaml");
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs.writeComment(fmt::format("made by handsight studio: {} settings (handsight run {} --config {})", run.app,
@@ -236,8 +238,14 @@ nlohmann::json StudioTools::save_settings(const std::string& name, const RunChoi
     else
       fs << key << value;
   }
+  if (!camera.empty()) {
+    fs.writeComment(fmt::format("the camera's controls on {}, set when the source opens", run.source));
+    fs << kSourceControlsKey << "{";
+    for (const auto& [control, value] : camera) fs << control << value;
+    fs << "}";
+  }
   write_file_atomic(path, fs.releaseAndGetString());
-  return {{"path", path.string()}, {"keys", run.overrides.size()}};
+  return {{"path", path.string()}, {"keys", run.overrides.size()}, {"camera", camera}};
 }
 
 nlohmann::json StudioTools::capture(const StudioFrame& frame, const std::string& app) {
@@ -392,10 +400,12 @@ nlohmann::json StudioTools::disparity_save(const SourceCalibration& calibration,
 }
 
 nlohmann::json StudioTools::calibrate_screen(const std::string& source, const std::string& name,
-                                             const std::function<void(const nlohmann::json&)>& progress) {
+                                             const std::function<void(const nlohmann::json&)>& progress,
+                                             const std::atomic<bool>* cancel) {
   const fs::path path = out_ / (safe_file_name(name) + ".yml");
   ScreenRunOptions o;
   o.source = source;
+  o.cancel = cancel;
   o.on_slot = [&](int slot, int slots) {
     if (!progress) return;
     progress({{"kind", "screen"},
@@ -432,10 +442,12 @@ nlohmann::json StudioTools::calibrate_screen(const std::string& source, const st
 
 nlohmann::json StudioTools::calibrate_corners(const std::string& source, const std::string& name,
                                               const std::string& mode,
-                                              const std::function<void(const nlohmann::json&)>& progress) {
+                                              const std::function<void(const nlohmann::json&)>& progress,
+                                              const std::atomic<bool>* cancel) {
   const fs::path path = out_ / (safe_file_name(name) + ".yml");
   CornersRunOptions o;
   o.source = source;
+  o.cancel = cancel;
   o.mode = mode;
   int shown = -1, held = -1;
   o.progress = [&](const CornerProgress& p) {

@@ -6,6 +6,7 @@
 // the studio's output folder under a sanitised name; a page never names a path.
 //
 // Threading: called from the studio's command thread, except observe() (the output thread).
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -63,8 +64,10 @@ class StudioTools {
   /// The simulator's preset poses as 3-D keypoints (mm, hand frame) and the bones joining them.
   static nlohmann::json poses();
 
-  /// The overrides as an OpenCV YAML config file OUT/NAME.yaml (`handsight run APP --config`).
-  nlohmann::json save_settings(const std::string& name, const RunChoice& run, const std::vector<OptionInfo>& rows);
+  /// The overrides as an OpenCV YAML config file OUT/NAME.yaml (`handsight run APP --config`),
+  /// with the camera controls set as its `camera` map (runner.hpp's kSourceControlsKey).
+  nlohmann::json save_settings(const std::string& name, const RunChoice& run, const std::vector<OptionInfo>& rows,
+                               const std::map<std::string, double>& camera = {});
 
   /// OUT/captures/<app>-<frame>.png (the frame) and ...-shown.png (what the page showed).
   nlohmann::json capture(const StudioFrame& frame, const std::string& app);
@@ -96,14 +99,17 @@ class StudioTools {
   /// The desk's screen calibration on `source` (run_screen_calibration, as `handsight calibrate
   /// screen`): OUT/NAME.yml; `progress` gets {"kind":"screen","slot","slots","text"} after each
   /// circle's frames. The reply: residual_px, plane_rms_mm, circles (each found or why not), path.
+  /// `cancel` (may be null) set stops the run before its next frame: Cancelled, nothing written.
   nlohmann::json calibrate_screen(const std::string& source, const std::string& name,
-                                  const std::function<void(const nlohmann::json&)>& progress);
+                                  const std::function<void(const nlohmann::json&)>& progress,
+                                  const std::atomic<bool>* cancel = nullptr);
   /// The board's corner calibration on `source` (run_corner_calibration, as `handsight calibrate
   /// corners`): OUT/NAME.yml; `progress` gets {"kind":"corners","corner","target","held","marked"}
   /// as a corner is shown and marked. The reply: residual_px (the homography's corner error),
   /// the marks, the screen size, whether a plane was fitted, path.
   nlohmann::json calibrate_corners(const std::string& source, const std::string& name, const std::string& mode,
-                                   const std::function<void(const nlohmann::json&)>& progress);
+                                   const std::function<void(const nlohmann::json&)>& progress,
+                                   const std::atomic<bool>* cancel = nullptr);
 
   /// Adds what an app needs on a simulator source that `handsight run` asks the user for:
   /// the desk's screen calibration (made as `handsight calibrate screen` would).

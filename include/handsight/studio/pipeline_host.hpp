@@ -12,11 +12,14 @@
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -98,11 +101,33 @@ class PipelineHost {
   /// Pacing: a file or simulator source plays at its own fps (a camera paces itself).
   void set_real_time(bool on) { real_time_ = on; }
 
+  /// Changes option overrides (value = set, nullopt = back to the default) the running app
+  /// takes live: every key must be marked live in its table. The app re-reads them on its
+  /// processing thread before its next frame (App::apply_live_options); this waits until it
+  /// has (at most `wait_ms`), and then the choice holds them (a later restart keeps them).
+  /// Throws InputError for a key that is not live or a bad value (nothing changes), Error when
+  /// no app runs or it took no frame in time (the change is then withdrawn).
+  void apply_live(const std::map<std::string, std::optional<std::string>>& changes, int wait_ms = 5000);
+
+  /// The running source's controls with their values (empty when it has none / nothing runs).
+  std::vector<SourceControl> camera_controls() const;
+  /// Sets a control on the running source (Source::set_control's checks and errors); the value
+  /// is remembered for this source, so the runners made after it (an option change, the
+  /// source's end) get it too. Returns the value the source holds.
+  double set_camera_control(const std::string& name, double value);
+  /// The controls set on the current source so far (name -> value); cleared when the source changes.
+  std::map<std::string, double> camera_settings() const;
+
  private:
   void run_loop(std::shared_ptr<AppRunner> runner, RunChoice choice);
   std::unique_ptr<AppRunner> make_runner(RunChoice& choice);
   void stop_locked();
   void set_running(const RunChoice& choice, const AppSpec* spec);
+  std::shared_ptr<AppRunner> runner() const;
+  /// The source `choice` runs on ("" = its app's default, spelt out).
+  static std::string effective_source(const RunChoice& choice);
+  /// Processing thread, between frames: a waiting live change applied to `app`.
+  void take_live_change(App& app);
 
   Observer obs_;
   mutable std::mutex m_;  ///< guards runner_, thread_; held through a whole start (seconds)
@@ -119,6 +144,19 @@ class PipelineHost {
   FrameSlot frames_;
   std::atomic<bool> real_time_{true};
   std::atomic<uint64_t> seq_{0};
+
+  /// A live option change handed to the processing thread.
+  struct LiveChange {
+    Config config;                            ///< file + the new overrides
+    std::map<std::string, std::string> overrides;
+    std::promise<void> done;                  ///< set (or its exception) once applied
+  };
+  std::mutex live_m_;
+  std::shared_ptr<LiveChange> live_;  ///< waiting for the processing thread; guarded by live_m_
+
+  mutable std::mutex camera_m_;
+  std::string camera_source_;                  ///< which source camera_settings_ belong to
+  std::map<std::string, double> camera_settings_;  ///< guarded by camera_m_
 };
 
 }  // namespace handsight::studio

@@ -7,6 +7,8 @@
 //     {"type":"reply","cmd":NAME,"id":ANY,"ok":true|false,...} — malformed ones too.
 // Commands run one at a time on the studio's command thread, never on the server's I/O
 // threads, so a slow one (switching a camera) stalls neither the pipeline nor other pages.
+// The one exception is cancel_calibration, which only sets a flag: it is answered at once, so
+// it can stop the calibration the command thread is busy with.
 #include <atomic>
 #include <condition_variable>
 #include <deque>
@@ -75,6 +77,9 @@ class Studio final : public WebSocketHandler {
   std::deque<std::function<void()>> queue_;
   mutable std::mutex status_m_;
   nlohmann::json status_ = nlohmann::json::object();
+  std::atomic<bool> calibration_cancel_{false};  ///< set by cancel_calibration, read by the run
+  std::mutex calibration_m_;
+  std::string calibrating_;  ///< "screen" / "corners" while one runs; guarded by calibration_m_
 };
 
 }  // namespace handsight::studio
