@@ -1,7 +1,8 @@
 // Screen and corners: the pictures the screen calibrations look for, drawn full-screen (the
 // desk's 9 circles one after another, the board's four crosshairs), and the calibrations run
 // from here on a source (`calibrate_screen` / `calibrate_corners`): progress per circle or
-// corner while the studio captures, then the result and the file written under --out.
+// corner while the studio captures, then the result and the file written under --out. Cancel
+// stops a run before its next frame (`cancel_calibration`): nothing is written.
 import { Studio, navigation, showError } from './studio.js';
 navigation('screen.html');
 const studio = new Studio();
@@ -9,7 +10,8 @@ const canvas = document.getElementById('target'), ctx = canvas.getContext('2d');
 const msg = document.getElementById('msg'), progressList = document.getElementById('progress');
 const resultBody = document.querySelector('#result tbody');
 let timer = null;
-const state = { shown: '', step: 0, running: '', progress: [], screen: null, corners: null, error: '' };
+const state = { shown: '', step: 0, running: '', progress: [], screen: null, corners: null, error: '', cancelled: null };
+const cancelButton = document.getElementById('cancel');
 window.screenState = state;
 function clear() { ctx.fillStyle = '#000'; ctx.fillRect(0, 0, canvas.width, canvas.height); }
 function circle(i) {
@@ -29,7 +31,10 @@ function crosshairs() {
   state.shown = 'crosshairs';
 }
 function stop() { if (timer) clearInterval(timer); timer = null; }
-function fullscreen() { if (canvas.requestFullscreen && document.fullscreenEnabled) canvas.requestFullscreen().catch(() => {}); }
+// Full screen: the targets with the Cancel button over them (a person calibrating must be able
+// to stop without leaving the targets); Escape cancels too.
+const stage = document.getElementById('stage');
+function fullscreen() { if (stage.requestFullscreen && document.fullscreenEnabled) stage.requestFullscreen().catch(() => {}); }
 document.getElementById('circles').onclick = () => {
   stop(); let i = 0; circle(0); fullscreen();
   timer = setInterval(() => { i = (i + 1) % 9; circle(i); }, 700);
@@ -68,13 +73,21 @@ const fmt = (v, d = 2) => (typeof v === 'number' ? v.toFixed(d) : '—');
 async function run(kind, cmd, args) {
   if (state.running) return;
   stop();
-  state.running = kind; state.progress = []; state.error = ''; state[kind] = null;
+  state.running = kind; state.progress = []; state.error = ''; state[kind] = null; state.cancelled = null;
+  cancelButton.disabled = false;
   progressList.textContent = ''; resultBody.textContent = '';
   msg.className = 'stats'; msg.textContent = `${kind} calibration on ${args.source}…`;
   if (kind === 'screen') clear(); else crosshairs();
   fullscreen();
   try {
     const r = await studio.command(cmd, args);
+    if (r.status === 'cancelled') {
+      state.cancelled = r;
+      msg.className = 'stats';
+      msg.textContent = `${kind} calibration cancelled: nothing written (${r.message})`;
+      clear();
+      return;
+    }
     state[kind] = r;
     msg.className = 'ok';
     if (kind === 'screen') {
@@ -92,6 +105,7 @@ async function run(kind, cmd, args) {
     showError(msg, e);
   } finally {
     state.running = '';
+    cancelButton.disabled = true;
     if (document.fullscreenElement) document.exitFullscreen().catch(() => {});
   }
 }
@@ -100,3 +114,12 @@ document.getElementById('run-screen').onclick = () => run('screen', 'calibrate_s
 document.getElementById('run-corners').onclick = () => run('corners', 'calibrate_corners', {
   source: document.getElementById('corners-source').value, name: document.getElementById('corners-name').value,
   mode: document.getElementById('corners-mode').value });
+function cancel() {
+  if (!state.running) return;
+  cancelButton.disabled = true;
+  studio.command('cancel_calibration')
+    .then((r) => { if (state.running) { msg.className = 'stats'; msg.textContent = `cancelling the ${r.cancelling} calibration…`; } })
+    .catch((e) => showError(msg, e));
+}
+cancelButton.onclick = cancel;
+document.addEventListener('keydown', (e) => { if (e.key === 'Escape') cancel(); });

@@ -93,9 +93,17 @@ await check('settings_option_changes_behaviour', async () => {
   await page.fill('input[data-key="min_colors"]', '11');
   await page.dispatchEvent('input[data-key="min_colors"]', 'change');
   await page.waitForFunction(() => document.getElementById('msg').className === 'ok', null, { timeout: 20000 });
-  await sleep(2500);  // past the background-learning frames of the new app
+  // min_colors is live in the glove's table: the running app takes it, the page says so.
+  if (!(await page.textContent('#msg')).includes('applied live')) throw new Error(`min_colors: ${await page.textContent('#msg')}`);
+  await sleep(500);  // frames already in flight
   const after = await poseEvents(2500);
   if (after !== 0) throw new Error(`min_colors=11 still gave ${after} pose events`);
+  // A key the glove reads only when it is made: the app restarts with it, and the page says that.
+  await page.fill('input[data-key="background_frames"]', '20');
+  await page.dispatchEvent('input[data-key="background_frames"]', 'change');
+  await page.waitForFunction(() => document.getElementById('msg').className === 'ok' && document.getElementById('msg').textContent.includes('background_frames'), null, { timeout: 20000 });
+  if (!(await page.textContent('#msg')).includes('app restarted')) throw new Error(`background_frames: ${await page.textContent('#msg')}`);
+  await page.evaluate(() => window.studio.command('set', { values: { background_frames: null } }));
   // A value out of range is refused with the table's message and the app keeps running.
   await page.fill('input[data-key="min_colors"]', '1');
   await page.dispatchEvent('input[data-key="min_colors"]', 'change');
@@ -108,6 +116,57 @@ await check('settings_option_changes_behaviour', async () => {
   await page.waitForFunction(() => document.getElementById('msg').className === 'ok', null, { timeout: 20000 });
   const saved = await page.evaluate(() => window.studio.command('save_settings', { name: 'e2e-settings' }));
   if (!/min_colors: 3/.test(fs.readFileSync(saved.path, 'utf8'))) throw new Error(`${saved.path} lacks min_colors: 3`);
+});
+
+// The mean grey level of the next `n` JPEG frames the page receives (decoded in the page).
+const meanOfFrames = (n) => page.evaluate((n) => new Promise((resolve) => {
+  const values = [];
+  const canvas = document.createElement('canvas'), ctx = canvas.getContext('2d', { willReadFrequently: true });
+  const take = async (blob) => {
+    if (values.length >= n) return;
+    const bmp = await createImageBitmap(blob);
+    canvas.width = bmp.width; canvas.height = bmp.height;
+    ctx.drawImage(bmp, 0, 0);
+    const d = ctx.getImageData(0, 0, canvas.width, canvas.height).data;
+    let sum = 0;
+    for (let i = 0; i < d.length; i += 4) sum += (d[i] + d[i + 1] + d[i + 2]) / 3;
+    values.push(sum / (d.length / 4));
+    if (values.length === n) resolve(values.reduce((a, b) => a + b, 0) / n);
+  };
+  window.studio.on('frame', take);
+}), n);
+
+await check('settings_camera_exposure_brightens_frames', async () => {
+  await open('settings.html');
+  // The simulator reports its camera's controls; the page draws one slider each.
+  await page.waitForSelector('input[data-control="exposure"]', { timeout: 10000 });
+  for (const c of ['gain', 'white_balance'])
+    if (!(await page.locator(`input[data-control="${c}"]`).count())) throw new Error(`no ${c} control on the page`);
+  const before = await meanOfFrames(6);
+  // A person moves the slider: +1.5 EV in 15 steps of 0.1 (each sent live as it moves).
+  await page.focus('input[data-control="exposure"]');
+  for (let i = 0; i < 15; ++i) await page.keyboard.press('ArrowRight');
+  await until('the source to hold +1.5 EV', () => page.evaluate(() => {
+    const c = window.settingsState.lastControl;
+    return c && c.name === 'exposure' && Math.abs(c.value - 1.5) < 1e-9;
+  }), 10000);
+  await sleep(500);  // frames already in flight
+  const after = await meanOfFrames(6);
+  console.log(`      mean grey ${before.toFixed(1)} -> ${after.toFixed(1)} at +1.5 EV`);
+  if (!(after > before * 1.25)) throw new Error(`exposure +1.5 EV: mean grey ${before.toFixed(1)} -> ${after.toFixed(1)}`);
+  // Saved with the options: the YAML's camera map holds it.
+  await page.fill('#name', 'e2e-camera');
+  await page.click('#save');
+  await page.waitForFunction(() => document.getElementById('msg').textContent.includes('camera controls'), null, { timeout: 10000 });
+  const yaml = fs.readFileSync(path.join(args.work, 'e2e-camera.yaml'), 'utf8');
+  if (!/camera:\s*\n\s*exposure: 1\.5/.test(yaml)) throw new Error(`e2e-camera.yaml lacks the camera's exposure:\n${yaml}`);
+  await shot('settings-camera');
+  // Back to the default, for the checks that follow; the frames darken again.
+  await page.click('#camera tr:has(input[data-control="exposure"]) button');
+  await until('exposure back at 0', () => page.evaluate(() => window.settingsState.lastControl.value === 0), 10000);
+  await sleep(500);
+  const reset = await meanOfFrames(6);
+  if (!(reset < after * 0.85)) throw new Error(`exposure back at 0 EV: mean grey ${reset.toFixed(1)} (was ${after.toFixed(1)})`);
 });
 
 await check('palette_box_saves_patch_colour', async () => {
@@ -289,6 +348,22 @@ await check('screen_calibration_runs_from_the_page', async () => {
   if (!/residual/.test(fs.readFileSync(r.path, 'utf8'))) throw new Error(`${r.path} holds no residual`);
   if (!(await page.textContent('#msg')).includes('residual')) throw new Error('the page does not show the residual');
   await shot('screen-calibration');
+});
+
+await check('screen_calibration_cancel_from_the_page', async () => {
+  await open('screen.html');
+  // 60 frames per circle: long enough to press Cancel while it runs.
+  await page.fill('#screen-source', 'sim:desk?circles=1&circle_frames=60');
+  await page.fill('#screen-name', 'browser-cancelled');
+  await page.click('#run-screen');
+  await until('the first progress step', () => page.evaluate(() => window.screenState.progress.length > 0), 60000);
+  await page.click('#cancel');
+  const r = await until('the cancelled reply', () => page.evaluate(() => window.screenState.cancelled || window.screenState.screen || window.screenState.error), 60000);
+  if (typeof r === 'string') throw new Error(r);
+  if (r.status !== 'cancelled') throw new Error(`the calibration was not cancelled: ${JSON.stringify(r).slice(0, 200)}`);
+  if (!(await page.textContent('#msg')).includes('cancelled')) throw new Error('the page does not say it was cancelled');
+  if (fs.existsSync(path.join(args.work, 'browser-cancelled.yml'))) throw new Error('a cancelled calibration wrote its file');
+  await page.fill('#screen-source', 'sim:desk?circles=1');
 });
 
 await check('corner_calibration_runs_from_the_page', async () => {
