@@ -98,12 +98,6 @@ await check('settings_option_changes_behaviour', async () => {
   await sleep(500);  // frames already in flight
   const after = await poseEvents(2500);
   if (after !== 0) throw new Error(`min_colors=11 still gave ${after} pose events`);
-  // A key the glove reads only when it is made: the app restarts with it, and the page says that.
-  await page.fill('input[data-key="background_frames"]', '20');
-  await page.dispatchEvent('input[data-key="background_frames"]', 'change');
-  await page.waitForFunction(() => document.getElementById('msg').className === 'ok' && document.getElementById('msg').textContent.includes('background_frames'), null, { timeout: 20000 });
-  if (!(await page.textContent('#msg')).includes('app restarted')) throw new Error(`background_frames: ${await page.textContent('#msg')}`);
-  await page.evaluate(() => window.studio.command('set', { values: { background_frames: null } }));
   // A value out of range is refused with the table's message and the app keeps running.
   await page.fill('input[data-key="min_colors"]', '1');
   await page.dispatchEvent('input[data-key="min_colors"]', 'change');
@@ -116,6 +110,13 @@ await check('settings_option_changes_behaviour', async () => {
   await page.waitForFunction(() => document.getElementById('msg').className === 'ok', null, { timeout: 20000 });
   const saved = await page.evaluate(() => window.studio.command('save_settings', { name: 'e2e-settings' }));
   if (!/min_colors: 3/.test(fs.readFileSync(saved.path, 'utf8'))) throw new Error(`${saved.path} lacks min_colors: 3`);
+  // A key the glove reads only when it is made: the app restarts with it, and the page says that
+  // (last: the restart redraws the table, so no input of it is filled after this).
+  await page.fill('input[data-key="background_frames"]', '20');
+  await page.dispatchEvent('input[data-key="background_frames"]', 'change');
+  await page.waitForFunction(() => document.getElementById('msg').className === 'ok' && document.getElementById('msg').textContent.includes('background_frames'), null, { timeout: 20000 });
+  if (!(await page.textContent('#msg')).includes('app restarted')) throw new Error(`background_frames: ${await page.textContent('#msg')}`);
+  await page.evaluate(() => window.studio.command('set', { values: { background_frames: null } }));
 });
 
 // The mean grey level of the next `n` JPEG frames the page receives (decoded in the page).
@@ -172,6 +173,9 @@ await check('settings_camera_exposure_brightens_frames', async () => {
 await check('palette_box_saves_patch_colour', async () => {
   await open('palette.html');
   await page.evaluate(() => window.studio.command('set', { values: { min_colors: null } }));  // the default, whatever the settings check left
+  // min_colors is live now: restart the glove so the check sees the scene from its start, as a
+  // person opening the page on a fresh studio would.
+  await page.evaluate(() => window.studio.command('switch', { app: 'glove', source: window.studio.hello.source }));
   await page.click('#start-empty');
   // Where the glove app saw its patches, per frame: the box goes on one of the glove's own patches.
   await page.evaluate(() => {
@@ -221,7 +225,8 @@ await check('palette_box_saves_patch_colour', async () => {
   await page.mouse.move(...at(patch.x + patch.size / 2, patch.y + patch.size / 2), { steps: 4 });
   await page.mouse.move(...at(patch.x + patch.size, patch.y + patch.size), { steps: 4 });
   await page.mouse.up();
-  const sample = await until('the box to be measured', () => page.evaluate(() => window.paletteState.lastSample), 10000);
+  const sample = await until('the box to be measured', () => page.evaluate(() => window.paletteState.lastSample || (document.getElementById('msg').className === 'error' && document.getElementById('msg').textContent)), 10000);
+  if (typeof sample === 'string') throw new Error(`box at ${patch.x},${patch.y}: ${sample}`);
   const dh = Math.abs(((sample.color.hue_mean - patch.hue + 540) % 360) - 180);
   if (dh > 6) throw new Error(`palette hue ${sample.color.hue_mean.toFixed(1)} vs patch ${patch.hue.toFixed(1)}`);
   await page.fill('#save-name', 'e2e_palette');
