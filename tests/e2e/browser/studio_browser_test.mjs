@@ -144,23 +144,25 @@ await check('settings_camera_exposure_brightens_frames', async () => {
   for (const c of ['gain', 'white_balance'])
     if (!(await page.locator(`input[data-control="${c}"]`).count())) throw new Error(`no ${c} control on the page`);
   const before = await meanOfFrames(6);
-  // A person moves the slider: +1.5 EV in 15 steps of 0.1 (each sent live as it moves).
+  // A person moves the slider: +3 EV in 30 steps of 0.1 (each sent live as it moves). 8x the
+  // light: the mean rises well past the scene's own frame-to-frame changes (its lighting drifts,
+  // the glove moves) even where bright parts clip.
   await page.focus('input[data-control="exposure"]');
-  for (let i = 0; i < 15; ++i) await page.keyboard.press('ArrowRight');
-  await until('the source to hold +1.5 EV', () => page.evaluate(() => {
+  for (let i = 0; i < 30; ++i) await page.keyboard.press('ArrowRight');
+  await until('the source to hold +3 EV', () => page.evaluate(() => {
     const c = window.settingsState.lastControl;
-    return c && c.name === 'exposure' && Math.abs(c.value - 1.5) < 1e-9;
+    return c && c.name === 'exposure' && Math.abs(c.value - 3) < 1e-6;
   }), 10000);
   await sleep(500);  // frames already in flight
   const after = await meanOfFrames(6);
-  console.log(`      mean grey ${before.toFixed(1)} -> ${after.toFixed(1)} at +1.5 EV`);
-  if (!(after > before * 1.25)) throw new Error(`exposure +1.5 EV: mean grey ${before.toFixed(1)} -> ${after.toFixed(1)}`);
+  console.log(`      mean grey ${before.toFixed(1)} -> ${after.toFixed(1)} at +3 EV`);
+  if (!(after > before * 1.4)) throw new Error(`exposure +3 EV: mean grey ${before.toFixed(1)} -> ${after.toFixed(1)}`);
   // Saved with the options: the YAML's camera map holds it.
   await page.fill('#name', 'e2e-camera');
   await page.click('#save');
   await page.waitForFunction(() => document.getElementById('msg').textContent.includes('camera controls'), null, { timeout: 10000 });
   const yaml = fs.readFileSync(path.join(args.work, 'e2e-camera.yaml'), 'utf8');
-  if (!/camera:\s*\n\s*exposure: 1\.5/.test(yaml)) throw new Error(`e2e-camera.yaml lacks the camera's exposure:\n${yaml}`);
+  if (!/camera:\s*\n\s*exposure: 3(\.|\s|$)/m.test(yaml)) throw new Error(`e2e-camera.yaml lacks the camera's exposure:\n${yaml}`);
   await shot('settings-camera');
   // Back to the default, for the checks that follow; the frames darken again.
   await page.click('#camera tr:has(input[data-control="exposure"]) button');
