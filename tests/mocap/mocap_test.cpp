@@ -201,6 +201,73 @@ TEST(MocapLabels, HandsKeepTheirIdentitiesWhenTheyCross) {
   EXPECT_GE(scored, 30);
 }
 
+TEST(MocapLabels, ArmPiecesAreOneHandAndAPanelLargerThanAnyHandIsNone) {
+  // The simulator's head on a plain backdrop; the person's right hand (image left) drawn as a
+  // palm and a forearm split at the wrist by a dark band; the left hand a palm alone; a
+  // skin-coloured panel far larger than a hand (a backdrop the background model has not
+  // learned: the model is off). The right hand's region is both pieces (their bounding box by
+  // OpenCV's boundingRect), its point on the palm; the left hand's the other palm; the panel
+  // is no hand.
+  auto src = open_source("sim:mocap?frames=1&seed=2");
+  Frame f;
+  ASSERT_TRUE(src->read(f));
+  const cv::Point2d head = xy(f.truth["head"]["left"]);
+  const cv::Rect head_box = cv::Rect(cvRound(head.x) - 70, cvRound(head.y) - 90, 140, 180) & cv::Rect(0, 0, 640, 480);
+  MocapAppOptions o;
+  o.skin.background = false;
+  MocapLabeller lab(o);
+  const cv::Scalar skin(120, 150, 210);
+  const cv::Rect panel(440, 10, 200, 250);
+  int scored = 0;
+  cv::Mat last;
+  for (int k = 0; k < 8; ++k) {
+    cv::Mat img(480, 640, CV_8UC3, cv::Scalar(140, 110, 60));
+    f.color(head_box).copyTo(img(head_box));
+    cv::rectangle(img, panel, skin, cv::FILLED);
+    const cv::Point palm(150 + 3 * k, 330), left_palm(500 - 2 * k, 390);
+    // 12 px of backdrop between the palm and the forearm: two regions after the median filter.
+    const cv::Rect forearm(palm.x - 16, palm.y + 52, 32, 84);
+    cv::ellipse(img, palm, {30, 40}, 0, 0, 360, skin, cv::FILLED);
+    cv::rectangle(img, forearm, skin, cv::FILLED);
+    cv::ellipse(img, left_palm, {30, 40}, 0, 0, 360, skin, cv::FILLED);
+    lab.process(img);
+    const auto& L = lab.labels();
+    const auto& R = lab.regions();
+    if (!L.face_detected && k == 0) continue;
+    ASSERT_GE(L.region[kMocapRight], 0) << "step " << k;
+    ASSERT_GE(L.region[kMocapLeft], 0) << "step " << k;
+    const MocapRegion& right = R[static_cast<size_t>(L.region[kMocapRight])];
+    std::vector<cv::Point> arm;
+    cv::ellipse2Poly(palm, {30, 40}, 0, 0, 360, 1, arm);
+    arm.push_back(forearm.br() - cv::Point(1, 1));
+    const cv::Rect want = cv::boundingRect(arm);
+    EXPECT_LE(std::abs(right.box.x - want.x) + std::abs(right.box.y - want.y), 6) << "step " << k << " " << right.box;
+    EXPECT_LE(std::abs(right.box.br().y - want.br().y), 4) << "step " << k << ": the forearm is in the hand's region";
+    EXPECT_LT(cv::norm(right.centre - cv::Point2d(palm)), 15) << "step " << k << ": the point is on the palm";
+    EXPECT_LT(cv::norm(R[static_cast<size_t>(L.region[kMocapLeft])].centre - cv::Point2d(left_palm)), 15);
+    for (int e : {kMocapLeft, kMocapRight})
+      EXPECT_FALSE(R[static_cast<size_t>(L.region[static_cast<size_t>(e)])].box.contains({540, 100}))
+          << "step " << k << ": the panel is no hand";
+    ++scored;
+    last = img;
+  }
+  EXPECT_GE(scored, 7);
+  // The control: without the rule the two pieces are two regions (the segmentation alone does
+  // not join them), so the merge above is the rule's.
+  o.labels.arm_piece_gap = 0;
+  MocapLabeller plain(o);
+  for (int k = 0; k < 3; ++k) plain.process(last);
+  int pieces = 0;
+  for (const auto& r : plain.regions()) pieces += r.box.x < 250 && r.box.y > 250;
+  EXPECT_EQ(pieces, 2);
+}
+
+TEST(MocapLabels, BoxGapIsTheLargerAxisGap) {
+  EXPECT_EQ(mocap::box_gap({0, 0, 10, 10}, {15, 0, 5, 5}), 5);
+  EXPECT_EQ(mocap::box_gap({0, 0, 10, 10}, {12, 30, 5, 5}), 20);
+  EXPECT_EQ(mocap::box_gap({0, 0, 10, 10}, {5, 5, 10, 10}), 0);
+}
+
 TEST(MocapTracker, FollowsHeadAndHandsOnAFewFrames) {
   auto src = open_source("sim:mocap?frames=36&seed=6&distance=1600&calibration=1");
   MocapTracker tr(rig_of(*src));

@@ -45,6 +45,10 @@ const OptionSchema<MocapLabelOptions>& label_schema() {
           .add("face_y", &O::face_y, 0.0, 1.0, "", "head point: this share of the face box's height below its top")
           .add("side_frames", &O::side_frames, 1, 100000, "frames",
                "both hands this long beyond the head on the wrong image sides: their identities swap")
+          .add("hand_max_face_areas", &O::hand_max_face_areas, 0.0, 1e4, "faces",
+               "a hand's region holds at most this many face boxes (0 = no limit)")
+          .add("arm_piece_gap", &O::arm_piece_gap, 0.0, 10.0, "faces",
+               "arm pieces (hand, forearm) this close, in face widths, are one hand region (0 = never)")
           .add("mirror", &O::mirror, "true: the hand on the image's left is the left hand (mirror view)")
           .add("full_frame", &O::full_frame, "run the face detector on the whole frame (the seed's way; slower)");
   return s;

@@ -142,14 +142,25 @@ void SkinStage::process(const View& in, Regions& out) {
     const auto& c = contours_[static_cast<size_t>(order_[k].second)];
     cv::Point2d p;
     const cv::Rect box = cv::boundingRect(c);
+    // The region's moments: centroid and principal axis (the second central moments' larger
+    // eigenvector) with the spreads along and across it.
+    const cv::Moments m = cv::moments(c);
+    const cv::Point2d centroid = m.m00 > 0 ? cv::Point2d(m.m10 / m.m00, m.m01 / m.m00)
+                                           : cv::Point2d(box.x + box.width / 2.0, box.y + box.height / 2.0);
+    cv::Point2d axis(1, 0);
+    double along = 0, across = 0;
+    if (m.m00 > 0) {
+      const double a = m.mu20 / m.m00, b = m.mu11 / m.m00, d = m.mu02 / m.m00;
+      const double tr = (a + d) / 2, disc = std::sqrt(std::max(0.0, (a - d) * (a - d) / 4 + b * b));
+      const double l1 = tr + disc, l2 = std::max(0.0, tr - disc);
+      const double theta = 0.5 * std::atan2(2 * b, a - d);
+      axis = {std::cos(theta), std::sin(theta)};
+      along = std::sqrt(std::max(0.0, l1)), across = std::sqrt(l2);
+    }
+    double radius = 0;
     switch (opt_.centre) {
       case MocapCentre::Seed: p = cv::minAreaRect(c).center; break;  // cvMinAreaRect2's centre
-      case MocapCentre::Centroid: {
-        const cv::Moments m = cv::moments(c);
-        p = m.m00 > 0 ? cv::Point2d(m.m10 / m.m00, m.m01 / m.m00)
-                      : cv::Point2d(box.x + box.width / 2.0, box.y + box.height / 2.0);
-        break;
-      }
+      case MocapCentre::Centroid: p = centroid; break;
       case MocapCentre::Palm: {
         // The deepest point of the filled region: the palm, not the fingers' side of the blob.
         region_.create(box.height + 2, box.width + 2, CV_8UC1);
@@ -161,18 +172,26 @@ void SkinStage::process(const View& in, Regions& out) {
         cv::Point at;
         cv::minMaxLoc(dist_, nullptr, &mx, nullptr, &at);
         p = {at.x - 1.0 + box.x, at.y - 1.0 + box.y};
+        radius = mx * ds;
         break;
       }
     }
     out.regions.push_back({.centre = {p.x * ds + half, p.y * ds + half},
                            .box = cv::Rect(box.x * ds, box.y * ds, box.width * ds, box.height * ds),
-                           .area = order_[k].first * ds * ds});
+                           .area = order_[k].first * ds * ds,
+                           .centroid = {centroid.x * ds + half, centroid.y * ds + half},
+                           .axis = axis,
+                           .radius = radius,
+                           .spread_along = along * ds,
+                           .spread_across = across * ds});
   }
 }
 
 // ----------------------------------------------------------------------------- labels
 
-LabelStage::LabelStage(const MocapLabelOptions& o) : StageOf("labels"), opt_(o) {
+LabelStage::LabelStage(const MocapLabelOptions& o)
+    : StageOf("labels"), opt_(o), rules_{.max_face_areas = o.hand_max_face_areas, .piece_gap = o.arm_piece_gap} {
+  hand_cand_.reserve(16);
   const std::string path = mocap_cascade_path(o.cascade);
   if (!cascade_.load(path) || cascade_.empty())
     throw InputError("mocap: face cascade '" + path + "': not a Haar cascade OpenCV can read");
@@ -365,6 +384,17 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
       if (i >= 0 && d <= opt_.head_jump_px) head = i;
     }
   }
+  // The hand rules measure regions against the face: this frame's, or the one followed within
+  // a second. The pieces of one arm become one region first.
+  cv::Rect face_ref;
+  if (out.face_detected)
+    face_ref = *out.face;
+  else if (known_[kMocapHead] && in.t - face_t_ < 1.0)
+    face_ref = last_face_;
+  const std::array<cv::Point2d, 2> hand_pred{pred[kMocapLeft], pred[kMocapRight]};
+  const std::array<bool, 2> hand_known{known_[kMocapLeft], known_[kMocapRight]};
+  head = merge_arm_pieces(regions, head, face_ref, rules_, hand_pred, hand_known);
+  n = static_cast<int>(regions.size());
   if (out.face_detected) face_t_ = in.t, last_face_ = *out.face;
   now_ = in.t;
   if (head >= 0) {
@@ -383,8 +413,9 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
   if (head >= 0 || known_[kMocapHead]) {
     std::array<int, 2> cand{-1, -1};
     int nc = 0;
-    for (int i = 0; i < n && nc < 2; ++i)
-      if (i != head) cand[static_cast<size_t>(nc++)] = i;
+    hand_candidates(regions, head, face_ref, rules_, hand_pred, hand_known, hand_cand_);
+    for (int i : hand_cand_)
+      if (nc < 2) cand[static_cast<size_t>(nc++)] = i;
     const cv::Point2d head_px = head >= 0 ? regions[static_cast<size_t>(head)].centre : pred[kMocapHead];
     // By image side: facing the cameras, the person's right hand is on the image's left.
     auto side_of = [&](int i) {

@@ -10,6 +10,7 @@
 #include "handsight/apps/mocap/mocap.hpp"
 #include "handsight/core/stage.hpp"
 #include "handsight/geometry/calibration.hpp"
+#include "hands.hpp"
 
 namespace handsight::mocap {
 
@@ -81,6 +82,8 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   /// region holding the face box; returns its index.
   int merge_head(std::vector<MocapRegion>& regions, const cv::Rect& face);
   MocapLabelOptions opt_;
+  HandRules rules_;
+  std::vector<int> hand_cand_;
   cv::CascadeClassifier cascade_;
   cv::Mat gray_, patch_, small_;
   int64_t calls_ = 0;

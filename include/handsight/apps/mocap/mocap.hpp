@@ -68,6 +68,12 @@ struct MocapLabelOptions {
   /// cascade's box reaches below the mouth, so the mid-face point is above its centre).
   double face_y = 0.42;
   int side_frames = 15;       ///< both hands this long beyond the head on the wrong sides: swapped
+  /// A hand's region holds at most this many face boxes (larger: backdrop, or a hand merged
+  /// with it; 0 = no limit).
+  double hand_max_face_areas = 6;
+  /// Pieces of one arm (hand and forearm split at the wrist) this close, box to box, in face
+  /// widths, are one hand region (0 = never merged).
+  double arm_piece_gap = 0.25;
   bool mirror = false;        ///< false: the hand on the image's left is the person's right
   bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
 };
@@ -121,6 +127,14 @@ struct MocapRegion {
   cv::Point2d centre{0, 0};  ///< full-resolution px (raw, distorted image)
   cv::Rect box;              ///< bounding box, full-resolution px
   double area = 0;           ///< px at full resolution
+  // Shape (full-resolution px): first moments, the principal axis (unit vector of the second
+  // moments' larger eigenvalue; its sign is arbitrary), the inscribed radius (the distance
+  // transform's peak, at the `palm` centre; 0 for the other centre modes), and the spreads
+  // (standard deviations) along the axis and across it.
+  cv::Point2d centroid{0, 0};
+  cv::Point2d axis{1, 0};
+  double radius = 0;
+  double spread_along = 0, spread_across = 0;
 };
 
 enum MocapEffector : int { kMocapHead = 0, kMocapLeft = 1, kMocapRight = 2 };
