@@ -127,6 +127,43 @@ TEST(MocapSkin, StaticSkinColouredBackgroundDropsOutAMovingHandStays) {
   EXPECT_TRUE(out.regions[0].box.contains({70, 60}));
 }
 
+TEST(MocapSkin, PalmPointAndShapeAgainstOpenCvsOwnTransforms) {
+  // A palm (disc) on a forearm (a long bar at 30 degrees): the region's point is the distance
+  // transform's peak moved palm_shift of the way toward the centroid, its axis the bar's
+  // direction, its radius the disc's; the oracle is OpenCV's distanceTransform and moments of
+  // the drawn mask (full resolution, no median filter).
+  MocapSkinOptions o;
+  o.downscale = 1, o.median = 1, o.background = false;
+  mocap::SkinStage st(o, "skin");
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(90, 60, 40)), mask(240, 320, CV_8UC1, cv::Scalar(0));
+  const cv::Point palm(110, 80);
+  const double a = 30 * CV_PI / 180;
+  const cv::Point elbow(palm.x + cvRound(170 * std::cos(a)), palm.y + cvRound(170 * std::sin(a)));
+  for (cv::Mat* m : {&img, &mask}) {
+    const cv::Scalar c = m->channels() == 3 ? cv::Scalar(110, 150, 210) : cv::Scalar(255);
+    cv::line(*m, palm, elbow, c, 22);
+    cv::circle(*m, palm, 26, c, cv::FILLED);
+  }
+  mocap::Regions out;
+  st.run({img, nullptr}, out);
+  ASSERT_EQ(out.regions.size(), 1u);
+  const MocapRegion& r = out.regions[0];
+  cv::Mat dist;
+  cv::distanceTransform(mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  double peak_r = 0;
+  cv::Point peak;
+  cv::minMaxLoc(dist, nullptr, &peak_r, nullptr, &peak);
+  const cv::Moments m = cv::moments(mask, true);
+  const cv::Point2d centroid(m.m10 / m.m00, m.m01 / m.m00);
+  const cv::Point2d want = cv::Point2d(peak) + o.palm_shift * (centroid - cv::Point2d(peak));
+  EXPECT_LT(cv::norm(r.centre - want), 1.5) << r.centre << " want " << want;
+  EXPECT_LT(cv::norm(r.centroid - centroid), 1.0);
+  EXPECT_NEAR(r.radius, peak_r, 1.5);
+  EXPECT_GT(std::abs(r.axis.x * std::cos(a) + r.axis.y * std::sin(a)), 0.99) << "axis along the forearm";
+  EXPECT_GT(r.spread_along, 2 * r.spread_across);
+  EXPECT_LT(cv::norm(r.centre - cv::Point2d(palm)), cv::norm(centroid - cv::Point2d(palm))) << "on the palm's side";
+}
+
 TEST(MocapLabels, HeadPersistsWhileTheFaceDetectorDropsOut) {
   auto src = open_source("sim:mocap?frames=24&seed=2");
   MocapLabeller lab;

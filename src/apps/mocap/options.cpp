@@ -12,6 +12,8 @@ const OptionSchema<MocapSkinOptions>& skin_schema() {
           .add_choice("centre", &O::centre,
                       {{"seed", MocapCentre::Seed}, {"centroid", MocapCentre::Centroid}, {"palm", MocapCentre::Palm}},
                       "a region's point: min-area rectangle centre (seed), centroid, or distance-transform peak")
+          .add("palm_shift", &O::palm_shift, 0.0, 1.0, "",
+               "palm: the point moves this share from the distance-transform peak toward the centroid")
           .add("h_min", &O::h_min, 0, 180, "", "HSV hue low end (OpenCV 0-180; above h_max: wraps through red)")
           .add("h_max", &O::h_max, 0, 180, "", "HSV hue high end")
           .add("s_min", &O::s_min, 0, 255, "", "HSV saturation low end")

@@ -172,6 +172,7 @@ void SkinStage::process(const View& in, Regions& out) {
         cv::Point at;
         cv::minMaxLoc(dist_, nullptr, &mx, nullptr, &at);
         p = {at.x - 1.0 + box.x, at.y - 1.0 + box.y};
+        p += opt_.palm_shift * (centroid - p);
         radius = mx * ds;
         break;
       }

@@ -39,6 +39,10 @@ struct MocapSkinOptions {
   /// Where a region's point is: the centre of its minimum-area rectangle (seed §4.6), its
   /// centroid (first moments), or the deepest point of its distance transform (the palm).
   MocapCentre centre = MocapCentre::Palm;
+  /// `palm`: the point moves this share of the way from the distance transform's peak toward
+  /// the region's centroid (the peak sits on the knuckle line, the hand's widest part; the
+  /// forearm pulls the centroid the other way).
+  double palm_shift = 0.25;
   /// HSV range, OpenCV units (H 0-180, S and V 0-255); h_min > h_max wraps through red.
   int h_min = 4, h_max = 22, s_min = 45, s_max = 255, v_min = 40, v_max = 255;
   int median = 5;      ///< median filter aperture (odd; seed: CV_MEDIAN)
@@ -90,7 +94,7 @@ struct MocapTrackOptions {
   int refine_px = 16;  ///< search radius around the regions' disparity
   /// A hand's point lies this far behind the surface the cameras see (the palm centre inside
   /// the hand, behind the palm or the curled fingers), along the viewing ray.
-  double hand_depth_mm = 25;
+  double hand_depth_mm = 10;
   double min_depth_mm = 300, max_depth_mm = 4000;
   double max_speed_mm_s = 5000;  ///< faster than this is a mismatch, not a move
   double jump_margin_mm = 120;   ///< allowance on top of the speed limit
