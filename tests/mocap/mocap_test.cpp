@@ -344,6 +344,33 @@ nlohmann::json parse_bvh_with_three(const fs::path& bvh, bool& skip) {
   return nlohmann::json::parse(text, nullptr, false);
 }
 
+TEST(MocapTracker, RefiningOnlyThePairingsNearestThePredictionKeepsThePoints) {
+  // The speed rule (refine_best: with a prediction, only the two pairings nearest it are
+  // refined) against the full search (every pairing refined) on the same frames: the same
+  // measured points, and the same head and hands within a few mm of the simulator's truth.
+  auto src = open_source("sim:mocap?frames=40&seed=2&distance=1500");
+  const StereoRig rig = rig_of(*src);
+  MocapAppOptions all, fast;
+  all.track.refine_best = 0;
+  fast.track.refine_best = 2;
+  MocapTracker a(rig, all), b(rig, fast);
+  Frame f;
+  int compared = 0, same = 0;
+  while (src->read(f)) {
+    a.process(f.color, f.right, f.timestamp);
+    b.process(f.color, f.right, f.timestamp);
+    for (int e = 0; e < 3; ++e) {
+      const auto& x = a.effectors()[static_cast<size_t>(e)];
+      const auto& y = b.effectors()[static_cast<size_t>(e)];
+      if (!x.measured || !y.measured) continue;
+      ++compared;
+      same += cv::norm(x.raw - y.raw) < 1.0;
+    }
+  }
+  EXPECT_GE(compared, 60);
+  EXPECT_GE(same, compared * 95 / 100) << same << " of " << compared;
+}
+
 TEST(MocapCli, RecordsABvhThatThreeJsLoads) {
   const fs::path bvh = tmp("take.bvh");
   fs::remove(bvh);

@@ -43,6 +43,15 @@ std::vector<const Stage*> MocapLabeller::stages() const { return {&impl_->skin, 
 
 // ----------------------------------------------------------------------------- tracker
 
+namespace {
+/// The right view's regions only pair with the left's (by their centroids) and seed the
+/// refinement: no palm point (a distance transform per region) is needed there.
+MocapSkinOptions right_view(MocapSkinOptions o) {
+  o.centre = MocapCentre::Centroid;
+  return o;
+}
+}  // namespace
+
 struct MocapTracker::Impl {
   StereoRig rig;
   MocapAppOptions opt;
@@ -59,7 +68,7 @@ struct MocapTracker::Impl {
       : rig(std::move(r)),
         opt(o),
         skin_left(o.skin, "skin_left"),
-        skin_right(o.skin, "skin_right"),
+        skin_right(right_view(o.skin), "skin_right"),
         labels(o.labels),
         stereo(o.track, rig),
         skeleton(o.skeleton, o.skin.background ? o.skin.bg_frames : 0) {}

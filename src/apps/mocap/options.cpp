@@ -65,6 +65,8 @@ const OptionSchema<MocapTrackOptions>& track_schema() {
           .add("epipolar_px", &O::epipolar_px, 0.0, 1000.0, "px", "rectified rows of a pair differ at most this")
           .add("refine", &O::refine, "refine each pairing's disparity by patch correlation along the rectified row")
           .add("refine_px", &O::refine_px, 1, 200, "px", "refinement search radius around the regions' disparity")
+          .add("refine_best", &O::refine_best, 0, 64, "",
+               "with a prediction, only this many pairings (nearest it) are refined; 0 = all")
           .add("hand_depth_mm", &O::hand_depth_mm, -200.0, 200.0, "mm",
                "a hand's point lies this far behind its visible surface (along the ray)")
           .add("min_depth_mm", &O::min_depth_mm, 0.0, 1e6, "mm", "nearer pairs are mismatches")

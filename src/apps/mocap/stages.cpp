@@ -271,6 +271,12 @@ int LabelStage::merge_head(std::vector<MocapRegion>& regions, const cv::Rect& fa
     merged.area += r.area;
     if (head < 0) head = i;
   }
+  // Its centroid: the pieces' (area-weighted; the stereo pairing compares centroids).
+  cv::Point2d sum(0, 0);
+  for (const MocapRegion& r : regions)
+    if (zone.contains(cv::Point(cvRound(r.centre.x), cvRound(r.centre.y))) && (r.box & zone).area() * 2 >= r.box.area())
+      sum += r.area * r.centroid;
+  merged.centroid = merged.area > 0 ? sum * (1.0 / merged.area) : merged.centre;
   merged.area = std::max(merged.area, 0.5 * face.area());
   if (head < 0) {  // no skin region on the face (its colours outside the range): the face box is the region
     regions.push_back(merged);
@@ -515,7 +521,7 @@ StereoStage::StereoStage(const MocapTrackOptions& o, const StereoRig& rig)
   for (auto& f : filter_) f = track::ConstantVelocityKalman(ko);
   const track::OneEuroOptions eo{.min_cutoff_hz = o.euro_min_cutoff_hz, .beta = o.euro_beta, .d_cutoff_hz = 1.0};
   for (auto& f : euro_) f = track::OneEuroFilter(eo);
-  in_pts_.reserve(8), out_pts_.reserve(8), rect_right_.reserve(8);
+  in_pts_.reserve(8), out_pts_.reserve(8), rect_right_.reserve(8), pairs_.reserve(8);
 }
 
 cv::Point2d StereoStage::rectify_point(int view, const cv::Point2d& raw) const {
@@ -563,7 +569,7 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
   const auto& R = *in.right;
   // Rectify every region centre once (undistortPoints with R1 P1 / R2 P2).
   in_pts_.clear();
-  for (const auto& r : R) in_pts_.emplace_back(static_cast<float>(r.centre.x), static_cast<float>(r.centre.y));
+  for (const auto& r : R) in_pts_.emplace_back(static_cast<float>(r.centroid.x), static_cast<float>(r.centroid.y));
   rect_right_.clear();
   if (!in_pts_.empty()) {
     cv::undistortPoints(in_pts_, out_pts_, cv::Mat(rig_.right.K), cv::Mat(rig_.right.dist), cv::Mat(rect_.R2),
@@ -578,50 +584,28 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
     s.measured = s.rejected = false;
     const int li = in.labels->region[static_cast<size_t>(e)];
     // Every candidate pairing (Boulic et al., §2.3): each right region on the same rectified row.
-    bool have = false;
+    bool have = false, by_face = false;
     cv::Point3d best;
-    double best_cost = 1e300;
+    double best_cost = 1e300, face_d = 0;
     int best_j = -1;
-    cv::Point2d pl;
+    cv::Point2d pl, pc;
     if (li >= 0) {
-      // The pairing is region to region (both views' region points); the point triangulated is
-      // the effector's own (the face centre for the head) at the pairing's disparity, refined.
+      // The pairing is region to region (both views' region centroids: the right view computes
+      // no palm point); the point triangulated is the effector's own (the face centre for the
+      // head) at the pairing's disparity, refined.
       const cv::Point2d lp = in.labels->point[static_cast<size_t>(e)];
-      const cv::Point2d lc = L[static_cast<size_t>(li)].centre;
+      const cv::Point2d lc = L[static_cast<size_t>(li)].centroid;
       in_pts_.assign({cv::Point2f(static_cast<float>(lc.x), static_cast<float>(lc.y)),
                       cv::Point2f(static_cast<float>(lp.x), static_cast<float>(lp.y))});
       cv::undistortPoints(in_pts_, out_pts_, cv::Mat(rig_.left.K), cv::Mat(rig_.left.dist), cv::Mat(rect_.R1),
                           cv::Mat(rect_.P1));
-      const cv::Point2d pc(out_pts_[0].x, out_pts_[0].y);
+      pc = {out_pts_[0].x, out_pts_[0].y};
       pl = {out_pts_[1].x, out_pts_[1].y};
-      for (size_t j = 0; j < rect_right_.size(); ++j) {
-        const double dy = std::abs(pc.y - rect_right_[j].y), d = pc.x - rect_right_[j].x;
-        // A near hand looks different from the two cameras: its region points may sit a few
-        // rows apart, so the allowance grows with the region's height.
-        const double tol = std::max(opt_.epipolar_px, 0.25 * L[static_cast<size_t>(li)].box.height);
-        if (dy > tol || d <= 0) continue;
-        cv::Point3d X = triangulate(pl, d);
-        // Refined at the effector's point: the disparity of the best-correlating patch.
-        double ncc = 0;
-        if (opt_.refine) {
-          cv::Point2d used;
-          double dr = 0;
-          const MocapRegion& lr = L[static_cast<size_t>(li)];
-          if (refine(in, pl, d, opt_.refine_px, std::min(lr.box.width, lr.box.height), used, dr, ncc))
-            X = triangulate(used, dr);
-        }
-        if (X.z < opt_.min_depth_mm || X.z > opt_.max_depth_mm) continue;
-        // Nearest the prediction; before the filter starts, the pairing whose patches agree
-        // best (then the best row agreement and size match).
-        const double area_ratio =
-            std::abs(std::log(std::max(1.0, L[static_cast<size_t>(li)].area) / std::max(1.0, R[j].area)));
-        const double cost = kf.initialised() ? cv::norm(X - pred) : -10 * ncc + 0.1 * dy + area_ratio;
-        if (cost < best_cost) best_cost = cost, best = X, best_j = static_cast<int>(j), have = true;
-      }
     }
     // The head with a face found: its patch searched along the whole row (every disparity of
     // the depth range), independent of the right view's regions — a face is distinctive, and a
-    // head region may have merged with a skin-coloured background.
+    // head region may have merged with a skin-coloured background. Found, the region pairings
+    // are not needed.
     if (e == kMocapHead && li >= 0 && in.labels->face_detected && opt_.refine) {
       const double fb = -rect_.P2(0, 3);  // f * baseline (px mm)
       double dmax = fb / std::max(opt_.min_depth_mm, 400.0), dmin = fb / opt_.max_depth_mm;
@@ -640,9 +624,45 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
         const cv::Point3d X = triangulate(used, dr);
         if (!kf.initialised() || s.unseen > opt_.lost_frames ||
             cv::norm(X - pred) <= opt_.max_speed_mm_s * dt + opt_.jump_margin_mm) {
-          best = X, have = true;
-          if (best_j < 0) best_j = 0;
+          best = X, have = by_face = true, face_d = dr;
         }
+      }
+    }
+    if (li >= 0 && !by_face) {
+      const MocapRegion& lr = L[static_cast<size_t>(li)];
+      // A near hand looks different from the two cameras: its region points may sit a few
+      // rows apart, so the allowance grows with the region's height.
+      const double tol = std::max(opt_.epipolar_px, 0.25 * lr.box.height);
+      pairs_.clear();
+      for (size_t j = 0; j < rect_right_.size(); ++j) {
+        const double dy = std::abs(pc.y - rect_right_[j].y), d = pc.x - rect_right_[j].x;
+        if (dy > tol || d <= 0) continue;
+        pairs_.push_back({static_cast<int>(j), d, dy, triangulate(pl, d)});
+      }
+      // With a prediction, only the pairings nearest it are refined (each refinement remaps a
+      // patch and a strip of both views).
+      if (kf.initialised() && opt_.refine_best > 0 && pairs_.size() > static_cast<size_t>(opt_.refine_best)) {
+        std::partial_sort(pairs_.begin(), pairs_.begin() + opt_.refine_best, pairs_.end(),
+                          [&](const Pairing& a, const Pairing& b) { return cv::norm(a.X - pred) < cv::norm(b.X - pred); });
+        pairs_.resize(static_cast<size_t>(opt_.refine_best));
+      }
+      for (const Pairing& c : pairs_) {
+        const size_t j = static_cast<size_t>(c.j);
+        cv::Point3d X = c.X;
+        // Refined at the effector's point: the disparity of the best-correlating patch.
+        double ncc = 0;
+        if (opt_.refine) {
+          cv::Point2d used;
+          double dr = 0;
+          if (refine(in, pl, c.d, opt_.refine_px, std::min(lr.box.width, lr.box.height), used, dr, ncc))
+            X = triangulate(used, dr);
+        }
+        if (X.z < opt_.min_depth_mm || X.z > opt_.max_depth_mm) continue;
+        // Nearest the prediction; before the filter starts, the pairing whose patches agree
+        // best (then the best row agreement and size match).
+        const double area_ratio = std::abs(std::log(std::max(1.0, lr.area) / std::max(1.0, R[j].area)));
+        const double cost = kf.initialised() ? cv::norm(X - pred) : -10 * ncc + 0.1 * c.dy + area_ratio;
+        if (cost < best_cost) best_cost = cost, best = X, best_j = c.j, have = true;
       }
     }
     // A hand's point is inside it (the palm centre), not on the surface the cameras see (the
@@ -662,7 +682,10 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
     if (have) {
       s.raw = best;
       s.left = in.labels->point[static_cast<size_t>(e)];
-      s.right = best_j >= 0 && best_j < static_cast<int>(R.size()) ? R[static_cast<size_t>(best_j)].centre : s.left;
+      // The right view's point: the face's, shifted by its disparity, or the paired region's.
+      s.right = by_face ? s.left - cv::Point2d(face_d, 0)
+                : best_j >= 0 && best_j < static_cast<int>(R.size()) ? R[static_cast<size_t>(best_j)].centre
+                                                                      : s.left;
       auto& euro = euro_[static_cast<size_t>(e)];
       // After a gap (missing or rejected frames) the velocity is stale: start again at the point.
       if (!kf.initialised() || s.unseen > 2) {

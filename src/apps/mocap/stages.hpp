@@ -138,6 +138,12 @@ class StereoStage final : public StageOf<StereoInput, std::array<MocapEffectorSt
   /// point along the right view's rectified row near d0; false when no clear peak.
   bool refine(const StereoInput& in, const cv::Point2d& rect_left, double d0, int radius, double patch_side,
               cv::Point2d& rect_left_used, double& d, double& score);
+  struct Pairing {
+    int j;              ///< right region
+    double d, dy;       ///< disparity and row difference of the regions' centroids
+    cv::Point3d X;      ///< the effector's point at d, unrefined
+  };
+  std::vector<Pairing> pairs_;
   std::vector<cv::Point2f> in_pts_, out_pts_;
   cv::Mat patch_, strip_, score_;
   std::vector<cv::Point2d> rect_right_;

@@ -92,6 +92,8 @@ struct MocapTrackOptions {
   /// right view's row (the region points of two views are not the same surface point).
   bool refine = true;
   int refine_px = 16;  ///< search radius around the regions' disparity
+  /// With a prediction, only this many pairings (the nearest it, unrefined) are refined (0 = all).
+  int refine_best = 2;
   /// A hand's point lies this far behind the surface the cameras see (the palm centre inside
   /// the hand, behind the palm or the curled fingers), along the viewing ray.
   double hand_depth_mm = 10;
