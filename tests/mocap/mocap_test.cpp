@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
 
 #include "../../src/apps/mocap/stages.hpp"
 #include "handsight/apps/mocap/mocap.hpp"
@@ -236,6 +237,45 @@ TEST(MocapLabels, HandsKeepTheirIdentitiesWhenTheyCross) {
     ++scored;
   }
   EXPECT_GE(scored, 30);
+}
+
+TEST(MocapLabels, FaceTemplateFollowsWhereTheCascadeFindsTheFaceNextFrame) {
+  // The template started on one frame's Haar detection, matched on the next frame, against
+  // OpenCV's own detector run on that next frame and the simulator's face point.
+  auto src = open_source("sim:mocap?frames=30&seed=2&distance=1500");
+  cv::CascadeClassifier cascade(mocap_cascade_path());
+  mocap::FaceTemplate templ;
+  // The detection nearest the simulator's face point (the backdrop photo holds false faces).
+  auto detect = [&](const cv::Mat& bgr, const cv::Point2d& truth, cv::Rect& face) {
+    cv::Mat g;
+    cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+    cv::equalizeHist(g, g);
+    std::vector<cv::Rect> found;
+    cascade.detectMultiScale(g, found, 1.1, 3, 0, {24, 24});
+    if (found.empty()) return false;
+    auto dist = [&](const cv::Rect& r) { return cv::norm(cv::Point2d(r.x + r.width / 2.0, r.y + r.height / 2.0) - truth); };
+    face = *std::min_element(found.begin(), found.end(), [&](auto& a, auto& b) { return dist(a) < dist(b); });
+    return dist(face) < face.width;
+  };
+  Frame f;
+  bool have_prev = false;
+  int compared = 0;
+  while (src->read(f)) {
+    cv::Rect det;
+    const bool found = detect(f.color, xy(f.truth["head"]["left"]), det);
+    if (have_prev && found) {
+      cv::Rect tracked;
+      ASSERT_TRUE(templ.track(f.color, tracked)) << "score " << templ.last_score();
+      const cv::Point2d tc(tracked.x + tracked.width / 2.0, tracked.y + tracked.height / 2.0);
+      const cv::Point2d dc(det.x + det.width / 2.0, det.y + det.height / 2.0);
+      EXPECT_LT(cv::norm(tc - dc), 0.15 * det.width) << "frame " << f.index;
+      EXPECT_LT(std::abs(tc.x - xy(f.truth["head"]["left"]).x), 0.2 * det.width) << "frame " << f.index;
+      ++compared;
+    }
+    have_prev = found;
+    if (found) templ.start(f.color, det);
+  }
+  EXPECT_GE(compared, 20);
 }
 
 TEST(MocapLabels, ArmPiecesAreOneHandAndAPanelLargerThanAnyHandIsNone) {

@@ -51,6 +51,8 @@ const OptionSchema<MocapLabelOptions>& label_schema() {
                "a hand's region holds at most this many face boxes (0 = no limit)")
           .add("arm_piece_gap", &O::arm_piece_gap, 0.0, 10.0, "faces",
                "arm pieces (hand, forearm) this close, in face widths, are one hand region (0 = never)")
+          .add("face_track_frames", &O::face_track_frames, 0, 100, "frames",
+               "after each detection of the followed face, this many frames follow it by template matching")
           .add("mirror", &O::mirror, "true: the hand on the image's left is the left hand (mirror view)")
           .add("full_frame", &O::full_frame, "run the face detector on the whole frame (the seed's way; slower)");
   return s;

@@ -257,6 +257,19 @@ bool LabelStage::redetect(const cv::Mat& image, cv::Rect& face) {
   return true;
 }
 
+bool LabelStage::follow(const cv::Mat& image, cv::Rect& face, bool& tracked) {
+  tracked = false;
+  // Right after a detection, the template (a fraction of the cascade's time); else, or when
+  // it does not match, the detector.
+  if (opt_.face_track_frames > 0 && tracked_frames_ < opt_.face_track_frames && face_templ_.ready() &&
+      face_templ_.track(image, face)) {
+    ++tracked_frames_;
+    tracked = true;
+    return true;
+  }
+  return redetect(image, face);
+}
+
 int LabelStage::merge_head(std::vector<MocapRegion>& regions, const cv::Rect& face) {
   // The head's pieces: centres across the face's width, from its top to half a face below it.
   const cv::Rect zone(face.x - face.width / 5, face.y, face.width + 2 * (face.width / 5), face.height * 3 / 2);
@@ -303,7 +316,7 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
   auto& regions = *in.regions;
   int n = static_cast<int>(regions.size());
   out.region = {-1, -1, -1};
-  out.face_detected = false;
+  out.face_detected = out.face_tracked = false;
   out.face.reset();
   std::array<cv::Point2d, 3> pred;
   for (int e = 0; e < 3; ++e) {
@@ -330,7 +343,7 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
       head = nearest(fc, -1).first;
       out.face_detected = true, out.face = face;
     }
-  } else if (known_[kMocapHead] && in.t - face_t_ < 1.0 && redetect(in.image, face)) {
+  } else if (known_[kMocapHead] && in.t - face_t_ < 1.0 && follow(in.image, face, out.face_tracked)) {
     // Followed: the face again near where it was (a face region may have split or shrunk).
     out.face_detected = true, out.face = face;
   } else if (n > 0) {
@@ -369,6 +382,11 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
         out.face_detected = true, out.face = face;
       }
     }
+  }
+  // A detection starts the template the next frame follows.
+  if (out.face_detected && !out.face_tracked) {
+    if (opt_.face_track_frames > 0) face_templ_.start(in.image, *out.face);
+    tracked_frames_ = 0;
   }
   if (out.face_detected && !opt_.full_frame) {
     head = merge_head(regions, *out.face);

@@ -10,6 +10,7 @@
 #include "handsight/apps/mocap/mocap.hpp"
 #include "handsight/core/stage.hpp"
 #include "handsight/geometry/calibration.hpp"
+#include "face_track.hpp"
 #include "hands.hpp"
 
 namespace handsight::mocap {
@@ -78,11 +79,16 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   /// The face again near the last one: a window around it, sizes 0.7-1.5 of it, the patch
   /// scaled so the smallest is the cascade's window plus a margin.
   bool redetect(const cv::Mat& image, cv::Rect& face);
+  /// The followed face this frame: tracked by its template right after a detection (at most
+  /// `face_track_frames` frames), else detected again near the last one.
+  bool follow(const cv::Mat& image, cv::Rect& face, bool& tracked);
   /// Merges the regions whose centres lie on the face or just below it (the neck) into one head
   /// region holding the face box; returns its index.
   int merge_head(std::vector<MocapRegion>& regions, const cv::Rect& face);
   MocapLabelOptions opt_;
   HandRules rules_;
+  FaceTemplate face_templ_;
+  int tracked_frames_ = 1 << 20;  ///< frames tracked since the last detection
   std::vector<int> hand_cand_;
   cv::CascadeClassifier cascade_;
   cv::Mat gray_, patch_, small_;

@@ -78,6 +78,9 @@ struct MocapLabelOptions {
   /// Pieces of one arm (hand and forearm split at the wrist) this close, box to box, in face
   /// widths, are one hand region (0 = never merged).
   double arm_piece_gap = 0.25;
+  /// After each detection of the followed face, this many frames follow it by template
+  /// matching instead of the cascade (0 = the cascade every frame).
+  int face_track_frames = 1;
   bool mirror = false;        ///< false: the hand on the image's left is the person's right
   bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
 };
@@ -153,7 +156,10 @@ struct MocapLabels {
   /// the detected face's centre (a head region also holds the neck), or, while the detector
   /// drops out, the region's top centre plus the face's last offset from it.
   std::array<cv::Point2d, 3> point{};
-  bool face_detected = false;          ///< the detector found a face this frame
+  /// The face was found this frame: by the detector, or (face_tracked) by the last
+  /// detection's template on the frame right after it.
+  bool face_detected = false;
+  bool face_tracked = false;
   std::optional<cv::Rect> face;        ///< where (full-resolution px)
   std::array<cv::Point2d, 3> image{};  ///< last image position per effector
   std::array<bool, 3> known{false, false, false};
