@@ -339,6 +339,26 @@ TEST(MocapLabels, ArmPiecesAreOneHandAndAPanelLargerThanAnyHandIsNone) {
   EXPECT_EQ(pieces, 2);
 }
 
+TEST(MocapLabels, ARegionHoldingTheFaceCentreIsAHandOnlyWithAHandPredictedInIt) {
+  // The head's skin merged with the backdrop beside it holds the face's centre: no hand. A
+  // hand that touched the head merges with it the same way, but its track predicts it inside.
+  const cv::Rect face(300, 150, 60, 60);
+  std::vector<MocapRegion> regions(3);
+  regions[0].box = {200, 120, 200, 150}, regions[0].area = 9000, regions[0].centre = {260, 190};  // holds the face centre
+  regions[1].box = {310, 160, 40, 40}, regions[1].area = 1500, regions[1].centre = {330, 180};    // the head
+  regions[2].box = {460, 300, 50, 90}, regions[2].area = 3000, regions[2].centre = {485, 345};    // a hand
+  const mocap::HandRules rules;
+  std::vector<int> cand;
+  mocap::hand_candidates(regions, 1, face, rules, {{{485, 345}, {0, 0}}}, {true, false}, cand);
+  EXPECT_EQ(cand, std::vector<int>({2}));
+  mocap::hand_candidates(regions, 1, face, rules, {{{485, 345}, {230, 190}}}, {true, true}, cand);
+  EXPECT_EQ(cand, std::vector<int>({0, 2}));
+  // Larger than max_face_areas face boxes: never a hand, predicted inside or not.
+  regions[0].area = 7 * face.area();
+  mocap::hand_candidates(regions, 1, face, rules, {{{485, 345}, {230, 190}}}, {true, true}, cand);
+  EXPECT_EQ(cand, std::vector<int>({2}));
+}
+
 TEST(MocapLabels, BoxGapIsTheLargerAxisGap) {
   EXPECT_EQ(mocap::box_gap({0, 0, 10, 10}, {15, 0, 5, 5}), 5);
   EXPECT_EQ(mocap::box_gap({0, 0, 10, 10}, {12, 30, 5, 5}), 20);

@@ -16,10 +16,11 @@ bool too_large(double area, const cv::Rect& face, const HandRules& rules) {
   return rules.max_face_areas > 0 && area > rules.max_face_areas * face.area();
 }
 
-/// A known hand is predicted on the face (a hand in front of it).
-bool hand_on_face(const cv::Rect& face, const std::array<cv::Point2d, 2>& predicted, const std::array<bool, 2>& known) {
+/// A known hand is predicted inside `box` (a hand in front of the face, or merged with the
+/// head's region beside it).
+bool hand_inside(const cv::Rect& box, const std::array<cv::Point2d, 2>& predicted, const std::array<bool, 2>& known) {
   for (int h = 0; h < 2; ++h)
-    if (known[static_cast<size_t>(h)] && holds(face, predicted[static_cast<size_t>(h)])) return true;
+    if (known[static_cast<size_t>(h)] && holds(box, predicted[static_cast<size_t>(h)])) return true;
   return false;
 }
 
@@ -97,12 +98,14 @@ void hand_candidates(const std::vector<MocapRegion>& regions, int head, const cv
                      std::vector<int>& out) {
   out.clear();
   const bool have_face = face.area() > 0;
-  const bool on_face = have_face && hand_on_face(face, predicted, known);
   for (int i = 0; i < static_cast<int>(regions.size()); ++i) {
     if (i == head) continue;
     const MocapRegion& r = regions[static_cast<size_t>(i)];
     if (have_face && too_large(r.area, face, rules)) continue;
-    if (have_face && !on_face && holds(r.box, face_centre(face))) continue;
+    // Holding the face's centre: the head's skin merged with the backdrop, unless a hand is
+    // predicted inside it (a hand that touched the head). (Without that exception seed 6's
+    // labels fell 0.974 -> 0.853.)
+    if (have_face && holds(r.box, face_centre(face)) && !hand_inside(r.box, predicted, known)) continue;
     out.push_back(i);
   }
 }

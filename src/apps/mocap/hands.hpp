@@ -3,7 +3,7 @@
 // hand rules). A hand is measured against the face: its region is at most `max_face_areas`
 // face boxes (a skin-coloured backdrop the background model has not learned yet, or a hand
 // merged with it, is larger), it does not hold the face's centre (the head's skin merged with
-// the backdrop beside it), and the pieces of one arm that the wrist's shading or the median
+// the backdrop beside it) unless a hand is predicted inside it, and the pieces of one arm that the wrist's shading or the median
 // filter split (hand and forearm) are one region whose point is the hand's piece.
 #include <array>
 #include <vector>
@@ -35,7 +35,7 @@ int merge_arm_pieces(std::vector<MocapRegion>& regions, int head, const cv::Rect
                      const std::array<cv::Point2d, 2>& predicted, const std::array<bool, 2>& known);
 
 /// The regions that can be a hand (not `head`), largest first, into `out`: not larger than the
-/// limit, not holding the face's centre unless a known hand is predicted on the face.
+/// limit, not holding the face's centre unless a known hand is predicted inside the region.
 void hand_candidates(const std::vector<MocapRegion>& regions, int head, const cv::Rect& face, const HandRules& rules,
                      const std::array<cv::Point2d, 2>& predicted, const std::array<bool, 2>& known,
                      std::vector<int>& out);
