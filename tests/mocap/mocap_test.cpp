@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
 
 #include "../../src/apps/mocap/stages.hpp"
 #include "handsight/apps/mocap/mocap.hpp"
@@ -127,6 +128,43 @@ TEST(MocapSkin, StaticSkinColouredBackgroundDropsOutAMovingHandStays) {
   EXPECT_TRUE(out.regions[0].box.contains({70, 60}));
 }
 
+TEST(MocapSkin, PalmPointAndShapeAgainstOpenCvsOwnTransforms) {
+  // A palm (disc) on a forearm (a long bar at 30 degrees): the region's point is the distance
+  // transform's peak moved palm_shift of the way toward the centroid, its axis the bar's
+  // direction, its radius the disc's; the oracle is OpenCV's distanceTransform and moments of
+  // the drawn mask (full resolution, no median filter).
+  MocapSkinOptions o;
+  o.downscale = 1, o.median = 1, o.background = false;
+  mocap::SkinStage st(o, "skin");
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(90, 60, 40)), mask(240, 320, CV_8UC1, cv::Scalar(0));
+  const cv::Point palm(110, 80);
+  const double a = 30 * CV_PI / 180;
+  const cv::Point elbow(palm.x + cvRound(170 * std::cos(a)), palm.y + cvRound(170 * std::sin(a)));
+  for (cv::Mat* m : {&img, &mask}) {
+    const cv::Scalar c = m->channels() == 3 ? cv::Scalar(110, 150, 210) : cv::Scalar(255);
+    cv::line(*m, palm, elbow, c, 22);
+    cv::circle(*m, palm, 26, c, cv::FILLED);
+  }
+  mocap::Regions out;
+  st.run({img, nullptr}, out);
+  ASSERT_EQ(out.regions.size(), 1u);
+  const MocapRegion& r = out.regions[0];
+  cv::Mat dist;
+  cv::distanceTransform(mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  double peak_r = 0;
+  cv::Point peak;
+  cv::minMaxLoc(dist, nullptr, &peak_r, nullptr, &peak);
+  const cv::Moments m = cv::moments(mask, true);
+  const cv::Point2d centroid(m.m10 / m.m00, m.m01 / m.m00);
+  const cv::Point2d want = cv::Point2d(peak) + o.palm_shift * (centroid - cv::Point2d(peak));
+  EXPECT_LT(cv::norm(r.centre - want), 1.5) << r.centre << " want " << want;
+  EXPECT_LT(cv::norm(r.centroid - centroid), 1.0);
+  EXPECT_NEAR(r.radius, peak_r, 1.5);
+  EXPECT_GT(std::abs(r.axis.x * std::cos(a) + r.axis.y * std::sin(a)), 0.99) << "axis along the forearm";
+  EXPECT_GT(r.spread_along, 2 * r.spread_across);
+  EXPECT_LT(cv::norm(r.centre - cv::Point2d(palm)), cv::norm(centroid - cv::Point2d(palm))) << "on the palm's side";
+}
+
 TEST(MocapLabels, HeadPersistsWhileTheFaceDetectorDropsOut) {
   auto src = open_source("sim:mocap?frames=24&seed=2");
   MocapLabeller lab;
@@ -201,6 +239,132 @@ TEST(MocapLabels, HandsKeepTheirIdentitiesWhenTheyCross) {
   EXPECT_GE(scored, 30);
 }
 
+TEST(MocapLabels, FaceTemplateFollowsWhereTheCascadeFindsTheFaceNextFrame) {
+  // The template started on one frame's Haar detection, matched on the next frame, against
+  // OpenCV's own detector run on that next frame and the simulator's face point.
+  auto src = open_source("sim:mocap?frames=30&seed=2&distance=1500");
+  cv::CascadeClassifier cascade(mocap_cascade_path());
+  mocap::FaceTemplate templ;
+  // The detection nearest the simulator's face point (the backdrop photo holds false faces).
+  auto detect = [&](const cv::Mat& bgr, const cv::Point2d& truth, cv::Rect& face) {
+    cv::Mat g;
+    cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+    cv::equalizeHist(g, g);
+    std::vector<cv::Rect> found;
+    cascade.detectMultiScale(g, found, 1.1, 3, 0, {24, 24});
+    if (found.empty()) return false;
+    auto dist = [&](const cv::Rect& r) { return cv::norm(cv::Point2d(r.x + r.width / 2.0, r.y + r.height / 2.0) - truth); };
+    face = *std::min_element(found.begin(), found.end(), [&](auto& a, auto& b) { return dist(a) < dist(b); });
+    return dist(face) < face.width;
+  };
+  Frame f;
+  bool have_prev = false;
+  int compared = 0;
+  while (src->read(f)) {
+    cv::Rect det;
+    const bool found = detect(f.color, xy(f.truth["head"]["left"]), det);
+    if (have_prev && found) {
+      cv::Rect tracked;
+      ASSERT_TRUE(templ.track(f.color, tracked)) << "score " << templ.last_score();
+      const cv::Point2d tc(tracked.x + tracked.width / 2.0, tracked.y + tracked.height / 2.0);
+      const cv::Point2d dc(det.x + det.width / 2.0, det.y + det.height / 2.0);
+      EXPECT_LT(cv::norm(tc - dc), 0.15 * det.width) << "frame " << f.index;
+      EXPECT_LT(std::abs(tc.x - xy(f.truth["head"]["left"]).x), 0.2 * det.width) << "frame " << f.index;
+      ++compared;
+    }
+    have_prev = found;
+    if (found) templ.start(f.color, det);
+  }
+  EXPECT_GE(compared, 20);
+}
+
+TEST(MocapLabels, ArmPiecesAreOneHandAndAPanelLargerThanAnyHandIsNone) {
+  // The simulator's head on a plain backdrop; the person's right hand (image left) drawn as a
+  // palm and a forearm split at the wrist by a dark band; the left hand a palm alone; a
+  // skin-coloured panel far larger than a hand (a backdrop the background model has not
+  // learned: the model is off). The right hand's region is both pieces (their bounding box by
+  // OpenCV's boundingRect), its point on the palm; the left hand's the other palm; the panel
+  // is no hand.
+  auto src = open_source("sim:mocap?frames=1&seed=2");
+  Frame f;
+  ASSERT_TRUE(src->read(f));
+  const cv::Point2d head = xy(f.truth["head"]["left"]);
+  const cv::Rect head_box = cv::Rect(cvRound(head.x) - 70, cvRound(head.y) - 90, 140, 180) & cv::Rect(0, 0, 640, 480);
+  MocapAppOptions o;
+  o.skin.background = false;
+  MocapLabeller lab(o);
+  const cv::Scalar skin(120, 150, 210);
+  const cv::Rect panel(440, 10, 200, 250);
+  int scored = 0;
+  cv::Mat last;
+  for (int k = 0; k < 8; ++k) {
+    cv::Mat img(480, 640, CV_8UC3, cv::Scalar(140, 110, 60));
+    f.color(head_box).copyTo(img(head_box));
+    cv::rectangle(img, panel, skin, cv::FILLED);
+    const cv::Point palm(150 + 3 * k, 330), left_palm(500 - 2 * k, 390);
+    // 12 px of backdrop between the palm and the forearm: two regions after the median filter.
+    const cv::Rect forearm(palm.x - 16, palm.y + 52, 32, 84);
+    cv::ellipse(img, palm, {30, 40}, 0, 0, 360, skin, cv::FILLED);
+    cv::rectangle(img, forearm, skin, cv::FILLED);
+    cv::ellipse(img, left_palm, {30, 40}, 0, 0, 360, skin, cv::FILLED);
+    lab.process(img);
+    const auto& L = lab.labels();
+    const auto& R = lab.regions();
+    if (!L.face_detected && k == 0) continue;
+    ASSERT_GE(L.region[kMocapRight], 0) << "step " << k;
+    ASSERT_GE(L.region[kMocapLeft], 0) << "step " << k;
+    const MocapRegion& right = R[static_cast<size_t>(L.region[kMocapRight])];
+    std::vector<cv::Point> arm;
+    cv::ellipse2Poly(palm, {30, 40}, 0, 0, 360, 1, arm);
+    arm.push_back(forearm.br() - cv::Point(1, 1));
+    const cv::Rect want = cv::boundingRect(arm);
+    EXPECT_LE(std::abs(right.box.x - want.x) + std::abs(right.box.y - want.y), 6) << "step " << k << " " << right.box;
+    EXPECT_LE(std::abs(right.box.br().y - want.br().y), 4) << "step " << k << ": the forearm is in the hand's region";
+    EXPECT_LT(cv::norm(right.centre - cv::Point2d(palm)), 15) << "step " << k << ": the point is on the palm";
+    EXPECT_LT(cv::norm(R[static_cast<size_t>(L.region[kMocapLeft])].centre - cv::Point2d(left_palm)), 15);
+    for (int e : {kMocapLeft, kMocapRight})
+      EXPECT_FALSE(R[static_cast<size_t>(L.region[static_cast<size_t>(e)])].box.contains({540, 100}))
+          << "step " << k << ": the panel is no hand";
+    ++scored;
+    last = img;
+  }
+  EXPECT_GE(scored, 7);
+  // The control: without the rule the two pieces are two regions (the segmentation alone does
+  // not join them), so the merge above is the rule's.
+  o.labels.arm_piece_gap = 0;
+  MocapLabeller plain(o);
+  for (int k = 0; k < 3; ++k) plain.process(last);
+  int pieces = 0;
+  for (const auto& r : plain.regions()) pieces += r.box.x < 250 && r.box.y > 250;
+  EXPECT_EQ(pieces, 2);
+}
+
+TEST(MocapLabels, ARegionHoldingTheFaceCentreIsAHandOnlyWithAHandPredictedInIt) {
+  // The head's skin merged with the backdrop beside it holds the face's centre: no hand. A
+  // hand that touched the head merges with it the same way, but its track predicts it inside.
+  const cv::Rect face(300, 150, 60, 60);
+  std::vector<MocapRegion> regions(3);
+  regions[0].box = {200, 120, 200, 150}, regions[0].area = 9000, regions[0].centre = {260, 190};  // holds the face centre
+  regions[1].box = {310, 160, 40, 40}, regions[1].area = 1500, regions[1].centre = {330, 180};    // the head
+  regions[2].box = {460, 300, 50, 90}, regions[2].area = 3000, regions[2].centre = {485, 345};    // a hand
+  const mocap::HandRules rules;
+  std::vector<int> cand;
+  mocap::hand_candidates(regions, 1, face, rules, {{{485, 345}, {0, 0}}}, {true, false}, cand);
+  EXPECT_EQ(cand, std::vector<int>({2}));
+  mocap::hand_candidates(regions, 1, face, rules, {{{485, 345}, {230, 190}}}, {true, true}, cand);
+  EXPECT_EQ(cand, std::vector<int>({0, 2}));
+  // Larger than max_face_areas face boxes: never a hand, predicted inside or not.
+  regions[0].area = 7 * face.area();
+  mocap::hand_candidates(regions, 1, face, rules, {{{485, 345}, {230, 190}}}, {true, true}, cand);
+  EXPECT_EQ(cand, std::vector<int>({2}));
+}
+
+TEST(MocapLabels, BoxGapIsTheLargerAxisGap) {
+  EXPECT_EQ(mocap::box_gap({0, 0, 10, 10}, {15, 0, 5, 5}), 5);
+  EXPECT_EQ(mocap::box_gap({0, 0, 10, 10}, {12, 30, 5, 5}), 20);
+  EXPECT_EQ(mocap::box_gap({0, 0, 10, 10}, {5, 5, 10, 10}), 0);
+}
+
 TEST(MocapTracker, FollowsHeadAndHandsOnAFewFrames) {
   auto src = open_source("sim:mocap?frames=36&seed=6&distance=1600&calibration=1");
   MocapTracker tr(rig_of(*src));
@@ -238,6 +402,33 @@ nlohmann::json parse_bvh_with_three(const fs::path& bvh, bool& skip) {
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(rc, 0) << text;
   return nlohmann::json::parse(text, nullptr, false);
+}
+
+TEST(MocapTracker, RefiningOnlyThePairingsNearestThePredictionKeepsThePoints) {
+  // The speed rule (refine_best: with a prediction, only the two pairings nearest it are
+  // refined) against the full search (every pairing refined) on the same frames: the same
+  // measured points, and the same head and hands within a few mm of the simulator's truth.
+  auto src = open_source("sim:mocap?frames=40&seed=2&distance=1500");
+  const StereoRig rig = rig_of(*src);
+  MocapAppOptions all, fast;
+  all.track.refine_best = 0;
+  fast.track.refine_best = 2;
+  MocapTracker a(rig, all), b(rig, fast);
+  Frame f;
+  int compared = 0, same = 0;
+  while (src->read(f)) {
+    a.process(f.color, f.right, f.timestamp);
+    b.process(f.color, f.right, f.timestamp);
+    for (int e = 0; e < 3; ++e) {
+      const auto& x = a.effectors()[static_cast<size_t>(e)];
+      const auto& y = b.effectors()[static_cast<size_t>(e)];
+      if (!x.measured || !y.measured) continue;
+      ++compared;
+      same += cv::norm(x.raw - y.raw) < 1.0;
+    }
+  }
+  EXPECT_GE(compared, 60);
+  EXPECT_GE(same, compared * 95 / 100) << same << " of " << compared;
 }
 
 TEST(MocapCli, RecordsABvhThatThreeJsLoads) {

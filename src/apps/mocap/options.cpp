@@ -12,6 +12,8 @@ const OptionSchema<MocapSkinOptions>& skin_schema() {
           .add_choice("centre", &O::centre,
                       {{"seed", MocapCentre::Seed}, {"centroid", MocapCentre::Centroid}, {"palm", MocapCentre::Palm}},
                       "a region's point: min-area rectangle centre (seed), centroid, or distance-transform peak")
+          .add("palm_shift", &O::palm_shift, 0.0, 1.0, "",
+               "palm: the point moves this share from the distance-transform peak toward the centroid")
           .add("h_min", &O::h_min, 0, 180, "", "HSV hue low end (OpenCV 0-180; above h_max: wraps through red)")
           .add("h_max", &O::h_max, 0, 180, "", "HSV hue high end")
           .add("s_min", &O::s_min, 0, 255, "", "HSV saturation low end")
@@ -45,6 +47,12 @@ const OptionSchema<MocapLabelOptions>& label_schema() {
           .add("face_y", &O::face_y, 0.0, 1.0, "", "head point: this share of the face box's height below its top")
           .add("side_frames", &O::side_frames, 1, 100000, "frames",
                "both hands this long beyond the head on the wrong image sides: their identities swap")
+          .add("hand_max_face_areas", &O::hand_max_face_areas, 0.0, 1e4, "faces",
+               "a hand's region holds at most this many face boxes (0 = no limit)")
+          .add("arm_piece_gap", &O::arm_piece_gap, 0.0, 10.0, "faces",
+               "arm pieces (hand, forearm) this close, in face widths, are one hand region (0 = never)")
+          .add("face_track_frames", &O::face_track_frames, 0, 100, "frames",
+               "after each detection of the followed face, this many frames follow it by template matching")
           .add("mirror", &O::mirror, "true: the hand on the image's left is the left hand (mirror view)")
           .add("full_frame", &O::full_frame, "run the face detector on the whole frame (the seed's way; slower)");
   return s;
@@ -59,6 +67,8 @@ const OptionSchema<MocapTrackOptions>& track_schema() {
           .add("epipolar_px", &O::epipolar_px, 0.0, 1000.0, "px", "rectified rows of a pair differ at most this")
           .add("refine", &O::refine, "refine each pairing's disparity by patch correlation along the rectified row")
           .add("refine_px", &O::refine_px, 1, 200, "px", "refinement search radius around the regions' disparity")
+          .add("refine_best", &O::refine_best, 0, 64, "",
+               "with a prediction, only this many pairings (nearest it) are refined; 0 = all")
           .add("hand_depth_mm", &O::hand_depth_mm, -200.0, 200.0, "mm",
                "a hand's point lies this far behind its visible surface (along the ray)")
           .add("min_depth_mm", &O::min_depth_mm, 0.0, 1e6, "mm", "nearer pairs are mismatches")

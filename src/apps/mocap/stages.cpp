@@ -142,14 +142,25 @@ void SkinStage::process(const View& in, Regions& out) {
     const auto& c = contours_[static_cast<size_t>(order_[k].second)];
     cv::Point2d p;
     const cv::Rect box = cv::boundingRect(c);
+    // The region's moments: centroid and principal axis (the second central moments' larger
+    // eigenvector) with the spreads along and across it.
+    const cv::Moments m = cv::moments(c);
+    const cv::Point2d centroid = m.m00 > 0 ? cv::Point2d(m.m10 / m.m00, m.m01 / m.m00)
+                                           : cv::Point2d(box.x + box.width / 2.0, box.y + box.height / 2.0);
+    cv::Point2d axis(1, 0);
+    double along = 0, across = 0;
+    if (m.m00 > 0) {
+      const double a = m.mu20 / m.m00, b = m.mu11 / m.m00, d = m.mu02 / m.m00;
+      const double tr = (a + d) / 2, disc = std::sqrt(std::max(0.0, (a - d) * (a - d) / 4 + b * b));
+      const double l1 = tr + disc, l2 = std::max(0.0, tr - disc);
+      const double theta = 0.5 * std::atan2(2 * b, a - d);
+      axis = {std::cos(theta), std::sin(theta)};
+      along = std::sqrt(std::max(0.0, l1)), across = std::sqrt(l2);
+    }
+    double radius = 0;
     switch (opt_.centre) {
       case MocapCentre::Seed: p = cv::minAreaRect(c).center; break;  // cvMinAreaRect2's centre
-      case MocapCentre::Centroid: {
-        const cv::Moments m = cv::moments(c);
-        p = m.m00 > 0 ? cv::Point2d(m.m10 / m.m00, m.m01 / m.m00)
-                      : cv::Point2d(box.x + box.width / 2.0, box.y + box.height / 2.0);
-        break;
-      }
+      case MocapCentre::Centroid: p = centroid; break;
       case MocapCentre::Palm: {
         // The deepest point of the filled region: the palm, not the fingers' side of the blob.
         region_.create(box.height + 2, box.width + 2, CV_8UC1);
@@ -161,18 +172,27 @@ void SkinStage::process(const View& in, Regions& out) {
         cv::Point at;
         cv::minMaxLoc(dist_, nullptr, &mx, nullptr, &at);
         p = {at.x - 1.0 + box.x, at.y - 1.0 + box.y};
+        p += opt_.palm_shift * (centroid - p);
+        radius = mx * ds;
         break;
       }
     }
     out.regions.push_back({.centre = {p.x * ds + half, p.y * ds + half},
                            .box = cv::Rect(box.x * ds, box.y * ds, box.width * ds, box.height * ds),
-                           .area = order_[k].first * ds * ds});
+                           .area = order_[k].first * ds * ds,
+                           .centroid = {centroid.x * ds + half, centroid.y * ds + half},
+                           .axis = axis,
+                           .radius = radius,
+                           .spread_along = along * ds,
+                           .spread_across = across * ds});
   }
 }
 
 // ----------------------------------------------------------------------------- labels
 
-LabelStage::LabelStage(const MocapLabelOptions& o) : StageOf("labels"), opt_(o) {
+LabelStage::LabelStage(const MocapLabelOptions& o)
+    : StageOf("labels"), opt_(o), rules_{.max_face_areas = o.hand_max_face_areas, .piece_gap = o.arm_piece_gap} {
+  hand_cand_.reserve(16);
   const std::string path = mocap_cascade_path(o.cascade);
   if (!cascade_.load(path) || cascade_.empty())
     throw InputError("mocap: face cascade '" + path + "': not a Haar cascade OpenCV can read");
@@ -237,6 +257,19 @@ bool LabelStage::redetect(const cv::Mat& image, cv::Rect& face) {
   return true;
 }
 
+bool LabelStage::follow(const cv::Mat& image, cv::Rect& face, bool& tracked) {
+  tracked = false;
+  // Right after a detection, the template (a fraction of the cascade's time); else, or when
+  // it does not match, the detector.
+  if (opt_.face_track_frames > 0 && tracked_frames_ < opt_.face_track_frames && face_templ_.ready() &&
+      face_templ_.track(image, face)) {
+    ++tracked_frames_;
+    tracked = true;
+    return true;
+  }
+  return redetect(image, face);
+}
+
 int LabelStage::merge_head(std::vector<MocapRegion>& regions, const cv::Rect& face) {
   // The head's pieces: centres across the face's width, from its top to half a face below it.
   const cv::Rect zone(face.x - face.width / 5, face.y, face.width + 2 * (face.width / 5), face.height * 3 / 2);
@@ -251,6 +284,12 @@ int LabelStage::merge_head(std::vector<MocapRegion>& regions, const cv::Rect& fa
     merged.area += r.area;
     if (head < 0) head = i;
   }
+  // Its centroid: the pieces' (area-weighted; the stereo pairing compares centroids).
+  cv::Point2d sum(0, 0);
+  for (const MocapRegion& r : regions)
+    if (zone.contains(cv::Point(cvRound(r.centre.x), cvRound(r.centre.y))) && (r.box & zone).area() * 2 >= r.box.area())
+      sum += r.area * r.centroid;
+  merged.centroid = merged.area > 0 ? sum * (1.0 / merged.area) : merged.centre;
   merged.area = std::max(merged.area, 0.5 * face.area());
   if (head < 0) {  // no skin region on the face (its colours outside the range): the face box is the region
     regions.push_back(merged);
@@ -277,7 +316,7 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
   auto& regions = *in.regions;
   int n = static_cast<int>(regions.size());
   out.region = {-1, -1, -1};
-  out.face_detected = false;
+  out.face_detected = out.face_tracked = false;
   out.face.reset();
   std::array<cv::Point2d, 3> pred;
   for (int e = 0; e < 3; ++e) {
@@ -304,7 +343,7 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
       head = nearest(fc, -1).first;
       out.face_detected = true, out.face = face;
     }
-  } else if (known_[kMocapHead] && in.t - face_t_ < 1.0 && redetect(in.image, face)) {
+  } else if (known_[kMocapHead] && in.t - face_t_ < 1.0 && follow(in.image, face, out.face_tracked)) {
     // Followed: the face again near where it was (a face region may have split or shrunk).
     out.face_detected = true, out.face = face;
   } else if (n > 0) {
@@ -344,6 +383,11 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
       }
     }
   }
+  // A detection starts the template the next frame follows.
+  if (out.face_detected && !out.face_tracked) {
+    if (opt_.face_track_frames > 0) face_templ_.start(in.image, *out.face);
+    tracked_frames_ = 0;
+  }
   if (out.face_detected && !opt_.full_frame) {
     head = merge_head(regions, *out.face);
     n = static_cast<int>(regions.size());
@@ -365,6 +409,17 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
       if (i >= 0 && d <= opt_.head_jump_px) head = i;
     }
   }
+  // The hand rules measure regions against the face: this frame's, or the one followed within
+  // a second. The pieces of one arm become one region first.
+  cv::Rect face_ref;
+  if (out.face_detected)
+    face_ref = *out.face;
+  else if (known_[kMocapHead] && in.t - face_t_ < 1.0)
+    face_ref = last_face_;
+  const std::array<cv::Point2d, 2> hand_pred{pred[kMocapLeft], pred[kMocapRight]};
+  const std::array<bool, 2> hand_known{known_[kMocapLeft], known_[kMocapRight]};
+  head = merge_arm_pieces(regions, head, face_ref, rules_, hand_pred, hand_known);
+  n = static_cast<int>(regions.size());
   if (out.face_detected) face_t_ = in.t, last_face_ = *out.face;
   now_ = in.t;
   if (head >= 0) {
@@ -383,8 +438,9 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
   if (head >= 0 || known_[kMocapHead]) {
     std::array<int, 2> cand{-1, -1};
     int nc = 0;
-    for (int i = 0; i < n && nc < 2; ++i)
-      if (i != head) cand[static_cast<size_t>(nc++)] = i;
+    hand_candidates(regions, head, face_ref, rules_, hand_pred, hand_known, hand_cand_);
+    for (int i : hand_cand_)
+      if (nc < 2) cand[static_cast<size_t>(nc++)] = i;
     const cv::Point2d head_px = head >= 0 ? regions[static_cast<size_t>(head)].centre : pred[kMocapHead];
     // By image side: facing the cameras, the person's right hand is on the image's left.
     auto side_of = [&](int i) {
@@ -483,7 +539,7 @@ StereoStage::StereoStage(const MocapTrackOptions& o, const StereoRig& rig)
   for (auto& f : filter_) f = track::ConstantVelocityKalman(ko);
   const track::OneEuroOptions eo{.min_cutoff_hz = o.euro_min_cutoff_hz, .beta = o.euro_beta, .d_cutoff_hz = 1.0};
   for (auto& f : euro_) f = track::OneEuroFilter(eo);
-  in_pts_.reserve(8), out_pts_.reserve(8), rect_right_.reserve(8);
+  in_pts_.reserve(8), out_pts_.reserve(8), rect_right_.reserve(8), pairs_.reserve(8);
 }
 
 cv::Point2d StereoStage::rectify_point(int view, const cv::Point2d& raw) const {
@@ -531,7 +587,7 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
   const auto& R = *in.right;
   // Rectify every region centre once (undistortPoints with R1 P1 / R2 P2).
   in_pts_.clear();
-  for (const auto& r : R) in_pts_.emplace_back(static_cast<float>(r.centre.x), static_cast<float>(r.centre.y));
+  for (const auto& r : R) in_pts_.emplace_back(static_cast<float>(r.centroid.x), static_cast<float>(r.centroid.y));
   rect_right_.clear();
   if (!in_pts_.empty()) {
     cv::undistortPoints(in_pts_, out_pts_, cv::Mat(rig_.right.K), cv::Mat(rig_.right.dist), cv::Mat(rect_.R2),
@@ -546,50 +602,28 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
     s.measured = s.rejected = false;
     const int li = in.labels->region[static_cast<size_t>(e)];
     // Every candidate pairing (Boulic et al., §2.3): each right region on the same rectified row.
-    bool have = false;
+    bool have = false, by_face = false;
     cv::Point3d best;
-    double best_cost = 1e300;
+    double best_cost = 1e300, face_d = 0;
     int best_j = -1;
-    cv::Point2d pl;
+    cv::Point2d pl, pc;
     if (li >= 0) {
-      // The pairing is region to region (both views' region points); the point triangulated is
-      // the effector's own (the face centre for the head) at the pairing's disparity, refined.
+      // The pairing is region to region (both views' region centroids: the right view computes
+      // no palm point); the point triangulated is the effector's own (the face centre for the
+      // head) at the pairing's disparity, refined.
       const cv::Point2d lp = in.labels->point[static_cast<size_t>(e)];
-      const cv::Point2d lc = L[static_cast<size_t>(li)].centre;
+      const cv::Point2d lc = L[static_cast<size_t>(li)].centroid;
       in_pts_.assign({cv::Point2f(static_cast<float>(lc.x), static_cast<float>(lc.y)),
                       cv::Point2f(static_cast<float>(lp.x), static_cast<float>(lp.y))});
       cv::undistortPoints(in_pts_, out_pts_, cv::Mat(rig_.left.K), cv::Mat(rig_.left.dist), cv::Mat(rect_.R1),
                           cv::Mat(rect_.P1));
-      const cv::Point2d pc(out_pts_[0].x, out_pts_[0].y);
+      pc = {out_pts_[0].x, out_pts_[0].y};
       pl = {out_pts_[1].x, out_pts_[1].y};
-      for (size_t j = 0; j < rect_right_.size(); ++j) {
-        const double dy = std::abs(pc.y - rect_right_[j].y), d = pc.x - rect_right_[j].x;
-        // A near hand looks different from the two cameras: its region points may sit a few
-        // rows apart, so the allowance grows with the region's height.
-        const double tol = std::max(opt_.epipolar_px, 0.25 * L[static_cast<size_t>(li)].box.height);
-        if (dy > tol || d <= 0) continue;
-        cv::Point3d X = triangulate(pl, d);
-        // Refined at the effector's point: the disparity of the best-correlating patch.
-        double ncc = 0;
-        if (opt_.refine) {
-          cv::Point2d used;
-          double dr = 0;
-          const MocapRegion& lr = L[static_cast<size_t>(li)];
-          if (refine(in, pl, d, opt_.refine_px, std::min(lr.box.width, lr.box.height), used, dr, ncc))
-            X = triangulate(used, dr);
-        }
-        if (X.z < opt_.min_depth_mm || X.z > opt_.max_depth_mm) continue;
-        // Nearest the prediction; before the filter starts, the pairing whose patches agree
-        // best (then the best row agreement and size match).
-        const double area_ratio =
-            std::abs(std::log(std::max(1.0, L[static_cast<size_t>(li)].area) / std::max(1.0, R[j].area)));
-        const double cost = kf.initialised() ? cv::norm(X - pred) : -10 * ncc + 0.1 * dy + area_ratio;
-        if (cost < best_cost) best_cost = cost, best = X, best_j = static_cast<int>(j), have = true;
-      }
     }
     // The head with a face found: its patch searched along the whole row (every disparity of
     // the depth range), independent of the right view's regions — a face is distinctive, and a
-    // head region may have merged with a skin-coloured background.
+    // head region may have merged with a skin-coloured background. Found, the region pairings
+    // are not needed.
     if (e == kMocapHead && li >= 0 && in.labels->face_detected && opt_.refine) {
       const double fb = -rect_.P2(0, 3);  // f * baseline (px mm)
       double dmax = fb / std::max(opt_.min_depth_mm, 400.0), dmin = fb / opt_.max_depth_mm;
@@ -608,9 +642,45 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
         const cv::Point3d X = triangulate(used, dr);
         if (!kf.initialised() || s.unseen > opt_.lost_frames ||
             cv::norm(X - pred) <= opt_.max_speed_mm_s * dt + opt_.jump_margin_mm) {
-          best = X, have = true;
-          if (best_j < 0) best_j = 0;
+          best = X, have = by_face = true, face_d = dr;
         }
+      }
+    }
+    if (li >= 0 && !by_face) {
+      const MocapRegion& lr = L[static_cast<size_t>(li)];
+      // A near hand looks different from the two cameras: its region points may sit a few
+      // rows apart, so the allowance grows with the region's height.
+      const double tol = std::max(opt_.epipolar_px, 0.25 * lr.box.height);
+      pairs_.clear();
+      for (size_t j = 0; j < rect_right_.size(); ++j) {
+        const double dy = std::abs(pc.y - rect_right_[j].y), d = pc.x - rect_right_[j].x;
+        if (dy > tol || d <= 0) continue;
+        pairs_.push_back({static_cast<int>(j), d, dy, triangulate(pl, d)});
+      }
+      // With a prediction, only the pairings nearest it are refined (each refinement remaps a
+      // patch and a strip of both views).
+      if (kf.initialised() && opt_.refine_best > 0 && pairs_.size() > static_cast<size_t>(opt_.refine_best)) {
+        std::partial_sort(pairs_.begin(), pairs_.begin() + opt_.refine_best, pairs_.end(),
+                          [&](const Pairing& a, const Pairing& b) { return cv::norm(a.X - pred) < cv::norm(b.X - pred); });
+        pairs_.resize(static_cast<size_t>(opt_.refine_best));
+      }
+      for (const Pairing& c : pairs_) {
+        const size_t j = static_cast<size_t>(c.j);
+        cv::Point3d X = c.X;
+        // Refined at the effector's point: the disparity of the best-correlating patch.
+        double ncc = 0;
+        if (opt_.refine) {
+          cv::Point2d used;
+          double dr = 0;
+          if (refine(in, pl, c.d, opt_.refine_px, std::min(lr.box.width, lr.box.height), used, dr, ncc))
+            X = triangulate(used, dr);
+        }
+        if (X.z < opt_.min_depth_mm || X.z > opt_.max_depth_mm) continue;
+        // Nearest the prediction; before the filter starts, the pairing whose patches agree
+        // best (then the best row agreement and size match).
+        const double area_ratio = std::abs(std::log(std::max(1.0, lr.area) / std::max(1.0, R[j].area)));
+        const double cost = kf.initialised() ? cv::norm(X - pred) : -10 * ncc + 0.1 * c.dy + area_ratio;
+        if (cost < best_cost) best_cost = cost, best = X, best_j = c.j, have = true;
       }
     }
     // A hand's point is inside it (the palm centre), not on the surface the cameras see (the
@@ -630,7 +700,10 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
     if (have) {
       s.raw = best;
       s.left = in.labels->point[static_cast<size_t>(e)];
-      s.right = best_j >= 0 && best_j < static_cast<int>(R.size()) ? R[static_cast<size_t>(best_j)].centre : s.left;
+      // The right view's point: the face's, shifted by its disparity, or the paired region's.
+      s.right = by_face ? s.left - cv::Point2d(face_d, 0)
+                : best_j >= 0 && best_j < static_cast<int>(R.size()) ? R[static_cast<size_t>(best_j)].centre
+                                                                      : s.left;
       auto& euro = euro_[static_cast<size_t>(e)];
       // After a gap (missing or rejected frames) the velocity is stale: start again at the point.
       if (!kf.initialised() || s.unseen > 2) {

@@ -10,6 +10,8 @@
 #include "handsight/apps/mocap/mocap.hpp"
 #include "handsight/core/stage.hpp"
 #include "handsight/geometry/calibration.hpp"
+#include "face_track.hpp"
+#include "hands.hpp"
 
 namespace handsight::mocap {
 
@@ -77,10 +79,17 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
   /// The face again near the last one: a window around it, sizes 0.7-1.5 of it, the patch
   /// scaled so the smallest is the cascade's window plus a margin.
   bool redetect(const cv::Mat& image, cv::Rect& face);
+  /// The followed face this frame: tracked by its template right after a detection (at most
+  /// `face_track_frames` frames), else detected again near the last one.
+  bool follow(const cv::Mat& image, cv::Rect& face, bool& tracked);
   /// Merges the regions whose centres lie on the face or just below it (the neck) into one head
   /// region holding the face box; returns its index.
   int merge_head(std::vector<MocapRegion>& regions, const cv::Rect& face);
   MocapLabelOptions opt_;
+  HandRules rules_;
+  FaceTemplate face_templ_;
+  int tracked_frames_ = 1 << 20;  ///< frames tracked since the last detection
+  std::vector<int> hand_cand_;
   cv::CascadeClassifier cascade_;
   cv::Mat gray_, patch_, small_;
   int64_t calls_ = 0;
@@ -135,6 +144,12 @@ class StereoStage final : public StageOf<StereoInput, std::array<MocapEffectorSt
   /// point along the right view's rectified row near d0; false when no clear peak.
   bool refine(const StereoInput& in, const cv::Point2d& rect_left, double d0, int radius, double patch_side,
               cv::Point2d& rect_left_used, double& d, double& score);
+  struct Pairing {
+    int j;              ///< right region
+    double d, dy;       ///< disparity and row difference of the regions' centroids
+    cv::Point3d X;      ///< the effector's point at d, unrefined
+  };
+  std::vector<Pairing> pairs_;
   std::vector<cv::Point2f> in_pts_, out_pts_;
   cv::Mat patch_, strip_, score_;
   std::vector<cv::Point2d> rect_right_;

@@ -39,6 +39,10 @@ struct MocapSkinOptions {
   /// Where a region's point is: the centre of its minimum-area rectangle (seed §4.6), its
   /// centroid (first moments), or the deepest point of its distance transform (the palm).
   MocapCentre centre = MocapCentre::Palm;
+  /// `palm`: the point moves this share of the way from the distance transform's peak toward
+  /// the region's centroid (the peak sits on the knuckle line, the hand's widest part; the
+  /// forearm pulls the centroid the other way).
+  double palm_shift = 0.25;
   /// HSV range, OpenCV units (H 0-180, S and V 0-255); h_min > h_max wraps through red.
   int h_min = 4, h_max = 22, s_min = 45, s_max = 255, v_min = 40, v_max = 255;
   int median = 5;      ///< median filter aperture (odd; seed: CV_MEDIAN)
@@ -68,6 +72,15 @@ struct MocapLabelOptions {
   /// cascade's box reaches below the mouth, so the mid-face point is above its centre).
   double face_y = 0.42;
   int side_frames = 15;       ///< both hands this long beyond the head on the wrong sides: swapped
+  /// A hand's region holds at most this many face boxes (larger: backdrop, or a hand merged
+  /// with it; 0 = no limit).
+  double hand_max_face_areas = 6;
+  /// Pieces of one arm (hand and forearm split at the wrist) this close, box to box, in face
+  /// widths, are one hand region (0 = never merged).
+  double arm_piece_gap = 0.25;
+  /// After each detection of the followed face, this many frames follow it by template
+  /// matching instead of the cascade (0 = the cascade every frame).
+  int face_track_frames = 1;
   bool mirror = false;        ///< false: the hand on the image's left is the person's right
   bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
 };
@@ -82,9 +95,11 @@ struct MocapTrackOptions {
   /// right view's row (the region points of two views are not the same surface point).
   bool refine = true;
   int refine_px = 16;  ///< search radius around the regions' disparity
+  /// With a prediction, only this many pairings (the nearest it, unrefined) are refined (0 = all).
+  int refine_best = 2;
   /// A hand's point lies this far behind the surface the cameras see (the palm centre inside
   /// the hand, behind the palm or the curled fingers), along the viewing ray.
-  double hand_depth_mm = 25;
+  double hand_depth_mm = 10;
   double min_depth_mm = 300, max_depth_mm = 4000;
   double max_speed_mm_s = 5000;  ///< faster than this is a mismatch, not a move
   double jump_margin_mm = 120;   ///< allowance on top of the speed limit
@@ -121,6 +136,14 @@ struct MocapRegion {
   cv::Point2d centre{0, 0};  ///< full-resolution px (raw, distorted image)
   cv::Rect box;              ///< bounding box, full-resolution px
   double area = 0;           ///< px at full resolution
+  // Shape (full-resolution px): first moments, the principal axis (unit vector of the second
+  // moments' larger eigenvalue; its sign is arbitrary), the inscribed radius (the distance
+  // transform's peak, at the `palm` centre; 0 for the other centre modes), and the spreads
+  // (standard deviations) along the axis and across it.
+  cv::Point2d centroid{0, 0};
+  cv::Point2d axis{1, 0};
+  double radius = 0;
+  double spread_along = 0, spread_across = 0;
 };
 
 enum MocapEffector : int { kMocapHead = 0, kMocapLeft = 1, kMocapRight = 2 };
@@ -133,7 +156,10 @@ struct MocapLabels {
   /// the detected face's centre (a head region also holds the neck), or, while the detector
   /// drops out, the region's top centre plus the face's last offset from it.
   std::array<cv::Point2d, 3> point{};
-  bool face_detected = false;          ///< the detector found a face this frame
+  /// The face was found this frame: by the detector, or (face_tracked) by the last
+  /// detection's template on the frame right after it.
+  bool face_detected = false;
+  bool face_tracked = false;
   std::optional<cv::Rect> face;        ///< where (full-resolution px)
   std::array<cv::Point2d, 3> image{};  ///< last image position per effector
   std::array<bool, 3> known{false, false, false};
