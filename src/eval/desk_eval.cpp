@@ -17,6 +17,7 @@
 #include "handsight/apps/desk/desk.hpp"
 #include "handsight/core/config.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/core/options.hpp"
 #include "handsight/core/stats.hpp"
 #include "handsight/eval/desk.hpp"
 #include "handsight/io/sources.hpp"
@@ -33,6 +34,7 @@ DeskAppOptions desk_options(const RunOptions& opt) {
   Config c;
   for (const auto& [k, v] : opt.set)
     if (k != "picture_frame" && k != "content") c.set_override(k, v);  // the eval's own keys
+  check_known_keys(c, desk_app_schema().rows(), "desk");  // a misspelt key is an error, as in `run`
   return desk_app_schema().read(c);
 }
 

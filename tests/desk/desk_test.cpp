@@ -265,6 +265,11 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
           bad.string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("M1"), std::string::npos) << r.out;
+  // eval desk refuses a misspelt option key, as run does, before any work.
+  r = run("eval desk -q --frames 5 --set backgroun_contrast=40");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("unknown option 'backgroun_contrast'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("background_contrast"), std::string::npos) << r.out;
   // The simulator shows circles only with circles=1.
   r = run("calibrate screen --source sim:desk --out " + bad.string());
   EXPECT_NE(r.code, 0);
