@@ -129,8 +129,9 @@ TEST(MocapSkin, StaticSkinColouredBackgroundDropsOutAMovingHandStays) {
 }
 
 TEST(MocapSkin, PalmPointAndShapeAgainstOpenCvsOwnTransforms) {
-  // A palm (disc) on a forearm (a long bar at 30 degrees): the region's point is the distance
-  // transform's peak moved palm_shift of the way toward the centroid, its axis the bar's
+  // A palm (disc) on a forearm (a long bar at 30 degrees): the region's point is the
+  // distance-weighted centre of the palm's core (distance >= palm_core of the peak) moved
+  // palm_shift of the way and palm_shift_radii radii toward the centroid, its axis the bar's
   // direction, its radius the disc's; the oracle is OpenCV's distanceTransform and moments of
   // the drawn mask (full resolution, no median filter).
   MocapSkinOptions o;
@@ -156,7 +157,15 @@ TEST(MocapSkin, PalmPointAndShapeAgainstOpenCvsOwnTransforms) {
   cv::minMaxLoc(dist, nullptr, &peak_r, nullptr, &peak);
   const cv::Moments m = cv::moments(mask, true);
   const cv::Point2d centroid(m.m10 / m.m00, m.m01 / m.m00);
-  const cv::Point2d want = cv::Point2d(peak) + o.palm_shift * (centroid - cv::Point2d(peak));
+  cv::Point2d core(0, 0);
+  double wsum = 0;
+  for (int y = 0; y < dist.rows; ++y)
+    for (int x = 0; x < dist.cols; ++x)
+      if (const float d = dist.at<float>(y, x); d >= o.palm_core * peak_r) core += d * cv::Point2d(x, y), wsum += d;
+  core /= wsum;
+  const double to_c = cv::norm(centroid - core);
+  const cv::Point2d want = core + std::min(1.0, o.palm_shift + o.palm_shift_radii * peak_r / to_c) * (centroid - core);
+  EXPECT_LT(cv::norm(core - cv::Point2d(palm)), 2.0) << "the core's centre is the disc's";
   EXPECT_LT(cv::norm(r.centre - want), 1.5) << r.centre << " want " << want;
   EXPECT_LT(cv::norm(r.centroid - centroid), 1.0);
   EXPECT_NEAR(r.radius, peak_r, 1.5);
@@ -578,3 +587,80 @@ TEST(MocapCli, TuneSkinProposesARangeHoldingTheSimulatorsSkin) {
 }
 
 }  // namespace
+
+namespace {
+/// The share of frames 40+ of `spec` whose visible truth palm centres lie on the left view's
+/// skin mask, with the hand guard on or off.
+double palm_kept(const std::string& spec, bool guard) {
+  MocapAppOptions o;
+  if (!guard) o.skin.bg_guard_still_frames = 0;
+  auto src = open_source(spec);
+  MocapTracker tr(StereoRig::read(src->info().calibration, spec), o);
+  const mocap::SkinStage* skin = nullptr;
+  for (const Stage* st : tr.stages())
+    if ((skin = dynamic_cast<const mocap::SkinStage*>(st))) break;
+  if (!skin) return -1;
+  Frame f;
+  int n = 0, kept = 0;
+  for (int i = 0; src->read(f); ++i) {
+    tr.process(f.color, f.right, f.timestamp);
+    if (i < 40) continue;
+    for (const auto& h : f.truth["hands"]) {
+      if (!h["visible_left"].get<bool>()) continue;
+      const cv::Point2d p = xy(h["left"]) / o.skin.downscale;
+      const cv::Point q(cvRound(p.x), cvRound(p.y));
+      if (!cv::Rect(0, 0, skin->mask().cols, skin->mask().rows).contains(q)) continue;
+      ++n, kept += skin->mask().at<uchar>(q) > 0;
+    }
+  }
+  return n ? double(kept) / n : -1;
+}
+}  // namespace
+
+TEST(MocapSkin, TheHandGuardKeepsAMovingPalmFromTheBackground) {
+  // Seed 4 at 1.15 m: the palms' even skin held within bg_steady long enough to be learned as
+  // background (measured: the palm centre on the mask in 0.37 of frames without the guard,
+  // 0.53 with it; seed 5: 0.81 / 0.92).
+  const std::string spec = "sim:mocap?calibration=1&frames=130&distance=1150&seed=4";
+  const double without = palm_kept(spec, false), with = palm_kept(spec, true);
+  EXPECT_GE(with, 0.5);
+  EXPECT_GT(with, without + 0.1) << "without the guard " << without;
+}
+
+TEST(MocapSkin, TheHandGuardSkipsStillHandsAndHandsFarFromTheHead) {
+  MocapSkinOptions o;
+  o.bg_guard_radii = 2, o.bg_guard_reach_mm = 1000, o.bg_guard_still_frames = 3;
+  std::vector<MocapRegion> regions(2);
+  regions[0].radius = 10, regions[1].radius = 5;
+  MocapLabels labels;
+  labels.region = {-1, 0, 1};
+  labels.point = {cv::Point2d(0, 0), cv::Point2d(100, 100), cv::Point2d(300, 100)};
+  std::array<MocapEffectorState, 3> eff{};
+  eff[kMocapHead].valid = true, eff[kMocapHead].world = {0, 0, 1500};
+  eff[kMocapLeft].measured = true, eff[kMocapLeft].world = {300, 200, 1300};   // 0.37 m from the head
+  eff[kMocapLeft].left = {100, 100}, eff[kMocapLeft].right = {60, 101};          // disparity 40
+  eff[kMocapRight].measured = true, eff[kMocapRight].world = {0, 0, 3200};      // the backdrop
+  mocap::HandGuard state;
+  std::vector<cv::Rect> left, right;
+  for (int frame = 0; frame < 6; ++frame) {
+    left.clear(), right.clear();
+    labels.point[kMocapLeft].x = frame < 2 ? 100 + 5 * frame : 105;  // moves, then holds still
+    mocap::guard_hands(labels, regions, eff, o, state, left, right);
+    if (frame < 2 + 3 - 1) {
+      ASSERT_EQ(left.size(), 1u) << "frame " << frame << ": only the near, moving hand";
+      ASSERT_EQ(right.size(), 1u);
+      const cv::Point2d c(left[0].x + left[0].width / 2.0, left[0].y + left[0].height / 2.0);
+      EXPECT_LT(cv::norm(c - labels.point[kMocapLeft]), 1.0);
+      EXPECT_NEAR(left[0].width, 2 * 2 * 10 + 1, 1);
+      EXPECT_EQ(right[0].x, left[0].x - 40);
+      EXPECT_EQ(right[0].y, left[0].y + 1);
+    } else {
+      EXPECT_TRUE(left.empty()) << "frame " << frame << ": the hand held still 3 frames";
+    }
+  }
+  o.bg_guard_still_frames = 0;  // off
+  left.clear(), right.clear();
+  labels.point[kMocapLeft].x = 400;
+  mocap::guard_hands(labels, regions, eff, o, state, left, right);
+  EXPECT_TRUE(left.empty() && right.empty());
+}

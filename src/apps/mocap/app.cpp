@@ -64,6 +64,7 @@ struct MocapTracker::Impl {
   std::array<MocapEffectorState, 3> effectors{};
   mocap::SkeletonOutput skel;
   std::array<std::vector<cv::Rect>, 2> protect;
+  mocap::HandGuard hand_guard;
   Impl(StereoRig r, const MocapAppOptions& o)
       : rig(std::move(r)),
         opt(o),
@@ -92,13 +93,17 @@ void MocapTracker::process(const cv::Mat& left, const cv::Mat& right, double t) 
                 .left = &m.regions[0].regions,
                 .right = &m.regions[1].regions,
                 .labels = &m.label_out,
-                .t = t},
+                .t = t,
+                .left_mask = m.skin_left.mask(),
+                .mask_scale = std::max(1, m.opt.skin.downscale)},
                m.effectors);
   m.skeleton.run(m.effectors, m.skel);
   // The followed face is not background in either view (the right one by the head's disparity).
   const MocapEffectorState& h = m.effectors[kMocapHead];
   mocap::protect_face(m.labels, {0, 0}, m.protect[0]);
   mocap::protect_face(m.labels, h.valid ? h.right - h.left : cv::Point2d(0, 0), m.protect[1]);
+  mocap::guard_hands(m.label_out, m.regions[0].regions, m.effectors, m.opt.skin, m.hand_guard, m.protect[0],
+                     m.protect[1]);
 }
 
 const std::vector<MocapRegion>& MocapTracker::regions(int view) const { return impl_->regions[view & 1].regions; }

@@ -12,8 +12,12 @@ const OptionSchema<MocapSkinOptions>& skin_schema() {
           .add_choice("centre", &O::centre,
                       {{"seed", MocapCentre::Seed}, {"centroid", MocapCentre::Centroid}, {"palm", MocapCentre::Palm}},
                       "a region's point: min-area rectangle centre (seed), centroid, or distance-transform peak")
+          .add("palm_core", &O::palm_core, 0.0, 1.0, "",
+               "palm: the core is where the distance transform is at least this share of its peak (0 = the peak)")
           .add("palm_shift", &O::palm_shift, 0.0, 1.0, "",
-               "palm: the point moves this share from the distance-transform peak toward the centroid")
+               "palm: the point moves this share from the core's centre toward the centroid")
+          .add("palm_shift_radii", &O::palm_shift_radii, 0.0, 10.0, "radii",
+               "palm: ... and this many inscribed radii more (never past the centroid)")
           .add("h_min", &O::h_min, 0, 180, "", "HSV hue low end (OpenCV 0-180; above h_max: wraps through red)")
           .add("h_max", &O::h_max, 0, 180, "", "HSV hue high end")
           .add("s_min", &O::s_min, 0, 255, "", "HSV saturation low end")
@@ -27,7 +31,13 @@ const OptionSchema<MocapSkinOptions>& skin_schema() {
           .add("background", &O::background, "suppress the static background (skin-coloured wood, walls)")
           .add("bg_frames", &O::bg_frames, 1, 100000, "frames", "a pixel steady this long is background")
           .add("bg_steady", &O::bg_steady, 0, 255, "levels", "a steady pixel's colour stays within this")
-          .add("bg_diff", &O::bg_diff, 0, 255, "levels", "a skin pixel this close to its background is background");
+          .add("bg_diff", &O::bg_diff, 0, 255, "levels", "a skin pixel this close to its background is background")
+          .add("bg_guard_radii", &O::bg_guard_radii, 0.0, 20.0, "radii",
+               "no background learning within this many palm radii of a moving hand's point")
+          .add("bg_guard_reach_mm", &O::bg_guard_reach_mm, 0.0, 1e5, "mm",
+               "... a hand measured within this distance of the head")
+          .add("bg_guard_still_frames", &O::bg_guard_still_frames, 0, 100000, "frames",
+               "... whose point moved within this many frames (0 = no guard)");
   return s;
 }
 
@@ -67,6 +77,7 @@ const OptionSchema<MocapTrackOptions>& track_schema() {
           .add("epipolar_px", &O::epipolar_px, 0.0, 1000.0, "px", "rectified rows of a pair differ at most this")
           .add("refine", &O::refine, "refine each pairing's disparity by patch correlation along the rectified row")
           .add("refine_px", &O::refine_px, 1, 200, "px", "refinement search radius around the regions' disparity")
+          .add("refine_skin_only", &O::refine_skin_only, "a hand's refinement patch is compared on its skin pixels only")
           .add("refine_best", &O::refine_best, 0, 64, "",
                "with a prediction, only this many pairings (nearest it) are refined; 0 = all")
           .add("hand_depth_mm", &O::hand_depth_mm, -200.0, 200.0, "mm",

@@ -172,7 +172,21 @@ void SkinStage::process(const View& in, Regions& out) {
         cv::Point at;
         cv::minMaxLoc(dist_, nullptr, &mx, nullptr, &at);
         p = {at.x - 1.0 + box.x, at.y - 1.0 + box.y};
-        p += opt_.palm_shift * (centroid - p);
+        // The core's distance-weighted centre: the single deepest pixel wanders along the
+        // palm's flat top with the fingers' spread.
+        if (opt_.palm_core > 0) {
+          const float floor = static_cast<float>(opt_.palm_core * mx);
+          double sx = 0, sy = 0, sw = 0;
+          for (int y = 0; y < dist_.rows; ++y) {
+            const float* row = dist_.ptr<float>(y);
+            for (int x = 0; x < dist_.cols; ++x)
+              if (row[x] >= floor) sx += row[x] * x, sy += row[x] * y, sw += row[x];
+          }
+          if (sw > 0) p = {sx / sw - 1.0 + box.x, sy / sw - 1.0 + box.y};
+        }
+        const cv::Point2d to_c = centroid - p;
+        const double n = cv::norm(to_c);
+        if (n > 1e-9) p += to_c * std::min(1.0, opt_.palm_shift + opt_.palm_shift_radii * mx / n);
         radius = mx * ds;
         break;
       }
@@ -531,6 +545,35 @@ void protect_face(const LabelStage& labels, const cv::Point2d& shift, std::vecto
   }
 }
 
+void guard_hands(const MocapLabels& labels, const std::vector<MocapRegion>& regions,
+                 const std::array<MocapEffectorState, 3>& effectors, const MocapSkinOptions& o, HandGuard& state,
+                 std::vector<cv::Rect>& left, std::vector<cv::Rect>& right) {
+  const MocapEffectorState& head = effectors[kMocapHead];
+  for (int h = 0; h < 2; ++h) {
+    const size_t e = static_cast<size_t>(kMocapLeft + h), k = static_cast<size_t>(h);
+    const int r = labels.region[e];
+    if (r < 0 || r >= static_cast<int>(regions.size())) {
+      state.still[k] = 0;
+      continue;
+    }
+    const double radius = regions[static_cast<size_t>(r)].radius;
+    const cv::Point2d p = labels.point[e];
+    // Still: the point moved less than a tenth of the palm's radius (at least a pixel).
+    state.still[k] = cv::norm(p - state.last[k]) < std::max(1.0, 0.1 * radius) ? state.still[k] + 1 : 0;
+    state.last[k] = p;
+    const MocapEffectorState& s = effectors[e];
+    if (o.bg_guard_still_frames <= 0 || state.still[k] >= o.bg_guard_still_frames || !s.measured || !head.valid ||
+        cv::norm(s.world - head.world) > o.bg_guard_reach_mm)
+      continue;
+    const double g = o.bg_guard_radii * radius;
+    const cv::Rect box(cvRound(p.x - g), cvRound(p.y - g), cvRound(2 * g) + 1, cvRound(2 * g) + 1);
+    left.push_back(box);
+    // The right view's box: shifted by the hand's disparity (the pair its 3-D point used).
+    const cv::Point2d d = s.right - s.left;
+    right.push_back(box + cv::Point(cvRound(d.x), cvRound(d.y)));
+  }
+}
+
 // ----------------------------------------------------------------------------- 3-D
 
 StereoStage::StereoStage(const MocapTrackOptions& o, const StereoRig& rig)
@@ -557,7 +600,7 @@ cv::Point3d StereoStage::triangulate(const cv::Point2d& rect_left, double dispar
 }
 
 bool StereoStage::refine(const StereoInput& in, const cv::Point2d& pl, double d0, int radius, double patch_side,
-                         cv::Point2d& pl_used, double& d, double& score) {
+                         bool skin_only, cv::Point2d& pl_used, double& d, double& score) {
   score = 0;
   const int h = std::clamp(static_cast<int>(patch_side / 4), 7, 20);  // half side of the patch
   const int s = radius;
@@ -568,7 +611,24 @@ bool StereoStage::refine(const StereoInput& in, const cv::Point2d& pl, double d0
   // Only the patch and the strip are rectified: the look-up tables' sub-rectangles.
   cv::remap(in.left_image, patch_, rect_.map1x(lroi), rect_.map1y(lroi), cv::INTER_LINEAR);
   cv::remap(in.right_image, strip_, rect_.map2x(rroi), rect_.map2y(rroi), cv::INTER_LINEAR);
-  cv::matchTemplate(strip_, patch_, score_, cv::TM_CCOEFF_NORMED);
+  // A hand's patch holds the backdrop beside it, 1-2 m farther (another disparity, often more
+  // texture than skin): only the patch's skin pixels are compared.
+  bool masked = false;
+  if (skin_only && opt_.refine_skin_only && !in.left_mask.empty()) {
+    const int ds = std::max(1, in.mask_scale);
+    const double half = (ds - 1) / 2.0;  // a raw pixel's centre in mask pixels: (x - half) / ds
+    rect_.map1x(lroi).convertTo(mask_map_x_, CV_32F, 1.0 / ds, -half / ds);
+    rect_.map1y(lroi).convertTo(mask_map_y_, CV_32F, 1.0 / ds, -half / ds);
+    cv::remap(in.left_mask, patch_mask_, mask_map_x_, mask_map_y_, cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
+    cv::dilate(patch_mask_, patch_mask_, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+    const int n = cv::countNonZero(patch_mask_);
+    const int all = static_cast<int>(patch_mask_.total());
+    masked = n >= all / 4 && n < all;
+  }
+  if (masked)
+    cv::matchTemplate(strip_, patch_, score_, cv::TM_CCOEFF_NORMED, patch_mask_);
+  else
+    cv::matchTemplate(strip_, patch_, score_, cv::TM_CCOEFF_NORMED);
   double best = 0;
   cv::Point at;
   cv::minMaxLoc(score_, nullptr, &best, nullptr, &at);
@@ -638,7 +698,8 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
       cv::Point2d used;
       double dr = 0, ncc = 0;
       const int side = in.labels->face ? in.labels->face->width : 40;
-      if (refine(in, pl, (dmin + dmax) / 2, static_cast<int>((dmax - dmin) / 2) + 1, side * 2.0, used, dr, ncc)) {
+      if (refine(in, pl, (dmin + dmax) / 2, static_cast<int>((dmax - dmin) / 2) + 1, side * 2.0, false, used, dr,
+                 ncc)) {
         const cv::Point3d X = triangulate(used, dr);
         if (!kf.initialised() || s.unseen > opt_.lost_frames ||
             cv::norm(X - pred) <= opt_.max_speed_mm_s * dt + opt_.jump_margin_mm) {
@@ -672,7 +733,8 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
         if (opt_.refine) {
           cv::Point2d used;
           double dr = 0;
-          if (refine(in, pl, c.d, opt_.refine_px, std::min(lr.box.width, lr.box.height), used, dr, ncc))
+          if (refine(in, pl, c.d, opt_.refine_px, std::min(lr.box.width, lr.box.height), e != kMocapHead, used, dr,
+                     ncc))
             X = triangulate(used, dr);
         }
         if (X.z < opt_.min_depth_mm || X.z > opt_.max_depth_mm) continue;

@@ -109,6 +109,18 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
 /// The boxes the background model must not learn: the recently detected face (grown by half its
 /// size each side, shifted by `shift` px for the other view); empty when no face is followed.
 void protect_face(const LabelStage& labels, const cv::Point2d& shift, std::vector<cv::Rect>& out);
+/// The hand guard's memory: each hand's last point and how many frames it has held still.
+struct HandGuard {
+  std::array<cv::Point2d, 2> last{};
+  std::array<int, 2> still{0, 0};
+};
+
+/// Adds to `left` and `right` the boxes the background model must not learn around the moving
+/// hands (MocapSkinOptions::bg_guard_*): a moving hand's even skin stays within the
+/// steadiness tolerance for many frames and was learned as background inside the palm.
+void guard_hands(const MocapLabels& labels, const std::vector<MocapRegion>& regions,
+                 const std::array<MocapEffectorState, 3>& effectors, const MocapSkinOptions& o, HandGuard& state,
+                 std::vector<cv::Rect>& left, std::vector<cv::Rect>& right);
 
 struct StereoInput {
   cv::Mat left_image, right_image;  ///< BGR, borrowed (the block-matching refinement)
@@ -116,6 +128,10 @@ struct StereoInput {
   const std::vector<MocapRegion>* right;
   const MocapLabels* labels;
   double t = 0;
+  /// The left view's skin mask at 1/mask_scale of the frame (raw pixels), or empty: a hand's
+  /// patch is compared on its skin pixels only.
+  cv::Mat left_mask;
+  int mask_scale = 1;
 };
 
 /// Every left/right pairing of each labelled region triangulated on the rectified rows; the
@@ -143,7 +159,7 @@ class StereoStage final : public StageOf<StereoInput, std::array<MocapEffectorSt
   /// Sub-pixel disparity by normalised cross-correlation of a rectified patch around the left
   /// point along the right view's rectified row near d0; false when no clear peak.
   bool refine(const StereoInput& in, const cv::Point2d& rect_left, double d0, int radius, double patch_side,
-              cv::Point2d& rect_left_used, double& d, double& score);
+              bool skin_only, cv::Point2d& rect_left_used, double& d, double& score);
   struct Pairing {
     int j;              ///< right region
     double d, dy;       ///< disparity and row difference of the regions' centroids
@@ -151,7 +167,7 @@ class StereoStage final : public StageOf<StereoInput, std::array<MocapEffectorSt
   };
   std::vector<Pairing> pairs_;
   std::vector<cv::Point2f> in_pts_, out_pts_;
-  cv::Mat patch_, strip_, score_;
+  cv::Mat patch_, strip_, score_, patch_mask_, mask_map_x_, mask_map_y_;
   std::vector<cv::Point2d> rect_right_;
 };
 

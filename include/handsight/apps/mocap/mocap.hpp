@@ -39,10 +39,14 @@ struct MocapSkinOptions {
   /// Where a region's point is: the centre of its minimum-area rectangle (seed §4.6), its
   /// centroid (first moments), or the deepest point of its distance transform (the palm).
   MocapCentre centre = MocapCentre::Palm;
-  /// `palm`: the point moves this share of the way from the distance transform's peak toward
-  /// the region's centroid (the peak sits on the knuckle line, the hand's widest part; the
-  /// forearm pulls the centroid the other way).
-  double palm_shift = 0.25;
+  /// `palm`: the palm's core is the region's pixels whose distance to the border is at least
+  /// `palm_core` of the largest (0 = the single deepest point); its distance-weighted centre is
+  /// the start. The deepest part sits on the knuckle line, the hand's widest part, while the
+  /// palm's centre lies toward the wrist: the point then moves `palm_shift` of the way plus
+  /// `palm_shift_radii` inscribed radii toward the region's centroid (never past it).
+  double palm_core = 0.85;
+  double palm_shift = 0;
+  double palm_shift_radii = 0.4;
   /// HSV range, OpenCV units (H 0-180, S and V 0-255); h_min > h_max wraps through red.
   int h_min = 4, h_max = 22, s_min = 45, s_max = 255, v_min = 40, v_max = 255;
   int median = 5;      ///< median filter aperture (odd; seed: CV_MEDIAN)
@@ -57,6 +61,14 @@ struct MocapSkinOptions {
   int bg_frames = 10;  ///< frames of steadiness before a pixel is learned as background
   int bg_steady = 8;   ///< a steady pixel's colour stays within this (levels, per channel)
   int bg_diff = 18;    ///< a skin pixel this close to its background colour is background
+  /// A moving hand's even skin stays within `bg_steady` for many frames and was learned as
+  /// background inside the palm. The background is not learned in a square of
+  /// ±`bg_guard_radii` inscribed radii around each hand's point while the hand was measured in
+  /// 3-D within `bg_guard_reach_mm` of the head (a backdrop blob taken for a hand is not) and
+  /// its point moved within the last `bg_guard_still_frames` frames (0 = no guard).
+  double bg_guard_radii = 2;
+  double bg_guard_reach_mm = 1000;
+  int bg_guard_still_frames = 8;
 };
 
 struct MocapLabelOptions {
@@ -95,6 +107,11 @@ struct MocapTrackOptions {
   /// right view's row (the region points of two views are not the same surface point).
   bool refine = true;
   int refine_px = 16;  ///< search radius around the regions' disparity
+  /// A hand's patch is compared on its skin pixels (grown by 2 px: the silhouette's edge is the
+  /// hand's) only: the backdrop beside it is 1-2 m farther, at another disparity. Off by
+  /// default: over sim:mocap seeds 1-8 it lowers the hand error 20.6 -> 19.6 mm (mean of the
+  /// medians) but OpenCV's masked correlation costs about 1.2 ms more per pair.
+  bool refine_skin_only = false;
   /// With a prediction, only this many pairings (the nearest it, unrefined) are refined (0 = all).
   int refine_best = 2;
   /// A hand's point lies this far behind the surface the cameras see (the palm centre inside
