@@ -34,7 +34,7 @@ struct RunArgs {
   bool live = false, not_live = false;
   bool help_config = false;
   std::string calibration;
-  std::string graph;  ///< desk: the graph to draw (--set graph=FILE)
+  std::string graph;     ///< desk: the graph to draw (--set graph=FILE)
   std::string mode;      ///< board: mono | stereo | ir (--set mode=...)
   std::string switches;  ///< board: the IR glove's switches (--set switches=...)
 };
@@ -84,6 +84,7 @@ void run(const RunArgs& a, Cli& cli) {
   PipelineOptions opt;
   opt.max_frames = a.frames;
   opt.progress = !a.quiet;
+  opt.pictures = !a.video.empty();  // annotation only when a picture is asked for
   if (a.live) opt.live_override = 1;
   if (a.not_live) opt.live_override = 0;
   if (video)

@@ -117,6 +117,7 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
         const auto a = Clock::now();
         app.process(c->frame, p.out);
         p.process_ms = ms_between(a, Clock::now());
+        if (opt.pictures) app.annotate(c->frame, p.out);
         if (opt.on_processed) opt.on_processed(c->frame, p.out);
         p.frame = std::move(c->frame);
         if (!processed.push(std::move(p))) break;

@@ -7,7 +7,9 @@
 
 #include "glove_appendix_a.hpp"
 #include "handsight/apps/glove/glove.hpp"
+#include "handsight/core/app.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/core/pipeline.hpp"
 #include "handsight/core/progress.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/core/stats.hpp"
@@ -16,6 +18,40 @@
 #include "opencv_glove_chain.hpp"
 
 namespace handsight {
+
+namespace {
+
+/// The bench's frames as a file-like source (never drops), in the order the bench times them.
+class FramesSource final : public Source {
+ public:
+  FramesSource(const std::vector<cv::Mat>& frames, std::vector<int> order)
+      : frames_(frames), order_(std::move(order)) {}
+  bool read(Frame& out) override {
+    if (next_ >= order_.size()) return false;
+    out = Frame{};
+    out.kind = FrameKind::Color;
+    out.index = static_cast<int64_t>(next_);
+    out.timestamp = static_cast<double>(next_) / 30.0;
+    out.color = frames_[order_[next_++]];
+    return true;
+  }
+  SourceInfo info() const override {
+    SourceInfo i;
+    i.spec = "bench frames";
+    i.kind = "memory";
+    i.size = frames_.empty() ? cv::Size() : frames_[0].size();
+    i.fps = 30;
+    i.frame_count = static_cast<int64_t>(order_.size());
+    return i;
+  }
+
+ private:
+  const std::vector<cv::Mat>& frames_;
+  std::vector<int> order_;
+  size_t next_ = 0;
+};
+
+}  // namespace
 
 nlohmann::json bench_glove(const RunOptions& opt) {
   // One thread, as the issue asks: OpenCV's own parallel_for would otherwise run the OpenCV
@@ -51,6 +87,28 @@ nlohmann::json bench_glove(const RunOptions& opt) {
   auto summary = [](const std::vector<double>& v) {
     return nlohmann::json{{"median", median(v)}, {"p90", quantile(v, 0.9)}};
   };
+  // 2b. The same frames in the same order through `handsight run glove`'s path: the glove app
+  // (events built every frame) in the pipeline (capture, process and output threads), no
+  // picture asked for, as `handsight run glove` without --video. Its own clock per frame.
+  nlohmann::json run_ms;
+  {
+    std::vector<int> order;
+    const int learn = std::min<int>(tracker.options().background_frames, static_cast<int>(frames.size()));
+    for (int i = 0; i < learn; ++i) order.push_back(i);
+    const int timed = static_cast<int>(ours.size());
+    for (int i = 0; i < timed; ++i) order.push_back(i % static_cast<int>(frames.size()));
+    FramesSource src(frames, order);
+    AppContext ctx;
+    ctx.config = config;
+    const auto app = glove_app_spec().create(ctx);
+    SinkSet sinks;
+    PipelineOptions popt;
+    popt.progress = false;
+    popt.pictures = false;
+    const PipelineStats st = run_pipeline(src, *app, sinks, popt);
+    if (!st.error.empty()) throw Error("bench glove: the run path failed: " + st.error);
+    run_ms = {{"median", st.process_ms_median}, {"p90", st.process_ms_p90}, {"frames", st.frames_processed}};
+  }
   // Per stage, from the stages' own clocks over the same timed rounds.
   nlohmann::json stages = nlohmann::json::array();
   for (const auto& st : stage_times(tracker.stages()))
@@ -133,6 +191,8 @@ nlohmann::json bench_glove(const RunOptions& opt) {
           {"threads", 1},
           {"library_entries", tracker.library().entries.size()},
           {"ms_per_frame", summary(ours)},
+          {"run_ms_per_frame", run_ms},
+          {"run_over_bench", median(ours) > 0 ? run_ms["median"].get<double>() / median(ours) : 0.0},
           {"stages", stages},
           {"reference_ms_per_frame", summary(ref)},
           {"reference_frames", ref.size()},

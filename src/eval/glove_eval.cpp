@@ -3,10 +3,10 @@
 #include "glove_eval.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <atomic>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -81,12 +81,13 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
   truth_index.build(lib);
   std::vector<ColorObservation> truth_obs;
   PoseIdentifier truth_id;
-  int64_t truth_correct = 0, truth_full_correct = 0, blob_right = 0, blob_wrong = 0, blob_missing = 0, blob_extra = 0;
+  int64_t truth_correct = 0, truth_full_correct = 0, truth_full_rot = 0, blob_right = 0, blob_wrong = 0,
+          blob_missing = 0, blob_extra = 0;
   GloveResult truth_result;
   int64_t n = 0, scored = 0, correct = 0, correct_rot = 0, seed_correct = 0, no_glove = 0, pictures = 0;
   std::vector<double> pos_err, seed_pos_err, ms;
   std::map<std::string, std::map<std::string, int>> confusion;
-  std::map<std::string, int> per_pose_total, per_pose_correct;
+  std::map<std::string, int> per_pose_total, per_pose_correct, rotation_confusion;
   while (n < frames && src->read(f)) {
     ++n;
     const auto t0 = std::chrono::steady_clock::now();
@@ -107,7 +108,15 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
       if (ours == truth_pose) {
         ++correct;
         ++per_pose_correct[truth_pose];
-        correct_rot += same_glove_rotation(t, e.rotation);
+        const bool rot_ok = same_glove_rotation(t, e.rotation);
+        correct_rot += rot_ok;
+        if (!rot_ok && t.contains("rotation")) {
+          char key[96];
+          std::snprintf(key, sizeof key, "%g,%g,%g -> %g,%g,%g", t["rotation"][0].get<double>(),
+                        t["rotation"][1].get<double>(), t["rotation"][2].get<double>(), e.rotation[0], e.rotation[1],
+                        e.rotation[2]);
+          ++rotation_confusion[key];
+        }
       }
       if (r.placement.valid) pos_err.push_back(cv::norm(r.placement.center - truth_center));
     } else {
@@ -154,7 +163,9 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
         const PoseMatch m = truth_index.match(truth_id);
         truth_correct += m.valid() && lib.entries[m.entry].pose == truth_pose;
         tracker.match_identifier(truth_id, truth_result);  // the whole matcher (with re-rank)
-        truth_full_correct += truth_result.match.valid() && lib.entries[truth_result.match.entry].pose == truth_pose;
+        const bool full_ok = truth_result.match.valid() && lib.entries[truth_result.match.entry].pose == truth_pose;
+        truth_full_correct += full_ok;
+        truth_full_rot += full_ok && same_glove_rotation(t, lib.entries[truth_result.match.entry].rotation);
       }
     }
     // The seed's: appendix A's string from the same blobs, appendix B's scan.
@@ -181,28 +192,31 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
   nlohmann::json per_pose = nlohmann::json::object();
   for (const auto& [p, total] : per_pose_total) per_pose[p] = static_cast<double>(per_pose_correct[p]) / total;
 
-  nlohmann::json out = {{"source", source},
-          {"library", {{"entries", lib.entries.size()}, {"poses", lib.pose_counts().size()}}},
-          {"frames", n},
-          {"frames_scored", scored},
-          {"top1_accuracy", static_cast<double>(correct) / scored},
-          {"rotation_accuracy", static_cast<double>(correct_rot) / scored},
-          {"position_error_px", median(pos_err)},
-          {"position_error_px_p90", quantile(pos_err, 0.9)},
-          {"frames_without_glove", no_glove},
-          {"seed_top1_accuracy", static_cast<double>(seed_correct) / scored},
-          {"seed_position_error_px", median(seed_pos_err)},
-          {"truth_centroids_top1_accuracy", static_cast<double>(truth_correct) / scored},
-          {"truth_centroids_full_matcher_top1_accuracy", static_cast<double>(truth_full_correct) / scored},
-          {"blobs",
-           {{"on_patch", blob_right}, {"elsewhere", blob_wrong}, {"missed", blob_missing}, {"extra", blob_extra}}},
-          {"per_pose_top1", per_pose},
-          {"confusions", conf},
-          {"ms_per_frame_median", median(ms)},
-          {"layout_refine",
-           {{"rematches_per_frame", static_cast<double>(tracker.layout_rematches()) / std::max<int64_t>(1, n)},
-            {"frames_refined", tracker.layout_refinements()}}},
-          {"failure_pictures", pictures}};
+  nlohmann::json out = {
+      {"source", source},
+      {"library", {{"entries", lib.entries.size()}, {"poses", lib.pose_counts().size()}}},
+      {"frames", n},
+      {"frames_scored", scored},
+      {"top1_accuracy", static_cast<double>(correct) / scored},
+      {"rotation_accuracy", static_cast<double>(correct_rot) / scored},
+      {"position_error_px", median(pos_err)},
+      {"position_error_px_p90", quantile(pos_err, 0.9)},
+      {"frames_without_glove", no_glove},
+      {"seed_top1_accuracy", static_cast<double>(seed_correct) / scored},
+      {"seed_position_error_px", median(seed_pos_err)},
+      {"truth_centroids_top1_accuracy", static_cast<double>(truth_correct) / scored},
+      {"truth_centroids_full_matcher_top1_accuracy", static_cast<double>(truth_full_correct) / scored},
+      {"truth_centroids_full_matcher_rotation_accuracy", static_cast<double>(truth_full_rot) / scored},
+      {"rotation_given_pose", correct ? static_cast<double>(correct_rot) / correct : 0.0},
+      {"blobs", {{"on_patch", blob_right}, {"elsewhere", blob_wrong}, {"missed", blob_missing}, {"extra", blob_extra}}},
+      {"per_pose_top1", per_pose},
+      {"rotation_confusions", rotation_confusion},
+      {"confusions", conf},
+      {"ms_per_frame_median", median(ms)},
+      {"layout_refine",
+       {{"rematches_per_frame", static_cast<double>(tracker.layout_rematches()) / std::max<int64_t>(1, n)},
+        {"frames_refined", tracker.layout_refinements()}}},
+      {"failure_pictures", pictures}};
   if (pos_err_out) *pos_err_out = std::move(pos_err);
   return out;
 }
@@ -259,14 +273,19 @@ nlohmann::json run_glove_seeds(const RunOptions& opt) {
     const auto& r = streams[i].result;
     const double t = r["top1_accuracy"].get<double>(), ra = r["rotation_accuracy"].get<double>();
     const int64_t n = r["frames_scored"].get<int64_t>();
-    per_seed.push_back({{"seed", seeds[i]},
-                        {"top1_accuracy", t},
-                        {"position_error_px", r["position_error_px"]},
-                        {"rotation_accuracy", ra},
-                        {"frames_scored", n},
-                        {"blobs", r["blobs"]},
-                        {"truth_centroids_top1_accuracy", r["truth_centroids_top1_accuracy"]},
-                        {"seed_top1_accuracy", r["seed_top1_accuracy"]}});
+    per_seed.push_back(
+        {{"seed", seeds[i]},
+         {"top1_accuracy", t},
+         {"position_error_px", r["position_error_px"]},
+         {"rotation_accuracy", ra},
+         {"frames_scored", n},
+         {"blobs", r["blobs"]},
+         {"truth_centroids_top1_accuracy", r["truth_centroids_top1_accuracy"]},
+         {"seed_top1_accuracy", r["seed_top1_accuracy"]},
+         {"truth_centroids_full_matcher_top1_accuracy", r["truth_centroids_full_matcher_top1_accuracy"]},
+         {"truth_centroids_full_matcher_rotation_accuracy", r["truth_centroids_full_matcher_rotation_accuracy"]},
+         {"rotation_given_pose", r["rotation_given_pose"]},
+         {"rotation_confusions", r["rotation_confusions"]}});
     top1.push_back(t);
     rot.push_back(ra);
     correct += t * static_cast<double>(n);

@@ -38,6 +38,11 @@ class App {
   /// Turns one frame into events. `out` is cleared by the caller. Throws Error on bad
   /// input (e.g. a depth app given colour frames).
   virtual void process(const Frame& frame, AppOutput& out) = 0;
+  /// Draws the picture of the frame process() just handled into out.annotated (nothing by
+  /// default). The runner calls it after process() and outside its clock, and only when a
+  /// picture is asked for (PipelineOptions::pictures), so drawing never costs a run that
+  /// shows nothing.
+  virtual void annotate(const Frame& frame, AppOutput& out) {}
   /// Called once after the last frame (flush trackers, emit final events).
   virtual void finish(AppOutput& out) {}
   /// Run summary for reports: counts and the like (a JSON object; keys are the app's own).

@@ -21,6 +21,9 @@ struct PipelineOptions {
   size_t queue_capacity = 4;  ///< per queue
   int live_override = -1;     ///< -1: from the source; 0: treat as file; 1: treat as live
   bool progress = true;       ///< progress bar on stderr (when it is a terminal)
+  /// Ask the app for its picture each frame (App::annotate, untimed): an annotated video, the
+  /// demo's snapshot, the studio's view. Off, the run does only the app's own work.
+  bool pictures = true;
   /// Called on the output thread for each processed frame (annotated video, snapshots).
   std::function<void(const Frame&, const AppOutput&)> on_output;
   /// Called on the processing thread right after App::process, before the frame moves on: the

@@ -174,7 +174,10 @@ class GloveApp final : public App {
     seen_ = seen_ || r_.visible;
     if (seen_before && left_.update(!r_.visible)) warn(f, "glove_left_frame", out);
     if (edge_.update(r_.at_edge && r_.visible)) warn(f, "glove_at_edge", out);
-    if (opt_.annotate) draw_glove_annotation(f.color, r_, tracker_, out.annotated);
+  }
+
+  void annotate(const Frame& f, AppOutput& out) override {
+    if (opt_.annotate && !f.color.empty()) draw_glove_annotation(f.color, r_, tracker_, out.annotated);
   }
 
   nlohmann::json summary() const override {

@@ -64,6 +64,36 @@ ImagingParams drifting_imaging(uint64_t seed, double t, bool drift, bool noise) 
   return drifted(p, seed, t, drift ? 1.0 : 0.0);
 }
 
+double drift2_kelvin(uint64_t seed, double t) {
+  // 6500 K +- ~2800 K: between warm indoor bulbs and an overcast window.
+  const double s =
+      0.8 * std::sin(kTwoPi * t / 19.0 + phase(seed, 5)) + 0.2 * std::sin(kTwoPi * t / 7.0 + phase(seed, 6));
+  return s < 0 ? 6500 + 2500 * s : 6500 + 3000 * s;
+}
+
+int drift2_ev(uint64_t seed, double t) {
+  // Holds of 4-9 s, each at -1, 0 or +1 EV (seeded per hold), switching abruptly.
+  double start = 0;
+  for (uint64_t k = 0;; ++k) {
+    const uint64_t h = (seed + 1) * 0x9E3779B97F4A7C15ull ^ (k + 1) * 0xD1B54A32D192ED03ull;
+    const uint64_t m = (h ^ (h >> 29)) * 0xBF58476D1CE4E5B9ull;
+    const double len = 4.0 + 5.0 * static_cast<double>((m >> 11) % 1000) / 1000.0;
+    if (t < start + len || k > 100000) return k == 0 ? 0 : static_cast<int>((m >> 40) % 3) - 1;
+    start += len;
+  }
+}
+
+ImagingParams drifting_imaging(uint64_t seed, double t, int drift_level, bool noise) {
+  ImagingParams p = drifting_imaging(seed, t, drift_level > 0, noise);
+  if (drift_level < 2) return p;
+  // The light's colour seen by a camera balanced for 6500 K: warmer light -> redder picture.
+  const double k = 6500.0 / drift2_kelvin(seed, t);
+  p.white_balance[2] *= std::pow(k, 0.9);   // red
+  p.white_balance[0] *= std::pow(k, -0.9);  // blue
+  p.exposure *= std::exp2(drift2_ev(seed, t));
+  return p;
+}
+
 Imager::Imager(uint64_t seed) {
   // 2^21 draws of N(0, 32^2): enough to read a 640x480x3 frame at a random offset.
   std::mt19937_64 g(seed ^ 0xA5A5F00DCAFEull);

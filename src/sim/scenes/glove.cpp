@@ -173,7 +173,7 @@ class GloveScene final : public Scene {
       blur_px = 0.6 * std::hypot(v.x, v.y);
       motion_blur(target_.color, still_, target_.label, v, blur_px);
     }
-    ImagingParams img = drifting_imaging(opt_.seed, tsec, sw_.drift, sw_.noise);
+    ImagingParams img = drifting_imaging(opt_.seed, tsec, sw_.drift_level, sw_.noise);
     img.jpeg_quality = sw_.jpeg;
     imager_->apply(target_.color, with_controls(img, controls()), rng());
     nlohmann::json lighting = img.to_json();
@@ -181,6 +181,10 @@ class GloveScene final : public Scene {
     lighting["ambient"] = light.ambient;
     lighting["tint"] = {light.tint[0], light.tint[1], light.tint[2]};
     lighting["motion_blur_px"] = blur_px;
+    if (sw_.drift_level >= 2) {
+      lighting["kelvin"] = drift2_kelvin(opt_.seed, tsec);
+      lighting["ev_step"] = drift2_ev(opt_.seed, tsec);
+    }
     truth["lighting"] = lighting;
 
     out.kind = FrameKind::Color;

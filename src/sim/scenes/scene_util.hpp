@@ -98,13 +98,19 @@ inline RigSensor rig_sensor(const SourceSpec& spec, double noise, double gain = 
 /// JPEG quality (0 = off, else 1..100).
 struct ImagingSwitches {
   bool clutter = true, drift = true, noise = true, blur = true;
+  int drift_level = 1;  ///< drift=2: also colour-temperature swings and +-1 EV exposure steps
   int jpeg = 0;
 };
 
 inline ImagingSwitches imaging_switches(const SourceSpec& spec) {
   ImagingSwitches w;
   w.clutter = flag(spec, "clutter", w.clutter);
-  w.drift = flag(spec, "drift", w.drift);
+  if (spec.option("drift", "1") == "2") {
+    w.drift_level = 2;
+  } else {
+    w.drift = flag(spec, "drift", w.drift);
+    w.drift_level = w.drift ? 1 : 0;
+  }
   w.noise = flag(spec, "noise", w.noise);
   w.blur = flag(spec, "blur", w.blur);
   w.jpeg = integer(spec, "jpeg", w.jpeg, 0, 100);

@@ -27,9 +27,9 @@ struct ImagingParams {
 /// on a webcam), applied on top of a scene's own imaging settings by with_controls(). The
 /// defaults change nothing.
 struct SensorControls {
-  double exposure_ev = 0;          ///< exposure compensation: linear light x 2^EV
-  double gain_db = 0;              ///< analogue gain: signal and noise x 10^(dB/20)
-  double white_balance_k = 6500;   ///< the light the camera corrects for; the scenes are lit at 6500 K
+  double exposure_ev = 0;         ///< exposure compensation: linear light x 2^EV
+  double gain_db = 0;             ///< analogue gain: signal and noise x 10^(dB/20)
+  double white_balance_k = 6500;  ///< the light the camera corrects for; the scenes are lit at 6500 K
   static constexpr double kSceneLightK = 6500;
   bool operator==(const SensorControls&) const = default;
 };
@@ -48,6 +48,14 @@ ImagingParams drifted(const ImagingParams& base, uint64_t seed, double t_seconds
 /// when `drift`, steady at gain 1 otherwise; noise=false: no noise, no optics blur and no
 /// vignetting (else noise 2, optics blur 0.65 px, vignetting 25 %).
 ImagingParams drifting_imaging(uint64_t seed, double t_seconds, bool drift, bool noise);
+/// drifting_imaging at a drift level: 0 steady, 1 as drift=true, 2 = 1 plus a light whose
+/// colour temperature swings between about 4000 K and 9500 K (two seeded sines, periods 19 s
+/// and 7 s; the camera still corrects for 6500 K) and auto exposure jumping by whole EV steps
+/// (-1, 0 or +1 EV held for 4-9 s each, seeded): the harsh room of `sim:glove?drift=2`.
+ImagingParams drifting_imaging(uint64_t seed, double t_seconds, int drift_level, bool noise);
+/// drift=2's light at time t: colour temperature in kelvin and exposure step in EV.
+double drift2_kelvin(uint64_t seed, double t_seconds);
+int drift2_ev(uint64_t seed, double t_seconds);
 
 /// Applies the chain in place. Reuses internal buffers and a noise table drawn once from the
 /// constructor's seed (per frame the table is read at an offset drawn from `frame_seed`).
