@@ -17,6 +17,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
                "frames learned as background at start; static glove-coloured clutter is masked (0 = off)")
           .add("background_scale", &O::background_scale, 1, 8, "",
                "the background model runs on the frame shrunk by this")
+          .add("background_pan", &O::background_pan,
+               "the learned clutter follows the backdrop when the camera pans (shift tracked each frame)")
           .add("robust_placement", &O::robust_placement, "hand placement fit drops its worst colour")
           .add_choice("select", &O::select, {{"glove", GloveSelect::Glove}, {"largest", GloveSelect::Largest}},
                       "component per colour: ringed by white glove cloth (glove) or the seed's largest")

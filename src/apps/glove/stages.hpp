@@ -56,8 +56,10 @@ class BackgroundStage final : public StageOf<BackgroundInput, bool> {
   BackgroundStage(const ColorLut& lut, const GloveTrackerOptions& opt, const FrameScale& scale);
   /// The mask at full resolution (resized from the model's on first use in a frame).
   const cv::Mat& mask_full() const;
-  /// The model's mask at its own (reduced) resolution.
-  const cv::Mat& mask_small() const { return model_.mask(); }
+  /// The model's mask at its own (reduced) resolution, in the current frame's coordinates.
+  const cv::Mat& mask_small() const { return pan_ ? shifted_mask_ : model_.mask(); }
+  /// The backdrop's shift since learning, in model pixels (the camera panned).
+  cv::Point pan() const { return shift_; }
   void draw_debug(const cv::Mat& frame, cv::Mat& out) const override;
 
  protected:
@@ -69,6 +71,14 @@ class BackgroundStage final : public StageOf<BackgroundInput, bool> {
   BackgroundModel model_;
   cv::Mat small_;
   cv::Size frame_size_;
+  // Pan compensation (background_pan): the backdrop's integer shift since learning, tracked by
+  // a +-1 px search each frame against the last learning frame (grey, model resolution); the
+  // model sees the frame moved back into the learned place, its mask is moved out again.
+  bool pan_ = false;
+  cv::Mat ref_gray_, gray_, aligned_, shifted_mask_;
+  cv::Point shift_{0, 0};
+  void track_pan(const cv::Mat& small_bgr);
+  void feed(const cv::Mat& small_bgr);
   mutable cv::Mat mask_full_;
   mutable bool full_fresh_ = false;
 };

@@ -177,8 +177,9 @@ BackgroundStage::BackgroundStage(const ColorLut& lut, const GloveTrackerOptions&
       }()) {}
 
 const cv::Mat& BackgroundStage::mask_full() const {
-  if (model_.mask().size() == frame_size_) return model_.mask();
-  if (!full_fresh_) cv::resize(model_.mask(), mask_full_, frame_size_, 0, 0, cv::INTER_NEAREST), full_fresh_ = true;
+  const cv::Mat& small = mask_small();
+  if (small.size() == frame_size_) return small;
+  if (!full_fresh_) cv::resize(small, mask_full_, frame_size_, 0, 0, cv::INTER_NEAREST), full_fresh_ = true;
   return mask_full_;
 }
 
@@ -191,21 +192,85 @@ void BackgroundStage::process(const BackgroundInput& in, bool& learning) {
   if (f > 1 && bgr.cols >= f && bgr.rows >= f) {
     const cv::Size small(bgr.cols / f, bgr.rows / f);
     if (in.cloth && in.cloth->small().size() == small) {
-      model_.update(in.cloth->small());  // the same 1/4-size frame, resized once
+      feed(in.cloth->small());  // the same 1/4-size frame, resized once
     } else {
       box_downsample(bgr, f, small_);
-      model_.update(small_);
+      feed(small_);
     }
   } else {
-    model_.update(bgr);
+    feed(bgr);
   }
   learning = model_.learning();
 }
 
+namespace {
+
+/// dst(p) = src(p + d), pixels from outside src = `fill` (a copy of the overlapping block).
+void shift_into(const cv::Mat& src, cv::Point d, cv::Mat& dst, const cv::Scalar& fill) {
+  dst.create(src.size(), src.type());
+  const cv::Rect all(0, 0, src.cols, src.rows);
+  const cv::Rect from = cv::Rect(d.x, d.y, src.cols, src.rows) & all;
+  if (from.size() != all.size()) dst.setTo(fill);
+  if (from.empty()) return;
+  src(from).copyTo(dst(from - d));
+}
+
+}  // namespace
+
+void BackgroundStage::track_pan(const cv::Mat& small_bgr) {
+  cv::cvtColor(small_bgr, gray_, cv::COLOR_BGR2GRAY);
+  if (ref_gray_.size() != gray_.size()) return;
+  // Truncated absolute differences (the glove and other movers cost at most 24 each), gain
+  // normalised (auto exposure), every 2nd pixel, for the shifts within 1 px of the last one.
+  const double mg = cv::mean(gray_)[0], mr = cv::mean(ref_gray_)[0];
+  const int gain = mg > 1 ? static_cast<int>(std::lround(256.0 * mr / mg)) : 256;
+  const int W = gray_.cols, H = gray_.rows, m = 10;  // up to 10 model px of pan
+  cv::Point best = shift_;
+  int64_t best_cost = -1;
+  for (int dy = shift_.y - 1; dy <= shift_.y + 1; ++dy)
+    for (int dx = shift_.x - 1; dx <= shift_.x + 1; ++dx) {
+      if (std::abs(dx) > m || std::abs(dy) > m) continue;
+      int64_t cost = 0;
+      for (int y = m; y < H - m; y += 2) {
+        const uint8_t* c = gray_.ptr<uint8_t>(y);
+        const uint8_t* r = ref_gray_.ptr<uint8_t>(y + dy) + dx;
+        for (int x = m; x < W - m; x += 2) cost += std::min(24, std::abs(((c[x] * gain) >> 8) - r[x]));
+      }
+      // Ties keep the last shift (a blank wall does not drift the estimate).
+      if (best_cost < 0 || cost < best_cost || (cost == best_cost && dx == shift_.x && dy == shift_.y))
+        best_cost = cost, best = {dx, dy};
+    }
+  shift_ = best;
+}
+
+void BackgroundStage::feed(const cv::Mat& small_bgr) {
+  pan_ = opt_.background_pan && !model_.learning() && small_bgr.size() == model_.mask().size();
+  if (!pan_) {
+    const bool was_learning = model_.learning();
+    model_.update(small_bgr);
+    if (opt_.background_pan && was_learning && !model_.learning()) {
+      cv::cvtColor(small_bgr, ref_gray_, cv::COLOR_BGR2GRAY);  // the learned place
+      shift_ = {0, 0};
+    }
+    return;
+  }
+  // The frame shows the backdrop at p + shift of the learned one: move it back, learn / mask
+  // there, move the mask out again (what comes into view unlearned is open).
+  track_pan(small_bgr);
+  if (shift_ == cv::Point(0, 0)) {
+    model_.update(small_bgr);
+    model_.mask().copyTo(shifted_mask_);
+    return;
+  }
+  shift_into(small_bgr, -shift_, aligned_, cv::Scalar(0, 0, 0));
+  model_.update(aligned_);
+  shift_into(model_.mask(), shift_, shifted_mask_, cv::Scalar(255));
+}
+
 void BackgroundStage::draw_debug(const cv::Mat& frame, cv::Mat& out) const {
-  if (model_.mask().empty()) return out.release();
+  if (mask_small().empty()) return out.release();
   cv::Mat mask;
-  cv::resize(model_.mask(), mask, frame.size(), 0, 0, cv::INTER_NEAREST);
+  cv::resize(mask_small(), mask, frame.size(), 0, 0, cv::INTER_NEAREST);
   out = frame * 0.35;
   frame.copyTo(out, mask);  // open cells bright, suppressed clutter dimmed
 }

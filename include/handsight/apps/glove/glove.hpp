@@ -53,6 +53,9 @@ struct GloveTrackerOptions {
   int min_colors = 3;
   int background_frames = 30;
   int background_scale = 4;
+  /// The background model follows the backdrop's shift (a hand-held or slowly panning camera):
+  /// the shift since learning is tracked each frame and the learned clutter moves with it.
+  bool background_pan = true;
   bool robust_placement = true;
   GloveSelect select = GloveSelect::Glove;
   int rerank = 128;
