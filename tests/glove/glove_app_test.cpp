@@ -19,7 +19,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "handsight/apps/glove/glove.hpp"
+#include "handsight/core/app.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/core/pipeline.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/eval/glove_capture.hpp"
 #include "handsight/io/sources.hpp"
@@ -683,4 +685,88 @@ TEST(GloveCli, CalibratePaletteFromASamplesFile) {
             0);
   EXPECT_EQ(Palette::load(pal).colors.size(), 2u);  // the failed runs left the palette as it was
   fs::remove_all(dir);
+}
+
+namespace {
+
+/// A grey textured backdrop (never glove-coloured, never white cloth) with a red clutter disc,
+/// seen through a 640x480 window at horizontal offset `pan` of a wider canvas.
+cv::Mat panned_backdrop(int pan, bool glove, const std::vector<cv::Point2d>& pts, const std::vector<bool>& shown) {
+  static const cv::Mat canvas = [] {
+    cv::Mat c(480, 700, CV_8UC3);
+    cv::RNG rng(7);
+    cv::Mat grey(480, 700, CV_8U);
+    rng.fill(grey, cv::RNG::UNIFORM, 30, 100);
+    cv::GaussianBlur(grey, grey, cv::Size(0, 0), 2.0);
+    cv::cvtColor(grey, c, cv::COLOR_GRAY2BGR);
+    const auto& paint = sim::default_glove_palette();
+    // Touches the glove's cloth (radius 150 around (320, 240)) once the window has panned by 12.
+    cv::circle(c, {320 + 150 + 16 + 12, 240}, 16, cv::Scalar(paint[0].bgr[0], paint[0].bgr[1], paint[0].bgr[2]),
+               cv::FILLED);
+    return c;
+  }();
+  cv::Mat img = canvas(cv::Rect(pan, 0, 640, 480)).clone();
+  if (!glove) return img;
+  cv::circle(img, {320, 240}, 150, cv::Scalar(235, 235, 235), cv::FILLED);
+  const auto& pal = sim::default_glove_palette();
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (shown[i]) cv::circle(img, pts[i], 11, cv::Scalar(pal[i].bgr[0], pal[i].bgr[1], pal[i].bgr[2]), cv::FILLED);
+  return img;
+}
+
+}  // namespace
+
+TEST(GloveTracker, BackgroundPanKeepsLearnedClutterMaskedWhenTheBackdropShifts) {
+  // The background is learned with a red clutter disc on the backdrop; then the camera pans by
+  // 12 px and the glove appears with its red patch hidden, the disc now touching its cloth.
+  // Following the pan, the disc stays masked (red missing); with the mask left where it was
+  // learned, the disc is taken for the hidden patch.
+  const Palette pal = palette_from_sim_glove();
+  const auto pts = layout(1);
+  std::vector<bool> shown(8, true);
+  shown[0] = false;
+  for (const bool pan : {false, true}) {
+    SCOPED_TRACE(pan ? "background_pan on" : "background_pan off");
+    GloveTrackerOptions o;
+    o.background_pan = pan;
+    GloveTracker tracker(pal, drawn_library(pal, o), o);
+    GloveResult r;
+    for (int i = 0; i < o.background_frames; ++i) tracker.process(panned_backdrop(0, false, pts, shown), r);
+    for (int p = 1; p <= 12; ++p) tracker.process(panned_backdrop(p, false, pts, shown), r);
+    for (int i = 0; i < 3; ++i) tracker.process(panned_backdrop(12, true, pts, shown), r);
+    ASSERT_TRUE(r.visible);
+    EXPECT_NEAR(r.blobs[1].centroid.x, pts[1].x, 1.5);  // the glove itself is found either way
+    if (pan)
+      EXPECT_EQ(r.blobs[0].area, 0) << "the clutter disc at " << r.blobs[0].centroid;
+    else
+      EXPECT_GT(r.blobs[0].area, 0) << "control: without following the pan the disc is the red patch";
+  }
+}
+
+TEST(GloveApp, PicturesAreDrawnOnlyWhenAskedAndOutsideTheTimedProcess) {
+  // handsight run without --video asks for no picture: the app's process() draws nothing and
+  // App::annotate is not called; with pictures on it is, after process() returned.
+  for (const bool pictures : {false, true}) {
+    SCOPED_TRACE(pictures ? "pictures" : "no pictures");
+    auto src = open_source("sim:glove?frames=3&seed=1");
+    AppContext ctx;
+    const auto app = glove_app_spec().create(ctx);
+    SinkSet sinks;
+    PipelineOptions opt;
+    opt.progress = false;
+    opt.pictures = pictures;
+    int annotated = 0, frames = 0;
+    opt.on_output = [&](const Frame&, const AppOutput& out) { ++frames, annotated += !out.annotated.empty(); };
+    const PipelineStats st = run_pipeline(*src, *app, sinks, opt);
+    EXPECT_TRUE(st.error.empty()) << st.error;
+    EXPECT_EQ(frames, 3);
+    EXPECT_EQ(annotated, pictures ? 3 : 0);
+    // The app itself (what the pipeline times) never draws.
+    Frame f;
+    auto again = open_source("sim:glove?frames=1&seed=1");
+    ASSERT_TRUE(again->read(f));
+    AppOutput out;
+    app->process(f, out);
+    EXPECT_TRUE(out.annotated.empty());
+  }
 }

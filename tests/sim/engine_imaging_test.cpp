@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include <opencv2/imgproc.hpp>
 
@@ -94,4 +95,37 @@ TEST(Imaging, DriftScalesWithItsAmountAndStaysSmooth) {
   EXPECT_EQ(still.exposure, 1.0);
   EXPECT_EQ(still.noise_sigma, 0.0);
   EXPECT_EQ(still.gain, 1.0);
+}
+
+TEST(Imaging, DriftTwoSwingsTheLightsColourByThousandsOfKelvinAndStepsExposureByWholeEv) {
+  // sim:glove?drift=2: over two minutes the light's colour temperature spans > 4000 K and the
+  // exposure holds at -1, 0 and +1 EV, switching abruptly (a lighting step mid-stream); level 1
+  // is drift=true exactly.
+  for (const uint64_t seed : {1u, 2u, 30u}) {
+    SCOPED_TRACE(seed);
+    double kmin = 1e9, kmax = 0;
+    int steps = 0, prev = drift2_ev(seed, 0);
+    std::set<int> evs;
+    for (int i = 0; i < 120 * 30; ++i) {
+      const double t = i / 30.0;
+      const double k = drift2_kelvin(seed, t);
+      kmin = std::min(kmin, k), kmax = std::max(kmax, k);
+      const int ev = drift2_ev(seed, t);
+      evs.insert(ev);
+      steps += ev != prev;
+      prev = ev;
+      const ImagingParams one = drifting_imaging(seed, t, true, true), lvl1 = drifting_imaging(seed, t, 1, true);
+      ASSERT_EQ(one.exposure, lvl1.exposure);
+      const ImagingParams two = drifting_imaging(seed, t, 2, true);
+      EXPECT_NEAR(two.exposure / one.exposure, std::exp2(ev), 1e-9);
+      // Warmer light than the camera's 6500 K: redder picture.
+      EXPECT_EQ(two.white_balance[2] > one.white_balance[2], k < 6500);
+    }
+    EXPECT_GT(kmax - kmin, 4000);
+    EXPECT_GE(kmin, 3900);
+    EXPECT_LE(kmax, 9600);
+    EXPECT_EQ(evs, (std::set<int>{-1, 0, 1}));
+    EXPECT_GE(steps, 6);
+    EXPECT_EQ(drift2_ev(seed, 0.0), 0);  // starts at the camera's own exposure
+  }
 }

@@ -77,6 +77,7 @@ class BackgroundStage final : public StageOf<BackgroundInput, bool> {
   bool pan_ = false;
   cv::Mat ref_gray_, gray_, aligned_, shifted_mask_;
   cv::Point shift_{0, 0};
+  std::vector<float> ratios_;
   void track_pan(const cv::Mat& small_bgr);
   void feed(const cv::Mat& small_bgr);
   mutable cv::Mat mask_full_;

@@ -221,10 +221,22 @@ void BackgroundStage::track_pan(const cv::Mat& small_bgr) {
   cv::cvtColor(small_bgr, gray_, cv::COLOR_BGR2GRAY);
   if (ref_gray_.size() != gray_.size()) return;
   // Truncated absolute differences (the glove and other movers cost at most 24 each), gain
-  // normalised (auto exposure), every 2nd pixel, for the shifts within 1 px of the last one.
-  const double mg = cv::mean(gray_)[0], mr = cv::mean(ref_gray_)[0];
-  const int gain = mg > 1 ? static_cast<int>(std::lround(256.0 * mr / mg)) : 256;
+  // normalised (auto exposure: the median ratio of learned to current grey at the last shift,
+  // which a large white glove coming into view does not move), every 2nd pixel, for the
+  // shifts within 1 px of the last one.
   const int W = gray_.cols, H = gray_.rows, m = 10;  // up to 10 model px of pan
+  ratios_.clear();
+  for (int y = m; y < H - m; y += 2) {
+    const uint8_t* c = gray_.ptr<uint8_t>(y);
+    const uint8_t* r = ref_gray_.ptr<uint8_t>(y + shift_.y) + shift_.x;
+    for (int x = m; x < W - m; x += 2)
+      if (c[x] > 8) ratios_.push_back(static_cast<float>(r[x]) / c[x]);
+  }
+  int gain = 256;
+  if (!ratios_.empty()) {
+    std::nth_element(ratios_.begin(), ratios_.begin() + ratios_.size() / 2, ratios_.end());
+    gain = static_cast<int>(std::lround(256.0 * std::clamp(ratios_[ratios_.size() / 2], 0.25f, 4.0f)));
+  }
   cv::Point best = shift_;
   int64_t best_cost = -1;
   for (int dy = shift_.y - 1; dy <= shift_.y + 1; ++dy)
