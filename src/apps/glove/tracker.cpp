@@ -224,7 +224,8 @@ void BackgroundStage::track_pan(const cv::Mat& small_bgr) {
   // normalised (auto exposure: the median ratio of learned to current grey at the last shift,
   // which a large white glove coming into view does not move), every 2nd pixel, for the
   // shifts within 1 px of the last one.
-  const int W = gray_.cols, H = gray_.rows, m = 10;  // up to 10 model px of pan
+  // Pans up to 1/16 of the width (at least 10 model px; the sim pans by up to 1/20).
+  const int W = gray_.cols, H = gray_.rows, m = std::max(10, W / 16);
   ratios_.clear();
   for (int y = m; y < H - m; y += 2) {
     const uint8_t* c = gray_.ptr<uint8_t>(y);
