@@ -36,6 +36,7 @@ void register_mocap_commands(Cli& cli);    ///< mocap tune-skin (src/cli/mocap_c
 void register_board_commands(Cli& cli);    ///< board train-skin / train (src/cli/board_commands.cpp)
 void register_corners_calibrate_command(Cli& cli);  ///< calibrate corners (src/cli/calibrate_corners.cpp)
 void register_gestures_commands(Cli& cli);  ///< gestures train (src/cli/gestures_commands.cpp)
+void register_soak_command(Cli& cli);       ///< soak (src/cli/soak_command.cpp)
 
 /// Writes `j` (pretty) to PATH atomically, or does nothing when PATH is empty.
 void write_json_output(const std::string& path, const nlohmann::json& j);

@@ -17,6 +17,7 @@ void register_all(Cli& cli) {
   register_mocap_commands(cli);
   register_board_commands(cli);
   register_gestures_commands(cli);
+  register_soak_command(cli);
 }
 
 void write_json_output(const std::string& path, const nlohmann::json& j) {

@@ -95,6 +95,9 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
   std::thread capture([&] {
     try {
       while (!stop && !(opt.cancel && *opt.cancel) && (opt.max_frames < 0 || frames_read < opt.max_frames)) {
+        if (opt.pace_fps > 0)
+          std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
+                                                 std::chrono::duration<double>(frames_read / opt.pace_fps)));
         Captured c;
         if (!source.read(c.frame)) break;
         c.captured_at = Clock::now();

@@ -21,6 +21,9 @@ struct PipelineOptions {
   size_t queue_capacity = 4;  ///< per queue
   int live_override = -1;     ///< -1: from the source; 0: treat as file; 1: treat as live
   bool progress = true;       ///< progress bar on stderr (when it is a terminal)
+  /// > 0: the capture thread reads no faster than this many frames a second (a file or the
+  /// simulator paced like a camera; with live_override = 1 a slow app then drops frames).
+  double pace_fps = 0;
   /// Called on the output thread for each processed frame (annotated video, snapshots).
   std::function<void(const Frame&, const AppOutput&)> on_output;
   /// Called on the processing thread right after App::process, before the frame moves on: the
