@@ -70,7 +70,7 @@ SoakResult run_soak(const AppSpec& spec, SoakOptions opt) {
   if (temporary)
     events = fs::temp_directory_path() / ("handsight-soak-" + spec.name + "-" + std::to_string(getpid()) + ".jsonl");
 
-  AppRunner runner(spec, {r.source, std::move(opt.config), ""});
+  AppRunner runner(spec, {r.source, std::move(opt.config), opt.calibration_file});
   SinkContext sc;
   sc.line_protocol = spec.line_protocol;
   runner.add_sink(std::make_unique<CountingSink>(open_sink("file:" + events.string(), sc), r.events_emitted));

@@ -1,4 +1,4 @@
-// handsight soak APP --frames N [--source SRC] [--set K=V]... [--pace live] [--events-file PATH] [--json OUT]
+// handsight soak APP --frames N [--source SRC] [--calibration FILE] [--set K=V]... [--pace live] [--events-file PATH] [--json OUT]
 #include <cstdio>
 
 #include "cli.hpp"
@@ -15,6 +15,7 @@ struct SoakArgs {
   std::string source;
   std::vector<std::string> set;
   std::string config;
+  std::string calibration;
   std::string pace = "none";
   std::string events_file;
   int64_t sample_every = 10000;
@@ -31,6 +32,7 @@ void soak(const SoakArgs& a) {
   o.source = a.source;
   o.config = a.config.empty() ? Config() : Config::load(a.config);
   for (const auto& kv : a.set) o.config.set_override(kv);
+  o.calibration_file = a.calibration;
   o.events_path = a.events_file;
   o.sample_every = a.sample_every;
   o.pace_live = a.pace == "live";
@@ -49,6 +51,9 @@ void register_soak_command(Cli& cli) {
   c->add_option("--frames,-n", a->frames, "frames to run (a sim: source is given frames=N)")->capture_default_str();
   c->add_option("--source,-s", a->source, "source string (default: the app's simulator scene, as in `run`)");
   c->add_option("--config,-c", a->config, "app config file (OpenCV FileStorage YAML)");
+  c->add_option("--calibration", a->calibration,
+                "calibration file as in `run` (desk: its screen.yml, board: its corners.yml; "
+                "handsight calibrate screen|corners makes them)");
   c->add_option("--set", a->set, "override a config key: --set KEY=VALUE (repeatable)");
   c->add_option("--pace", a->pace,
                 "none (default: never drop a frame) or live (read at the source's fps, drop the oldest frames "

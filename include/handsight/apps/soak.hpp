@@ -19,6 +19,7 @@ struct SoakOptions {
   int64_t frames = 100000;            ///< frames to run (a sim: source is given frames=N)
   std::string source;                 ///< empty = the app's default (simulator) source
   Config config;                      ///< --set values
+  std::string calibration_file;       ///< --calibration FILE (the desk's screen, the board's corners)
   std::filesystem::path events_path;  ///< the file sink's path; empty = a temporary file, removed after
   int64_t sample_every = 10000;       ///< RSS sampled after every this many frames, and at the end
   bool pace_live = false;  ///< read at the source's fps and drop the oldest frames when the app is slower
