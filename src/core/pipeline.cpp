@@ -110,7 +110,7 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
     captured.close();
   });
 
-  std::vector<double> process_ms;
+  Reservoir process_ms;  // bounded: a week-long run must not grow with its frames
   std::thread process([&] {
     try {
       while (auto c = captured.pop()) {
@@ -140,7 +140,7 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
   });
 
   PipelineStats st;
-  std::vector<double> latency;
+  Reservoir latency;
   FrameEvents frame_events;
   Progress bar("frames", opt.max_frames >= 0 ? opt.max_frames : info.frame_count, opt.progress);
   try {
@@ -153,8 +153,8 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
       p->out.events = std::move(frame_events.events);  // on_output still sees them
       if (p->frame.index >= 0) {
         if (opt.on_output) opt.on_output(p->frame, p->out);
-        latency.push_back(ms_between(p->captured_at, Clock::now()));
-        process_ms.push_back(p->process_ms);
+        latency.add(ms_between(p->captured_at, Clock::now()));
+        process_ms.add(p->process_ms);
         ++st.frames_processed;
         bar.update(st.frames_processed);
       }
@@ -174,11 +174,11 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
   st.frames_dropped = captured.dropped();
   st.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   st.fps = st.wall_seconds > 0 ? st.frames_processed / st.wall_seconds : 0;
-  st.process_ms_median = median(process_ms);
-  st.process_ms_p90 = quantile(process_ms, 0.9);
-  st.latency_ms_median = median(latency);
-  st.latency_ms_p90 = quantile(latency, 0.9);
-  st.latency_ms_max = quantile(latency, 1.0);
+  st.process_ms_median = median(process_ms.values());
+  st.process_ms_p90 = quantile(process_ms.values(), 0.9);
+  st.latency_ms_median = median(latency.values());
+  st.latency_ms_p90 = quantile(latency.values(), 0.9);
+  st.latency_ms_max = latency.max();
   st.error = error.get();
   st.stages = stage_times(app.stages());
   return st;

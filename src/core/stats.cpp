@@ -30,4 +30,20 @@ double stddev(const std::vector<double>& v) {
   return std::sqrt(s / (v.size() - 1));
 }
 
+void Reservoir::add(double v) {
+  max_ = seen_ == 0 ? v : std::max(max_, v);
+  ++seen_;
+  if (values_.size() < capacity_) {
+    values_.push_back(v);
+    return;
+  }
+  // splitmix64: a slot in [0, seen) for this value; kept when it falls inside the sample.
+  uint64_t z = (rng_ += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  const uint64_t slot = z % static_cast<uint64_t>(seen_);
+  if (slot < capacity_) values_[slot] = v;
+}
+
 }  // namespace handsight
