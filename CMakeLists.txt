@@ -20,6 +20,24 @@ if(HANDSIGHT_WERROR)
   add_compile_options(-Werror)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+# make check-sanitize: every target under the sanitizers, in a build folder of its own.
+set(HANDSIGHT_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread")
+if(HANDSIGHT_SANITIZE)
+  add_compile_options(-fsanitize=${HANDSIGHT_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all -g1)
+  add_link_options(-fsanitize=${HANDSIGHT_SANITIZE})
+endif()
+# make fuzz: the libFuzzer targets of fuzz/ and the libraries under ASan + UBSan (clang only).
+option(HANDSIGHT_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(HANDSIGHT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HANDSIGHT_FUZZ needs clang (cmake -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # -O1: the library compiles much faster than at -O2 on this 2-core machine, and the parsers
+  # are quick either way.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all -g1 -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # The OpenCV components libhandsight links; HandsightConfig.cmake asks for the same ones.
 set(HANDSIGHT_OPENCV_COMPONENTS core imgproc imgcodecs videoio calib3d objdetect features2d ml)
@@ -197,12 +215,16 @@ if(TARGET test_desk)
 endif()
 
 # Google Benchmark kernels: one binary per bench/*.cpp.
-file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
-foreach(b ${BENCH_SOURCES})
-  get_filename_component(n ${b} NAME_WE)
-  add_executable(bench_${n} ${b})
-  target_link_libraries(bench_${n} PRIVATE handsight handsight_eval handsight_reference benchmark::benchmark)
-endforeach()
+# The sanitizer builds leave them out (make check-sanitize).
+option(HANDSIGHT_BENCHES "Build the Google Benchmark kernels" ON)
+if(HANDSIGHT_BENCHES)
+  file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+  foreach(b ${BENCH_SOURCES})
+    get_filename_component(n ${b} NAME_WE)
+    add_executable(bench_${n} ${b})
+    target_link_libraries(bench_${n} PRIVATE handsight handsight_eval handsight_reference benchmark::benchmark)
+  endforeach()
+endif()
 
 # Node packages the tests parse outputs with (tests/mocap/node: three.js's BVHLoader), installed
 # into the build folder from the lock file by `npm ci` at build time; the tests never download.
@@ -267,4 +289,8 @@ if(HANDSIGHT_NODE AND HANDSIGHT_NPM AND HANDSIGHT_CHROMIUM)
   set_tests_properties(studio_browser PROPERTIES LABELS "e2e;studio;browser" TIMEOUT 300)
 else()
   message(STATUS "studio browser test: off (needs node, npm and chromium)")
+endif()
+
+if(HANDSIGHT_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -18,6 +18,7 @@
 #include <spdlog/spdlog.h>
 
 #include "handsight/core/error.hpp"
+#include "handsight/studio/http_gate.hpp"
 #include "handsight/studio/static_files.hpp"
 
 namespace asio = boost::asio;
@@ -36,8 +37,6 @@ bool is_loopback_address(const std::string& address) {
 }
 
 namespace {
-constexpr char kTokenCookie[] = "handsight_token";
-
 /// Compares without an early exit, so the time taken says nothing about a guessed token.
 bool same_secret(const std::string& a, const std::string& b) {
   unsigned char diff = a.size() == b.size() ? 0 : 1;
@@ -57,6 +56,89 @@ std::string cookie_value(const std::string& cookies, const std::string& name) {
   return "";
 }
 }  // namespace
+
+HttpVerdict judge_request(const ServerOptions& options, const std::vector<std::string>& allowed_hosts,
+                          const http::request<http::string_body>& req) {
+  auto refuse = [&](http::status status, std::string why, bool keep_alive) {
+    HttpVerdict v;
+    v.status = static_cast<int>(status);
+    v.why = std::move(why);
+    v.keep_alive = keep_alive;
+    return v;
+  };
+  const std::string target(req.target());
+  const std::string host(req[http::field::host]);
+  const std::string& token = options.token;
+  if (!token.empty()) {
+    std::string given = query_value(target, "token");
+    const std::string auth(req[http::field::authorization]);
+    if (given.empty() && auth.rfind("Bearer ", 0) == 0) given = auth.substr(7);
+    if (given.empty()) given = std::string(req["X-Handsight-Token"]);
+    if (given.empty()) given = cookie_value(std::string(req[http::field::cookie]), kTokenCookie);
+    if (!same_secret(given, token))
+      return refuse(http::status::unauthorized, "this studio needs its token (?token=T)", req.keep_alive());
+  } else {
+    // Without a token only loopback listens: a page from elsewhere that re-resolves its
+    // name to 127.0.0.1 (DNS rebinding) still sends its own Host, and is refused here.
+    bool known = false;
+    for (const auto& h : allowed_hosts) known = known || h == host;
+    if (!known) return refuse(http::status::forbidden, "unknown Host header", req.keep_alive());
+  }
+  if (websocket::is_upgrade(req)) {
+    if (target.substr(0, target.find('?')) != "/ws")
+      return refuse(http::status::not_found, "the WebSocket endpoint is /ws", false);
+    const std::string origin(req[http::field::origin]);
+    // A browser always names the page's origin: only the studio's own pages may connect
+    // (another site open in the same browser must not drive the rig). No Origin: not a browser.
+    if (!origin.empty() && origin != "http://" + host)
+      return refuse(http::status::forbidden, "WebSocket from another origin", false);
+    HttpVerdict v;
+    v.action = HttpVerdict::Action::Upgrade;
+    return v;
+  }
+  if (req.method() != http::verb::get && req.method() != http::verb::head)
+    return refuse(http::status::method_not_allowed, "only GET and HEAD (commands go over /ws)", req.keep_alive());
+  const StaticLookup found = resolve_static(options.web_root, target);
+  switch (found.result) {
+    case StaticLookup::Result::BadRequest:
+      return refuse(http::status::bad_request, found.why, false);
+    case StaticLookup::Result::Forbidden:
+      return refuse(http::status::forbidden, found.why, false);
+    case StaticLookup::Result::NotFound:
+      return refuse(http::status::not_found, found.why, req.keep_alive());
+    case StaticLookup::Result::Found:
+      break;
+  }
+  HttpVerdict v;
+  v.action = HttpVerdict::Action::Serve;
+  v.status = 200;
+  v.file = found.file;
+  v.keep_alive = req.keep_alive();
+  v.set_token_cookie = !token.empty();
+  return v;
+}
+
+HttpVerdict judge_request_bytes(const ServerOptions& options, const std::vector<std::string>& allowed_hosts,
+                                std::string_view bytes) {
+  http::request_parser<http::string_body> parser;
+  parser.header_limit(static_cast<std::uint32_t>(options.limits.header_bytes));
+  parser.body_limit(options.limits.body_bytes);
+  parser.eager(true);
+  beast::error_code ec;
+  parser.put(asio::buffer(bytes.data(), bytes.size()), ec);
+  if (!ec && !parser.is_done()) parser.put_eof(ec);
+  HttpVerdict v;
+  if (ec == http::error::header_limit || ec == http::error::buffer_overflow) {
+    v.status = 431, v.why = "request headers too large";
+  } else if (ec == http::error::body_limit) {
+    v.status = 413, v.why = "request body too large";
+  } else if (ec || !parser.is_done()) {
+    v.status = 400, v.why = "not an HTTP request";
+  } else {
+    return judge_request(options, allowed_hosts, parser.get());
+  }
+  return v;
+}
 
 class WsSession;
 
@@ -221,58 +303,22 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (ec == http::error::body_limit) return refuse(http::status::payload_too_large, "request body too large", false);
     if (ec) return;  // timed out, reset, or not HTTP: drop the connection
     http::request<http::string_body> req = parser_->release();
-    const std::string target(req.target());
-    const std::string host(req[http::field::host]);
-    const std::string& token = server_.options.token;
-    bool token_ok = token.empty();
-    if (!token.empty()) {
-      std::string given = query_value(target, "token");
-      const std::string auth(req[http::field::authorization]);
-      if (given.empty() && auth.rfind("Bearer ", 0) == 0) given = auth.substr(7);
-      if (given.empty()) given = std::string(req["X-Handsight-Token"]);
-      if (given.empty()) given = cookie_value(std::string(req[http::field::cookie]), kTokenCookie);
-      token_ok = same_secret(given, token);
-      if (!token_ok) return refuse(http::status::unauthorized, "this studio needs its token (?token=T)", req.keep_alive());
-    } else {
-      // Without a token only loopback listens: a page from elsewhere that re-resolves its
-      // name to 127.0.0.1 (DNS rebinding) still sends its own Host, and is refused here.
-      bool known = false;
-      for (const auto& h : server_.allowed_hosts) known = known || h == host;
-      if (!known) return refuse(http::status::forbidden, "unknown Host header", req.keep_alive());
-    }
-    if (websocket::is_upgrade(req)) {
-      if (target.substr(0, target.find('?')) != "/ws")
-        return refuse(http::status::not_found, "the WebSocket endpoint is /ws", false);
-      const std::string origin(req[http::field::origin]);
-      // A browser always names the page's origin: only the studio's own pages may connect
-      // (another site open in the same browser must not drive the rig). No Origin: not a browser.
-      if (!origin.empty() && origin != "http://" + host)
-        return refuse(http::status::forbidden, "WebSocket from another origin", false);
+    const HttpVerdict v = judge_request(server_.options, server_.allowed_hosts, req);
+    if (v.action == HttpVerdict::Action::Refuse)
+      return refuse(static_cast<http::status>(v.status), v.why, v.keep_alive);
+    if (v.action == HttpVerdict::Action::Upgrade) {
       std::make_shared<WsSession>(stream_.release_socket(), server_)->start(std::move(req));
       return;
     }
-    if (req.method() != http::verb::get && req.method() != http::verb::head)
-      return refuse(http::status::method_not_allowed, "only GET and HEAD (commands go over /ws)", req.keep_alive());
-    const StaticLookup found = resolve_static(server_.options.web_root, target);
-    switch (found.result) {
-      case StaticLookup::Result::BadRequest:
-        return refuse(http::status::bad_request, found.why, false);
-      case StaticLookup::Result::Forbidden:
-        return refuse(http::status::forbidden, found.why, false);
-      case StaticLookup::Result::NotFound:
-        return refuse(http::status::not_found, found.why, req.keep_alive());
-      case StaticLookup::Result::Found:
-        break;
-    }
-    std::ifstream in(found.file, std::ios::binary);
+    std::ifstream in(v.file, std::ios::binary);
     std::ostringstream body;
     body << in.rdbuf();
     auto res = std::make_shared<http::response<http::string_body>>(http::status::ok, req.version());
-    res->set(http::field::content_type, mime_type(found.file));
+    res->set(http::field::content_type, mime_type(v.file));
     res->set(http::field::cache_control, "no-cache");
     res->set("X-Content-Type-Options", "nosniff");
-    if (!token.empty() && token_ok)
-      res->set(http::field::set_cookie, std::string(kTokenCookie) + "=" + token + "; Path=/; HttpOnly; SameSite=Strict");
+    if (v.set_token_cookie)
+      res->set(http::field::set_cookie, std::string(kTokenCookie) + "=" + server_.options.token + "; Path=/; HttpOnly; SameSite=Strict");
     if (req.method() == http::verb::get) res->body() = body.str();
     res->content_length(body.str().size());
     res->keep_alive(req.keep_alive());

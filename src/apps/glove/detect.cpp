@@ -232,7 +232,10 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
   for (const auto& b : out)
     if (b.area > 0) cluster_points_.push_back(b.centroid);
   if (cluster_points_.size() < 3) return;
-  const auto [centre, spread] = median_cluster(cluster_points_, cluster_scratch_);
+  // Named copies, not a structured binding: lambdas may not capture those before clang 16.
+  const PatchCluster cluster = median_cluster(cluster_points_, cluster_scratch_);
+  const cv::Point2d centre = cluster.centre;
+  const double spread = cluster.spread;
   // Temporal prior: the hand moves a few pixels a frame, so a component near last frame's blob
   // of its colour gets its score multiplied by up to 1 + track_weight (Gaussian in the distance,
   // track_radius px) — a choice that was right stays right when clutter of the colour comes
