@@ -16,6 +16,12 @@ Config Config::load(const std::string& path) {
     if (!c.fs_.open(path, cv::FileStorage::READ)) throw InputError("config file '" + path + "': cannot be opened");
   } catch (const cv::Exception& e) {
     throw InputError("config file '" + path + "': malformed (" + e.err + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
+    // from a bad length: fuzz/palette.cpp): the file's error too.
+    throw InputError("config file '" + path + "': malformed (" + std::string(e.what()) + ")");
   }
   return c;
 }

@@ -84,6 +84,12 @@ cv::FileStorage SourceCalibration::open() const {
     return fs;
   } catch (const cv::Exception& e) {
     throw InputError("malformed calibration (" + e.err + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
+    // from a bad length: fuzz/palette.cpp): the file's error too.
+    throw InputError("malformed calibration (" + std::string(e.what()) + ")");
   }
 }
 

@@ -54,6 +54,12 @@ cv::FileStorage open_reader(const std::string& path, const std::string& what) {
       throw InputError(what + " '" + path + "': cannot be parsed as OpenCV YAML/XML");
   } catch (const cv::Exception& e) {
     throw InputError(what + " '" + path + "': corrupt OpenCV YAML/XML (" + e.err + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
+    // from a bad length: fuzz/palette.cpp): the file's error too.
+    throw InputError(what + " '" + path + "': corrupt OpenCV YAML/XML (" + std::string(e.what()) + ")");
   }
   return fs;
 }

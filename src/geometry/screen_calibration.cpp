@@ -132,6 +132,12 @@ ScreenCalibration ScreenCalibration::from_yaml(const std::string& text, const st
       throw InputError(what + ": not an OpenCV YAML/XML document");
   } catch (const cv::Exception& e) {
     throw InputError(what + ": not an OpenCV YAML/XML document (" + e.err + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
+    // from a bad length: fuzz/palette.cpp): the file's error too.
+    throw InputError(what + ": not an OpenCV YAML/XML document (" + std::string(e.what()) + ")");
   }
   const cv::FileNode root = fs.root();
   auto number = [&](const char* key) {

@@ -169,6 +169,12 @@ Relation relation_of(const std::string& origin, const YAML::Node& n, const std::
   return *r;
 }
 
+/// A map key as text: a key that is a list or a map (`? [a, b]: x`) is an error naming its line.
+std::string key_of(const std::string& origin, const YAML::Node& k) {
+  if (!k.IsScalar()) fail(origin, k, "a key must be a name, not a list or a map");
+  return k.as<std::string>();
+}
+
 std::string scalar(const std::string& origin, const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar()) fail(origin, n, "key '" + key + "': expected a single value");
   return trim(n.as<std::string>());
@@ -183,9 +189,23 @@ double number(const std::string& origin, const YAML::Node& n, const std::string&
   return v;
 }
 
+Grammar parse_grammar_checked(const std::string& text, const std::string& origin);
+
 }  // namespace
 
 Grammar parse_grammar(const std::string& text, const std::string& origin) {
+  try {
+    return parse_grammar_checked(text, origin);
+  } catch (const YAML::Exception& e) {
+    // Whatever yaml-cpp still refuses (a conversion the checks above did not foresee) is the
+    // file's error too, never an escaped foreign exception.
+    throw InputError(fmt::format("grammar '{}' line {}: {}", origin, e.mark.line + 1, e.msg));
+  }
+}
+
+namespace {
+
+Grammar parse_grammar_checked(const std::string& text, const std::string& origin) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -196,7 +216,7 @@ Grammar parse_grammar(const std::string& text, const std::string& origin) {
   g.origin = origin;
   if (!root.IsMap()) throw InputError("grammar '" + origin + "': expected a map with the key 'gestures'");
   for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = key_of(origin, kv.first);
     if (k != "gestures" && k != "version") fail(origin, kv.first, "unknown key '" + k + "' (expected 'gestures')");
   }
   const YAML::Node list = root["gestures"];
@@ -211,7 +231,7 @@ Grammar parse_grammar(const std::string& text, const std::string& origin) {
     s.line = item.Mark().line + 1;
     bool has_begin_joints = false, has_end = false, has_end_joints = false;
     for (const auto& kv : item) {
-      const std::string k = kv.first.as<std::string>();
+      const std::string k = key_of(origin, kv.first);
       if (!known.count(k)) {
         std::string all;
         for (const auto& n : known) all += (all.empty() ? "" : ", ") + n;
@@ -250,6 +270,8 @@ Grammar parse_grammar(const std::string& text, const std::string& origin) {
   }
   return g;
 }
+
+}  // namespace
 
 Grammar load_grammar(const std::string& path) {
   require_file(path, "grammar file");

@@ -168,6 +168,10 @@ Palette Palette::load(const std::string& path) {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);
   } catch (const cv::Exception& e) {
     throw InputError(what + ": not valid YAML/JSON (" + std::string(e.err) + ")");
+  } catch (const std::exception& e) {
+    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
+    // from a bad length: fuzz/palette.cpp): the file's error too.
+    throw InputError(what + ": not valid YAML/JSON (" + std::string(e.what()) + ")");
   }
   if (!fs.isOpened()) throw InputError(what + ": not valid YAML/JSON");
   Palette p;
@@ -194,6 +198,10 @@ Palette Palette::load(const std::string& path) {
     }
   } catch (const cv::Exception& e) {
     throw InputError(what + ": " + std::string(e.err));
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(what + ": " + std::string(e.what()));
   }
   p.validate(what);
   return p;

@@ -154,6 +154,10 @@ SkinLut SkinLut::load_unchecked(const std::string& path) {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
     throw InputError(what + ": not an OpenCV YAML file (" + e.msg + ")");
+  } catch (const std::exception& e) {
+    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
+    // from a bad length: fuzz/palette.cpp): the file's error too.
+    throw InputError(what + ": not an OpenCV YAML file (" + std::string(e.what()) + ")");
   }
   if (!fs.isOpened()) throw InputError(what + ": not an OpenCV YAML file");
   std::string kind;
