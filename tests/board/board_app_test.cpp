@@ -42,13 +42,20 @@ std::string corners_for(const std::string& source, const std::string& name) {
 
 }  // namespace
 
-TEST(BoardApp, IrSwitchCommandsOnTheControlChannelClickPressAndRelease) {
+/// The board in IR mode on sim:board?variant=ir, its switches from the control channel only.
+std::unique_ptr<AppRunner> ir_board(int frames) {
   const std::string src = "sim:board?variant=ir";
   const std::string corners = corners_for(src, "ir_corners.yml");
   Config cfg;
   cfg.set_override("mode", "ir");
   cfg.set_override("switches", "none");
-  AppRunner runner(*find_app("board"), {src + "&frames=12", cfg, corners});
+  return std::make_unique<AppRunner>(*find_app("board"),
+                                     RunSetup{src + "&frames=" + std::to_string(frames), cfg, corners});
+}
+
+TEST(BoardApp, IrSwitchCommandsOnTheControlChannelClickPressAndRelease) {
+  const auto board = ir_board(12);
+  AppRunner& runner = *board;
   auto sink = std::make_unique<Collect>();
   auto events = sink->events;
   runner.add_sink(std::move(sink));
@@ -112,4 +119,17 @@ TEST(BoardApp, StereoRefusesCornersWithoutThePlane) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("plane"), std::string::npos) << e.what();
   }
+}
+
+TEST(BoardApp, SwitchCommandsFasterThanFramesAreRefusedNotQueuedForever) {
+  const auto board = ir_board(2);
+  ControlChannel& ctl = board->control();
+  int ok = 0;
+  std::string last;
+  for (int i = 0; i < 1000; ++i) {
+    last = ctl.handle(R"({"switch":"right","state":"click"})");
+    ok += last.find("\"ok\":true") != std::string::npos;
+  }
+  EXPECT_EQ(ok, 256);  // the bound; then each gets an error reply saying why
+  EXPECT_NE(last.find("wait for the next frame"), std::string::npos) << last;
 }

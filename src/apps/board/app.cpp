@@ -94,6 +94,10 @@ class BoardApp final : public App {
           if (state != "down" && state != "up" && state != "click")
             throw InputError("switch: state must be down, up or click");
           std::lock_guard<std::mutex> lock(mutex_);
+          // Bounded: a client that sends faster than frames arrive must not grow memory.
+          if (commands_.size() >= kMaxQueuedSwitches)
+            throw InputError("switch: " + std::to_string(kMaxQueuedSwitches) +
+                             " switch commands already wait for the next frame; send fewer");
           commands_.emplace_back(which, state);
           return nlohmann::json{{"ack", "switch"}, {"ok", true}};
         });
@@ -209,6 +213,7 @@ class BoardApp final : public App {
   std::unique_ptr<BoardTracker> tracker_;
   std::unique_ptr<EvdevSwitches> evdev_;
   std::mutex mutex_;
+  static constexpr size_t kMaxQueuedSwitches = 256;
   std::vector<std::pair<std::string, std::string>> commands_;
   bool left_state_ = false, right_state_ = false, left_down_ = false;
   int64_t frames_ = 0, hand_frames_ = 0, left_clicks_ = 0, right_clicks_ = 0;
