@@ -23,6 +23,7 @@ Config Config::load(const std::string& path) {
     // from a bad length: fuzz/palette.cpp): the file's error too.
     throw InputError("config file '" + path + "': malformed (" + std::string(e.what()) + ")");
   }
+  if (!c.fs_.root().isMap()) throw InputError("config file '" + path + "': expected a map of keys at the top");
   return c;
 }
 

@@ -81,6 +81,7 @@ cv::FileStorage SourceCalibration::open() const {
   try {
     cv::FileStorage fs(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     if (!fs.isOpened()) throw InputError("not an OpenCV FileStorage document");
+    if (!fs.root().isMap()) throw InputError("calibration: expected a map of keys at the top");
     return fs;
   } catch (const cv::Exception& e) {
     throw InputError("malformed calibration (" + e.err + ")");

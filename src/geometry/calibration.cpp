@@ -61,6 +61,8 @@ cv::FileStorage open_reader(const std::string& path, const std::string& what) {
     // from a bad length: fuzz/palette.cpp): the file's error too.
     throw InputError(what + " '" + path + "': corrupt OpenCV YAML/XML (" + std::string(e.what()) + ")");
   }
+  // fs["key"] asserts on any other root (fuzz/calibration.cpp crash-84f1b8f7).
+  if (!fs.root().isMap()) throw InputError(what + " '" + path + "': expected a map of keys at the top");
   return fs;
 }
 

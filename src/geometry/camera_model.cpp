@@ -105,7 +105,12 @@ StereoRig StereoRig::read(const cv::FileNode& root, const std::string& what) {
   r.right.K = cv::Matx33d(M2.ptr<double>());
   for (auto [key, cam] : {std::pair{"D1", &r.left}, std::pair{"D2", &r.right}}) {
     cv::Mat D;
-    root[key] >> D;
+    try {
+      root[key] >> D;
+    } catch (const cv::Exception& e) {
+      // fuzz/calibration.cpp crash-17e825c1: a matrix with a bad "dt" escaped as cv::Exception.
+      throw InputError(what + ": key '" + std::string(key) + "' malformed (" + e.err + ")");
+    }
     if (D.total() < 4 || D.total() > 5)
       throw InputError(what + ": key '" + std::string(key) + "' must hold 4 or 5 numbers");
     D.convertTo(D, CV_64F);

@@ -99,6 +99,7 @@ CornerCalibration parse_corners(const std::string& yaml, const std::string& what
     throw InputError(what + ": not an OpenCV YAML file (" + std::string(e.what()) + ")");
   }
   if (!fs.isOpened()) throw InputError(what + ": not an OpenCV YAML file");
+  if (!fs.root().isMap()) throw InputError(what + ": expected a map of keys at the top");
   std::string kind;
   fs["kind"] >> kind;
   if (kind != "handsight.board_corners")

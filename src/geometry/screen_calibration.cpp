@@ -140,6 +140,7 @@ ScreenCalibration ScreenCalibration::from_yaml(const std::string& text, const st
     throw InputError(what + ": not an OpenCV YAML/XML document (" + std::string(e.what()) + ")");
   }
   const cv::FileNode root = fs.root();
+  if (!root.isMap()) throw InputError(what + ": expected a map of keys at the top");
   auto number = [&](const char* key) {
     const cv::FileNode n = root[key];
     if (n.empty() || !(n.isInt() || n.isReal()))

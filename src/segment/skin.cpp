@@ -160,6 +160,7 @@ SkinLut SkinLut::load_unchecked(const std::string& path) {
     throw InputError(what + ": not an OpenCV YAML file (" + std::string(e.what()) + ")");
   }
   if (!fs.isOpened()) throw InputError(what + ": not an OpenCV YAML file");
+  if (!fs.root().isMap()) throw InputError(what + ": expected a map of keys at the top");
   std::string kind;
   fs["kind"] >> kind;
   if (kind != "handsight.skin_bayes")

@@ -1,0 +1,45 @@
+// Inputs the calibration fuzz target (fuzz/calibration.cpp) found; kept in
+// fuzz/corpus/calibration/. Each must be an InputError naming the file, never a cv::Exception.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "handsight/core/error.hpp"
+#include "handsight/geometry/calibration.hpp"
+#include "source_dir.hpp"
+
+namespace handsight::geometry {
+namespace {
+
+TEST(CalibrationRegression, ADistortionMatrixWithABadTypeIsAnInputError) {
+  // crash-17e825c1: D2 with "dt: D" made FileNode >> Mat throw cv::Exception (symbolToType) out
+  // of StereoRig::read.
+  const std::string path =
+      (std::filesystem::path(handsight_test_source_dir()) / "fuzz/corpus/calibration/regression-17e825c1.yaml").string();
+  try {
+    read_stereo_calibration(path);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("D2"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace handsight::geometry
+
+namespace handsight::geometry {
+namespace {
+
+TEST(CalibrationRegression, ADocumentThatIsNotAMapIsAnInputError) {
+  // crash-84f1b8f7: a top-level sequence made fs["camera_matrix"] assert (cv::Exception) out of
+  // read_camera_calibration.
+  const std::string path =
+      (std::filesystem::path(handsight_test_source_dir()) / "fuzz/corpus/calibration/regression-84f1b8f7.yaml").string();
+  EXPECT_THROW(read_camera_calibration(path), InputError);
+  EXPECT_THROW(read_stereo_calibration(path), InputError);
+}
+
+}  // namespace
+}  // namespace handsight::geometry
