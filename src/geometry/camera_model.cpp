@@ -8,6 +8,23 @@
 
 namespace handsight {
 
+namespace {
+/// Reads an !!opencv-matrix node into `m`, refusing one that declares more than `max_total`
+/// elements before OpenCV allocates it: a 1 KB file declaring rows: 99999999 made cv::read
+/// allocate and fill gigabytes (fuzz/screen_files.cpp timeout-5114095b).
+void read_small_matrix(const cv::FileNode& n, cv::Mat& m, int64_t max_total, const std::string& where) {
+  if (n.isMap()) {
+    const cv::FileNode r = n["rows"], c = n["cols"];
+    if (!r.isInt() || !c.isInt()) throw InputError(where + ": 'rows' and 'cols' must be integers");
+    const int64_t rows = static_cast<int>(r), cols = static_cast<int>(c);
+    if (rows < 0 || cols < 0 || rows * cols > max_total)
+      throw InputError(where + " declares " + std::to_string(rows) + "x" + std::to_string(cols) +
+                       " elements (at most " + std::to_string(max_total) + " here)");
+  }
+  n >> m;
+}
+}  // namespace
+
 CameraModel CameraModel::from_hfov(cv::Size size, double hfov_deg) {
   CameraModel c;
   c.size = size;
@@ -49,8 +66,8 @@ CameraModel CameraModel::read(const cv::FileNode& root, const std::string& prefi
   CameraModel c;
   cv::Mat K, D;
   try {
-    root[prefix + "camera_matrix"] >> K;
-    root[prefix + "distortion_coefficients"] >> D;
+    read_small_matrix(root[prefix + "camera_matrix"], K, 9, what + ": '" + prefix + "camera_matrix'");
+    read_small_matrix(root[prefix + "distortion_coefficients"], D, 16, what + ": '" + prefix + "distortion_coefficients'");
     c.size.width = static_cast<int>(root[prefix + "image_width"]);
     c.size.height = static_cast<int>(root[prefix + "image_height"]);
   } catch (const cv::Exception& e) {
@@ -82,7 +99,7 @@ cv::Mat read_fs_matrix(const cv::FileNode& root, const char* key, int rows, int 
                        const std::string& hint) {
   cv::Mat m;
   try {
-    root[key] >> m;
+    read_small_matrix(root[key], m, static_cast<int64_t>(rows) * cols, what + ": key '" + key + "'");
   } catch (const cv::Exception& e) {
     throw InputError(what + ": key '" + key + "' malformed (" + e.err + ")");
   }
@@ -106,7 +123,7 @@ StereoRig StereoRig::read(const cv::FileNode& root, const std::string& what) {
   for (auto [key, cam] : {std::pair{"D1", &r.left}, std::pair{"D2", &r.right}}) {
     cv::Mat D;
     try {
-      root[key] >> D;
+      read_small_matrix(root[key], D, 16, what + ": key '" + std::string(key) + "'");
     } catch (const cv::Exception& e) {
       // fuzz/calibration.cpp crash-17e825c1: a matrix with a bad "dt" escaped as cv::Exception.
       throw InputError(what + ": key '" + std::string(key) + "' malformed (" + e.err + ")");

@@ -7,6 +7,7 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/geometry/calibration.hpp"
+#include "handsight/geometry/screen_calibration.hpp"
 #include "source_dir.hpp"
 
 namespace handsight::geometry {
@@ -39,6 +40,27 @@ TEST(CalibrationRegression, ADocumentThatIsNotAMapIsAnInputError) {
       (std::filesystem::path(handsight_test_source_dir()) / "fuzz/corpus/calibration/regression-84f1b8f7.yaml").string();
   EXPECT_THROW(read_camera_calibration(path), InputError);
   EXPECT_THROW(read_stereo_calibration(path), InputError);
+}
+
+}  // namespace
+}  // namespace handsight::geometry
+
+namespace handsight::geometry {
+namespace {
+
+TEST(CalibrationRegression, AMatrixWithNonIntegerColsIsRefusedBeforeOpenCVAllocatesIt) {
+  // timeout-5114095b: "cols: <" in a screen calibration's matrix made cv::read allocate and fill
+  // more than 2 GB (10 s+ under the fuzzer); matrices are now checked against their expected
+  // size first.
+  const std::string path = (std::filesystem::path(handsight_test_source_dir()) /
+                            "fuzz/corpus/screen_files/regression-5114095b.yml")
+                               .string();
+  try {
+    ScreenCalibration::load(path);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("must be integers"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
