@@ -12,7 +12,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string s = fuzz::text(data, size);
   fuzz::expect_clean([&] {
     const SourceSpec spec = SourceSpec::parse(s);
-    for (const auto& [k, v] : spec.options) fuzz::expect_clean([&] { spec.option_number(k, 0); });
+    for (const auto& kv : spec.options) fuzz::expect_clean([&] { spec.option_number(kv.first, 0); });
   });
   fuzz::expect_clean([&] { parse_tuio_target(s); });
   std::vector<std::string> lines;
