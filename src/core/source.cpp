@@ -81,9 +81,16 @@ cv::FileStorage SourceCalibration::open() const {
   try {
     cv::FileStorage fs(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     if (!fs.isOpened()) throw InputError("not an OpenCV FileStorage document");
+    if (!fs.root().isMap()) throw InputError("calibration: expected a map of keys at the top");
     return fs;
   } catch (const cv::Exception& e) {
     throw InputError("malformed calibration (" + e.err + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
+    // from a bad length: fuzz/palette.cpp): the file's error too.
+    throw InputError("malformed calibration (" + std::string(e.what()) + ")");
   }
 }
 

@@ -24,6 +24,9 @@ struct PipelineOptions {
   /// Ask the app for its picture each frame (App::annotate, untimed): an annotated video, the
   /// demo's snapshot, the studio's view. Off, the run does only the app's own work.
   bool pictures = true;
+  /// > 0: the capture thread reads no faster than this many frames a second (a file or the
+  /// simulator paced like a camera; with live_override = 1 a slow app then drops frames).
+  double pace_fps = 0;
   /// Called on the output thread for each processed frame (annotated video, snapshots).
   std::function<void(const Frame&, const AppOutput&)> on_output;
   /// Called on the processing thread right after App::process, before the frame moves on: the
