@@ -15,6 +15,7 @@
 #include "handsight/apps/board/board.hpp"
 #include "handsight/core/config.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/core/options.hpp"
 #include "handsight/core/paths.hpp"
 #include "handsight/core/progress.hpp"
 #include "handsight/core/stats.hpp"
@@ -39,6 +40,7 @@ BoardAppOptions board_options(const RunOptions& opt, std::initializer_list<const
     for (const char* o : own) mine = mine || k == o;
     if (!mine) c.set_override(k, v);
   }
+  check_known_keys(c, board_app_schema().rows(), "board");  // a misspelt key is an error, as in `run`
   return board_app_schema().read(c);
 }
 

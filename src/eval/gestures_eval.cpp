@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "handsight/core/error.hpp"
+#include "handsight/core/options.hpp"
 #include "handsight/core/fs.hpp"
 #include "handsight/core/paths.hpp"
 #include "handsight/core/progress.hpp"
@@ -110,6 +111,7 @@ GestureOptions options_from(const RunOptions& o) {
     if (k != "dataset" && k != "model_db" && k != "protocol") c.set_override(k, v);
   const std::string model = o.get("model_db", "");
   if (names_a_classifier(model)) c.set_override("model", model);
+  check_known_keys(c, gestures_schema().rows(), "gestures");  // a misspelt key is an error, as in `run`
   return read_gesture_options(c);
 }
 }  // namespace

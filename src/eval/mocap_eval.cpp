@@ -15,6 +15,7 @@
 #include "handsight/apps/mocap/mocap.hpp"
 #include "handsight/core/config.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/core/options.hpp"
 #include "handsight/core/stats.hpp"
 #include "handsight/io/sources.hpp"
 #include "mocap_seed.hpp"
@@ -28,6 +29,7 @@ MocapAppOptions mocap_options(const RunOptions& opt) {
   Config c;
   for (const auto& [k, v] : opt.set)
     if (k != "distances" && k != "picture_frame") c.set_override(k, v);
+  check_known_keys(c, mocap_app_schema().rows(), "mocap");  // a misspelt key is an error, as in `run`
   return mocap_app_schema().read(c);
 }
 

@@ -140,3 +140,10 @@ TEST(BoardEndToEnd, IrMovesThePointerAndTheGlovesSwitchPressesAndReleases) {
   EXPECT_LE(std::abs(p.y - last.y), 1.0) << p;
   XCloseDisplay(d);
 }
+
+TEST(BoardCli, EvalRefusesAMisspeltOptionKey) {
+  // As `run` does, before any work; the eval's own keys (reference_reps, dataset...) pass.
+  const auto r = run_cli("eval board -q --frames 2 --set min_are=10");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("unknown option 'min_are'"), std::string::npos) << r.out;
+}

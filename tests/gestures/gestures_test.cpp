@@ -441,3 +441,9 @@ TEST(GesturesCli, TrainEvalAndBadDatabase) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("grammar"), std::string::npos) << r.out;
 }
+
+TEST(GesturesCli, EvalRefusesAMisspeltOptionKey) {
+  const auto r = handsight::testing::run_cli("eval gestures -q --frames 2 --set no_such_key=1");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("unknown option 'no_such_key'"), std::string::npos) << r.out;
+}

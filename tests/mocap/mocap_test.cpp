@@ -664,3 +664,11 @@ TEST(MocapSkin, TheHandGuardSkipsStillHandsAndHandsFarFromTheHead) {
   mocap::guard_hands(labels, regions, eff, o, state, left, right);
   EXPECT_TRUE(left.empty() && right.empty());
 }
+
+TEST(MocapCli, EvalRefusesAMisspeltOptionKey) {
+  // As `run` does, before any work: an experiment must not measure the defaults under its name.
+  const Result r = run("eval mocap -q --frames 2 --set palm_cor=0.5");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("unknown option 'palm_cor'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("palm_core"), std::string::npos) << r.out;
+}
