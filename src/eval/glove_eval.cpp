@@ -17,6 +17,7 @@
 #include "glove_truth.hpp"
 #include "handsight/apps/glove/glove.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/core/options.hpp"
 #include "handsight/core/progress.hpp"
 #include "handsight/core/source.hpp"
 #include "handsight/core/stats.hpp"
@@ -51,16 +52,24 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
   const int64_t frames = opt.frames > 0 ? opt.frames : 1000;
   std::string source = opt.source.empty() ? "sim:glove" : opt.source;
   const bool sim = source.rfind("sim:glove", 0) == 0;
+  // The stream's own keys: `--set drift=2` / `clutter=0` choose the simulator's lighting and
+  // clutter (the source string's own value wins); every other key is the tracker's.
+  const auto stream_key = [](const std::string& k) { return k == "drift" || k == "clutter"; };
+  if (!sim)
+    for (const auto& [k, v] : opt.set)
+      if (stream_key(k)) throw InputError("eval glove: --set " + k + " applies to sim:glove streams only");
   if (sim) {
     // The conditions: lighting / white-balance drift and glove-coloured clutter (the
     // scene's defaults, made explicit), a stream seed unlike the library's (1000+).
-    source = with_default(source, "drift", "1");
-    source = with_default(source, "clutter", "1");
+    source = with_default(source, "drift", opt.get("drift", "1"));
+    source = with_default(source, "clutter", opt.get("clutter", "1"));
     source = with_default(source, "seed", std::to_string(opt.seed));
     source = with_default(source, "frames", std::to_string(frames));
   }
   Config config;
-  for (const auto& [k, v] : opt.set) config.set_override(k, v);
+  for (const auto& [k, v] : opt.set)
+    if (!stream_key(k)) config.set_override(k, v);
+  check_known_keys(config, glove_app_schema().rows(), "glove");  // a misspelt key is an error, as in `run`
   GloveTracker tracker = make_glove_tracker(config);
   const PoseLibrary& lib = tracker.library();
 

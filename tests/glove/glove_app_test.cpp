@@ -770,3 +770,19 @@ TEST(GloveApp, PicturesAreDrawnOnlyWhenAskedAndOutsideTheTimedProcess) {
     EXPECT_TRUE(out.annotated.empty());
   }
 }
+
+TEST(GloveCli, EvalRefusesAMisspeltKeyAndPassesTheStreamsOwn) {
+  // A misspelt tracker key is an error, as in `run`; drift and clutter choose the stream.
+  const std::string dir = (std::filesystem::temp_directory_path() / ("hs_glove_eval_keys_" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const std::string out = dir + "/out.txt", js = dir + "/e.json";
+  EXPECT_NE(run_cli("eval glove -q --frames 2 --set min_colour=3 > " + out + " 2>&1"), 0);
+  std::ifstream f(out);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("unknown option 'min_colour'"), std::string::npos) << text;
+  ASSERT_EQ(run_cli("eval glove -q --frames 2 --set drift=2 --set clutter=0 --json " + js + " > /dev/null 2>&1"), 0);
+  std::ifstream j(js);
+  const std::string json((std::istreambuf_iterator<char>(j)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("drift=2&clutter=0"), std::string::npos) << json.substr(0, 400);
+  std::filesystem::remove_all(dir);
+}
