@@ -16,23 +16,6 @@ namespace fs = std::filesystem;
 
 namespace handsight {
 
-namespace {
-/// Counts the events handed to the sink it owns and wraps (the app's side of events_lost).
-class CountingSink final : public ForwardingSink {
- public:
-  CountingSink(std::unique_ptr<EventSink> inner, int64_t& count)
-      : ForwardingSink(*inner), inner_(std::move(inner)), count_(count) {}
-  void write(const FrameEvents& f) override {
-    count_ += static_cast<int64_t>(f.events.size());
-    ForwardingSink::write(f);
-  }
-
- private:
-  std::unique_ptr<EventSink> inner_;
-  int64_t& count_;
-};
-}  // namespace
-
 double resident_mb() {
   std::ifstream in("/proc/self/statm");
   long long size = 0, resident = 0;

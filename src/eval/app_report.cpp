@@ -9,6 +9,7 @@
 #include "handsight/apps/runner.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
+#include "handsight/core/sink.hpp"
 #include "handsight/io/sinks.hpp"
 #include "handsight/io/video_writer.hpp"
 
@@ -16,19 +17,6 @@ namespace fs = std::filesystem;
 
 namespace handsight {
 namespace {
-/// Counts events while passing them through to a file sink.
-class CountingSink final : public ForwardingSink {
- public:
-  CountingSink(std::unique_ptr<EventSink> inner, int64_t& n) : ForwardingSink(*inner), inner_(std::move(inner)), n_(n) {}
-  void write(const FrameEvents& f) override {
-    n_ += static_cast<int64_t>(f.events.size());
-    ForwardingSink::write(f);
-  }
-
- private:
-  std::unique_ptr<EventSink> inner_;
-  int64_t& n_;
-};
 
 std::string html_escape(const std::string& s) {
   std::string o;

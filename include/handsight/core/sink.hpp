@@ -49,6 +49,22 @@ class ForwardingSink : public EventSink {
   EventSink& inner_;
 };
 
+/// Owns a sink and counts the events written through it into `count` (a run's own tally,
+/// against which a file's lines can be checked).
+class CountingSink final : public ForwardingSink {
+ public:
+  CountingSink(std::unique_ptr<EventSink> inner, int64_t& count)
+      : ForwardingSink(*inner), inner_(std::move(inner)), count_(count) {}
+  void write(const FrameEvents& f) override {
+    count_ += static_cast<int64_t>(f.events.size());
+    ForwardingSink::write(f);
+  }
+
+ private:
+  std::unique_ptr<EventSink> inner_;
+  int64_t& count_;
+};
+
 /// A text wire format an app speaks besides JSON lines (e.g. the glove's "i j angle" blocks):
 /// stream sinks (tcp) send its lines after each frame's JSON lines. Threading: the output thread.
 class LineProtocol {
