@@ -672,3 +672,58 @@ TEST(MocapCli, EvalRefusesAMisspeltOptionKey) {
   EXPECT_NE(r.out.find("unknown option 'palm_cor'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("palm_core"), std::string::npos) << r.out;
 }
+
+namespace {
+/// Share of frames [from, to) of `spec` whose head label is the region holding the truth face
+/// point (frames where some region holds it).
+double head_right(const std::string& spec, const MocapAppOptions& o, int from, int to) {
+  auto src = open_source(spec);
+  MocapTracker tr(StereoRig::read(src->info().calibration, spec), o);
+  Frame f;
+  int n = 0, ok = 0;
+  for (int i = 0; i < to && src->read(f); ++i) {
+    tr.process(f.color, f.right, f.timestamp);
+    if (i < from) continue;
+    const int truth = truth_region(tr.regions(0), xy(f.truth["head"]["left"]));
+    if (truth < 0) continue;
+    ++n, ok += tr.labels().region[kMocapHead] == truth;
+  }
+  return n ? double(ok) / n : -1;
+}
+}  // namespace
+
+TEST(MocapLabels, AFacePrintedOnTheBackdropBesideAHandIsNotTheHead) {
+  // Seed 5 at 2 m: from frame 82 the cascade finds a drawn face on the rice box beside the
+  // right hand's window, and without the skin check the head label moved to it for the rest of
+  // the stream (measured: frames 80-130 right 0.04 without, 1.00 with).
+  const std::string spec = "sim:mocap?calibration=1&frames=130&distance=2000&seed=5";
+  MocapAppOptions with, without;
+  without.labels.face_skin_min = 0;
+  const double a = head_right(spec, with, 80, 130), b = head_right(spec, without, 80, 130);
+  EXPECT_GE(a, 0.95);
+  EXPECT_LT(b, a - 0.3) << "the stream no longer shows the printed face";
+}
+
+TEST(MocapTracker, AHandOutOfReachOfTheHeadIsNotMeasured) {
+  // Seed 1 at 1.15 m, the first frames: before the background is learned the right hand's
+  // region is a skin-coloured blob of the backdrop 3.2 m away (measured: 3.4 m from the truth).
+  const std::string spec = "sim:mocap?calibration=1&frames=14&distance=1150&seed=1";
+  auto farthest = [&](double reach) {
+    MocapAppOptions o;
+    o.track.hand_reach_mm = reach;
+    auto src = open_source(spec);
+    MocapTracker tr(StereoRig::read(src->info().calibration, spec), o);
+    Frame f;
+    double worst = 0;
+    while (src->read(f)) {
+      tr.process(f.color, f.right, f.timestamp);
+      const auto& e = tr.effectors();
+      if (!e[kMocapHead].measured) continue;
+      for (int h : {kMocapLeft, kMocapRight})
+        if (e[h].measured) worst = std::max(worst, cv::norm(e[h].raw - e[kMocapHead].raw));
+    }
+    return worst;
+  };
+  EXPECT_GT(farthest(0), 2000) << "the stream no longer starts with a backdrop blob measured as a hand";
+  EXPECT_LE(farthest(1200), 1200);
+}

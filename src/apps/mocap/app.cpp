@@ -33,7 +33,12 @@ MocapLabeller& MocapLabeller::operator=(MocapLabeller&&) noexcept = default;
 void MocapLabeller::process(const cv::Mat& bgr) {
   Impl& m = *impl_;
   m.skin.run({bgr, &m.protect}, m.regions);
-  m.labels.run({.image = bgr, .regions = &m.regions.regions, .t = m.t}, m.out);
+  m.labels.run({.image = bgr,
+                .regions = &m.regions.regions,
+                .t = m.t,
+                .skin = m.skin.mask(),
+                .skin_scale = std::max(1, m.opt.skin.downscale)},
+               m.out);
   mocap::protect_face(m.labels, {0, 0}, m.protect);
   m.t += 1.0 / 30;
 }
@@ -87,7 +92,12 @@ void MocapTracker::process(const cv::Mat& left, const cv::Mat& right, double t) 
                                  m.rig.left.size.width, m.rig.left.size.height, left.cols, left.rows));
   m.skin_left.run({left, &m.protect[0]}, m.regions[0]);
   m.skin_right.run({right, &m.protect[1]}, m.regions[1]);
-  m.labels.run({.image = left, .regions = &m.regions[0].regions, .t = t}, m.label_out);
+  m.labels.run({.image = left,
+                .regions = &m.regions[0].regions,
+                .t = t,
+                .skin = m.skin_left.mask(),
+                .skin_scale = std::max(1, m.opt.skin.downscale)},
+               m.label_out);
   m.stereo.run({.left_image = left,
                 .right_image = right,
                 .left = &m.regions[0].regions,

@@ -50,6 +50,8 @@ const OptionSchema<MocapLabelOptions>& label_schema() {
           .add("min_neighbors", &O::min_neighbors, 0, 50, "", "detectMultiScale neighbours")
           .add("margin", &O::margin, 0.0, 2.0, "", "a region's box grows by this share per side before detection")
           .add("min_face_px", &O::min_face_px, 8, 4096, "px", "smallest face looked for")
+          .add("face_skin_min", &O::face_skin_min, 0.0, 1.0, "",
+               "a face found in a region's window holds at least this share of skin (0 = not checked)")
           .add("head_jump_px", &O::head_jump_px, 0.0, 1e5, "px", "persistence: the head moves at most this per frame")
           .add("search_every", &O::search_every, 1, 1000, "frames",
                "while the head is followed, the other regions are searched for a face every Nth frame")
@@ -82,6 +84,8 @@ const OptionSchema<MocapTrackOptions>& track_schema() {
                "with a prediction, only this many pairings (nearest it) are refined; 0 = all")
           .add("hand_depth_mm", &O::hand_depth_mm, -200.0, 200.0, "mm",
                "a hand's point lies this far behind its visible surface (along the ray)")
+          .add("hand_reach_mm", &O::hand_reach_mm, 0.0, 1e5, "mm",
+               "a hand farther than this from the head is rejected (0 = no limit)")
           .add("min_depth_mm", &O::min_depth_mm, 0.0, 1e6, "mm", "nearer pairs are mismatches")
           .add("max_depth_mm", &O::max_depth_mm, 0.0, 1e6, "mm", "farther pairs are mismatches")
           .add("max_speed_mm_s", &O::max_speed_mm_s, 0.0, 1e7, "mm/s", "faster jumps are rejected")

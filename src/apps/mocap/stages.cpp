@@ -238,6 +238,14 @@ bool LabelStage::detect_in(const cv::Mat& image, const cv::Rect& roi, cv::Rect& 
   return true;
 }
 
+double LabelStage::skin_share(const LabelInput& in, const cv::Rect& face) {
+  if (in.skin.empty()) return 1.0;
+  const int ds = std::max(1, in.skin_scale);
+  const cv::Rect r = cv::Rect(face.x / ds, face.y / ds, std::max(1, face.width / ds), std::max(1, face.height / ds)) &
+                     cv::Rect(0, 0, in.skin.cols, in.skin.rows);
+  return r.area() > 0 ? static_cast<double>(cv::countNonZero(in.skin(r))) / r.area() : 0.0;
+}
+
 bool LabelStage::redetect(const cv::Mat& image, cv::Rect& face) {
   const cv::Rect& f = last_face_;
   const int gx = f.width * 6 / 10, gy = f.height * 6 / 10;
@@ -391,7 +399,8 @@ void LabelStage::process(const LabelInput& in, MocapLabels& out) {
         return q.width * 10 >= last_face_.width * 6 && q.width * 10 <= last_face_.width * 16 &&
                cv::norm(a - b) <= 2.0 * last_face_.width;
       };
-      if (detect_in(in.image, roi, face) && (!following || near_last(face))) {
+      if (detect_in(in.image, roi, face) && (!following || near_last(face)) &&
+          skin_share(in, face) >= opt_.face_skin_min) {
         head = order[static_cast<size_t>(k)];
         out.face_detected = true, out.face = face;
       }
@@ -626,7 +635,7 @@ bool StereoStage::refine(const StereoInput& in, const cv::Point2d& pl, double d0
     masked = n >= all / 4 && n < all;
   }
   if (masked)
-    cv::matchTemplate(strip_, patch_, score_, cv::TM_CCOEFF_NORMED, patch_mask_);
+    masked_match_.match(strip_, patch_, patch_mask_, score_);  // TM_CCOEFF_NORMED with the mask
   else
     cv::matchTemplate(strip_, patch_, score_, cv::TM_CCOEFF_NORMED);
   double best = 0;
@@ -750,6 +759,13 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
     if (have && e != kMocapHead && opt_.hand_depth_mm != 0) {
       const double r = cv::norm(best);
       if (r > 1) best *= (r + opt_.hand_depth_mm) / r;
+    }
+    // Out of an arm's reach of the head: not the person's hand (the head is done first).
+    const MocapEffectorState& head_state = state_[kMocapHead];
+    if (have && e != kMocapHead && opt_.hand_reach_mm > 0 && head_state.measured &&
+        cv::norm(best - head_state.raw) > opt_.hand_reach_mm) {
+      have = false;
+      s.rejected = true;
     }
     // The jump is judged against the last accepted measurement over the time since it (not
     // against a prediction, which a wrong velocity can carry away while measurements are missing).

@@ -10,6 +10,7 @@
 #include "handsight/apps/mocap/mocap.hpp"
 #include "handsight/core/stage.hpp"
 #include "handsight/geometry/calibration.hpp"
+#include "handsight/geometry/patch_match.hpp"
 #include "face_track.hpp"
 #include "hands.hpp"
 
@@ -57,6 +58,8 @@ struct LabelInput {
   /// face into one region whose box holds the face.
   std::vector<MocapRegion>* regions;
   double t = 0;
+  cv::Mat skin;        ///< the regions' skin mask (borrowed; empty = faces are not checked for skin)
+  int skin_scale = 1;  ///< the mask is 1/skin_scale of the image's size
 };
 
 /// Head by a Haar face inside the candidate regions, with persistence; the hands by side and
@@ -76,6 +79,8 @@ class LabelStage final : public StageOf<LabelInput, MocapLabels> {
 
  private:
   bool detect_in(const cv::Mat& image, const cv::Rect& roi, cv::Rect& face);
+  /// Share of `face`'s pixels on the skin mask (1 when there is no mask).
+  static double skin_share(const LabelInput& in, const cv::Rect& face);
   /// The face again near the last one: a window around it, sizes 0.7-1.5 of it, the patch
   /// scaled so the smallest is the cascade's window plus a margin.
   bool redetect(const cv::Mat& image, cv::Rect& face);
@@ -168,6 +173,7 @@ class StereoStage final : public StageOf<StereoInput, std::array<MocapEffectorSt
   std::vector<Pairing> pairs_;
   std::vector<cv::Point2f> in_pts_, out_pts_;
   cv::Mat patch_, strip_, score_, patch_mask_, mask_map_x_, mask_map_y_;
+  geometry::MaskedRowMatcher masked_match_;
   std::vector<cv::Point2d> rect_right_;
 };
 

@@ -79,6 +79,9 @@ struct MocapLabelOptions {
   int min_face_px = 24;       ///< smallest face looked for
   double head_jump_px = 120;  ///< persistence: the head moves at most this far per frame
   int search_every = 6;       ///< while the head is followed, other regions are searched every Nth frame
+  /// A face found in a region's window holds at least this share of skin pixels: a face
+  /// printed on a box beside a hand holds none (0 = not checked).
+  double face_skin_min = 0.2;
   double hand_gate_px = 150;  ///< a hand farther from its prediction is a new hand
   /// The head's point: this fraction of the detected face box's height below its top (the
   /// cascade's box reaches below the mouth, so the mid-face point is above its centre).
@@ -108,15 +111,20 @@ struct MocapTrackOptions {
   bool refine = true;
   int refine_px = 16;  ///< search radius around the regions' disparity
   /// A hand's patch is compared on its skin pixels (grown by 2 px: the silhouette's edge is the
-  /// hand's) only: the backdrop beside it is 1-2 m farther, at another disparity. Off by
-  /// default: over sim:mocap seeds 1-8 it lowers the hand error 20.6 -> 19.6 mm (mean of the
-  /// medians) but OpenCV's masked correlation costs about 1.2 ms more per pair.
-  bool refine_skin_only = false;
+  /// hand's) only: the backdrop beside it is 1-2 m farther, at another disparity. Over sim:mocap
+  /// seeds 1-8 it lowers the hand error 20.6 -> 19.6 mm (mean of the medians); the masked
+  /// correlation is geometry::MaskedRowMatcher (OpenCV's masked matchTemplate cost 1.2 ms more
+  /// per pair).
+  bool refine_skin_only = true;
   /// With a prediction, only this many pairings (the nearest it, unrefined) are refined (0 = all).
   int refine_best = 2;
   /// A hand's point lies this far behind the surface the cameras see (the palm centre inside
   /// the hand, behind the palm or the curled fingers), along the viewing ray.
   double hand_depth_mm = 10;
+  /// A hand farther than this from the head (measured this frame) is not the person's: a
+  /// skin-coloured backdrop blob taken for a hand (0 = no limit). An arm's reach from the head
+  /// is under a metre.
+  double hand_reach_mm = 1200;
   double min_depth_mm = 300, max_depth_mm = 4000;
   double max_speed_mm_s = 5000;  ///< faster than this is a mismatch, not a move
   double jump_margin_mm = 120;   ///< allowance on top of the speed limit
