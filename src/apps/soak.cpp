@@ -77,6 +77,8 @@ SoakResult run_soak(const AppSpec& spec, SoakOptions opt) {
   if (seen % opt.sample_every != 0 || r.rss_mb.empty()) r.rss_mb.push_back(resident_mb());
   r.frames = st.frames_processed;
   r.frames_dropped = st.frames_dropped;
+  r.source_warnings = st.source_warnings;
+  r.source_warnings_by_kind = st.source_warnings_by_kind;
   r.wall_seconds = st.wall_seconds;
   r.fps = st.fps;
   r.events_written = count_lines(events);
@@ -100,6 +102,8 @@ nlohmann::json SoakResult::to_json() const {
           {"events_lost", events_lost},
           {"frames_dropped", frames_dropped},
           {"paced_live", paced},
+          {"source_warnings", source_warnings},
+          {"source_warnings_by_kind", source_warnings_by_kind},
           {"wall_seconds", wall_seconds},
           {"fps", fps}};
 }
@@ -116,7 +120,10 @@ std::string SoakResult::describe() const {
                 100.0 * rss_growth_ratio, static_cast<long long>(events_emitted),
                 static_cast<long long>(events_written), static_cast<long long>(events_lost),
                 static_cast<long long>(frames_dropped), paced ? " (paced at the source's fps)" : " (not paced)");
-  return buf;
+  std::string out = buf;
+  out += "  source warnings " + std::to_string(source_warnings);
+  for (const auto& [k, n] : source_warnings_by_kind) out += " " + k + "=" + std::to_string(n);
+  return out + "\n";
 }
 
 }  // namespace handsight

@@ -2,10 +2,13 @@
 
 #include <atomic>
 #include <chrono>
+#include <deque>
+#include <limits>
 #include <mutex>
 #include <thread>
 
 #include "handsight/core/error.hpp"
+#include "handsight/core/log.hpp"
 #include "handsight/core/progress.hpp"
 #include "handsight/core/queue.hpp"
 #include "handsight/core/sink.hpp"
@@ -15,16 +18,67 @@ namespace handsight {
 namespace {
 using Clock = std::chrono::steady_clock;
 
+/// Sequence number of the item that carries everything left (the end of the run).
+constexpr int64_t kEndSeq = std::numeric_limits<int64_t>::max();
+
 struct Captured {
   Frame frame;
   Clock::time_point captured_at;
+  int64_t seq = 0;  ///< capture order, from 0 (frame.index is the source's own numbering)
 };
 struct Processed {
   Frame frame;
   AppOutput out;
   Clock::time_point captured_at;
   double process_ms = 0;
+  int64_t seq = 0;
 };
+
+/// Source warnings on their way from the capture thread to the output thread. They travel
+/// beside the frames, not in them: a live run's queue drops frames, never warnings.
+class WarningMailbox {
+ public:
+  /// `seq`: the capture sequence number of the frame read with them (kEndSeq: at the end).
+  void post(int64_t seq, std::vector<SourceWarning> ws) {
+    if (ws.empty()) return;
+    std::lock_guard<std::mutex> lk(m_);
+    for (auto& w : ws) q_.push_back({seq, std::move(w)});
+  }
+  /// The warnings raised with frames up to `seq`, oldest first.
+  std::vector<SourceWarning> take_until(int64_t seq) {
+    std::lock_guard<std::mutex> lk(m_);
+    std::vector<SourceWarning> out;
+    while (!q_.empty() && q_.front().first <= seq) {
+      out.push_back(std::move(q_.front().second));
+      q_.pop_front();
+    }
+    return out;
+  }
+
+ private:
+  std::mutex m_;
+  std::deque<std::pair<int64_t, SourceWarning>> q_;
+};
+
+/// Counts `ws` in `tally`; the ones the rate limit lets through are logged and appended to
+/// `events` as `warning` events of frame `frame` at time `t`.
+void report_warnings(std::vector<SourceWarning> ws, WarningTally& tally, const WarningRateLimit& limit,
+                     const std::string& source, int64_t frame, double t, std::vector<Event>& events) {
+  for (auto& w : ws) {
+    if (!tally.count(w.kind)) continue;
+    const int64_t n = tally.of(w.kind);
+    // The message names the source already (the rule for every error and warning).
+    if (n <= limit.first)
+      spdlog::warn("{} [{}]", w.message, w.kind);
+    else  // past the limit: one line in `every`, saying how many there were
+      spdlog::warn("{} [{}, {} so far; logging 1 in {}]", w.message, w.kind, n, limit.every);
+    Event e = Event::make(EventType::Warning, "source", frame, t);
+    e.label = w.kind;
+    e.data = {{"kind", w.kind}, {"message", std::move(w.message)}, {"source", source}, {"source_frame", w.frame},
+              {"count", n}};
+    events.push_back(std::move(e));
+  }
+}
 
 double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -60,6 +114,8 @@ nlohmann::json PipelineStats::to_json() const {
           {"process_ms", {{"median", process_ms_median}, {"p90", process_ms_p90}}},
           {"latency_ms", {{"median", latency_ms_median}, {"p90", latency_ms_p90}, {"max", latency_ms_max}}},
           {"stages", stages_json()},
+          {"source_warnings", source_warnings},
+          {"source_warnings_by_kind", source_warnings_by_kind},
           {"error", error}};
 }
 
@@ -79,7 +135,15 @@ std::string PipelineStats::describe() const {
                 static_cast<long long>(frames_processed), static_cast<long long>(frames_read),
                 static_cast<long long>(frames_dropped), wall_seconds, fps, process_ms_median, process_ms_p90,
                 latency_ms_median, latency_ms_p90, latency_ms_max);
-  return buf;
+  std::string out = buf;
+  // Always there, 0 included: an unattended run's summary says it met no fault.
+  out += "; source warnings " + std::to_string(source_warnings);
+  if (!source_warnings_by_kind.empty()) {
+    std::string kinds;
+    for (const auto& [k, n] : source_warnings_by_kind) kinds += (kinds.empty() ? "" : ", ") + k + " " + std::to_string(n);
+    out += " (" + kinds + ")";
+  }
+  return out;
 }
 
 PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const PipelineOptions& opt) {
@@ -90,7 +154,10 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
   ErrorSlot error;
   std::atomic<bool> stop{false};
   std::atomic<int64_t> frames_read{0};
+  WarningMailbox mailbox;
   const auto t0 = Clock::now();
+  // A source waiting for a camera to come back must let the run end.
+  source.set_interrupt([&] { return stop.load() || (opt.cancel && opt.cancel->load()); });
 
   std::thread capture([&] {
     try {
@@ -99,7 +166,16 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
           std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
                                                  std::chrono::duration<double>(frames_read / opt.pace_fps)));
         Captured c;
-        if (!source.read(c.frame)) break;
+        c.seq = frames_read;
+        bool got = false;
+        try {
+          got = source.read(c.frame);
+        } catch (...) {
+          mailbox.post(kEndSeq, source.take_warnings());  // what it survived before it failed
+          throw;
+        }
+        mailbox.post(got ? c.seq : kEndSeq, source.take_warnings());
+        if (!got) break;
         c.captured_at = Clock::now();
         ++frames_read;
         if (!captured.push(std::move(c))) break;
@@ -117,6 +193,7 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
         if (error.failed()) continue;  // drain
         Processed p;
         p.captured_at = c->captured_at;
+        p.seq = c->seq;
         const auto a = Clock::now();
         app.process(c->frame, p.out);
         p.process_ms = ms_between(a, Clock::now());
@@ -128,6 +205,7 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
       if (!error.failed()) {
         Processed last;
         last.frame.index = -1;
+        last.seq = kEndSeq;
         app.finish(last.out);
         last.captured_at = Clock::now();
         if (!last.out.events.empty()) processed.push(std::move(last));
@@ -143,13 +221,18 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
   PipelineStats st;
   Reservoir latency;
   FrameEvents frame_events;
+  WarningTally tally(opt.warning_limit);
   Progress bar("frames", opt.max_frames >= 0 ? opt.max_frames : info.frame_count, opt.progress);
   try {
     while (auto p = processed.pop()) {
       if (error.failed()) continue;
       frame_events.frame = p->frame.index;
       frame_events.t = p->frame.index >= 0 ? p->frame.timestamp : 0.0;
-      frame_events.events = std::move(p->out.events);
+      frame_events.events.clear();
+      // The source's warnings first: they happened at or before this frame's capture.
+      report_warnings(mailbox.take_until(p->seq), tally, opt.warning_limit, info.spec, frame_events.frame,
+                      frame_events.t, frame_events.events);
+      for (auto& e : p->out.events) frame_events.events.push_back(std::move(e));
       sinks.write(frame_events);
       p->out.events = std::move(frame_events.events);  // on_output still sees them
       if (p->frame.index >= 0) {
@@ -160,6 +243,12 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
         bar.update(st.frames_processed);
       }
     }
+    if (!error.failed()) {
+      // Warnings raised at the end (a truncated video) when no block was left to carry them.
+      FrameEvents tail;
+      report_warnings(mailbox.take_until(kEndSeq), tally, opt.warning_limit, info.spec, -1, 0.0, tail.events);
+      if (!tail.events.empty()) sinks.write(tail);
+    }
     sinks.flush();
   } catch (const std::exception& e) {
     error.set(std::string("output: ") + e.what());
@@ -169,7 +258,10 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
   }
   capture.join();
   process.join();
+  source.set_interrupt({});  // the predicate refers to this call's locals
   bar.finish();
+  // A failed run's unwritten warnings still count: the summary is the whole truth.
+  for (const auto& w : mailbox.take_until(kEndSeq)) tally.count(w.kind);
 
   st.frames_read = frames_read;
   st.frames_dropped = captured.dropped();
@@ -182,6 +274,8 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
   st.latency_ms_max = latency.max();
   st.error = error.get();
   st.stages = stage_times(app.stages());
+  st.source_warnings = tally.total();
+  st.source_warnings_by_kind = tally.by_kind();
   return st;
 }
 

@@ -5,6 +5,7 @@
 // (`handsight soak APP --frames N`).
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,8 @@ struct SoakResult {
   int64_t frames_dropped = 0;   ///< dropped under --pace live (0 without pacing)
   bool paced = false;
   double wall_seconds = 0, fps = 0;
+  int64_t source_warnings = 0;  ///< faults the source survived (PipelineStats::source_warnings)
+  std::map<std::string, int64_t> source_warnings_by_kind;
   nlohmann::json to_json() const;
   std::string describe() const;  ///< a few lines for people
 };

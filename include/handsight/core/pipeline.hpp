@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -37,6 +38,9 @@ struct PipelineOptions {
   /// frames in flight are finished and the sinks closed as at the source's end (the studio
   /// switching app or source). Borrowed; must outlive the run.
   const std::atomic<bool>* cancel = nullptr;
+  /// How many source warnings of each kind become a log line and a `warning` event (the
+  /// counts in PipelineStats stay exact): a camera flapping all week must not fill a disk.
+  WarningRateLimit warning_limit;
 };
 
 struct PipelineStats {
@@ -49,6 +53,9 @@ struct PipelineStats {
   double latency_ms_median = 0, latency_ms_p90 = 0, latency_ms_max = 0;  ///< capture→output
   std::vector<StageTime> stages;  ///< the app's stages (App::stages), time per call
   std::string error;              ///< non-empty when a stage failed (the run stopped there)
+  /// Faults the source survived (Source::take_warnings), all of them, rate limit or not.
+  int64_t source_warnings = 0;
+  std::map<std::string, int64_t> source_warnings_by_kind;
   nlohmann::json to_json() const;
   nlohmann::json stages_json() const;
   std::string describe() const;
@@ -56,6 +63,10 @@ struct PipelineStats {
 
 /// Runs until the source ends, max_frames is reached, or a stage throws (the error is
 /// recorded in stats.error and the other stages stop cleanly; sinks are closed).
+/// Each source warning becomes a `warning` event (app "source", label = its kind, data:
+/// kind, message, source, source_frame, count) among the events of the first frame written
+/// at or after the frame it was raised with (a dropped frame's warnings ride on the next;
+/// those raised at the end go out in a last block, frame -1), and a spdlog warning.
 PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const PipelineOptions& opt);
 
 }  // namespace handsight

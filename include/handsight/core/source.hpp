@@ -3,12 +3,14 @@
 // io/sources.hpp opens them:
 //   camera:N[?k=v&...]   video:PATH   images:DIR   stereo:SRC_LEFT,SRC_RIGHT
 //   depth:DIR            sim:SCENE[?k=v&...]
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "handsight/core/frame.hpp"
+#include "handsight/core/source_warning.hpp"
 
 namespace handsight {
 
@@ -74,6 +76,15 @@ class Source {
   /// Returns the value now held (a device may round it). Throws InputError for a bad name or
   /// value (nothing changes), SourceError when a device refuses.
   virtual double set_control(const std::string& name, double value);
+  /// The non-fatal faults met since the last call (a frame skipped, a camera reopened), in
+  /// order; the pipeline calls it after every read(), also one that returned false or threw.
+  /// Same thread as read(). None by default.
+  virtual std::vector<SourceWarning> take_warnings() { return {}; }
+  /// `interrupted` is polled by a read() that waits on purpose (a camera reconnecting with
+  /// back-off): once it returns true, read() gives up and returns false, so a run can end
+  /// (cancelled, a stage failed) while a camera is away. Empty: never interrupted. Wrappers
+  /// pass it on. Same thread as read().
+  virtual void set_interrupt(std::function<bool()> interrupted) { (void)interrupted; }
 };
 
 /// "scheme:rest?key=value&key2=value2" split into its parts.
