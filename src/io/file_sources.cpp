@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
+
+#include <fmt/format.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -44,9 +47,27 @@ class VideoSource final : public Source {
              static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_HEIGHT))};
   }
   bool read(Frame& out) override {
+    if (ended_) return false;
     cv::Mat img;
-    if (!cap_.read(img) || img.empty()) {
-      if (index_ == 0) throw SourceError("video '" + spec_.arg + "': no frame could be decoded");
+    std::string why;
+    try {
+      if (!cap_.read(img)) img.release();
+    } catch (const cv::Exception& e) {  // a decoder failing on a corrupt packet
+      img.release();
+      why = std::string(": ") + e.what();
+    }
+    if (img.empty()) {
+      if (index_ == 0) throw SourceError("video '" + spec_.arg + "': no frame could be decoded" + why);
+      ended_ = true;
+      // The container said how long it is: ending well short of that is a truncated or
+      // corrupt file, not the end. A frame or 1 % short is the slack of estimated lengths.
+      const int64_t missing = count_ - index_;
+      if (count_ > 0 && missing > std::max<int64_t>(1, count_ / 100))
+        warnings_.add("video_truncated",
+                      fmt::format("video '{}': frame {} of {} could not be decoded (truncated or corrupt){}; the "
+                                  "stream ends here with the {} frames before it",
+                                  spec_.arg, index_, count_, why, index_),
+                      index_);
       return false;
     }
     out = Frame{};
@@ -67,10 +88,13 @@ class VideoSource final : public Source {
             "video file",
             {}};
   }
+  std::vector<SourceWarning> take_warnings() override { return warnings_.take(); }
 
  private:
   static cv::Mat to_bgr(const cv::Mat& m);
   SourceSpec spec_;
+  SourceWarningBuffer warnings_;
+  bool ended_ = false;
   cv::VideoCapture cap_;
   double fps_ = 30;
   int64_t count_ = -1, index_ = 0;
@@ -96,10 +120,16 @@ class ImagesSource final : public Source {
     size_ = first.size();
   }
   bool read(Frame& out) override {
-    if (index_ >= static_cast<int64_t>(files_.size())) return false;
-    const auto& f = files_[index_];
-    cv::Mat img = cv::imread(f.string(), cv::IMREAD_COLOR);
-    if (img.empty()) throw SourceError("image '" + f.string() + "': cannot be decoded (corrupt?)");
+    cv::Mat img;
+    for (;;) {  // a corrupt image after the first is skipped with a warning
+      if (index_ >= static_cast<int64_t>(files_.size())) return false;
+      const auto& f = files_[index_];
+      img = cv::imread(f.string(), cv::IMREAD_COLOR);
+      if (!img.empty()) break;
+      if (index_ == 0) throw SourceError("image '" + f.string() + "': cannot be decoded (corrupt?)");
+      warnings_.add("image_corrupt", "image '" + f.string() + "': cannot be decoded (corrupt?); skipped", index_);
+      ++index_;
+    }
     out = Frame{};
     out.kind = FrameKind::Color;
     out.index = index_;
@@ -118,9 +148,11 @@ class ImagesSource final : public Source {
             std::to_string(files_.size()) + " images",
             {}};
   }
+  std::vector<SourceWarning> take_warnings() override { return warnings_.take(); }
 
  private:
   SourceSpec spec_;
+  SourceWarningBuffer warnings_;
   std::vector<fs::path> files_;
   double fps_;
   int64_t index_ = 0;
@@ -159,10 +191,41 @@ class DepthSource final : public Source {
                         (text_ ? "text depth maps (*.txt)" : "PNG depth maps"));
     fps_ = spec.option_number("fps", 30);
     if (fps_ <= 0) throw InputError("depth: fps must be positive");
+    number_files();
   }
+  /// A missing number in the files' numbering (a gap) or a file that cannot be read after
+  /// the first is a warning and skipped; the frame index and time step over the gap.
   bool read(Frame& out) override {
-    if (index_ >= static_cast<int64_t>(files_.size())) return false;
-    const auto& f = files_[index_];
+    for (;;) {
+      if (pos_ >= files_.size()) return false;
+      if (numbered_ && pos_ > 0) {
+        const int64_t step = numbers_[pos_] - numbers_[pos_ - 1];
+        if (step > 1 && gap_checked_ != pos_) {
+          warnings_.add("depth_frame_missing",
+                        fmt::format("depth folder '{}': {} frame{} missing before '{}' (numbers {} to {})", spec_.arg,
+                                    step - 1, step == 2 ? "" : "s", files_[pos_].filename().string(),
+                                    numbers_[pos_ - 1] + 1, numbers_[pos_] - 1),
+                        static_cast<int64_t>(pos_) + missing_);
+          missing_ += step - 1;
+        }
+        gap_checked_ = pos_;
+      }
+      const int64_t index = static_cast<int64_t>(pos_) + missing_;
+      try {
+        out = load(files_[pos_], index);  // `out` untouched by a frame that fails
+      } catch (const SourceError& e) {
+        if (pos_ == 0) throw;  // a folder whose first frame is bad is the wrong folder
+        warnings_.add("depth_frame_corrupt", std::string(e.what()) + "; skipped", index);
+        ++pos_;
+        continue;
+      }
+      ++pos_;
+      return true;
+    }
+  }
+  std::vector<SourceWarning> take_warnings() override { return warnings_.take(); }
+  /// Depth map `f` (and its colour image) as frame `index`; throws SourceError.
+  Frame load(const fs::path& f, int64_t index) const {
     cv::Mat d;
     if (text_) {
       try {
@@ -176,10 +239,10 @@ class DepthSource final : public Source {
       if (d.type() != CV_16UC1)
         throw SourceError("depth map '" + f.string() + "': expected a 16-bit single-channel PNG (mm)");
     }
-    out = Frame{};
+    Frame out;
     out.kind = FrameKind::Depth;
-    out.index = index_;
-    out.timestamp = index_ / fps_;
+    out.index = index;
+    out.timestamp = static_cast<double>(index) / fps_;
     out.depth = d;
     std::string name = f.filename().string();
     const auto pos = name.find("depth");
@@ -196,8 +259,7 @@ class DepthSource final : public Source {
         }
       }
     }
-    ++index_;
-    return true;
+    return out;
   }
   SourceInfo info() const override {
     return {"depth:" + spec_.arg,
@@ -211,11 +273,42 @@ class DepthSource final : public Source {
   }
 
  private:
+  /// Finds the files' frame numbers (the last run of digits in each name). Gaps are looked
+  /// for only when every name has one, they increase, and the commonest step is 1: names
+  /// carrying a timestamp in ms would otherwise be one long gap.
+  void number_files() {
+    std::vector<int64_t> n;
+    for (const auto& f : files_) {
+      const std::string stem = f.stem().string();
+      const auto last = stem.find_last_of("0123456789");
+      if (last == std::string::npos) return;
+      auto first = stem.find_last_not_of("0123456789", last);
+      first = first == std::string::npos ? 0 : first + 1;
+      if (last - first + 1 > 15) return;  // not a frame number
+      n.push_back(std::stoll(stem.substr(first, last - first + 1)));
+    }
+    std::map<int64_t, size_t> steps;
+    for (size_t i = 1; i < n.size(); ++i) {
+      if (n[i] <= n[i - 1]) return;
+      ++steps[n[i] - n[i - 1]];
+    }
+    if (steps.empty()) return;
+    const auto common = std::max_element(steps.begin(), steps.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    if (common->first != 1) return;
+    numbers_ = std::move(n);
+    numbered_ = true;
+  }
+
   SourceSpec spec_;
   std::vector<fs::path> files_;
+  std::vector<int64_t> numbers_;  ///< frame number of each file, when numbered_
+  bool numbered_ = false;
   double fps_;
-  int64_t index_ = 0;
+  size_t pos_ = 0;           ///< next file to read
+  size_t gap_checked_ = 0;   ///< the file whose gap before it has been looked at
+  int64_t missing_ = 0;      ///< frames missing from the numbering so far
   bool text_ = false;
+  SourceWarningBuffer warnings_;
 };
 
 }  // namespace

@@ -145,9 +145,9 @@ TEST(SourceErrors, MissingFilesAndFoldersAreNamed) {
 TEST(SourceErrors, CorruptImagesAndVideosAreNamed) {
   const auto d = fresh_dir("corrupt");
   write_images(d, 2);
-  write_garbage(d / "img_002.png");  // a corrupt third image
+  write_garbage(d / "img_000.png");  // a corrupt first image (a later one is skipped: faults_test)
   const auto msg = error_of<SourceError>("images:" + d.string());
-  EXPECT_NE(msg.find("img_002.png"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("img_000.png"), std::string::npos) << msg;
   EXPECT_NE(msg.find("cannot be decoded"), std::string::npos);
   write_garbage(d / "bad.avi");
   EXPECT_NE(error_of<SourceError>("video:" + (d / "bad.avi").string()).find("bad.avi"), std::string::npos);
