@@ -21,7 +21,6 @@
 #include "handsight/core/log.hpp"
 #include "handsight/io/camera.hpp"
 #include "handsight/io/file_sources.hpp"
-#include "handsight/io/sources.hpp"
 
 namespace fs = std::filesystem;
 
@@ -314,105 +313,8 @@ class CameraSource final : public Source {
   double t0_ = 0;
 };
 
-/// stereo:LEFT,RIGHT — two sources grabbed together; frames pair up by order.
-class StereoSource final : public Source {
- public:
-  explicit StereoSource(const SourceSpec& spec) : spec_(spec) {
-    const auto split = find_split(spec.arg);
-    if (split == std::string::npos)
-      throw InputError("stereo '" + spec.arg + "': expected stereo:LEFT,RIGHT (two source strings)");
-    left_ = open_source(spec.arg.substr(0, split));
-    right_ = open_source(spec.arg.substr(split + 1));
-  }
-  bool read(Frame& out) override {
-    Frame l, r;
-    const bool hl = left_->read(l);
-    const bool hr = right_->read(r);
-    if (!hl || !hr) {
-      if (hl != hr) spdlog::warn("stereo: {} view ended first at frame {}", hl ? "right" : "left", index_);
-      return false;
-    }
-    if (l.color.empty() || r.color.empty()) throw SourceError("stereo: both views must be colour sources");
-    if (l.color.size() != r.color.size())
-      throw SourceError("stereo: left and right views differ in size (" + std::to_string(l.color.cols) + "x" +
-                        std::to_string(l.color.rows) + " vs " + std::to_string(r.color.cols) + "x" +
-                        std::to_string(r.color.rows) + ")");
-    out = Frame{};
-    out.kind = FrameKind::Stereo;
-    out.index = index_++;
-    out.timestamp = l.timestamp;
-    out.color = l.color;
-    out.right = r.color;
-    if (!l.truth.is_null()) out.truth = l.truth;
-    return true;
-  }
-  SourceInfo info() const override {
-    SourceInfo a = left_->info(), b = right_->info();
-    int64_t n = (a.frame_count >= 0 && b.frame_count >= 0) ? std::min(a.frame_count, b.frame_count) : -1;
-    return {"stereo:" + spec_.arg,
-            "stereo",
-            a.size,
-            a.fps,
-            a.live || b.live,
-            n,
-            "left: " + a.details + "; right: " + b.details,
-            {}};
-  }
-  /// A control both views have keeps its name and sets both (the value shown is the left's);
-  /// one only a view has is "left.NAME" or "right.NAME".
-  std::vector<SourceControl> controls() const override {
-    const auto l = left_->controls(), r = right_->controls();
-    auto has = [](const std::vector<SourceControl>& v, const std::string& n) {
-      return std::any_of(v.begin(), v.end(), [&](const SourceControl& c) { return c.name == n; });
-    };
-    std::vector<SourceControl> out;
-    for (const auto& c : l) {
-      if (has(r, c.name)) {
-        out.push_back(c);
-        continue;
-      }
-      SourceControl s = c;
-      s.name = "left." + c.name;
-      s.label = "Left " + c.label;
-      out.push_back(s);
-    }
-    for (const auto& c : r) {
-      if (has(l, c.name)) continue;
-      SourceControl s = c;
-      s.name = "right." + c.name;
-      s.label = "Right " + c.label;
-      out.push_back(s);
-    }
-    return out;
-  }
-  double set_control(const std::string& name, double value) override {
-    check_control(controls(), name, value, "stereo:" + spec_.arg);
-    if (name.rfind("left.", 0) == 0) return left_->set_control(name.substr(5), value);
-    if (name.rfind("right.", 0) == 0) return right_->set_control(name.substr(6), value);
-    // Both views share the range only when they are alike: each checks the value itself.
-    const double held = left_->set_control(name, value);
-    right_->set_control(name, value);
-    return held;
-  }
-
- private:
-  /// The comma that starts the right source: one followed by "scheme:".
-  static size_t find_split(const std::string& s) {
-    for (size_t i = s.find(','); i != std::string::npos; i = s.find(',', i + 1)) {
-      size_t j = i + 1;
-      while (j < s.size() && std::isalpha(static_cast<unsigned char>(s[j]))) ++j;
-      if (j > i + 1 && j < s.size() && s[j] == ':') return i;
-    }
-    return std::string::npos;
-  }
-  SourceSpec spec_;
-  std::unique_ptr<Source> left_, right_;
-  int64_t index_ = 0;
-};
-
 }  // namespace
 
 std::unique_ptr<Source> open_camera_source(const SourceSpec& s) { return std::make_unique<CameraSource>(s); }
-std::unique_ptr<Source> open_stereo_source(const SourceSpec& s) { return std::make_unique<StereoSource>(s); }
 
 }  // namespace handsight
