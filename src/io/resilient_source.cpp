@@ -70,8 +70,8 @@ void ResilientSource::replace(std::shared_ptr<Source> s) {
 bool ResilientSource::read(Frame& out) {
   for (;;) {
     if (interrupted()) return false;
-    if (!inner_) {  // an earlier reconnect was interrupted: try again before reading
-      if (!reconnect("the device was away")) return false;
+    if (!inner_) {  // an earlier reconnect was interrupted: go on with it before reading
+      if (!reconnect()) return false;
       continue;
     }
     std::string why;
@@ -89,21 +89,44 @@ bool ResilientSource::read(Frame& out) {
     // source itself declares, which reopening would only repeat.
     if (!got && why.empty()) return false;
     if (!got) {
-      warnings_.add("camera_lost", name_ + ": " + why + "; reopening with back-off", index_);
+      if (!in_outage_) {
+        in_outage_ = true;
+        outage_start_ = clock_.now();
+        outage_attempts_ = 0;
+        next_delay_ = cfg_.initial_backoff_seconds;
+        outage_why_ = why;
+        warnings_.add("camera_lost", name_ + ": " + why + "; reopening with back-off", index_);
+      } else {
+        // Opened but failed before a frame: the same outage, the back-off goes on growing
+        // (a half-present USB device must not be hammered every 0.5 s).
+        spdlog::debug("{}: reopened, but failed before a frame: {}", name_, why);
+      }
+      last_reason_ = why;
       replace(nullptr);
-      if (!reconnect(why)) return false;
+      if (!reconnect()) return false;
       continue;
     }
     const double now = clock_.now();
-    // After a reopen the gap is the outage, already reported as camera_lost / camera_back.
+    const bool back = in_outage_;  // the first frame after an outage: the device is back
+    // After an outage the gap is the outage, reported as camera_lost / camera_back.
     // Live only: a file's frames wait for the stages (Block queues), which is not a stall.
-    if (info_.live && cfg_.stall_seconds > 0 && last_frame_at_ >= 0 && !rebase_ &&
+    if (info_.live && cfg_.stall_seconds > 0 && last_frame_at_ >= 0 && !back &&
         now - last_frame_at_ > cfg_.stall_seconds)
       warnings_.add("stalled",
                     fmt::format("{}: no frame for {:.1f} s (more than stall={} s); delivering again", name_,
                                 now - last_frame_at_, cfg_.stall_seconds),
                     index_);
     last_frame_at_ = now;
+    if (back) {
+      in_outage_ = false;
+      rebase_ = true;
+      outage_seconds_ = now - outage_start_;
+      ++reconnects_;
+      warnings_.add("camera_back",
+                    fmt::format("{}: back after {} reopen attempt{}, {:.1f} s away", name_, outage_attempts_,
+                                outage_attempts_ == 1 ? "" : "s", outage_seconds_),
+                    index_);
+    }
     if (!fit_size(f)) continue;
     if (rebase_) {
       // The reopened device counts time from 0 again: carry on from where the last frame
@@ -132,37 +155,25 @@ bool ResilientSource::wait(double seconds) {
   return !interrupted();
 }
 
-bool ResilientSource::reconnect(const std::string& why) {
-  const double start = clock_.now();
-  double delay = cfg_.initial_backoff_seconds;
-  std::string last = why;
-  int attempts = 0;
-  while (cfg_.max_attempts < 0 || attempts < cfg_.max_attempts) {
-    if (!wait(delay)) return false;
-    ++attempts;
+bool ResilientSource::reconnect() {
+  while (cfg_.max_attempts < 0 || outage_attempts_ < cfg_.max_attempts) {
+    if (!wait(next_delay_)) return false;
+    ++outage_attempts_;
+    next_delay_ = std::min(next_delay_ * cfg_.backoff_factor, cfg_.max_backoff_seconds);
     try {
       std::shared_ptr<Source> s = open_();
       s->set_interrupt(interrupted_);
       replace(std::move(s));
+      return true;  // back once it delivers a frame (read() says so)
     } catch (const SourceError& e) {
-      last = e.what();
+      last_reason_ = e.what();
       // Not a warning each: a camera away for a day would make thousands. The outage is one
       // camera_lost, one camera_back.
-      spdlog::debug("{}: reopen attempt {} failed: {}", name_, attempts, last);
-      delay = std::min(delay * cfg_.backoff_factor, cfg_.max_backoff_seconds);
-      continue;
+      spdlog::debug("{}: reopen attempt {} failed: {}", name_, outage_attempts_, last_reason_);
     }
-    outage_seconds_ = clock_.now() - start;
-    rebase_ = true;
-    ++reconnects_;
-    warnings_.add("camera_back",
-                  fmt::format("{}: back after {} reopen attempt{}, {:.1f} s away", name_, attempts,
-                              attempts == 1 ? "" : "s", outage_seconds_),
-                  index_);
-    return true;
   }
   throw SourceError(fmt::format("{}: lost ({}) and not back after {} reopen attempts over {:.1f} s; last: {}", name_,
-                                why, attempts, clock_.now() - start, last));
+                                outage_why_, outage_attempts_, clock_.now() - outage_start_, last_reason_));
 }
 
 bool ResilientSource::fit_size(Frame& f) {
@@ -211,5 +222,10 @@ double ResilientSource::set_control(const std::string& name, double value) {
 }
 
 std::vector<SourceWarning> ResilientSource::take_warnings() { return warnings_.take(); }
+
+void ResilientSource::set_interrupt(std::function<bool()> interrupted) {
+  interrupted_ = std::move(interrupted);
+  if (inner_) inner_->set_interrupt(interrupted_);
+}
 
 }  // namespace handsight

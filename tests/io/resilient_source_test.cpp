@@ -50,6 +50,30 @@ TEST(ResilientSource, ACameraUnpluggedAndBackIsReopenedWithGrowingBackOff) {
   EXPECT_GT(app.seen[10].t - app.seen[9].t, 15.0);
 }
 
+TEST(ResilientSource, ADeviceThatOpensButFailsAtOnceIsOneOutageWithGrowingBackOff) {
+  FakeClock clock;
+  auto cam = std::make_shared<FakeCamera>();
+  cam->clock = &clock;
+  cam->unplug_at = {10};
+  cam->absent_opens = 1;  // not there at the first attempt,
+  cam->dead_opens = 2;    // then opened twice but dead at the first read, then back
+  cam->frames = 20;
+  ResilientSource src("camera:7", fake_camera_opener(cam), {}, clock.clock());
+  RecordingApp app;
+  const auto r = run(src, app);
+  EXPECT_TRUE(r.stats.error.empty()) << r.stats.error;
+  ASSERT_EQ(cam->open_times.size(), 5u);
+  const double want[] = {1, 2, 4};  // still growing: the dead opens did not reset it
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(cam->open_times[i + 2] - cam->open_times[i + 1], want[i], 1e-9) << i;
+  EXPECT_EQ(r.count("camera_lost"), 1);
+  EXPECT_EQ(r.count("camera_back"), 1);
+  ASSERT_EQ(r.warnings("camera_back").size(), 1u);
+  EXPECT_NE(r.warnings("camera_back")[0].data.at("message").get<std::string>().find("4 reopen attempts"),
+            std::string::npos)
+      << r.warnings("camera_back")[0].data.at("message");
+  EXPECT_EQ(app.seen.size(), 20u);
+}
+
 TEST(ResilientSource, TheBackOffStopsGrowingAtItsMaximum) {
   FakeClock clock;
   auto cam = std::make_shared<FakeCamera>();

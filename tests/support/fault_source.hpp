@@ -116,6 +116,7 @@ struct FakeCamera {
   FakeClock* clock = nullptr;
   std::set<int64_t> unplug_at;
   int absent_opens = 0;      ///< open attempts that fail after an unplug (-1: it never returns)
+  int dead_opens = 0;        ///< then reopens that succeed but fail at their first read
   std::map<int64_t, cv::Size> size_from;  ///< from frame k on, frames have this size
   std::map<int64_t, double> stall_before;  ///< frame k comes this many seconds late
   int64_t frames = -1;       ///< -1: endless
@@ -127,9 +128,10 @@ struct FakeCamera {
 
 class FakeCameraSource : public Source {
  public:
-  explicit FakeCameraSource(std::shared_ptr<FakeCamera> cam) : cam_(std::move(cam)) {}
+  FakeCameraSource(std::shared_ptr<FakeCamera> cam, bool dead) : cam_(std::move(cam)), dead_(dead) {}
   bool read(Frame& f) override {
     FakeCamera& c = *cam_;
+    if (dead_) throw SourceError("camera 7: VIDIOC_DQBUF: No such device");
     if (!c.present) throw SourceError("camera 7 stopped delivering frames (unplugged?)");
     if (c.frames >= 0 && c.next >= c.frames) return false;
     if (c.unplug_at.erase(c.next)) {
@@ -153,6 +155,7 @@ class FakeCameraSource : public Source {
 
  private:
   std::shared_ptr<FakeCamera> cam_;
+  bool dead_;
   int64_t local_ = 0;
 };
 
@@ -167,7 +170,9 @@ inline ResilientSource::Opener fake_camera_opener(std::shared_ptr<FakeCamera> ca
       }
       cam->present = true;
     }
-    return std::make_unique<FakeCameraSource>(cam);
+    const bool dead = cam->open_times.size() > 1 && cam->dead_opens > 0;  // never the first open
+    if (dead) --cam->dead_opens;
+    return std::make_unique<FakeCameraSource>(cam, dead);
   };
 }
 

@@ -54,7 +54,8 @@ class ResilientSource final : public Source {
   std::vector<SourceControl> controls() const override;
   double set_control(const std::string& name, double value) override;
   std::vector<SourceWarning> take_warnings() override;
-  void set_interrupt(std::function<bool()> interrupted) override { interrupted_ = std::move(interrupted); }
+  /// Kept for the back-off waits and passed on to the device (now and after each reopen).
+  void set_interrupt(std::function<bool()> interrupted) override;
 
   int64_t reconnects() const { return reconnects_; }  ///< outages survived
 
@@ -65,8 +66,9 @@ class ResilientSource final : public Source {
   /// The device now (null while it is away); controls() calls it from another thread.
   std::shared_ptr<Source> current() const;
   void replace(std::shared_ptr<Source> s);
-  /// Reopens after `why`, waiting between attempts; false when interrupted.
-  bool reconnect(const std::string& why);
+  /// Reopens the device, waiting the growing back-off before each attempt; false when
+  /// interrupted. Throws SourceError after max_attempts in this outage.
+  bool reconnect();
   /// Brings `f` to the first frame's size; false when the frame is to be dropped.
   bool fit_size(Frame& f);
 
@@ -86,6 +88,11 @@ class ResilientSource final : public Source {
   double last_timestamp_ = -1; ///< timestamp given with the last frame
   double ts_offset_ = 0;       ///< added to the device's timestamps (reopens restart them)
   bool rebase_ = false;        ///< the next frame sets ts_offset_ afresh (just reopened)
+  bool in_outage_ = false;     ///< lost, and no frame delivered since
+  double outage_start_ = 0;    ///< clock time of the loss
+  int outage_attempts_ = 0;    ///< reopen attempts in this outage
+  double next_delay_ = 0;      ///< the wait before the next attempt
+  std::string outage_why_, last_reason_;  ///< what lost it; what the last attempt said
   double outage_seconds_ = 0;  ///< how long the last outage lasted
   int64_t reconnects_ = 0;
 };
