@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace fs = std::filesystem;
 
@@ -78,7 +79,33 @@ TEST(Cli, UnknownAppOrSourceIsOneClearErrorAndNonZeroExit) {
 }
 
 TEST(Cli, CorruptInputMidRunLeavesNoCompleteLookingOutput) {
+  // A stereo pair whose right view changes size at its fourth image cannot go on: the run
+  // fails mid-way and leaves nothing that looks complete.
   const auto d = fresh("corrupt");
+  const auto left = d / "l", right = d / "r";
+  fs::create_directories(left);
+  fs::create_directories(right);
+  for (int i = 0; i < 5; ++i) {
+    char n[32];
+    std::snprintf(n, sizeof n, "f%02d.jpg", i);
+    fs::copy_file("/usr/share/doc/opencv-doc/examples/data/left01.jpg", left / n);
+    fs::copy_file(i == 3 ? "/usr/share/doc/opencv-doc/examples/data/LinuxLogo.jpg"
+                         : "/usr/share/doc/opencv-doc/examples/data/left01.jpg",
+                  right / n);
+  }
+  const auto out = d / "out";
+  const auto r = run("run view --source stereo:images:" + left.string() + ",images:" + right.string() +
+                     " --events file:" + (out / "ev.jsonl").string() + " --video " + (out / "v.avi").string() + " -q");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("differ in size"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out / "ev.jsonl"));
+  EXPECT_FALSE(fs::exists(out / "v.avi"));
+  EXPECT_EQ(fs::exists(out) ? files_in(out) : 0u, 0u);
+}
+
+TEST(Cli, ACorruptImageMidRunIsSkippedWarnedAndCounted) {
+  // Issue 17: a corrupt fourth image is a warning, not the end of the run.
+  const auto d = fresh("corrupt_skip");
   const auto imgs = d / "imgs";
   fs::create_directories(imgs);
   for (int i = 0; i < 5; ++i) {
@@ -86,15 +113,18 @@ TEST(Cli, CorruptInputMidRunLeavesNoCompleteLookingOutput) {
     std::snprintf(n, sizeof n, "f%02d.png", i);
     std::system(("cp /usr/share/doc/opencv-doc/examples/data/left01.jpg " + (imgs / n).string() + ".jpg").c_str());
   }
-  std::ofstream(imgs / "f03.png.jpg") << "garbage";  // the fourth image is corrupt
+  std::ofstream(imgs / "f03.png.jpg") << "garbage";
   const auto out = d / "out";
   const auto r = run("run view --source images:" + imgs.string() + " --events file:" + (out / "ev.jsonl").string() +
                      " --video " + (out / "v.avi").string() + " -q");
-  EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("f03.png.jpg"), std::string::npos) << r.out;
-  EXPECT_FALSE(fs::exists(out / "ev.jsonl"));
-  EXPECT_FALSE(fs::exists(out / "v.avi"));
-  EXPECT_EQ(fs::exists(out) ? files_in(out) : 0u, 0u);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("4 frames processed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("source warnings 1 (image_corrupt 1)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("f03.png.jpg"), std::string::npos) << r.out;  // the log line names it
+  std::ifstream in(out / "ev.jsonl");
+  const std::string events((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(events.find("\"label\":\"image_corrupt\""), std::string::npos) << events;
+  EXPECT_TRUE(fs::exists(out / "v.avi"));
 }
 
 TEST(Cli, MalformedConfigIsNamed) {

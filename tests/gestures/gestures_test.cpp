@@ -298,7 +298,15 @@ TEST(DepthText, SourceReadsTextFolders) {
   std::ofstream(dir / "b_depth.txt") << "1,2\n3\n";
   auto bad = open_source("depth:" + dir.string() + "?format=text");
   ASSERT_TRUE(bad->read(f));
-  EXPECT_THROW(bad->read(f), SourceError);
+  // A ragged file after the first is skipped with a warning naming it and the line (issue 17).
+  EXPECT_FALSE(bad->read(f));
+  const auto w = bad->take_warnings();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].kind, "depth_frame_corrupt");
+  EXPECT_NE(w[0].message.find("b_depth.txt' line 2"), std::string::npos) << w[0].message;
+  fs::remove(dir / "a_depth.txt");  // ragged and first: the wrong folder, an error
+  auto worst = open_source("depth:" + dir.string() + "?format=text");
+  EXPECT_THROW(worst->read(f), SourceError);
   EXPECT_THROW(open_source("depth:" + dir.string() + "?format=csv"), InputError);
 }
 
