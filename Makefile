@@ -37,31 +37,41 @@ bench: build
 	$(BUILD)/handsight bench all --json out/bench.json
 	@for b in $(BUILD)/bench_*; do [ -x "$$b" ] && "$$b" --benchmark_min_time=0.2 || true; done
 
-# libFuzzer targets (fuzz/*.cpp) built by clang with ASan + UBSan in build-fuzz/, each run for
-# FUZZ_SECONDS on its seed corpus (fuzz/corpus/NAME); FUZZ_TARGETS="palette grammar" picks some.
+# One clang build in build-fuzz/ serves both the fuzzers and the AddressSanitizer +
+# UndefinedBehaviorSanitizer test run: the library, the tests and the libFuzzer targets
+# (fuzz/*.cpp) all compiled with -fsanitize=address,undefined (plus libFuzzer's coverage
+# instrumentation), benches left out. One build instead of two keeps CI's time down.
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS ?=
 FUZZ_BUILD ?= build-fuzz
-fuzz: deps
-	cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release -DHANDSIGHT_FUZZ=ON
+FUZZ_FLAGS ?= -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release -DHANDSIGHT_FUZZ=ON -DHANDSIGHT_BENCHES=OFF
+$(FUZZ_BUILD)/build.ninja: CMakeLists.txt | deps
+	cmake -S . -B $(FUZZ_BUILD) -G Ninja $(FUZZ_FLAGS)
+	@touch $@
+
+# make fuzz: every target for FUZZ_SECONDS on its seed corpus (fuzz/corpus/NAME), JOBS at a time;
+# FUZZ_TARGETS="palette grammar" picks some.
+fuzz: $(FUZZ_BUILD)/build.ninja
 	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzzers
 	scripts/run-fuzzers $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
-# The library and every test under AddressSanitizer + UndefinedBehaviorSanitizer (gcc) in
-# build-asan/, then the pipeline, sink and studio tests (labels core, io, studio) under
-# ThreadSanitizer in build-tsan/. Benches are left out of both. ASAN_EXCLUDE: tests left out
-# by name under ASan (empty: every test runs).
-ASAN_BUILD ?= build-asan
+# make check-sanitize: (1) every test under ASan + UBSan in build-fuzz/ (ASAN_EXCLUDE: tests left
+# out by name; empty = every test), (2) every fuzz target for SANITIZE_FUZZ_SECONDS (CI's short
+# budget), (3) the pipeline, sink and studio tests (labels core, io, studio) under ThreadSanitizer
+# in build-tsan/. `make test` stays the fast path; .ci/run calls both.
 TSAN_BUILD ?= build-tsan
 ASAN_EXCLUDE ?=
+SANITIZE_FUZZ_SECONDS ?= 60
 TSAN_LABELS ?= ^(core|io|studio)$$
-SANITIZE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DHANDSIGHT_BENCHES=OFF
-check-sanitize: deps
-	cmake -S . -B $(ASAN_BUILD) -G Ninja $(SANITIZE_FLAGS) -DHANDSIGHT_SANITIZE=address,undefined
-	cmake --build $(ASAN_BUILD) -j $(JOBS)
-	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+TSAN_FLAGS ?= -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 \
+  -DHANDSIGHT_BENCHES=OFF -DHANDSIGHT_SANITIZE=thread
+check-sanitize: $(FUZZ_BUILD)/build.ninja
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	cd $(FUZZ_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) --timeout 1800 $(if $(ASAN_EXCLUDE),-E '$(ASAN_EXCLUDE)')
-	cmake -S . -B $(TSAN_BUILD) -G Ninja $(SANITIZE_FLAGS) -DHANDSIGHT_SANITIZE=thread
+	scripts/run-fuzzers $(FUZZ_BUILD) $(SANITIZE_FUZZ_SECONDS)
+	cmake -S . -B $(TSAN_BUILD) -G Ninja $(TSAN_FLAGS)
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target test_core test_io test_studio
 	cd $(TSAN_BUILD) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
 	  ctest --output-on-failure -j $(JOBS) --timeout 1800 -L '$(TSAN_LABELS)'

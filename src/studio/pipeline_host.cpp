@@ -100,7 +100,8 @@ void PipelineHost::apply_live(const std::map<std::string, std::optional<std::str
   const std::vector<OptionInfo> rows = sp->options ? sp->options() : std::vector<OptionInfo>{};
   RunChoice next = choice();
   for (const auto& [key, value] : changes) {
-    const auto row = std::find_if(rows.begin(), rows.end(), [&](const OptionInfo& o) { return o.key == key; });
+    const std::string& name = key;  // clang before 16 cannot capture a structured binding
+    const auto row = std::find_if(rows.begin(), rows.end(), [&](const OptionInfo& o) { return o.key == name; });
     if (row == rows.end()) throw InputError(next.app + ": unknown option '" + key + "'");
     if (!row->live) throw InputError(next.app + ": " + key + " is not taken while running (the app must restart)");
     if (value)
