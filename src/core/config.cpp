@@ -1,3 +1,4 @@
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/core/config.hpp"
 
 #include <algorithm>
@@ -10,6 +11,7 @@ namespace handsight {
 
 Config Config::load(const std::string& path) {
   require_file(path, "config file");
+  check_filestorage_file(path, "config file");
   Config c;
   c.path_ = path;
   try {

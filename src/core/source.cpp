@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
 #include "handsight/core/source.hpp"
@@ -78,6 +79,7 @@ SourceCalibration SourceCalibration::load(const std::string& path) {
 
 cv::FileStorage SourceCalibration::open() const {
   if (yaml.empty()) throw InputError("no calibration (give one with --calibration FILE)");
+  check_filestorage_text(yaml, origin.empty() ? std::string("calibration") : "calibration " + origin);
   try {
     cv::FileStorage fs(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     if (!fs.isOpened()) throw InputError("not an OpenCV FileStorage document");

@@ -1,3 +1,4 @@
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/geometry/board_views.hpp"
 
 #include <fnmatch.h>
@@ -46,6 +47,7 @@ std::vector<fs::path> list_images(const std::string& spec, const std::string& wh
 
 std::vector<fs::path> read_image_list(const std::string& path) {
   require_file(path, "image list");
+  check_filestorage_file(path, "image list");
   cv::FileStorage f;
   try {
     if (!f.open(path, cv::FileStorage::READ)) throw InputError("image list '" + path + "': cannot be parsed");

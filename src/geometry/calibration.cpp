@@ -1,3 +1,4 @@
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/geometry/calibration.hpp"
 
 #include <algorithm>
@@ -48,6 +49,7 @@ cv::FileStorage open_memory_writer(const std::string& path) {
 
 cv::FileStorage open_reader(const std::string& path, const std::string& what) {
   require_file(path, what);
+  check_filestorage_file(path, what);
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ))

@@ -1,4 +1,5 @@
 // The board's corner calibration (see geometry/corners.hpp).
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/geometry/corners.hpp"
 
 #include <cmath>
@@ -88,6 +89,7 @@ CornerCalibration CornerCalibration::from_yaml(const std::string& yaml, const st
 
 namespace {
 CornerCalibration parse_corners(const std::string& yaml, const std::string& what) {
+  check_filestorage_text(yaml, what);
   cv::FileStorage fs;
   try {
     fs.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);

@@ -1,5 +1,6 @@
 // Screen calibration of an augmented desk (seed 003 §3.3-3.4): circles found by background
 // subtraction and circularity, triangulated, SVD plane, 2x4 world -> screen map, YAML file.
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/geometry/screen_calibration.hpp"
 
 #include <cmath>
@@ -126,6 +127,7 @@ void ScreenCalibration::save(const std::string& path, const StereoRig* rig) cons
 }
 
 ScreenCalibration ScreenCalibration::from_yaml(const std::string& text, const std::string& what) {
+  check_filestorage_text(text, what);
   cv::FileStorage fs;
   try {
     if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))

@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
 #include "handsight/core/log.hpp"
@@ -78,6 +79,7 @@ void CameraSettings::save(const std::string& path) const {
 
 CameraSettings CameraSettings::load(const std::string& path) {
   require_file(path, "camera settings");
+  check_filestorage_file(path, "camera settings");
   try {
     cv::FileStorage f(path, cv::FileStorage::READ);
     if (!f.isOpened()) throw InputError("camera settings '" + path + "': cannot be opened");

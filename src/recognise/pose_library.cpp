@@ -1,4 +1,5 @@
 // Seed 000 §3.3.3 / appendix B: the pose library, its files, the matcher and the placement.
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/recognise/pose_library.hpp"
 
 #include <immintrin.h>
@@ -173,6 +174,7 @@ std::vector<double> read_numbers(const cv::FileNode& n, const std::string& what,
 
 PoseLibrary PoseLibrary::load(const std::string& path) {
   require_file(path, "pose library");
+  check_filestorage_file(path, "pose library");
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw InputError("pose library '" + path + "': cannot be opened");

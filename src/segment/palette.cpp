@@ -1,3 +1,4 @@
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/segment/palette.hpp"
 
 #include <algorithm>
@@ -163,6 +164,7 @@ Palette Palette::load(const std::string& path) {
   const std::string what = "palette '" + path + "'";
   if (!std::filesystem::exists(path)) throw InputError(what + ": does not exist");
   const std::string text = read_file(path);
+  check_filestorage_text(text, what);
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);

@@ -1,4 +1,5 @@
 // Bayes H x S skin classifier and its look-up table (see segment/skin.hpp).
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/segment/skin.hpp"
 
 #include <cmath>
@@ -149,6 +150,7 @@ SkinLut SkinLut::load(const std::string& path) {
 SkinLut SkinLut::load_unchecked(const std::string& path) {
   const std::string what = "skin model '" + path + "'";
   const std::string text = read_file(path);
+  check_filestorage_text(text, what);
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);

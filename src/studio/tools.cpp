@@ -229,7 +229,8 @@ nlohmann::json StudioTools::save_settings(const std::string& name, const RunChoi
   fs.writeComment(fmt::format("made by handsight studio: {} settings (handsight run {} --config {})", run.app,
                               run.app, path.string()));
   for (const auto& [key, value] : run.overrides) {
-    const auto row = std::find_if(rows.begin(), rows.end(), [&](const OptionInfo& r) { return r.key == key; });
+    const std::string& name = key;  // clang before 16 cannot capture a structured binding
+    const auto row = std::find_if(rows.begin(), rows.end(), [&](const OptionInfo& r) { return r.key == name; });
     const std::string type = row == rows.end() ? "string" : row->type;
     if (type == "int")
       fs << key << std::stoi(value);

@@ -15,6 +15,7 @@
 #include "glove_seed_matcher.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/recognise/pose_library.hpp"
+#include "source_dir.hpp"
 
 using namespace handsight;
 namespace fs = std::filesystem;
@@ -557,5 +558,17 @@ TEST(PoseIndex, LeaveOneOutIsTheMinimumOverDroppedColoursWrittenDirectly) {
     std::vector<PoseMatch> plain;
     index.match_k(q, 5, plain);
     for (int i = 0; i < 5; ++i) EXPECT_EQ(top[i].entry, plain[i].entry);
+  }
+}
+
+TEST(PoseLibraryRegression, TheFileThatHungOpenCVsParserIsAClearError) {
+  // fuzz/known-hangs/pose_library-timeout-2528da83.yaml spun inside cv::FileStorage for minutes.
+  const std::string path =
+      std::string(handsight_test_source_dir()) + "/fuzz/known-hangs/pose_library-timeout-2528da83.yaml";
+  try {
+    handsight::PoseLibrary::load(path);
+    ADD_FAILURE() << "loaded";
+  } catch (const handsight::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("second YAML document"), std::string::npos) << e.what();
   }
 }

@@ -10,6 +10,7 @@
 #include <opencv2/objdetect.hpp>
 #include <unistd.h>
 
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/apps/board/board.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
@@ -230,6 +231,7 @@ Models Models::load(const std::string& path) {
 Models Models::load_unchecked(const std::string& path) {
   const std::string what = "board model '" + path + "'";
   require_file(path, "board model");
+  check_filestorage_file(path, "board model");
   cv::FileStorage f;
   try {
     f.open(path, cv::FileStorage::READ);

@@ -77,7 +77,13 @@ Lighting person_lighting(const cv::Vec3d& to_light);
 /// arms, then each hand (label_base 1 for hands[0], 33 for hands[1]) motion-blurred by its
 /// image displacement during the exposure `hand_motion_px[i]` over what is behind it.
 void draw_person(const Rasterizer& r, RenderTarget& t, const PosedPerson& p, const PersonLook& look,
-                 const FaceTextures& faces, const std::array<cv::Point2d, 2>& hand_motion_px = {});
+                 const FaceTextures& faces, const std::array<cv::Point2d, 2>& hand_motion_px);
+/// ... without motion blur. (An overload, not a default argument `= {}`: clang 14 then leaves
+/// cv::Point_'s inline constructor unemitted and the sanitizer build fails to link.)
+inline void draw_person(const Rasterizer& r, RenderTarget& t, const PosedPerson& p, const PersonLook& look,
+                        const FaceTextures& faces) {
+  draw_person(r, t, p, look, faces, std::array<cv::Point2d, 2>{cv::Point2d(0, 0), cv::Point2d(0, 0)});
+}
 
 /// The same hand / person seen from another camera: X' = pose.apply(X).
 PosedHand transformed(const PosedHand& h, const RigidPose& pose);

@@ -1,0 +1,67 @@
+// The FileStorage guard: the inputs that hang OpenCV 4.6's YAML parser are refused, the files
+// Handsight writes (OpenCV's own writer is the oracle) pass.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/core.hpp>
+
+#include "handsight/core/error.hpp"
+#include "handsight/core/filestorage_guard.hpp"
+#include "source_dir.hpp"
+#include "temp_dir.hpp"
+
+using namespace handsight;
+
+TEST(FileStorageGuard, RefusesADocumentMarkerAfterContent) {
+  // The minimal hang found by delta-debugging the fuzzer's input, and its variants that hang.
+  for (const char* bad : {"%YAML:1.0\n r:x\n---\n -1", "%YAML:1.0\n r:x\n...\n -1", "%YAML:1.0\n r:x\n--- \n -1",
+                          "%YAML:1.0\n---\n r:x\n---\n -1", "%YAML:1.0\r\n r:x\r\n---\r\n -1"}) {
+    try {
+      check_filestorage_text(bad, "pose library 'x.yml'");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("pose library 'x.yml': line "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("second YAML document"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(FileStorageGuard, PassesWhatOpenCVWritesAndMarkersBeforeContent) {
+  cv::FileStorage w(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  w << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F) << "name" << "a---b" << "list" << "[" << 1 << 2 << "]";
+  const std::string written = w.releaseAndGetString();
+  ASSERT_NE(written.find("---"), std::string::npos);  // OpenCV's header marker
+  EXPECT_NO_THROW(check_filestorage_text(written, "calibration"));
+  EXPECT_NO_THROW(check_filestorage_text("# comment\n%YAML:1.0\n---\na: 1\n", "x"));
+  EXPECT_NO_THROW(check_filestorage_text("a: 1\n ---\nb: 2\n", "x"));  // indented: not a marker
+  EXPECT_NO_THROW(check_filestorage_text("a: 1\n---x\n", "x"));        // not a marker either
+  EXPECT_NO_THROW(check_filestorage_text("<?xml version=\"1.0\"?>\n<a>---</a>\n---\n", "x"));  // XML is not checked
+  EXPECT_NO_THROW(check_filestorage_text("", "x"));
+}
+
+TEST(FileStorageGuard, ChecksAFileAndNamesAMissingOne) {
+  const auto dir = handsight::testing::temp_dir("filestorage_guard");
+  const auto bad = dir / "hang.yml";
+  std::ofstream(bad) << "%YAML:1.0\n r:x\n---\n -1";
+  EXPECT_THROW(check_filestorage_file(bad.string(), "palette"), InputError);
+  try {
+    check_filestorage_file((dir / "missing.yml").string(), "palette");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.yml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FileStorageGuard, EveryKnownHangIsRefusedByTheReaderThatMetIt) {
+  // fuzz/known-hangs/: inputs that made OpenCV 4.6's parser spin. Each must now be a clear
+  // error (without the guard this test does not end: ctest's timeout fails it).
+  const std::filesystem::path dir = std::filesystem::path(handsight_test_source_dir()) / "fuzz" / "known-hangs";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    ++n;
+    EXPECT_THROW(check_filestorage_file(e.path().string(), "known hang"), InputError) << e.path();
+  }
+  EXPECT_GE(n, 2);
+}
