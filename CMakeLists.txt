@@ -58,6 +58,7 @@ pkg_check_modules(XTST REQUIRED IMPORTED_TARGET xtst)
 pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET libevdev)
 # The gestures grammar (src/recognise/grammar.cpp): YAML with line numbers for every error.
 pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)  # the FileStorage guard reads .gz files as OpenCV does
 # Optional: the live Kinect v1 source (kinect:N, src/io/kinect_source.cpp) through libfreenect.
 pkg_check_modules(FREENECT QUIET IMPORTED_TARGET libfreenect)
 # What an installed libhandsight's users must link as well (HandsightConfig.cmake, handsight.pc).
@@ -99,7 +100,7 @@ target_link_libraries(handsight PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_js
 # Private: no public header includes them. The library is static, so consumers link them too
 # (CMake passes them on as link-only dependencies; an installed package must find them again).
 target_link_libraries(handsight PRIVATE PkgConfig::LIBLO PkgConfig::X11 PkgConfig::XTST PkgConfig::LIBEVDEV
-  PkgConfig::YAMLCPP)
+  PkgConfig::YAMLCPP PkgConfig::ZLIB)
 if(FREENECT_FOUND)
   target_compile_definitions(handsight PRIVATE HANDSIGHT_HAVE_FREENECT=1)
   # freenect_sync lives in its own library beside libfreenect (no .pc of its own).

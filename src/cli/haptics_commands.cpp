@@ -56,7 +56,7 @@ void register_haptics_commands(Cli& cli) {
         throw InputError("haptics play: give either --json or EFFECT with flags, not both");
       try {
         cmd = nlohmann::json::parse(a->json);
-      } catch (const nlohmann::json::parse_error& e) {
+      } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range (1e999)
         throw InputError("--json: not valid JSON (" + std::string(e.what()) + ")");
       }
     } else {

@@ -2,6 +2,7 @@
 #include "handsight/core/filestorage_guard.hpp"
 
 #include <fmt/format.h>
+#include <zlib.h>
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
@@ -10,11 +11,18 @@ namespace handsight {
 
 namespace {
 
-bool is_marker(const std::string& text, size_t at, size_t end) {
+bool starts_marker(const std::string& text, size_t at, size_t end) {
   if (end - at < 3) return false;
   const std::string m = text.substr(at, 3);
-  if (m != "---" && m != "...") return false;
-  return end - at == 3 || text[at + 3] == ' ' || text[at + 3] == '\t' || text[at + 3] == '\r';
+  return m == "---" || m == "...";
+}
+
+/// The header marker OpenCV writes: "---" alone (trailing blanks allowed).
+bool plain_header(const std::string& text, size_t at, size_t end) {
+  if (text.compare(at, 3, "---") != 0) return false;
+  for (size_t i = at + 3; i < end; ++i)
+    if (text[i] != ' ' && text[i] != '\t' && text[i] != '\r') return false;
+  return true;
 }
 
 }  // namespace
@@ -22,26 +30,53 @@ bool is_marker(const std::string& text, size_t at, size_t end) {
 void check_filestorage_text(const std::string& text, const std::string& what) {
   const size_t first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos || text[first] == '<' || text[first] == '{') return;  // empty, XML, JSON
-  bool content = false;
+  // Document markers: only OpenCV's own header "---", before any content. The inputs that hung
+  // OpenCV's parser in fuzzing have another ("---" after content, "---x", "...").
+  bool content = false, header = false;
   size_t line = 1;
   for (size_t at = 0; at < text.size(); ++line) {
     size_t end = text.find('\n', at);
     if (end == std::string::npos) end = text.size();
-    if (is_marker(text, at, end)) {
-      if (content)
-        throw InputError(fmt::format("{}: line {}: a second YAML document ('{}' after content); the file must hold "
-                                     "one document",
+    if (starts_marker(text, at, end)) {
+      if (content || header || !plain_header(text, at, end))
+        throw InputError(fmt::format("{}: line {}: '{}' here (a second YAML document, or a marker with text after "
+                                     "it); the file must hold one document after one '---'",
                                      what, line, text.substr(at, 3)));
+      header = true;
     } else {
       const size_t c = text.find_first_not_of(" \t\r", at);
-      if (c != std::string::npos && c < end && text[c] != '#' && !(c == at && text[c] == '%')) content = true;
+      const bool directive = c == at && c < end && text[c] == '%';
+      if (c != std::string::npos && c < end && text[c] != '#' && !directive) content = true;
     }
     at = end + 1;
   }
 }
 
 void check_filestorage_file(const std::string& path, const std::string& what) {
-  check_filestorage_text(read_file(path), what + " '" + path + "'");
+  // Read as OpenCV reads it: a gzip file (config/board/default_models.yml.gz) decompressed,
+  // anything else as it is (zlib's gzread passes plain files through). At most 512 MB of text:
+  // a small file that inflates without end is refused, not read into memory.
+  const std::string who = what + " '" + path + "'";
+  require_file(path, what);
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f) throw InputError(who + ": cannot be read");
+  std::string text;
+  char buf[1 << 16];
+  int n = 0;
+  constexpr size_t kMax = size_t{512} << 20;
+  while ((n = gzread(f, buf, sizeof buf)) > 0) {
+    text.append(buf, static_cast<size_t>(n));
+    if (text.size() > kMax) {
+      gzclose(f);
+      throw InputError(who + ": more than 512 MB of text");
+    }
+  }
+  int err = 0;
+  const char* msg = n < 0 ? gzerror(f, &err) : nullptr;
+  const std::string reason = msg ? msg : "";
+  gzclose(f);
+  if (n < 0) throw InputError(who + ": cannot be read (" + reason + ")");
+  check_filestorage_text(text, who);
 }
 
 }  // namespace handsight

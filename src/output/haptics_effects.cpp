@@ -199,7 +199,7 @@ Effect parse_haptic_command(const std::string& line) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(line);
-  } catch (const nlohmann::json::parse_error& ex) {
+  } catch (const nlohmann::json::exception& ex) {  // parse_error, and out_of_range for a number like 1e999
     throw InputError("haptic command: not valid JSON (" + std::string(ex.what()) + ")");
   }
   return effect_from_json(j);

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "board_seed.hpp"
+#include "source_dir.hpp"
 #include "handsight/apps/board/board.hpp"
 #include "handsight/core/error.hpp"
 #include "temp_dir.hpp"
@@ -440,4 +441,11 @@ TEST(BoardRegions, TheFinderAtHalfResolutionFindsTheFullResolutionComponentsLarg
   board::RegionFinder largest(std::make_shared<const SkinLut>(toy_skin()), 400, 1);
   ASSERT_EQ(largest.find(img, {0, 0, img.cols, img.rows}, 1).size(), 1u);
   EXPECT_EQ(largest.regions()[0].area, 4800);
+}
+
+TEST(BoardModelsRegression, AFileThatMadeOpenCVThrowLengthErrorIsAnInputError) {
+  // fuzz board_models-crash-c0e1e728: cv::FileStorage threw std::length_error out of
+  // Models::load, which caught only cv::Exception, and the process ended.
+  const std::string path = std::string(handsight_test_source_dir()) + "/fuzz/corpus/board_models/regression-c0e1e728.yml";
+  EXPECT_THROW(board::Models::load(path), InputError);
 }

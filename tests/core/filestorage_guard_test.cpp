@@ -16,14 +16,16 @@ using namespace handsight;
 
 TEST(FileStorageGuard, RefusesADocumentMarkerAfterContent) {
   // The minimal hang found by delta-debugging the fuzzer's input, and its variants that hang.
+  // And the shapes of the fuzzers' later hangs: a marker with text after it, two headers.
   for (const char* bad : {"%YAML:1.0\n r:x\n---\n -1", "%YAML:1.0\n r:x\n...\n -1", "%YAML:1.0\n r:x\n--- \n -1",
-                          "%YAML:1.0\n---\n r:x\n---\n -1", "%YAML:1.0\r\n r:x\r\n---\r\n -1"}) {
+                          "%YAML:1.0\n---\n r:x\n---\n -1", "%YAML:1.0\r\n r:x\r\n---\r\n -1",
+                          "%YAML:1.0\n---\xf6\x92" "a: 40\nha: 1\n", "%YAML:1.0\n---\n---\na: 1\n", "a: 1\n---x\n"}) {
     try {
       check_filestorage_text(bad, "pose library 'x.yml'");
       ADD_FAILURE() << "accepted: " << bad;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("pose library 'x.yml': line "), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("second YAML document"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("the file must hold one document"), std::string::npos) << e.what();
     }
   }
 }
@@ -31,12 +33,13 @@ TEST(FileStorageGuard, RefusesADocumentMarkerAfterContent) {
 TEST(FileStorageGuard, PassesWhatOpenCVWritesAndMarkersBeforeContent) {
   cv::FileStorage w(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   w << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F) << "name" << "a---b" << "list" << "[" << 1 << 2 << "]";
+  w << "back" << "back\\slash" << "quote" << "quote\"d" << "colon" << "colon: x" << "hash" << "hash # x";
+  w << "dashes" << "---" << "utf8" << "\xc3\xbcn" << "empty" << "" << "maps" << "[" << "{" << "k" << 1 << "}" << "]";
   const std::string written = w.releaseAndGetString();
   ASSERT_NE(written.find("---"), std::string::npos);  // OpenCV's header marker
   EXPECT_NO_THROW(check_filestorage_text(written, "calibration"));
   EXPECT_NO_THROW(check_filestorage_text("# comment\n%YAML:1.0\n---\na: 1\n", "x"));
   EXPECT_NO_THROW(check_filestorage_text("a: 1\n ---\nb: 2\n", "x"));  // indented: not a marker
-  EXPECT_NO_THROW(check_filestorage_text("a: 1\n---x\n", "x"));        // not a marker either
   EXPECT_NO_THROW(check_filestorage_text("<?xml version=\"1.0\"?>\n<a>---</a>\n---\n", "x"));  // XML is not checked
   EXPECT_NO_THROW(check_filestorage_text("", "x"));
 }
@@ -60,6 +63,7 @@ TEST(FileStorageGuard, EveryKnownHangIsRefusedByTheReaderThatMetIt) {
   const std::filesystem::path dir = std::filesystem::path(handsight_test_source_dir()) / "fuzz" / "known-hangs";
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (!e.is_regular_file() || e.path().extension() != ".yaml") continue;  // unguarded/: still open (README)
     ++n;
     EXPECT_THROW(check_filestorage_file(e.path().string(), "known hang"), InputError) << e.path();
   }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "handsight/core/error.hpp"
+#include "handsight/core/fs.hpp"
 #include "handsight/geometry/calibration.hpp"
 #include "handsight/geometry/screen_calibration.hpp"
 #include "source_dir.hpp"
@@ -55,8 +56,16 @@ TEST(CalibrationRegression, AMatrixWithNonIntegerColsIsRefusedBeforeOpenCVAlloca
   const std::string path = (std::filesystem::path(handsight_test_source_dir()) /
                             "fuzz/corpus/screen_files/regression-5114095b.yml")
                                .string();
+  // The fuzzer's file is not well-formed YAML, so the FileStorage guard now refuses it first.
+  EXPECT_THROW(ScreenCalibration::load(path), InputError);
+  // The same matrix in a well-formed document reaches the matrix check itself.
+  std::string text = handsight::read_file(std::filesystem::path(handsight_test_source_dir()) /
+                                          "fuzz/corpus/screen_files/screen.yml");
+  const size_t cols = text.find("cols:", text.find("plane:"));  // the matrix the fuzzer broke
+  ASSERT_NE(cols, std::string::npos);
+  text.replace(cols, text.find('\n', cols) - cols, "cols: <");  // the fuzzer's matrix, in an otherwise valid file
   try {
-    ScreenCalibration::load(path);
+    ScreenCalibration::from_yaml(text, "screen");
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("must be integers"), std::string::npos) << e.what();

@@ -224,3 +224,16 @@ TEST(HapticPlayers, WavFilePlayerWritesEachEffectAndALog) {
   EXPECT_THROW(open_haptic_player("speaker"), InputError);
   EXPECT_NO_THROW(open_haptic_player("none")->play(default_effect(EffectKind::Ramp)));
 }
+
+TEST(HapticCommandRegression, ANumberTooLargeForADoubleIsAnInputErrorNotACrash) {
+  // fuzz control-crash-01494a6e: nlohmann::json throws out_of_range (not parse_error) for a
+  // number like 67e567; it escaped parse_haptic_command and ended the process.
+  for (const char* line : {"67e567", "{\"haptic\": \"sine\", \"frequency\": 1e999}"}) {
+    try {
+      handsight::haptics::parse_haptic_command(line);
+      ADD_FAILURE() << "accepted " << line;
+    } catch (const handsight::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("haptic command"), std::string::npos) << e.what();
+    }
+  }
+}

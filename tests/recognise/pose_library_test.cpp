@@ -569,6 +569,6 @@ TEST(PoseLibraryRegression, TheFileThatHungOpenCVsParserIsAClearError) {
     handsight::PoseLibrary::load(path);
     ADD_FAILURE() << "loaded";
   } catch (const handsight::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("second YAML document"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
 }

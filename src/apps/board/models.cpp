@@ -225,6 +225,12 @@ Models Models::load(const std::string& path) {
     return load_unchecked(path);
   } catch (const cv::Exception& e) {
     throw InputError("board model '" + path + "': malformed (truncated? " + e.msg + ")");
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's FileStorage throws std::length_error (and others) on some malformed input
+    // (fuzz board_models-crash-c0e1e728).
+    throw InputError("board model '" + path + "': malformed (" + e.what() + ")");
   }
 }
 
