@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <zlib.h>
 
+#include <opencv2/core.hpp>
+
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
 
@@ -50,6 +52,18 @@ void check_filestorage_text(const std::string& text, const std::string& what) {
     }
     at = end + 1;
   }
+}
+
+void read_small_matrix(const cv::FileNode& n, cv::Mat& m, int64_t max_total, const std::string& where) {
+  if (n.isMap()) {
+    const cv::FileNode r = n["rows"], c = n["cols"];
+    if (!r.isInt() || !c.isInt()) throw InputError(where + ": 'rows' and 'cols' must be integers");
+    const int64_t rows = static_cast<int>(r), cols = static_cast<int>(c);
+    if (rows < 0 || cols < 0 || rows * cols > max_total)
+      throw InputError(where + " declares " + std::to_string(rows) + "x" + std::to_string(cols) +
+                       " elements (at most " + std::to_string(max_total) + " here)");
+  }
+  n >> m;
 }
 
 void check_filestorage_file(const std::string& path, const std::string& what) {

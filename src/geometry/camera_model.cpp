@@ -5,25 +5,10 @@
 #include <opencv2/calib3d.hpp>
 
 #include "handsight/core/error.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 
 namespace handsight {
 
-namespace {
-/// Reads an !!opencv-matrix node into `m`, refusing one that declares more than `max_total`
-/// elements before OpenCV allocates it: a 1 KB file declaring rows: 99999999 made cv::read
-/// allocate and fill gigabytes (fuzz/screen_files.cpp timeout-5114095b).
-void read_small_matrix(const cv::FileNode& n, cv::Mat& m, int64_t max_total, const std::string& where) {
-  if (n.isMap()) {
-    const cv::FileNode r = n["rows"], c = n["cols"];
-    if (!r.isInt() || !c.isInt()) throw InputError(where + ": 'rows' and 'cols' must be integers");
-    const int64_t rows = static_cast<int>(r), cols = static_cast<int>(c);
-    if (rows < 0 || cols < 0 || rows * cols > max_total)
-      throw InputError(where + " declares " + std::to_string(rows) + "x" + std::to_string(cols) +
-                       " elements (at most " + std::to_string(max_total) + " here)");
-  }
-  n >> m;
-}
-}  // namespace
 
 CameraModel CameraModel::from_hfov(cv::Size size, double hfov_deg) {
   CameraModel c;

@@ -113,8 +113,8 @@ void write_gauss(cv::FileStorage& fs, const char* name, const Gaussian2& g) {
 Gaussian2 read_gauss(const cv::FileNode& root, const std::string& name, const std::string& what) {
   Gaussian2 g;
   cv::Mat m, c;
-  root[name + "_mean"] >> m;
-  root[name + "_cov"] >> c;
+  read_small_matrix(root[name + "_mean"], m, 2, what + ": '" + name + "_mean'");
+  read_small_matrix(root[name + "_cov"], c, 4, what + ": '" + name + "_cov'");
   if (m.total() != 2 || c.total() != 4)
     throw InputError(fmt::format("{}: '{}_mean' (2 numbers) and '{}_cov' (2x2) are missing or malformed", what, name,
                                  name));

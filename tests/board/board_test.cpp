@@ -14,6 +14,7 @@
 #include "source_dir.hpp"
 #include "handsight/apps/board/board.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/segment/skin.hpp"
 #include "temp_dir.hpp"
 
 using namespace handsight;
@@ -448,4 +449,16 @@ TEST(BoardModelsRegression, AFileThatMadeOpenCVThrowLengthErrorIsAnInputError) {
   // Models::load, which caught only cv::Exception, and the process ended.
   const std::string path = std::string(handsight_test_source_dir()) + "/fuzz/corpus/board_models/regression-c0e1e728.yml";
   EXPECT_THROW(board::Models::load(path), InputError);
+}
+
+TEST(BoardModelsRegression, ASkinTableDeclaringAHugeMatrixIsRefusedBeforeOpenCVAllocatesIt) {
+  // fuzz board_models-oom-62722d0a: `rows: ---2` in a skin table's mean made cv::read ask for
+  // 17 GB. Matrices are now checked against their expected size first.
+  const std::string path = std::string(handsight_test_source_dir()) + "/fuzz/corpus/board_models/regression-62722d0a.yml";
+  try {
+    SkinLut::load(path);
+    ADD_FAILURE() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("skin_mean"), std::string::npos) << e.what();
+  }
 }

@@ -9,7 +9,10 @@
 // other marker is refused before OpenCV sees the text. (Pre-parsing with yaml-cpp was tried: it
 // refused more of the fuzzers' inputs, but yaml-cpp 0.7 hangs itself on 5 bytes, "!,\xb0\x7f".)
 // Everything OpenCV's writer produces passes (tested).
+#include <cstdint>
 #include <string>
+
+#include <opencv2/core/persistence.hpp>
 
 namespace handsight {
 
@@ -23,5 +26,12 @@ void check_filestorage_text(const std::string& text, const std::string& what);
 /// cannot be read. Only YAML is checked: an XML or JSON file (first non-blank character '<' or
 /// '{') passes.
 void check_filestorage_file(const std::string& path, const std::string& what);
+
+/// Reads an !!opencv-matrix node into `m`, refusing one that declares more than `max_total`
+/// elements, or rows and cols that are not integers, before OpenCV allocates it: a 1 KB file
+/// declaring rows: 99999999 made cv::read allocate and fill gigabytes (fuzz screen_files
+/// timeout-5114095b; a skin table's `rows: ---2` asked for 17 GB, board_models oom-62722d0a).
+/// Throws InputError naming `where`.
+void read_small_matrix(const cv::FileNode& n, cv::Mat& m, int64_t max_total, const std::string& where);
 
 }  // namespace handsight
