@@ -48,7 +48,15 @@ void check_filestorage_text(const std::string& text, const std::string& what) {
     } else {
       const size_t c = text.find_first_not_of(" \t\r", at);
       const bool directive = c == at && c < end && text[c] == '%';
-      if (c != std::string::npos && c < end && text[c] != '#' && !directive) content = true;
+      if (c != std::string::npos && c < end && text[c] != '#' && !directive) {
+        // The top level starts at column 0, as OpenCV writes it. The other hangs the fuzzers
+        // found start the file indented and later has a line indented less, which the parser
+        // never leaves (delta-debugged: "%YAML:1.0\n o:d\n!r\n-").
+        if (!content && c != at)
+          throw InputError(fmt::format("{}: line {}: the first entry is indented; top-level keys must start the line",
+                                       what, line));
+        content = true;
+      }
     }
     at = end + 1;
   }

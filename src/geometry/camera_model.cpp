@@ -121,8 +121,18 @@ StereoRig StereoRig::read(const cv::FileNode& root, const std::string& what) {
   }
   r.R = cv::Matx33d(R.ptr<double>());
   r.T = cv::Vec3d(T.ptr<double>());
-  const int w = static_cast<int>(root["image_width"]), h = static_cast<int>(root["image_height"]);
-  if (w > 0 && h > 0) r.left.size = r.right.size = {w, h};
+  // The image size, when given, is two integers of at most 16384 (a file whose size read as
+  // 10^12 pixels made the rectification ask for 4 TB: fuzz calibration crash-326ca55d).
+  const cv::FileNode wn = root["image_width"], hn = root["image_height"];
+  if (!wn.empty() || !hn.empty()) {
+    if (!wn.isInt() || !hn.isInt())
+      throw InputError(what + ": 'image_width' and 'image_height' must both be integers");
+    const int w = static_cast<int>(wn), h = static_cast<int>(hn);
+    if (w < 1 || h < 1 || w > 16384 || h > 16384)
+      throw InputError(what + ": image size " + std::to_string(w) + "x" + std::to_string(h) +
+                       " is out of range (1..16384 each)");
+    r.left.size = r.right.size = {w, h};
+  }
   return r;
 }
 

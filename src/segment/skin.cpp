@@ -21,9 +21,9 @@ double Gaussian2::log_pdf(const cv::Vec2d& x) const {
 }
 
 double SkinBayes::unwrap(double h) const {
-  double d = h - hue_centre;
-  while (d > 90) d -= 180;
-  while (d < -90) d += 180;
+  // Into (-90, 90] around the centre in one step (a loop of 180s took for ever on a file's
+  // hue_centre of 1e300: fuzz board_models timeout-64ea271d).
+  const double d = std::remainder(h - hue_centre, 180.0);
   return hue_centre + d;
 }
 
@@ -172,6 +172,7 @@ SkinLut SkinLut::load_unchecked(const std::string& path) {
   fs["prior_skin"] >> m.prior_skin;
   fs["hue_centre"] >> m.hue_centre;
   if (!(m.prior_skin > 0 && m.prior_skin < 1)) throw InputError(what + ": 'prior_skin' must be in (0, 1)");
+  if (!(m.hue_centre >= 0 && m.hue_centre <= 180)) throw InputError(what + ": 'hue_centre' must be in [0, 180]");
   m.skin = read_gauss(fs.root(), "skin", what);
   m.other = read_gauss(fs.root(), "other", what);
   return SkinLut(m);

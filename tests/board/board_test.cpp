@@ -462,3 +462,22 @@ TEST(BoardModelsRegression, ASkinTableDeclaringAHugeMatrixIsRefusedBeforeOpenCVA
     EXPECT_NE(std::string(e.what()).find("skin_mean"), std::string::npos) << e.what();
   }
 }
+
+TEST(BoardModelsRegression, ASkinTableWithAHugeHueCentreIsRefusedNotLoopedOver) {
+  // fuzz board_models-timeout-64ea271d: a hue_centre far out of range made the hue unwrapping
+  // subtract 180 for ever while building the table. It is checked on load, and the
+  // unwrapping takes one step whatever the value.
+  const std::string path = std::string(handsight_test_source_dir()) + "/fuzz/corpus/board_models/regression-64ea271d.yml";
+  try {
+    SkinLut::load(path);
+    ADD_FAILURE() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("hue_centre"), std::string::npos) << e.what();
+  }
+  SkinBayes m;
+  m.hue_centre = 1e300;
+  EXPECT_TRUE(std::isfinite(m.unwrap(10)));
+  m.hue_centre = 170;
+  EXPECT_DOUBLE_EQ(m.unwrap(10), 190);  // 10 is 20 past 170 going round
+  EXPECT_DOUBLE_EQ(m.unwrap(100), 100);
+}

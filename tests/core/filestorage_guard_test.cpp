@@ -15,10 +15,11 @@
 using namespace handsight;
 
 TEST(FileStorageGuard, RefusesADocumentMarkerAfterContent) {
-  // The minimal hang found by delta-debugging the fuzzer's input, and its variants that hang.
-  // And the shapes of the fuzzers' later hangs: a marker with text after it, two headers.
-  for (const char* bad : {"%YAML:1.0\n r:x\n---\n -1", "%YAML:1.0\n r:x\n...\n -1", "%YAML:1.0\n r:x\n--- \n -1",
-                          "%YAML:1.0\n---\n r:x\n---\n -1", "%YAML:1.0\r\n r:x\r\n---\r\n -1",
+  // The minimal hang found by delta-debugging the fuzzer's input (" r:x" indented, which is
+  // refused for that first), its variants with the key at column 0, and the shapes of the
+  // fuzzers' later hangs: a marker with text after it, two headers.
+  for (const char* bad : {"%YAML:1.0\nr:x\n---\n -1", "%YAML:1.0\nr:x\n...\n -1", "%YAML:1.0\nr:x\n--- \n -1",
+                          "%YAML:1.0\n---\nr:x\n---\n -1", "%YAML:1.0\r\nr:x\r\n---\r\n -1",
                           "%YAML:1.0\n---\xf6\x92" "a: 40\nha: 1\n", "%YAML:1.0\n---\n---\na: 1\n", "a: 1\n---x\n"}) {
     try {
       check_filestorage_text(bad, "pose library 'x.yml'");
@@ -28,6 +29,23 @@ TEST(FileStorageGuard, RefusesADocumentMarkerAfterContent) {
       EXPECT_NE(std::string(e.what()).find("the file must hold one document"), std::string::npos) << e.what();
     }
   }
+}
+
+TEST(FileStorageGuard, RefusesAnIndentedFirstEntry) {
+  // The second shape of hang (delta-debugged from board_models-timeout-8c339935 and
+  // pose_library-timeout-3795e63a): the top level starts indented, a later line is indented less.
+  for (const char* bad : {"%YAML:1.\n o:d\n!r\n-", "%YAML:1.0\n o: d\n\"x\"\n-", "%YAML:1.0\n  o: d\n !r\n -",
+                          "%YAML:1.0\n---\n   a: 1\n", "# c\n\n\ta: 1\n"}) {
+    try {
+      check_filestorage_text(bad, "board model 'm.yml'");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("board model 'm.yml': line "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("indented"), std::string::npos) << e.what();
+    }
+  }
+  // Indented lines below a top-level key are what every nested map is.
+  EXPECT_NO_THROW(check_filestorage_text("%YAML:1.0\n---\no:\n  p: d\n  q: [1, 2]\nr: 1\n", "x"));
 }
 
 TEST(FileStorageGuard, PassesWhatOpenCVWritesAndMarkersBeforeContent) {
@@ -63,7 +81,7 @@ TEST(FileStorageGuard, EveryKnownHangIsRefusedByTheReaderThatMetIt) {
   const std::filesystem::path dir = std::filesystem::path(handsight_test_source_dir()) / "fuzz" / "known-hangs";
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    if (!e.is_regular_file() || e.path().extension() != ".yaml") continue;  // unguarded/: still open (README)
+    if (!e.is_regular_file() || e.path().extension() != ".yaml") continue;
     ++n;
     EXPECT_THROW(check_filestorage_file(e.path().string(), "known hang"), InputError) << e.path();
   }

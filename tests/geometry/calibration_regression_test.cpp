@@ -74,3 +74,38 @@ TEST(CalibrationRegression, AMatrixWithNonIntegerColsIsRefusedBeforeOpenCVAlloca
 
 }  // namespace
 }  // namespace handsight::geometry
+
+namespace handsight::geometry {
+namespace {
+
+TEST(CalibrationRegression, AnImageSizeThatIsNotTwoSmallIntegersIsRefusedBeforeRectifying) {
+  // crash-326ca55d: "image_width:k640" read as a size of 10^12 pixels, and the rectification
+  // asked for 4 TB (under the fuzzer's allocator: std::terminate).
+  const std::string path =
+      (std::filesystem::path(handsight_test_source_dir()) / "fuzz/corpus/calibration/regression-326ca55d.yaml").string();
+  try {
+    read_stereo_calibration(path);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("image_width"), std::string::npos) << e.what();
+  }
+  // The same rig with a size too large, and with a sensible one (the oracle: it loads).
+  std::string text = read_file(path);
+  const auto at = text.find("image_width:k640");
+  ASSERT_NE(at, std::string::npos);
+  for (const auto& [size, ok] : {std::pair{"image_width: 640", true}, std::pair{"image_width: 99999", false}}) {
+    std::string t = text;
+    t.replace(at, std::string("image_width:k640").size(), size);
+    const std::string p = (std::filesystem::temp_directory_path() / "handsight-cal-326ca55d.yaml").string();
+    write_file_atomic(p, t);
+    if (ok) {
+      EXPECT_EQ(read_stereo_calibration(p).rig.left.size, cv::Size(640, 480)) << size;
+    } else {
+      EXPECT_THROW(read_stereo_calibration(p), InputError) << size;
+    }
+    std::filesystem::remove(p);
+  }
+}
+
+}  // namespace
+}  // namespace handsight::geometry
