@@ -727,3 +727,41 @@ TEST(MocapTracker, AHandOutOfReachOfTheHeadIsNotMeasured) {
   EXPECT_GT(farthest(0), 2000) << "the stream no longer starts with a backdrop blob measured as a hand";
   EXPECT_LE(farthest(1200), 1200);
 }
+
+TEST(MocapTracker, AHandMergedWithAnUnlearnedBackdropIsLabelledThroughTheDepthSplit) {
+  // Seed 1 at 1.15 m, frames 1-8: the background model has not learned the skin-coloured wool
+  // and toy yet, so each hand is one region with them, larger than a hand, and without the split
+  // a stone of the backdrop was labelled the right hand. The oracle: the simulator's truth point
+  // of each hand lies in the region labelled with it. The split's pieces start no 3-D track
+  // (their right-view partners may still hold backdrop): the hands are not measured yet.
+  const std::string spec = "sim:mocap?calibration=1&frames=9&distance=1150&seed=1";
+  auto run_frames = [&](bool split, int& right_labels, int& measured) {
+    MocapAppOptions o;
+    o.skin.split_far = split;
+    auto src = open_source(spec);
+    MocapTracker tr(StereoRig::read(src->info().calibration, spec), o);
+    Frame f;
+    right_labels = measured = 0;
+    for (int i = 0; src->read(f); ++i) {
+      tr.process(f.color, f.right, f.timestamp);
+      if (i < 2) continue;  // frame 0 has no head depth to split against yet
+      const auto& regions = tr.regions(0);
+      const auto& labels = tr.labels();
+      bool all = true;
+      for (const auto& h : f.truth["hands"]) {
+        const int e = h["side"] == "left" ? kMocapLeft : kMocapRight;
+        const int r = labels.region[static_cast<size_t>(e)];
+        const cv::Point2d p = xy(h["left"]);
+        all = all && r >= 0 && regions[static_cast<size_t>(r)].box.contains(cv::Point(cvRound(p.x), cvRound(p.y)));
+        measured += tr.effectors()[static_cast<size_t>(e)].measured;
+      }
+      right_labels += all;
+    }
+  };
+  int right = 0, measured = 0;
+  run_frames(true, right, measured);
+  EXPECT_EQ(right, 7) << "frames 2-8 with both hands in their labelled regions";
+  EXPECT_EQ(measured, 0);
+  run_frames(false, right, measured);
+  EXPECT_LE(right, 1) << "without the split the stream no longer starts with merged hands";
+}

@@ -8,6 +8,7 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/log.hpp"
+#include "depth_split.hpp"
 #include "stages.hpp"
 
 namespace handsight {
@@ -61,10 +62,12 @@ struct MocapTracker::Impl {
   StereoRig rig;
   MocapAppOptions opt;
   mocap::SkinStage skin_left, skin_right;
+  mocap::DepthSplitStage split;
   mocap::LabelStage labels;
   mocap::StereoStage stereo;
   mocap::SkeletonStage skeleton;
   std::array<mocap::Regions, 2> regions;
+  mocap::SplitOutput split_out;
   MocapLabels label_out;
   std::array<MocapEffectorState, 3> effectors{};
   mocap::SkeletonOutput skel;
@@ -75,6 +78,7 @@ struct MocapTracker::Impl {
         opt(o),
         skin_left(o.skin, "skin_left"),
         skin_right(right_view(o.skin), "skin_right"),
+        split(o.skin, o.labels.hand_max_face_areas, rig),
         labels(o.labels),
         stereo(o.track, rig),
         skeleton(o.skeleton, o.skin.background ? o.skin.bg_frames : 0) {}
@@ -92,10 +96,18 @@ void MocapTracker::process(const cv::Mat& left, const cv::Mat& right, double t) 
                                  m.rig.left.size.width, m.rig.left.size.height, left.cols, left.rows));
   m.skin_left.run({left, &m.protect[0]}, m.regions[0]);
   m.skin_right.run({right, &m.protect[1]}, m.regions[1]);
+  // Against last frame's face and head depth (a person moves little in a frame).
+  const MocapEffectorState& last_head = m.effectors[kMocapHead];
+  m.split.run({.small = {m.skin_left.small(), m.skin_right.small()},
+               .regions = {&m.regions[0].regions, &m.regions[1].regions},
+               .skin = {m.skin_left.mask(), m.skin_right.mask()},
+               .face = m.labels.recent_face(1.0),
+               .head_depth_mm = last_head.valid ? last_head.world.z : 0.0},
+              m.split_out);
   m.labels.run({.image = left,
                 .regions = &m.regions[0].regions,
                 .t = t,
-                .skin = m.skin_left.mask(),
+                .skin = m.split_out.skin[0],
                 .skin_scale = std::max(1, m.opt.skin.downscale)},
                m.label_out);
   m.stereo.run({.left_image = left,
@@ -104,7 +116,7 @@ void MocapTracker::process(const cv::Mat& left, const cv::Mat& right, double t) 
                 .right = &m.regions[1].regions,
                 .labels = &m.label_out,
                 .t = t,
-                .left_mask = m.skin_left.mask(),
+                .left_mask = m.split_out.skin[0],
                 .mask_scale = std::max(1, m.opt.skin.downscale)},
                m.effectors);
   m.skeleton.run(m.effectors, m.skel);
@@ -125,7 +137,7 @@ const std::string& MocapTracker::calibration() const { return impl_->skel.calibr
 const std::string& MocapTracker::calibration_note() const { return impl_->skel.note; }
 const StereoRig& MocapTracker::rig() const { return impl_->rig; }
 std::vector<const Stage*> MocapTracker::stages() const {
-  return {&impl_->skin_left, &impl_->skin_right, &impl_->labels, &impl_->stereo, &impl_->skeleton};
+  return {&impl_->skin_left, &impl_->skin_right, &impl_->split, &impl_->labels, &impl_->stereo, &impl_->skeleton};
 }
 
 void MocapTracker::draw(const cv::Mat& left, const cv::Mat& right, cv::Mat& out) const {

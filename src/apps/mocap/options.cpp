@@ -37,7 +37,13 @@ const OptionSchema<MocapSkinOptions>& skin_schema() {
           .add("bg_guard_reach_mm", &O::bg_guard_reach_mm, 0.0, 1e5, "mm",
                "... a hand measured within this distance of the head")
           .add("bg_guard_still_frames", &O::bg_guard_still_frames, 0, 100000, "frames",
-               "... whose point moved within this many frames (0 = no guard)");
+               "... whose point moved within this many frames (0 = no guard)")
+          .add("split_far", &O::split_far,
+               "a region larger than a hand loses its skin that stereo puts far behind the head (an unlearned backdrop)")
+          .add("split_behind_mm", &O::split_behind_mm, 0.0, 1e5, "mm", "depth split: farther than this behind the head")
+          .add("split_near_min_mm", &O::split_near_min_mm, 10.0, 1e5, "mm",
+               "depth split: disparities searched down to this depth")
+          .add("split_block", &O::split_block, 5, 51, "px", "depth split: block size at 1/downscale (odd)");
   return s;
 }
 

@@ -41,7 +41,6 @@ namespace handsight::mocap {
 SkinStage::SkinStage(const MocapSkinOptions& o, const char* name) : StageOf(name), opt_(o) {
   if (opt_.median > 1 && opt_.median % 2 == 0)
     throw InputError(fmt::format("mocap: skin.median must be odd (an aperture), got {}", opt_.median));
-  order_.reserve(64);
 }
 
 void SkinStage::reset() { ref_.release(), bg_.release(), has_bg_.release(), steady_.release(); }
@@ -95,46 +94,19 @@ void SkinStage::suppress_background(const cv::Mat& img, cv::Mat& skin, const std
   }
 }
 
-void SkinStage::process(const View& in, Regions& out) {
-  out.regions.clear();
-  if (in.image.empty()) return;
-  if (in.image.type() != CV_8UC3) throw InputError("mocap: skin needs BGR frames (CV_8UC3)");
-  const int ds = std::max(1, opt_.downscale);
-  const cv::Mat* src = &in.image;
-  if (ds > 1) {
-    cv::resize(in.image, small_, cv::Size(in.image.cols / ds, in.image.rows / ds), 0, 0, cv::INTER_AREA);
-    src = &small_;
-  }
-  // Seed §4.6: cvCvtColor to HSV, cvInRangeS, a median filter, external contours. (A 6-bit
-  // BGR table instead of the conversion moved the range's edges: seed 3's labels 0.929 -> 0.875.)
-  cv::cvtColor(*src, hsv_, cv::COLOR_BGR2HSV);
-  if (opt_.h_min <= opt_.h_max) {
-    cv::inRange(hsv_, cv::Scalar(opt_.h_min, opt_.s_min, opt_.v_min), cv::Scalar(opt_.h_max, opt_.s_max, opt_.v_max),
-                raw_);
-  } else {  // the range wraps through red (H = 180 = 0)
-    cv::inRange(hsv_, cv::Scalar(opt_.h_min, opt_.s_min, opt_.v_min), cv::Scalar(180, opt_.s_max, opt_.v_max), raw_);
-    cv::inRange(hsv_, cv::Scalar(0, opt_.s_min, opt_.v_min), cv::Scalar(opt_.h_max, opt_.s_max, opt_.v_max), raw2_);
-    cv::bitwise_or(raw_, raw2_, raw_);
-  }
-  if (opt_.background) suppress_background(*src, raw_, in.protect, ds);
-  if (opt_.median > 1) {
-    // The median of a 0/255 mask is the majority of its window: a box mean >= 128 (at least
-    // (k*k+1)/2 of k*k set; the mean of (k*k+1)/2 is above 127.5, of one fewer below). A box
-    // filter is a fraction of medianBlur's time; the result is the same mask.
-    cv::blur(raw_, mask_, cv::Size(opt_.median, opt_.median), cv::Point(-1, -1), cv::BORDER_REPLICATE);
-    cv::threshold(mask_, mask_, 127, 255, cv::THRESH_BINARY);
-  }
-  else
-    raw_.copyTo(mask_);
-  cv::findContours(mask_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+void RegionBuilder::build(const cv::Mat& mask, cv::Point offset, const MocapSkinOptions& opt,
+                          std::vector<MocapRegion>& out) {
+  out.clear();
+  const int ds = std::max(1, opt.downscale);
+  cv::findContours(mask, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, offset);
   // The largest regions (cvContourArea), at least min_area at full resolution.
   order_.clear();
-  const double min_area = static_cast<double>(opt_.min_area) / (ds * ds);
+  const double min_area = static_cast<double>(opt.min_area) / (ds * ds);
   for (size_t i = 0; i < contours_.size(); ++i) {
     const double a = cv::contourArea(contours_[i]);
     if (a >= min_area) order_.emplace_back(a, static_cast<int>(i));
   }
-  const size_t keep = std::min(order_.size(), static_cast<size_t>(std::max(0, opt_.regions)));
+  const size_t keep = std::min(order_.size(), static_cast<size_t>(std::max(0, opt.regions)));
   std::partial_sort(order_.begin(), order_.begin() + static_cast<long>(keep), order_.end(),
                     [](const auto& a, const auto& b) { return a.first > b.first; });
   const double half = (ds - 1) / 2.0;  // a small pixel's centre in full-resolution pixels
@@ -158,7 +130,7 @@ void SkinStage::process(const View& in, Regions& out) {
       along = std::sqrt(std::max(0.0, l1)), across = std::sqrt(l2);
     }
     double radius = 0;
-    switch (opt_.centre) {
+    switch (opt.centre) {
       case MocapCentre::Seed: p = cv::minAreaRect(c).center; break;  // cvMinAreaRect2's centre
       case MocapCentre::Centroid: p = centroid; break;
       case MocapCentre::Palm: {
@@ -174,8 +146,8 @@ void SkinStage::process(const View& in, Regions& out) {
         p = {at.x - 1.0 + box.x, at.y - 1.0 + box.y};
         // The core's distance-weighted centre: the single deepest pixel wanders along the
         // palm's flat top with the fingers' spread.
-        if (opt_.palm_core > 0) {
-          const float floor = static_cast<float>(opt_.palm_core * mx);
+        if (opt.palm_core > 0) {
+          const float floor = static_cast<float>(opt.palm_core * mx);
           double sx = 0, sy = 0, sw = 0;
           for (int y = 0; y < dist_.rows; ++y) {
             const float* row = dist_.ptr<float>(y);
@@ -186,12 +158,12 @@ void SkinStage::process(const View& in, Regions& out) {
         }
         const cv::Point2d to_c = centroid - p;
         const double n = cv::norm(to_c);
-        if (n > 1e-9) p += to_c * std::min(1.0, opt_.palm_shift + opt_.palm_shift_radii * mx / n);
+        if (n > 1e-9) p += to_c * std::min(1.0, opt.palm_shift + opt.palm_shift_radii * mx / n);
         radius = mx * ds;
         break;
       }
     }
-    out.regions.push_back({.centre = {p.x * ds + half, p.y * ds + half},
+    out.push_back({.centre = {p.x * ds + half, p.y * ds + half},
                            .box = cv::Rect(box.x * ds, box.y * ds, box.width * ds, box.height * ds),
                            .area = order_[k].first * ds * ds,
                            .centroid = {centroid.x * ds + half, centroid.y * ds + half},
@@ -200,6 +172,41 @@ void SkinStage::process(const View& in, Regions& out) {
                            .spread_along = along * ds,
                            .spread_across = across * ds});
   }
+}
+
+void SkinStage::process(const View& in, Regions& out) {
+  out.regions.clear();
+  if (in.image.empty()) return;
+  if (in.image.type() != CV_8UC3) throw InputError("mocap: skin needs BGR frames (CV_8UC3)");
+  const int ds = std::max(1, opt_.downscale);
+  const cv::Mat* src = &in.image;
+  if (ds > 1) {
+    cv::resize(in.image, small_, cv::Size(in.image.cols / ds, in.image.rows / ds), 0, 0, cv::INTER_AREA);
+    src = &small_;
+  }
+  segmented_ = *src;
+  // Seed §4.6: cvCvtColor to HSV, cvInRangeS, a median filter, external contours. (A 6-bit
+  // BGR table instead of the conversion moved the range's edges: seed 3's labels 0.929 -> 0.875.)
+  cv::cvtColor(*src, hsv_, cv::COLOR_BGR2HSV);
+  if (opt_.h_min <= opt_.h_max) {
+    cv::inRange(hsv_, cv::Scalar(opt_.h_min, opt_.s_min, opt_.v_min), cv::Scalar(opt_.h_max, opt_.s_max, opt_.v_max),
+                raw_);
+  } else {  // the range wraps through red (H = 180 = 0)
+    cv::inRange(hsv_, cv::Scalar(opt_.h_min, opt_.s_min, opt_.v_min), cv::Scalar(180, opt_.s_max, opt_.v_max), raw_);
+    cv::inRange(hsv_, cv::Scalar(0, opt_.s_min, opt_.v_min), cv::Scalar(opt_.h_max, opt_.s_max, opt_.v_max), raw2_);
+    cv::bitwise_or(raw_, raw2_, raw_);
+  }
+  if (opt_.background) suppress_background(*src, raw_, in.protect, ds);
+  if (opt_.median > 1) {
+    // The median of a 0/255 mask is the majority of its window: a box mean >= 128 (at least
+    // (k*k+1)/2 of k*k set; the mean of (k*k+1)/2 is above 127.5, of one fewer below). A box
+    // filter is a fraction of medianBlur's time; the result is the same mask.
+    cv::blur(raw_, mask_, cv::Size(opt_.median, opt_.median), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    cv::threshold(mask_, mask_, 127, 255, cv::THRESH_BINARY);
+  }
+  else
+    raw_.copyTo(mask_);
+  builder_.build(mask_, {0, 0}, opt_, out.regions);
 }
 
 // ----------------------------------------------------------------------------- labels
@@ -717,7 +724,11 @@ void StereoStage::process(const StereoInput& in, std::array<MocapEffectorState, 
         }
       }
     }
-    if (li >= 0 && !by_face) {
+    // A piece the depth split cut from a region merged with the backdrop: its right-view
+    // partner may still hold untextured backdrop, so their centroids give a wrong disparity.
+    // It starts no track; with a prediction (a track begun on a clean region) it is measured.
+    const bool unsure_start = li >= 0 && e != kMocapHead && L[static_cast<size_t>(li)].split && !kf.initialised();
+    if (li >= 0 && !by_face && !unsure_start) {
       const MocapRegion& lr = L[static_cast<size_t>(li)];
       // A near hand looks different from the two cameras: its region points may sit a few
       // rows apart, so the allowance grows with the region's height.

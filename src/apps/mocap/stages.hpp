@@ -24,7 +24,23 @@ struct View {
 };
 
 struct Regions {
-  std::vector<MocapRegion> regions;  ///< largest first, at most `regions`
+  std::vector<MocapRegion> regions;  ///< largest first (after a depth split: hand-sized ones first), at most `regions`
+};
+
+/// Skin regions from a 0/255 skin mask at 1/downscale of the frame (seed §4.6): external
+/// contours, the largest `regions` of at least `min_area`, one point each (`centre`), in
+/// full-resolution pixels. `offset`: where the mask's top-left lies in the 1/downscale frame
+/// (a part of the mask). The one implementation of a region, for the skin stage and the depth
+/// split.
+class RegionBuilder {
+ public:
+  /// Replaces `out` by the regions of `mask`, largest first.
+  void build(const cv::Mat& mask, cv::Point offset, const MocapSkinOptions& opt, std::vector<MocapRegion>& out);
+
+ private:
+  std::vector<std::vector<cv::Point>> contours_;
+  std::vector<std::pair<double, int>> order_;
+  cv::Mat region_, dist_;
 };
 
 /// Skin regions of one view (seed §4.6): HSV range, median, external contours, the largest
@@ -33,6 +49,8 @@ class SkinStage final : public StageOf<View, Regions> {
  public:
   SkinStage(const MocapSkinOptions& o, const char* name);
   const cv::Mat& mask() const { return mask_; }  ///< at 1/downscale
+  /// The last frame at 1/downscale (BGR; the frame itself when downscale is 1).
+  const cv::Mat& small() const { return segmented_; }
   /// 255 where the background model knows the background colour (at 1/downscale).
   const cv::Mat& background_known() const { return has_bg_; }
   /// Forgets the background model.
@@ -46,10 +64,9 @@ class SkinStage final : public StageOf<View, Regions> {
   void suppress_background(const cv::Mat& img, cv::Mat& skin, const std::vector<cv::Rect>* protect, int ds);
 
   MocapSkinOptions opt_;
-  cv::Mat small_, hsv_, raw_, raw2_, mask_, region_, dist_;
+  cv::Mat small_, segmented_, hsv_, raw_, raw2_, mask_;
   cv::Mat ref_, bg_, has_bg_, steady_, guard_;  ///< background model (1/downscale)
-  std::vector<std::vector<cv::Point>> contours_;
-  std::vector<std::pair<double, int>> order_;
+  RegionBuilder builder_;
 };
 
 struct LabelInput {

@@ -2,7 +2,9 @@
 // `handsight run mocap`: seed 001's stereo head-and-hands motion capture driving an IK
 // skeleton, with the 3-D tracking of the Boulic et al. work it reviews (§2.3).
 //   stereo frame -> skin (HSV range minus the static background the model has learned, median
-//   filter, external contours, the largest regions, a point each; seed §4.6) -> labels (Haar
+//   filter, external contours, the largest regions, a point each; seed §4.6) -> depth split (a
+//   region larger than a hand, merged with a backdrop not learned yet, loses the skin that
+//   stereo blocks put far behind the head) -> labels (Haar
 //   frontal face run only inside the candidate regions of the left view, or round the followed
 //   face; the head's pieces merge round a found face; when it drops out the head stays on the
 //   region nearest the last head; the next two are the hands, first by image side, then by
@@ -69,6 +71,16 @@ struct MocapSkinOptions {
   double bg_guard_radii = 2;
   double bg_guard_reach_mm = 1000;
   int bg_guard_still_frames = 8;
+  /// Depth split (src/apps/mocap/depth_split.hpp): a region larger than a hand
+  /// (labels.hand_max_face_areas face boxes: a hand merged with a skin-coloured backdrop not
+  /// learned yet) loses the skin pixels that stereo block matching puts more than
+  /// `split_behind_mm` behind the head; what is left becomes regions. Disparities are searched
+  /// down to `split_near_min_mm` (or a metre before the head), blocks of `split_block` px at
+  /// 1/downscale.
+  bool split_far = true;
+  double split_behind_mm = 400;
+  double split_near_min_mm = 300;
+  int split_block = 9;
 };
 
 struct MocapLabelOptions {
@@ -169,6 +181,8 @@ struct MocapRegion {
   cv::Point2d axis{1, 0};
   double radius = 0;
   double spread_along = 0, spread_across = 0;
+  /// A piece the depth split cut out of a region merged with the backdrop (MocapSkinOptions::split_far).
+  bool split = false;
 };
 
 enum MocapEffector : int { kMocapHead = 0, kMocapLeft = 1, kMocapRight = 2 };
