@@ -58,9 +58,15 @@ fuzz: $(FUZZ_BUILD)/build.ninja
 # make check-sanitize: (1) every test under ASan + UBSan in build-fuzz/ (ASAN_EXCLUDE: tests left
 # out by name; empty = every test), (2) every fuzz target for SANITIZE_FUZZ_SECONDS (CI's short
 # budget), (3) the pipeline, sink and studio tests (labels core, io, studio) under ThreadSanitizer
-# in build-tsan/. `make test` stays the fast path; .ci/run calls both.
+# in build-tsan/; between (1) and (2), the simulator's frames from this clang build and from
+# make test's GCC build compared byte for byte (scripts/compare-sim-builds). `make test` stays
+# the fast path; .ci/run calls both.
 TSAN_BUILD ?= build-tsan
-ASAN_EXCLUDE ?=
+# Left out under ASan: `install` (it links a user's program, built without -fsanitize, against
+# the installed library, which holds ASan's instrumentation) and `studio_browser` (its page waits
+# are real time, 20 s for a mocap take, and the ASan build runs the apps 5-10 times slower); both
+# run in `make test`.
+ASAN_EXCLUDE ?= ^(install|studio_browser)$$
 SANITIZE_FUZZ_SECONDS ?= 60
 TSAN_LABELS ?= ^(core|io|studio)$$
 TSAN_FLAGS ?= -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 \
@@ -70,6 +76,8 @@ check-sanitize: $(FUZZ_BUILD)/build.ninja
 	cd $(FUZZ_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) --timeout 1800 $(if $(ASAN_EXCLUDE),-E '$(ASAN_EXCLUDE)')
+	@if [ -x $(BUILD)/handsight ]; then scripts/compare-sim-builds $(BUILD) $(FUZZ_BUILD); \
+	  else echo "check-sanitize: no $(BUILD)/handsight (make test builds it): the simulator's GCC/clang comparison skipped"; fi
 	scripts/run-fuzzers $(FUZZ_BUILD) $(SANITIZE_FUZZ_SECONDS)
 	cmake -S . -B $(TSAN_BUILD) -G Ninja $(TSAN_FLAGS)
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target test_core test_io test_studio

@@ -38,7 +38,11 @@ class VideoSource final : public Source {
  public:
   explicit VideoSource(const SourceSpec& spec) : spec_(spec) {
     require_file(spec.arg, "video");
-    if (!cap_.open(spec.arg, cv::CAP_ANY) || !cap_.isOpened())
+    // FFmpeg, then GStreamer: the backends that read files. CAP_ANY also asked libgphoto2 to
+    // look for cameras on USB for every file it could not open (slow, and it leaked its device
+    // lists: LeakSanitizer in check-sanitize).
+    const bool opened = cap_.open(spec.arg, cv::CAP_FFMPEG) || cap_.open(spec.arg, cv::CAP_GSTREAMER);
+    if (!opened || !cap_.isOpened())
       throw SourceError("video '" + spec.arg + "': cannot be decoded (not a video, or corrupt)");
     fps_ = cap_.get(cv::CAP_PROP_FPS);
     if (!(fps_ > 0 && fps_ < 1000)) fps_ = 30;

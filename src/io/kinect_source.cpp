@@ -39,6 +39,9 @@ class KinectSource final : public Source {
     if (index_ < 0) throw InputError("kinect: device number must be >= 0, got " + spec.arg);
     // The first grab opens the device: fail here, in words, rather than at the first frame.
     if (!grab(probe_)) {
+      // No destructor runs for a constructor that throws: release what libfreenect's sync
+      // wrapper set up for the attempt here (its libusb context and device list).
+      freenect_sync_stop();
       throw SourceError("kinect:" + std::to_string(index_) +
                         ": no Kinect v1 answered (is it plugged in and powered, and may this user open it? "
                         "see /etc/udev/rules.d for libfreenect's rules)");

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -92,17 +93,31 @@ class TuioReceiver {
       b.other_paths.push_back(path);
       return 0;
     }
-    const std::string cmd = &argv[0]->s;
+    const std::string cmd = reinterpret_cast<const char*>(argv[0]);
     b.order.push_back(cmd);
     b.types.push_back(t);
-    if (cmd == "source" && t == "ss") b.source = &argv[1]->s;
+    if (cmd == "source" && t == "ss") b.source = reinterpret_cast<const char*>(argv[1]);
     if (cmd == "alive")
       for (int i = 1; i < argc; ++i)
-        if (t[i] == 'i') b.alive.push_back(argv[i]->i);
+        if (t[i] == 'i') b.alive.push_back(arg_i(argv[i]));
     if (cmd == "set" && t == "sifffff")
-      b.sets.push_back({argv[1]->i, argv[2]->f, argv[3]->f, argv[4]->f, argv[5]->f, argv[6]->f});
-    if (cmd == "fseq" && t == "si") b.fseq = argv[1]->i;
+      b.sets.push_back({arg_i(argv[1]), arg_f(argv[2]), arg_f(argv[3]), arg_f(argv[4]), arg_f(argv[5]), arg_f(argv[6])});
+    if (cmd == "fseq" && t == "si") b.fseq = arg_i(argv[1]);
     return 0;
+  }
+
+  // liblo's arguments sit at 4-byte offsets in the message, but lo_arg (a union with 64-bit
+  // members) needs 8-byte alignment: `argv[i]->i` is a misaligned access (UBSan in
+  // check-sanitize). The 32-bit values are copied out instead.
+  static int32_t arg_i(const lo_arg* a) {
+    int32_t v;
+    std::memcpy(&v, a, sizeof v);
+    return v;
+  }
+  static float arg_f(const lo_arg* a) {
+    float v;
+    std::memcpy(&v, a, sizeof v);
+    return v;
   }
 
   int fd_ = -1;

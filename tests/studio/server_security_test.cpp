@@ -152,7 +152,10 @@ TEST_F(StudioServer, RefusesForeignHost) {
 }
 
 TEST_F(StudioServer, RefusesGarbage) {
-  EXPECT_EQ(raw_request(port_, std::string("\x16\x03\x01\x02\x00garbage\r\n\r\n", 18)), 0);
+  // A TLS ClientHello's first bytes (with a NUL) and junk: the length is the literal's, not
+  // counted by hand (18 read one byte past it: ASan in check-sanitize).
+  static const char garbage[] = "\x16\x03\x01\x02\x00garbage\r\n\r\n";
+  EXPECT_EQ(raw_request(port_, std::string(garbage, sizeof garbage - 1)), 0);
 }
 
 TEST_F(StudioServer, RefusesUpgradeFromAnotherOrigin) {

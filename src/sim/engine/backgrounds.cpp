@@ -98,14 +98,16 @@ void add_colour_clutter(cv::Mat& canvas, const std::vector<cv::Vec3b>& colours, 
     const cv::Point c(static_cast<int>(std::lround((gx + 0.5) * W / grid.width - 0.5)),
                       static_cast<int>(std::lround((gy + 0.5) * H / grid.height - 0.5)));
     switch (rnd::integer(rng, 0, 3)) {
-      case 0:
-        shaded_ellipse(canvas, c, {r, static_cast<int>(r * rnd::uniform(rng, 0.4, 1.0))}, rnd::uniform(rng, 0, 180),
-                       col);
+      case 0: {
+        const double angle = rnd::uniform(rng, 0, 180);
+        const int minor = static_cast<int>(r * rnd::uniform(rng, 0.4, 1.0));
+        shaded_ellipse(canvas, c, {r, minor}, angle, col);
         break;
+      }
       case 1: {
-        const cv::RotatedRect rr(
-            c, cv::Size2f(static_cast<float>(2 * r), static_cast<float>(2 * r * rnd::uniform(rng, 0.3, 1.0))),
-            static_cast<float>(rnd::uniform(rng, 0, 180)));
+        const auto angle = static_cast<float>(rnd::uniform(rng, 0, 180));
+        const auto minor = static_cast<float>(2 * r * rnd::uniform(rng, 0.3, 1.0));
+        const cv::RotatedRect rr(c, cv::Size2f(static_cast<float>(2 * r), minor), angle);
         cv::Point2f v[4];
         rr.points(v);
         std::vector<cv::Point> poly(v, v + 4);
@@ -140,7 +142,9 @@ void draw_wood(cv::Mat& canvas, cv::Rect where, std::mt19937_64& rng) {
   const double cx = where.x + rnd::uniform(rng, -2.0, 3.0) * where.width,
                cy = where.y + rnd::uniform(rng, -4.0, -1.0) * where.height;
   const double freq = rnd::uniform(rng, 0.12, 0.3), wob = rnd::uniform(rng, 4, 12), ph = rnd::uniform(rng, 0, 6.28);
-  const cv::Vec3d light(rnd::uniform(rng, 60, 100), rnd::uniform(rng, 110, 150), rnd::uniform(rng, 160, 205));
+  const double light_r = rnd::uniform(rng, 160, 205), light_g = rnd::uniform(rng, 110, 150),
+               light_b = rnd::uniform(rng, 60, 100);
+  const cv::Vec3d light(light_b, light_g, light_r);
   const cv::Vec3d dark = light * rnd::uniform(rng, 0.5, 0.68);
   const double f2 = rnd::uniform(rng, 0.011, 0.03), ph2 = rnd::uniform(rng, 0, 6.28);
   for (int y = where.y; y < where.y + where.height; ++y) {
@@ -164,7 +168,8 @@ void add_skin_clutter(cv::Mat& canvas, int count, std::mt19937_64& rng) {
   for (int i = 0; i < count; ++i) {
     const cv::Vec3b col = perturb(
         tones[static_cast<size_t>(rnd::integer(rng, 0, static_cast<int>(tones.size()) - 1))].bgr, rng, 4, 0.8, 0.8);
-    const cv::Point c(rnd::integer(rng, 0, W - 1), rnd::integer(rng, 0, H - 1));
+    const int cy = rnd::integer(rng, 0, H - 1), cx = rnd::integer(rng, 0, W - 1);
+    const cv::Point c(cx, cy);
     const int r = static_cast<int>(W * rnd::uniform(rng, 0.02, 0.08));
     if (rnd::chance(rng, 0.3)) {  // a face-like oval with eyes and mouth
       const cv::Size ax(r, static_cast<int>(r * 1.3));
@@ -175,8 +180,9 @@ void add_skin_clutter(cv::Mat& canvas, int count, std::mt19937_64& rng) {
       cv::ellipse(canvas, c + cv::Point(0, r / 2), cv::Size(r / 3, std::max(1, r / 10)), 0, 0, 180, scalar(col, 0.6), 2,
                   cv::LINE_AA);
     } else {  // an arm / a skin-tone object
-      shaded_ellipse(canvas, c, {r, static_cast<int>(r * rnd::uniform(rng, 0.25, 0.8))}, rnd::uniform(rng, 0, 180),
-                     col);
+      const double angle = rnd::uniform(rng, 0, 180);
+      const int minor = static_cast<int>(r * rnd::uniform(rng, 0.25, 0.8));
+      shaded_ellipse(canvas, c, {r, minor}, angle, col);
     }
   }
 }

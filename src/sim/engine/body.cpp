@@ -19,7 +19,7 @@ FaceTextures FaceTextures::load() {
   const std::string path = video_path();
   if (!std::filesystem::exists(path))
     throw SourceError("face texture video '" + path + "': missing (install the Debian package opencv-doc)");
-  cv::VideoCapture cap(path);
+  cv::VideoCapture cap(path, cv::CAP_FFMPEG);  // a file: not every backend (see io/file_sources.cpp)
   if (!cap.isOpened()) throw SourceError("face texture video '" + path + "': cannot be opened");
   // Frames with a frontal face and the face box OpenCV's Haar cascade finds there (x, y, size).
   struct Pick {

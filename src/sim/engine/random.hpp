@@ -2,7 +2,10 @@
 // The simulator's random numbers: one hash (splitmix64's finaliser) for values addressed by
 // keys (frame seeds, subject proportions, smooth noise), and portable draws from a seeded
 // std::mt19937_64 (the standard distributions are implementation-defined; these give the
-// same numbers with any standard library).
+// same numbers with any standard library). Draw into named variables, one statement each,
+// never two draws as arguments of one call: the order arguments are evaluated in is
+// unspecified (GCC goes right to left, clang left to right), and a clang build rendered other
+// chessboards than a GCC one. The draws kept GCC's order, so the streams did not change.
 #include <cmath>
 #include <cstdint>
 #include <random>

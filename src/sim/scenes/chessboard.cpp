@@ -133,7 +133,8 @@ class ChessboardScene final : public Scene {
       const double shrink = 1.0 - 0.002 * attempt;
       const double frac = rng.uniform(0.4, 0.75) * shrink;  // board width / image width
       const double z = f * board_w / (frac * W);
-      rvec = cv::Vec3d(rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-0.35, 0.35)) * shrink;
+      const double rz = rng.uniform(-0.35, 0.35), ry = rng.uniform(-0.6, 0.6), rx = rng.uniform(-0.6, 0.6);
+      rvec = cv::Vec3d(rx, ry, rz) * shrink;
       cv::Rodrigues(rvec, R);
       const double u = rng.uniform(0.15, 0.85) * W, v = rng.uniform(0.15, 0.85) * H;
       const cv::Vec3d ray((u - rig_.left.K(0, 2)) / f, (v - rig_.left.K(1, 2)) / rig_.left.fy(), 1.0);

@@ -212,7 +212,8 @@ class SkinScene final : public Scene {
       draw_wood(canvas_, cv::Rect(0, H - table, W, table), g);
       const int pw = static_cast<int>(W * rnd::uniform(g, 0.12, 0.3)),
                 phh = static_cast<int>(H * rnd::uniform(g, 0.3, 0.7));
-      draw_wood(canvas_, cv::Rect(rnd::integer(g, 0, W - pw), rnd::integer(g, 0, H - phh), pw, phh), g);
+      const int py = rnd::integer(g, 0, H - phh), px = rnd::integer(g, 0, W - pw);
+      draw_wood(canvas_, cv::Rect(px, py, pw, phh), g);
       add_skin_clutter(canvas_, rnd::integer(g, 3, 6), g);
       add_colour_clutter(canvas_, {{60, 90, 160}, {90, 120, 200}, {40, 60, 110}, {200, 200, 200}},
                          rnd::integer(g, 3, 7), g);
