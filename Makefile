@@ -76,7 +76,8 @@ check-sanitize: $(FUZZ_BUILD)/build.ninja
 	cd $(FUZZ_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j $(JOBS) --timeout 1800 $(if $(ASAN_EXCLUDE),-E '$(ASAN_EXCLUDE)')
-	@if [ -x $(BUILD)/handsight ]; then scripts/compare-sim-builds $(BUILD) $(FUZZ_BUILD); \
+	@if [ -f $(BUILD)/build.ninja ]; then cmake --build $(BUILD) -j $(JOBS) --target handsight && \
+	  scripts/compare-sim-builds $(BUILD) $(FUZZ_BUILD); \
 	  else echo "check-sanitize: no $(BUILD)/handsight (make test builds it): the simulator's GCC/clang comparison skipped"; fi
 	scripts/run-fuzzers $(FUZZ_BUILD) $(SANITIZE_FUZZ_SECONDS)
 	cmake -S . -B $(TSAN_BUILD) -G Ninja $(TSAN_FLAGS)

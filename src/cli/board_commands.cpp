@@ -186,7 +186,9 @@ void train(const TrainArgs& a) {
         cv::RNG rng(static_cast<uint64_t>(f.index) * 7919 + static_cast<uint64_t>(k));
         for (int j = 0; j < 2; ++j) {
           const int side = rng.uniform(40, std::min(f.color.cols, f.color.rows) / 2);
-          const cv::Rect box(rng.uniform(0, f.color.cols - side), rng.uniform(0, f.color.rows - side), side, side);
+          // One draw per statement, in GCC's order (argument order is unspecified: sim/engine/random.hpp).
+          const int y = rng.uniform(0, f.color.rows - side), x = rng.uniform(0, f.color.cols - side);
+          const cv::Rect box(x, y, side, side);
           if ((box & hand_box).area() > 0) continue;
           cv::Mat lab(f.color.size(), CV_32S, cv::Scalar(0));
           lab(box).setTo(1, mask(box));

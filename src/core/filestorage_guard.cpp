@@ -30,6 +30,16 @@ bool plain_header(const std::string& text, size_t at, size_t end) {
 }  // namespace
 
 void check_filestorage_text(const std::string& text, const std::string& what) {
+  // Control characters: YAML allows none but tab, LF and CR in a stream, and a NUL made OpenCV's
+  // parser, which reads a file's lines as C strings, spin for ever (fuzz pose_library
+  // timeout-90bfbec0). Refused in every format.
+  for (size_t i = 0, line = 1; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') ++line;
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
+      throw InputError(fmt::format("{}: line {}: a control character (byte 0x{:02x}); is this a text file?", what,
+                                   line, c));
+  }
   const size_t first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos || text[first] == '<' || text[first] == '{') return;  // empty, XML, JSON
   // Document markers: only OpenCV's own header "---", before any content. The inputs that hung

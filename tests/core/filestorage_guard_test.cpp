@@ -48,6 +48,23 @@ TEST(FileStorageGuard, RefusesAnIndentedFirstEntry) {
   EXPECT_NO_THROW(check_filestorage_text("%YAML:1.0\n---\no:\n  p: d\n  q: [1, 2]\nr: 1\n", "x"));
 }
 
+TEST(FileStorageGuard, RefusesControlCharacters) {
+  // The third shape (fuzz pose_library timeout-90bfbec0): a NUL inside a line; OpenCV reading
+  // the file's lines as C strings then never returned. YAML allows no control character but
+  // tab, LF and CR, so each other one is refused, in XML and JSON text too.
+  using namespace std::string_literals;  // "..."s keeps an embedded NUL
+  for (const std::string& bad : {"%YAML:1.0\na: 1\0x\n"s, std::string("a: 1\nb: \x01\n"),
+                                std::string("a: \x7f\n"), std::string("<?xml?>\x1b"), std::string("{\"a\": \"\x08\"}")}) {
+    try {
+      check_filestorage_text(bad, "pose library 'p.yml'");
+      ADD_FAILURE() << "accepted a control character";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("control character"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(check_filestorage_text("a: 1\r\n\tb: 2\n", "x"));  // tab, CR, LF pass
+}
+
 TEST(FileStorageGuard, PassesWhatOpenCVWritesAndMarkersBeforeContent) {
   cv::FileStorage w(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   w << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F) << "name" << "a---b" << "list" << "[" << 1 << 2 << "]";

@@ -21,7 +21,8 @@ namespace handsight {
 /// Throws InputError naming `what`, the line and the reason when `text` (YAML; XML and JSON,
 /// first non-blank character '<' or '{', pass unchecked) has a line starting with "---" or
 /// "..." other than one "---" alone before any content (blank lines, comments and
-/// %-directives are not content), or when its first content line is indented.
+/// %-directives are not content), or when its first content line is indented; and any text
+/// holding a control character other than tab, LF and CR (a NUL hung OpenCV's parser).
 void check_filestorage_text(const std::string& text, const std::string& what);
 
 /// check_filestorage_text on the file at `path` (read whole). Throws InputError when the file

@@ -102,8 +102,10 @@ cv::Mat make_screen_content(cv::Size size, uint64_t seed, bool windows) {
     const int wx = uni(0, std::max(1, size.width - ww)), wy = uni(0, std::max(1, size.height - wh));
     const cv::Rect r(wx, wy, ww, wh);
     cv::rectangle(img, r, cv::Scalar(250, 250, 250), cv::FILLED);
-    cv::rectangle(img, cv::Rect(wx, wy, ww, static_cast<int>(22 * s)),
-                  cv::Scalar(uni(120, 220), uni(90, 170), uni(40, 120)), cv::FILLED);
+    // One draw per statement (see sim/engine/random.hpp), in the order GCC evaluated them.
+    const int title_r = uni(40, 120), title_g = uni(90, 170), title_b = uni(120, 220);
+    cv::rectangle(img, cv::Rect(wx, wy, ww, static_cast<int>(22 * s)), cv::Scalar(title_b, title_g, title_r),
+                  cv::FILLED);
     cv::rectangle(img, r, cv::Scalar(120, 120, 120), 1);
     for (int l = 0; l < 8; ++l) {
       const int ly = wy + static_cast<int>((34 + 16 * l) * s);
@@ -115,8 +117,10 @@ cv::Mat make_screen_content(cv::Size size, uint64_t seed, bool windows) {
   }
   // A graph drawing (seed 003's application): nodes and edges.
   std::vector<cv::Point> nodes;
-  for (int i = 0; i < 7; ++i)
-    nodes.emplace_back(uni(size.width / 10, size.width * 9 / 10), uni(size.height / 10, size.height * 9 / 10));
+  for (int i = 0; i < 7; ++i) {
+    const int ny = uni(size.height / 10, size.height * 9 / 10), nx = uni(size.width / 10, size.width * 9 / 10);
+    nodes.emplace_back(nx, ny);
+  }
   for (size_t i = 0; i < nodes.size(); ++i)
     cv::line(img, nodes[i], nodes[(i * 3 + 1) % nodes.size()], cv::Scalar(90, 60, 40),
              std::max(1, static_cast<int>(2 * s)), cv::LINE_AA);
@@ -125,11 +129,13 @@ cv::Mat make_screen_content(cv::Size size, uint64_t seed, bool windows) {
     cv::circle(img, n, static_cast<int>(14 * s), cv::Scalar(40, 80, 120), 1, cv::LINE_AA);
   }
   // Icons down the left edge.
-  for (int i = 0; i < 6; ++i)
+  for (int i = 0; i < 6; ++i) {
+    const int c2 = uni(60, 230), c1 = uni(60, 230), c0 = uni(60, 230);
     cv::rectangle(img,
                   cv::Rect(static_cast<int>(16 * s), static_cast<int>((20 + 70 * i) * s), static_cast<int>(44 * s),
                            static_cast<int>(44 * s)),
-                  cv::Scalar(uni(60, 230), uni(60, 230), uni(60, 230)), cv::FILLED);
+                  cv::Scalar(c0, c1, c2), cv::FILLED);
+  }
   return img;
 }
 
