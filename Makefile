@@ -69,6 +69,8 @@ TSAN_BUILD ?= build-tsan
 ASAN_EXCLUDE ?= ^(install|studio_browser)$$
 SANITIZE_FUZZ_SECONDS ?= 60
 TSAN_LABELS ?= ^(core|io|studio)$$
+# studio_browser (label studio) needs the CLI and the page's node modules, not built here.
+TSAN_EXCLUDE ?= ^studio_browser$$
 TSAN_FLAGS ?= -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 \
   -DHANDSIGHT_BENCHES=OFF -DHANDSIGHT_SANITIZE=thread
 check-sanitize: $(FUZZ_BUILD)/build.ninja
@@ -82,8 +84,8 @@ check-sanitize: $(FUZZ_BUILD)/build.ninja
 	scripts/run-fuzzers $(FUZZ_BUILD) $(SANITIZE_FUZZ_SECONDS)
 	cmake -S . -B $(TSAN_BUILD) -G Ninja $(TSAN_FLAGS)
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target test_core test_io test_studio
-	cd $(TSAN_BUILD) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
-	  ctest --output-on-failure -j $(JOBS) --timeout 1800 -L '$(TSAN_LABELS)'
+	cd $(TSAN_BUILD) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/scripts/tsan.supp \
+	  ctest --output-on-failure -j $(JOBS) --timeout 1800 -L '$(TSAN_LABELS)' $(if $(TSAN_EXCLUDE),-E '$(TSAN_EXCLUDE)')
 
 clean:
 	rm -rf $(BUILD) out

@@ -156,6 +156,10 @@ PipelineStats run_pipeline(Source& source, App& app, SinkSet& sinks, const Pipel
   std::atomic<int64_t> frames_read{0};
   WarningMailbox mailbox;
   const auto t0 = Clock::now();
+  // spdlog's default logger is made before the threads start, not by whichever logs first:
+  // the threads then plainly see it made (spdlog's own lazy start is uninstrumented code, which
+  // ThreadSanitizer cannot see synchronise).
+  spdlog::default_logger_raw();
   // A source waiting for a camera to come back must let the run end.
   source.set_interrupt([&] { return stop.load() || (opt.cancel && opt.cancel->load()); });
 
