@@ -1,5 +1,6 @@
 #include "handsight/core/fs.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -18,26 +19,73 @@ fs::path temp_sibling(const fs::path& path) {
   return dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()));
 }
 
-void write_file_atomic(const fs::path& path, const std::string& content) {
+AtomicFile::AtomicFile(fs::path path, std::string what)
+    : path_(std::move(path)), tmp_(temp_sibling(path_)), what_(std::move(what)) {
   std::error_code ec;
-  if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
-  if (ec) throw Error("cannot create folder '" + path.parent_path().string() + "': " + ec.message());
-  const fs::path tmp = temp_sibling(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot write '" + path.string() + "': " + std::strerror(errno));
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      fs::remove(tmp, ec);
-      throw Error("cannot write '" + path.string() + "': write failed (disk full?)");
-    }
+  if (path_.has_parent_path()) fs::create_directories(path_.parent_path(), ec);
+  if (ec) throw Error(what_ + "'" + path_.string() + "': cannot create its folder: " + ec.message());
+  file_ = std::fopen(tmp_.c_str(), "wb");
+  if (!file_) throw Error(what_ + "'" + path_.string() + "': cannot be written: " + std::strerror(errno));
+}
+
+AtomicFile::~AtomicFile() { discard(); }
+
+void AtomicFile::fail(const char* step, int err) {
+  discard();
+  std::string why = std::strerror(err);
+  if (err == ENOSPC) why += " (the disk is full)";
+  if (err == EFBIG) why += " (over the file size limit)";
+  throw Error(what_ + "'" + path_.string() + "': " + step + " failed: " + why + "; nothing was kept");
+}
+
+void AtomicFile::append(const char* data, size_t n) {
+  if (!file_) throw Error(what_ + "'" + path_.string() + "': written after it was closed");
+  if (n > 0 && std::fwrite(data, 1, n, file_) != n) fail("write", errno);
+}
+
+void AtomicFile::flush() {
+  if (file_ && std::fflush(file_) != 0) fail("write", errno);
+}
+
+void AtomicFile::commit() {
+  if (!file_) return;
+  // The bytes on the disk before the name appears (a buffered write fails here on a full disk).
+  if (std::fflush(file_) != 0) fail("write", errno);
+  if (::fsync(::fileno(file_)) != 0) fail("sync to disk", errno);
+  std::FILE* f = file_;
+  file_ = nullptr;
+  if (std::fclose(f) != 0) {
+    const int err = errno;
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+    throw Error(what_ + "'" + path_.string() + "': close failed: " + std::strerror(err) + "; nothing was kept");
   }
-  fs::rename(tmp, path, ec);
+  std::error_code ec;
+  fs::rename(tmp_, path_, ec);
   if (ec) {
-    fs::remove(tmp);
-    throw Error("cannot write '" + path.string() + "': " + ec.message());
+    fs::remove(tmp_, ec);
+    throw Error(what_ + "'" + path_.string() + "': cannot be renamed into place: " + ec.message());
   }
+  // And the rename itself on the disk: the folder's entry (best effort; some filesystems refuse).
+  const fs::path dir = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
+  if (const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY); d >= 0) {
+    (void)::fsync(d);
+    ::close(d);
+  }
+}
+
+void AtomicFile::discard() {
+  if (!file_) return;
+  std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ec;
+  fs::remove(tmp_, ec);
+}
+
+void write_file_atomic(const fs::path& path, const std::string& content) {
+  AtomicFile out(path, "output ");
+  out.append(content);
+  out.commit();
 }
 
 std::string read_file(const fs::path& path) {

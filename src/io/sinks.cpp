@@ -2,7 +2,7 @@
 // command-only control server.
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <memory>
 #include <mutex>
 
 #include "handsight/core/error.hpp"
@@ -25,39 +25,50 @@ class StdoutSink final : public EventSink {
   std::string describe() const override { return "stdout"; }
 };
 
-/// JSON lines into a temporary sibling, renamed onto PATH by close(); abort() deletes it.
+/// JSON lines into a temporary sibling, on the disk and renamed onto PATH by close() (an
+/// AtomicFile); abort() deletes it. A full disk is a SinkError naming the file, the run fails
+/// and no file with the final name is left looking complete.
 class FileSink final : public EventSink {
  public:
-  explicit FileSink(fs::path path) : path_(std::move(path)), tmp_(temp_sibling(path_)) {
-    std::error_code ec;
-    if (path_.has_parent_path()) fs::create_directories(path_.parent_path(), ec);
-    out_.open(tmp_, std::ios::trunc);
-    if (!out_) throw SinkError("file:" + path_.string() + ": cannot be written");
-  }
-  ~FileSink() override { abort(); }
+  explicit FileSink(fs::path path) : file_(open(path)) {}
   void write(const FrameEvents& f) override {
-    for (const auto& e : f.events) out_ << to_json_line(e) << '\n';
-    if (!out_) throw SinkError("file:" + path_.string() + ": write failed (disk full?)");
+    guard([&] {
+      for (const auto& e : f.events) {
+        line_ = to_json_line(e);
+        line_ += '\n';
+        file_->append(line_);
+      }
+    });
   }
-  void flush() override { out_.flush(); }
+  void flush() override {
+    guard([&] { file_->flush(); });
+  }
   void close() override {
-    if (!out_.is_open()) return;
-    out_.close();
-    std::error_code ec;
-    fs::rename(tmp_, path_, ec);
-    if (ec) throw SinkError("file:" + path_.string() + ": " + ec.message());
+    guard([&] { file_->commit(); });
   }
-  void abort() override {
-    if (!out_.is_open()) return;
-    out_.close();
-    std::error_code ec;
-    fs::remove(tmp_, ec);
-  }
-  std::string describe() const override { return "file:" + path_.string(); }
+  void abort() override { file_->discard(); }
+  std::string describe() const override { return "file:" + file_->path().string(); }
 
  private:
-  fs::path path_, tmp_;
-  std::ofstream out_;
+  static std::unique_ptr<AtomicFile> open(const fs::path& path) {
+    try {
+      return std::make_unique<AtomicFile>(path, "file:");
+    } catch (const SinkError&) {
+      throw;
+    } catch (const Error& e) {
+      throw SinkError(e.what());
+    }
+  }
+  template <class F>
+  void guard(F&& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      throw SinkError(e.what());
+    }
+  }
+  std::unique_ptr<AtomicFile> file_;
+  std::string line_;
 };
 
 /// Lines from a client -> the control channel -> the reply to that client only.

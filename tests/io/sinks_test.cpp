@@ -1,15 +1,19 @@
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>
+#include <sys/resource.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <fstream>
 #include <thread>
 
 #include "handsight/core/error.hpp"
+#include "handsight/core/fs.hpp"
 #include "handsight/io/sinks.hpp"
 #include "handsight/io/tcp_server.hpp"
 #include "test_files.hpp"
@@ -206,6 +210,76 @@ TEST(Sinks, FileSinkAppearsOnlyWhenClosed) {
     ++n;
   }
   EXPECT_EQ(n, 3);
+}
+
+namespace {
+/// In a child process (gtest's death-test fork), files may grow to `limit` bytes: writing past
+/// it fails with EFBIG, as a full disk fails with ENOSPC (SIGXFSZ ignored, so the write
+/// returns the error instead of killing the process).
+void limit_file_size(rlim_t limit) {
+  std::signal(SIGXFSZ, SIG_IGN);
+  const rlimit r{limit, limit};
+  setrlimit(RLIMIT_FSIZE, &r);
+}
+/// Exits 0 when `what` says the write failed and why, and neither the file nor its temporary
+/// sibling is left; else prints the reason and exits 1.
+[[noreturn]] void expect_clean_failure(const std::string& what, const std::filesystem::path& path) {
+  const bool named = what.find(path.string()) != std::string::npos;
+  const bool why = what.find("failed") != std::string::npos && what.find("file size limit") != std::string::npos;
+  const bool gone = !std::filesystem::exists(path) && !std::filesystem::exists(temp_sibling(path));
+  if (named && why && gone) std::_Exit(0);
+  std::fprintf(stderr, "message '%s', named %d, reason %d, nothing left %d\n", what.c_str(), named, why, gone);
+  std::_Exit(1);
+}
+}  // namespace
+
+TEST(Sinks, AFullDiskIsAClearSinkErrorAndLeavesNoFileLookingComplete) {
+  // The disk fills while the run writes (the limit hit by a write of the buffered lines), and
+  // at the end (the last buffered lines only reach the file when it is closed: an unchecked
+  // close once renamed a truncated file into place).
+  const auto d = fresh_dir("filesink_full");
+  for (const int frames : {2000, 3}) {
+    const auto path = d / ("events_" + std::to_string(frames) + ".jsonl");
+    EXPECT_EXIT(
+        {
+          limit_file_size(100);  // under 3 lines: the buffered lines fail only when flushed
+          try {
+            auto sink = open_sink("file:" + path.string());
+            for (int i = 0; i < frames; ++i)
+              sink->write(FrameEvents{i, i / 30.0, {Event::make(EventType::Frame, "view", i, i / 30.0)}});
+            sink->close();
+            std::fprintf(stderr, "no error\n");
+            std::_Exit(1);
+          } catch (const SinkError& e) {
+            expect_clean_failure(e.what(), path);
+          }
+        },
+        ::testing::ExitedWithCode(0), "")
+        << frames << " frames";
+  }
+}
+
+TEST(Sinks, AnAtomicOutputOnAFullDiskIsAClearErrorAndKeepsTheOldFile) {
+  const auto d = fresh_dir("atomic_full");
+  const auto path = d / "calibration.yml";
+  write_file_atomic(path, "old: 1\n");
+  EXPECT_EXIT(
+      {
+        limit_file_size(100);
+        try {
+          write_file_atomic(path, std::string(1000, 'x'));
+          std::_Exit(1);
+        } catch (const Error& e) {
+          // The old file stays whole: only the temporary one is gone.
+          const std::string what = e.what();
+          const bool ok = what.find(path.string()) != std::string::npos &&
+                          what.find("file size limit") != std::string::npos && read_file(path) == "old: 1\n" &&
+                          !std::filesystem::exists(temp_sibling(path));
+          std::_Exit(ok ? 0 : 1);
+        }
+      },
+      ::testing::ExitedWithCode(0), "");
+  EXPECT_EQ(read_file(path), "old: 1\n");
 }
 
 TEST(Sinks, BadSinkStringsAreClearErrors) {

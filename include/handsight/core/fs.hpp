@@ -1,14 +1,44 @@
 #pragma once
 // File helpers: outputs are written to a temporary name and renamed when complete, so a
 // failed run never leaves a partial file that looks finished.
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <string>
 
 namespace handsight {
 
-/// Writes `content` to `path` atomically (temp file in the same folder + rename).
-/// Creates parent folders. Throws Error naming the path and the reason.
+/// A file written under a temporary sibling name (temp_sibling) and renamed onto its path by
+/// commit() once its bytes are on the disk: flushed, fsync'ed, closed, renamed, and the folder
+/// fsync'ed, so a crash or a power cut leaves the old file or the whole new one, never a part.
+/// discard() (and the destructor, when not committed) deletes the temporary file. Every
+/// failure — a full disk (ENOSPC), a file size limit (EFBIG), an I/O error — throws Error
+/// naming `what` and the path with the system's reason; the temporary file is then deleted.
+/// The one implementation of an atomic output (write_file_atomic, the file: event sink).
+class AtomicFile {
+ public:
+  AtomicFile(std::filesystem::path path, std::string what);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  void append(const char* data, size_t n);
+  void append(const std::string& s) { append(s.data(), s.size()); }
+  /// Hands the buffered bytes to the system (not yet to the disk).
+  void flush();
+  void commit();
+  void discard();
+  bool is_open() const { return file_ != nullptr; }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  [[noreturn]] void fail(const char* step, int err);
+  std::filesystem::path path_, tmp_;
+  std::string what_;
+  std::FILE* file_ = nullptr;
+};
+
+/// Writes `content` to `path` atomically (an AtomicFile: temp file in the same folder, fsync,
+/// rename). Creates parent folders. Throws Error naming the path and the reason.
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
 /// Reads a whole file; throws InputError naming the path when missing/unreadable.
