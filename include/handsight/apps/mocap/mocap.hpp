@@ -131,8 +131,11 @@ struct MocapTrackOptions {
   /// With a prediction, only this many pairings (the nearest it, unrefined) are refined (0 = all).
   int refine_best = 2;
   /// A hand's point lies this far behind the surface the cameras see (the palm centre inside
-  /// the hand, behind the palm or the curled fingers), along the viewing ray.
-  double hand_depth_mm = 10;
+  /// the hand, behind the palm or the curled fingers), along the viewing ray. The bias it
+  /// corrects depends on the pose (sim:mocap seeds 1-8, with 10: an open palm is measured
+  /// 11 mm behind its centre, a victory sign 9 mm in front); 12 is the best constant on
+  /// seeds 1-8 and held-out 9-14 (docs/experiments/mocap.md, session 12).
+  double hand_depth_mm = 12;
   /// A hand farther than this from the head (measured this frame) is not the person's: a
   /// skin-coloured backdrop blob taken for a hand (0 = no limit). An arm's reach from the head
   /// is under a metre.
