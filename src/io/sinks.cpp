@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <type_traits>
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
@@ -30,7 +31,8 @@ class StdoutSink final : public EventSink {
 /// and no file with the final name is left looking complete.
 class FileSink final : public EventSink {
  public:
-  explicit FileSink(fs::path path) : file_(open(path)) {}
+  explicit FileSink(const fs::path& path)
+      : file_(guard([&] { return std::make_unique<AtomicFile>(path, "file:"); })) {}
   void write(const FrameEvents& f) override {
     guard([&] {
       for (const auto& e : f.events) {
@@ -50,19 +52,14 @@ class FileSink final : public EventSink {
   std::string describe() const override { return "file:" + file_->path().string(); }
 
  private:
-  static std::unique_ptr<AtomicFile> open(const fs::path& path) {
+  /// Runs `f`; the file's errors (a full disk, a folder not writable) become SinkErrors, which
+  /// stop the run.
+  template <class F>
+  static std::invoke_result_t<F> guard(F&& f) {
     try {
-      return std::make_unique<AtomicFile>(path, "file:");
+      return f();
     } catch (const SinkError&) {
       throw;
-    } catch (const Error& e) {
-      throw SinkError(e.what());
-    }
-  }
-  template <class F>
-  void guard(F&& f) {
-    try {
-      f();
     } catch (const Error& e) {
       throw SinkError(e.what());
     }
