@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "board_seed.hpp"
+#include "expect_input_error.hpp"
 #include "source_dir.hpp"
 #include "handsight/apps/board/board.hpp"
 #include "handsight/core/error.hpp"
@@ -447,33 +448,23 @@ TEST(BoardRegions, TheFinderAtHalfResolutionFindsTheFullResolutionComponentsLarg
 TEST(BoardModelsRegression, AFileThatMadeOpenCVThrowLengthErrorIsAnInputError) {
   // fuzz board_models-crash-c0e1e728: cv::FileStorage threw std::length_error out of
   // Models::load, which caught only cv::Exception, and the process ended.
-  const std::string path = std::string(handsight_test_source_dir()) + "/fuzz/corpus/board_models/regression-c0e1e728.yml";
+  const std::string path = handsight_test_source_path("fuzz/corpus/board_models/regression-c0e1e728.yml");
   EXPECT_THROW(board::Models::load(path), InputError);
 }
 
 TEST(BoardModelsRegression, ASkinTableDeclaringAHugeMatrixIsRefusedBeforeOpenCVAllocatesIt) {
   // fuzz board_models-oom-62722d0a: `rows: ---2` in a skin table's mean made cv::read ask for
   // 17 GB. Matrices are now checked against their expected size first.
-  const std::string path = std::string(handsight_test_source_dir()) + "/fuzz/corpus/board_models/regression-62722d0a.yml";
-  try {
-    SkinLut::load(path);
-    ADD_FAILURE() << "loaded";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("skin_mean"), std::string::npos) << e.what();
-  }
+  const std::string path = handsight_test_source_path("fuzz/corpus/board_models/regression-62722d0a.yml");
+  expect_input_error([&] { SkinLut::load(path); }, {"skin_mean"});
 }
 
 TEST(BoardModelsRegression, ASkinTableWithAHugeHueCentreIsRefusedNotLoopedOver) {
   // fuzz board_models-timeout-64ea271d: a hue_centre far out of range made the hue unwrapping
   // subtract 180 for ever while building the table. It is checked on load, and the
   // unwrapping takes one step whatever the value.
-  const std::string path = std::string(handsight_test_source_dir()) + "/fuzz/corpus/board_models/regression-64ea271d.yml";
-  try {
-    SkinLut::load(path);
-    ADD_FAILURE() << "loaded";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("hue_centre"), std::string::npos) << e.what();
-  }
+  const std::string path = handsight_test_source_path("fuzz/corpus/board_models/regression-64ea271d.yml");
+  expect_input_error([&] { SkinLut::load(path); }, {"hue_centre"});
   SkinBayes m;
   m.hue_centre = 1e300;
   EXPECT_TRUE(std::isfinite(m.unwrap(10)));

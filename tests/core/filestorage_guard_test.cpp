@@ -9,6 +9,7 @@
 
 #include "handsight/core/error.hpp"
 #include "handsight/core/filestorage_guard.hpp"
+#include "expect_input_error.hpp"
 #include "source_dir.hpp"
 #include "temp_dir.hpp"
 
@@ -21,13 +22,8 @@ TEST(FileStorageGuard, RefusesADocumentMarkerAfterContent) {
   for (const char* bad : {"%YAML:1.0\nr:x\n---\n -1", "%YAML:1.0\nr:x\n...\n -1", "%YAML:1.0\nr:x\n--- \n -1",
                           "%YAML:1.0\n---\nr:x\n---\n -1", "%YAML:1.0\r\nr:x\r\n---\r\n -1",
                           "%YAML:1.0\n---\xf6\x92" "a: 40\nha: 1\n", "%YAML:1.0\n---\n---\na: 1\n", "a: 1\n---x\n"}) {
-    try {
-      check_filestorage_text(bad, "pose library 'x.yml'");
-      ADD_FAILURE() << "accepted: " << bad;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("pose library 'x.yml': line "), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("the file must hold one document"), std::string::npos) << e.what();
-    }
+    expect_input_error([&] { check_filestorage_text(bad, "pose library 'x.yml'"); },
+                       {"pose library 'x.yml': line ", "the file must hold one document"}, bad);
   }
 }
 
@@ -36,13 +32,8 @@ TEST(FileStorageGuard, RefusesAnIndentedFirstEntry) {
   // pose_library-timeout-3795e63a): the top level starts indented, a later line is indented less.
   for (const char* bad : {"%YAML:1.\n o:d\n!r\n-", "%YAML:1.0\n o: d\n\"x\"\n-", "%YAML:1.0\n  o: d\n !r\n -",
                           "%YAML:1.0\n---\n   a: 1\n", "# c\n\n\ta: 1\n"}) {
-    try {
-      check_filestorage_text(bad, "board model 'm.yml'");
-      ADD_FAILURE() << "accepted: " << bad;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("board model 'm.yml': line "), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("indented"), std::string::npos) << e.what();
-    }
+    expect_input_error([&] { check_filestorage_text(bad, "board model 'm.yml'"); },
+                       {"board model 'm.yml': line ", "indented"}, bad);
   }
   // Indented lines below a top-level key are what every nested map is.
   EXPECT_NO_THROW(check_filestorage_text("%YAML:1.0\n---\no:\n  p: d\n  q: [1, 2]\nr: 1\n", "x"));
@@ -55,12 +46,7 @@ TEST(FileStorageGuard, RefusesControlCharacters) {
   using namespace std::string_literals;  // "..."s keeps an embedded NUL
   for (const std::string& bad : {"%YAML:1.0\na: 1\0x\n"s, std::string("a: 1\nb: \x01\n"),
                                 std::string("a: \x7f\n"), std::string("<?xml?>\x1b"), std::string("{\"a\": \"\x08\"}")}) {
-    try {
-      check_filestorage_text(bad, "pose library 'p.yml'");
-      ADD_FAILURE() << "accepted a control character";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("control character"), std::string::npos) << e.what();
-    }
+    expect_input_error([&] { check_filestorage_text(bad, "pose library 'p.yml'"); }, {"control character"});
   }
   EXPECT_NO_THROW(check_filestorage_text("a: 1\r\n\tb: 2\n", "x"));  // tab, CR, LF pass
 }
@@ -84,12 +70,7 @@ TEST(FileStorageGuard, ChecksAFileAndNamesAMissingOne) {
   const auto bad = dir / "hang.yml";
   std::ofstream(bad) << "%YAML:1.0\n r:x\n---\n -1";
   EXPECT_THROW(check_filestorage_file(bad.string(), "palette"), InputError);
-  try {
-    check_filestorage_file((dir / "missing.yml").string(), "palette");
-    ADD_FAILURE();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("missing.yml"), std::string::npos) << e.what();
-  }
+  expect_input_error([&] { check_filestorage_file((dir / "missing.yml").string(), "palette"); }, {"missing.yml"});
 }
 
 TEST(FileStorageGuard, EveryKnownHangIsRefusedByTheReaderThatMetIt) {

@@ -9,6 +9,7 @@
 #include "handsight/core/fs.hpp"
 #include "handsight/geometry/calibration.hpp"
 #include "handsight/geometry/screen_calibration.hpp"
+#include "expect_input_error.hpp"
 #include "source_dir.hpp"
 
 namespace handsight::geometry {
@@ -17,78 +18,41 @@ namespace {
 TEST(CalibrationRegression, ADistortionMatrixWithABadTypeIsAnInputError) {
   // crash-17e825c1: D2 with "dt: D" made FileNode >> Mat throw cv::Exception (symbolToType) out
   // of StereoRig::read.
-  const std::string path =
-      (std::filesystem::path(handsight_test_source_dir()) / "fuzz/corpus/calibration/regression-17e825c1.yaml").string();
-  try {
-    read_stereo_calibration(path);
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("D2"), std::string::npos) << e.what();
-  }
+  const std::string path = handsight_test_source_path("fuzz/corpus/calibration/regression-17e825c1.yaml");
+  expect_input_error([&] { read_stereo_calibration(path); }, {path, "D2"});
 }
 
-}  // namespace
-}  // namespace handsight::geometry
-
-namespace handsight::geometry {
-namespace {
 
 TEST(CalibrationRegression, ADocumentThatIsNotAMapIsAnInputError) {
   // crash-84f1b8f7: a top-level sequence made fs["camera_matrix"] assert (cv::Exception) out of
   // read_camera_calibration.
-  const std::string path =
-      (std::filesystem::path(handsight_test_source_dir()) / "fuzz/corpus/calibration/regression-84f1b8f7.yaml").string();
+  const std::string path = handsight_test_source_path("fuzz/corpus/calibration/regression-84f1b8f7.yaml");
   EXPECT_THROW(read_camera_calibration(path), InputError);
   EXPECT_THROW(read_stereo_calibration(path), InputError);
 }
 
-}  // namespace
-}  // namespace handsight::geometry
-
-namespace handsight::geometry {
-namespace {
 
 TEST(CalibrationRegression, AMatrixWithNonIntegerColsIsRefusedBeforeOpenCVAllocatesIt) {
   // timeout-5114095b: "cols: <" in a screen calibration's matrix made cv::read allocate and fill
   // more than 2 GB (10 s+ under the fuzzer); matrices are now checked against their expected
   // size first.
-  const std::string path = (std::filesystem::path(handsight_test_source_dir()) /
-                            "fuzz/corpus/screen_files/regression-5114095b.yml")
-                               .string();
+  const std::string path = handsight_test_source_path("fuzz/corpus/screen_files/regression-5114095b.yml");
   // The fuzzer's file is not well-formed YAML, so the FileStorage guard now refuses it first.
   EXPECT_THROW(ScreenCalibration::load(path), InputError);
   // The same matrix in a well-formed document reaches the matrix check itself.
-  std::string text = handsight::read_file(std::filesystem::path(handsight_test_source_dir()) /
-                                          "fuzz/corpus/screen_files/screen.yml");
+  std::string text = handsight::read_file(handsight_test_source_path("fuzz/corpus/screen_files/screen.yml"));
   const size_t cols = text.find("cols:", text.find("plane:"));  // the matrix the fuzzer broke
   ASSERT_NE(cols, std::string::npos);
   text.replace(cols, text.find('\n', cols) - cols, "cols: <");  // the fuzzer's matrix, in an otherwise valid file
-  try {
-    ScreenCalibration::from_yaml(text, "screen");
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("must be integers"), std::string::npos) << e.what();
-  }
+  expect_input_error([&] { ScreenCalibration::from_yaml(text, "screen"); }, {"must be integers"});
 }
 
-}  // namespace
-}  // namespace handsight::geometry
-
-namespace handsight::geometry {
-namespace {
 
 TEST(CalibrationRegression, AnImageSizeThatIsNotTwoSmallIntegersIsRefusedBeforeRectifying) {
   // crash-326ca55d: "image_width:k640" read as a size of 10^12 pixels, and the rectification
   // asked for 4 TB (under the fuzzer's allocator: std::terminate).
-  const std::string path =
-      (std::filesystem::path(handsight_test_source_dir()) / "fuzz/corpus/calibration/regression-326ca55d.yaml").string();
-  try {
-    read_stereo_calibration(path);
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("image_width"), std::string::npos) << e.what();
-  }
+  const std::string path = handsight_test_source_path("fuzz/corpus/calibration/regression-326ca55d.yaml");
+  expect_input_error([&] { read_stereo_calibration(path); }, {path, "image_width"});
   // The same rig with a size too large, and with a sensible one (the oracle: it loads).
   std::string text = read_file(path);
   const auto at = text.find("image_width:k640");
