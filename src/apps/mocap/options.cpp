@@ -86,6 +86,8 @@ const OptionSchema<MocapTrackOptions>& track_schema() {
           .add("refine", &O::refine, "refine each pairing's disparity by patch correlation along the rectified row")
           .add("refine_px", &O::refine_px, 1, 200, "px", "refinement search radius around the regions' disparity")
           .add("refine_skin_only", &O::refine_skin_only, "a hand's refinement patch is compared on its skin pixels only")
+          .add("refine_grow_px", &O::refine_grow_px, 0, 10, "px",
+               "the refinement's skin pixels grown by this radius (the silhouette's edge)")
           .add("refine_best", &O::refine_best, 0, 64, "",
                "with a prediction, only this many pairings (nearest it) are refined; 0 = all")
           .add("hand_depth_mm", &O::hand_depth_mm, -200.0, 200.0, "mm",

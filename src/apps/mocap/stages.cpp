@@ -599,7 +599,9 @@ StereoStage::StereoStage(const MocapTrackOptions& o, const StereoRig& rig)
   const track::OneEuroOptions eo{.min_cutoff_hz = o.euro_min_cutoff_hz, .beta = o.euro_beta, .d_cutoff_hz = 1.0};
   for (auto& f : euro_) f = track::OneEuroFilter(eo);
   in_pts_.reserve(8), out_pts_.reserve(8), rect_right_.reserve(8), pairs_.reserve(8);
-  grow_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));  // once: refine() runs per pairing
+  // Once: refine() runs per pairing. Radius 0: the skin pixels alone.
+  if (o.refine_grow_px > 0)
+    grow_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * o.refine_grow_px + 1, 2 * o.refine_grow_px + 1));
 }
 
 cv::Point2d StereoStage::rectify_point(int view, const cv::Point2d& raw) const {
@@ -637,7 +639,7 @@ bool StereoStage::refine(const StereoInput& in, const cv::Point2d& pl, double d0
     rect_.map1x(lroi).convertTo(mask_map_x_, CV_32F, 1.0 / ds, -half / ds);
     rect_.map1y(lroi).convertTo(mask_map_y_, CV_32F, 1.0 / ds, -half / ds);
     cv::remap(in.left_mask, patch_mask_, mask_map_x_, mask_map_y_, cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
-    cv::dilate(patch_mask_, patch_mask_, grow_);
+    if (!grow_.empty()) cv::dilate(patch_mask_, patch_mask_, grow_);
     const int n = cv::countNonZero(patch_mask_);
     const int all = static_cast<int>(patch_mask_.total());
     masked = n >= all / 4 && n < all;

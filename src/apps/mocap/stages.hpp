@@ -191,7 +191,7 @@ class StereoStage final : public StageOf<StereoInput, std::array<MocapEffectorSt
   std::vector<cv::Point2f> in_pts_, out_pts_;
   cv::Mat patch_, strip_, score_, patch_mask_, mask_map_x_, mask_map_y_;
   geometry::MaskedRowMatcher masked_match_;
-  cv::Mat grow_;  ///< the 5x5 ellipse a hand's patch mask is grown by (the silhouette's edge)
+  cv::Mat grow_;  ///< the ellipse a hand's patch mask is grown by (the silhouette's edge); empty = none
   std::vector<cv::Point2d> rect_right_;
 };
 
