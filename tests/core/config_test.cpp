@@ -7,6 +7,7 @@
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
 #include "handsight/core/stats.hpp"
+#include "expect_input_error.hpp"
 
 using namespace handsight;
 namespace fs = std::filesystem;
@@ -34,20 +35,10 @@ TEST(Config, ReadsTypedValuesAndOverridesWin) {
 TEST(Config, ErrorsNameTheFileAndTheKey) {
   EXPECT_THROW(Config::load("/nonexistent/handsight.yaml"), InputError);
   const auto bad = write_tmp("hs_cfg_bad.yaml", "%YAML:1.0\n---\nkey: [1, 2\n  : : :\n");
-  try {
-    Config::load(bad.string());
-    FAIL() << "malformed YAML accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("hs_cfg_bad.yaml"), std::string::npos) << e.what();
-  }
+  expect_input_error([&] { Config::load(bad.string()); }, {"hs_cfg_bad.yaml"}, "malformed YAML");
   const auto p = write_tmp("hs_cfg_types.yaml", "%YAML:1.0\n---\nmin_area: fifty\n");
   Config c = Config::load(p.string());
-  try {
-    c.get("min_area", 0);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("min_area"), std::string::npos);
-  }
+  expect_input_error([&] { (void)c.get("min_area", 0); }, {"min_area"});
   Config o;
   EXPECT_THROW(o.set_override("novalue"), InputError);
   o.set_override("n=abc");
@@ -81,10 +72,5 @@ TEST(Config, JsonConfigsLoadAndMalformedJsonIsNamed) {
   EXPECT_EQ(c.get("min_area", 0), 60);
   EXPECT_EQ(c.get("name", ""), "ok");
   const auto bad = write_tmp("hs_cfg_bad.json", "{\"min_area\": 60, \"name\": ");
-  try {
-    Config::load(bad.string());
-    FAIL() << "malformed JSON accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("hs_cfg_bad.json"), std::string::npos) << e.what();
-  }
+  expect_input_error([&] { Config::load(bad.string()); }, {"hs_cfg_bad.json"}, "malformed JSON");
 }

@@ -9,6 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "expect_input_error.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/geometry/screen_calibration.hpp"
 
@@ -89,15 +90,8 @@ TEST(ScreenCalibration, FewerThanSixCirclesIsAnErrorNamingTheMissingOnes) {
   const StereoRig rig = test_rig();
   auto c = circles_of(k, rig, 0);
   for (int i : {1, 3, 5, 7}) c[static_cast<size_t>(i)].found = false, c[static_cast<size_t>(i)].why = "left view: gone";
-  try {
-    solve_screen_calibration(rig, {1024, 768}, c);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("only 5 of 9"), std::string::npos) << m;
-    EXPECT_NE(m.find("circle 4 at screen"), std::string::npos) << m;
-    EXPECT_NE(m.find("gone"), std::string::npos) << m;
-  }
+  expect_input_error([&] { solve_screen_calibration(rig, {1024, 768}, c); },
+                     {"only 5 of 9", "circle 4 at screen", "gone"});
   c[3].found = true;  // six are enough
   EXPECT_NO_THROW(solve_screen_calibration(rig, {1024, 768}, c));
 }
@@ -138,22 +132,12 @@ TEST(ScreenCalibration, FileRoundTripAndClearErrors) {
   auto expect_error = [&](const std::string& content, const std::string& needle) {
     const fs::path p = dir / "bad.yml";
     std::ofstream(p) << content;
-    try {
-      ScreenCalibration::load(p.string());
-      ADD_FAILURE() << "no error for: " << content;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    expect_input_error([&] { ScreenCalibration::load(p.string()); }, {needle}, content);
   };
   expect_error("", "empty");
   expect_error("this is { not yaml", "not an OpenCV");
   expect_error("%YAML:1.0\n---\nM1: 3\n", "'plane' is missing");
-  try {
-    ScreenCalibration::load((dir / "nope.yml").string());
-    ADD_FAILURE();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
-  }
+  expect_input_error([&] { ScreenCalibration::load((dir / "nope.yml").string()); }, {"cannot open"});
   fs::remove_all(dir);
 }
 
