@@ -124,11 +124,11 @@ struct MocapTrackOptions {
   /// right view's row (the region points of two views are not the same surface point).
   bool refine = true;
   int refine_px = 16;  ///< search radius around the regions' disparity
-  /// A hand's patch is compared on its skin pixels (grown by 2 px: the silhouette's edge is the
-  /// hand's) only: the backdrop beside it is 1-2 m farther, at another disparity. Over sim:mocap
-  /// seeds 1-8 it lowers the hand error 20.6 -> 19.6 mm (mean of the medians); the masked
-  /// correlation is geometry::MaskedRowMatcher (OpenCV's masked matchTemplate cost 1.2 ms more
-  /// per pair).
+  /// A hand's patch is compared on its skin pixels (grown by `refine_grow_px`: the
+  /// silhouette's edge is the hand's) only: the backdrop beside it is 1-2 m farther, at another
+  /// disparity. Over sim:mocap seeds 1-8 it lowered the hand error 20.6 -> 19.6 mm (mean of the
+  /// medians); the masked correlation is geometry::MaskedRowMatcher (OpenCV's masked
+  /// matchTemplate cost 1.2 ms more per pair).
   bool refine_skin_only = true;
   /// The skin pixels compared are grown by this radius (px) to take in the silhouette's edge,
   /// the hand's own texture against an even palm. Each pixel more takes in backdrop 1-2 m
