@@ -26,16 +26,21 @@ AtomicFile::AtomicFile(fs::path path, std::string what)
   if (ec) throw Error(what_ + "'" + path_.string() + "': cannot create its folder: " + ec.message());
   file_ = std::fopen(tmp_.c_str(), "wb");
   if (!file_) throw Error(what_ + "'" + path_.string() + "': cannot be written: " + std::strerror(errno));
+  pending_ = true;
 }
 
 AtomicFile::~AtomicFile() { discard(); }
 
-void AtomicFile::fail(const char* step, int err) {
+void AtomicFile::fail(const std::string& reason) {
   discard();
+  throw Error(what_ + "'" + path_.string() + "': " + reason);
+}
+
+void AtomicFile::fail(const char* step, int err) {
   std::string why = std::strerror(err);
   if (err == ENOSPC) why += " (the disk is full)";
   if (err == EFBIG) why += " (over the file size limit)";
-  throw Error(what_ + "'" + path_.string() + "': " + step + " failed: " + why + "; nothing was kept");
+  fail(std::string(step) + " failed: " + why + "; nothing was kept");
 }
 
 void AtomicFile::append(const char* data, size_t n) {
@@ -54,18 +59,11 @@ void AtomicFile::commit() {
   if (::fsync(::fileno(file_)) != 0) fail("sync to disk", errno);
   std::FILE* f = file_;
   file_ = nullptr;
-  if (std::fclose(f) != 0) {
-    const int err = errno;
-    std::error_code ec;
-    fs::remove(tmp_, ec);
-    throw Error(what_ + "'" + path_.string() + "': close failed: " + std::strerror(err) + "; nothing was kept");
-  }
+  if (std::fclose(f) != 0) fail("close", errno);
   std::error_code ec;
   fs::rename(tmp_, path_, ec);
-  if (ec) {
-    fs::remove(tmp_, ec);
-    throw Error(what_ + "'" + path_.string() + "': cannot be renamed into place: " + ec.message());
-  }
+  if (ec) fail("cannot be renamed into place: " + ec.message());
+  pending_ = false;
   // And the rename itself on the disk: the folder's entry (best effort; some filesystems refuse).
   const fs::path dir = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
   if (const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY); d >= 0) {
@@ -75,9 +73,10 @@ void AtomicFile::commit() {
 }
 
 void AtomicFile::discard() {
-  if (!file_) return;
-  std::fclose(file_);
+  if (file_) std::fclose(file_);
   file_ = nullptr;
+  if (!pending_) return;
+  pending_ = false;
   std::error_code ec;
   fs::remove(tmp_, ec);
 }

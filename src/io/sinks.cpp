@@ -36,9 +36,8 @@ class FileSink final : public EventSink {
   void write(const FrameEvents& f) override {
     guard([&] {
       for (const auto& e : f.events) {
-        line_ = to_json_line(e);
-        line_ += '\n';
-        file_->append(line_);
+        file_->append(to_json_line(e));
+        file_->append("\n", 1);
       }
     });
   }
@@ -65,7 +64,6 @@ class FileSink final : public EventSink {
     }
   }
   std::unique_ptr<AtomicFile> file_;
-  std::string line_;
 };
 
 /// Lines from a client -> the control channel -> the reply to that client only.

@@ -27,14 +27,17 @@ class AtomicFile {
   void flush();
   void commit();
   void discard();
-  bool is_open() const { return file_ != nullptr; }
   const std::filesystem::path& path() const { return path_; }
 
  private:
+  /// Deletes the temporary file and throws an Error naming `what_`, the path and `reason`.
+  [[noreturn]] void fail(const std::string& reason);
+  /// The same for a system call's errno, with a hint for a full disk or a size limit.
   [[noreturn]] void fail(const char* step, int err);
   std::filesystem::path path_, tmp_;
   std::string what_;
   std::FILE* file_ = nullptr;
+  bool pending_ = false;  ///< the temporary file exists (opened, not yet renamed or deleted)
 };
 
 /// Writes `content` to `path` atomically (an AtomicFile: temp file in the same folder, fsync,
