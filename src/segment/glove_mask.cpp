@@ -17,14 +17,17 @@ GloveMask::GloveMask(GloveMaskConfig c) : cfg_(c) {
   kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
 }
 
-void GloveMask::compute(const cv::Mat& bgr) {
+void GloveMask::compute(const cv::Mat& bgr, const WhiteBalance* balance) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("glove mask: needs 8-bit colour frames");
   const int f = cfg_.factor;
   const cv::Size sz(std::max(1, bgr.cols / f), std::max(1, bgr.rows / f));
-  if (f == 1)
+  if (f == 1) {
     small_ = bgr;
-  else
+    if (balance && balance->active()) small_ = balance->apply(bgr, balanced_);  // never the caller's frame
+  } else {
     box_downsample(bgr, f, small_);  // = cv::resize(INTER_AREA) for the integer factor, faster
+    if (balance) balance->apply_in_place(small_);
+  }
   raw_.create(sz, CV_8U);
   // max - min < s * max  <=>  (max - min) * 256 < round(s * 256) * max, integer arithmetic.
   const int s256 = static_cast<int>(cfg_.max_saturation * 256 + 0.5), vmin = cfg_.min_value;

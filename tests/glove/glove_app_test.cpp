@@ -119,6 +119,38 @@ TEST(GloveTracker, DrawnFramesGiveTheirLayoutCentreScaleAndAngle) {
   }
 }
 
+TEST(GloveTracker, WhiteBalanceFindsThePatchesAgainAfterAWarmLightStep) {
+  // The light turns warm mid-stream (blue x0.8, red x1.2 on every pixel, the drawn cloth still
+  // white enough to be found): with the palette alone some patches fall out of their hue
+  // windows; the white balance measures the cast on the glove's cloth and, within a few
+  // frames, every patch is found again and the layout matched.
+  const Palette pal = palette_from_sim_glove();
+  const auto run = [&](bool balance, int& found_last, bool& matched_last) {
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.white_balance = balance;
+    GloveTracker tracker(pal, drawn_library(pal, o), o);
+    GloveResult r;
+    for (int f = 0; f < 40; ++f) {
+      cv::Mat img = draw_glove(layout(1), std::vector<bool>(8, true));
+      if (f >= 10) cv::multiply(img, cv::Scalar(0.8, 1.0, 1.2), img);
+      tracker.process(img, r);
+    }
+    found_last = r.identifier.colors_present();
+    matched_last = r.match.valid() && tracker.library().entries[r.match.entry].pose == "layout1";
+    bool listed = false;  // timed like the others
+    for (const Stage* st : tracker.stages()) listed = listed || st->name() == "balance";
+    EXPECT_EQ(listed, balance);
+  };
+  int without = 0, with = 0;
+  bool matched_without = false, matched_with = false;
+  run(false, without, matched_without);
+  run(true, with, matched_with);
+  EXPECT_LT(without, 8) << "the cast must push a patch out of the palette for this test to mean anything";
+  EXPECT_EQ(with, 8);
+  EXPECT_TRUE(matched_with);
+}
+
 TEST(GloveTracker, GloveMaskRejectsAWhiteRingedDecoyAwayFromTheGlove) {
   // A bigger red disc on its own white card far from the glove: its ring is white cloth, so
   // the ring score alone prefers it; the glove mask keeps the red patch on the glove region
@@ -436,6 +468,28 @@ TEST(GloveMask, WhiteRegionsMatchAThresholdedDownsampledOracle) {
   EXPECT_EQ(m.bbox(b), cv::Rect(400, 300, 160, 120));
   EXPECT_TRUE(m.bbox(0).empty());
   EXPECT_THROW(GloveMask(GloveMaskConfig{0}), InputError);
+}
+
+TEST(GloveMask, AWhiteBalanceIsAppliedToTheReducedFrameOnly) {
+  // A card under a warm light ((max - min) / max = 0.35 > 0.3: not white): with gains that undo
+  // the cast the card is one white region again; small() is the reduced frame through the gains
+  // (the per-pixel formula), and the caller's frame is left as it was.
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
+  cv::rectangle(img, cv::Rect(40, 40, 120, 80), cv::Scalar(150, 190, 230), cv::FILLED);
+  const cv::Mat before = img.clone();
+  GloveMask plain;
+  plain.compute(img);
+  EXPECT_EQ(plain.regions(), 0);
+  WhiteBalance wb({1.0, 0.0, 0.9, 20});
+  std::vector<cv::Vec3b> card(100, cv::Vec3b(150, 190, 230));
+  ASSERT_TRUE(wb.observe(card));
+  GloveMask balanced;
+  balanced.compute(img, &wb);
+  EXPECT_EQ(balanced.regions(), 1);
+  EXPECT_EQ(balanced.bbox(balanced.label_at(100, 80)), cv::Rect(40, 40, 120, 80));
+  EXPECT_EQ(cv::norm(img, before, cv::NORM_INF), 0.0);
+  const cv::Vec3b p = balanced.small().at<cv::Vec3b>(20, 20), q = plain.small().at<cv::Vec3b>(20, 20);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(p[c], cv::saturate_cast<uchar>(q[c] * wb.gains()[c]));
 }
 
 TEST(GloveTracker, HysteresisKeepsThePoseUntilAnotherWinsForHoldFrames) {

@@ -10,6 +10,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "handsight/segment/white_balance.hpp"
+
 namespace handsight {
 
 struct GloveMaskConfig {
@@ -21,8 +23,9 @@ struct GloveMaskConfig {
 class GloveMask {
  public:
   explicit GloveMask(GloveMaskConfig c = {});
-  /// Finds the white regions of a BGR frame. No allocation per frame once warmed up.
-  void compute(const cv::Mat& bgr);
+  /// Finds the white regions of a BGR frame. No allocation per frame once warmed up. With
+  /// `balance`, the reduced frame (small()) is white-balanced first: 1/16 of the pixels.
+  void compute(const cv::Mat& bgr, const WhiteBalance* balance = nullptr);
   /// White region label (1..regions()) at full-resolution pixel (x, y); 0 = not white.
   int label_at(int x, int y) const {
     const int sx = x / cfg_.factor, sy = y / cfg_.factor;
@@ -47,7 +50,7 @@ class GloveMask {
 
  private:
   GloveMaskConfig cfg_;
-  cv::Mat small_, raw_, white_, labels_, stats_, centroids_, kernel_;
+  cv::Mat small_, balanced_, raw_, white_, labels_, stats_, centroids_, kernel_;
   int regions_ = 0;
 };
 

@@ -99,6 +99,7 @@ void DetectStage::draw_debug(const cv::Mat& frame, cv::Mat& out) const {
 cv::Rect DetectStage::glove_roi(const DetectInput& in) {
   const cv::Rect full(0, 0, in.bgr->cols, in.bgr->rows);
   const int glove = in.cloth ? find_glove_region(*in.cloth, in.background) : 0;
+  glove_label_ = glove;
   if (glove == 0) return roi_ = full;
   const int f = in.cloth->config().factor, m = (opt_.roi_margin + f - 1) / f * f;  // keep it on the 1/4 grid
   const cv::Rect b = in.cloth->bbox(glove);
@@ -135,8 +136,20 @@ void DetectStage::detect_on_glove(const DetectInput& in, std::vector<ColorBlob>&
   } else {
     mask.setTo(255);
   }
-  extractor_->components(bgr, roi, mask, components_);
-  select_glove_components(bgr, glove_mask, out);
+  // White balance: only the glove's box (and the ring the cloth test reads around its components)
+  // is read through the gains, into a frame-size buffer whose other pixels are not looked at.
+  const cv::Mat* pixels = &bgr;
+  if (in.balance && in.balance->active()) {
+    const int g = scale_.ring_grow + 1;
+    const cv::Rect read = cv::Rect(roi.x - g, roi.y - g, roi.width + 2 * g, roi.height + 2 * g) &
+                          cv::Rect(0, 0, bgr.cols, bgr.rows);
+    balanced_storage_.create(bgr.size(), CV_8UC3);
+    cv::Mat view = balanced_storage_(read);
+    in.balance->apply(bgr(read), view);
+    pixels = &balanced_storage_;
+  }
+  extractor_->components(*pixels, roi, mask, components_);
+  select_glove_components(*pixels, glove_mask, out);
   previous_ = out;
 }
 

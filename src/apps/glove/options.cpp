@@ -19,6 +19,14 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
                "the background model runs on the frame shrunk by this")
           .add("background_pan", &O::background_pan,
                "the learned clutter follows the backdrop when the camera pans (shift tracked each frame)")
+          .add("white_balance", &O::white_balance,
+               "undo the light's colour cast, measured on the glove's white cloth, before the colour tests")
+          .add("white_balance_dead_band", &O::white_balance_dead_band, 0.0, 1.0, "log",
+               "a cast up to this (|log| per channel) is left to the palette")
+          .add("white_balance_rate", &O::white_balance_rate, 0.001, 1.0, "/frame",
+               "share of a frame's cloth colour in the smoothed cast")
+          .add("white_balance_reset_frames", &O::white_balance_reset_frames, 1, kBig, "frames",
+               "frames without a glove after which the cast is forgotten")
           .add("robust_placement", &O::robust_placement, "hand placement fit drops its worst colour")
           .add_choice("select", &O::select, {{"glove", GloveSelect::Glove}, {"largest", GloveSelect::Largest}},
                       "component per colour: ringed by white glove cloth (glove) or the seed's largest")

@@ -1,6 +1,7 @@
 #pragma once
 // The glove tracker's stages (private to src/apps/glove/). GloveTracker (tracker.cpp) composes
 // them; each is timed and can draw what it did on the last frame.
+//   balance    bgr -> bgr with the light's cast undone (from the glove's cloth) (segment/white_balance)
 //   cloth      bgr -> white glove regions at 1/4 resolution              (segment/glove_mask)
 //   background bgr + cloth -> static glove-coloured clutter mask          (segment/background)
 //   detect     bgr + cloth + background -> one component per colour       (detect.cpp)
@@ -16,6 +17,7 @@
 #include "handsight/core/stage.hpp"
 #include "handsight/segment/background.hpp"
 #include "handsight/segment/glove_mask.hpp"
+#include "handsight/segment/white_balance.hpp"
 
 namespace handsight::glove {
 
@@ -30,23 +32,54 @@ struct FrameScale {
   double layout_floor = 4.0;    ///< smallest Gaussian radius of the layout refine, px
 };
 
+struct BalanceInput {
+  const GloveMask* cloth = nullptr;
+  int glove_label = 0;  ///< the white region the detector chose (0 = none)
+  const std::vector<ColorBlob>* blobs = nullptr;
+  bool visible = false;
+};
+
+/// The light's colour cast (white_balance), measured after each frame on the glove's own white
+/// cloth beside the reported blobs; the next frame's colour tests read their pixels through its
+/// gains (the cloth stage on the 1/4-size frame, the detect stage on the glove's box only), so no
+/// stage makes a white-balanced copy of the whole frame. A frame without a glove counts towards
+/// the reset. Output: whether the cast was updated.
+class BalanceStage final : public StageOf<BalanceInput, bool> {
+ public:
+  explicit BalanceStage(const GloveTrackerOptions& opt);
+  const WhiteBalance& balance() const { return wb_; }
+
+ protected:
+  void process(const BalanceInput& in, bool& updated) override;
+
+ private:
+  const GloveTrackerOptions& opt_;
+  WhiteBalance wb_;
+  std::vector<cv::Vec3b> white_;
+  int unseen_ = 0;
+};
+
 /// White glove cloth at 1/4 resolution (off when select=largest or glove_mask=0).
 class ClothStage final : public StageOf<cv::Mat, GloveMask> {
  public:
-  ClothStage() : StageOf("cloth") {}
+  explicit ClothStage(const WhiteBalance* balance = nullptr) : StageOf("cloth"), balance_(balance) {}
   void draw_debug(const cv::Mat& frame, cv::Mat& out) const override;
   const GloveMask* last = nullptr;  ///< the mask of the last frame (for the debug picture)
 
  protected:
   void process(const cv::Mat& bgr, GloveMask& mask) override {
-    mask.compute(bgr);
+    mask.compute(bgr, balance_);
     last = &mask;
   }
+
+ private:
+  const WhiteBalance* balance_;
 };
 
 struct BackgroundInput {
   const cv::Mat* bgr = nullptr;
-  const GloveMask* cloth = nullptr;  ///< null when the cloth stage is off
+  const GloveMask* cloth = nullptr;         ///< null when the cloth stage is off
+  const WhiteBalance* balance = nullptr;    ///< null when off
 };
 
 /// Seed §4.2's first remedy: static glove-coloured clutter learned at start is masked out (the
@@ -88,6 +121,7 @@ struct DetectInput {
   const cv::Mat* bgr = nullptr;
   const GloveMask* cloth = nullptr;             ///< null when off
   const BackgroundStage* background = nullptr;  ///< null when off
+  const WhiteBalance* balance = nullptr;        ///< null when off: the glove's box is read through it
 };
 
 /// Which colour component stands for each glove colour: the glove's box at 1/4 resolution, the
@@ -112,6 +146,8 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
   /// them, feeds them back here (the prior is feedback state, hence const + mutable).
   void remember(const std::vector<ColorBlob>& blobs) const { previous_ = blobs; }
   cv::Rect searched_box() const { return roi_; }
+  /// The white region the last frame's glove box was found on (0 = none).
+  int glove_label() const { return glove_label_; }
   const ColorLut& lut() const { return *lut_; }
   void draw_debug(const cv::Mat& frame, cv::Mat& out) const override;
   /// Per colour, the component with the highest score(i) replaces out[colour]; score < 0 skips
@@ -156,7 +192,9 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
   std::vector<double> region_evidence_;
   cv::Mat small_classes_, candidates_;
   cv::Rect roi_;
+  int glove_label_ = 0;
   cv::Mat roi_mask_storage_;  ///< frame-size buffer; the scan mask is its view over the glove box
+  cv::Mat balanced_storage_;  ///< frame-size buffer; the white-balanced glove box is its view
   const cv::Mat* last_frame_ = nullptr;
 };
 

@@ -29,6 +29,7 @@ struct GloveTracker::Impl {
   FrameScale scale;
   cv::Size frame_size;
   // The stages, in processing order; the optional ones are null when off.
+  std::unique_ptr<BalanceStage> balance;
   std::unique_ptr<ClothStage> cloth;
   GloveMask cloth_mask;
   std::unique_ptr<DetectStage> detect;
@@ -37,6 +38,9 @@ struct GloveTracker::Impl {
   MatchStage match;
   RefineStage refine;
   HoldStage hold;
+
+  /// The gains the colour tests read their pixels through (null when white_balance is off).
+  const WhiteBalance* white_balance() const { return balance ? &balance->balance() : nullptr; }
 
   Impl(Palette p, PoseLibrary l, GloveTrackerOptions o)
       : palette(std::move(p)),
@@ -49,7 +53,9 @@ struct GloveTracker::Impl {
         refine(matcher, library, eff, scale),
         hold(library, eff) {
     detect = std::make_unique<DetectStage>(palette, library, eff, scale);
-    if (opt.glove_mask && opt.select != GloveSelect::Largest) cloth = std::make_unique<ClothStage>();
+    const bool with_cloth = opt.glove_mask && opt.select != GloveSelect::Largest;
+    if (with_cloth && opt.white_balance) balance = std::make_unique<BalanceStage>(eff);
+    if (with_cloth) cloth = std::make_unique<ClothStage>(white_balance());
     if (opt.background_frames > 0) background = std::make_unique<BackgroundStage>(detect->lut(), eff, scale);
   }
 
@@ -128,6 +134,7 @@ std::vector<const Stage*> GloveTracker::stages() const {
   s.push_back(&impl_->match);
   s.push_back(&impl_->refine);
   s.push_back(&impl_->hold);
+  if (impl_->balance) s.push_back(impl_->balance.get());
   return s;
 }
 
@@ -143,13 +150,16 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   Impl& m = *impl_;
   if (bgr.size() != m.frame_size) m.rescale(bgr.size());
   r.learning = false;
+  const WhiteBalance* balance = m.white_balance();
   const GloveMask* cloth = nullptr;
   if (m.cloth) m.cloth->run(bgr, m.cloth_mask), cloth = &m.cloth_mask;
-  if (m.background) m.background->run({&bgr, cloth}, r.learning);
-  m.detect->run({&bgr, cloth, m.background.get()}, r.blobs);
+  if (m.background) m.background->run({&bgr, cloth, balance}, r.learning);
+  m.detect->run({&bgr, cloth, m.background.get(), balance}, r.blobs);
   m.match.run(r.blobs, r);
   if (r.visible && m.opt.layout_refine && m.opt.select == GloveSelect::Glove) m.refine.run(*m.detect, r);
   m.hold.run(m.matcher, r);
+  bool updated = false;
+  if (m.balance) m.balance->run({&m.cloth_mask, m.detect->glove_label(), &r.blobs, r.visible}, updated);
 }
 
 GloveTracker make_glove_tracker(const GloveAppOptions& o) {
@@ -163,7 +173,46 @@ GloveTracker make_glove_tracker(const GloveAppOptions& o) {
 
 GloveTracker make_glove_tracker(const Config& c) { return make_glove_tracker(glove_app_schema().read(c)); }
 
-// ----------------------------------------------------------------------------- two small stages
+// ----------------------------------------------------------------------------- small stages
+
+BalanceStage::BalanceStage(const GloveTrackerOptions& opt)
+    : StageOf("balance"),
+      opt_(opt),
+      wb_(WhiteBalanceConfig{opt.white_balance_rate, opt.white_balance_dead_band, 0.9, 20}) {}
+
+void BalanceStage::process(const BalanceInput& in, bool& updated) {
+  updated = false;
+  if (!in.visible || in.glove_label <= 0 || !in.cloth) {
+    if (++unseen_ >= opt_.white_balance_reset_frames) wb_.reset(), unseen_ = 0;
+    return;
+  }
+  const GloveMask& cloth = *in.cloth;
+  const int glove_label = in.glove_label;
+  unseen_ = 0;
+  // The glove's cloth beside its patches: the chosen white region's low-resolution pixels within
+  // 12 px (at 640 width) of a reported blob's box. The whole region is not used: a white wall
+  // touching the glove joins it, and its colour is not the cloth's.
+  const cv::Mat& small = cloth.small();
+  const cv::Mat& labels = cloth.labels();
+  const int f = cloth.config().factor;
+  const int grow = static_cast<int>(std::lround(12.0 * small.cols * f / 640.0));
+  const cv::Rect all(0, 0, small.cols, small.rows);
+  white_.clear();
+  for (const auto& b : *in.blobs) {
+    if (b.area <= 0) continue;
+    const cv::Rect box = cv::Rect((b.bbox.x - grow) / f, (b.bbox.y - grow) / f, (b.bbox.width + 2 * grow) / f + 1,
+                                  (b.bbox.height + 2 * grow) / f + 1) &
+                         all;
+    for (int y = box.y; y < box.y + box.height; ++y) {
+      const int* l = labels.ptr<int>(y);
+      const cv::Vec3b* px = small.ptr<cv::Vec3b>(y);
+      for (int x = box.x; x < box.x + box.width; ++x)
+        if (l[x] == glove_label) white_.push_back(px[x]);
+    }
+  }
+  updated = wb_.observe(white_);
+}
+
 
 BackgroundStage::BackgroundStage(const ColorLut& lut, const GloveTrackerOptions& opt, const FrameScale& scale)
     : StageOf("background"), opt_(opt), model_(lut, [&] {
@@ -195,10 +244,11 @@ void BackgroundStage::process(const BackgroundInput& in, bool& learning) {
       feed(in.cloth->small());  // the same 1/4-size frame, resized once
     } else {
       box_downsample(bgr, f, small_);
+      if (in.balance) in.balance->apply_in_place(small_);
       feed(small_);
     }
   } else {
-    feed(bgr);
+    feed(in.balance ? in.balance->apply(bgr, small_) : bgr);
   }
   learning = model_.learning();
 }

@@ -56,6 +56,13 @@ struct GloveTrackerOptions {
   /// The background model follows the backdrop's shift (a hand-held or slowly panning camera):
   /// the shift since learning is tracked each frame and the learned clutter moves with it.
   bool background_pan = true;
+  /// Online white balance from the glove's white cloth (segment/white_balance.hpp): the light's
+  /// colour cast beyond `white_balance_dead_band` (|log| per channel) is undone before any
+  /// colour test; after `white_balance_reset_frames` frames without a glove it starts again.
+  bool white_balance = true;
+  double white_balance_dead_band = 0.03;
+  double white_balance_rate = 0.3;
+  int white_balance_reset_frames = 90;
   bool robust_placement = true;
   GloveSelect select = GloveSelect::Glove;
   int rerank = 128;
