@@ -97,6 +97,8 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
   std::vector<double> pos_err, seed_pos_err, ms;
   std::map<std::string, std::map<std::string, int>> confusion;
   std::map<std::string, int> per_pose_total, per_pose_correct, rotation_confusion;
+  // drift=2 streams: top-1 per exposure step and per colour-temperature band of the light.
+  std::map<std::string, std::pair<int, int>> by_light;  // key -> (scored, correct)
   while (n < frames && src->read(f)) {
     ++n;
     const auto t0 = std::chrono::steady_clock::now();
@@ -130,6 +132,17 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
       if (r.placement.valid) pos_err.push_back(cv::norm(r.placement.center - truth_center));
     } else {
       ++no_glove;
+    }
+    if (t.contains("lighting") && t["lighting"].contains("kelvin")) {
+      const double k = t["lighting"]["kelvin"].get<double>();
+      const int ev = t["lighting"].value("ev_step", 0);
+      const bool ok = ours == truth_pose;
+      for (const std::string& key : {"ev " + std::to_string(ev), std::string(k < 5000   ? "kelvin < 5000"
+                                                                            : k < 8000 ? "kelvin 5000-8000"
+                                                                                       : "kelvin >= 8000")}) {
+        ++by_light[key].first;
+        by_light[key].second += ok;
+      }
     }
     if (ours != truth_pose) {
       ++confusion[truth_pose][ours];
@@ -201,6 +214,9 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
   nlohmann::json per_pose = nlohmann::json::object();
   for (const auto& [p, total] : per_pose_total) per_pose[p] = static_cast<double>(per_pose_correct[p]) / total;
 
+  nlohmann::json light = nlohmann::json::object();
+  for (const auto& [key, sc] : by_light)
+    light[key] = {{"frames", sc.first}, {"top1_accuracy", static_cast<double>(sc.second) / sc.first}};
   nlohmann::json out = {
       {"source", source},
       {"library", {{"entries", lib.entries.size()}, {"poses", lib.pose_counts().size()}}},
@@ -226,6 +242,7 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
        {{"rematches_per_frame", static_cast<double>(tracker.layout_rematches()) / std::max<int64_t>(1, n)},
         {"frames_refined", tracker.layout_refinements()}}},
       {"failure_pictures", pictures}};
+  if (!light.empty()) out["top1_by_light"] = light;
   if (pos_err_out) *pos_err_out = std::move(pos_err);
   return out;
 }
@@ -295,6 +312,7 @@ nlohmann::json run_glove_seeds(const RunOptions& opt) {
          {"truth_centroids_full_matcher_rotation_accuracy", r["truth_centroids_full_matcher_rotation_accuracy"]},
          {"rotation_given_pose", r["rotation_given_pose"]},
          {"rotation_confusions", r["rotation_confusions"]}});
+    if (r.contains("top1_by_light")) per_seed.back()["top1_by_light"] = r["top1_by_light"];
     top1.push_back(t);
     rot.push_back(ra);
     correct += t * static_cast<double>(n);

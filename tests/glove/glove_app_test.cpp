@@ -838,5 +838,8 @@ TEST(GloveCli, EvalRefusesAMisspeltKeyAndPassesTheStreamsOwn) {
   std::ifstream j(js);
   const std::string json((std::istreambuf_iterator<char>(j)), std::istreambuf_iterator<char>());
   EXPECT_NE(json.find("drift=2&clutter=0"), std::string::npos) << json.substr(0, 400);
+  // drift=2 streams are broken down by the light (the exposure starts at the camera's own).
+  EXPECT_NE(json.find("\"top1_by_light\""), std::string::npos) << json.substr(0, 400);
+  EXPECT_NE(json.find("\"ev 0\""), std::string::npos) << json.substr(0, 400);
   std::filesystem::remove_all(dir);
 }
