@@ -137,9 +137,8 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
       const double k = t["lighting"]["kelvin"].get<double>();
       const int ev = t["lighting"].value("ev_step", 0);
       const bool ok = ours == truth_pose;
-      for (const std::string& key : {"ev " + std::to_string(ev), std::string(k < 5000   ? "kelvin < 5000"
-                                                                            : k < 8000 ? "kelvin 5000-8000"
-                                                                                       : "kelvin >= 8000")}) {
+      const char* band = k < 5000 ? "kelvin < 5000" : k < 8000 ? "kelvin 5000-8000" : "kelvin >= 8000";
+      for (const std::string& key : {"ev " + std::to_string(ev), std::string(band)}) {
         ++by_light[key].first;
         by_light[key].second += ok;
       }

@@ -827,7 +827,8 @@ TEST(GloveApp, PicturesAreDrawnOnlyWhenAskedAndOutsideTheTimedProcess) {
 
 TEST(GloveCli, EvalRefusesAMisspeltKeyAndPassesTheStreamsOwn) {
   // A misspelt tracker key is an error, as in `run`; drift and clutter choose the stream.
-  const std::string dir = (std::filesystem::temp_directory_path() / ("hs_glove_eval_keys_" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("hs_glove_eval_keys_" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string out = dir + "/out.txt", js = dir + "/e.json";
   EXPECT_NE(run_cli("eval glove -q --frames 2 --set min_colour=3 > " + out + " 2>&1"), 0);

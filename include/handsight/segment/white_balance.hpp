@@ -18,10 +18,10 @@
 namespace handsight {
 
 struct WhiteBalanceConfig {
-  double rate = 0.3;           ///< share of a new frame's estimate in the smoothed one
-  double dead_band = 0.03;     ///< |log cast| per channel left alone (the palette spans it)
-  double max_log_gain = 0.9;   ///< gains are bounded to exp(+-this)
-  int min_pixels = 20;         ///< fewer reference pixels in a frame: no update
+  double rate = 0.3;          ///< share of a new frame's estimate in the smoothed one
+  double dead_band = 0.03;    ///< |log cast| per channel left alone (the palette spans it)
+  double max_log_gain = 0.9;  ///< gains are bounded to exp(+-this)
+  int min_pixels = 20;        ///< fewer reference pixels in a frame: no update
 };
 
 class WhiteBalance {
@@ -44,7 +44,6 @@ class WhiteBalance {
   const cv::Mat& apply(const cv::Mat& bgr, cv::Mat& out) const;
   /// The same in place (nothing when not active).
   void apply_in_place(cv::Mat& bgr) const;
-  const WhiteBalanceConfig& config() const { return cfg_; }
 
  private:
   WhiteBalanceConfig cfg_;

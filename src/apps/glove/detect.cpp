@@ -141,8 +141,8 @@ void DetectStage::detect_on_glove(const DetectInput& in, std::vector<ColorBlob>&
   const cv::Mat* pixels = &bgr;
   if (in.balance && in.balance->active()) {
     const int g = scale_.ring_grow + 1;
-    const cv::Rect read = cv::Rect(roi.x - g, roi.y - g, roi.width + 2 * g, roi.height + 2 * g) &
-                          cv::Rect(0, 0, bgr.cols, bgr.rows);
+    const cv::Rect read =
+        cv::Rect(roi.x - g, roi.y - g, roi.width + 2 * g, roi.height + 2 * g) & cv::Rect(0, 0, bgr.cols, bgr.rows);
     balanced_storage_.create(bgr.size(), CV_8UC3);
     cv::Mat view = balanced_storage_(read);
     in.balance->apply(bgr(read), view);
@@ -159,7 +159,8 @@ bool DetectStage::speckled(size_t ci, const cv::Rect& grown) const {
   for (size_t k = 0; k < components_.size(); ++k) {
     const auto& o = components_[k];
     if (k == ci || o.color != comp.color) continue;
-    if (grown.contains(cv::Point(static_cast<int>(std::lround(o.centroid.x)), static_cast<int>(std::lround(o.centroid.y)))))
+    if (grown.contains(
+            cv::Point(static_cast<int>(std::lround(o.centroid.x)), static_cast<int>(std::lround(o.centroid.y)))))
       others += o.area;
   }
   return static_cast<double>(others) > opt_.speckle_ratio * static_cast<double>(comp.area);

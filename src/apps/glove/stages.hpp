@@ -1,13 +1,14 @@
 #pragma once
 // The glove tracker's stages (private to src/apps/glove/). GloveTracker (tracker.cpp) composes
 // them; each is timed and can draw what it did on the last frame.
-//   balance    bgr -> bgr with the light's cast undone (from the glove's cloth) (segment/white_balance)
 //   cloth      bgr -> white glove regions at 1/4 resolution              (segment/glove_mask)
 //   background bgr + cloth -> static glove-coloured clutter mask          (segment/background)
 //   detect     bgr + cloth + background -> one component per colour       (detect.cpp)
 //   match      blobs -> identifier, best entry, runner-up, placement      (match.cpp)
 //   refine     detection + match -> blobs re-chosen by the matched layout (match.cpp)
 //   hold       match -> hysteresis over frames                            (match.cpp)
+//   balance    cloth + glove region + blobs -> the light's cast; the next frame's cloth,
+//              background and detect stages read their pixels through it (segment/white_balance)
 #include <array>
 #include <memory>
 #include <string>
@@ -46,7 +47,7 @@ struct BalanceInput {
 /// the reset. Output: whether the cast was updated.
 class BalanceStage final : public StageOf<BalanceInput, bool> {
  public:
-  explicit BalanceStage(const GloveTrackerOptions& opt);
+  BalanceStage(const GloveTrackerOptions& opt, const FrameScale& scale);
   const WhiteBalance& balance() const { return wb_; }
 
  protected:
@@ -54,6 +55,7 @@ class BalanceStage final : public StageOf<BalanceInput, bool> {
 
  private:
   const GloveTrackerOptions& opt_;
+  const FrameScale& scale_;
   WhiteBalance wb_;
   std::vector<cv::Vec3b> white_;
   int unseen_ = 0;
@@ -78,8 +80,8 @@ class ClothStage final : public StageOf<cv::Mat, GloveMask> {
 
 struct BackgroundInput {
   const cv::Mat* bgr = nullptr;
-  const GloveMask* cloth = nullptr;         ///< null when the cloth stage is off
-  const WhiteBalance* balance = nullptr;    ///< null when off
+  const GloveMask* cloth = nullptr;       ///< null when the cloth stage is off
+  const WhiteBalance* balance = nullptr;  ///< null when off
 };
 
 /// Seed §4.2's first remedy: static glove-coloured clutter learned at start is masked out (the

@@ -54,7 +54,7 @@ struct GloveTracker::Impl {
         hold(library, eff) {
     detect = std::make_unique<DetectStage>(palette, library, eff, scale);
     const bool with_cloth = opt.glove_mask && opt.select != GloveSelect::Largest;
-    if (with_cloth && opt.white_balance) balance = std::make_unique<BalanceStage>(eff);
+    if (with_cloth && opt.white_balance) balance = std::make_unique<BalanceStage>(eff, scale);
     if (with_cloth) cloth = std::make_unique<ClothStage>(white_balance());
     if (opt.background_frames > 0) background = std::make_unique<BackgroundStage>(detect->lut(), eff, scale);
   }
@@ -175,10 +175,17 @@ GloveTracker make_glove_tracker(const Config& c) { return make_glove_tracker(glo
 
 // ----------------------------------------------------------------------------- small stages
 
-BalanceStage::BalanceStage(const GloveTrackerOptions& opt)
-    : StageOf("balance"),
-      opt_(opt),
-      wb_(WhiteBalanceConfig{opt.white_balance_rate, opt.white_balance_dead_band, 0.9, 20}) {}
+namespace {
+WhiteBalanceConfig balance_config(const GloveTrackerOptions& opt) {
+  WhiteBalanceConfig c;
+  c.rate = opt.white_balance_rate;
+  c.dead_band = opt.white_balance_dead_band;
+  return c;
+}
+}  // namespace
+
+BalanceStage::BalanceStage(const GloveTrackerOptions& opt, const FrameScale& scale)
+    : StageOf("balance"), opt_(opt), scale_(scale), wb_(balance_config(opt)) {}
 
 void BalanceStage::process(const BalanceInput& in, bool& updated) {
   updated = false;
@@ -186,16 +193,14 @@ void BalanceStage::process(const BalanceInput& in, bool& updated) {
     if (++unseen_ >= opt_.white_balance_reset_frames) wb_.reset(), unseen_ = 0;
     return;
   }
-  const GloveMask& cloth = *in.cloth;
-  const int glove_label = in.glove_label;
   unseen_ = 0;
   // The glove's cloth beside its patches: the chosen white region's low-resolution pixels within
   // 12 px (at 640 width) of a reported blob's box. The whole region is not used: a white wall
   // touching the glove joins it, and its colour is not the cloth's.
-  const cv::Mat& small = cloth.small();
-  const cv::Mat& labels = cloth.labels();
-  const int f = cloth.config().factor;
-  const int grow = static_cast<int>(std::lround(12.0 * small.cols * f / 640.0));
+  const cv::Mat& small = in.cloth->small();
+  const cv::Mat& labels = in.cloth->labels();
+  const int f = in.cloth->config().factor;
+  const int grow = static_cast<int>(std::lround(12.0 * scale_.s));
   const cv::Rect all(0, 0, small.cols, small.rows);
   white_.clear();
   for (const auto& b : *in.blobs) {
@@ -207,12 +212,11 @@ void BalanceStage::process(const BalanceInput& in, bool& updated) {
       const int* l = labels.ptr<int>(y);
       const cv::Vec3b* px = small.ptr<cv::Vec3b>(y);
       for (int x = box.x; x < box.x + box.width; ++x)
-        if (l[x] == glove_label) white_.push_back(px[x]);
+        if (l[x] == in.glove_label) white_.push_back(px[x]);
     }
   }
   updated = wb_.observe(white_);
 }
-
 
 BackgroundStage::BackgroundStage(const ColorLut& lut, const GloveTrackerOptions& opt, const FrameScale& scale)
     : StageOf("background"), opt_(opt), model_(lut, [&] {

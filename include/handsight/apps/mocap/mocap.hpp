@@ -98,7 +98,7 @@ struct MocapLabelOptions {
   /// The head's point: this fraction of the detected face box's height below its top (the
   /// cascade's box reaches below the mouth, so the mid-face point is above its centre).
   double face_y = 0.42;
-  int side_frames = 15;       ///< both hands this long beyond the head on the wrong sides: swapped
+  int side_frames = 15;  ///< both hands this long beyond the head on the wrong sides: swapped
   /// A hand's region holds at most this many face boxes (larger: backdrop, or a hand merged
   /// with it; 0 = no limit).
   double hand_max_face_areas = 6;
@@ -106,12 +106,11 @@ struct MocapLabelOptions {
   /// widths, are one hand region (0 = never merged).
   double arm_piece_gap = 0.25;
   /// After each detection of the followed face, this many frames follow it by template
-  /// matching instead of the cascade (0 = the cascade every frame). 2 (session 12, sim:mocap
-  /// seeds 1-8 / held-out 9-14): labels 0.9902 -> 0.9909 / 0.9429 -> 0.9445, head 14.0 -> 14.2 /
-  /// 14.3 -> 14.4 mm, Megamind 0.972 -> 0.976, the label stage 1.7 -> 0.14 ms a pair.
+  /// matching instead of the cascade (0 = the cascade every frame; 2 measured in
+  /// docs/experiments/mocap.md, session 12).
   int face_track_frames = 2;
-  bool mirror = false;        ///< false: the hand on the image's left is the person's right
-  bool full_frame = false;    ///< run the detector on the whole frame (the seed's way; slow)
+  bool mirror = false;      ///< false: the hand on the image's left is the person's right
+  bool full_frame = false;  ///< run the detector on the whole frame (the seed's way; slow)
 };
 
 enum class MocapFilter { Kalman, OneEuro, None };
@@ -132,8 +131,8 @@ struct MocapTrackOptions {
   bool refine_skin_only = true;
   /// The skin pixels compared are grown by this radius (px) to take in the silhouette's edge,
   /// the hand's own texture against an even palm. Each pixel more takes in backdrop 1-2 m
-  /// farther, which pulls the disparity to the backdrop's (sim:mocap seeds 1-8 / held-out 9-14,
-  /// hand mm: radius 0 18.64 / –, 1 18.56 / 18.20, 2 18.71 / 18.45, 4 19.1 / –).
+  /// farther, which pulls the disparity to the backdrop's (radii measured in
+  /// docs/experiments/mocap.md, session 12).
   int refine_grow_px = 1;
   /// With a prediction, only this many pairings (the nearest it, unrefined) are refined (0 = all).
   int refine_best = 2;
