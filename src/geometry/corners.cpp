@@ -76,6 +76,9 @@ bool CornerCalibration::is_corner_document(const std::string& yaml) {
 }
 
 namespace {
+/// More points than any corner calibration holds (it clicks or finds a handful).
+constexpr int64_t kMaxCornerPoints = 10000;
+
 CornerCalibration parse_corners(const std::string& yaml, const std::string& what);
 }
 
@@ -111,8 +114,11 @@ CornerCalibration parse_corners(const std::string& yaml, const std::string& what
   fs["image_width"] >> iw, fs["image_height"] >> ih, fs["screen_width"] >> sw, fs["screen_height"] >> sh;
   if (iw <= 0 || ih <= 0 || sw <= 0 || sh <= 0)
     throw InputError(what + ": image_width/image_height/screen_width/screen_height are missing or not positive");
+  // Matrix sizes are checked before OpenCV allocates: a few bytes declaring 30000 x 30000 asked
+  // for 7 GB (fuzz screen_files, CI of session 13).
   cv::Mat ip, sp;
-  fs["image_points"] >> ip, fs["screen_points"] >> sp;
+  read_small_matrix(fs["image_points"], ip, 2 * kMaxCornerPoints, what + ": 'image_points'");
+  read_small_matrix(fs["screen_points"], sp, 2 * kMaxCornerPoints, what + ": 'screen_points'");
   if (ip.empty() || sp.empty() || ip.cols != 2 || sp.cols != 2 || ip.rows != sp.rows)
     throw InputError(what + ": 'image_points' and 'screen_points' must be N x 2 matrices of the same N");
   ip.convertTo(ip, CV_64F), sp.convertTo(sp, CV_64F);
@@ -129,7 +135,7 @@ CornerCalibration parse_corners(const std::string& yaml, const std::string& what
   }
   // A file cut short loses its last keys; a hand-edited one may disagree with itself.
   cv::Mat Hf;
-  fs["homography"] >> Hf;
+  read_small_matrix(fs["homography"], Hf, 9, what + ": 'homography'");
   if (Hf.rows != 3 || Hf.cols != 3 || fs["residual_px"].empty())
     throw InputError(what + ": 'homography' or 'residual_px' is missing (a truncated file?)");
   Hf.convertTo(Hf, CV_64F);
@@ -140,7 +146,7 @@ CornerCalibration parse_corners(const std::string& yaml, const std::string& what
   }
   if (!fs["plane"].empty()) {
     cv::Mat p;
-    fs["plane"] >> p;
+    read_small_matrix(fs["plane"], p, 4, what + ": 'plane'");
     if (p.total() != 4) throw InputError(what + ": 'plane' must hold 4 numbers (n.X + d = 0)");
     p.convertTo(p, CV_64F);
     c.plane = cv::Vec4d(p.at<double>(0), p.at<double>(1), p.at<double>(2), p.at<double>(3));

@@ -154,6 +154,15 @@ TEST(BoardCorners, SaveLoadRoundTripAndBadFilesNameTheFileAndTheReason) {
                                  "   rows: 4\n   cols: 2\n   dt: d\n   data: [ 0, 0, 1024, 0, 1024, 768, 0, 768 ]\n");
   const std::string e3 = error_of([&] { geometry::CornerCalibration::load(flat); });
   EXPECT_NE(e3.find("no area"), std::string::npos) << e3;
+  // A few bytes declaring a 30000 x 30000 matrix: refused before OpenCV allocates 7 GB.
+  const std::string huge = write("huge.yml",
+                                 "%YAML:1.0\n---\nkind: handsight.board_corners\nimage_width: 640\nimage_height: 480\n"
+                                 "screen_width: 1024\nscreen_height: 768\nimage_points: !!opencv-matrix\n   rows: 30000\n"
+                                 "   cols: 30000\n   dt: d\n   data: [ 1, 1 ]\n");
+  const std::string e4 = error_of([&] { geometry::CornerCalibration::load(huge); });
+  EXPECT_NE(e4.find("huge.yml"), std::string::npos) << e4;
+  EXPECT_NE(e4.find("image_points"), std::string::npos) << e4;
+  EXPECT_NE(e4.find("30000x30000"), std::string::npos) << e4;
   EXPECT_NE(error_of([&] { geometry::CornerCalibration::solve({640, 480}, {1024, 768}, {{1, 1}}, {{0, 0}}); }), "");
 }
 
