@@ -1,6 +1,6 @@
 // Seed 000 §3.3.3 / appendix B: the pose library, its files, the matcher and the placement.
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/recognise/pose_library.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 
 #include <immintrin.h>
 
@@ -551,8 +551,9 @@ LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, 
   return out;
 }
 
-double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q) {
-  if (e.areas.empty()) return 0.0;
+AreaLogStats area_log_stats(const PoseLibraryEntry& e, const PoseIdentifier& q) {
+  AreaLogStats out;
+  if (e.areas.empty()) return out;
   const int n = std::min({q.num_colors, static_cast<int>(e.areas.size()), static_cast<int>(q.areas.size())});
   double sum = 0, sum2 = 0;
   int k = 0;
@@ -561,10 +562,14 @@ double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q) {
     const double l = std::log(static_cast<double>(q.areas[c]) / e.areas[c]);
     sum += l, sum2 += l * l, ++k;
   }
-  if (k < 2) return 0.0;
-  const double mean = sum / k;
-  return std::max(0.0, sum2 / k - mean * mean);
+  out.count = k;
+  if (k < 2) return out;
+  out.mean = sum / k;
+  out.spread = std::max(0.0, sum2 / k - out.mean * out.mean);
+  return out;
 }
+
+double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q) { return area_log_stats(e, q).spread; }
 
 HandPlacement place_hand(const PoseLibraryEntry& e, const PoseIdentifier& q, bool robust) {
   HandPlacement h;

@@ -41,7 +41,8 @@ fs::path temp_dir(const std::string& name) {
 }
 
 /// A white "glove" blob on a grey background with one disc per palette colour at `pts`.
-cv::Mat draw_glove(const std::vector<cv::Point2d>& pts, const std::vector<bool>& shown) {
+cv::Mat draw_glove(const std::vector<cv::Point2d>& pts, const std::vector<bool>& shown,
+                   const std::vector<int>& radii = {}) {
   cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
   cv::Point2d c{0, 0};
   for (const auto& p : pts) c += p;
@@ -49,7 +50,9 @@ cv::Mat draw_glove(const std::vector<cv::Point2d>& pts, const std::vector<bool>&
   cv::circle(img, c, 150, cv::Scalar(235, 235, 235), cv::FILLED);
   const auto& pal = sim::default_glove_palette();
   for (size_t i = 0; i < pts.size(); ++i)
-    if (shown[i]) cv::circle(img, pts[i], 11, cv::Scalar(pal[i].bgr[0], pal[i].bgr[1], pal[i].bgr[2]), cv::FILLED);
+    if (shown[i])
+      cv::circle(img, pts[i], radii.empty() ? 11 : radii[i], cv::Scalar(pal[i].bgr[0], pal[i].bgr[1], pal[i].bgr[2]),
+                 cv::FILLED);
   return img;
 }
 
@@ -393,6 +396,60 @@ TEST(GloveTracker, SpeckleRatioRejectsAFragmentAmongManyOfItsColour) {
       }
     }
   }
+}
+
+TEST(GloveTracker, PatchAreaProportionsChooseTheTurnedEntryOfTheSameLayout) {
+  // A turned hand shows some patches smaller than others, which a similarity fit of the
+  // centroids cannot see. Two entries of one pose: "facing" (all discs radius 11, the frame's
+  // layout) and "turned" (0, 35, 0: four discs radius 7, one of them 3 px off). The frame is
+  // drawn with the turned radii at the facing layout, shifted. By layout alone the facing
+  // entry wins; with the area term the turned one, and its score is its layout-only score
+  // plus w * area_log_stats(...).spread.
+  const Palette pal = palette_from_sim_glove();
+  const std::vector<bool> all(8, true);
+  const std::vector<int> turned_radii = {11, 7, 11, 7, 11, 7, 11, 7};
+  GloveTrackerOptions o;
+  o.background_frames = 0;
+  o.track_weight = 0;
+  PoseLibrary lib;
+  for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
+  {
+    ColorLut lut(pal);
+    ColorBlobExtractor ex(lut, ColorBlobsConfig{o.min_area});
+    std::vector<ColorBlob> blobs;
+    std::vector<ColorObservation> obs;
+    PoseIdentifier id;
+    const cv::Point2d center(320, 240);
+    for (const bool turned : {false, true}) {
+      auto pts = layout(2);
+      if (turned) pts[3] += cv::Point2d(3, 0);
+      ex.process(draw_glove(pts, all, turned ? turned_radii : std::vector<int>{}), blobs);
+      GloveTracker::observations(blobs, obs);
+      compute_identifier(obs, o.min_area, id);
+      lib.add(
+          PoseLibraryEntry::from_identifier(id, "layout2", turned ? cv::Vec3d(0, 35, 0) : cv::Vec3d(0, 0, 0), &center));
+    }
+  }
+  const cv::Mat frame = draw_glove(transformed(layout(2), 1.0, 0.0, {-30, 20}), all, turned_radii);
+  auto match = [&](const PoseLibrary& l, double w, GloveResult& r) {
+    o.rerank_area_spread = w;
+    GloveTracker tracker(pal, l, o);
+    tracker.process(frame, r);
+    EXPECT_TRUE(r.match.valid()) << "w " << w;
+    return r.match.valid() ? l.entries[r.match.entry].rotation : cv::Vec3d(-1, -1, -1);
+  };
+  GloveResult r0, r1, alone;
+  EXPECT_EQ(match(lib, 0.0, r0), cv::Vec3d(0, 0, 0));
+  EXPECT_EQ(match(lib, 1.0, r1), cv::Vec3d(0, 35, 0));
+  const AreaLogStats facing = area_log_stats(lib.entries[0], r1.identifier);
+  const AreaLogStats turned = area_log_stats(lib.entries[1], r1.identifier);
+  EXPECT_EQ(facing.count, 8);
+  EXPECT_GT(facing.spread, 0.1);  // ln(49/121) on half the colours: variance about 0.2
+  EXPECT_LT(turned.spread, 0.01);
+  PoseLibrary only_turned = lib;
+  only_turned.entries.erase(only_turned.entries.begin());
+  EXPECT_EQ(match(only_turned, 0.0, alone), cv::Vec3d(0, 35, 0));
+  EXPECT_NEAR(r1.match.distance, alone.match.distance + 1.0 * turned.spread, 1e-9);
 }
 
 TEST(GloveTracker, LayoutRefineReChoosesThePatchWhereTheMatchedLayoutPutsIt) {

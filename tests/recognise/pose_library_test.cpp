@@ -417,6 +417,10 @@ TEST(AreaLogSpread, IsTheVarianceOfTheLogAreaRatiosWrittenDirectly) {
   double var = 0;
   for (double x : l) var += (x - mean) * (x - mean) / 4;
   EXPECT_NEAR(area_log_spread(e, q), var, 1e-12);
+  const AreaLogStats stats = area_log_stats(e, q);
+  EXPECT_EQ(stats.count, 4);
+  EXPECT_NEAR(stats.mean, mean, 1e-12);
+  EXPECT_NEAR(stats.spread, var, 1e-12);
   // Scale invariant: the same hand 2x further away shows a quarter of every area.
   std::vector<int64_t> quarter = b;
   for (auto& x : quarter) x *= 4;

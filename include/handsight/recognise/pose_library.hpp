@@ -154,6 +154,14 @@ LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, 
 /// colours or the entry has no areas (older library files). No allocation.
 double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q);
 
+/// The log area ratios' mean and variance (the spread above) over the same colours; count < 2
+/// when they say nothing (spread and mean 0).
+struct AreaLogStats {
+  double mean = 0, spread = 0;
+  int count = 0;
+};
+AreaLogStats area_log_stats(const PoseLibraryEntry& e, const PoseIdentifier& q);
+
 /// Least-squares similarity transform entry -> observed over the common colours (>= 2;
 /// with 1 common colour a translation only). Colours whose residual is far above the
 /// others (a centroid pulled by clutter) are dropped once and the fit repeated when

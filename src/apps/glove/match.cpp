@@ -91,7 +91,8 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
   if (opt_.rerank > 1 && r.match.valid()) {
     // Angles alone ignore distances: re-rank the shortlist by the whole centroid layout —
     // score = angle distance + w * Procrustes residual (best with at most one colour left
-    // out, + drop cost) + missing-colour penalty * (colours on one side only / colours seen).
+    // out, + drop cost) + missing-colour penalty * (colours on one side only / colours seen)
+    // + w_area * the variance of the patches' log area ratios (their proportions).
     const int seen = id.colors_present(), n = id.num_colors;
     rerank_scores_.resize(top_.size());
     size_t best = 0;
@@ -105,6 +106,7 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
             res = std::min(res, layout_residual(e, id, c).residual + opt_.rerank_drop);
       rerank_scores_[i] = opt_.rerank_angle_weight * top_[i].distance + opt_.rerank_weight * res +
                           opt_.rerank_missing * ls.missing / std::max(1, seen);
+      if (opt_.rerank_area_spread > 0) rerank_scores_[i] += opt_.rerank_area_spread * area_log_stats(e, id).spread;
       if (rerank_scores_[i] < rerank_scores_[best]) best = i;
     }
     r.match = {top_[best].entry, rerank_scores_[best]};

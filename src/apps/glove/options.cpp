@@ -36,6 +36,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
           .add("rerank_missing", &O::rerank_missing, 0.0, kHuge, "", "re-rank cost per colour seen on one side only")
           .add("rerank_drop", &O::rerank_drop, -kHuge, kHuge, "",
                "re-rank: the residual may leave one colour out at this cost (< 0 = off)")
+          .add("rerank_area_spread", &O::rerank_area_spread, 0.0, kHuge, "",
+               "re-rank weight of the variance of the patches' log area ratios (0 = off)")
           .add("hold_frames", &O::hold_frames, 0, kBig, "frames",
                "hysteresis: a new pose must win this many frames in a row (0 = off)")
           .live()

@@ -72,6 +72,9 @@ struct GloveTrackerOptions {
   int hold_frames = 0;
   double hold_margin = 0.1;
   double rerank_drop = -1.0;
+  /// Re-rank weight of area_log_spread: a turned hand shows some patches smaller than others,
+  /// which the centroid fit cannot see (docs/experiments/glove.md, session 14).
+  double rerank_area_spread = 1.0;
   double outlier_penalty = 0.05;
   bool compact = true;
   double track_weight = 2.0;
