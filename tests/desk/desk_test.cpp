@@ -163,6 +163,7 @@ TEST(DeskTracker, DarkScreenPartsUnderTheStartingHandMakeNoTouch) {
   DeskTracker t(rig, screen, DeskAppOptions{});
   DeskAppOptions first_frame;  // the old start: the first frame is the picture everywhere
   first_frame.blob.background_warmup_frames = 0;
+  first_frame.blob.skin = "";  // (the skin model alone also avoids this false touch)
   DeskTracker old(rig, screen, first_frame);
   Frame f;
   auto touching = [](const DeskTracker& k) {
@@ -197,6 +198,43 @@ TEST(DeskTracker, DarkScreenPartsUnderTheStartingHandMakeNoTouch) {
   EXPECT_GE(first.false_touches, 1) << "the case: the first-frame picture makes a false touch here";
   EXPECT_EQ(ours.false_touches, 0);
   EXPECT_GE(ours.touches, 1) << "the true touch is found";
+}
+
+TEST(DeskTracker, AFingertipRestingForSecondsIsNotLearntAsPicture) {
+  // Seed 20's centre target with the fingertip resting on it for 8 s (240 frames). Learning the
+  // picture under the hand (background_rate_hand) pulls the fingertip's pixels into the picture
+  // until the tip drops out of the mask and the pointer jumps; the skin model keeps skin out of
+  // that learning. Oracle: the simulator's fingertip on the screen.
+  const std::string spec = "sim:desk?content=windows&seed=20&targets=512,384&hold_frames=240&frames=340";
+  const auto screen = calibrate_sim_desk_screen("sim:desk", 20);
+  auto run = [&](const std::string& skin, int& resting, int& near) {
+    auto src = open_source(spec);
+    DeskAppOptions o;
+    o.blob.skin = skin;
+    DeskTracker t(rig_of(*src), screen, o);
+    Frame f;
+    resting = near = 0;
+    while (src->read(f)) {
+      t.process(f.color, f.right, f.timestamp);
+      const auto& tip = f.truth["fingertip"];
+      if (!tip.is_object() || !tip["touch"].get<bool>()) continue;
+      ++resting;
+      const cv::Point2d truth(tip["screen"][0].get<double>(), tip["screen"][1].get<double>());
+      for (const auto& p : t.pointers())
+        if (p.touching && !p.lost && cv::norm(p.screen - truth) < 15) {
+          ++near;
+          break;
+        }
+    }
+  };
+  int resting = 0, near_skin = 0, near_without = 0;
+  run(DeskBlobOptions{}.skin, resting, near_skin);
+  run("", resting, near_without);
+  ASSERT_GT(resting, 200) << "the stream rests the fingertip on the screen";
+  // Measured: 247 of 259 with the skin model, 139 without (the first frames of the contact are
+  // before the press).
+  EXPECT_LT(near_without, 0.7 * resting) << "the case: without the skin model the resting tip is lost";
+  EXPECT_GT(near_skin, 0.9 * resting);
 }
 
 TEST(DeskApp, MissingOrBadScreenFilesAreClearErrors) {

@@ -29,6 +29,8 @@ const OptionSchema<DeskBlobOptions>& blob_schema() {
                "the picture is updated every this many frames")
           .add("background_warmup_frames", &O::background_warmup_frames, 0, 100000, "frames",
                "0: the first frame is the picture; N: its dark pixels are learnt within N frames")
+          .add("skin", &O::skin,
+               "skin model file: no picture learning under the hand where the pixel is skin (empty = off)")
           .add("open_px", &O::open_px, 0, 10, "px", "opening radius that removes thin dark lines of the picture")
           .add("border_px", &O::border_px, 0, 50, "px", "the calibrated screen area is shrunk by this")
           .add("predicted_window", &O::predicted_window, "threshold only around each fingertip's Kalman prediction")
@@ -102,7 +104,8 @@ const OptionSchema<DeskAppOptions>& desk_app_schema() {
           .add("graph_unit_px", &O::graph_unit_px, 10.0, 2000.0, "px", "Eades' natural spring length")
           .add("graph_grab_px", &O::graph_grab_px, 1.0, 500.0, "px", "a touch this close to a node grabs it")
           .add("graph_steps", &O::graph_steps, 0, 100, "", "spring-embedder steps per frame (the layout settles)")
-          .add("graph_events", &O::graph_events, "emit the graph's layout each frame (status event 'graph'; the studio)")
+          .add("graph_events", &O::graph_events,
+               "emit the graph's layout each frame (status event 'graph'; the studio)")
           .include(&O::blob, blob_schema())
           .include(&O::fingertip, fingertip_schema())
           .include(&O::track, track_schema())

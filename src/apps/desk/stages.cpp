@@ -1,6 +1,8 @@
 // The desk app's stages: blob, contour, fingertip, 3-D, touch (seed 003 §4-5).
 #include "stages.hpp"
 
+#include "handsight/core/paths.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -39,6 +41,7 @@ int otsu_threshold(const cv::Mat& gray, const cv::Mat& mask) {
 
 BlobStage::BlobStage(const DeskBlobOptions& o, const StereoRig& rig, const geometry::ScreenCalibration& screen)
     : StageOf("blob"), opt_(o) {
+  if (opt_.background && !opt_.skin.empty()) skin_lut_ = SkinLut::load(resolve_data_path(opt_.skin));
   // The screen's outline in each view: its edges are straight on the desk but bent by the
   // lens, so each edge is sampled.
   const double W = screen.screen_size.width, H = screen.screen_size.height;
@@ -172,6 +175,15 @@ void BlobStage::learn_picture(int v, const cv::Mat& img, const cv::Mat& hand) {
   cv::accumulateWeighted(img, picture_[v], std::min(1.0, opt_.background_rate * k), free_);
   if (opt_.background_rate_hand > 0) {
     cv::bitwise_xor(guard_, unknown_[v], guard_);  // under the hand, only where the picture is known
+    if (!skin_lut_.empty()) {
+      // Skin is classified only inside the hand's box, where it can matter.
+      const cv::Rect r = cv::boundingRect(guard_);
+      if (r.area() > 0) {
+        skin_lut_.classify(img(r), skin_, hsv_);
+        cv::Mat g = guard_(r);
+        g.setTo(0, skin_);
+      }
+    }
     cv::accumulateWeighted(img, picture_[v], std::min(1.0, opt_.background_rate_hand * k), guard_);
   }
   picture_[v].convertTo(picture8_[v], CV_8U);

@@ -54,9 +54,15 @@ struct DeskBlobOptions {
   /// Start-up: 0 = the first frame is the picture everywhere (a hand present then is found once
   /// it moves off where it was, and the screen's dark parts it covered stay "hand" until then).
   /// N > 0 (default) = the first frame's dark pixels are unknown, the luminance rule alone decides
-  /// there, and they are learnt when first seen outside the hand or after N frames under it. Fingertips do not press on unknown picture (a dark title bar joined to the hand in
-  /// the first second is not a finger).
+  /// there, and they are learnt when first seen outside the hand or after N frames under it.
+  /// Fingertips do not press on unknown picture (a dark title bar joined to the hand in the
+  /// first second is not a finger).
   int background_warmup_frames = 30;
+  /// A skin model (segment/skin; `handsight board train-skin` makes one for real hands): under
+  /// the hand the picture is not learnt where the frame's pixel is skin, so a fingertip resting
+  /// for seconds is not absorbed into the picture, while the ghosts `background_rate_hand` is
+  /// for (screen parts the picture got wrong, the arm's sleeve) are still relearnt. Empty = off.
+  std::string skin = "config/board/skin.yml";
   int open_px = 2;                ///< morphological opening radius (removes thin dark lines of the picture)
   int border_px = 3;              ///< the screen area is shrunk by this (its edge blurs into the desk)
   bool predicted_window = false;  ///< threshold only around each fingertip's Kalman prediction
@@ -121,7 +127,8 @@ struct DeskAppOptions {
   double graph_unit_px = 110;  ///< Eades' natural spring length in screen px
   double graph_grab_px = 40;   ///< a touch this close to a node grabs it
   int graph_steps = 1;         ///< spring-embedder steps per frame
-  bool graph_events = false;   ///< a `status` event labelled "graph" with the layout each frame (the studio's graph page)
+  /// A `status` event labelled "graph" with the layout each frame (the studio's graph page).
+  bool graph_events = false;
   DeskBlobOptions blob;
   DeskFingertipOptions fingertip;
   DeskTrackOptions track;
