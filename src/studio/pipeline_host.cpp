@@ -113,7 +113,7 @@ void PipelineHost::apply_live(const std::map<std::string, std::optional<std::str
   change->config = next.config_file.empty() ? Config() : Config::load(next.config_file);
   for (const auto& [k, v] : next.overrides) change->config.set_override(k, v);
   change->overrides = next.overrides;
-  std::future<void> done = change->done.get_future();
+  std::future<LiveOutcome> done = change->done.get_future();
   {
     std::lock_guard<std::mutex> lock(live_m_);
     if (live_) throw Error("another live change is still waiting for the app");
@@ -126,7 +126,11 @@ void PipelineHost::apply_live(const std::map<std::string, std::optional<std::str
       throw Error(fmt::format("{} took no frame in {:.1f} s: the change was not applied", next.app, wait_ms / 1000.0));
     }
   }
-  done.get();  // being applied or applied: its outcome (the app's InputError for a bad value)
+  // Being applied or applied: its outcome (the app's InputError for a bad value).
+  const LiveOutcome outcome = done.get();
+  if (outcome.ok) return;
+  if (outcome.input_error) throw InputError(outcome.message);
+  throw Error(outcome.message);
 }
 
 void PipelineHost::take_live_change(App& app) {
@@ -143,9 +147,13 @@ void PipelineHost::take_live_change(App& app) {
       std::lock_guard<std::mutex> lock(running_m_);
       choice_.overrides = c->overrides;
     }
-    c->done.set_value();
+    c->done.set_value(LiveOutcome{});
+  } catch (const InputError& e) {
+    c->done.set_value(LiveOutcome{false, true, e.what()});
+  } catch (const std::exception& e) {
+    c->done.set_value(LiveOutcome{false, false, e.what()});
   } catch (...) {
-    c->done.set_exception(std::current_exception());
+    c->done.set_value(LiveOutcome{false, false, "the app failed to apply the change (unknown error)"});
   }
 }
 

@@ -145,11 +145,19 @@ class PipelineHost {
   std::atomic<bool> real_time_{true};
   std::atomic<uint64_t> seq_{0};
 
+  /// How a live change went: the error travels as text, never as an exception object
+  /// (one shared between threads is freed under libsupc++'s own reference count, which
+  /// ThreadSanitizer cannot see: a reported race in CI, session 14).
+  struct LiveOutcome {
+    bool ok = true;
+    bool input_error = false;  ///< the app refused a value (InputError), else another Error
+    std::string message;
+  };
   /// A live option change handed to the processing thread.
   struct LiveChange {
-    Config config;                            ///< file + the new overrides
+    Config config;  ///< file + the new overrides
     std::map<std::string, std::string> overrides;
-    std::promise<void> done;                  ///< set (or its exception) once applied
+    std::promise<LiveOutcome> done;  ///< set once applied or refused
   };
   std::mutex live_m_;
   std::shared_ptr<LiveChange> live_;  ///< waiting for the processing thread; guarded by live_m_
