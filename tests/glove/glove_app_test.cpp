@@ -77,23 +77,27 @@ std::vector<cv::Point2d> transformed(const std::vector<cv::Point2d>& p, double s
   return out;
 }
 
-PoseLibrary drawn_library(const Palette& pal, GloveTrackerOptions o,
-                          std::vector<bool> shown = std::vector<bool>(8, true)) {
-  // Library entries captured (through the real blob path) from drawn frames of 4 layouts.
-  PoseLibrary lib;
-  for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
+/// A library entry captured (through the real blob path) from one drawn frame, centre (320, 240).
+PoseLibraryEntry drawn_entry(const Palette& pal, const GloveTrackerOptions& o, const cv::Mat& frame,
+                             const std::string& pose, cv::Vec3d rotation = {0, 0, 0}) {
   ColorLut lut(pal);
   ColorBlobExtractor ex(lut, ColorBlobsConfig{o.min_area});
   std::vector<ColorBlob> blobs;
   std::vector<ColorObservation> obs;
   PoseIdentifier id;
-  for (int v = 0; v < 4; ++v) {
-    ex.process(draw_glove(layout(v), shown), blobs);
-    GloveTracker::observations(blobs, obs);
-    compute_identifier(obs, o.min_area, id);
-    const cv::Point2d center(320, 240);
-    lib.add(PoseLibraryEntry::from_identifier(id, "layout" + std::to_string(v), {0, 0, 0}, &center));
-  }
+  ex.process(frame, blobs);
+  GloveTracker::observations(blobs, obs);
+  compute_identifier(obs, o.min_area, id);
+  const cv::Point2d center(320, 240);
+  return PoseLibraryEntry::from_identifier(id, pose, rotation, &center);
+}
+
+PoseLibrary drawn_library(const Palette& pal, GloveTrackerOptions o,
+                          std::vector<bool> shown = std::vector<bool>(8, true)) {
+  // Library entries from drawn frames of 4 layouts.
+  PoseLibrary lib;
+  for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
+  for (int v = 0; v < 4; ++v) lib.add(drawn_entry(pal, o, draw_glove(layout(v), shown), "layout" + std::to_string(v)));
   return lib;
 }
 
@@ -413,22 +417,11 @@ TEST(GloveTracker, PatchAreaProportionsChooseTheTurnedEntryOfTheSameLayout) {
   o.track_weight = 0;
   PoseLibrary lib;
   for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
-  {
-    ColorLut lut(pal);
-    ColorBlobExtractor ex(lut, ColorBlobsConfig{o.min_area});
-    std::vector<ColorBlob> blobs;
-    std::vector<ColorObservation> obs;
-    PoseIdentifier id;
-    const cv::Point2d center(320, 240);
-    for (const bool turned : {false, true}) {
-      auto pts = layout(2);
-      if (turned) pts[3] += cv::Point2d(3, 0);
-      ex.process(draw_glove(pts, all, turned ? turned_radii : std::vector<int>{}), blobs);
-      GloveTracker::observations(blobs, obs);
-      compute_identifier(obs, o.min_area, id);
-      lib.add(
-          PoseLibraryEntry::from_identifier(id, "layout2", turned ? cv::Vec3d(0, 35, 0) : cv::Vec3d(0, 0, 0), &center));
-    }
+  for (const bool turned : {false, true}) {
+    auto pts = layout(2);
+    if (turned) pts[3] += cv::Point2d(3, 0);
+    lib.add(drawn_entry(pal, o, draw_glove(pts, all, turned ? turned_radii : std::vector<int>{}), "layout2",
+                        turned ? cv::Vec3d(0, 35, 0) : cv::Vec3d(0, 0, 0)));
   }
   const cv::Mat frame = draw_glove(transformed(layout(2), 1.0, 0.0, {-30, 20}), all, turned_radii);
   auto match = [&](const PoseLibrary& l, double w, GloveResult& r) {
