@@ -106,7 +106,7 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
             res = std::min(res, layout_residual(e, id, c).residual + opt_.rerank_drop);
       rerank_scores_[i] = opt_.rerank_angle_weight * top_[i].distance + opt_.rerank_weight * res +
                           opt_.rerank_missing * ls.missing / std::max(1, seen);
-      if (opt_.rerank_area_spread > 0) rerank_scores_[i] += opt_.rerank_area_spread * area_log_stats(e, id).spread;
+      if (opt_.rerank_area_spread > 0) rerank_scores_[i] += opt_.rerank_area_spread * area_log_spread(e, id);
       if (rerank_scores_[i] < rerank_scores_[best]) best = i;
     }
     r.match = {top_[best].entry, rerank_scores_[best]};
