@@ -163,7 +163,8 @@ TEST(DeskTracker, DarkScreenPartsUnderTheStartingHandMakeNoTouch) {
   DeskTracker t(rig, screen, DeskAppOptions{});
   DeskAppOptions first_frame;  // the old start: the first frame is the picture everywhere
   first_frame.blob.background_warmup_frames = 0;
-  first_frame.blob.skin = "";  // (the skin model alone also avoids this false touch)
+  first_frame.blob.skin = "";     // (the skin model alone also avoids this false touch)
+  first_frame.blob.close_px = 0;  // (... and so does the closing)
   DeskTracker old(rig, screen, first_frame);
   Frame f;
   auto touching = [](const DeskTracker& k) {
@@ -211,6 +212,9 @@ TEST(DeskTracker, AFingertipRestingForSecondsIsNotLearntAsPicture) {
     auto src = open_source(spec);
     DeskAppOptions o;
     o.blob.skin = skin;
+    // The closing (close_px) alone also keeps this tip (255 of 259 frames near without the skin
+    // model); it is off here so that the case tests the picture learning.
+    o.blob.close_px = 0;
     DeskTracker t(rig_of(*src), screen, o);
     Frame f;
     resting = near = 0;
@@ -235,6 +239,43 @@ TEST(DeskTracker, AFingertipRestingForSecondsIsNotLearntAsPicture) {
   // before the press).
   EXPECT_LT(near_without, 0.7 * resting) << "the case: without the skin model the resting tip is lost";
   EXPECT_GT(near_skin, 0.9 * resting);
+}
+
+TEST(DeskTracker, AFingerOverScreenContentOfItsOwnColourStaysOneBlob) {
+  // Seed 18's centre target: the finger rests across a window's grey text lines, whose pixels
+  // differ from the finger's by less than background_contrast. The picture test cuts the finger
+  // into stripes there, the opening erases them and the fingertip is taken on the knuckles;
+  // the closing within the luminance mask (close_px) joins the stripes again. Oracle: the
+  // simulator's fingertip on the screen.
+  const std::string spec = "sim:desk?content=windows&seed=18&targets=512,384&hold_frames=120&frames=220";
+  const auto screen = calibrate_sim_desk_screen("sim:desk", 18);
+  auto run = [&](int close_px, int& resting, int& near) {
+    auto src = open_source(spec);
+    DeskAppOptions o;
+    o.blob.close_px = close_px;
+    DeskTracker t(rig_of(*src), screen, o);
+    Frame f;
+    resting = near = 0;
+    while (src->read(f)) {
+      t.process(f.color, f.right, f.timestamp);
+      const auto& tip = f.truth["fingertip"];
+      if (!tip.is_object() || tip["phase"] != "touch") continue;
+      ++resting;
+      const cv::Point2d truth(tip["screen"][0].get<double>(), tip["screen"][1].get<double>());
+      for (const auto& p : t.pointers())
+        if (p.touching && !p.lost && cv::norm(p.screen - truth) < 15) {
+          ++near;
+          break;
+        }
+    }
+  };
+  int resting = 0, near_closed = 0, near_open = 0;
+  run(DeskBlobOptions{}.close_px, resting, near_closed);
+  run(0, resting, near_open);
+  ASSERT_GT(resting, 100) << "the stream rests the fingertip on the screen";
+  EXPECT_LT(near_open, 0.7 * resting) << "the case: without the closing the finger splits";
+  EXPECT_GT(near_closed, 0.9 * resting);
+  std::printf("resting %d, near with the closing %d, without %d\n", resting, near_closed, near_open);
 }
 
 TEST(DeskApp, MissingOrBadScreenFilesAreClearErrors) {
@@ -385,7 +426,7 @@ TEST(DeskTouch, OnlyMeasuredConfirmedFingertipsThatHoveredPress) {
   screen.map.A = cv::Matx<double, 2, 4>(1, 0, 0, 500, 0, 1, 0, 400);  // screen = (x + 500, y + 400)
   StereoRig rig;
   rig.left.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
-  DeskTouchOptions o;  // press 40, release 50, 3 hits
+  DeskTouchOptions o;  // press 40, release 60, 3 hits
   o.require_hover = true;
   desk::TouchStage stage(o, screen, rig);
   desk::Pointers out;
@@ -457,7 +498,7 @@ TEST(DeskTouch, ALostTouchIsContinuedByANearbyNewTrackWithinTheGrace) {
   screen.map.A = cv::Matx<double, 2, 4>(1, 0, 0, 500, 0, 1, 0, 400);
   StereoRig rig;
   rig.left.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
-  DeskTouchOptions o;  // press 40, release 50, 3 hits, rejoin 80 px
+  DeskTouchOptions o;  // press 40, release 60, 3 hits, rejoin 80 px
   o.grace_frames = 8;
   desk::Pointers out;
   struct Seen {

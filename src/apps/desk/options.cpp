@@ -31,6 +31,8 @@ const OptionSchema<DeskBlobOptions>& blob_schema() {
                "0: the first frame is the picture; N: its dark pixels are learnt within N frames")
           .add("skin", &O::skin,
                "skin model file: no picture learning under the hand where the pixel is skin (empty = off)")
+          .add("close_px", &O::close_px, 0, 10, "px",
+               "closing radius, within the luminance mask, that joins a finger cut by picture parts of its colour")
           .add("open_px", &O::open_px, 0, 10, "px", "opening radius that removes thin dark lines of the picture")
           .add("border_px", &O::border_px, 0, 50, "px", "the calibrated screen area is shrunk by this")
           .add("predicted_window", &O::predicted_window, "threshold only around each fingertip's Kalman prediction")

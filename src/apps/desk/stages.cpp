@@ -69,6 +69,8 @@ BlobStage::BlobStage(const DeskBlobOptions& o, const StereoRig& rig, const geome
     area_box_[v] = cv::boundingRect(area_[v]);
     if (area_box_[v].area() == 0) area_box_[v] = cv::Rect(0, 0, cam.size.width, cam.size.height);
   }
+  if (opt_.close_px > 0)
+    close_kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * opt_.close_px + 1, 2 * opt_.close_px + 1});
   if (opt_.open_px > 0)
     kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * opt_.open_px + 1, 2 * opt_.open_px + 1});
 }
@@ -124,7 +126,13 @@ void BlobStage::process(const Views& in, Masks& out) {
       cv::compare(diff_, opt_.background_contrast, diff_, cv::CMP_GT);
       cv::bitwise_or(diff_, unknown_[v], diff_);  // where the picture is not known yet, luminance decides
       cv::Mat hand_box = out.hand[v](b);
+      if (!close_kernel_.empty()) hand_box.copyTo(dark_);
       cv::bitwise_and(hand_box, diff_, hand_box);
+      if (!close_kernel_.empty()) {
+        // Gaps the picture test cut into the hand are closed again, but only with dark pixels.
+        cv::morphologyEx(hand_box, closed_, cv::MORPH_CLOSE, close_kernel_);
+        cv::bitwise_and(closed_, dark_, hand_box);
+      }
     }
     cv::bitwise_and(out.hand[v], *roi, out.hand[v]);
     if (!kernel_.empty()) cv::morphologyEx(out.hand[v], out.hand[v], cv::MORPH_OPEN, kernel_);

@@ -69,7 +69,8 @@ class BlobStage final : public StageOf<Views, Masks> {
   std::array<cv::Mat, 2> unknown_used_;        ///< unknown_ as the last frame's mask was made (warm-up only)
   std::array<int64_t, 2> frames_{0, 0};
   std::array<cv::Mat, 2> unknown_age_;  ///< updates a pixel has stayed unknown under the hand
-  cv::Mat gray_, roi_, kernel_, guard_kernel_, diff3_, diff_, guard_, free_, fresh_, skin_, hsv_;
+  cv::Mat gray_, roi_, kernel_, close_kernel_, dark_, closed_, guard_kernel_, diff3_, diff_, guard_, free_, fresh_,
+      skin_, hsv_;
   SkinLut skin_lut_;
 };
 

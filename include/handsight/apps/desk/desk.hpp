@@ -63,6 +63,11 @@ struct DeskBlobOptions {
   /// for seconds is not absorbed into the picture, while the ghosts `background_rate_hand` is
   /// for (screen parts the picture got wrong, the arm's sleeve) are still relearnt. Empty = off.
   std::string skin = "config/board/skin.yml";
+  /// A finger over screen content of its own colour (a dark grey text line under a grey-brown
+  /// finger) differs from the picture by less than `background_contrast` there, so the
+  /// picture test cuts the finger into stripes that the opening then erases. A closing of this
+  /// radius, kept to pixels the luminance rule calls hand, joins the stripes again (0 = off).
+  int close_px = 2;
   int open_px = 2;                ///< morphological opening radius (removes thin dark lines of the picture)
   int border_px = 3;              ///< the screen area is shrunk by this (its edge blurs into the desk)
   bool predicted_window = false;  ///< threshold only around each fingertip's Kalman prediction
@@ -98,9 +103,12 @@ struct DeskTrackOptions {
 };
 
 struct DeskTouchOptions {
-  double press_mm = 40;    ///< seed 003 §5: press below 4 cm
-  double release_mm = 50;  ///< release above (hysteresis)
-  double move_px = 1;      ///< touch_move when the screen point moved this far
+  double press_mm = 40;  ///< seed 003 §5: press below 4 cm
+  /// Release above this (hysteresis). 60, not 50: near the screen's far edge the triangulated
+  /// depth of a tip is noisy by 10-20 mm, and a lifting tip measured back below press_mm after
+  /// a release at 50 made one tap two (sim:desk seed 10, docs/experiments/desk.md).
+  double release_mm = 60;
+  double move_px = 1;  ///< touch_move when the screen point moved this far
   /// A fingertip presses or releases only on frames where it was measured in both views, and
   /// only once it has been measured this many times: a Kalman prediction coasting through a
   /// missed frame, or a one-off mismatched pair, never makes a touch.
