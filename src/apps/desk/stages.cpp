@@ -130,8 +130,16 @@ void BlobStage::process(const Views& in, Masks& out) {
       cv::bitwise_and(hand_box, diff_, hand_box);
       if (!close_kernel_.empty()) {
         // Gaps the picture test cut into the hand are closed again, but only with dark pixels.
-        cv::morphologyEx(hand_box, closed_, cv::MORPH_CLOSE, close_kernel_);
-        cv::bitwise_and(closed_, dark_, hand_box);
+        // A closing by a disc stays inside the mask's bounding box, so only that box (and a
+        // margin the dilation reaches into) is worked; the result is the whole image's closing.
+        const cv::Rect r = cv::boundingRect(hand_box);
+        if (r.area() > 0) {
+          const int pad = 2 * opt_.close_px;
+          const cv::Rect w = cv::Rect(r.x - pad, r.y - pad, r.width + 2 * pad, r.height + 2 * pad) &
+                             cv::Rect(0, 0, hand_box.cols, hand_box.rows);
+          cv::morphologyEx(hand_box(w), closed_, cv::MORPH_CLOSE, close_kernel_);
+          cv::bitwise_and(closed_, dark_(w), hand_box(w));
+        }
       }
     }
     cv::bitwise_and(out.hand[v], *roi, out.hand[v]);
