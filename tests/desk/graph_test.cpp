@@ -97,12 +97,16 @@ TEST(GraphSession, GrabDragReleaseAndSettle) {
   EXPECT_EQ(s.touch_down(7, {305, 298}), 0);
   EXPECT_EQ(s.held_by(7), 0);
   EXPECT_EQ(s.touch_down(8, {302, 300}), -1);  // a second touch cannot take a held node
+  // Within the slop (20 px from where the touch went down) the node stays; past it, the node
+  // follows the finger and keeps its offset to it (-5, +2 px here).
   for (int i = 1; i <= 20; ++i) {
-    s.touch_move(7, {300 + 10.0 * i, 300});
+    s.touch_move(7, {305 + 10.0 * i, 298});
     s.relax();
-    EXPECT_EQ(s.graph().pos[0], cv::Point2d(300 + 10.0 * i, 300)) << "a held node follows the finger only";
+    const cv::Point2d expected = i * 10.0 <= 20 ? cv::Point2d(300, 300) : cv::Point2d(300 + 10.0 * i, 300);
+    EXPECT_EQ(s.graph().pos[0], expected) << "a held node follows the finger only, past the slop; step " << i;
   }
-  s.touch_up(7, {500, 300});
+  s.touch_up(7, {505, 298});
+  EXPECT_EQ(s.graph().pos[0], cv::Point2d(500, 300));
   EXPECT_FALSE(s.held(0));
   EXPECT_EQ(s.drags(), 1);
   EXPECT_EQ(s.grabbed(), std::vector<std::string>{s.graph().ids[0]});
@@ -112,6 +116,26 @@ TEST(GraphSession, GrabDragReleaseAndSettle) {
   EXPECT_NEAR(cv::norm(q[0] - q[1]), 100, 1.0);
   EXPECT_NEAR(cv::norm(q[1] - q[2]), 100, 1.0);
   EXPECT_NEAR(cv::norm(q[2] - q[0]), 100, 1.0);
+}
+
+TEST(GraphSession, ATapHoldsTheNodeAndLeavesItWhereItWas) {
+  // A fingertip resting on the glass wanders while the filter settles: a touch that never
+  // leaves the slop does not move the node it holds, and once it has left it, coming back
+  // near the press point does not freeze the drag again.
+  GraphSession s(make({{300, 300}, {400, 300}}, {{0, 1}}), {1024, 768}, SpringOptions{}, 40, 1, 20);
+  ASSERT_EQ(s.touch_down(1, {310, 305}), 0);
+  for (const cv::Point2d p : {cv::Point2d(312, 310), {318, 318}, {322, 316}}) {
+    s.touch_move(1, p);
+    EXPECT_EQ(s.graph().pos[0], cv::Point2d(300, 300));
+  }
+  s.touch_up(1, {321, 317});  // 19.4 px from the press
+  EXPECT_EQ(s.graph().pos[0], cv::Point2d(300, 300));
+  ASSERT_EQ(s.touch_down(2, {300, 300}), 0);
+  s.touch_move(2, {340, 300});
+  EXPECT_EQ(s.graph().pos[0], cv::Point2d(340, 300));
+  s.touch_move(2, {305, 300});
+  EXPECT_EQ(s.graph().pos[0], cv::Point2d(305, 300)) << "a drag under way follows inside the slop too";
+  s.touch_up(2, {305, 300});
 }
 
 TEST(GraphFile, NamesNodesEdgesAndTheirErrors) {

@@ -198,7 +198,7 @@ class DeskApp final : public App {
       graph::SpringOptions so;
       so.unit_px = opt.graph_unit_px;
       graph_ = std::make_unique<graph::GraphSession>(graph::load_graph(opt.graph, ss, so), ss, so, opt.graph_grab_px,
-                                                     opt.graph_steps);
+                                                     opt.graph_steps, opt.graph_drag_px);
       graph_out_ = opt.graph_out;
       if (graph_out_.empty()) {
         std::filesystem::path p(opt.graph);

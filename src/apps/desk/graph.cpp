@@ -161,18 +161,26 @@ nlohmann::json layout_json(const Graph& g, cv::Size screen, const nlohmann::json
 
 // ----------------------------------------------------------------------------- session
 
-GraphSession::GraphSession(Graph g, cv::Size screen, SpringOptions o, double grab_radius_px, int steps_per_frame)
+GraphSession::GraphSession(Graph g, cv::Size screen, SpringOptions o, double grab_radius_px, int steps_per_frame,
+                           double drag_slop_px)
     : g_(std::move(g)),
       screen_(screen),
       opt_(o),
       grab_radius_(grab_radius_px),
       steps_(steps_per_frame),
-      pinned_(g_.size(), 0) {}
+      pinned_(g_.size(), 0),
+      drag_slop_px_(drag_slop_px) {}
 
 int GraphSession::held_by(int touch) const {
-  for (const auto& [t, n] : holds_)
-    if (t == touch) return n;
+  for (const auto& h : holds_)
+    if (h.touch == touch) return h.node;
   return -1;
+}
+
+GraphSession::Hold* GraphSession::hold_of(int touch) {
+  for (auto& h : holds_)
+    if (h.touch == touch) return &h;
+  return nullptr;
 }
 
 int GraphSession::touch_down(int touch, const cv::Point2d& s) {
@@ -185,17 +193,20 @@ int GraphSession::touch_down(int touch, const cv::Point2d& s) {
   }
   if (best < 0) return -1;
   pinned_[static_cast<size_t>(best)] = 1;
-  holds_.emplace_back(touch, best);
+  holds_.push_back({touch, best, s, g_.pos[static_cast<size_t>(best)], false});
   ++drags_;
   grabbed_.push_back(g_.ids[static_cast<size_t>(best)]);
   return best;
 }
 
 void GraphSession::touch_move(int touch, const cv::Point2d& s) {
-  const int n = held_by(touch);
-  if (n < 0) return;
-  g_.pos[static_cast<size_t>(n)] = {std::clamp(s.x, 0.0, double(screen_.width)),
-                                    std::clamp(s.y, 0.0, double(screen_.height))};
+  Hold* h = hold_of(touch);
+  if (!h) return;
+  if (!h->dragging && cv::norm(s - h->pressed) <= drag_slop_px_) return;
+  h->dragging = true;
+  const cv::Point2d p = h->node_start + (s - h->pressed);
+  g_.pos[static_cast<size_t>(h->node)] = {std::clamp(p.x, 0.0, double(screen_.width)),
+                                          std::clamp(p.y, 0.0, double(screen_.height))};
 }
 
 void GraphSession::touch_up(int touch, const cv::Point2d& s) {
@@ -203,7 +214,7 @@ void GraphSession::touch_up(int touch, const cv::Point2d& s) {
   if (n < 0) return;
   touch_move(touch, s);
   pinned_[static_cast<size_t>(n)] = 0;
-  holds_.erase(std::remove_if(holds_.begin(), holds_.end(), [&](const auto& h) { return h.first == touch; }),
+  holds_.erase(std::remove_if(holds_.begin(), holds_.end(), [&](const Hold& h) { return h.touch == touch; }),
                holds_.end());
 }
 

@@ -105,6 +105,8 @@ const OptionSchema<DeskAppOptions>& desk_app_schema() {
           .add("graph_out", &O::graph_out, "the final layout (default: beside the graph, NAME.layout.json)")
           .add("graph_unit_px", &O::graph_unit_px, 10.0, 2000.0, "px", "Eades' natural spring length")
           .add("graph_grab_px", &O::graph_grab_px, 1.0, 500.0, "px", "a touch this close to a node grabs it")
+          .add("graph_drag_px", &O::graph_drag_px, 0.0, 500.0, "px",
+               "a grabbed node moves once its touch has moved this far (a tap leaves it in place)")
           .add("graph_steps", &O::graph_steps, 0, 100, "", "spring-embedder steps per frame (the layout settles)")
           .add("graph_events", &O::graph_events,
                "emit the graph's layout each frame (status event 'graph'; the studio)")

@@ -134,6 +134,7 @@ struct DeskAppOptions {
   std::string graph_out;       ///< the final layout ("" = GRAPH's folder, NAME.layout.json)
   double graph_unit_px = 110;  ///< Eades' natural spring length in screen px
   double graph_grab_px = 40;   ///< a touch this close to a node grabs it
+  double graph_drag_px = 20;   ///< a grabbed node moves once its touch has moved this far (a tap does not move it)
   int graph_steps = 1;         ///< spring-embedder steps per frame
   /// A `status` event labelled "graph" with the layout each frame (the studio's graph page).
   bool graph_events = false;

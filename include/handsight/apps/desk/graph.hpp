@@ -54,9 +54,15 @@ Graph graph_from_json(const nlohmann::json& j, cv::Size screen, const SpringOpti
 nlohmann::json layout_json(const Graph& g, cv::Size screen, const nlohmann::json& extra = nlohmann::json::object());
 
 /// The interaction: touches grab, drag and release nodes; the layout relaxes every frame.
+/// A grabbed node keeps its offset to the finger, and it moves only once the touch has moved
+/// more than `drag_slop_px` from where it went down: a tap (a touch that stays within the slop)
+/// holds the node and lets it go where it was. A triangulated fingertip resting on the glass
+/// wanders by 10-15 screen px while the filter settles; without the slop each tap would move
+/// the node by that much and the layout would reorganise around it.
 class GraphSession {
  public:
-  GraphSession(Graph g, cv::Size screen, SpringOptions o = {}, double grab_radius_px = 40, int steps_per_frame = 1);
+  GraphSession(Graph g, cv::Size screen, SpringOptions o = {}, double grab_radius_px = 40, int steps_per_frame = 1,
+               double drag_slop_px = 20);
   /// A touch went down at `s` (screen px): grabs the nearest node within the grab radius that no
   /// other touch holds. Returns the node index or -1.
   int touch_down(int touch, const cv::Point2d& s);
@@ -82,7 +88,14 @@ class GraphSession {
   double grab_radius_;
   int steps_;
   std::vector<uint8_t> pinned_;
-  std::vector<std::pair<int, int>> holds_;  ///< (touch, node)
+  double drag_slop_px_;
+  struct Hold {
+    int touch = -1, node = -1;
+    cv::Point2d pressed, node_start;  ///< the touch's first point, the node's place then
+    bool dragging = false;            ///< the touch has left the slop
+  };
+  std::vector<Hold> holds_;
+  Hold* hold_of(int touch);
   std::vector<cv::Point2d> scratch_;
   int drags_ = 0;
   std::vector<std::string> grabbed_;
