@@ -201,6 +201,31 @@ TEST(DeskTracker, DarkScreenPartsUnderTheStartingHandMakeNoTouch) {
   EXPECT_GE(ours.touches, 1) << "the true touch is found";
 }
 
+// Frames where the simulated fingertip rests on the screen (the truth's `touch` flag, below the
+// touch height, or its scripted `touch` phase), and of those the frames where a touching pointer
+// is within 15 px of it.
+enum class Resting { TouchTruth, TouchPhase };
+void count_resting_near(const std::string& spec, const geometry::ScreenCalibration& screen, const DeskAppOptions& o,
+                        Resting which, int& resting, int& near) {
+  auto src = open_source(spec);
+  DeskTracker t(rig_of(*src), screen, o);
+  Frame f;
+  resting = near = 0;
+  while (src->read(f)) {
+    t.process(f.color, f.right, f.timestamp);
+    const auto& tip = f.truth["fingertip"];
+    if (!tip.is_object()) continue;
+    if (which == Resting::TouchTruth ? !tip["touch"].get<bool>() : tip["phase"] != "touch") continue;
+    ++resting;
+    const cv::Point2d truth(tip["screen"][0].get<double>(), tip["screen"][1].get<double>());
+    for (const auto& p : t.pointers())
+      if (p.touching && !p.lost && cv::norm(p.screen - truth) < 15) {
+        ++near;
+        break;
+      }
+  }
+}
+
 TEST(DeskTracker, AFingertipRestingForSecondsIsNotLearntAsPicture) {
   // Seed 20's centre target with the fingertip resting on it for 8 s (240 frames). Learning the
   // picture under the hand (background_rate_hand) pulls the fingertip's pixels into the picture
@@ -209,27 +234,12 @@ TEST(DeskTracker, AFingertipRestingForSecondsIsNotLearntAsPicture) {
   const std::string spec = "sim:desk?content=windows&seed=20&targets=512,384&hold_frames=240&frames=340";
   const auto screen = calibrate_sim_desk_screen("sim:desk", 20);
   auto run = [&](const std::string& skin, int& resting, int& near) {
-    auto src = open_source(spec);
     DeskAppOptions o;
     o.blob.skin = skin;
     // The closing (close_px) alone also keeps this tip (255 of 259 frames near without the skin
     // model); it is off here so that the case tests the picture learning.
     o.blob.close_px = 0;
-    DeskTracker t(rig_of(*src), screen, o);
-    Frame f;
-    resting = near = 0;
-    while (src->read(f)) {
-      t.process(f.color, f.right, f.timestamp);
-      const auto& tip = f.truth["fingertip"];
-      if (!tip.is_object() || !tip["touch"].get<bool>()) continue;
-      ++resting;
-      const cv::Point2d truth(tip["screen"][0].get<double>(), tip["screen"][1].get<double>());
-      for (const auto& p : t.pointers())
-        if (p.touching && !p.lost && cv::norm(p.screen - truth) < 15) {
-          ++near;
-          break;
-        }
-    }
+    count_resting_near(spec, screen, o, Resting::TouchTruth, resting, near);
   };
   int resting = 0, near_skin = 0, near_without = 0;
   run(DeskBlobOptions{}.skin, resting, near_skin);
@@ -250,24 +260,9 @@ TEST(DeskTracker, AFingerOverScreenContentOfItsOwnColourStaysOneBlob) {
   const std::string spec = "sim:desk?content=windows&seed=18&targets=512,384&hold_frames=120&frames=220";
   const auto screen = calibrate_sim_desk_screen("sim:desk", 18);
   auto run = [&](int close_px, int& resting, int& near) {
-    auto src = open_source(spec);
     DeskAppOptions o;
     o.blob.close_px = close_px;
-    DeskTracker t(rig_of(*src), screen, o);
-    Frame f;
-    resting = near = 0;
-    while (src->read(f)) {
-      t.process(f.color, f.right, f.timestamp);
-      const auto& tip = f.truth["fingertip"];
-      if (!tip.is_object() || tip["phase"] != "touch") continue;
-      ++resting;
-      const cv::Point2d truth(tip["screen"][0].get<double>(), tip["screen"][1].get<double>());
-      for (const auto& p : t.pointers())
-        if (p.touching && !p.lost && cv::norm(p.screen - truth) < 15) {
-          ++near;
-          break;
-        }
-    }
+    count_resting_near(spec, screen, o, Resting::TouchPhase, resting, near);
   };
   int resting = 0, near_closed = 0, near_open = 0;
   run(DeskBlobOptions{}.close_px, resting, near_closed);
