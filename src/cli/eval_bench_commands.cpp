@@ -9,7 +9,7 @@
 namespace handsight::cli {
 
 namespace {
-void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cli, bool is_bench) {
+void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cli) {
   for (const auto& entry : entries) {
     auto* c = parent->add_subcommand(entry.name, entry.summary);
     struct Args {
@@ -37,7 +37,7 @@ void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cl
           ->check(CLI::Range(1, 64));
     }
     const RunEntry* e = &entry;
-    c->callback([a, e, extra, is_bench, seeds] {
+    c->callback([a, e, extra, seeds] {
       if (seeds && seeds->count() > 0 && a->opt.seeds.empty()) parse_seed_list("");  // the error for an empty list
       for (const auto& [k, v] : *extra)
         if (!v.empty()) a->opt.set[k] = v;
@@ -56,8 +56,8 @@ void add_entries(CLI::App* parent, const std::vector<RunEntry>& entries, Cli& cl
 }  // namespace
 
 void register_eval_bench_commands(Cli& cli) {
-  add_entries(cli.eval, eval_entries(), cli, false);
-  add_entries(cli.bench, bench_entries(), cli, true);
+  add_entries(cli.eval, eval_entries(), cli);
+  add_entries(cli.bench, bench_entries(), cli);
   // `bench all`: every bench entry, results keyed by name.
   auto* all = cli.bench->add_subcommand("all", "run every benchmark; --json OUT gets one object per entry");
   auto json = std::make_shared<std::string>();

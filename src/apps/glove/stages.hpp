@@ -222,8 +222,7 @@ class GloveMatcher {
 /// `r.blobs` is the input: the stage reads it and fills the rest of `r`.
 class MatchStage final : public StageOf<std::vector<ColorBlob>, GloveResult> {
  public:
-  MatchStage(GloveMatcher& matcher, const GloveTrackerOptions& opt, size_t colors)
-      : StageOf("match"), matcher_(matcher), opt_(opt), colors_(colors) {}
+  MatchStage(GloveMatcher& matcher, const GloveTrackerOptions& opt) : StageOf("match"), matcher_(matcher), opt_(opt) {}
 
  protected:
   void process(const std::vector<ColorBlob>& blobs, GloveResult& r) override;
@@ -231,7 +230,6 @@ class MatchStage final : public StageOf<std::vector<ColorBlob>, GloveResult> {
  private:
   GloveMatcher& matcher_;
   const GloveTrackerOptions& opt_;
-  size_t colors_;
   std::vector<ColorObservation> obs_;
 };
 

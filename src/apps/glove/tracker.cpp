@@ -49,7 +49,7 @@ struct GloveTracker::Impl {
         eff(o),
         cloth_mask(GloveMaskConfig{4, opt.mask_min_value, opt.mask_max_saturation}),
         matcher((check(), library), eff),
-        match(matcher, eff, palette.colors.size()),
+        match(matcher, eff),
         refine(matcher, library, eff, scale),
         hold(library, eff) {
     detect = std::make_unique<DetectStage>(palette, library, eff, scale);
