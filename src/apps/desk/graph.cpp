@@ -171,20 +171,19 @@ GraphSession::GraphSession(Graph g, cv::Size screen, SpringOptions o, double gra
       pinned_(g_.size(), 0),
       drag_slop_px_(drag_slop_px) {}
 
-int GraphSession::held_by(int touch) const {
-  for (const auto& h : holds_)
-    if (h.touch == touch) return h.node;
+int GraphSession::hold_index(int touch) const {
+  for (size_t i = 0; i < holds_.size(); ++i)
+    if (holds_[i].touch == touch) return static_cast<int>(i);
   return -1;
 }
 
-GraphSession::Hold* GraphSession::hold_of(int touch) {
-  for (auto& h : holds_)
-    if (h.touch == touch) return &h;
-  return nullptr;
+int GraphSession::held_by(int touch) const {
+  const int i = hold_index(touch);
+  return i < 0 ? -1 : holds_[static_cast<size_t>(i)].node;
 }
 
 int GraphSession::touch_down(int touch, const cv::Point2d& s) {
-  if (held_by(touch) >= 0) return held_by(touch);
+  if (const int n = held_by(touch); n >= 0) return n;
   int best = -1;
   double best_d = grab_radius_;
   for (size_t i = 0; i < g_.size(); ++i) {
@@ -200,22 +199,22 @@ int GraphSession::touch_down(int touch, const cv::Point2d& s) {
 }
 
 void GraphSession::touch_move(int touch, const cv::Point2d& s) {
-  Hold* h = hold_of(touch);
-  if (!h) return;
-  if (!h->dragging && cv::norm(s - h->pressed) <= drag_slop_px_) return;
-  h->dragging = true;
-  const cv::Point2d p = h->node_start + (s - h->pressed);
-  g_.pos[static_cast<size_t>(h->node)] = {std::clamp(p.x, 0.0, double(screen_.width)),
-                                          std::clamp(p.y, 0.0, double(screen_.height))};
+  const int i = hold_index(touch);
+  if (i < 0) return;
+  Hold& h = holds_[static_cast<size_t>(i)];
+  if (!h.dragging && cv::norm(s - h.pressed) <= drag_slop_px_) return;
+  h.dragging = true;
+  const cv::Point2d p = h.node_start + (s - h.pressed);
+  g_.pos[static_cast<size_t>(h.node)] = {std::clamp(p.x, 0.0, double(screen_.width)),
+                                         std::clamp(p.y, 0.0, double(screen_.height))};
 }
 
 void GraphSession::touch_up(int touch, const cv::Point2d& s) {
-  const int n = held_by(touch);
-  if (n < 0) return;
+  const int i = hold_index(touch);
+  if (i < 0) return;
   touch_move(touch, s);
-  pinned_[static_cast<size_t>(n)] = 0;
-  holds_.erase(std::remove_if(holds_.begin(), holds_.end(), [&](const Hold& h) { return h.touch == touch; }),
-               holds_.end());
+  pinned_[static_cast<size_t>(holds_[static_cast<size_t>(i)].node)] = 0;
+  holds_.erase(holds_.begin() + i);
 }
 
 double GraphSession::relax() {

@@ -95,7 +95,7 @@ class GraphSession {
     bool dragging = false;            ///< the touch has left the slop
   };
   std::vector<Hold> holds_;
-  Hold* hold_of(int touch);
+  int hold_index(int touch) const;  ///< index into holds_, -1 when the touch holds nothing
   std::vector<cv::Point2d> scratch_;
   int drags_ = 0;
   std::vector<std::string> grabbed_;
