@@ -111,9 +111,15 @@ class BackgroundStage final : public StageOf<BackgroundInput, bool> {
   // model sees the frame moved back into the learned place, its mask is moved out again.
   bool pan_ = false;
   cv::Mat ref_gray_, gray_, aligned_, shifted_mask_;
+  // The search compares every 2nd pixel: the reference split into its four 2x2 phases (made
+  // once per learning) and the gain-scaled current grid, so each shift's cost runs over
+  // contiguous rows.
+  std::array<cv::Mat, 4> ref_phase_;
+  cv::Mat scaled_;
   cv::Point shift_{0, 0};
   std::vector<float> ratios_;
   void track_pan(const cv::Mat& small_bgr);
+  void split_reference();
   void feed(const cv::Mat& small_bgr);
   mutable cv::Mat mask_full_;
   mutable bool full_fresh_ = false;

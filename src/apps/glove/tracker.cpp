@@ -292,22 +292,50 @@ void BackgroundStage::track_pan(const cv::Mat& small_bgr) {
     std::nth_element(ratios_.begin(), ratios_.begin() + ratios_.size() / 2, ratios_.end());
     gain = static_cast<int>(std::lround(256.0 * std::clamp(ratios_[ratios_.size() / 2], 0.25f, 4.0f)));
   }
+  // The grid y = m + 2i, x = m + 2j, gain-scaled once (up to 4 x 255: 16 bits).
+  const int ni = (H - 2 * m + 1) / 2, nj = (W - 2 * m + 1) / 2;
+  if (ni <= 0 || nj <= 0) return;
+  scaled_.create(ni, nj, CV_16S);
+  for (int i = 0; i < ni; ++i) {
+    const uint8_t* c = gray_.ptr<uint8_t>(m + 2 * i) + m;
+    int16_t* o = scaled_.ptr<int16_t>(i);
+    for (int j = 0; j < nj; ++j) o[j] = static_cast<int16_t>((c[2 * j] * gain) >> 8);
+  }
   cv::Point best = shift_;
   int64_t best_cost = -1;
   for (int dy = shift_.y - 1; dy <= shift_.y + 1; ++dy)
     for (int dx = shift_.x - 1; dx <= shift_.x + 1; ++dx) {
       if (std::abs(dx) > m || std::abs(dy) > m) continue;
+      // Reference pixel (m + dy + 2i, m + dx + 2j) = phase ((m+dy)&1, (m+dx)&1) at
+      // (((m+dy)>>1) + i, ((m+dx)>>1) + j); m >= |d|, so both are >= 0.
+      const cv::Mat& ph = ref_phase_[static_cast<size_t>(((m + dy) & 1) * 2 + ((m + dx) & 1))];
+      const int r0 = (m + dy) >> 1, c0 = (m + dx) >> 1;
       int64_t cost = 0;
-      for (int y = m; y < H - m; y += 2) {
-        const uint8_t* c = gray_.ptr<uint8_t>(y);
-        const uint8_t* r = ref_gray_.ptr<uint8_t>(y + dy) + dx;
-        for (int x = m; x < W - m; x += 2) cost += std::min(24, std::abs(((c[x] * gain) >> 8) - r[x]));
+      for (int i = 0; i < ni; ++i) {
+        const int16_t* __restrict c = scaled_.ptr<int16_t>(i);
+        const uint8_t* __restrict r = ph.ptr<uint8_t>(r0 + i) + c0;
+        int row = 0;  // at most 24 x nj: fits
+        for (int j = 0; j < nj; ++j) row += std::min(24, std::abs(c[j] - static_cast<int>(r[j])));
+        cost += row;
       }
       // Ties keep the last shift (a blank wall does not drift the estimate).
       if (best_cost < 0 || cost < best_cost || (cost == best_cost && dx == shift_.x && dy == shift_.y))
         best_cost = cost, best = {dx, dy};
     }
   shift_ = best;
+}
+
+void BackgroundStage::split_reference() {
+  for (int py = 0; py < 2; ++py)
+    for (int px = 0; px < 2; ++px) {
+      cv::Mat& ph = ref_phase_[static_cast<size_t>(py * 2 + px)];
+      ph.create((ref_gray_.rows - py + 1) / 2, (ref_gray_.cols - px + 1) / 2, CV_8U);
+      for (int i = 0; i < ph.rows; ++i) {
+        const uint8_t* r = ref_gray_.ptr<uint8_t>(py + 2 * i) + px;
+        uint8_t* o = ph.ptr<uint8_t>(i);
+        for (int j = 0; j < ph.cols; ++j) o[j] = r[2 * j];
+      }
+    }
 }
 
 void BackgroundStage::feed(const cv::Mat& small_bgr) {
@@ -317,6 +345,7 @@ void BackgroundStage::feed(const cv::Mat& small_bgr) {
     model_.update(small_bgr);
     if (opt_.background_pan && was_learning && !model_.learning()) {
       cv::cvtColor(small_bgr, ref_gray_, cv::COLOR_BGR2GRAY);  // the learned place
+      split_reference();
       shift_ = {0, 0};
     }
     return;
