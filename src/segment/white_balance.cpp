@@ -6,7 +6,7 @@
 
 namespace handsight {
 
-WhiteBalance::WhiteBalance(WhiteBalanceConfig c) : cfg_(c), lut_(1, 256, CV_8UC3) { set_gains({1, 1, 1}); }
+WhiteBalance::WhiteBalance(WhiteBalanceConfig c) : cfg_(c) { set_gains({1, 1, 1}); }
 
 void WhiteBalance::reset() {
   cast_ = {0, 0, 0};
@@ -16,9 +16,9 @@ void WhiteBalance::reset() {
 void WhiteBalance::set_gains(const cv::Vec3d& g) {
   gains_ = g;
   active_ = g[0] != 1.0 || g[1] != 1.0 || g[2] != 1.0;
-  auto* t = lut_.ptr<cv::Vec3b>(0);
   for (int v = 0; v < 256; ++v)
-    for (int c = 0; c < 3; ++c) t[v][c] = cv::saturate_cast<uchar>(v * g[c]);
+    for (int c = 0; c < 3; ++c)
+      table_[static_cast<size_t>(c)][static_cast<size_t>(v)] = cv::saturate_cast<uchar>(v * g[c]);
 }
 
 bool WhiteBalance::observe(std::vector<cv::Vec3b>& white) {
@@ -47,14 +47,30 @@ bool WhiteBalance::observe(std::vector<cv::Vec3b>& white) {
   return true;
 }
 
+namespace {
+// dst = the three tables applied to src, row by row (dst may be src).
+void apply_tables(const std::array<std::array<uint8_t, 256>, 3>& t, const cv::Mat& src, cv::Mat& dst) {
+  const uint8_t *tb = t[0].data(), *tg = t[1].data(), *tr = t[2].data();
+  for (int y = 0; y < src.rows; ++y) {
+    const uint8_t* p = src.ptr<uint8_t>(y);
+    uint8_t* o = dst.ptr<uint8_t>(y);
+    for (int x = 0; x < src.cols; ++x, p += 3, o += 3) {
+      const uint8_t b = tb[p[0]], g = tg[p[1]], r = tr[p[2]];
+      o[0] = b, o[1] = g, o[2] = r;
+    }
+  }
+}
+}  // namespace
+
 const cv::Mat& WhiteBalance::apply(const cv::Mat& bgr, cv::Mat& out) const {
   if (!active_ || bgr.type() != CV_8UC3) return bgr;
-  cv::LUT(bgr, lut_, out);
+  out.create(bgr.size(), CV_8UC3);  // a view of the right size is written, not reallocated
+  apply_tables(table_, bgr, out);
   return out;
 }
 
 void WhiteBalance::apply_in_place(cv::Mat& bgr) const {
-  if (active_ && bgr.type() == CV_8UC3) cv::LUT(bgr, lut_, bgr);
+  if (active_ && bgr.type() == CV_8UC3) apply_tables(table_, bgr, bgr);
 }
 
 }  // namespace handsight

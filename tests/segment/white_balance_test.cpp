@@ -76,6 +76,17 @@ TEST(WhiteBalance, GainsAreBoundedAndTheLutPassIsThePerPixelFormula) {
     for (int x = 0; x < img.cols; ++x)
       for (int c = 0; c < 3; ++c)
         ASSERT_EQ(r.at<cv::Vec3b>(y, x)[c], cv::saturate_cast<uchar>(img.at<cv::Vec3b>(y, x)[c] * wb.gains()[c]));
+  // In place, and into a view of a larger buffer (its other pixels untouched), the same pixels.
+  cv::Mat in_place = img.clone();
+  wb.apply_in_place(in_place);
+  EXPECT_EQ(cv::norm(in_place, r, cv::NORM_INF), 0);
+  cv::Mat big(30, 40, CV_8UC3, cv::Scalar(7, 8, 9));
+  cv::Mat view = big(cv::Rect(5, 6, img.cols, img.rows));
+  const cv::Mat& rv = wb.apply(img, view);
+  EXPECT_EQ(rv.data, view.data);
+  EXPECT_EQ(cv::norm(view, r, cv::NORM_INF), 0);
+  EXPECT_EQ(big.at<cv::Vec3b>(0, 0), cv::Vec3b(7, 8, 9));
+  EXPECT_EQ(big.at<cv::Vec3b>(29, 39), cv::Vec3b(7, 8, 9));
 }
 
 TEST(WhiteBalance, TooFewPixelsChangeNothingAndResetForgets) {
