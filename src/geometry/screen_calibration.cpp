@@ -1,7 +1,7 @@
 // Screen calibration of an augmented desk (seed 003 §3.3-3.4): circles found by background
 // subtraction and circularity, triangulated, SVD plane, 2x4 world -> screen map, YAML file.
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/geometry/screen_calibration.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -17,6 +17,10 @@
 #include "handsight/geometry/triangulation.hpp"
 
 namespace handsight::geometry {
+
+namespace {
+constexpr int kMaxSide = 1 << 16;  ///< largest screen or image side a calibration may name, px
+}  // namespace
 
 std::vector<cv::Point2d> screen_circle_layout(cv::Size screen, int n, double margin) {
   if (n < 1) throw InputError("screen circles: need at least 1 circle");
@@ -155,10 +159,15 @@ ScreenCalibration ScreenCalibration::from_yaml(const std::string& text, const st
   };
   ScreenCalibration c;
   const cv::Mat plane = matrix("plane", 1, 4), A = matrix("world_to_screen", 2, 4);
-  c.screen_size = {static_cast<int>(number("screen_width")), static_cast<int>(number("screen_height"))};
-  c.image_size = {static_cast<int>(number("image_width")), static_cast<int>(number("image_height"))};
-  if (c.screen_size.width < 1 || c.screen_size.height < 1 || c.image_size.width < 1 || c.image_size.height < 1)
-    throw InputError(what + ": screen and image sizes must be positive");
+  // Checked as a double before the cast: a huge or infinite value must not reach int.
+  auto size = [&](const char* key) {
+    const double v = number(key);
+    if (!(v >= 1 && v <= kMaxSide))
+      throw InputError(fmt::format("{}: key '{}' must be a size of 1 to {} px, got {}", what, key, kMaxSide, v));
+    return static_cast<int>(v);
+  };
+  c.screen_size = {size("screen_width"), size("screen_height")};
+  c.image_size = {size("image_width"), size("image_height")};
   const cv::Vec3d n(plane.at<double>(0), plane.at<double>(1), plane.at<double>(2));
   const double len = cv::norm(n);
   if (!(len > 1e-9) || !std::isfinite(len) || !std::isfinite(plane.at<double>(3)))

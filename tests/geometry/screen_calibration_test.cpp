@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include <opencv2/imgproc.hpp>
 
@@ -90,8 +91,11 @@ TEST(ScreenCalibration, FewerThanSixCirclesIsAnErrorNamingTheMissingOnes) {
   const StereoRig rig = test_rig();
   auto c = circles_of(k, rig, 0);
   for (int i : {1, 3, 5, 7}) c[static_cast<size_t>(i)].found = false, c[static_cast<size_t>(i)].why = "left view: gone";
-  expect_input_error([&] { solve_screen_calibration(rig, {1024, 768}, c); },
-                     {"only 5 of 9", "circle 4 at screen", "gone"});
+  expect_input_error(
+      [&] {
+        solve_screen_calibration(rig, {1024, 768}, c);
+      },
+      {"only 5 of 9", "circle 4 at screen", "gone"});
   c[3].found = true;  // six are enough
   EXPECT_NO_THROW(solve_screen_calibration(rig, {1024, 768}, c));
 }
@@ -137,6 +141,21 @@ TEST(ScreenCalibration, FileRoundTripAndClearErrors) {
   expect_error("", "empty");
   expect_error("this is { not yaml", "not an OpenCV");
   expect_error("%YAML:1.0\n---\nM1: 3\n", "'plane' is missing");
+  // A size too large for an int (here infinite, as a fuzzer found) is the file's error, checked
+  // before any cast.
+  {
+    cal.save((dir / "good.yml").string());
+    std::ifstream in(dir / "good.yml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string good = ss.str();
+    const auto at = good.find("screen_width:");
+    ASSERT_NE(at, std::string::npos);
+    const auto eol = good.find('\n', at);
+    for (const char* v : {".inf", "1e300", "0", "-5"})
+      expect_error(good.substr(0, at) + "screen_width: " + std::string(v) + good.substr(eol),
+                   "'screen_width' must be a size");
+  }
   expect_input_error([&] { ScreenCalibration::load((dir / "nope.yml").string()); }, {"cannot open"});
   fs::remove_all(dir);
 }
