@@ -1,6 +1,10 @@
 // See filestorage_guard.hpp.
 #include "handsight/core/filestorage_guard.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <string>
+
 #include <fmt/format.h>
 #include <zlib.h>
 
@@ -27,6 +31,69 @@ bool plain_header(const std::string& text, size_t at, size_t end) {
   return true;
 }
 
+bool xml_name_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':' || c == '-' || c == '.';
+}
+
+/// XML: OpenCV 4.6's XML parser reads through a null pointer on unfinished markup (fuzz
+/// board_models-crash-93cf5b55, "<?xmlM\ns=": a declaration's attribute with no value at the
+/// end of the text). Every '<' must open markup closed before the next '<': a comment by "-->",
+/// "<![CDATA[" by "]]>", other "<!" by '>', and a tag or "<?" declaration whose attributes are
+/// name = "value" pairs with the value quoted and closed, by '>' ("?>").
+void check_xml_markup(const std::string& text, size_t first, const std::string& what) {
+  auto fail = [&](size_t where, const char* why) {
+    const auto line =
+        1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(std::min(where, text.size())), '\n');
+    throw InputError(fmt::format("{}: line {}: {} (is this an OpenCV XML file?)", what, line, why));
+  };
+  auto skip_to = [&](size_t from, const char* end_mark, const char* why) {
+    const size_t e = text.find(end_mark, from);
+    if (e == std::string::npos) fail(from, why);
+    return e + std::char_traits<char>::length(end_mark);
+  };
+  const size_t n = text.size();
+  size_t i = first;
+  while (i < n) {
+    if (text[i] != '<') {
+      ++i;
+      continue;
+    }
+    size_t next;
+    if (text.compare(i, 4, "<!--") == 0) {
+      next = skip_to(i + 4, "-->", "a comment is not closed");
+    } else if (text.compare(i, 9, "<![CDATA[") == 0) {
+      next = skip_to(i + 9, "]]>", "a CDATA section is not closed");
+    } else if (text.compare(i, 2, "<!") == 0) {
+      next = skip_to(i + 2, ">", "a '<!' declaration is not closed");
+    } else {
+      const bool decl = text.compare(i, 2, "<?") == 0;
+      size_t k = i + (decl ? 2 : 1);
+      if (!decl && k < n && text[k] == '/') ++k;
+      const size_t name = k;
+      while (k < n && xml_name_char(text[k])) ++k;
+      if (k == name) fail(i, "a '<' that starts no tag");
+      for (;;) {
+        while (k < n && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
+        if (k >= n) fail(i, "a tag is not closed");
+        if (decl ? text.compare(k, 2, "?>") == 0 : (text[k] == '>' || text.compare(k, 2, "/>") == 0)) break;
+        const size_t attr = k;
+        while (k < n && xml_name_char(text[k])) ++k;
+        if (k == attr) fail(k, "a tag holds something other than name=\"value\" attributes");
+        while (k < n && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
+        if (k >= n || text[k] != '=') fail(k, "an attribute has no '=' and value");
+        ++k;
+        while (k < n && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
+        if (k >= n || (text[k] != '"' && text[k] != '\'')) fail(k, "an attribute's value is not quoted");
+        const size_t close = text.find(text[k], k + 1);
+        if (close == std::string::npos) fail(k, "an attribute's value is not closed");
+        k = close + 1;
+      }
+      next = k + (text[k] == '>' ? 1 : 2);
+    }
+    i = next;
+  }
+}
+
 }  // namespace
 
 void check_filestorage_text(const std::string& text, const std::string& what) {
@@ -37,11 +104,12 @@ void check_filestorage_text(const std::string& text, const std::string& what) {
     const auto c = static_cast<unsigned char>(text[i]);
     if (c == '\n') ++line;
     if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
-      throw InputError(fmt::format("{}: line {}: a control character (byte 0x{:02x}); is this a text file?", what,
-                                   line, c));
+      throw InputError(
+          fmt::format("{}: line {}: a control character (byte 0x{:02x}); is this a text file?", what, line, c));
   }
   const size_t first = text.find_first_not_of(" \t\r\n");
-  if (first == std::string::npos || text[first] == '<' || text[first] == '{') return;  // empty, XML, JSON
+  if (first == std::string::npos || text[first] == '{') return;  // empty, JSON
+  if (text[first] == '<') return check_xml_markup(text, first, what);
   // Document markers: only OpenCV's own header "---", before any content. The inputs that hung
   // OpenCV's parser in fuzzing have another ("---" after content, "---x", "...").
   bool content = false, header = false;
@@ -51,9 +119,10 @@ void check_filestorage_text(const std::string& text, const std::string& what) {
     if (end == std::string::npos) end = text.size();
     if (starts_marker(text, at, end)) {
       if (content || header || !plain_header(text, at, end))
-        throw InputError(fmt::format("{}: line {}: '{}' here (a second YAML document, or a marker with text after "
-                                     "it); the file must hold one document after one '---'",
-                                     what, line, text.substr(at, 3)));
+        throw InputError(
+            fmt::format("{}: line {}: '{}' here (a second YAML document, or a marker with text after "
+                        "it); the file must hold one document after one '---'",
+                        what, line, text.substr(at, 3)));
       header = true;
     } else {
       const size_t c = text.find_first_not_of(" \t\r", at);
@@ -63,8 +132,8 @@ void check_filestorage_text(const std::string& text, const std::string& what) {
         // found start the file indented and later has a line indented less, which the parser
         // never leaves (delta-debugged: "%YAML:1.0\n o:d\n!r\n-").
         if (!content && c != at)
-          throw InputError(fmt::format("{}: line {}: the first entry is indented; top-level keys must start the line",
-                                       what, line));
+          throw InputError(
+              fmt::format("{}: line {}: the first entry is indented; top-level keys must start the line", what, line));
         content = true;
       }
     }

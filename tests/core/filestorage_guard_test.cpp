@@ -7,9 +7,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "expect_input_error.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/filestorage_guard.hpp"
-#include "expect_input_error.hpp"
 #include "source_dir.hpp"
 #include "temp_dir.hpp"
 
@@ -21,7 +21,9 @@ TEST(FileStorageGuard, RefusesADocumentMarkerAfterContent) {
   // fuzzers' later hangs: a marker with text after it, two headers.
   for (const char* bad : {"%YAML:1.0\nr:x\n---\n -1", "%YAML:1.0\nr:x\n...\n -1", "%YAML:1.0\nr:x\n--- \n -1",
                           "%YAML:1.0\n---\nr:x\n---\n -1", "%YAML:1.0\r\nr:x\r\n---\r\n -1",
-                          "%YAML:1.0\n---\xf6\x92" "a: 40\nha: 1\n", "%YAML:1.0\n---\n---\na: 1\n", "a: 1\n---x\n"}) {
+                          "%YAML:1.0\n---\xf6\x92"
+                          "a: 40\nha: 1\n",
+                          "%YAML:1.0\n---\n---\na: 1\n", "a: 1\n---x\n"}) {
     expect_input_error([&] { check_filestorage_text(bad, "pose library 'x.yml'"); },
                        {"pose library 'x.yml': line ", "the file must hold one document"}, bad);
   }
@@ -44,8 +46,8 @@ TEST(FileStorageGuard, RefusesControlCharacters) {
   // the file's lines as C strings then never returned. YAML allows no control character but
   // tab, LF and CR, so each other one is refused, in XML and JSON text too.
   using namespace std::string_literals;  // "..."s keeps an embedded NUL
-  for (const std::string& bad : {"%YAML:1.0\na: 1\0x\n"s, std::string("a: 1\nb: \x01\n"),
-                                std::string("a: \x7f\n"), std::string("<?xml?>\x1b"), std::string("{\"a\": \"\x08\"}")}) {
+  for (const std::string& bad : {"%YAML:1.0\na: 1\0x\n"s, std::string("a: 1\nb: \x01\n"), std::string("a: \x7f\n"),
+                                 std::string("<?xml?>\x1b"), std::string("{\"a\": \"\x08\"}")}) {
     expect_input_error([&] { check_filestorage_text(bad, "pose library 'p.yml'"); }, {"control character"});
   }
   EXPECT_NO_THROW(check_filestorage_text("a: 1\r\n\tb: 2\n", "x"));  // tab, CR, LF pass
@@ -53,15 +55,35 @@ TEST(FileStorageGuard, RefusesControlCharacters) {
 
 TEST(FileStorageGuard, PassesWhatOpenCVWritesAndMarkersBeforeContent) {
   cv::FileStorage w(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  w << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F) << "name" << "a---b" << "list" << "[" << 1 << 2 << "]";
-  w << "back" << "back\\slash" << "quote" << "quote\"d" << "colon" << "colon: x" << "hash" << "hash # x";
-  w << "dashes" << "---" << "utf8" << "\xc3\xbcn" << "empty" << "" << "maps" << "[" << "{" << "k" << 1 << "}" << "]";
+  w << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F) << "name"
+    << "a---b"
+    << "list"
+    << "[" << 1 << 2 << "]";
+  w << "back"
+    << "back\\slash"
+    << "quote"
+    << "quote\"d"
+    << "colon"
+    << "colon: x"
+    << "hash"
+    << "hash # x";
+  w << "dashes"
+    << "---"
+    << "utf8"
+    << "\xc3\xbcn"
+    << "empty"
+    << ""
+    << "maps"
+    << "["
+    << "{"
+    << "k" << 1 << "}"
+    << "]";
   const std::string written = w.releaseAndGetString();
   ASSERT_NE(written.find("---"), std::string::npos);  // OpenCV's header marker
   EXPECT_NO_THROW(check_filestorage_text(written, "calibration"));
   EXPECT_NO_THROW(check_filestorage_text("# comment\n%YAML:1.0\n---\na: 1\n", "x"));
-  EXPECT_NO_THROW(check_filestorage_text("a: 1\n ---\nb: 2\n", "x"));  // indented: not a marker
-  EXPECT_NO_THROW(check_filestorage_text("<?xml version=\"1.0\"?>\n<a>---</a>\n---\n", "x"));  // XML is not checked
+  EXPECT_NO_THROW(check_filestorage_text("a: 1\n ---\nb: 2\n", "x"));                          // indented: not a marker
+  EXPECT_NO_THROW(check_filestorage_text("<?xml version=\"1.0\"?>\n<a>---</a>\n---\n", "x"));  // no YAML markers in XML
   EXPECT_NO_THROW(check_filestorage_text("", "x"));
 }
 
@@ -84,4 +106,28 @@ TEST(FileStorageGuard, EveryKnownHangIsRefusedByTheReaderThatMetIt) {
     EXPECT_THROW(check_filestorage_file(e.path().string(), "known hang"), InputError) << e.path();
   }
   EXPECT_GE(n, 2);
+}
+
+TEST(FileStorageGuard, PassesOpenCVsXmlAndRefusesUnfinishedMarkup) {
+  cv::FileStorage w(".xml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  w << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F) << "name"
+    << "a<b>&\"c'"
+    << "list"
+    << "[" << 1 << 2 << "]";
+  w << "maps"
+    << "["
+    << "{"
+    << "k" << 1 << "}"
+    << "]"
+    << "empty"
+    << "";
+  const std::string written = w.releaseAndGetString();
+  ASSERT_EQ(written.rfind("<?xml", 0), 0u);
+  EXPECT_NO_THROW(check_filestorage_text(written, "calibration"));
+  EXPECT_NO_THROW(check_filestorage_text("<!-- note -->\n<a x = 'y' z=\"w\"/><b><![CDATA[<]]></b>", "x"));
+  // fuzz board_models-crash-93cf5b55: OpenCV's XML parser read through a null pointer on it.
+  expect_input_error([] { check_filestorage_text("<?xmlM\ns=", "board model"); },
+                     {"board model", "line 2", "not quoted"});
+  for (const char* bad : {"<a", "<a b=>", "<a b=\"x>", "<a b>", "<!-- x", "< a>", "<a>\n<![CDATA[x", "<?xml v='1'"})
+    expect_input_error([&] { check_filestorage_text(bad, "x"); }, {"x: line"}, bad);
 }

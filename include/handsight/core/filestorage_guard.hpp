@@ -18,8 +18,10 @@
 
 namespace handsight {
 
-/// Throws InputError naming `what`, the line and the reason when `text` (YAML; XML and JSON,
-/// first non-blank character '<' or '{', pass unchecked) has a line starting with "---" or
+/// XML (first non-blank character '<'): every '<' must open markup closed before the next one,
+/// with quoted, closed attribute values (OpenCV's XML parser read through a null pointer on
+/// "<?xmlM\ns=", fuzz board_models). JSON ('{') passes unchecked.
+/// YAML: throws InputError naming `what`, the line and the reason when `text` has a line starting with "---" or
 /// "..." other than one "---" alone before any content (blank lines, comments and
 /// %-directives are not content), or when its first content line is indented; and any text
 /// holding a control character other than tab, LF and CR (a NUL hung OpenCV's parser).
