@@ -10,7 +10,9 @@
 // alone, top-level keys at column 0, so any other marker and an indented first entry are
 // refused before OpenCV sees the text. (Pre-parsing with yaml-cpp was tried: it
 // refused more of the fuzzers' inputs, but yaml-cpp 0.7 hangs itself on 5 bytes, "!,\xb0\x7f".)
-// Everything OpenCV's writer produces passes (tested).
+// Its XML parser reads through a null pointer on unfinished markup ("<?xmlM\ns="), so XML
+// must have every tag, declaration and comment closed, with quoted attribute values.
+// Everything OpenCV's writer produces passes, in YAML and in XML (tested).
 #include <cstdint>
 #include <string>
 
@@ -28,8 +30,7 @@ namespace handsight {
 void check_filestorage_text(const std::string& text, const std::string& what);
 
 /// check_filestorage_text on the file at `path` (read whole). Throws InputError when the file
-/// cannot be read. Only YAML is checked: an XML or JSON file (first non-blank character '<' or
-/// '{') passes.
+/// cannot be read. A JSON file (first non-blank character '{') passes unchecked.
 void check_filestorage_file(const std::string& path, const std::string& what);
 
 /// Reads an !!opencv-matrix node into `m`, refusing one that declares more than `max_total`
