@@ -53,8 +53,14 @@ void check_xml_markup(const std::string& text, size_t first, const std::string& 
   };
   const size_t n = text.size();
   size_t i = first;
+  // OpenCV writes one <opencv_storage> element; text outside it crashed the parser too (fuzz
+  // board_models-crash-148c9519, "<?xml\r?>\ns="). Depth 0 = outside the root element.
+  int depth = 0;
+  bool root_seen = false;
   while (i < n) {
     if (text[i] != '<') {
+      if (depth == 0 && !std::isspace(static_cast<unsigned char>(text[i])))
+        fail(i, "text outside the <opencv_storage> element");
       ++i;
       continue;
     }
@@ -68,10 +74,13 @@ void check_xml_markup(const std::string& text, size_t first, const std::string& 
     } else {
       const bool decl = text.compare(i, 2, "<?") == 0;
       size_t k = i + (decl ? 2 : 1);
-      if (!decl && k < n && text[k] == '/') ++k;
+      const bool closing = !decl && k < n && text[k] == '/';
+      if (closing) ++k;
       const size_t name = k;
       while (k < n && xml_name_char(text[k])) ++k;
       if (k == name) fail(i, "a '<' that starts no tag");
+      if (!decl && depth == 0 && (closing || root_seen || text.compare(name, k - name, "opencv_storage") != 0))
+        fail(i, "a tag outside the one <opencv_storage> element");
       for (;;) {
         while (k < n && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
         if (k >= n) fail(i, "a tag is not closed");
@@ -89,9 +98,15 @@ void check_xml_markup(const std::string& text, size_t first, const std::string& 
         k = close + 1;
       }
       next = k + (text[k] == '>' ? 1 : 2);
+      if (!decl && text[k] != '/') depth += closing ? -1 : 1;  // "<a/>" opens and closes
+      if (depth < 0) fail(i, "a closing tag with no opening one");
+      if (!decl && depth == 0) root_seen = true;
+      if (decl && depth > 0) fail(i, "a '<?' declaration inside the document");
     }
     i = next;
   }
+  if (depth > 0) fail(n, "the <opencv_storage> element is not closed");
+  if (!root_seen) fail(n, "no <opencv_storage> element");
 }
 
 }  // namespace

@@ -82,8 +82,9 @@ TEST(FileStorageGuard, PassesWhatOpenCVWritesAndMarkersBeforeContent) {
   ASSERT_NE(written.find("---"), std::string::npos);  // OpenCV's header marker
   EXPECT_NO_THROW(check_filestorage_text(written, "calibration"));
   EXPECT_NO_THROW(check_filestorage_text("# comment\n%YAML:1.0\n---\na: 1\n", "x"));
-  EXPECT_NO_THROW(check_filestorage_text("a: 1\n ---\nb: 2\n", "x"));                          // indented: not a marker
-  EXPECT_NO_THROW(check_filestorage_text("<?xml version=\"1.0\"?>\n<a>---</a>\n---\n", "x"));  // no YAML markers in XML
+  EXPECT_NO_THROW(check_filestorage_text("a: 1\n ---\nb: 2\n", "x"));  // indented: not a marker
+  EXPECT_NO_THROW(check_filestorage_text(
+      "<?xml version=\"1.0\"?>\n<opencv_storage><a>---</a>\n---\n</opencv_storage>\n", "x"));  // no YAML markers in XML
   EXPECT_NO_THROW(check_filestorage_text("", "x"));
 }
 
@@ -124,10 +125,12 @@ TEST(FileStorageGuard, PassesOpenCVsXmlAndRefusesUnfinishedMarkup) {
   const std::string written = w.releaseAndGetString();
   ASSERT_EQ(written.rfind("<?xml", 0), 0u);
   EXPECT_NO_THROW(check_filestorage_text(written, "calibration"));
-  EXPECT_NO_THROW(check_filestorage_text("<!-- note -->\n<a x = 'y' z=\"w\"/><b><![CDATA[<]]></b>", "x"));
+  EXPECT_NO_THROW(check_filestorage_text(
+      "<!-- note -->\n<opencv_storage><a x = 'y' z=\"w\"/><b><![CDATA[<]]></b></opencv_storage>", "x"));
   // fuzz board_models-crash-93cf5b55: OpenCV's XML parser read through a null pointer on it.
   expect_input_error([] { check_filestorage_text("<?xmlM\ns=", "board model"); },
                      {"board model", "line 2", "not quoted"});
-  for (const char* bad : {"<a", "<a b=>", "<a b=\"x>", "<a b>", "<!-- x", "< a>", "<a>\n<![CDATA[x", "<?xml v='1'"})
+  for (const char* bad : {"<a", "<a b=>", "<a b=\"x>", "<a b>", "<!-- x", "< a>", "<a>\n<![CDATA[x", "<?xml v='1'",
+                          "<?xml\r?>\ns=", "<opencv_storage>", "<opencv_storage/><a/>", "</opencv_storage>", "<?xml?>"})
     expect_input_error([&] { check_filestorage_text(bad, "x"); }, {"x: line"}, bad);
 }
