@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <string>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <zlib.h>
@@ -40,12 +41,73 @@ bool xml_name_char(char c) {
 /// end of the text). Every '<' must open markup closed before the next '<': a comment by "-->",
 /// "<![CDATA[" by "]]>", other "<!" by '>', and a tag or "<?" declaration whose attributes are
 /// name = "value" pairs with the value quoted and closed, by '>' ("?>").
-void check_xml_markup(const std::string& text, size_t first, const std::string& what) {
-  auto fail = [&](size_t where, const char* why) {
-    const auto line =
-        1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(std::min(where, text.size())), '\n');
-    throw InputError(fmt::format("{}: line {}: {} (is this an OpenCV XML file?)", what, line, why));
+/// Throws InputError naming the file, the line of text[where] and the reason.
+class XmlError {
+ public:
+  XmlError(const std::string& text, const std::string& what) : text_(text), what_(what) {}
+  [[noreturn]] void operator()(size_t where, const char* why) const {
+    const auto end = text_.begin() + static_cast<std::ptrdiff_t>(std::min(where, text_.size()));
+    throw InputError(fmt::format("{}: line {}: {} (is this an OpenCV XML file?)", what_,
+                                 1 + std::count(text_.begin(), end, '\n'), why));
+  }
+
+ private:
+  const std::string& text_;
+  const std::string& what_;
+};
+
+/// One tag or "<?" declaration starting at text[i] == '<'.
+struct XmlTag {
+  bool declaration = false;  ///< "<?...?>"
+  bool closing = false;      ///< "</a>"
+  bool empty = false;        ///< "<a/>": opens and closes
+  std::string_view name;
+  size_t next = 0;  ///< the first character after the tag
+};
+
+XmlTag scan_xml_tag(const std::string& text, size_t i, const XmlError& fail) {
+  const size_t n = text.size();
+  auto skip_space = [&](size_t k) {
+    while (k < n && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
+    return k;
   };
+  XmlTag tag;
+  tag.declaration = text.compare(i, 2, "<?") == 0;
+  size_t k = i + (tag.declaration ? 2 : 1);
+  tag.closing = !tag.declaration && k < n && text[k] == '/';
+  if (tag.closing) ++k;
+  const size_t name = k;
+  while (k < n && xml_name_char(text[k])) ++k;
+  if (k == name) fail(i, "a '<' that starts no tag");
+  tag.name = std::string_view(text).substr(name, k - name);
+  // Attributes up to the tag's end: '>', "/>", or "?>" for a declaration.
+  for (;;) {
+    k = skip_space(k);
+    if (k >= n) fail(i, "a tag is not closed");
+    const size_t closer = tag.declaration                 ? (text.compare(k, 2, "?>") == 0 ? 2 : 0)
+                          : text[k] == '>'                ? 1
+                          : text.compare(k, 2, "/>") == 0 ? 2
+                                                          : 0;
+    if (closer > 0) {
+      tag.empty = !tag.declaration && closer == 2;
+      tag.next = k + closer;
+      return tag;
+    }
+    const size_t attr = k;
+    while (k < n && xml_name_char(text[k])) ++k;
+    if (k == attr) fail(k, "a tag holds something other than name=\"value\" attributes");
+    k = skip_space(k);
+    if (k >= n || text[k] != '=') fail(k, "an attribute has no '=' and value");
+    k = skip_space(k + 1);
+    if (k >= n || (text[k] != '"' && text[k] != '\'')) fail(k, "an attribute's value is not quoted");
+    const size_t close = text.find(text[k], k + 1);
+    if (close == std::string::npos) fail(k, "an attribute's value is not closed");
+    k = close + 1;
+  }
+}
+
+void check_xml_markup(const std::string& text, size_t first, const std::string& what) {
+  const XmlError fail(text, what);
   auto skip_to = [&](size_t from, const char* end_mark, const char* why) {
     const size_t e = text.find(end_mark, from);
     if (e == std::string::npos) fail(from, why);
@@ -64,46 +126,25 @@ void check_xml_markup(const std::string& text, size_t first, const std::string& 
       ++i;
       continue;
     }
-    size_t next;
     if (text.compare(i, 4, "<!--") == 0) {
-      next = skip_to(i + 4, "-->", "a comment is not closed");
+      i = skip_to(i + 4, "-->", "a comment is not closed");
     } else if (text.compare(i, 9, "<![CDATA[") == 0) {
-      next = skip_to(i + 9, "]]>", "a CDATA section is not closed");
+      i = skip_to(i + 9, "]]>", "a CDATA section is not closed");
     } else if (text.compare(i, 2, "<!") == 0) {
-      next = skip_to(i + 2, ">", "a '<!' declaration is not closed");
+      i = skip_to(i + 2, ">", "a '<!' declaration is not closed");
     } else {
-      const bool decl = text.compare(i, 2, "<?") == 0;
-      size_t k = i + (decl ? 2 : 1);
-      const bool closing = !decl && k < n && text[k] == '/';
-      if (closing) ++k;
-      const size_t name = k;
-      while (k < n && xml_name_char(text[k])) ++k;
-      if (k == name) fail(i, "a '<' that starts no tag");
-      if (!decl && depth == 0 && (closing || root_seen || text.compare(name, k - name, "opencv_storage") != 0))
-        fail(i, "a tag outside the one <opencv_storage> element");
-      for (;;) {
-        while (k < n && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
-        if (k >= n) fail(i, "a tag is not closed");
-        if (decl ? text.compare(k, 2, "?>") == 0 : (text[k] == '>' || text.compare(k, 2, "/>") == 0)) break;
-        const size_t attr = k;
-        while (k < n && xml_name_char(text[k])) ++k;
-        if (k == attr) fail(k, "a tag holds something other than name=\"value\" attributes");
-        while (k < n && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
-        if (k >= n || text[k] != '=') fail(k, "an attribute has no '=' and value");
-        ++k;
-        while (k < n && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
-        if (k >= n || (text[k] != '"' && text[k] != '\'')) fail(k, "an attribute's value is not quoted");
-        const size_t close = text.find(text[k], k + 1);
-        if (close == std::string::npos) fail(k, "an attribute's value is not closed");
-        k = close + 1;
+      const XmlTag tag = scan_xml_tag(text, i, fail);
+      if (tag.declaration) {
+        if (depth > 0) fail(i, "a '<?' declaration inside the document");
+      } else {
+        if (depth == 0 && (tag.closing || root_seen || tag.name != "opencv_storage"))
+          fail(i, "a tag outside the one <opencv_storage> element");
+        if (!tag.empty) depth += tag.closing ? -1 : 1;
+        if (depth < 0) fail(i, "a closing tag with no opening one");
+        if (depth == 0) root_seen = true;
       }
-      next = k + (text[k] == '>' ? 1 : 2);
-      if (!decl && text[k] != '/') depth += closing ? -1 : 1;  // "<a/>" opens and closes
-      if (depth < 0) fail(i, "a closing tag with no opening one");
-      if (!decl && depth == 0) root_seen = true;
-      if (decl && depth > 0) fail(i, "a '<?' declaration inside the document");
+      i = tag.next;
     }
-    i = next;
   }
   if (depth > 0) fail(n, "the <opencv_storage> element is not closed");
   if (!root_seen) fail(n, "no <opencv_storage> element");
