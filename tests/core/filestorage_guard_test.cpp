@@ -4,6 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -14,6 +17,28 @@
 #include "temp_dir.hpp"
 
 using namespace handsight;
+
+namespace {
+
+// What OpenCV's own writer makes, in the format `ext` names (".yml", ".xml"), of a matrix, a
+// list, a list of maps, an empty string and the given awkward strings.
+std::string written_by_opencv(const char* ext, const std::vector<std::pair<const char*, const char*>>& strings) {
+  cv::FileStorage w(ext, cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  w << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F);
+  w << "list"
+    << "[" << 1 << 2 << "]";
+  w << "maps"
+    << "["
+    << "{"
+    << "k" << 1 << "}"
+    << "]";
+  w << "empty"
+    << "";
+  for (const auto& [key, value] : strings) w << key << value;
+  return w.releaseAndGetString();
+}
+
+}  // namespace
 
 TEST(FileStorageGuard, RefusesADocumentMarkerAfterContent) {
   // The minimal hang found by delta-debugging the fuzzer's input (" r:x" indented, which is
@@ -54,31 +79,13 @@ TEST(FileStorageGuard, RefusesControlCharacters) {
 }
 
 TEST(FileStorageGuard, PassesWhatOpenCVWritesAndMarkersBeforeContent) {
-  cv::FileStorage w(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  w << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F) << "name"
-    << "a---b"
-    << "list"
-    << "[" << 1 << 2 << "]";
-  w << "back"
-    << "back\\slash"
-    << "quote"
-    << "quote\"d"
-    << "colon"
-    << "colon: x"
-    << "hash"
-    << "hash # x";
-  w << "dashes"
-    << "---"
-    << "utf8"
-    << "\xc3\xbcn"
-    << "empty"
-    << ""
-    << "maps"
-    << "["
-    << "{"
-    << "k" << 1 << "}"
-    << "]";
-  const std::string written = w.releaseAndGetString();
+  const std::string written = written_by_opencv(".yml", {{"name", "a---b"},
+                                                         {"back", "back\\slash"},
+                                                         {"quote", "quote\"d"},
+                                                         {"colon", "colon: x"},
+                                                         {"hash", "hash # x"},
+                                                         {"dashes", "---"},
+                                                         {"utf8", "\xc3\xbcn"}});
   ASSERT_NE(written.find("---"), std::string::npos);  // OpenCV's header marker
   EXPECT_NO_THROW(check_filestorage_text(written, "calibration"));
   EXPECT_NO_THROW(check_filestorage_text("# comment\n%YAML:1.0\n---\na: 1\n", "x"));
@@ -110,19 +117,7 @@ TEST(FileStorageGuard, EveryKnownHangIsRefusedByTheReaderThatMetIt) {
 }
 
 TEST(FileStorageGuard, PassesOpenCVsXmlAndRefusesUnfinishedMarkup) {
-  cv::FileStorage w(".xml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  w << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F) << "name"
-    << "a<b>&\"c'"
-    << "list"
-    << "[" << 1 << 2 << "]";
-  w << "maps"
-    << "["
-    << "{"
-    << "k" << 1 << "}"
-    << "]"
-    << "empty"
-    << "";
-  const std::string written = w.releaseAndGetString();
+  const std::string written = written_by_opencv(".xml", {{"name", "a<b>&\"c'"}});
   ASSERT_EQ(written.rfind("<?xml", 0), 0u);
   EXPECT_NO_THROW(check_filestorage_text(written, "calibration"));
   EXPECT_NO_THROW(check_filestorage_text(
