@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 #include <tuple>
+#include <vector>
 
 #include <algorithm>
 #include <cstdio>
@@ -163,8 +164,9 @@ TEST(DeskTracker, DarkScreenPartsUnderTheStartingHandMakeNoTouch) {
   DeskTracker t(rig, screen, DeskAppOptions{});
   DeskAppOptions first_frame;  // the old start: the first frame is the picture everywhere
   first_frame.blob.background_warmup_frames = 0;
-  first_frame.blob.skin = "";     // (the skin model alone also avoids this false touch)
-  first_frame.blob.close_px = 0;  // (... and so does the closing)
+  first_frame.blob.skin = "";               // (the skin model alone also avoids this false touch)
+  first_frame.blob.close_px = 0;            // (... and so does the closing)
+  first_frame.touch.require_hover = false;  // (... and so does the descent a press needs)
   DeskTracker old(rig, screen, first_frame);
   Frame f;
   auto touching = [](const DeskTracker& k) {
@@ -412,15 +414,44 @@ TEST(DeskCli, CalibrateScreenWritesAndFailsCleanly) {
 
 }  // namespace
 
+namespace {
+
+// The touch stage's tests: the screen plane z = 1000 mm (normal towards the camera), screen
+// point = (x + 500, y + 400), and a plain left camera.
+geometry::ScreenCalibration touch_test_screen() {
+  geometry::ScreenCalibration screen;
+  screen.plane.normal = {0, 0, -1};
+  screen.plane.d = 1000;
+  screen.map.A = cv::Matx<double, 2, 4>(1, 0, 0, 500, 0, 1, 0, 400);
+  return screen;
+}
+
+StereoRig touch_test_rig() {
+  StereoRig rig;
+  rig.left.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
+  return rig;
+}
+
+using TrackAt = std::tuple<int, double, double, int>;  ///< id, x mm, height above the screen mm, hits
+
+/// Fingertips measured this frame, each at (x, 0) and its height above touch_test_screen().
+desk::Tracks measured_tracks(const std::vector<TrackAt>& tracks) {
+  desk::Tracks in;
+  for (const auto& [id, x, height, hits] : tracks) {
+    DeskTrack t;
+    t.id = id, t.measured = true, t.hits = hits, t.world = {x, 0, 1000 - height};
+    in.tracks.push_back(t);
+  }
+  return in;
+}
+
+}  // namespace
+
 // The touch stage's gates around the hysteresis (seed 003 §5 thresholds): only measured frames
 // of a confirmed fingertip press, and only after it was seen hovering.
 TEST(DeskTouch, OnlyMeasuredConfirmedFingertipsThatHoveredPress) {
-  geometry::ScreenCalibration screen;  // the plane z = 1000 mm, normal towards the camera
-  screen.plane.normal = {0, 0, -1};
-  screen.plane.d = 1000;
-  screen.map.A = cv::Matx<double, 2, 4>(1, 0, 0, 500, 0, 1, 0, 400);  // screen = (x + 500, y + 400)
-  StereoRig rig;
-  rig.left.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
+  const geometry::ScreenCalibration screen = touch_test_screen();
+  const StereoRig rig = touch_test_rig();
   DeskTouchOptions o;  // press 40, release 60, 3 hits
   o.require_hover = true;
   desk::TouchStage stage(o, screen, rig);
@@ -487,12 +518,8 @@ TEST(DeskTouch, OnlyMeasuredConfirmedFingertipsThatHoveredPress) {
 // A drag over dark screen content loses the fingertip's track for a few frames: the touch is
 // held grace_frames, and a new track near its last point continues it (same id, no new press).
 TEST(DeskTouch, ALostTouchIsContinuedByANearbyNewTrackWithinTheGrace) {
-  geometry::ScreenCalibration screen;  // the plane z = 1000 mm; screen = (x + 500, y + 400)
-  screen.plane.normal = {0, 0, -1};
-  screen.plane.d = 1000;
-  screen.map.A = cv::Matx<double, 2, 4>(1, 0, 0, 500, 0, 1, 0, 400);
-  StereoRig rig;
-  rig.left.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
+  const geometry::ScreenCalibration screen = touch_test_screen();
+  const StereoRig rig = touch_test_rig();
   DeskTouchOptions o;  // press 40, release 60, 3 hits, rejoin 80 px
   o.grace_frames = 8;
   desk::Pointers out;
@@ -500,14 +527,8 @@ TEST(DeskTouch, ALostTouchIsContinuedByANearbyNewTrackWithinTheGrace) {
     std::vector<Step> steps;
     std::vector<int> touch_ids;  ///< of the touching pointers
   };
-  auto frame = [&](desk::TouchStage& stage, std::vector<std::tuple<int, double, double, int>> tracks) {
-    desk::Tracks in;
-    for (const auto& [id, x, height, hits] : tracks) {
-      DeskTrack t;
-      t.id = id, t.measured = true, t.hits = hits, t.world = {x, 0, 1000 - height};
-      in.tracks.push_back(t);
-    }
-    stage.run(in, out);
+  auto frame = [&](desk::TouchStage& stage, const std::vector<TrackAt>& tracks) {
+    stage.run(measured_tracks(tracks), out);
     Seen s;
     for (const auto& st : out.steps) s.steps.push_back(st.second);
     for (const auto& p : out.pointers)
@@ -552,5 +573,59 @@ TEST(DeskTouch, ALostTouchIsContinuedByANearbyNewTrackWithinTheGrace) {
     for (int h = 3; h <= 5; ++h) frame(stage, {{1, 0, 80, h}});
     ASSERT_EQ(frame(stage, {{1, 0, 10, 6}}).steps, std::vector<Step>{Step::Down});
     EXPECT_EQ(frame(stage, {}).steps, std::vector<Step>{Step::Up});
+  }
+}
+
+// require_hover (default): a press needs a descent of descent_mm below the track's highest
+// measured point. A tip that starts at the screen and only rises (a finger first seen while it
+// lifts) never presses; a track born near where another ended carries on that one's descent.
+TEST(DeskTouch, APressNeedsADescentWhichANearbyNewTrackCarriesOn) {
+  const geometry::ScreenCalibration screen = touch_test_screen();
+  const StereoRig rig = touch_test_rig();
+  DeskTouchOptions o;  // press 40, release 60, 3 hits, require_hover, descent 15 mm
+  ASSERT_TRUE(o.require_hover);
+  desk::Pointers out;
+  // One frame of tracks {id, x mm, height mm, hits}: the steps it made.
+  auto frame = [&](desk::TouchStage& stage, const std::vector<TrackAt>& tracks) {
+    stage.run(measured_tracks(tracks), out);
+    std::vector<Step> steps;
+    for (const auto& st : out.steps) steps.push_back(st.second);
+    return steps;
+  };
+  const std::vector<Step> none, down{Step::Down};
+  {
+    // First seen at the screen while lifting (sim:desk seed 29): below press_mm for five
+    // confirmed frames, but each higher than the last.
+    desk::TouchStage stage(o, screen, rig);
+    int hits = 0;
+    for (double h : {5.0, 3.6, 11.0, 16.0, 23.0, 28.0, 33.0}) EXPECT_EQ(frame(stage, {{1, 0, h, ++hits}}), none) << h;
+  }
+  {
+    // Seen first low, then coming down descent_mm below that: presses then, not before.
+    desk::TouchStage stage(o, screen, rig);
+    EXPECT_EQ(frame(stage, {{1, 0, 35, 1}}), none);
+    EXPECT_EQ(frame(stage, {{1, 0, 30, 2}}), none);
+    EXPECT_EQ(frame(stage, {{1, 0, 21, 3}}), none) << "14 mm down: not yet";
+    EXPECT_EQ(frame(stage, {{1, 0, 19, 4}}), down);
+  }
+  {
+    // Hovering, lost for 5 frames on its way down, born again 20 px away below press_mm.
+    desk::TouchStage stage(o, screen, rig);
+    for (int h = 1; h <= 3; ++h) frame(stage, {{1, 0, 80, h}});
+    for (int k = 0; k < 5; ++k) EXPECT_EQ(frame(stage, {}), none);
+    EXPECT_EQ(frame(stage, {{2, 20, 10, 1}}), none);
+    EXPECT_EQ(frame(stage, {{2, 20, 8, 2}}), none);
+    EXPECT_EQ(frame(stage, {{2, 20, 6, 3}}), down) << "confirmed: presses on the carried descent";
+  }
+  {
+    // ... but not from farther than descent_carry_px, nor later than descent_carry_frames.
+    desk::TouchStage far(o, screen, rig);
+    for (int h = 1; h <= 3; ++h) frame(far, {{1, 0, 80, h}});
+    frame(far, {});
+    for (int h = 1; h <= 5; ++h) EXPECT_EQ(frame(far, {{2, o.descent_carry_px + 5, 6, h}}), none);
+    desk::TouchStage late(o, screen, rig);
+    for (int h = 1; h <= 3; ++h) frame(late, {{1, 0, 80, h}});
+    for (int k = 0; k <= o.descent_carry_frames; ++k) frame(late, {});
+    for (int h = 1; h <= 5; ++h) EXPECT_EQ(frame(late, {{2, 0, 6, h}}), none);
   }
 }

@@ -85,7 +85,13 @@ const OptionSchema<DeskTouchOptions>& touch_schema() {
           .add("min_hits", &O::min_hits, 1, 1000, "frames",
                "a fingertip presses/releases only when measured, after this many measured frames")
           .add("require_hover", &O::require_hover,
-               "a fingertip presses only after it was seen above release_mm (a tap comes from above)")
+               "a fingertip presses only after a descent of descent_mm (a tap comes from above)")
+          .add("descent_mm", &O::descent_mm, 0.0, 1e6, "mm",
+               "require_hover: this far below the highest point its track was measured at")
+          .add("descent_carry_frames", &O::descent_carry_frames, 0, 100000, "frames",
+               "a track born this soon after another ended near it carries on its descent")
+          .add("descent_carry_px", &O::descent_carry_px, 0.0, 1e6, "px",
+               "... and this close to that track's last screen point")
           .add("grace_frames", &O::grace_frames, 0, 1000, "frames",
                "a lost touching fingertip holds its touch this long for a new track to continue it")
           .add("rejoin_px", &O::rejoin_px, 0.0, 1e6, "px",

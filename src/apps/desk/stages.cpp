@@ -368,14 +368,17 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
   out.pointers.clear();
   out.steps.clear();
   // Fingertips that ended while touching: their touch is held (below) for a new track to continue.
-  for (const auto& s : states_)
-    if (s.touch.touching() &&
-        std::none_of(in.tracks.begin(), in.tracks.end(), [&](const DeskTrack& t) { return t.id == s.track; }))
-      held_.push_back(s);
+  // Fingertips that ended not touching: a new track near one carries on its descent (below).
+  for (auto e = ended_.begin(); e != ended_.end();)
+    e = ++e->lost_frames > opt_.descent_carry_frames ? ended_.erase(e) : e + 1;
+  for (const auto& s : states_) {
+    if (std::any_of(in.tracks.begin(), in.tracks.end(), [&](const DeskTrack& t) { return t.id == s.track; })) continue;
+    (s.touch.touching() ? held_ : ended_).push_back(s);  // a live state's lost_frames is 0
+  }
   std::vector<State> next;
   for (const auto& t : in.tracks) {
     auto it = std::find_if(states_.begin(), states_.end(), [&](const State& s) { return s.track == t.id; });
-    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, false, {}, 0};
+    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, -1e9, {}, 0};
     DeskPointer p;
     p.track = t.id;
     p.world = t.world;
@@ -391,15 +394,21 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
         if (d <= best_d) best_d = d, best = h;
       }
       if (best != held_.end()) {
-        s.touch = best->touch, s.touch_id = best->touch_id, s.armed = true;
+        s.touch = best->touch, s.touch_id = best->touch_id;
         held_.erase(best);
+      } else {
+        auto near = std::find_if(ended_.begin(), ended_.end(), [&](const State& e) {
+          return cv::norm(e.last.screen - p.screen) <= opt_.descent_carry_px;
+        });
+        if (near != ended_.end()) s.peak_mm = near->peak_mm, ended_.erase(near);
       }
     }
     p.image = t.world.z > 0 ? rig_.left.project(t.world) : t.left;
     // Seed 003 §5 thresholds, on measured frames of a confirmed fingertip only.
-    if (t.measured && p.plane_distance_mm > opt_.release_mm) s.armed = true;
+    if (t.measured) s.peak_mm = std::max(s.peak_mm, p.plane_distance_mm);
+    const bool descended = s.peak_mm - p.plane_distance_mm >= opt_.descent_mm;
     const bool may = t.measured && t.hits >= opt_.min_hits && (t.picture_known || s.touch.touching()) &&
-                     (s.armed || !opt_.require_hover || s.touch.touching());
+                     (descended || !opt_.require_hover || s.touch.touching());
     const auto step = may ? s.touch.update(p.plane_distance_mm, p.screen) : TouchHysteresis::Step::None;
     if (step == TouchHysteresis::Step::Down) s.touch_id = next_touch_++;
     p.touching = s.touch.touching();

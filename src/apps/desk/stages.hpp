@@ -137,15 +137,16 @@ class TouchStage final : public StageOf<Tracks, Pointers> {
     int track = -1;
     TouchHysteresis touch;
     int touch_id = -1;
-    bool armed = false;   ///< measured above release_mm at least once (require_hover)
-    DeskPointer last;     ///< for the touch_up of a fingertip that was lost
-    int lost_frames = 0;  ///< frames since its track ended (held touches, grace_frames)
+    double peak_mm = -1e9;  ///< highest plane distance measured (require_hover's descent)
+    DeskPointer last;       ///< for the touch_up of a fingertip that was lost
+    int lost_frames = 0;    ///< frames since its track ended (held touches, grace_frames)
   };
   DeskTouchOptions opt_;
   const geometry::ScreenCalibration& screen_;
   const StereoRig& rig_;
   std::vector<State> states_;
-  std::vector<State> held_;  ///< touches whose track ended, waiting grace_frames for a new one
+  std::vector<State> held_;   ///< touches whose track ended, waiting grace_frames for a new one
+  std::vector<State> ended_;  ///< tracks that ended not touching, for descent_carry_frames
   int next_touch_ = 0;
 };
 

@@ -113,11 +113,20 @@ struct DeskTouchOptions {
   /// only once it has been measured this many times: a Kalman prediction coasting through a
   /// missed frame, or a one-off mismatched pair, never makes a touch.
   int min_hits = 3;
-  /// A fingertip presses only after it has been measured hovering above release_mm since it was
-  /// first seen (the seed's tap comes from above): a mismatched left/right pair that starts a
-  /// track near the screen never touches. Off (default): a track re-born during a descent still
-  /// presses (measured on sim:desk seed 4: on removes one false touch and misses one tap).
-  bool require_hover = false;
+  /// A fingertip presses only after a descent: measured at least descent_mm below the highest
+  /// point its track was measured at (the seed's tap comes from above). A dark title bar that
+  /// joins the hand's blob puts a tip on the screen that never came down, and a track first
+  /// seen while lifting away is at its highest: neither presses. A new track born within
+  /// descent_carry_px (screen) of where another ended, at most descent_carry_frames before,
+  /// carries on that track's descent (a fingertip lost for a few frames on its way down; near
+  /// the screen's far edge a hovering tip is outside the searched area and is first seen low).
+  /// On (default) since 25 Dec 2026: sim:desk seeds 1-45 have no false touch left (6 before)
+  /// and one tap more missed (docs/experiments/desk.md). Off: a confirmed tip presses below
+  /// press_mm wherever its track began.
+  bool require_hover = true;
+  double descent_mm = 15;
+  int descent_carry_frames = 30;
+  double descent_carry_px = 60;
   /// A touching fingertip whose track ends holds its touch this many frames: a track that is
   /// born within rejoin_px of its last screen point meanwhile continues the same touch (a drag
   /// over dark screen content loses the tip for a few frames; that is not a release and a new
