@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <exception>
 #include <string>
 #include <string_view>
 
@@ -195,6 +196,40 @@ void check_filestorage_text(const std::string& text, const std::string& what) {
     }
     at = end + 1;
   }
+}
+
+namespace {
+
+// Opens `fs` by `open` (from memory or a path); every way it fails is an InputError naming `who`.
+template <class Open>
+cv::FileStorage open_guarded(const std::string& who, FileStorageRoot root, Open open) {
+  cv::FileStorage fs;
+  const char* const kind = ": not an OpenCV YAML/XML/JSON file";
+  try {
+    open(fs);
+  } catch (const cv::Exception& e) {
+    throw InputError(who + kind + " (" + e.err + ")");
+  } catch (const std::exception& e) {
+    throw InputError(who + kind + " (" + std::string(e.what()) + ")");
+  }
+  if (!fs.isOpened()) throw InputError(who + kind);
+  if (root == FileStorageRoot::Map && !fs.root().isMap()) throw InputError(who + ": expected a map of keys at the top");
+  return fs;
+}
+
+}  // namespace
+
+cv::FileStorage open_filestorage_text(const std::string& text, const std::string& what, FileStorageRoot root) {
+  check_filestorage_text(text, what);
+  return open_guarded(what, root, [&](cv::FileStorage& fs) {
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);
+  });
+}
+
+cv::FileStorage open_filestorage_file(const std::string& path, const std::string& what, FileStorageRoot root) {
+  check_filestorage_file(path, what);  // also: the file exists and can be read
+  return open_guarded(what + " '" + path + "'", root,
+                      [&](cv::FileStorage& fs) { fs.open(path, cv::FileStorage::READ); });
 }
 
 void read_small_matrix(const cv::FileNode& n, cv::Mat& m, int64_t max_total, const std::string& where) {

@@ -1,5 +1,5 @@
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/geometry/board_views.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 
 #include <fnmatch.h>
 
@@ -46,14 +46,7 @@ std::vector<fs::path> list_images(const std::string& spec, const std::string& wh
 }
 
 std::vector<fs::path> read_image_list(const std::string& path) {
-  require_file(path, "image list");
-  check_filestorage_file(path, "image list");
-  cv::FileStorage f;
-  try {
-    if (!f.open(path, cv::FileStorage::READ)) throw InputError("image list '" + path + "': cannot be parsed");
-  } catch (const cv::Exception& e) {
-    throw InputError("image list '" + path + "': corrupt OpenCV YAML/XML (" + e.err + ")");
-  }
+  const cv::FileStorage f = open_filestorage_file(path, "image list", FileStorageRoot::Any);
   cv::FileNode n = f.getFirstTopLevelNode();
   if (n.type() != cv::FileNode::SEQ)
     throw InputError("image list '" + path + "': the first node must be a list of file names");

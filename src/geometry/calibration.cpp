@@ -1,5 +1,5 @@
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/geometry/calibration.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -45,27 +45,6 @@ cv::FileStorage open_memory_writer(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
   const std::string fmt = (ext == ".xml") ? ".xml" : ".yaml";
   return cv::FileStorage(fmt, cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-}
-
-cv::FileStorage open_reader(const std::string& path, const std::string& what) {
-  require_file(path, what);
-  check_filestorage_file(path, what);
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ))
-      throw InputError(what + " '" + path + "': cannot be parsed as OpenCV YAML/XML");
-  } catch (const cv::Exception& e) {
-    throw InputError(what + " '" + path + "': corrupt OpenCV YAML/XML (" + e.err + ")");
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
-    // from a bad length: fuzz/palette.cpp): the file's error too.
-    throw InputError(what + " '" + path + "': corrupt OpenCV YAML/XML (" + std::string(e.what()) + ")");
-  }
-  // fs["key"] asserts on any other root (fuzz/calibration.cpp crash-84f1b8f7).
-  if (!fs.root().isMap()) throw InputError(what + " '" + path + "': expected a map of keys at the top");
-  return fs;
 }
 
 }  // namespace
@@ -335,7 +314,7 @@ void write_stereo_calibration(const std::string& path, const StereoCalibration& 
 }
 
 StereoCalibration read_stereo_calibration(const std::string& path) {
-  cv::FileStorage fs = open_reader(path, "stereo calibration");
+  cv::FileStorage fs = open_filestorage_file(path, "stereo calibration");
   StereoCalibration c;
   const std::string what = "stereo calibration '" + path + "'";
   c.rig = StereoRig::read(fs.root(), what);
@@ -379,7 +358,7 @@ void write_camera_calibration(const std::string& path, const CameraCalibration& 
 }
 
 CameraModel read_camera_calibration(const std::string& path) {
-  cv::FileStorage fs = open_reader(path, "camera calibration");
+  cv::FileStorage fs = open_filestorage_file(path, "camera calibration");
   const std::string what = "camera calibration '" + path + "'";
   if (fs["camera_matrix"].empty()) throw InputError(what + ": key 'camera_matrix' is missing");
   if (fs["distortion_coefficients"].empty()) throw InputError(what + ": key 'distortion_coefficients' is missing");

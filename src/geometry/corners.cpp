@@ -1,6 +1,6 @@
 // The board's corner calibration (see geometry/corners.hpp).
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/geometry/corners.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 
 #include <cmath>
 
@@ -17,8 +17,8 @@ std::vector<cv::Point2d> CornerCalibration::screen_corners(cv::Size s) {
   return {{0, 0}, {double(s.width), 0}, {double(s.width), double(s.height)}, {0, double(s.height)}};
 }
 
-CornerCalibration CornerCalibration::solve(cv::Size image_size, cv::Size screen_size, std::vector<cv::Point2d> image_pts,
-                                           std::vector<cv::Point2d> screen_pts) {
+CornerCalibration CornerCalibration::solve(cv::Size image_size, cv::Size screen_size,
+                                           std::vector<cv::Point2d> image_pts, std::vector<cv::Point2d> screen_pts) {
   if (image_pts.size() != screen_pts.size())
     throw InputError(fmt::format("corners: {} image points but {} screen points", image_pts.size(), screen_pts.size()));
   if (image_pts.size() < 4) throw InputError(fmt::format("corners: {} points marked, need 4", image_pts.size()));
@@ -55,8 +55,10 @@ cv::Point2d CornerCalibration::to_screen(const cv::Point2d& p) const {
 
 void CornerCalibration::save(const std::string& path, const std::function<void(cv::FileStorage&)>& extra) const {
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fs << "kind" << "handsight.board_corners";
-  fs << "made_by" << "handsight calibrate corners";
+  fs << "kind"
+     << "handsight.board_corners";
+  fs << "made_by"
+     << "handsight calibrate corners";
   fs << "image_width" << image_size.width << "image_height" << image_size.height;
   fs << "screen_width" << screen_size.width << "screen_height" << screen_size.height;
   cv::Mat ip(static_cast<int>(image_pts.size()), 2, CV_64F), sp(static_cast<int>(screen_pts.size()), 2, CV_64F);
@@ -80,7 +82,7 @@ namespace {
 constexpr int64_t kMaxCornerPoints = 10000;
 
 CornerCalibration parse_corners(const std::string& yaml, const std::string& what);
-}
+}  // namespace
 
 CornerCalibration CornerCalibration::from_yaml(const std::string& yaml, const std::string& what) {
   try {
@@ -92,19 +94,7 @@ CornerCalibration CornerCalibration::from_yaml(const std::string& yaml, const st
 
 namespace {
 CornerCalibration parse_corners(const std::string& yaml, const std::string& what) {
-  check_filestorage_text(yaml, what);
-  cv::FileStorage fs;
-  try {
-    fs.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw InputError(what + ": not an OpenCV YAML file (" + e.msg + ")");
-  } catch (const std::exception& e) {
-    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
-    // from a bad length: fuzz/palette.cpp): the file's error too.
-    throw InputError(what + ": not an OpenCV YAML file (" + std::string(e.what()) + ")");
-  }
-  if (!fs.isOpened()) throw InputError(what + ": not an OpenCV YAML file");
-  if (!fs.root().isMap()) throw InputError(what + ": expected a map of keys at the top");
+  const cv::FileStorage fs = open_filestorage_text(yaml, what);
   std::string kind;
   fs["kind"] >> kind;
   if (kind != "handsight.board_corners")
@@ -129,7 +119,8 @@ CornerCalibration parse_corners(const std::string& yaml, const std::string& what
   }
   CornerCalibration c;
   try {
-    c = CornerCalibration::solve({iw, ih}, {sw, sh}, a, b);  // the homography is recomputed, never trusted from the file
+    c = CornerCalibration::solve({iw, ih}, {sw, sh}, a,
+                                 b);  // the homography is recomputed, never trusted from the file
   } catch (const InputError& e) {
     throw InputError(what + ": " + e.what());
   }

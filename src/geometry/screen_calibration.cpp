@@ -131,22 +131,8 @@ void ScreenCalibration::save(const std::string& path, const StereoRig* rig) cons
 }
 
 ScreenCalibration ScreenCalibration::from_yaml(const std::string& text, const std::string& what) {
-  check_filestorage_text(text, what);
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
-      throw InputError(what + ": not an OpenCV YAML/XML document");
-  } catch (const cv::Exception& e) {
-    throw InputError(what + ": not an OpenCV YAML/XML document (" + e.err + ")");
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
-    // from a bad length: fuzz/palette.cpp): the file's error too.
-    throw InputError(what + ": not an OpenCV YAML/XML document (" + std::string(e.what()) + ")");
-  }
+  const cv::FileStorage fs = open_filestorage_text(text, what);
   const cv::FileNode root = fs.root();
-  if (!root.isMap()) throw InputError(what + ": expected a map of keys at the top");
   auto number = [&](const char* key) {
     const cv::FileNode n = root[key];
     if (n.empty() || !(n.isInt() || n.isReal()))

@@ -1,5 +1,5 @@
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/segment/palette.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -164,18 +164,7 @@ Palette Palette::load(const std::string& path) {
   const std::string what = "palette '" + path + "'";
   if (!std::filesystem::exists(path)) throw InputError(what + ": does not exist");
   const std::string text = read_file(path);
-  check_filestorage_text(text, what);
-  cv::FileStorage fs;
-  try {
-    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);
-  } catch (const cv::Exception& e) {
-    throw InputError(what + ": not valid YAML/JSON (" + std::string(e.err) + ")");
-  } catch (const std::exception& e) {
-    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
-    // from a bad length: fuzz/palette.cpp): the file's error too.
-    throw InputError(what + ": not valid YAML/JSON (" + std::string(e.what()) + ")");
-  }
-  if (!fs.isOpened()) throw InputError(what + ": not valid YAML/JSON");
+  const cv::FileStorage fs = open_filestorage_text(text, what);
   Palette p;
   try {
     p.hue_sigmas = read_real(fs.root(), "hue_sigmas", p.hue_sigmas, what);

@@ -1,6 +1,6 @@
 // Bayes H x S skin classifier and its look-up table (see segment/skin.hpp).
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/segment/skin.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 
 #include <cmath>
 
@@ -116,8 +116,8 @@ Gaussian2 read_gauss(const cv::FileNode& root, const std::string& name, const st
   read_small_matrix(root[name + "_mean"], m, 2, what + ": '" + name + "_mean'");
   read_small_matrix(root[name + "_cov"], c, 4, what + ": '" + name + "_cov'");
   if (m.total() != 2 || c.total() != 4)
-    throw InputError(fmt::format("{}: '{}_mean' (2 numbers) and '{}_cov' (2x2) are missing or malformed", what, name,
-                                 name));
+    throw InputError(
+        fmt::format("{}: '{}_mean' (2 numbers) and '{}_cov' (2x2) are missing or malformed", what, name, name));
   m.convertTo(m, CV_64F), c.convertTo(c, CV_64F);
   g.mean = {m.at<double>(0), m.at<double>(1)};
   g.cov = cv::Matx22d(c.at<double>(0), c.at<double>(1), c.at<double>(2), c.at<double>(3));
@@ -130,9 +130,11 @@ Gaussian2 read_gauss(const cv::FileNode& root, const std::string& name, const st
 
 void SkinLut::save(const std::string& path, const std::string& made_by) const {
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fs << "kind" << "handsight.skin_bayes";
+  fs << "kind"
+     << "handsight.skin_bayes";
   fs << "made_by" << made_by;
-  fs << "features" << "OpenCV 8-bit HSV: hue 0..179 (unwrapped around hue_centre), saturation 0..255";
+  fs << "features"
+     << "OpenCV 8-bit HSV: hue 0..179 (unwrapped around hue_centre), saturation 0..255";
   fs << "prior_skin" << model_.prior_skin << "hue_centre" << model_.hue_centre;
   write_gauss(fs, "skin", model_.skin);
   write_gauss(fs, "other", model_.other);
@@ -150,25 +152,15 @@ SkinLut SkinLut::load(const std::string& path) {
 SkinLut SkinLut::load_unchecked(const std::string& path) {
   const std::string what = "skin model '" + path + "'";
   const std::string text = read_file(path);
-  check_filestorage_text(text, what);
-  cv::FileStorage fs;
-  try {
-    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw InputError(what + ": not an OpenCV YAML file (" + e.msg + ")");
-  } catch (const std::exception& e) {
-    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
-    // from a bad length: fuzz/palette.cpp): the file's error too.
-    throw InputError(what + ": not an OpenCV YAML file (" + std::string(e.what()) + ")");
-  }
-  if (!fs.isOpened()) throw InputError(what + ": not an OpenCV YAML file");
-  if (!fs.root().isMap()) throw InputError(what + ": expected a map of keys at the top");
+  const cv::FileStorage fs = open_filestorage_text(text, what);
   std::string kind;
   fs["kind"] >> kind;
   if (kind != "handsight.skin_bayes")
-    throw InputError(what + ": kind is '" + kind + "', expected 'handsight.skin_bayes' (make one with 'handsight board train-skin')");
+    throw InputError(what + ": kind is '" + kind +
+                     "', expected 'handsight.skin_bayes' (make one with 'handsight board train-skin')");
   SkinBayes m;
-  if (fs["prior_skin"].empty() || fs["hue_centre"].empty()) throw InputError(what + ": 'prior_skin' or 'hue_centre' is missing");
+  if (fs["prior_skin"].empty() || fs["hue_centre"].empty())
+    throw InputError(what + ": 'prior_skin' or 'hue_centre' is missing");
   fs["prior_skin"] >> m.prior_skin;
   fs["hue_centre"] >> m.hue_centre;
   if (!(m.prior_skin > 0 && m.prior_skin < 1)) throw InputError(what + ": 'prior_skin' must be in (0, 1)");

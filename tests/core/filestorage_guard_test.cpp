@@ -129,3 +129,26 @@ TEST(FileStorageGuard, PassesOpenCVsXmlAndRefusesUnfinishedMarkup) {
                           "<?xml\r?>\ns=", "<opencv_storage>", "<opencv_storage/><a/>", "</opencv_storage>", "<?xml?>"})
     expect_input_error([&] { check_filestorage_text(bad, "x"); }, {"x: line"}, bad);
 }
+
+TEST(FileStorageGuard, OpensTextAndFilesOrSaysWhy) {
+  EXPECT_EQ(static_cast<int>(open_filestorage_text("%YAML:1.0\n---\na: 1\n", "x")["a"]), 1);
+  EXPECT_EQ(static_cast<int>(open_filestorage_text("{\"a\": 2}", "x")["a"]), 2);
+  EXPECT_EQ(static_cast<int>(open_filestorage_text(written_by_opencv(".xml", {}), "x")["list"][1]), 2);
+  // A list at the top: fs["key"] would assert, so a reader of keys refuses it; one that takes
+  // any root reads it.
+  expect_input_error([] { open_filestorage_text("%YAML:1.0\n---\n- 1\n- 2\n", "pose library"); },
+                     {"pose library", "expected a map of keys"});
+  EXPECT_TRUE(open_filestorage_text("%YAML:1.0\n---\n- 1\n- 2\n", "x", FileStorageRoot::Any).root().isSeq());
+  expect_input_error([] { open_filestorage_text("this is { not yaml", "palette"); }, {"palette", "not an OpenCV"});
+  expect_input_error([] { open_filestorage_text("%YAML:1.0\n o:d\n!r\n-", "skin"); }, {"skin", "indented"});
+  const auto dir = handsight::testing::temp_dir("filestorage_open");
+  const auto good = dir / "a.yml";
+  std::ofstream(good) << written_by_opencv(".yml", {{"name", "n"}});
+  EXPECT_EQ(static_cast<std::string>(open_filestorage_file(good.string(), "calibration")["name"]), "n");
+  expect_input_error([&] { open_filestorage_file((dir / "missing.yml").string(), "calibration"); },
+                     {"calibration", "missing.yml"});
+  std::ofstream(dir / "list.yml") << "%YAML:1.0\n---\n- a\n";
+  expect_input_error([&] { open_filestorage_file((dir / "list.yml").string(), "calibration"); },
+                     {"calibration '", "list.yml'", "expected a map of keys"});
+  std::filesystem::remove_all(dir);
+}

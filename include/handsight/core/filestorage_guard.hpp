@@ -33,6 +33,24 @@ void check_filestorage_text(const std::string& text, const std::string& what);
 /// cannot be read. A JSON file (first non-blank character '{') passes unchecked.
 void check_filestorage_file(const std::string& path, const std::string& what);
 
+/// The top-level node a reader needs.
+enum class FileStorageRoot {
+  Map,  ///< a map of keys (fs["key"] asserts on any other root: fuzz calibration crash-84f1b8f7)
+  Any,
+};
+
+/// check_filestorage_text, then a cv::FileStorage over `text` in memory (YAML, XML or JSON by its
+/// first character). Throws InputError naming `what` when the text does not open, when
+/// OpenCV's parser throws (cv::Exception, and the std::exceptions it lets out on some
+/// malformed input, e.g. std::length_error: fuzz palette), or when a Map root is not a map.
+cv::FileStorage open_filestorage_text(const std::string& text, const std::string& what,
+                                      FileStorageRoot root = FileStorageRoot::Map);
+
+/// The same for the file at `path` (a missing one, one that cannot be read, and a gzip file
+/// are handled as check_filestorage_file does); errors name `what` and the path.
+cv::FileStorage open_filestorage_file(const std::string& path, const std::string& what,
+                                      FileStorageRoot root = FileStorageRoot::Map);
+
 /// Reads an !!opencv-matrix node into `m`, refusing one that declares more than `max_total`
 /// elements, or rows and cols that are not integers, before OpenCV allocates it: a 1 KB file
 /// declaring rows: 99999999 made cv::read allocate and fill gigabytes (fuzz screen_files

@@ -6,13 +6,13 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <unistd.h>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
-#include <unistd.h>
 
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/apps/board/board.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/core/fs.hpp"
 #include "handsight/core/progress.hpp"
 
@@ -130,26 +130,32 @@ void Models::save(const std::string& path) const {
   {
     cv::FileStorage f(tmp.string(), cv::FileStorage::WRITE);
     if (!f.isOpened()) throw Error("board: cannot write '" + tmp.string() + "'");
-    f << "kind" << "handsight.board_models";
+    f << "kind"
+      << "handsight.board_models";
     f << "model" << to_string(kind);
     f << "made_by" << made_by;
     f << "feature" << (kind == ModelKind::Seed ? "rowcol200" : "hog900_grey+hog900_mask+rowcol200");
     if (kind == ModelKind::Seed) {
-      f << "hand" << "{";
+      f << "hand"
+        << "{";
       hand->write(f);
       f << "}";
-      f << "gesture" << "{";
+      f << "gesture"
+        << "{";
       gesture->write(f);
       f << "}";
     } else {
-      f << "pca" << "{";
+      f << "pca"
+        << "{";
       pca.write(f);
       f << "}";
-      f << "hand_svm" << "{";
+      f << "hand_svm"
+        << "{";
       hand_svm->write(f);
       f << "}";
       f << "hand_sign" << hand_sign;
-      f << "digit_svm" << "{";
+      f << "digit_svm"
+        << "{";
       digit_svm->write(f);
       f << "}";
     }
@@ -236,19 +242,12 @@ Models Models::load(const std::string& path) {
 
 Models Models::load_unchecked(const std::string& path) {
   const std::string what = "board model '" + path + "'";
-  require_file(path, "board model");
-  check_filestorage_file(path, "board model");
-  cv::FileStorage f;
-  try {
-    f.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw InputError(what + ": not a readable OpenCV YAML file (truncated or corrupt: " + e.msg + ")");
-  }
-  if (!f.isOpened()) throw InputError(what + ": not a readable OpenCV YAML file");
+  const cv::FileStorage f = open_filestorage_file(path, "board model");
   std::string kind, model;
   f["kind"] >> kind;
   if (kind != "handsight.board_models")
-    throw InputError(what + ": kind is '" + kind + "', expected 'handsight.board_models' (make one with 'handsight board train')");
+    throw InputError(what + ": kind is '" + kind +
+                     "', expected 'handsight.board_models' (make one with 'handsight board train')");
   f["model"] >> model;
   Models m;
   if (model == "seed")
@@ -263,8 +262,9 @@ Models Models::load_unchecked(const std::string& path) {
     m.gesture = read_net(f["gesture"], "gesture", m.feature_size(), kDigits, what);
   } else {
     if (!f["gesture"].empty())
-      throw InputError(what + ": a default model set of networks, from before the SVMs; make it again with "
-                              "'handsight board train'");
+      throw InputError(what +
+                       ": a default model set of networks, from before the SVMs; make it again with "
+                       "'handsight board train'");
     m.pca = read_pca(f["pca"], m.feature_size(), what);
     m.hand_svm = read_svm(f["hand_svm"], "hand_svm", m.pca.eigenvectors.rows, what);
     m.digit_svm = read_svm(f["digit_svm"], "digit_svm", m.pca.eigenvectors.rows, what);
@@ -383,13 +383,14 @@ Models train_models(const std::vector<TrainSample>& samples, const TrainOptions&
                                  others, digits));
   if (opt.kind == ModelKind::Seed) {
     train_seed_networks(m, samples, digits, opt);
-    m.made_by = fmt::format("handsight board train --model seed (seed {}, {} iterations, {} hands, {} others)", opt.seed,
-                            opt.iterations, hands, others);
+    m.made_by = fmt::format("handsight board train --model seed (seed {}, {} iterations, {} hands, {} others)",
+                            opt.seed, opt.iterations, hands, others);
   } else {
     train_default_svms(m, samples, digits, opt);
-    m.made_by = fmt::format("handsight board train --model default ({} hands, {} others; {} principal components, "
-                            "RBF SVMs C {} gamma {}/{})",
-                            hands, others, m.pca.eigenvectors.rows, opt.svm_c, opt.svm_gamma, m.pca.eigenvectors.rows);
+    m.made_by = fmt::format(
+        "handsight board train --model default ({} hands, {} others; {} principal components, "
+        "RBF SVMs C {} gamma {}/{})",
+        hands, others, m.pca.eigenvectors.rows, opt.svm_c, opt.svm_gamma, m.pca.eigenvectors.rows);
   }
   return m;
 }

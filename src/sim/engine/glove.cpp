@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "handsight/core/error.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/core/fs.hpp"
 
 namespace handsight::sim {
@@ -41,9 +42,7 @@ std::vector<GloveColor> read_glove_palette(const std::string& path) {
   const std::string text = read_file(path);
   std::vector<GloveColor> out;
   try {
-    cv::FileStorage fs(text,
-                       cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                           (path.ends_with(".json") ? cv::FileStorage::FORMAT_JSON : cv::FileStorage::FORMAT_YAML));
+    const cv::FileStorage fs = open_filestorage_text(text, "palette file '" + path + "'");
     const cv::FileNode list = fs["glove_palette"];
     if (list.empty() || !list.isSeq())
       throw InputError("palette file '" + path + "': missing sequence 'glove_palette'");
