@@ -37,11 +37,6 @@ bool xml_name_char(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':' || c == '-' || c == '.';
 }
 
-/// XML: OpenCV 4.6's XML parser reads through a null pointer on unfinished markup (fuzz
-/// board_models-crash-93cf5b55, "<?xmlM\ns=": a declaration's attribute with no value at the
-/// end of the text). Every '<' must open markup closed before the next '<': a comment by "-->",
-/// "<![CDATA[" by "]]>", other "<!" by '>', and a tag or "<?" declaration whose attributes are
-/// name = "value" pairs with the value quoted and closed, by '>' ("?>").
 /// Throws InputError naming the file, the line of text[where] and the reason.
 class XmlError {
  public:
@@ -107,6 +102,11 @@ XmlTag scan_xml_tag(const std::string& text, size_t i, const XmlError& fail) {
   }
 }
 
+/// XML: OpenCV 4.6's XML parser reads through a null pointer on unfinished markup (fuzz
+/// board_models-crash-93cf5b55, "<?xmlM\ns=": a declaration's attribute with no value at the
+/// end of the text). Every '<' must open markup closed before the next '<': a comment by "-->",
+/// "<![CDATA[" by "]]>", other "<!" by '>', and a tag or "<?" declaration whose attributes are
+/// name = "value" pairs with the value quoted and closed, by '>' ("?>").
 void check_xml_markup(const std::string& text, size_t first, const std::string& what) {
   const XmlError fail(text, what);
   auto skip_to = [&](size_t from, const char* end_mark, const char* why) {
