@@ -159,8 +159,14 @@ void BackgroundModel::update(const cv::Mat& bgr) {
       if (!covered && !moving) {
         for (int k = 0; k < 3; ++k) bg[cx][k] += a * (float(now[cx][k]) - bg[cx][k]);
         if (clutter[cx] && a > 0) {
+          // cv::accumulateWeighted's own formula, inline: a call per cell of a few pixels cost
+          // more in dispatch than in arithmetic (BM_Tracker/glove 0.775 -> 0.74 ms).
           const cv::Rect r = cell_rect(cx, cy);
-          cv::accumulateWeighted(bgr(r), learned_pixels_(r), a);
+          for (int y = r.y; y < r.y + r.height; ++y) {
+            const uint8_t* p = bgr.ptr<uint8_t>(y) + 3 * r.x;
+            float* l = learned_pixels_.ptr<float>(y) + 3 * r.x;
+            for (int k = 0; k < 3 * r.width; ++k) l[k] = float(p[k]) * a + l[k] * (1.0f - a);
+          }
         }
       }
       uint8_t state = kOpen;
