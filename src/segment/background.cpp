@@ -63,10 +63,9 @@ void BackgroundModel::paint_cell(int cx, int cy, uint8_t state, const cv::Mat& b
   // glove in front), suppress the clutter pixels still visible around it.
   const float thr = float(cfg_.pixel_threshold);
   const float rate = float(cfg_.adapt_rate);
-  auto l_mut = [&](int yy, int xx) -> cv::Vec3f& { return learned_pixels_.at<cv::Vec3f>(yy, xx); };
   for (int y = r.y; y < r.y + r.height; ++y) {
     const uint8_t* p = bgr.ptr<uint8_t>(y) + 3 * r.x;
-    const float* l = learned_pixels_.ptr<float>(y) + 3 * r.x;
+    float* l = learned_pixels_.ptr<float>(y) + 3 * r.x;
     uint8_t* m = mask_.ptr<uint8_t>(y) + r.x;
     for (int x = 0; x < r.width; ++x, p += 3, l += 3) {
       const float d = std::max({std::abs(p[0] - l[0]), std::abs(p[1] - l[1]), std::abs(p[2] - l[2])});
@@ -74,7 +73,7 @@ void BackgroundModel::paint_cell(int cx, int cy, uint8_t state, const cv::Mat& b
       m[x] = background ? 0 : 255;
       // Selective update: pixels that still look like the background follow it (lighting drift).
       if (background && rate > 0)
-        for (int k = 0; k < 3; ++k) l_mut(y, x + r.x)[k] += rate * (float(p[k]) - l[k]);
+        for (int k = 0; k < 3; ++k) l[k] += rate * (float(p[k]) - l[k]);
     }
   }
 }
