@@ -12,6 +12,7 @@
 #include <fstream>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "../../src/apps/desk/stages.hpp"
 #include "handsight/apps/desk/desk.hpp"
@@ -103,6 +104,9 @@ TEST(DeskTracker, FollowsTheSimFingertipAndFindsAHandPresentAtStart) {
   auto follow = [&](int warmup, std::vector<int>& found, std::vector<double>& err, cv::Mat* pic) {
     Config c;
     c.set_override("background_warmup_frames", std::to_string(warmup));
+    // The old start is the whole old picture model: learning under blobs off the screen's edge
+    // at the outside rate (background_islands) also finds the hand sooner (14 of frames 0-29).
+    if (warmup == 0) c.set_override("background_islands", "false");
     DeskTracker t(rig, screen, desk_app_schema().read(c));
     auto src = open_source("sim:desk?frames=90&seed=1");
     Frame f;
@@ -164,9 +168,10 @@ TEST(DeskTracker, DarkScreenPartsUnderTheStartingHandMakeNoTouch) {
   DeskTracker t(rig, screen, DeskAppOptions{});
   DeskAppOptions first_frame;  // the old start: the first frame is the picture everywhere
   first_frame.blob.background_warmup_frames = 0;
-  first_frame.blob.skin = "";               // (the skin model alone also avoids this false touch)
-  first_frame.blob.close_px = 0;            // (... and so does the closing)
-  first_frame.touch.require_hover = false;  // (... and so does the descent a press needs)
+  first_frame.blob.skin = "";                   // (the skin model alone also avoids this false touch)
+  first_frame.blob.close_px = 0;                // (... and so does the closing)
+  first_frame.touch.require_hover = false;      // (... and so does the descent a press needs)
+  first_frame.blob.background_islands = false;  // (... and so does relearning off the hand)
   DeskTracker old(rig, screen, first_frame);
   Frame f;
   auto touching = [](const DeskTracker& k) {
@@ -273,6 +278,45 @@ TEST(DeskTracker, AFingerOverScreenContentOfItsOwnColourStaysOneBlob) {
   EXPECT_LT(near_open, 0.7 * resting) << "the case: without the closing the finger splits";
   EXPECT_GT(near_closed, 0.9 * resting);
   std::printf("resting %d, near with the closing %d, without %d\n", resting, near_closed, near_open);
+}
+
+TEST(DeskTracker, AWrongPictureOffTheHandIsRelearntNotHeldAsHand) {
+  // Seed 38's taps stream: the finger lies across a window's title bar from the first frames,
+  // before the bar was ever seen, so after the warm-up the picture there takes the finger's
+  // colours. When the finger moves on (frame ~90), that strip of the bar differs from the
+  // picture and is masked as hand; under the hand the picture is relearnt only slowly, so the
+  // strip held itself for hundreds of frames (and joined the finger later: a missed tap at
+  // 498-530). It does not enter from the screen's edge, so it is no hand, and the picture under
+  // it follows the frames at the outside rate. Oracle: the same stream rendered without the
+  // hand; a mask pixel where the frame equals that render (|dB|+|dG|+|dR| <= 60) is no hand.
+  const std::string spec = "sim:desk?content=windows&frames=130&seed=38";
+  const auto screen = calibrate_sim_desk_screen("sim:desk", 38);
+  auto ghost_pixels = [&](bool islands) {
+    auto src = open_source(spec), bare = open_source(spec + "&hand=0");
+    DeskAppOptions o;
+    o.blob.background_islands = islands;
+    DeskTracker t(rig_of(*src), screen, o);
+    Frame f, g;
+    int ghosts = 0;
+    for (int i = 0; src->read(f) && bare->read(g); ++i) {
+      t.process(f.color, f.right, f.timestamp);
+      if (i < 100) continue;
+      for (int v = 0; v < 2; ++v) {
+        cv::Mat d, sum, same;
+        cv::absdiff(v ? f.right : f.color, v ? g.right : g.color, d);
+        cv::transform(d, sum, cv::Matx13f(1, 1, 1));
+        cv::compare(sum, 60, same, cv::CMP_LE);
+        cv::bitwise_and(same, t.blob_mask(v), same);
+        ghosts += cv::countNonZero(same);
+      }
+    }
+    return ghosts;
+  };
+  const int held = ghost_pixels(false), relearnt = ghost_pixels(true);
+  // Measured: 20 k without the rule (about 700 per frame), 0 with it.
+  EXPECT_GT(held, 10000) << "the case: the wrong picture holds a strip of the title bar as hand";
+  EXPECT_LT(relearnt, held / 20);
+  std::printf("ghost mask pixels over frames 100-129: held %d, relearnt %d\n", held, relearnt);
 }
 
 TEST(DeskApp, MissingOrBadScreenFilesAreClearErrors) {

@@ -27,6 +27,8 @@ const OptionSchema<DeskBlobOptions>& blob_schema() {
                "the hand mask is dilated by this before updating")
           .add("background_every", &O::background_every, 1, 1000, "frames",
                "the picture is updated every this many frames")
+          .add("background_islands", &O::background_islands,
+               "the picture under blobs not entering from the screen's edge is learnt at background_rate")
           .add("background_warmup_frames", &O::background_warmup_frames, 0, 100000, "frames",
                "0: the first frame is the picture; N: its dark pixels are learnt within N frames")
           .add("skin", &O::skin,

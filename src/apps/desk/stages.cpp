@@ -167,10 +167,12 @@ void BlobStage::learn_picture(int v, const cv::Mat& img, const cv::Mat& hand) {
   if (guard_kernel_.empty() && opt_.background_guard_px > 0)
     guard_kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE,
                                               {2 * opt_.background_guard_px + 1, 2 * opt_.background_guard_px + 1});
+  // With predicted windows a hand is cut by the window, not only by the screen's edge.
+  const cv::Mat& hands = opt_.background_islands && windows_[v].empty() ? hands_entering(v, hand) : hand;
   if (!guard_kernel_.empty())
-    cv::dilate(hand, guard_, guard_kernel_);
+    cv::dilate(hands, guard_, guard_kernel_);
   else
-    hand.copyTo(guard_);
+    hands.copyTo(guard_);
   cv::bitwise_not(guard_, free_);
   // Pixels seen for the first time without the hand: the picture starts there from this frame
   // (with a warm-up, a hand present when the app starts is not learnt as the screen).
@@ -203,6 +205,30 @@ void BlobStage::learn_picture(int v, const cv::Mat& img, const cv::Mat& hand) {
     cv::accumulateWeighted(img, picture_[v], std::min(1.0, opt_.background_rate_hand * k), guard_);
   }
   picture_[v].convertTo(picture8_[v], CV_8U);
+}
+
+const cv::Mat& BlobStage::hands_entering(int v, const cv::Mat& hand) {
+  entering_.create(hand.size(), CV_8UC1);
+  entering_.setTo(0);
+  // Only the hand's bounding box is labelled; a component inside it is whole.
+  const cv::Rect r = cv::boundingRect(hand);
+  if (r.area() == 0) return entering_;
+  const int n = cv::connectedComponents(hand(r), labels_, 8, CV_32S);
+  entering_label_.assign(static_cast<size_t>(n), 0);
+  const cv::Mat edge = area_edge_[v](area_box_[v])(r);
+  for (int y = 0; y < r.height; ++y) {
+    const int* l = labels_.ptr<int>(y);
+    const uchar* e = edge.ptr<uchar>(y);
+    for (int x = 0; x < r.width; ++x)
+      if (e[x] && l[x] > 0) entering_label_[static_cast<size_t>(l[x])] = 255;
+  }
+  cv::Mat out = entering_(r);
+  for (int y = 0; y < r.height; ++y) {
+    const int* l = labels_.ptr<int>(y);
+    uchar* o = out.ptr<uchar>(y);
+    for (int x = 0; x < r.width; ++x) o[x] = entering_label_[static_cast<size_t>(l[x])];
+  }
+  return entering_;
 }
 
 // ----------------------------------------------------------------------------- contour

@@ -64,13 +64,16 @@ class BlobStage final : public StageOf<Views, Masks> {
   std::array<std::vector<cv::Rect>, 2> windows_;
   std::array<int, 2> threshold_{0, 0};
   void learn_picture(int v, const cv::Mat& img, const cv::Mat& hand);
+  /// The components of `hand` (the screen area's box) that touch the screen area's edge band.
+  const cv::Mat& hands_entering(int v, const cv::Mat& hand);
   std::array<cv::Mat, 2> picture_, picture8_;  ///< learnt screen picture per view (CV_32FC3 / CV_8UC3)
   std::array<cv::Mat, 2> unknown_;             ///< 255 where the picture has never been seen without the hand
   std::array<cv::Mat, 2> unknown_used_;        ///< unknown_ as the last frame's mask was made (warm-up only)
   std::array<int64_t, 2> frames_{0, 0};
   std::array<cv::Mat, 2> unknown_age_;  ///< updates a pixel has stayed unknown under the hand
   cv::Mat gray_, roi_, kernel_, close_kernel_, dark_, closed_, guard_kernel_, diff3_, diff_, guard_, free_, fresh_,
-      skin_, hsv_;
+      skin_, hsv_, labels_, entering_;
+  std::vector<uchar> entering_label_;
   SkinLut skin_lut_;
 };
 

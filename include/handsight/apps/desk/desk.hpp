@@ -51,6 +51,13 @@ struct DeskBlobOptions {
   double background_rate_hand = 0.002;  ///< per frame, under the hand
   int background_guard_px = 6;          ///< the hand's mask is dilated by this before updating
   int background_every = 4;             ///< the picture is updated every this many frames (cost)
+  /// A blob that does not enter the screen area from its edge is no hand (a hand comes in over
+  /// the edge): the picture under it follows the frames at `background_rate`, not at
+  /// `background_rate_hand`. A wrong picture (where a hand rested while the picture was learnt)
+  /// makes a dark screen part differ from it, so it is masked as hand, and under the hand it
+  /// would be relearnt only at the slow rate: it held itself for hundreds of frames and joined
+  /// the finger's blob when the finger came near (sim:desk seed 38, docs/experiments/desk.md).
+  bool background_islands = true;
   /// Start-up: 0 = the first frame is the picture everywhere (a hand present then is found once
   /// it moves off where it was, and the screen's dark parts it covered stay "hand" until then).
   /// N > 0 (default) = the first frame's dark pixels are unknown, the luminance rule alone decides
