@@ -200,13 +200,16 @@ void check_filestorage_text(const std::string& text, const std::string& what) {
 
 namespace {
 
-// Opens `fs` by `open` (from memory or a path); every way it fails is an InputError naming `who`.
-template <class Open>
-cv::FileStorage open_guarded(const std::string& who, FileStorageRoot root, Open open) {
+// check_filestorage_file's work: the whole text of the file at `path` (gunzipped), checked.
+std::string read_checked_file(const std::string& path, const std::string& what);
+
+// A cv::FileStorage over text that passed check_filestorage_text (YAML, XML or JSON by content);
+// every way it fails to open is an InputError naming `who`.
+cv::FileStorage open_checked_text(const std::string& text, const std::string& who, FileStorageRoot root) {
   cv::FileStorage fs;
   const char* const kind = ": not an OpenCV YAML/XML/JSON file";
   try {
-    open(fs);
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);
   } catch (const cv::Exception& e) {
     throw InputError(who + kind + " (" + e.err + ")");
   } catch (const std::exception& e) {
@@ -221,15 +224,12 @@ cv::FileStorage open_guarded(const std::string& who, FileStorageRoot root, Open 
 
 cv::FileStorage open_filestorage_text(const std::string& text, const std::string& what, FileStorageRoot root) {
   check_filestorage_text(text, what);
-  return open_guarded(what, root, [&](cv::FileStorage& fs) {
-    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);
-  });
+  return open_checked_text(text, what, root);
 }
 
 cv::FileStorage open_filestorage_file(const std::string& path, const std::string& what, FileStorageRoot root) {
-  check_filestorage_file(path, what);  // also: the file exists and can be read
-  return open_guarded(what + " '" + path + "'", root,
-                      [&](cv::FileStorage& fs) { fs.open(path, cv::FileStorage::READ); });
+  // The text checked is the text parsed: read once (and gunzipped), opened from memory.
+  return open_checked_text(read_checked_file(path, what), what + " '" + path + "'", root);
 }
 
 void read_small_matrix(const cv::FileNode& n, cv::Mat& m, int64_t max_total, const std::string& where) {
@@ -244,7 +244,11 @@ void read_small_matrix(const cv::FileNode& n, cv::Mat& m, int64_t max_total, con
   n >> m;
 }
 
-void check_filestorage_file(const std::string& path, const std::string& what) {
+void check_filestorage_file(const std::string& path, const std::string& what) { read_checked_file(path, what); }
+
+namespace {
+
+std::string read_checked_file(const std::string& path, const std::string& what) {
   // Read as OpenCV reads it: a gzip file (config/board/default_models.yml.gz) decompressed,
   // anything else as it is (zlib's gzread passes plain files through). At most 512 MB of text:
   // a small file that inflates without end is refused, not read into memory.
@@ -269,6 +273,9 @@ void check_filestorage_file(const std::string& path, const std::string& what) {
   gzclose(f);
   if (n < 0) throw InputError(who + ": cannot be read (" + reason + ")");
   check_filestorage_text(text, who);
+  return text;
 }
+
+}  // namespace
 
 }  // namespace handsight

@@ -47,7 +47,8 @@ cv::FileStorage open_filestorage_text(const std::string& text, const std::string
                                       FileStorageRoot root = FileStorageRoot::Map);
 
 /// The same for the file at `path` (a missing one, one that cannot be read, and a gzip file
-/// are handled as check_filestorage_file does); errors name `what` and the path.
+/// are handled as check_filestorage_file does); errors name `what` and the path. The file is
+/// read once: the text checked is the text OpenCV parses, from memory.
 cv::FileStorage open_filestorage_file(const std::string& path, const std::string& what,
                                       FileStorageRoot root = FileStorageRoot::Map);
 

@@ -390,16 +390,33 @@ void StereoStage::process(const Tips& in, Tracks& out) {
 
 // ----------------------------------------------------------------------------- touch
 
+namespace {
+// The element of `list` whose screen point is nearest `p`, at most `radius` away (end() if none).
+template <typename List, typename ScreenOf>
+typename List::iterator nearest_within(List& list, const cv::Point2d& p, double radius, ScreenOf screen_of) {
+  auto best = list.end();
+  double best_d = radius;
+  for (auto it = list.begin(); it != list.end(); ++it) {
+    const double d = cv::norm(screen_of(*it) - p);
+    if (d <= best_d) best_d = d, best = it;
+  }
+  return best;
+}
+}  // namespace
+
 void TouchStage::process(const Tracks& in, Pointers& out) {
   out.pointers.clear();
   out.steps.clear();
   // Fingertips that ended while touching: their touch is held (below) for a new track to continue.
   // Fingertips that ended not touching: a new track near one carries on its descent (below).
   for (auto e = ended_.begin(); e != ended_.end();)
-    e = ++e->lost_frames > opt_.descent_carry_frames ? ended_.erase(e) : e + 1;
+    e = ++e->frames > opt_.descent_carry_frames ? ended_.erase(e) : e + 1;
   for (const auto& s : states_) {
     if (std::any_of(in.tracks.begin(), in.tracks.end(), [&](const DeskTrack& t) { return t.id == s.track; })) continue;
-    (s.touch.touching() ? held_ : ended_).push_back(s);  // a live state's lost_frames is 0
+    if (s.touch.touching())
+      held_.push_back(s);  // a live state's lost_frames is 0
+    else
+      ended_.push_back({s.last.screen, s.peak_mm, 0});
   }
   std::vector<State> next;
   for (const auto& t : in.tracks) {
@@ -413,19 +430,13 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
     p.screen = screen_.map.map(screen_.plane.project(t.world));
     if (it == states_.end()) {
       // A new track near a held touch continues it: same touch id, still down, no new press.
-      auto best = held_.end();
-      double best_d = opt_.rejoin_px;
-      for (auto h = held_.begin(); h != held_.end(); ++h) {
-        const double d = cv::norm(h->last.screen - p.screen);
-        if (d <= best_d) best_d = d, best = h;
-      }
-      if (best != held_.end()) {
-        s.touch = best->touch, s.touch_id = best->touch_id;
-        held_.erase(best);
+      const auto held = nearest_within(held_, p.screen, opt_.rejoin_px, [](const State& h) { return h.last.screen; });
+      if (held != held_.end()) {
+        s.touch = held->touch, s.touch_id = held->touch_id;
+        held_.erase(held);
       } else {
-        auto near = std::find_if(ended_.begin(), ended_.end(), [&](const State& e) {
-          return cv::norm(e.last.screen - p.screen) <= opt_.descent_carry_px;
-        });
+        const auto near =
+            nearest_within(ended_, p.screen, opt_.descent_carry_px, [](const Ended& e) { return e.screen; });
         if (near != ended_.end()) s.peak_mm = near->peak_mm, ended_.erase(near);
       }
     }

@@ -148,8 +148,14 @@ class TouchStage final : public StageOf<Tracks, Pointers> {
   const geometry::ScreenCalibration& screen_;
   const StereoRig& rig_;
   std::vector<State> states_;
+  /// A track that ended not touching: where, how high it was measured, frames since.
+  struct Ended {
+    cv::Point2d screen;
+    double peak_mm = -1e9;
+    int frames = 0;
+  };
   std::vector<State> held_;   ///< touches whose track ended, waiting grace_frames for a new one
-  std::vector<State> ended_;  ///< tracks that ended not touching, for descent_carry_frames
+  std::vector<Ended> ended_;  ///< for descent_carry_frames
   int next_touch_ = 0;
 };
 
