@@ -319,6 +319,112 @@ TEST(DeskTracker, AWrongPictureOffTheHandIsRelearntNotHeldAsHand) {
   std::printf("ghost mask pixels over frames 100-129: held %d, relearnt %d\n", held, relearnt);
 }
 
+TEST(DeskStereo, TheApexOfASphericalEndFromItsTwoSilhouettes) {
+  // A sphere (the finger's end: radius 7 mm, centre C) over a desk plane, its axis along the
+  // baseline and 30 degrees down towards the plane; the apex A = C + r a. Each view sees the
+  // sphere's silhouette, whose end along the axis' image direction is where that camera's line
+  // of sight grazes the sphere, not A. Oracle: the silhouette computed from the sphere's
+  // tangent cone (3600 points of the tangency circle projected), and A itself.
+  StereoRig rig;
+  for (CameraModel* c : {&rig.left, &rig.right}) c->K = cv::Matx33d(600, 0, 320, 0, 600, 240, 0, 0, 1);
+  rig.T = {-120, 0, 0};
+  geometry::Plane plane;  // a desk seen from 45 degrees above, normal towards the cameras
+  plane.normal = cv::normalize(cv::Vec3d(0, -1, -1));
+  plane.d = -plane.normal.dot(cv::Vec3d(0, 0, 700));
+  const double r = 7, pitch = 30 * CV_PI / 180;
+  const cv::Vec3d n = plane.normal, C = cv::Vec3d(20, 0, 700) + n * r;
+  const cv::Vec3d a = cv::normalize(std::cos(pitch) * cv::Vec3d(-1, 0, 0) - std::sin(pitch) * n);
+  const cv::Vec3d A = C + a * r;
+  desk::Tips tips;
+  for (int v = 0; v < 2; ++v) {
+    const CameraModel& cam = v == 0 ? rig.left : rig.right;
+    const cv::Vec3d O = v == 0 ? cv::Vec3d(0, 0, 0) : cv::Vec3d(120, 0, 0);  // camera centre, left frame
+    auto image = [&](const cv::Vec3d& P) {
+      const cv::Point3d q = v == 0 ? cv::Point3d(P[0], P[1], P[2]) : rig.to_right(cv::Point3d(P[0], P[1], P[2]));
+      return cam.project(q);
+    };
+    const cv::Point2d c = image(C);
+    cv::Point2d u = image(C + a) - c;
+    u *= 1.0 / cv::norm(u);
+    const cv::Point2d w(-u.y, u.x);
+    // Tangency circle of the cone from O: centre O + D (1 - r²/d²), radius r sqrt(1 - r²/d²).
+    const cv::Vec3d D = C - O;
+    const double d2 = D.dot(D), rho = r * std::sqrt(1 - r * r / d2);
+    const cv::Vec3d q0 = O + D * (1 - r * r / d2), e1 = cv::normalize(D.cross(cv::Vec3d(0, 1, 0))),
+                    e2 = cv::normalize(D.cross(e1));
+    DeskTip t;
+    double far = -1e9, wide = 0;
+    for (int k = 0; k < 3600; ++k) {
+      const double th = k * 2 * CV_PI / 3600;
+      const cv::Point2d p = image(q0 + rho * (std::cos(th) * e1 + std::sin(th) * e2));
+      if ((p - c).dot(u) > far) far = (p - c).dot(u), t.image = t.end = p;
+      wide = std::max(wide, std::abs((p - c).dot(w)));
+    }
+    t.axis = u;
+    t.half_width_px = wide;
+    tips.views[static_cast<size_t>(v)].push_back(t);
+  }
+  auto measured = [&](bool cap) {
+    DeskTrackOptions o;
+    o.cap_model = cap;
+    desk::StereoStage stage(o, rig, plane);
+    desk::Tracks out;
+    stage.set_time(0);
+    stage.run(tips, out);
+    EXPECT_EQ(out.tracks.size(), 1u);
+    const cv::Point3d X = out.tracks.empty() ? cv::Point3d() : out.tracks[0].measured_apex;
+    return cv::norm(cv::Vec3d(X.x, X.y, X.z) - A);
+  };
+  const double silhouettes = measured(false), apex = measured(true);
+  EXPECT_GT(silhouettes, 2.0) << "the case: the silhouette ends triangulate off the apex";
+  EXPECT_LT(apex, 0.5);
+  std::printf("off the apex: silhouette ends %.2f mm, cap model %.2f mm\n", silhouettes, apex);
+}
+
+TEST(DeskTracker, TheFingersRoundEndPutsTheTipOnItsApex) {
+  // Seed 40 (a subject with thick fingers) resting on the centre target, as in Table 1. The
+  // contour mean of the tip lay up to a pixel inside the outline's end, differently in the two
+  // views, and the two outline ends are different points of the round end: the triangulated
+  // tip was 6.5 px (screen) and 3.4 mm (depth) off. The sub-pixel end of the outline (end_fit) and
+  // the apex of a spherical end (cap_model) put it on the apex. Oracle: the simulator's tip.
+  const std::string spec = "sim:desk?content=windows&seed=40&targets=512,384&hold_frames=120&frames=220";
+  const auto screen = calibrate_sim_desk_screen("sim:desk", 40);
+  struct Err {
+    double x = 0, y = 0, dist = 0;
+    int n = 0;
+  };
+  auto mean_error = [&](bool model) {
+    DeskAppOptions o;
+    o.fingertip.end_fit = o.track.cap_model = model;
+    auto src = open_source(spec);
+    DeskTracker t(rig_of(*src), screen, o);
+    Frame f;
+    Err e;
+    for (int i = 0; src->read(f); ++i) {
+      t.process(f.color, f.right, f.timestamp);
+      const auto& tip = f.truth["fingertip"];
+      if (!tip.is_object() || tip["phase"] != "touch" || t.pointers().empty()) continue;
+      const DeskPointer& p = t.pointers().front();
+      e.x += p.screen.x - tip["screen"][0].get<double>();
+      e.y += p.screen.y - tip["screen"][1].get<double>();
+      e.dist += p.plane_distance_mm - tip["distance_mm"].get<double>();
+      ++e.n;
+    }
+    if (e.n > 0) e.x /= e.n, e.y /= e.n, e.dist /= e.n;
+    return e;
+  };
+  const Err contour = mean_error(false), cap = mean_error(true);
+  ASSERT_GT(cap.n, 100) << "the stream rests the fingertip on the screen";
+  // Measured: x / y / depth +1.8 / +6.5 px / +3.4 mm from the contour's tips, +1.0 / +2.2 / +1.0
+  // with both rules.
+  EXPECT_GT(contour.y, 5.5) << "the case: the contour's tips are far off in depth";
+  EXPECT_LT(std::abs(cap.x), 1.5);
+  EXPECT_LT(std::abs(cap.y), 0.5 * contour.y);
+  EXPECT_LT(std::abs(cap.dist), 3.0);
+  std::printf("mean error x/y px, depth mm: contour %.2f/%.2f/%.2f, end fit + cap %.2f/%.2f/%.2f (%d frames)\n",
+              contour.x, contour.y, contour.dist, cap.x, cap.y, cap.dist, cap.n);
+}
+
 TEST(DeskApp, MissingOrBadScreenFilesAreClearErrors) {
   const AppSpec* spec = find_app("desk");
   ASSERT_TRUE(spec && spec->create);
@@ -483,7 +589,7 @@ desk::Tracks measured_tracks(const std::vector<TrackAt>& tracks) {
   desk::Tracks in;
   for (const auto& [id, x, height, hits] : tracks) {
     DeskTrack t;
-    t.id = id, t.measured = true, t.hits = hits, t.world = {x, 0, 1000 - height};
+    t.id = id, t.measured = true, t.hits = hits, t.world = t.apex = {x, 0, 1000 - height};
     in.tracks.push_back(t);
   }
   return in;
@@ -506,7 +612,7 @@ TEST(DeskTouch, OnlyMeasuredConfirmedFingertipsThatHoveredPress) {
     t.id = id;
     t.measured = measured;
     t.hits = hits;
-    t.world = {10, 20, 1000 - height};
+    t.world = t.apex = {10, 20, 1000 - height};
     in.tracks.push_back(t);
     stage.run(in, out);
     EXPECT_NEAR(out.pointers.at(0).plane_distance_mm, height, 1e-9);
@@ -533,7 +639,7 @@ TEST(DeskTouch, OnlyMeasuredConfirmedFingertipsThatHoveredPress) {
   desk::TouchStage eager(o, screen, rig);
   desk::Tracks in;
   DeskTrack t;
-  t.id = 7, t.measured = true, t.hits = 3, t.world = {0, 0, 990};
+  t.id = 7, t.measured = true, t.hits = 3, t.world = t.apex = {0, 0, 990};
   in.tracks.push_back(t);
   eager.run(in, out);
   ASSERT_EQ(out.steps.size(), 1u);

@@ -50,6 +50,7 @@ const OptionSchema<DeskFingertipOptions>& fingertip_schema() {
                       "among DCV candidates: farthest from the arm's entry, or the seed's smallest norm")
           .add("refine_codes", &O::refine_codes, 0, 100, "codes",
                "tip = mean of the contour points this close (0 = off)")
+          .add("end_fit", &O::end_fit, "tip = sub-pixel end of the outline along the finger's midline")
           .add("s", &O::dcv_s, 1, 1000, "codes", "DCV half window (2s+1 codes; seed: 40)")
           .add("max_component", &O::dcv_max_component, 0, 10000, "", "accept |v_j| <= this (seed: 12)")
           .add("max_norm", &O::dcv_max_norm, 0, 40000, "", "accept sum |v_j| <= this (seed: 30)")
@@ -73,7 +74,11 @@ const OptionSchema<DeskTrackOptions>& track_schema() {
           .add("min_height_mm", &O::min_height_mm, -1e6, 1e6, "mm",
                "pairs triangulated lower below the plane are mismatches")
           .add("max_height_mm", &O::max_height_mm, -1e6, 1e6, "mm",
-               "pairs triangulated higher above the plane are mismatches");
+               "pairs triangulated higher above the plane are mismatches")
+          .add("cap_model", &O::cap_model,
+               "move the triangulated outline end to the apex of the finger's round end (needs end_fit)")
+          .add("cap_pitch_deg", &O::cap_pitch_deg, -90.0, 90.0, "deg",
+               "cap_model: the finger's pitch down towards the screen");
   return s;
 }
 

@@ -252,6 +252,49 @@ void ContourStage::process(const Masks& in, Contours& out) {
 
 // ----------------------------------------------------------------------------- fingertip
 
+void FingertipStage::fit_end(const ChainContour& cc, int i, DeskTip& t) {
+  const auto n = static_cast<int>(cc.points.size());
+  if (n < 40) return;
+  auto at = [&](int k) { return cv::Point2d(cc.points[static_cast<size_t>(((i + k) % n + n) % n)]); };
+  // The midline: midpoints of the contour points 7..14 codes either side (the finger's sides).
+  cv::Point2d mid(0, 0);
+  for (int k = 7; k <= 14; ++k) mid += (at(k) + at(-k)) * 0.5;
+  mid *= 1.0 / 8;
+  cv::Point2d u = t.image - mid;
+  const double len = cv::norm(u);
+  if (len < 1) return;
+  u *= 1.0 / len;
+  const cv::Point2d w(-u.y, u.x);
+  // The half width: the median distance of the sides (6..18 codes either side) from the midline.
+  std::array<double, 26> side{};
+  for (int k = 6, j = 0; k <= 18; ++k) {
+    side[static_cast<size_t>(j++)] = std::abs((at(k) - mid).dot(w));
+    side[static_cast<size_t>(j++)] = std::abs((at(-k) - mid).dot(w));
+  }
+  std::nth_element(side.begin(), side.begin() + 13, side.end());
+  // The point farthest along the midline, then a parabola along = c0 + c1 x + c2 x² (x across)
+  // through the 13 contour points around it: its vertex is the end of the outline.
+  int far = 0;
+  double best = -1e18;
+  for (int k = -10; k <= 10; ++k)
+    if (const double a = (at(k) - mid).dot(u); a > best) best = a, far = k;
+  cv::Matx33d ata = cv::Matx33d::zeros();
+  cv::Vec3d atb(0, 0, 0);
+  for (int k = -6; k <= 6; ++k) {
+    const cv::Point2d d = at(far + k) - mid;
+    const double x = d.dot(w), y = d.dot(u);
+    const cv::Vec3d r(1, x, x * x);
+    ata += r * r.t();
+    atb += r * y;
+  }
+  cv::Vec3d c;
+  if (!cv::solve(ata, atb, c, cv::DECOMP_SVD)) return;
+  const double x0 = c[2] < -1e-6 ? std::clamp(-c[1] / (2 * c[2]), -3.0, 3.0) : 0.0;
+  t.end = mid + u * (c[0] + c[1] * x0 + c[2] * x0 * x0) + w * x0;
+  t.axis = u;
+  t.half_width_px = side[13];
+}
+
 void FingertipStage::process(const Contours& in, Tips& out) {
   const FingertipCriteria crit = opt_.criteria();
   for (int v = 0; v < 2; ++v) {
@@ -291,7 +334,8 @@ void FingertipStage::process(const Contours& in, Tips& out) {
       cv::Point2d m(0, 0);
       for (int k = -opt_.refine_codes; k <= opt_.refine_codes; ++k)
         m += cv::Point2d(cc.points[static_cast<size_t>(((i + k) % n + n) % n)]);
-      t.image = m * (1.0 / (2 * opt_.refine_codes + 1));
+      t.image = t.end = m * (1.0 / (2 * opt_.refine_codes + 1));
+      if (opt_.end_fit) fit_end(cc, i, t);
       t.contour = static_cast<int>(c);
       t.norm = norm;
       out.views[v].push_back(t);
@@ -311,12 +355,39 @@ std::vector<cv::Point3d> StereoStage::predictions(double t) const {
   return p;
 }
 
+cv::Point3d StereoStage::cap_apex(const cv::Point3d& X, const DeskTip& left) const {
+  if (left.half_width_px <= 0 || X.z <= 0) return X;
+  // Left camera frame. r0: the line of sight to X; u: the direction across it in which the
+  // finger runs in the left image (towards its tip), from the ray through a point 3 px back.
+  const cv::Vec3d x(X.x, X.y, X.z), r0 = cv::normalize(x);
+  const cv::Vec3d back = rig_.left.ray(left.image - 3 * left.axis);
+  const double along = back.dot(r0);
+  if (along <= 1e-9) return X;
+  const cv::Vec3d u = cv::normalize(x - back * (x.dot(r0) / along));
+  // The end's radius from its half width in the image. X is the silhouette point: the centre
+  // is r behind it across the line of sight, the apex r from the centre along the axis
+  // a = cos(p) u + sin(p) r0, with p chosen so that the axis is cap_pitch_deg down the screen.
+  const double r = left.half_width_px * X.z / rig_.left.K(0, 0);
+  const cv::Vec3d n = plane_.normal;
+  const double al = u.dot(n), be = r0.dot(n), len = std::hypot(al, be);
+  if (len < 1e-9) return X;
+  const double p0 = std::atan2(be, al),
+               dp = std::acos(std::clamp(-std::sin(opt_.cap_pitch_deg * CV_PI / 180) / len, -1.0, 1.0));
+  double phi = 0, best = 1e9;  // of the two axes at that pitch, the one nearest the image's direction
+  for (const double p : {std::remainder(p0 + dp, 2 * CV_PI), std::remainder(p0 - dp, 2 * CV_PI)})
+    if (std::cos(p) > 0 && std::abs(p) < best) best = std::abs(p), phi = p;
+  if (best > 1e8) return X;
+  const cv::Vec3d apex = x + (std::cos(phi) * u + std::sin(phi) * r0 - u) * r;
+  return {apex[0], apex[1], apex[2]};
+}
+
 void StereoStage::process(const Tips& in, Tracks& out) {
   // Pairs of left/right tips by the gap between their rays, smallest first.
   struct Pair {
     int l, r;
     double gap;
     cv::Point3d X;
+    cv::Point3d apex;  ///< from the outline ends
   };
   std::vector<Pair> pairs;
   for (size_t i = 0; i < in.views[0].size(); ++i)
@@ -325,7 +396,7 @@ void StereoStage::process(const Tips& in, Tracks& out) {
       const cv::Point3d X = tri_.midpoint(in.views[0][i].image, in.views[1][j].image, &gap);
       const double h = plane_.signed_distance(X);
       if (gap <= opt_.max_ray_gap_mm && X.z > 0 && h >= opt_.min_height_mm && h <= opt_.max_height_mm)
-        pairs.push_back({int(i), int(j), gap, X});
+        pairs.push_back({int(i), int(j), gap, X, X});
     }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.gap < b.gap; });
   std::vector<Pair> meas;
@@ -334,10 +405,14 @@ void StereoStage::process(const Tips& in, Tracks& out) {
     if (used_l[static_cast<size_t>(p.l)] || used_r[static_cast<size_t>(p.r)]) continue;
     used_l[static_cast<size_t>(p.l)] = used_r[static_cast<size_t>(p.r)] = true;
     meas.push_back(p);
+    const DeskTip &l = in.views[0][static_cast<size_t>(p.l)], &r = in.views[1][static_cast<size_t>(p.r)];
+    const cv::Point3d ends = tri_.midpoint(l.end, r.end);
+    meas.back().apex = opt_.cap_model ? cap_apex(ends, l) : ends;
   }
   // Predict every fingertip to this frame, then give each measurement to the nearest prediction.
   for (auto& l : live_) {
     l.filter.predict(std::max(0.0, t_ - l.t));
+    l.apex_filter.predict(std::max(0.0, t_ - l.t));
     l.t = t_;
     l.track.measured = false;
   }
@@ -360,11 +435,13 @@ void StereoStage::process(const Tips& in, Tracks& out) {
     l.track.left = in.views[0][static_cast<size_t>(p.l)].image;
     l.track.right = in.views[1][static_cast<size_t>(p.r)].image;
     l.track.measured_world = p.X;
+    l.track.measured_apex = p.apex;
   };
   for (const auto& c : cands) {
     if (live_done[c.live] || meas_done[c.m]) continue;
     live_done[c.live] = meas_done[c.m] = true;
     live_[c.live].filter.correct(meas[c.m].X);
+    live_[c.live].apex_filter.correct(meas[c.m].apex);
     take(live_[c.live], meas[c.m]);
   }
   for (auto& l : live_)
@@ -374,9 +451,10 @@ void StereoStage::process(const Tips& in, Tracks& out) {
               live_.end());
   for (size_t m = 0; m < meas.size(); ++m) {
     if (meas_done[m]) continue;
-    Live l{DeskTrack{}, track::ConstantVelocityKalman(opt_.kalman()), t_};
+    Live l{DeskTrack{}, track::ConstantVelocityKalman(opt_.kalman()), track::ConstantVelocityKalman(opt_.kalman()), t_};
     l.track.id = next_id_++;
     l.filter.reset(meas[m].X);
+    l.apex_filter.reset(meas[m].apex);
     take(l, meas[m]);
     live_.push_back(l);
   }
@@ -384,6 +462,7 @@ void StereoStage::process(const Tips& in, Tracks& out) {
   out.tracks.clear();
   for (auto& l : live_) {
     l.track.world = l.filter.position();
+    l.track.apex = l.apex_filter.position();
     out.tracks.push_back(l.track);
   }
 }
@@ -416,43 +495,48 @@ void TouchStage::process(const Tracks& in, Pointers& out) {
     if (s.touch.touching())
       held_.push_back(s);  // a live state's lost_frames is 0
     else
-      ended_.push_back({s.last.screen, s.peak_mm, 0});
+      ended_.push_back({s.decided, s.peak_mm, 0});
   }
   std::vector<State> next;
   for (const auto& t : in.tracks) {
     auto it = std::find_if(states_.begin(), states_.end(), [&](const State& s) { return s.track == t.id; });
-    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, -1e9, {}, 0};
+    State s = it != states_.end() ? *it : State{t.id, TouchHysteresis(opt_), -1, -1e9, {}, {}, 0};
     DeskPointer p;
     p.track = t.id;
-    p.world = t.world;
-    p.plane_distance_mm = screen_.plane.signed_distance(t.world);
+    p.world = t.apex;
+    p.plane_distance_mm = screen_.plane.signed_distance(t.apex);
     // Seed 003 §5: the fingertip's projection on the screen, mapped to screen pixels.
-    p.screen = screen_.map.map(screen_.plane.project(t.world));
+    p.screen = screen_.map.map(screen_.plane.project(t.apex));
+    // Presses, releases and the tracks a touch or a descent carries on to are decided on the
+    // contour tips' point (see DeskTrack::apex).
+    const double decide_mm = screen_.plane.signed_distance(t.world);
+    const cv::Point2d decided = screen_.map.map(screen_.plane.project(t.world));
     if (it == states_.end()) {
       // A new track near a held touch continues it: same touch id, still down, no new press.
-      const auto held = nearest_within(held_, p.screen, opt_.rejoin_px, [](const State& h) { return h.last.screen; });
+      const auto held = nearest_within(held_, decided, opt_.rejoin_px, [](const State& h) { return h.decided; });
       if (held != held_.end()) {
         s.touch = held->touch, s.touch_id = held->touch_id;
         held_.erase(held);
       } else {
         const auto near =
-            nearest_within(ended_, p.screen, opt_.descent_carry_px, [](const Ended& e) { return e.screen; });
+            nearest_within(ended_, decided, opt_.descent_carry_px, [](const Ended& e) { return e.screen; });
         if (near != ended_.end()) s.peak_mm = near->peak_mm, ended_.erase(near);
       }
     }
-    p.image = t.world.z > 0 ? rig_.left.project(t.world) : t.left;
+    p.image = t.apex.z > 0 ? rig_.left.project(t.apex) : t.left;
     // Seed 003 §5 thresholds, on measured frames of a confirmed fingertip only.
-    if (t.measured) s.peak_mm = std::max(s.peak_mm, p.plane_distance_mm);
-    const bool descended = s.peak_mm - p.plane_distance_mm >= opt_.descent_mm;
+    if (t.measured) s.peak_mm = std::max(s.peak_mm, decide_mm);
+    const bool descended = s.peak_mm - decide_mm >= opt_.descent_mm;
     const bool may = t.measured && t.hits >= opt_.min_hits && (t.picture_known || s.touch.touching()) &&
                      (descended || !opt_.require_hover || s.touch.touching());
-    const auto step = may ? s.touch.update(p.plane_distance_mm, p.screen) : TouchHysteresis::Step::None;
+    const auto step = may ? s.touch.update(decide_mm, p.screen) : TouchHysteresis::Step::None;
     if (step == TouchHysteresis::Step::Down) s.touch_id = next_touch_++;
     p.touching = s.touch.touching();
     p.touch_id = p.touching || step == TouchHysteresis::Step::Up ? s.touch_id : -1;
     if (step != TouchHysteresis::Step::None) out.steps.emplace_back(static_cast<int>(out.pointers.size()), step);
     out.pointers.push_back(p);
     s.last = p;
+    s.decided = decided;
     next.push_back(s);
   }
   // A held touch stays down at its last point (sinks keep it alive: a TUIO cursor does not

@@ -96,6 +96,8 @@ class FingertipStage final : public StageOf<Contours, Tips> {
   void process(const Contours& in, Tips& out) override;
 
  private:
+  /// end_fit: the tip, axis and half width from the outline around contour point i.
+  void fit_end(const ChainContour& cc, int i, DeskTip& t);
   DeskFingertipOptions opt_;
   std::vector<Dcv> scratch_;
 };
@@ -113,9 +115,12 @@ class StereoStage final : public StageOf<Tips, Tracks> {
   void process(const Tips& in, Tracks& out) override;
 
  private:
+  /// cap_model: the apex of the finger's round end from the triangulated outline end X.
+  cv::Point3d cap_apex(const cv::Point3d& X, const DeskTip& left) const;
   struct Live {
     DeskTrack track;
     track::ConstantVelocityKalman filter;
+    track::ConstantVelocityKalman apex_filter;  ///< the same filter on the apex (DeskTrack::apex)
     double t = 0;
   };
   DeskTrackOptions opt_;
@@ -140,9 +145,10 @@ class TouchStage final : public StageOf<Tracks, Pointers> {
     int track = -1;
     TouchHysteresis touch;
     int touch_id = -1;
-    double peak_mm = -1e9;  ///< highest plane distance measured (require_hover's descent)
-    DeskPointer last;       ///< for the touch_up of a fingertip that was lost
-    int lost_frames = 0;    ///< frames since its track ended (held touches, grace_frames)
+    double peak_mm = -1e9;      ///< highest plane distance measured (require_hover's descent)
+    DeskPointer last;           ///< for the touch_up of a fingertip that was lost
+    cv::Point2d decided{0, 0};  ///< last screen point of the point decisions are made on (DeskTrack::world)
+    int lost_frames = 0;        ///< frames since its track ended (held touches, grace_frames)
   };
   DeskTouchOptions opt_;
   const geometry::ScreenCalibration& screen_;

@@ -88,7 +88,13 @@ struct DeskFingertipOptions {
   /// farthest from where the blob enters the screen area (the arm), which skips knuckles and
   /// thumbs whose span happens to cancel better than the foreshortened tip of a pressing finger.
   DeskTipPick pick = DeskTipPick::Farthest;
-  int refine_codes = 3;        ///< the tip is the mean of the contour points within this many codes
+  int refine_codes = 3;  ///< the tip is the mean of the contour points within this many codes
+  /// The tip is the end of the finger's outline along its midline, to a fraction of a pixel: the
+  /// vertex of a parabola fitted, in the finger's own axes, to the contour points around the
+  /// point farthest along the midline. The contour mean (refine_codes) lies inside a curved end
+  /// and moves by up to a pixel when the pick moves by one code; at 12 mm of depth per pixel of
+  /// disparity that was the largest Table-1 error (docs/experiments/desk.md, 25 Dec).
+  bool end_fit = true;
   int dcv_s = 40;              ///< DCV half window (seed 003 §4.2)
   int dcv_max_component = 12;  ///< accept |v_j| <= this
   int dcv_max_norm = 30;       ///< accept sum |v_j| <= this
@@ -107,6 +113,14 @@ struct DeskTrackOptions {
   int lost_frames = 5;          ///< a fingertip unseen this long ends
   double min_height_mm = -20;   ///< a pair triangulated farther below the screen plane is a mismatch
   double max_height_mm = 300;   ///< ... or this far above it (its touch ends)
+  /// The two views' outline ends (end_fit) are not the same point of the finger: each is where
+  /// that camera's line of sight grazes the round end, so their triangulation lies about the
+  /// end's radius off the apex, towards the cameras. With the end as a sphere of the finger's
+  /// half width, the point is moved from that silhouette point to the apex along the finger's
+  /// axis. The axis' direction on the screen comes from the image; its pitch to the screen,
+  /// which a rig whose baseline runs along the finger cannot measure, is cap_pitch_deg.
+  bool cap_model = true;
+  double cap_pitch_deg = 30;  ///< the finger's end pitched this much down towards the screen
 };
 
 struct DeskTouchOptions {
@@ -167,6 +181,11 @@ struct DeskTip {
   cv::Point2d image{0, 0};
   int contour = -1;  ///< index into that view's contours
   int norm = 0;      ///< L1 norm of its DCV
+  /// The end of the finger's outline (end_fit; `image` otherwise), the unit direction of its
+  /// midline towards the tip and its half width, px (0 when not measured).
+  cv::Point2d end{0, 0};
+  cv::Point2d axis{0, 0};
+  double half_width_px = 0;
 };
 
 /// One tracked fingertip after the 3-D stage.
@@ -176,6 +195,10 @@ struct DeskTrack {
   int hits = 0;           ///< frames it was measured in, since it started
   cv::Point2d left{0, 0}, right{0, 0};
   cv::Point3d measured_world{0, 0, 0}, world{0, 0, 0};  ///< raw and filtered, mm
+  /// The apex of the finger's end from the outline ends (end_fit, cap_model), raw and filtered:
+  /// the point reported. `world` (from the contour tips) is the one pairing, tracking and the
+  /// touch decisions use, as measured on sim:desk seeds 1-60.
+  cv::Point3d measured_apex{0, 0, 0}, apex{0, 0, 0};
   int unseen = 0;
   /// The screen picture under its tip is learnt in both views (false in the start-up warm-up
   /// where the first frame was dark): a fingertip only presses where it is.
