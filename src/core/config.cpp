@@ -1,5 +1,5 @@
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/core/config.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 
 #include <algorithm>
 #include <cstdlib>
@@ -10,22 +10,9 @@
 namespace handsight {
 
 Config Config::load(const std::string& path) {
-  require_file(path, "config file");
-  check_filestorage_file(path, "config file");
   Config c;
   c.path_ = path;
-  try {
-    if (!c.fs_.open(path, cv::FileStorage::READ)) throw InputError("config file '" + path + "': cannot be opened");
-  } catch (const cv::Exception& e) {
-    throw InputError("config file '" + path + "': malformed (" + e.err + ")");
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
-    // from a bad length: fuzz/palette.cpp): the file's error too.
-    throw InputError("config file '" + path + "': malformed (" + std::string(e.what()) + ")");
-  }
-  if (!c.fs_.root().isMap()) throw InputError("config file '" + path + "': expected a map of keys at the top");
+  c.fs_ = open_filestorage_file(path, "config file");
   return c;
 }
 

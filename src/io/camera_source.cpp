@@ -16,8 +16,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/core/error.hpp"
+#include "handsight/core/filestorage_guard.hpp"
 #include "handsight/core/fs.hpp"
 #include "handsight/core/log.hpp"
 #include "handsight/io/camera.hpp"
@@ -78,11 +78,8 @@ void CameraSettings::save(const std::string& path) const {
 }
 
 CameraSettings CameraSettings::load(const std::string& path) {
-  require_file(path, "camera settings");
-  check_filestorage_file(path, "camera settings");
+  const cv::FileStorage f = open_filestorage_file(path, "camera settings");
   try {
-    cv::FileStorage f(path, cv::FileStorage::READ);
-    if (!f.isOpened()) throw InputError("camera settings '" + path + "': cannot be opened");
     return read(f.root(), path);
   } catch (const cv::Exception& e) {
     throw InputError("camera settings '" + path + "': malformed YAML (" + e.err + ")");
@@ -149,8 +146,8 @@ std::vector<std::pair<const CameraControlDef*, SourceControl>> query_v4l2_contro
     c.unit = d.unit;
     if (d.kind == kToggle) {
       c.min = 0, c.max = 1, c.step = 1;
-      c.default_value =
-          d.cid == V4L2_CID_EXPOSURE_AUTO ? (q.default_value != static_cast<int>(V4L2_EXPOSURE_MANUAL)) : (q.default_value != 0);
+      c.default_value = d.cid == V4L2_CID_EXPOSURE_AUTO ? (q.default_value != static_cast<int>(V4L2_EXPOSURE_MANUAL))
+                                                        : (q.default_value != 0);
     } else {
       c.min = q.minimum, c.max = q.maximum, c.step = q.step > 0 ? q.step : 1;
       c.default_value = q.default_value;
@@ -235,7 +232,8 @@ class CameraSource final : public Source {
   double set_control(const std::string& name, double value) override {
     check_control(controls(), name, value, "camera " + std::to_string(index_));
     std::lock_guard<std::mutex> lock(cap_m_);
-    const auto it = std::find_if(controls_.begin(), controls_.end(), [&](const auto& e) { return e.second.name == name; });
+    const auto it =
+        std::find_if(controls_.begin(), controls_.end(), [&](const auto& e) { return e.second.name == name; });
     const CameraControlDef& d = *it->first;
     const double raw = d.cid == V4L2_CID_EXPOSURE_AUTO ? (value != 0 ? 3 : 1) : value;
     if (!cap_.set(d.prop, raw))

@@ -173,20 +173,7 @@ std::vector<double> read_numbers(const cv::FileNode& n, const std::string& what,
 }  // namespace
 
 PoseLibrary PoseLibrary::load(const std::string& path) {
-  require_file(path, "pose library");
-  check_filestorage_file(path, "pose library");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) throw InputError("pose library '" + path + "': cannot be opened");
-  } catch (const cv::Exception& ex) {
-    throw InputError("pose library '" + path + "': malformed (" + ex.err + ")");
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& ex) {
-    // OpenCV's parser throws more than cv::Exception on some malformed input (std::length_error
-    // from a bad length: fuzz/palette.cpp): the file's error too.
-    throw InputError("pose library '" + path + "': malformed (" + std::string(ex.what()) + ")");
-  }
+  const cv::FileStorage fs = open_filestorage_file(path, "pose library");
   const std::string where = "pose library '" + path + "'";
   try {
     PoseLibrary lib;
