@@ -20,6 +20,7 @@ void BackgroundConfig::validate() const {
   if (motion_hold < 0) bad("motion_hold must be >= 0");
   if (!(pixel_threshold > 0 && pixel_threshold < 255)) bad("pixel_threshold must be in (0, 255)");
   if (!(adapt_rate >= 0 && adapt_rate <= 1)) bad("adapt_rate must be in [0, 1]");
+  if (late_frames < 0) bad("late_frames must be >= 0");
 }
 
 BackgroundModel::BackgroundModel(const ColorLut& lut, BackgroundConfig cfg) : lut_(&lut), cfg_(cfg) {
@@ -39,6 +40,8 @@ void BackgroundModel::start(const cv::Size& frame_size) {
   learned_ = cv::Mat::zeros(grid_, CV_32FC3);
   counts_.assign(size_t(grid_.area()) * size_t(std::max(1, lut_->num_colors())), 0);
   hold_.assign(size_t(grid_.area()), 0);
+  late_.assign(size_t(grid_.area()), 0);
+  late_ref_ = cv::Mat::zeros(grid_, CV_8UC3);
   learned_pixels_ = cv::Mat::zeros(frame_size, CV_32FC3);
   clutter_ = cv::Mat::zeros(grid_, CV_8U);
   suppressed_ = cv::Mat::zeros(grid_, CV_8U);
@@ -121,7 +124,24 @@ void BackgroundModel::finish_learning() {
   clutter_count_ = cv::countNonZero(clutter_);
 }
 
-void BackgroundModel::update(const cv::Mat& bgr) {
+void BackgroundModel::relearn_cell(int cx, int cy, const cv::Mat& bgr) {
+  const cv::Rect r = cell_rect(cx, cy);
+  bgr(r).convertTo(learned_pixels_(r), CV_32FC3);
+  learned_.at<cv::Vec3f>(cy, cx) = cv::Vec3f(small_.at<cv::Vec3b>(cy, cx));
+}
+
+void BackgroundModel::learn_late(int cx, int cy, const cv::Mat& bgr, const cv::Rect& keep_out) {
+  for (int y = std::max(0, cy - 1); y <= std::min(grid_.height - 1, cy + 1); ++y)
+    for (int x = std::max(0, cx - 1); x <= std::min(grid_.width - 1, cx + 1); ++x) {
+      uint8_t& c = clutter_.at<uint8_t>(y, x);
+      if (c || keep_out.contains({x, y})) continue;
+      c = 1;
+      ++clutter_count_;
+      relearn_cell(x, y, bgr);
+    }
+}
+
+void BackgroundModel::update(const cv::Mat& bgr, const cv::Rect& keep_out) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("background model: expected a non-empty 8-bit BGR frame");
   if (bgr.size() != frame_size_) start(bgr.size());
   cv::resize(bgr, small_, grid_, 0, 0, cv::INTER_AREA);
@@ -135,6 +155,12 @@ void BackgroundModel::update(const cv::Mat& bgr) {
   ++frames_;
   suppressed_count_ = per_pixel_count_ = 0;
   const float a = float(cfg_.adapt_rate);
+  // The keep-out box in cells (every cell it touches).
+  const cv::Rect keep_cells =
+      keep_out.empty() ? cv::Rect()
+                       : cv::Rect(keep_out.x / cfg_.cell, keep_out.y / cfg_.cell,
+                                  (keep_out.x + keep_out.width - 1) / cfg_.cell - keep_out.x / cfg_.cell + 1,
+                                  (keep_out.y + keep_out.height - 1) / cfg_.cell - keep_out.y / cfg_.cell + 1);
   for (int cy = 0; cy < grid_.height; ++cy) {
     const uint8_t* clutter = clutter_.ptr<uint8_t>(cy);
     uint8_t* sup = suppressed_.ptr<uint8_t>(cy);
@@ -166,6 +192,24 @@ void BackgroundModel::update(const cv::Mat& bgr) {
             float* l = learned_pixels_.ptr<float>(y) + 3 * r.x;
             for (int k = 0; k < 3 * r.width; ++k) l[k] = float(p[k]) * a + l[k] * (1.0f - a);
           }
+        }
+      }
+      if (cfg_.late_frames > 0) {
+        // Late learning: a cell away from the glove whose look has held (within
+        // change_threshold of its look when the count began) for late_frames frames is backdrop:
+        // glove-coloured, it becomes clutter; clutter that looks other than learned (the light
+        // changed, the camera's balance moved) is learned again.
+        int& late = late_[size_t(i)];
+        cv::Vec3b& ref = late_ref_.at<cv::Vec3b>(cy, cx);
+        const int held = std::abs(now[cx][0] - ref[0]) + std::abs(now[cx][1] - ref[1]) + std::abs(now[cx][2] - ref[2]);
+        if (keep_cells.contains({cx, cy}) || held > 3 * cfg_.change_threshold) {
+          late = 0, ref = now[cx];
+        } else if (++late >= cfg_.late_frames) {
+          late = 0, ref = now[cx];
+          if (!clutter[cx] && lut_->classify(now[cx][0], now[cx][1], now[cx][2]) != 0)
+            learn_late(cx, cy, bgr, keep_cells);
+          else if (clutter[cx] && covered)
+            relearn_cell(cx, cy, bgr);
         }
       }
       uint8_t state = kOpen;

@@ -337,6 +337,8 @@ TEST(GloveTracker, CompactMaxDistanceRejectsTheOnlyBlobOfAColourFarFromTheGlove)
     GloveTrackerOptions o;
     o.background_frames = 0;
     o.compact_max_distance = limit;
+    o.compact_support = 0;  // the centre from every first choice, and no drop after the match:
+    o.hand_reach = 0;       // this test is about the distance limit alone
     GloveTracker tracker(pal, fist_library(pal, 20), o);
     GloveResult r;
     tracker.process(img, r);
@@ -349,6 +351,165 @@ TEST(GloveTracker, CompactMaxDistanceRejectsTheOnlyBlobOfAColourFarFromTheGlove)
       EXPECT_NEAR(r.blobs[2].centroid.y, decoy.y, 1.0);
     }
   }
+}
+
+TEST(GloveTracker, ClutterRingRejectsAPieceOfClutterTheGloveHidWhileTheModelLearned) {
+  // A disc of colour 2 (the glove hides its own colour-2 patch) half behind the glove's white
+  // cloth while the background model learns; then the glove moves 24 px left and uncovers a
+  // strip of the disc. Those cells were never learned (white cloth lay there), so the strip is
+  // open, touching the glove and inside its searched box: by its white ring alone it is colour
+  // 2's patch. Its ring runs on
+  // into the learned, masked rest of the disc in its own colour: with clutter_ring it is clutter
+  // and colour 2 is missing. The control has the rule off.
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  std::vector<bool> shown(8, true);
+  shown[2] = false;
+  const cv::Point2d moved(-24, 0);
+  const auto pts = transformed(layout(0), 1.0, 0.0, moved);
+  const cv::Scalar c2(paint[2].bgr[0], paint[2].bgr[1], paint[2].bgr[2]);
+  auto scene = [&](bool glove) {
+    cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
+    cv::circle(img, {470, 240}, 50, c2, cv::FILLED);
+    if (!glove) {
+      cv::circle(img, {320, 240}, 150, cv::Scalar(235, 235, 235), cv::FILLED);  // the cloth alone, still
+      return img;
+    }
+    cv::circle(img, cv::Point2d(320, 240) + moved, 150, cv::Scalar(235, 235, 235), cv::FILLED);
+    for (int c = 0; c < 8; ++c)
+      if (shown[c])
+        cv::circle(img, pts[c], 11, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
+    return img;
+  };
+  const cv::Mat learning = scene(false), frame = scene(true);
+  for (const double rule : {0.0, 0.2}) {
+    SCOPED_TRACE("clutter_ring " + std::to_string(rule));
+    GloveTrackerOptions o;
+    o.clutter_ring = rule;
+    o.background_late_frames = 0;
+    o.layout_refine = false;  // the detect stage's choice itself
+    GloveTracker tracker(pal, drawn_library(pal, o), o);
+    GloveResult r;
+    for (int f = 0; f < o.background_frames; ++f) tracker.process(learning, r);
+    tracker.process(frame, r);
+    for (int c : {0, 1, 3, 4, 5, 6, 7}) {
+      ASSERT_GT(r.blobs[c].area, 0) << c;
+      EXPECT_LT(cv::norm(r.blobs[c].centroid - pts[c]), 1.0) << c;
+    }
+    if (rule > 0) {
+      EXPECT_EQ(r.blobs[2].area, 0) << r.blobs[2].centroid << " " << r.blobs[2].bbox;
+    } else {
+      ASSERT_GT(r.blobs[2].area, 0);
+      EXPECT_GT(r.blobs[2].centroid.x, 446);  // the uncovered strip, beside the cloth
+      EXPECT_LT(r.blobs[2].centroid.x, 470);
+    }
+  }
+}
+
+TEST(GloveTracker, CompactSupportCentresOnTheGloveWhenHalfTheColoursAreClutter) {
+  // A white backdrop (the glove region is everything) with the fist of fist_layout showing
+  // colours 0, 1, 5 and its wrist band 7, and far to the right four discs of the colours it
+  // hides (2, 3, 4, 6), 120 px apart. Half the first choices are clutter, all on one side: the
+  // per-axis median puts the cluster's centre on the clutter and every blob stays. With
+  // compact_support the centre is the first choice with the most others within a hand's reach
+  // (the hand's size from the discs' areas): the glove's, and the four far discs are dropped.
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = fist_layout(0);
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
+  auto disc = [&](cv::Point2d p, int r, int c) {
+    cv::circle(img, p, r, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
+  };
+  for (int c : {0, 1, 5}) disc(pts[c], 10, c);
+  disc(pts[7], 10, 7);
+  const std::vector<std::pair<int, cv::Point2d>> decoys = {
+      {2, {580, 60}}, {3, {580, 180}}, {4, {580, 300}}, {6, {580, 420}}};
+  for (const auto& [c, p] : decoys) disc(p, 10, c);
+  for (const double support : {0.0, 1.0}) {
+    SCOPED_TRACE("compact_support " + std::to_string(support));
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.compact_support = support;
+    o.hand_reach = 0;
+    o.layout_refine = false;
+    GloveTracker tracker(pal, fist_library(pal, 20), o);
+    GloveResult r;
+    tracker.process(img, r);
+    for (int c : {0, 1, 5, 7}) {
+      ASSERT_GT(r.blobs[c].area, 0) << c;
+      EXPECT_LT(cv::norm(r.blobs[c].centroid - pts[c]), 1.0) << c;
+    }
+    for (const auto& [c, p] : decoys) {
+      if (support > 0) {
+        EXPECT_EQ(r.blobs[c].area, 0) << c;
+      } else {
+        ASSERT_GT(r.blobs[c].area, 0) << c;
+        EXPECT_LT(cv::norm(r.blobs[c].centroid - p), 1.0) << c;
+      }
+    }
+  }
+}
+
+TEST(GloveTracker, HandReachDropsABlobBeyondThePlacedHand) {
+  // The fist with colour 2 hidden and a disc of colour 2 in the white cloth 200 px from the
+  // patches; the compact re-choice is off, so the detector reports the disc. The matched fist
+  // is placed at its own scale: no patch of it lies farther from its centre than the library's
+  // reach (70 px here), so with hand_reach the disc is dropped and the rest matched again.
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = fist_layout(0);
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
+  auto disc = [&](cv::Point2d p, int r, int c) {
+    cv::circle(img, p, r, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
+  };
+  for (int c = 0; c < 8; ++c)
+    if (c != 2) disc(pts[c], 10, c);
+  const cv::Point2d decoy(520, 200);
+  disc(decoy, 10, 2);
+  const PoseLibrary lib = fist_library(pal, 20);
+  EXPECT_NEAR(hand_proportions(lib).reach, 70.0, 1e-9);  // the wrist band, (320, 310) from (320, 240)
+  for (const double reach : {0.0, 1.5}) {
+    SCOPED_TRACE("hand_reach " + std::to_string(reach));
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.compact = false;
+    o.hand_reach = reach;
+    GloveTracker tracker(pal, lib, o);
+    GloveResult r;
+    tracker.process(img, r);
+    ASSERT_TRUE(r.match.valid());
+    EXPECT_EQ(lib.entries[r.match.entry].pose, "fist");
+    if (reach > 0) {
+      EXPECT_EQ(r.blobs[2].area, 0);
+      EXPECT_FALSE(r.identifier.color_present[2]);
+    } else {
+      ASSERT_GT(r.blobs[2].area, 0);
+      EXPECT_LT(cv::norm(r.blobs[2].centroid - decoy), 1.0);
+    }
+  }
+}
+
+TEST(HandProportions, AreTheMedianAreaPerScaleSquaredAndTheFarthestPatch) {
+  // Three entries written by hand: the oracle is the definition itself.
+  PoseLibrary lib;
+  lib.color_names = {"a", "b"};
+  auto entry = [](double scale, cv::Point2d a, double area_a, cv::Point2d b, double area_b) {
+    PoseLibraryEntry e;
+    e.pose = "p";
+    e.scale = scale;
+    e.center = {100, 100};
+    e.centroids = {a, b};
+    e.color_present = {1, 1};
+    e.areas = {area_a, area_b};
+    return e;
+  };
+  lib.entries = {entry(2.0, {110, 100}, 40, {100, 130}, 400), entry(1.0, {104, 103}, 30, {100, 90}, 0),
+                 entry(4.0, {100, 60}, 320, {100, 140}, 800)};
+  const HandProportions h = hand_proportions(lib);
+  ASSERT_EQ(h.area_per_scale2.size(), 2u);
+  EXPECT_DOUBLE_EQ(h.area_per_scale2[0], 20.0);   // median of 40/4, 30/1, 320/16
+  EXPECT_DOUBLE_EQ(h.area_per_scale2[1], 100.0);  // upper median of 400/4, 800/16 (an area of 0 is not recorded)
+  EXPECT_DOUBLE_EQ(h.reach, 15.0);  // entry 0's b: 30 px at scale 2 (entry 1: 5 and 10, entry 2: 10 and 10)
 }
 
 TEST(GloveTracker, SpeckleRatioRejectsAFragmentAmongManyOfItsColour) {

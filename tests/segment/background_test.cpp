@@ -131,6 +131,96 @@ TEST(BackgroundModel, ClutterThatKeepsMovingIsNotLearned) {
   EXPECT_EQ(bg.clutter_count(), 0);
 }
 
+namespace {
+
+/// The scene with the red poster hidden behind a grey board (another grey than the backdrop).
+cv::Mat hidden_poster(int frame) {
+  cv::Mat img = scene(frame, nullptr);
+  cv::rectangle(img, cv::Rect(190, 30, 80, 70), cv::Scalar(150, 150, 150), cv::FILLED);
+  return img;
+}
+
+/// Red blob pixels of `img` the model's mask lets through.
+int red_through_mask(const ColorLut& lut, const BackgroundModel& bg, const cv::Mat& img) {
+  ColorBlobExtractor ex(lut);
+  std::vector<ColorBlob> blobs;
+  ex.process(img, blobs, bg.mask());
+  return blobs[0].area;
+}
+
+}  // namespace
+
+TEST(BackgroundModel, AnObjectHiddenWhileLearningIsLearnedLateAwayFromTheGlove) {
+  // The poster is hidden while the model learns, then uncovered and left still. Learned only at
+  // the start, it stays open for good; with late_frames it is masked once it has held still for
+  // that many frames - but not while it lies in the caller's keep-out box (the glove's place).
+  const ColorLut lut(palette());
+  for (const int late : {0, 10}) {
+    for (const bool keep_out : {false, true}) {
+      SCOPED_TRACE("late_frames " + std::to_string(late) + (keep_out ? ", poster kept out" : ""));
+      BackgroundConfig cfg;
+      cfg.learn_frames = 10;
+      cfg.late_frames = late;
+      BackgroundModel bg(lut, cfg);
+      for (int f = 0; f < 10; ++f) bg.update(hidden_poster(f));
+      const int clutter_at_start = bg.clutter_count();
+      const cv::Rect box = keep_out ? cv::Rect(180, 20, 100, 90) : cv::Rect();
+      int first_masked = -1;
+      for (int f = 10; f < 60; ++f) {
+        const cv::Mat img = scene(f, nullptr);
+        bg.update(img, box);
+        const int red = red_through_mask(lut, bg, img);
+        if (f == 10) {
+          EXPECT_EQ(red, 3000);  // just uncovered: open
+        }
+        if (red == 0 && first_masked < 0) first_masked = f;
+      }
+      if (late == 0 || keep_out) {
+        EXPECT_EQ(first_masked, -1);
+        EXPECT_EQ(bg.clutter_count(), clutter_at_start);
+      } else {
+        // The count starts at the first frame after learning: 10 still frames later, at frame
+        // 19, the cells are clutter, suppressed from the next frame on.
+        EXPECT_GE(first_masked, 19);
+        EXPECT_LE(first_masked, 21);
+        EXPECT_GT(bg.clutter_count(), clutter_at_start);
+      }
+    }
+  }
+}
+
+TEST(BackgroundModel, ClutterWhoseLookChangedIsLearnedAgain) {
+  // After learning, the poster's red turns darker (the light changed) and stays so: its cells
+  // differ from what was learned, so they are masked pixel by pixel and every pixel differs by
+  // more than pixel_threshold - the poster is let through for good. With late_frames the new
+  // look is learned and the poster is suppressed again.
+  const ColorLut lut(palette());
+  for (const int late : {0, 10}) {
+    SCOPED_TRACE("late_frames " + std::to_string(late));
+    BackgroundConfig cfg;
+    cfg.learn_frames = 10;
+    cfg.late_frames = late;
+    BackgroundModel bg(lut, cfg);
+    for (int f = 0; f < 10; ++f) bg.update(scene(f, nullptr));
+    const cv::Scalar dark_red(20, 20, 150);
+    int red = -1;
+    for (int f = 10; f < 40; ++f) {
+      cv::Mat img = scene(f, nullptr);
+      cv::rectangle(img, cv::Rect(200, 40, 60, 50), dark_red, cv::FILLED);
+      bg.update(img);
+      red = red_through_mask(lut, bg, img);
+      if (f == 10) {
+        EXPECT_GT(red, 2000);
+      }
+    }
+    if (late == 0) {
+      EXPECT_GT(red, 2000);
+    } else {
+      EXPECT_EQ(red, 0);
+    }
+  }
+}
+
 TEST(BackgroundModel, BadConfigIsAnInputError) {
   const ColorLut lut(palette());
   BackgroundConfig cfg;
@@ -138,6 +228,9 @@ TEST(BackgroundModel, BadConfigIsAnInputError) {
   EXPECT_THROW(BackgroundModel(lut, cfg), InputError);
   cfg = BackgroundConfig{};
   cfg.static_ratio = 0;
+  EXPECT_THROW(BackgroundModel(lut, cfg), InputError);
+  cfg = BackgroundConfig{};
+  cfg.late_frames = -1;
   EXPECT_THROW(BackgroundModel(lut, cfg), InputError);
   BackgroundModel ok(lut);
   EXPECT_THROW(ok.update(cv::Mat()), InputError);

@@ -19,7 +19,17 @@
 //     would let clutter fragments next to the glove join its patch). A patch of the clutter's own
 //     colour over that clutter is indistinguishable from it and stays suppressed.
 // Cells that look like the background and are still slowly follow it (adapt_rate), so gradual
-// lighting drift does not reopen the clutter. Non-clutter cells are always open.
+// lighting drift does not reopen the clutter. Non-clutter cells are open.
+//
+// Late learning (late_frames > 0): what the hand covered while the model learned, and a
+// backdrop whose look changed since, are learned later. A cell outside the caller's keep-out box
+// (where the glove is) whose mean colour stays within 3 x change_threshold (summed over the
+// channels) of its colour when the count began, for late_frames frames in a row:
+//   * not clutter and of a glove colour: becomes clutter with its 8 neighbours, their current
+//     pixels their learned appearance (an object the hand hid during learning);
+//   * clutter that looks other than learned: its current pixels become its learned appearance
+//     (the light or the camera's white balance moved beyond change_threshold, which the slow
+//     adapt_rate, running only on unchanged cells, can never catch up with).
 // Per frame after learning: one INTER_AREA resize to the cell grid and work per cell; the mask
 // is only repainted where a cell's state changed. No allocation per frame once learning is over.
 #include <cstdint>
@@ -41,6 +51,7 @@ struct BackgroundConfig {
   int motion_hold = 15;            ///< frames a cell counts as moving after it moved
   double pixel_threshold = 40;     ///< max |BGR - learned pixel| that still counts as background
   double adapt_rate = 0.02;        ///< learned appearance follows unchanged, still cells at this rate
+  int late_frames = 0;             ///< still, coloured frames in a row that make a cell clutter later (0 = off)
   /// Throws InputError naming the bad field.
   void validate() const;
 };
@@ -48,8 +59,9 @@ struct BackgroundConfig {
 class BackgroundModel {
  public:
   BackgroundModel(const ColorLut& lut, BackgroundConfig cfg = {});
-  /// Feeds one frame (8-bit BGR, constant size; a new size restarts learning).
-  void update(const cv::Mat& bgr);
+  /// Feeds one frame (8-bit BGR, constant size; a new size restarts learning). `keep_out`
+  /// (pixels of this frame) is where the glove may be: no late clutter is learned there.
+  void update(const cv::Mat& bgr, const cv::Rect& keep_out = {});
   bool learning() const { return frames_ < cfg_.learn_frames; }
   int frames_seen() const { return frames_; }
   /// CV_8U, frame size: 0 = suppressed static clutter, 255 = open. All open while learning.
@@ -71,6 +83,11 @@ class BackgroundModel {
   void learn(const cv::Mat& bgr);
   void finish_learning();
   void paint_cell(int cx, int cy, uint8_t state, const cv::Mat& bgr);
+  /// Late clutter: cell (cx, cy) and its still neighbours outside `keep_out` (cells) become
+  /// clutter, their current pixels the learned ones.
+  void learn_late(int cx, int cy, const cv::Mat& bgr, const cv::Rect& keep_out);
+  /// The cell's current pixels become its learned appearance.
+  void relearn_cell(int cx, int cy, const cv::Mat& bgr);
   cv::Rect cell_rect(int cx, int cy) const;
 
   const ColorLut* lut_;
@@ -83,6 +100,8 @@ class BackgroundModel {
   cv::Mat classes_;               // CV_8U class image (learning only)
   std::vector<uint16_t> counts_;  // [cell * colours + colour] frames coloured and static
   std::vector<int> hold_;         // motion hold per cell
+  std::vector<int> late_;         // late learning: frames in a row a cell held its look away from the glove
+  cv::Mat late_ref_;              // CV_8UC3 the cell's look when that count began
   cv::Mat clutter_, suppressed_, mask_;
   int clutter_count_ = 0, suppressed_count_ = 0, per_pixel_count_ = 0;
 };

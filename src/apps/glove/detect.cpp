@@ -59,6 +59,7 @@ DetectStage::DetectStage(const Palette& palette, const PoseLibrary& library, con
   // (256 KiB, stays in cache; the block averages are as many distinct colours as pixels) does.
   small_lut_ = std::make_unique<ColorLut>(palette_, 6);
   extractor_ = std::make_unique<ColorBlobExtractor>(*lut_, ColorBlobsConfig{opt_.min_area});
+  proportions_ = hand_proportions(library);
   compact_reach_ = opt_.compact_reach_quantile > 0 ? compact_reach_for(library, opt_.compact_reach_quantile)
                                                    : std::vector<double>(palette_.colors.size(), 2.0);
   library_color_.assign(palette_.colors.size(), opt_.library_colors_only ? 0 : 1);
@@ -149,7 +150,7 @@ void DetectStage::detect_on_glove(const DetectInput& in, std::vector<ColorBlob>&
     pixels = &balanced_storage_;
   }
   extractor_->components(*pixels, roi, mask, components_);
-  select_glove_components(*pixels, glove_mask, out);
+  select_glove_components(*pixels, glove_mask, in.background, out);
   previous_ = out;
 }
 
@@ -167,13 +168,24 @@ bool DetectStage::speckled(size_t ci, const cv::Rect& grown) const {
 }
 
 void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* glove_mask,
-                                          std::vector<ColorBlob>& out) {
+                                          const BackgroundStage* background, std::vector<ColorBlob>& out) {
   const int n = static_cast<int>(palette_.colors.size());
   out.assign(n, ColorBlob{});
   ring_score_.assign(components_.size(), -1.0);
 
   ring_labels_.assign(components_.size(), RingLabels{});
   const int W = bgr.cols, H = bgr.rows;
+  // The background's mask at its own resolution (cf frame pixels a model pixel), when the
+  // clutter-ring rule is on and the model has learned.
+  const cv::Mat* clutter_mask = nullptr;
+  int cf = 1;
+  // Read at that resolution with the 1/4-size classes (find_glove_region's): a block average
+  // keeps the colour of a solid object and loses that of sensor noise on a dark backdrop.
+  if (opt_.clutter_ring > 0 && background && !background->mask_small().empty() &&
+      background->mask_small().size() == small_classes_.size()) {
+    clutter_mask = &background->mask_small();
+    cf = std::max(1, W / clutter_mask->cols);
+  }
   for (size_t ci = 0; ci < components_.size(); ++ci) {
     const auto& comp = components_[ci];
     if (comp.area < opt_.min_area || comp.color < 0 || comp.color >= n || !library_color_[comp.color]) continue;
@@ -182,10 +194,15 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
     const cv::Rect g =
         cv::Rect(comp.bbox.x - grow, comp.bbox.y - grow, comp.bbox.width + 2 * grow, comp.bbox.height + 2 * grow) &
         cv::Rect(0, 0, W, H);
-    int samples = 0, white = 0;
+    int samples = 0, white = 0, clutter = 0;
     RingLabels& rl = ring_labels_[ci];
+    const uint8_t own = static_cast<uint8_t>(comp.color + 1);
     auto test = [&](int x, int y) {
       ++samples;
+      if (clutter_mask) {  // masked static clutter of the component's own colour
+        const int sy = std::min(y / cf, clutter_mask->rows - 1), sx = std::min(x / cf, clutter_mask->cols - 1);
+        clutter += clutter_mask->at<uint8_t>(sy, sx) == 0 && small_classes_.at<uint8_t>(sy, sx) == own;
+      }
       if (!GloveMask::is_white(bgr.ptr<uint8_t>(y) + 3 * x, 110, 0.25)) return;  // bright, saturation < 0.25
       ++white;
       if (!glove_mask) return;
@@ -201,6 +218,15 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
     const double frac = samples ? static_cast<double>(white) / samples : 0.0;
     rl.samples = samples;
     if (opt_.speckle_ratio > 0 && speckled(ci, g)) continue;
+    // clutter_ring: a component whose ring runs on into masked clutter of its own colour is a
+    // piece of that clutter the model could not mask (the glove hid it while the model learned,
+    // so the cells beside the glove were never learned) - unless the component itself lies on
+    // learned clutter: then the glove is in front of it (a fingertip patch against a sky of its
+    // colour) and the colour around it is the clutter's.
+    if (clutter_mask && samples > 0 && clutter > opt_.clutter_ring * samples &&
+        !background->learned_clutter_at(
+            {static_cast<int>(std::lround(comp.centroid.x)), static_cast<int>(std::lround(comp.centroid.y))}))
+      continue;
     ring_score_[ci] = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
   }
   int glove_label = 0;
@@ -246,6 +272,39 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
   for (const auto& b : out)
     if (b.area > 0) cluster_points_.push_back(b.centroid);
   if (cluster_points_.size() < 3) return;
+  if (opt_.compact_support > 0 && proportions_.reach > 0) {
+    // The hand's size from the blobs' areas (each colour's area per hand scale², the median of
+    // their estimates), and the first choice with the most others within compact_support
+    // reaches of it (ties: the larger summed ring score): the centre is taken over those.
+    cluster_scratch_.clear();
+    for (int c = 0; c < n; ++c)
+      if (out[c].area > 0 && proportions_.area_per_scale2[c] > 0)
+        cluster_scratch_.push_back(std::sqrt(out[c].area / proportions_.area_per_scale2[c]));
+    if (cluster_scratch_.size() >= 3) {
+      std::nth_element(cluster_scratch_.begin(), cluster_scratch_.begin() + cluster_scratch_.size() / 2,
+                       cluster_scratch_.end());
+      const double radius = opt_.compact_support * proportions_.reach * cluster_scratch_[cluster_scratch_.size() / 2];
+      auto near = [&](int i, int j) {
+        return out[j].area > 0 && cv::norm(out[j].centroid - out[i].centroid) <= radius;
+      };
+      int best = -1, best_count = 0;
+      double best_weight = -1;
+      for (int i = 0; i < n; ++i) {
+        if (out[i].area <= 0) continue;
+        int count = 0;
+        double weight = 0;
+        for (int j = 0; j < n; ++j)
+          if (near(i, j)) ++count, weight += best_score_[j];
+        if (count > best_count || (count == best_count && weight > best_weight))
+          best = i, best_count = count, best_weight = weight;
+      }
+      if (best_count >= 3) {
+        cluster_points_.clear();
+        for (int j = 0; j < n; ++j)
+          if (near(best, j)) cluster_points_.push_back(out[j].centroid);
+      }
+    }
+  }
   // Named copies, not a structured binding: lambdas may not capture those before clang 16.
   const PatchCluster cluster = median_cluster(cluster_points_, cluster_scratch_);
   const cv::Point2d centre = cluster.centre;
@@ -270,9 +329,36 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
         return score;
       },
       best_score_, out);
+  // A colour none of whose components is in reach is missing: choose_per_color keeps the first
+  // choice when nothing scores, and that first choice (gated only by the white region, which a
+  // pale backdrop joins) is then a blob of clutter hundreds of pixels from the glove.
+  for (int c = 0; c < n; ++c)
+    if (best_score_[c] < 0) out[c] = ColorBlob{};
 }
 
 }  // namespace glove
+
+HandProportions hand_proportions(const PoseLibrary& library) {
+  const size_t n = library.color_names.size();
+  HandProportions out;
+  std::vector<std::vector<double>> per(n);
+  for (const auto& e : library.entries) {
+    if (!(e.scale > 0)) continue;
+    for (size_t c = 0; c < n && c < e.centroids.size() && c < e.color_present.size(); ++c) {
+      if (!e.color_present[c]) continue;
+      out.reach = std::max(out.reach, cv::norm(e.centroids[c] - e.center) / e.scale);
+      if (c < e.areas.size() && e.areas[c] > 0) per[c].push_back(e.areas[c] / (e.scale * e.scale));
+    }
+  }
+  out.area_per_scale2.assign(n, 0.0);
+  for (size_t c = 0; c < n; ++c) {
+    auto& v = per[c];
+    if (v.empty()) continue;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    out.area_per_scale2[c] = v[v.size() / 2];
+  }
+  return out;
+}
 
 std::vector<double> compact_reach_for(const PoseLibrary& library, double quantile) {
   const size_t n = library.color_names.size();

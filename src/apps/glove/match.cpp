@@ -54,6 +54,7 @@ void HoldStage::process(const GloveMatcher& matcher, GloveResult& r) {
 
 GloveMatcher::GloveMatcher(const PoseLibrary& library, const GloveTrackerOptions& opt) : library_(library), opt_(opt) {
   index_.build(library_);
+  reach_ = hand_proportions(library_).reach;
 }
 
 void MatchStage::process(const std::vector<ColorBlob>& blobs, GloveResult& r) {
@@ -119,6 +120,28 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
   if (r.match.valid()) r.placement = place_hand(library_.entries[r.match.entry], id, opt_.robust_placement);
 }
 
+bool RefineStage::drop_out_of_reach(GloveResult& r) {
+  bool dropped_any = false;
+  for (int round = 0; round < 3 && r.match.valid() && r.placement.valid; ++round) {
+    const double limit = reach_px(r.placement);
+    bool dropped = false;
+    for (size_t c = 0; c < r.blobs.size(); ++c)
+      if (r.identifier.color_present[c] && cv::norm(r.blobs[c].centroid - r.placement.center) > limit)
+        r.blobs[c] = ColorBlob{}, dropped = true;
+    if (!dropped) break;
+    dropped_any = true;
+    GloveTracker::observations(r.blobs, obs_);
+    compute_identifier(obs_, opt_.min_area, r.identifier);
+    r.visible = r.identifier.colors_present() >= opt_.min_colors;
+    r.at_edge = false;
+    for (size_t c = 0; c < r.blobs.size(); ++c)
+      r.at_edge = r.at_edge || (r.identifier.color_present[c] && r.blobs[c].touches_edge);
+    r.match = {}, r.runner_up = {}, r.placement = {};
+    if (r.visible) matcher_.match(r.identifier, r);
+  }
+  return dropped_any;
+}
+
 void RefineStage::process(const DetectStage& detect, GloveResult& r) {
   // Verification by the model: a library entry, placed on the image by the centroid fit (one
   // outlier dropped), says where each of its colours should be; a component of that colour
@@ -131,6 +154,7 @@ void RefineStage::process(const DetectStage& detect, GloveResult& r) {
   const auto& top_ = matcher_.shortlist();
   const auto& rerank_scores_ = matcher_.rerank_scores();
   const PoseIndex& index_ = matcher_.index();
+  if (opt_.hand_reach > 0 && drop_out_of_reach(r)) detect.remember(r.blobs);
   if (!r.match.valid() || components_.empty()) return;
   const int n = static_cast<int>(r.blobs.size());
   hypotheses_.clear();
@@ -166,10 +190,12 @@ void RefineStage::process(const DetectStage& detect, GloveResult& r) {
     if (placed < 3) continue;
     const double sigma = std::max(scale_.layout_floor, opt_.layout_sigma * std::sqrt(spread / placed));
     trial_.blobs = r.blobs;
+    const double reach = opt_.hand_reach > 0 ? reach_px(place) : 0.0;
     detect.choose_per_color(
         [&](size_t i) {
           const auto& comp = components_[i];
           if (ring_score_[i] < 0 || !e.color_present[comp.color]) return -1.0;
+          if (reach > 0 && cv::norm(comp.centroid - place.center) > reach) return -1.0;
           const double d = cv::norm(comp.centroid - predicted_[comp.color]) / sigma;
           return ring_score_[i] * std::exp(-d * d);
         },

@@ -17,6 +17,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
                "frames learned as background at start; static glove-coloured clutter is masked (0 = off)")
           .add("background_scale", &O::background_scale, 1, 8, "",
                "the background model runs on the frame shrunk by this")
+          .add("background_late_frames", &O::background_late_frames, 0, kBig, "frames",
+               "a glove-coloured cell still this long away from the glove is learned as clutter later (0 = off)")
           .add("background_pan", &O::background_pan,
                "the learned clutter follows the backdrop when the camera pans (shift tracked each frame)")
           .add("white_balance", &O::white_balance,
@@ -53,8 +55,13 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
                "compact re-choice: per-colour reach from this quantile of the library's layouts (0 = reach 2)")
           .add("compact_max_distance", &O::compact_max_distance, 0.0, kHuge, "radii",
                "compact re-choice: farther components are not candidates at all (0 = no limit)")
+          .add("compact_support", &O::compact_support, 0.0, kHuge, "reaches",
+               "compact re-choice: centre on the first choices within this many hand reaches of the best-supported one "
+               "(0 = all)")
           .add("speckle_ratio", &O::speckle_ratio, 0.0, kHuge, "",
                "a component among more than this many times its pixels of same-colour fragments is noise (0 = off)")
+          .add("clutter_ring", &O::clutter_ring, 0.0, 1.0, "",
+               "a component whose ring is more than this share masked clutter of its colour is clutter (0 = off)")
           .add("glove_mask", &O::glove_mask, "keep only components ringed by the glove's white region")
           .add("layout_refine", &O::layout_refine, "re-choose colours where the matched layout puts them")
           .add("layout_sigma", &O::layout_sigma, 1e-3, kHuge, "hand radii",
@@ -62,6 +69,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
           .add("layout_hypotheses", &O::layout_hypotheses, 1, kBig, "entries",
                "layout refine: the best entry of this many best poses is tried")
           .add("layout_margin", &O::layout_margin, 0.0, kHuge, "", "layout refine: new blobs must score lower by this")
+          .add("hand_reach", &O::hand_reach, 0.0, kHuge, "",
+               "blobs beyond the placed hand's reach (the library's farthest patch times this) are dropped (0 = off)")
           .add("library_colors_only", &O::library_colors_only, "ignore colours no library entry shows")
           .add("roi_margin", &O::roi_margin, 0, kBig, "px", "the glove's box is grown by this")
           .add("lut_bits", &O::lut_bits, 6, 8, "bits", "colour LUT bits per channel (8 = exact, 16 MiB)")

@@ -82,6 +82,7 @@ struct BackgroundInput {
   const cv::Mat* bgr = nullptr;
   const GloveMask* cloth = nullptr;       ///< null when the cloth stage is off
   const WhiteBalance* balance = nullptr;  ///< null when off
+  cv::Rect keep_out;                      ///< where the glove may be (frame pixels): no late clutter there
 };
 
 /// Seed §4.2's first remedy: static glove-coloured clutter learned at start is masked out (the
@@ -95,6 +96,10 @@ class BackgroundStage final : public StageOf<BackgroundInput, bool> {
   const cv::Mat& mask_small() const { return pan_ ? shifted_mask_ : model_.mask(); }
   /// The backdrop's shift since learning, in model pixels (the camera panned).
   cv::Point pan() const { return shift_; }
+  /// Whether the frame pixel p lies inside clutter the model learned: its cell and the cell's 4
+  /// neighbours are clutter (BackgroundModel::clutter_cells, after the pan); false while
+  /// learning and outside the learned view.
+  bool learned_clutter_at(cv::Point p) const;
   void draw_debug(const cv::Mat& frame, cv::Mat& out) const override;
 
  protected:
@@ -120,7 +125,8 @@ class BackgroundStage final : public StageOf<BackgroundInput, bool> {
   std::vector<float> ratios_;
   void track_pan(const cv::Mat& small_bgr);
   void split_reference();
-  void feed(const cv::Mat& small_bgr);
+  /// `keep_out` in the model's pixels of this frame.
+  void feed(const cv::Mat& small_bgr, const cv::Rect& keep_out);
   mutable cv::Mat mask_full_;
   mutable bool full_fresh_ = false;
 };
@@ -175,7 +181,8 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
 
  private:
   void detect_on_glove(const DetectInput& in, std::vector<ColorBlob>& out);
-  void select_glove_components(const cv::Mat& bgr, const GloveMask* cloth, std::vector<ColorBlob>& out);
+  void select_glove_components(const cv::Mat& bgr, const GloveMask* cloth, const BackgroundStage* background,
+                               std::vector<ColorBlob>& out);
   /// The white region with the most distinct colours beside it at 1/4 resolution, 0 when none
   /// has min_colors; fills candidates_ (blocks worth a full-resolution look).
   int find_glove_region(const GloveMask& cloth, const BackgroundStage* background);
@@ -188,6 +195,7 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
   std::unique_ptr<ColorBlobExtractor> extractor_;
   std::vector<uint8_t> library_color_;
   std::vector<double> compact_reach_;  ///< per colour, see GloveTrackerOptions::compact_reach_quantile
+  HandProportions proportions_;        ///< the library's patch areas and reach per hand scale
   std::vector<ColorBlob> components_;
   mutable std::vector<ColorBlob> previous_;
   std::vector<double> ring_score_, best_score_, cluster_scratch_;
@@ -215,6 +223,8 @@ class GloveMatcher {
   const std::vector<PoseMatch>& shortlist() const { return top_; }
   const std::vector<double>& rerank_scores() const { return rerank_scores_; }
   const PoseIndex& index() const { return index_; }
+  /// The library's farthest patch from its entry's centre, in hand scales (entry.scale).
+  double reach() const { return reach_; }
 
  private:
   const PoseLibrary& library_;
@@ -222,6 +232,7 @@ class GloveMatcher {
   PoseIndex index_;
   std::vector<PoseMatch> top_;
   std::vector<double> rerank_scores_;
+  double reach_ = 0;
 };
 
 /// blobs -> identifier (pairwise angles), visibility, edge flag, and the library match.
@@ -254,6 +265,10 @@ class RefineStage final : public StageOf<DetectStage, GloveResult> {
   void process(const DetectStage& detect, GloveResult& r) override;
 
  private:
+  /// Drops r's blobs beyond the placed hand's reach (hand_reach) and matches the rest again,
+  /// until none is dropped (at most a few rounds). Returns whether anything was dropped.
+  bool drop_out_of_reach(GloveResult& r);
+  double reach_px(const HandPlacement& p) const { return opt_.hand_reach * matcher_.reach() * p.scale; }
   GloveMatcher& matcher_;
   const PoseLibrary& library_;
   const GloveTrackerOptions& opt_;

@@ -87,6 +87,28 @@ struct GloveTracker::Impl {
     if (background) background = std::make_unique<BackgroundStage>(detect->lut(), eff, scale);
   }
 
+  /// Where the glove may be on the next frame (the background model learns no late clutter
+  /// there): the reported blobs' box grown by half its larger side and 16 px at 640 width, for
+  /// the hand moving between frames and its patches the frame did not show. Kept while the
+  /// glove is unseen for up to background_late_frames frames, so a glove lost for a moment is
+  /// not learned as backdrop.
+  cv::Rect keep_out;
+  int keep_out_age = 0;
+  void remember_glove(const GloveResult& r) {
+    cv::Rect box;
+    if (r.visible)
+      for (const auto& b : r.blobs)
+        if (b.area > 0) box = box.empty() ? b.bbox : (box | b.bbox);
+    if (box.empty()) {
+      if (++keep_out_age > opt.background_late_frames) keep_out = {};
+      return;
+    }
+    const int g = std::max(box.width, box.height) / 2 + static_cast<int>(std::lround(16 * scale.s));
+    keep_out = cv::Rect(box.x - g, box.y - g, box.width + 2 * g, box.height + 2 * g) &
+               cv::Rect(0, 0, frame_size.width, frame_size.height);
+    keep_out_age = 0;
+  }
+
   /// The palette and library must describe the same glove.
   void check() {
     palette.validate("glove palette");
@@ -153,11 +175,12 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   const WhiteBalance* balance = m.white_balance();
   const GloveMask* cloth = nullptr;
   if (m.cloth) m.cloth->run(bgr, m.cloth_mask), cloth = &m.cloth_mask;
-  if (m.background) m.background->run({&bgr, cloth, balance}, r.learning);
+  if (m.background) m.background->run({&bgr, cloth, balance, m.keep_out}, r.learning);
   m.detect->run({&bgr, cloth, m.background.get(), balance}, r.blobs);
   m.match.run(r.blobs, r);
   if (r.visible && m.opt.layout_refine && m.opt.select == GloveSelect::Glove) m.refine.run(*m.detect, r);
   m.hold.run(m.matcher, r);
+  m.remember_glove(r);
   bool updated = false;
   if (m.balance) m.balance->run({&m.cloth_mask, m.detect->glove_label(), &r.blobs, r.visible}, updated);
 }
@@ -224,6 +247,7 @@ BackgroundStage::BackgroundStage(const ColorLut& lut, const GloveTrackerOptions&
         // model's own resolution (at least the 2 px the model needs).
         BackgroundConfig bc;
         bc.learn_frames = opt.background_frames;
+        bc.late_frames = opt.background_late_frames;
         bc.cell = std::max(2, static_cast<int>(std::lround(bc.cell * scale.s / opt.background_scale)));
         bc.validate();
         return bc;
@@ -236,6 +260,26 @@ const cv::Mat& BackgroundStage::mask_full() const {
   return mask_full_;
 }
 
+bool BackgroundStage::learned_clutter_at(cv::Point p) const {
+  if (model_.learning() || frame_size_.width <= 0) return false;
+  const cv::Mat& cells = model_.clutter_cells();
+  const cv::Size model = model_.mask().size();
+  if (cells.empty() || model.width <= 0) return false;
+  // frame -> model pixels (the model runs on the frame shrunk by a whole factor), then the pan.
+  const int f = std::max(1, frame_size_.width / model.width);
+  const cv::Point m = cv::Point(p.x / f, p.y / f) + (pan_ ? shift_ : cv::Point(0, 0));
+  const int c = model_.config().cell;
+  if (m.x < 0 || m.y < 0 || m.x >= model.width || m.y >= model.height) return false;
+  // The cell and its 4 neighbours: the clutter set is grown by a cell around what was seen, so
+  // a cell on its rim may hold backdrop the model never saw.
+  const int cx = std::min(m.x / c, cells.cols - 1), cy = std::min(m.y / c, cells.rows - 1);
+  for (const cv::Point d : {cv::Point(0, 0), cv::Point(1, 0), cv::Point(-1, 0), cv::Point(0, 1), cv::Point(0, -1)}) {
+    const int x = std::clamp(cx + d.x, 0, cells.cols - 1), y = std::clamp(cy + d.y, 0, cells.rows - 1);
+    if (!cells.at<uint8_t>(y, x)) return false;
+  }
+  return true;
+}
+
 void BackgroundStage::process(const BackgroundInput& in, bool& learning) {
   const cv::Mat& bgr = *in.bgr;
   frame_size_ = bgr.size();
@@ -244,15 +288,19 @@ void BackgroundStage::process(const BackgroundInput& in, bool& learning) {
   const int f = opt_.background_scale;
   if (f > 1 && bgr.cols >= f && bgr.rows >= f) {
     const cv::Size small(bgr.cols / f, bgr.rows / f);
+    const cv::Rect& k = in.keep_out;
+    const cv::Rect keep = k.empty() ? cv::Rect()
+                                    : cv::Rect(k.x / f, k.y / f, (k.x + k.width + f - 1) / f - k.x / f,
+                                               (k.y + k.height + f - 1) / f - k.y / f);
     if (in.cloth && in.cloth->small().size() == small) {
-      feed(in.cloth->small());  // the same 1/4-size frame, resized once
+      feed(in.cloth->small(), keep);  // the same 1/4-size frame, resized once
     } else {
       box_downsample(bgr, f, small_);
       if (in.balance) in.balance->apply_in_place(small_);
-      feed(small_);
+      feed(small_, keep);
     }
   } else {
-    feed(in.balance ? in.balance->apply(bgr, small_) : bgr);
+    feed(in.balance ? in.balance->apply(bgr, small_) : bgr, in.keep_out);
   }
   learning = model_.learning();
 }
@@ -338,11 +386,11 @@ void BackgroundStage::split_reference() {
     }
 }
 
-void BackgroundStage::feed(const cv::Mat& small_bgr) {
+void BackgroundStage::feed(const cv::Mat& small_bgr, const cv::Rect& keep_out) {
   pan_ = opt_.background_pan && !model_.learning() && small_bgr.size() == model_.mask().size();
   if (!pan_) {
     const bool was_learning = model_.learning();
-    model_.update(small_bgr);
+    model_.update(small_bgr, keep_out);
     if (opt_.background_pan && was_learning && !model_.learning()) {
       cv::cvtColor(small_bgr, ref_gray_, cv::COLOR_BGR2GRAY);  // the learned place
       split_reference();
@@ -354,12 +402,13 @@ void BackgroundStage::feed(const cv::Mat& small_bgr) {
   // there, move the mask out again (what comes into view unlearned is open).
   track_pan(small_bgr);
   if (shift_ == cv::Point(0, 0)) {
-    model_.update(small_bgr);
+    model_.update(small_bgr, keep_out);
     model_.mask().copyTo(shifted_mask_);
     return;
   }
+  // aligned(p) = frame(p - shift): the keep-out box moves by +shift.
   shift_into(small_bgr, -shift_, aligned_, cv::Scalar(0, 0, 0));
-  model_.update(aligned_);
+  model_.update(aligned_, keep_out.empty() ? keep_out : keep_out + shift_);
   shift_into(model_.mask(), shift_, shifted_mask_, cv::Scalar(255));
 }
 

@@ -53,6 +53,10 @@ struct GloveTrackerOptions {
   int min_colors = 3;
   int background_frames = 30;
   int background_scale = 4;
+  /// Late clutter: a glove-coloured cell still for this many frames in a row away from the
+  /// glove is learned as clutter after the start (an object the hand hid while the model
+  /// learned, or backdrop panned into view). 0 = only the first background_frames learn.
+  int background_late_frames = 30;
   /// The background model follows the backdrop's shift (a hand-held or slowly panning camera):
   /// the shift since learning is tracked each frame and the learned clutter moves with it.
   bool background_pan = true;
@@ -89,16 +93,30 @@ struct GloveTrackerOptions {
   /// (a few mixed pixels on a far clutter edge turned a fist into a point at 320x240).
   /// 0 = no limit.
   double compact_max_distance = 3.0;
+  /// Compact re-choice: the cluster's centre is taken over the first choices within this many
+  /// hand reaches (hand_proportions: the hand's size from the blobs' areas) of the first choice
+  /// with the most others that near, so glove-coloured clutter far away, however many colours
+  /// it takes, does not move the centre (0 = the median of every first choice).
+  double compact_support = 1.0;
   /// A component is no patch when the same colour's other components within its box grown by
   /// the ring's width hold more than this many times its own pixels: a patch is one solid blob,
   /// sensor noise on a dark or pale object of the colour breaks into many fragments, a few of
   /// them above min_area on a small frame (0 = off; 0.3 measured in docs/experiments/glove.md).
   double speckle_ratio = 0.3;
+  /// A component is no patch when more than this share of its white-ring samples are masked
+  /// static clutter of its own colour: it is a piece of that clutter the background model could
+  /// not mask where the glove hid it while learning (0 = off).
+  double clutter_ring = 0.2;
   bool glove_mask = true;
   bool layout_refine = true;
   double layout_sigma = 0.25;
   int layout_hypotheses = 6;
   double layout_margin = 0.05;
+  /// A hand's patches lie within its reach of its centre: the library's farthest patch from
+  /// its entry's centre, in hand scales, times this. After the match, blobs beyond the placed
+  /// hand's reach are dropped and the rest matched again; the refine stage's hypotheses take no
+  /// component beyond their own placement's reach (0 = off).
+  double hand_reach = 2.0;
   bool library_colors_only = true;
   int roi_margin = 24;
   int lut_bits = 8;
@@ -181,6 +199,17 @@ struct PatchCluster {
   double spread = 0;
 };
 PatchCluster median_cluster(const std::vector<cv::Point2d>& points, std::vector<double>& scratch);
+
+/// How big a hand's patches are and how far they lie from its centre, in hand scales
+/// (PoseLibraryEntry::scale): per colour the median over the entries showing it of
+/// area / scale² (0 where no entry records an area), and the farthest patch centroid from its
+/// entry's centre / scale. A blob's area then says how big the hand it belongs to is, and the
+/// reach how far from that hand's centre its patches can be.
+struct HandProportions {
+  std::vector<double> area_per_scale2;
+  double reach = 0;
+};
+HandProportions hand_proportions(const PoseLibrary& library);
 
 /// Per colour: the `quantile` over the library's entries of the colour's centroid distance to
 /// the entry's median centroid (per-axis median of its colours), divided by the entry's median
