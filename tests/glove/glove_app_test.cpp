@@ -302,6 +302,9 @@ TEST(GloveTracker, CompactReachKeepsAFarWristBandAgainstANearerSmallerDecoy) {
     GloveTrackerOptions o;
     o.background_frames = 0;
     o.compact_reach_quantile = q;
+    // The drawn discs hold half the library's 300 px: by their areas the hand is 0.7 of the
+    // library's, and its reach too short for the band. This test is about the reach quantile.
+    o.compact_hand_limit = 0;
     GloveTracker tracker(pal, fist_library(pal, 20), o);
     GloveResult r;
     tracker.process(img, r);
@@ -446,6 +449,48 @@ TEST(GloveTracker, CompactSupportCentresOnTheGloveWhenHalfTheColoursAreClutter) 
         ASSERT_GT(r.blobs[c].area, 0) << c;
         EXPECT_LT(cv::norm(r.blobs[c].centroid - p), 1.0) << c;
       }
+    }
+  }
+}
+
+TEST(GloveTracker, CompactHandLimitRejectsABlobBeyondTheHandsReachOfTheCentre) {
+  // Four patches of the fist's fingertip circle (colours 0, 1, 3, 5; 10 px discs, about the
+  // library's 300 px, so the hand's size is about 1) and a disc of colour 2, which the glove
+  // hides, 160 px right of the circle. The fist library's patches are written as points of 40
+  // px discs' spread around their centre, so the compact re-choice's Gaussian radius comes from
+  // those four: the disc lies within compact_max_distance (3 radii)... unless compact_hand_limit
+  // holds: no patch lies farther than the hand's reach (70 px at size 1) from its centre, nor the
+  // cluster's centre farther than that from the hand's, so 2 x 70 px bounds every patch.
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = fist_layout(0);
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
+  auto disc = [&](cv::Point2d p, int r, int c) {
+    cv::circle(img, p, r, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
+  };
+  for (int c : {0, 1, 3, 5}) disc(pts[c], 10, c);
+  const cv::Point2d decoy(480, 200);
+  disc(decoy, 10, 2);
+  for (const double limit : {0.0, 2.0}) {
+    SCOPED_TRACE("compact_hand_limit " + std::to_string(limit));
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.compact_hand_limit = limit;
+    o.compact_max_distance = 0;  // the Gaussian alone: every component in the frame competes
+    o.hand_reach = 0;
+    o.layout_refine = false;
+    GloveTracker tracker(pal, fist_library(pal, 20), o);
+    GloveResult r;
+    tracker.process(img, r);
+    for (int c : {0, 1, 3, 5}) {
+      ASSERT_GT(r.blobs[c].area, 0) << c;
+      EXPECT_LT(cv::norm(r.blobs[c].centroid - pts[c]), 1.0) << c;
+    }
+    if (limit > 0) {
+      EXPECT_EQ(r.blobs[2].area, 0);
+    } else {
+      ASSERT_GT(r.blobs[2].area, 0);
+      EXPECT_LT(cv::norm(r.blobs[2].centroid - decoy), 1.0);
     }
   }
 }

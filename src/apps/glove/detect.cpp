@@ -272,6 +272,7 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
   for (const auto& b : out)
     if (b.area > 0) cluster_points_.push_back(b.centroid);
   if (cluster_points_.size() < 3) return;
+  double hand_limit = 0;  // compact_hand_limit in px (0 = none)
   if (opt_.compact_support > 0 && proportions_.reach > 0) {
     // The hand's size from the blobs' areas (each colour's area per hand scale², the median of
     // their estimates), and the first choice with the most others within compact_support
@@ -284,6 +285,7 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
       std::nth_element(cluster_scratch_.begin(), cluster_scratch_.begin() + cluster_scratch_.size() / 2,
                        cluster_scratch_.end());
       const double radius = opt_.compact_support * proportions_.reach * cluster_scratch_[cluster_scratch_.size() / 2];
+      hand_limit = opt_.compact_hand_limit * radius;
       auto near = [&](int i, int j) {
         return out[j].area > 0 && cv::norm(out[j].centroid - out[i].centroid) <= radius;
       };
@@ -302,6 +304,8 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
         cluster_points_.clear();
         for (int j = 0; j < n; ++j)
           if (near(best, j)) cluster_points_.push_back(out[j].centroid);
+      } else {
+        hand_limit = 0;
       }
     }
   }
@@ -321,6 +325,7 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
         const double d =
             cv::norm(comp.centroid - centre) / std::max(scale_.compact_floor, compact_reach_[comp.color] * spread);
         if (dmax > 0 && d > dmax) return -1.0;
+        if (hand_limit > 0 && cv::norm(comp.centroid - centre) > hand_limit) return -1.0;
         double score = ring_score_[i] * std::exp(-d * d);
         if (tw > 0 && static_cast<size_t>(comp.color) < previous_.size() && previous_[comp.color].area > 0) {
           const double dp = cv::norm(comp.centroid - previous_[comp.color].centroid) / tr;

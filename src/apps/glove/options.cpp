@@ -58,6 +58,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
           .add("compact_support", &O::compact_support, 0.0, kHuge, "reaches",
                "compact re-choice: centre on the first choices within this many hand reaches of the best-supported one "
                "(0 = all)")
+          .add("compact_hand_limit", &O::compact_hand_limit, 0.0, kHuge, "",
+               "compact re-choice: components beyond this many support radii from the centre are out (0 = none)")
           .add("speckle_ratio", &O::speckle_ratio, 0.0, kHuge, "",
                "a component among more than this many times its pixels of same-colour fragments is noise (0 = off)")
           .add("clutter_ring", &O::clutter_ring, 0.0, 1.0, "",

@@ -98,6 +98,9 @@ struct GloveTrackerOptions {
   /// with the most others that near, so glove-coloured clutter far away, however many colours
   /// it takes, does not move the centre (0 = the median of every first choice).
   double compact_support = 1.0;
+  /// Compact re-choice: with compact_support, a component farther from the cluster's centre than
+  /// this many times that hand's-reach radius is no patch of the glove (0 = no such limit).
+  double compact_hand_limit = 2.0;
   /// A component is no patch when the same colour's other components within its box grown by
   /// the ring's width hold more than this many times its own pixels: a patch is one solid blob,
   /// sensor noise on a dark or pale object of the colour breaks into many fragments, a few of
