@@ -251,6 +251,40 @@ PoseLibrary fist_library(const Palette& pal, int entries) {
   return lib;
 }
 
+/// A pale room, where the glove's white region is the whole backdrop: the colours `shown` of
+/// fist_layout(0) and the `decoys` (colour, place) as 10-px discs (about fist_library's 300 px,
+/// so by their areas the hand is the library's size) on white.
+cv::Mat fist_on_white(const std::vector<int>& shown, const std::vector<std::pair<int, cv::Point2d>>& decoys) {
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = fist_layout(0);
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
+  auto disc = [&](cv::Point2d p, int c) {
+    cv::circle(img, p, 10, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
+  };
+  for (int c : shown) disc(pts[c], c);
+  for (const auto& [c, p] : decoys) disc(p, c);
+  return img;
+}
+
+/// One frame through a tracker on fist_library(20), without the background model and the
+/// layout refine (the detect stage's own choice).
+GloveResult track_one(const Palette& pal, const cv::Mat& img, GloveTrackerOptions o) {
+  o.background_frames = 0;
+  o.layout_refine = false;
+  GloveTracker tracker(pal, fist_library(pal, 20), o);
+  GloveResult r;
+  tracker.process(img, r);
+  return r;
+}
+
+/// Each colour in `colours` is reported within 1 px of where it was drawn.
+void expect_blobs_at(const GloveResult& r, const std::vector<int>& colours, const std::vector<cv::Point2d>& pts) {
+  for (int c : colours) {
+    ASSERT_GT(r.blobs[c].area, 0) << c;
+    EXPECT_LT(cv::norm(r.blobs[c].centroid - pts[c]), 1.0) << c;
+  }
+}
+
 }  // namespace
 
 TEST(GloveTracker, CompactReachIsTheLibrarysDistanceRatioQuantile) {
@@ -417,31 +451,17 @@ TEST(GloveTracker, CompactSupportCentresOnTheGloveWhenHalfTheColoursAreClutter) 
   // compact_support the centre is the first choice with the most others within a hand's reach
   // (the hand's size from the discs' areas): the glove's, and the four far discs are dropped.
   const Palette pal = palette_from_sim_glove();
-  const auto& paint = sim::default_glove_palette();
   const auto pts = fist_layout(0);
-  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
-  auto disc = [&](cv::Point2d p, int r, int c) {
-    cv::circle(img, p, r, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
-  };
-  for (int c : {0, 1, 5}) disc(pts[c], 10, c);
-  disc(pts[7], 10, 7);
   const std::vector<std::pair<int, cv::Point2d>> decoys = {
       {2, {580, 60}}, {3, {580, 180}}, {4, {580, 300}}, {6, {580, 420}}};
-  for (const auto& [c, p] : decoys) disc(p, 10, c);
+  const cv::Mat img = fist_on_white({0, 1, 5, 7}, decoys);
   for (const double support : {0.0, 1.0}) {
     SCOPED_TRACE("compact_support " + std::to_string(support));
     GloveTrackerOptions o;
-    o.background_frames = 0;
     o.compact_support = support;
     o.hand_reach = 0;
-    o.layout_refine = false;
-    GloveTracker tracker(pal, fist_library(pal, 20), o);
-    GloveResult r;
-    tracker.process(img, r);
-    for (int c : {0, 1, 5, 7}) {
-      ASSERT_GT(r.blobs[c].area, 0) << c;
-      EXPECT_LT(cv::norm(r.blobs[c].centroid - pts[c]), 1.0) << c;
-    }
+    const GloveResult r = track_one(pal, img, o);
+    expect_blobs_at(r, {0, 1, 5, 7}, pts);
     for (const auto& [c, p] : decoys) {
       if (support > 0) {
         EXPECT_EQ(r.blobs[c].area, 0) << c;
@@ -454,38 +474,25 @@ TEST(GloveTracker, CompactSupportCentresOnTheGloveWhenHalfTheColoursAreClutter) 
 }
 
 TEST(GloveTracker, CompactHandLimitRejectsABlobBeyondTheHandsReachOfTheCentre) {
-  // Four patches of the fist's fingertip circle (colours 0, 1, 3, 5; 10 px discs, about the
-  // library's 300 px, so the hand's size is about 1) and a disc of colour 2, which the glove
-  // hides, 160 px right of the circle. The fist library's patches are written as points of 40
-  // px discs' spread around their centre, so the compact re-choice's Gaussian radius comes from
-  // those four: the disc lies within compact_max_distance (3 radii)... unless compact_hand_limit
-  // holds: no patch lies farther than the hand's reach (70 px at size 1) from its centre, nor the
-  // cluster's centre farther than that from the hand's, so 2 x 70 px bounds every patch.
+  // Four patches of the fist's fingertip circle (colours 0, 1, 3, 5) and a disc of colour 2,
+  // which the glove hides, 160 px right of the circle. With compact_max_distance off, the
+  // compact re-choice's Gaussian only damps the disc, and it stays its colour's only blob.
+  // compact_hand_limit bounds it: no patch lies farther than the hand's reach (the library's 70
+  // px at the hand's size, 1 by the discs' areas) from the hand's centre, nor the cluster's
+  // centre farther than that from the hand's, so 2 x 70 px from the cluster's centre bounds
+  // every patch.
   const Palette pal = palette_from_sim_glove();
-  const auto& paint = sim::default_glove_palette();
   const auto pts = fist_layout(0);
-  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
-  auto disc = [&](cv::Point2d p, int r, int c) {
-    cv::circle(img, p, r, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
-  };
-  for (int c : {0, 1, 3, 5}) disc(pts[c], 10, c);
   const cv::Point2d decoy(480, 200);
-  disc(decoy, 10, 2);
+  const cv::Mat img = fist_on_white({0, 1, 3, 5}, {{2, decoy}});
   for (const double limit : {0.0, 2.0}) {
     SCOPED_TRACE("compact_hand_limit " + std::to_string(limit));
     GloveTrackerOptions o;
-    o.background_frames = 0;
     o.compact_hand_limit = limit;
     o.compact_max_distance = 0;  // the Gaussian alone: every component in the frame competes
     o.hand_reach = 0;
-    o.layout_refine = false;
-    GloveTracker tracker(pal, fist_library(pal, 20), o);
-    GloveResult r;
-    tracker.process(img, r);
-    for (int c : {0, 1, 3, 5}) {
-      ASSERT_GT(r.blobs[c].area, 0) << c;
-      EXPECT_LT(cv::norm(r.blobs[c].centroid - pts[c]), 1.0) << c;
-    }
+    const GloveResult r = track_one(pal, img, o);
+    expect_blobs_at(r, {0, 1, 3, 5}, pts);
     if (limit > 0) {
       EXPECT_EQ(r.blobs[2].area, 0);
     } else {
@@ -501,16 +508,8 @@ TEST(GloveTracker, HandReachDropsABlobBeyondThePlacedHand) {
   // is placed at its own scale: no patch of it lies farther from its centre than the library's
   // reach (70 px here), so with hand_reach the disc is dropped and the rest matched again.
   const Palette pal = palette_from_sim_glove();
-  const auto& paint = sim::default_glove_palette();
-  const auto pts = fist_layout(0);
-  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
-  auto disc = [&](cv::Point2d p, int r, int c) {
-    cv::circle(img, p, r, cv::Scalar(paint[c].bgr[0], paint[c].bgr[1], paint[c].bgr[2]), cv::FILLED);
-  };
-  for (int c = 0; c < 8; ++c)
-    if (c != 2) disc(pts[c], 10, c);
   const cv::Point2d decoy(520, 200);
-  disc(decoy, 10, 2);
+  const cv::Mat img = fist_on_white({0, 1, 3, 4, 5, 6, 7}, {{2, decoy}});
   const PoseLibrary lib = fist_library(pal, 20);
   EXPECT_NEAR(hand_proportions(lib).reach, 70.0, 1e-9);  // the wrist band, (320, 310) from (320, 240)
   for (const double reach : {0.0, 1.5}) {
