@@ -99,6 +99,7 @@ void DetectStage::draw_debug(const cv::Mat& frame, cv::Mat& out) const {
 
 cv::Rect DetectStage::glove_roi(const DetectInput& in) {
   const cv::Rect full(0, 0, in.bgr->cols, in.bgr->rows);
+  small_classes_fresh_ = false;
   const int glove = in.cloth ? find_glove_region(*in.cloth, in.background) : 0;
   glove_label_ = glove;
   if (glove == 0) return roi_ = full;
@@ -181,7 +182,7 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
   int cf = 1;
   // Read at that resolution with the 1/4-size classes (find_glove_region's): a block average
   // keeps the colour of a solid object and loses that of sensor noise on a dark backdrop.
-  if (opt_.clutter_ring > 0 && background && !background->mask_small().empty() &&
+  if (opt_.clutter_ring > 0 && background && small_classes_fresh_ && !background->mask_small().empty() &&
       background->mask_small().size() == small_classes_.size()) {
     clutter_mask = &background->mask_small();
     cf = std::max(1, W / clutter_mask->cols);
@@ -404,6 +405,7 @@ int DetectStage::find_glove_region(const GloveMask& cloth, const BackgroundStage
   }
   const int n = static_cast<int>(palette_.colors.size());
   small_lut_->classify_image(cloth.small(), small_classes_);
+  small_classes_fresh_ = true;
   const cv::Mat* back = background ? &background->mask_small() : nullptr;
   if (back && back->size() != small_classes_.size()) back = nullptr;
   const cv::Mat& labels = cloth.labels();

@@ -207,6 +207,7 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
   std::vector<RingLabels> ring_labels_;
   std::vector<double> region_evidence_;
   cv::Mat small_classes_, candidates_;
+  bool small_classes_fresh_ = false;  ///< small_classes_ is this frame's (find_glove_region ran)
   cv::Rect roi_;
   int glove_label_ = 0;
   cv::Mat roi_mask_storage_;  ///< frame-size buffer; the scan mask is its view over the glove box
