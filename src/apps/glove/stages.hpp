@@ -5,7 +5,8 @@
 //   background bgr + cloth -> static glove-coloured clutter mask          (segment/background)
 //   detect     bgr + cloth + background -> one component per colour       (detect.cpp)
 //   match      blobs -> identifier, best entry, runner-up, placement      (match.cpp)
-//   refine     detection + match -> blobs re-chosen by the matched layout (match.cpp)
+//   refine     detection + match -> blobs beyond the placed hand's reach dropped, blobs
+//              re-chosen by the matched layout                            (match.cpp)
 //   hold       match -> hysteresis over frames                            (match.cpp)
 //   balance    cloth + glove region + blobs -> the light's cast; the next frame's cloth,
 //              background and detect stages read their pixels through it (segment/white_balance)

@@ -3,7 +3,8 @@
 //   frame -> cloth (white glove regions, 1/4 resolution) -> background (static clutter mask)
 //         -> detect (colour LUT + one-pass labelling in the glove's box, one component per
 //            colour) -> match (pairwise-angle identifier, library match, re-rank, placement)
-//         -> refine (re-choose colours where the matched layout puts them) -> hold (hysteresis)
+//         -> refine (drop blobs beyond the placed hand's reach, re-choose colours where the
+//            matched layout puts them) -> hold (hysteresis)
 //   -> Pose / Warning events, and the seed's "i j angle" blocks on stream sinks.
 // The stages live in src/apps/glove/stages.hpp; this header is what the app, `eval glove`,
 // `bench glove` and library users need.
