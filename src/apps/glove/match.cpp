@@ -57,9 +57,10 @@ GloveMatcher::GloveMatcher(const PoseLibrary& library, const GloveTrackerOptions
   reach_ = hand_proportions(library_).reach;
 }
 
-void MatchStage::process(const std::vector<ColorBlob>& blobs, GloveResult& r) {
-  GloveTracker::observations(blobs, obs_);
-  compute_identifier(obs_, opt_.min_area, r.identifier);
+void GloveMatcher::identify_and_match(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs,
+                                      GloveResult& r) {
+  GloveTracker::observations(blobs, obs);
+  compute_identifier(obs, opt_.min_area, r.identifier);
   r.at_edge = false;
   for (size_t c = 0; c < blobs.size(); ++c)
     if (r.identifier.color_present[c] && blobs[c].touches_edge) r.at_edge = true;
@@ -67,7 +68,11 @@ void MatchStage::process(const std::vector<ColorBlob>& blobs, GloveResult& r) {
   r.match = {};
   r.runner_up = {};
   r.placement = {};
-  if (r.visible) matcher_.match(r.identifier, r);
+  if (r.visible) match(r.identifier, r);
+}
+
+void MatchStage::process(const std::vector<ColorBlob>& blobs, GloveResult& r) {
+  matcher_.identify_and_match(blobs, obs_, r);
 }
 
 void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
@@ -130,14 +135,7 @@ bool RefineStage::drop_out_of_reach(GloveResult& r) {
         r.blobs[c] = ColorBlob{}, dropped = true;
     if (!dropped) break;
     dropped_any = true;
-    GloveTracker::observations(r.blobs, obs_);
-    compute_identifier(obs_, opt_.min_area, r.identifier);
-    r.visible = r.identifier.colors_present() >= opt_.min_colors;
-    r.at_edge = false;
-    for (size_t c = 0; c < r.blobs.size(); ++c)
-      r.at_edge = r.at_edge || (r.identifier.color_present[c] && r.blobs[c].touches_edge);
-    r.match = {}, r.runner_up = {}, r.placement = {};
-    if (r.visible) matcher_.match(r.identifier, r);
+    matcher_.identify_and_match(r.blobs, obs_, r);
   }
   return dropped_any;
 }

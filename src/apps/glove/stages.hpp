@@ -222,6 +222,9 @@ class GloveMatcher {
  public:
   GloveMatcher(const PoseLibrary& library, const GloveTrackerOptions& opt);
   void match(const PoseIdentifier& id, GloveResult& r);
+  /// blobs -> r's identifier (pairwise angles), at_edge, visible, and match() when visible.
+  /// `obs` is scratch.
+  void identify_and_match(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs, GloveResult& r);
   const std::vector<PoseMatch>& shortlist() const { return top_; }
   const std::vector<double>& rerank_scores() const { return rerank_scores_; }
   const PoseIndex& index() const { return index_; }
