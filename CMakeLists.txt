@@ -115,6 +115,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # The same for the gestures database query (7,000 profiles x 42 samples) and LCFC's search.
   set_source_files_properties(${CMAKE_SOURCE_DIR}/src/apps/gestures/model.cpp ${CMAKE_SOURCE_DIR}/src/recognise/lcfc.cpp
     PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+  # The glove library's one-pass leave-one-out query: its selects (a colour-less side adds
+  # pi^2) are if-converted only when float compares may not trap (nothing here enables FP
+  # exceptions). 0.136 -> 0.08 ms per match on sim:glove identifiers.
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/recognise/pose_library.cpp
+    PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic;-fno-trapping-math")
 endif()
 
 # Faithful re-implementations of the seeds' algorithms: for tests and benchmarks only.

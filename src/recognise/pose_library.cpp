@@ -320,6 +320,91 @@ __attribute__((target("popcnt"))) void finish_block_popcnt(const uint64_t* masks
                                                            uint64_t ignore, float nq, float* c, size_t n) {
   finish_block(masks, counts, qmask, ignore, nq, c, n);
 }
+
+// Leave-one-colour-out in one pass (match_k_leave_one_out). Each pair's squared differences
+// are computed once and added to the total T and to the sums S_a, S_b of its two colours; the
+// sum without colour j is then T - S_j. Both sides' pair sets are every pair of their colours
+// (PoseIndex::colour_sets_), so the counts are triangular numbers: with m_e the entry's
+// colours, c = |entry ∩ query| and b = [j in entry], the entry keeps tri(m_e - b) pairs, the
+// common ones tri(c - b), the query tri(m_q - 1).
+// __restrict: without it the three stores may alias and nothing is vectorised.
+[[gnu::always_inline]] inline void accumulate3(const float* __restrict a, float q, float* __restrict t,
+                                               float* __restrict sa, float* __restrict sb, size_t n) {
+  const float two_pi = static_cast<float>(2 * M_PI);
+  for (size_t e = 0; e < n; ++e) {
+    float d = std::fabs(a[e] - q);
+    d = std::min(d, two_pi - d);
+    // NaN (the entry lacks the pair) -> 0, as accumulate_*: x86 max takes the second operand.
+    const float sq = d * d > 0.f ? d * d : 0.f;
+    t[e] += sq, sa[e] += sq, sb[e] += sq;
+  }
+}
+__attribute__((target("avx2"))) void accumulate3_avx2(const float* a, float q, float* t, float* sa, float* sb,
+                                                      size_t n) {
+  accumulate3(a, q, t, sa, sb, n);
+}
+void accumulate3_generic(const float* a, float q, float* t, float* sa, float* sb, size_t n) {
+  accumulate3(a, q, t, sa, sb, n);
+}
+
+struct LeaveOneOutQuery {
+  int colours = 0;   ///< number of glove colours
+  uint32_t set = 0;  ///< the query's colours
+  int m = 0;         ///< |set|
+  float penalty = 0;
+  const float* const* sums;  ///< [colour] -> S_colour of this block; sums[colours] = T
+};
+
+/// The seed's distance (s + (ne - k) pi^2) / ne + (s + (nq - k) pi^2) / nq, a side with no
+/// pairs adding pi^2, written as pi^2 + (s - k pi^2) / ne per side with the query's 1 / nq
+/// (0 when nq = 0) given: branch-free, so the entry loops vectorise.
+[[gnu::always_inline]] inline float seed_distance(float s, float ne, float k, float inv_nq) {
+  const float pi2 = static_cast<float>(kPi2);
+  const float r = 1.f / std::max(ne, 1.f);  // outside the select: a division may not be speculated
+  const float inv_ne = ne > 0.f ? r : 0.f;
+  const float sk = s - k * pi2;
+  return 2.f * pi2 + sk * inv_ne + sk * inv_nq;
+}
+
+/// best[i] = min(D, min_j D_{-j} + penalty) for the block's entries (sets[i], sizes[i] =
+/// |sets[i]|).
+[[gnu::always_inline]] inline void finish_leave_one_out(const LeaveOneOutQuery& q, const uint32_t* __restrict sets,
+                                                        const float* __restrict sizes, float* __restrict common,
+                                                        float* __restrict best, size_t n) {
+  auto tri = [](float x) { return 0.5f * x * (x - 1.f); };
+  for (size_t i = 0; i < n; ++i) common[i] = static_cast<float>(std::popcount(sets[i] & q.set));
+  const float* __restrict t = q.sums[q.colours];
+  const float nq = tri(static_cast<float>(q.m)), nq_j = tri(static_cast<float>(q.m - 1));
+  const float inv_nq = nq > 0 ? 1.f / nq : 0.f, inv_nq_j = nq_j > 0 ? 1.f / nq_j : 0.f;
+  for (size_t i = 0; i < n; ++i) best[i] = seed_distance(t[i], tri(sizes[i]), tri(common[i]), inv_nq);
+  for (int j = 0; j < q.colours; ++j) {
+    if (!((q.set >> j) & 1u)) continue;
+    const float* __restrict sj = q.sums[j];
+    for (size_t i = 0; i < n; ++i) {
+      const float b = static_cast<float>(static_cast<int>((sets[i] >> j) & 1u));
+      const float d = seed_distance(t[i] - sj[i], tri(sizes[i] - b), tri(common[i] - b), inv_nq_j) + q.penalty;
+      best[i] = std::min(best[i], d);
+    }
+  }
+}
+__attribute__((target("avx2,popcnt"))) void finish_leave_one_out_avx2(const LeaveOneOutQuery& q, const uint32_t* sets,
+                                                                      const float* sizes, float* common, float* best,
+                                                                      size_t n) {
+  finish_leave_one_out(q, sets, sizes, common, best, n);
+}
+void finish_leave_one_out_generic(const LeaveOneOutQuery& q, const uint32_t* sets, const float* sizes, float* common,
+                                  float* best, size_t n) {
+  finish_leave_one_out(q, sets, sizes, common, best, n);
+}
+
+/// The pairs of every colour in `set` (pair_index order), as a pair mask.
+uint64_t pairs_of(uint32_t set, int colours) {
+  uint64_t m = 0;
+  for (int i = 0, p = 0; i < colours; ++i)
+    for (int j = i + 1; j < colours; ++j, ++p)
+      if (((set >> i) & 1u) && ((set >> j) & 1u)) m |= uint64_t{1} << p;
+  return m;
+}
 }  // namespace
 
 void PoseIndex::build(const PoseLibrary& lib) {
@@ -344,6 +429,23 @@ void PoseIndex::build(const PoseLibrary& lib) {
   }
   dist_.assign(stride_ + 16, 0.f);
   avx2_ = __builtin_cpu_supports("avx2");
+  // Colour sets for the one-pass leave-one-out: every entry's pairs must be every pair of the
+  // colours its pairs name (true of entries made from images; a hand-edited file may differ).
+  colours_ = lib.num_colors();
+  pair_colours_.clear();
+  for (int i = 0; i < colours_; ++i)
+    for (int j = i + 1; j < colours_; ++j) pair_colours_.push_back({i, j});
+  sets_.assign(n_, 0);
+  sizes_.assign(n_, 0);
+  colour_sets_ = colours_ <= kMaxGloveColors;
+  for (size_t i = 0; i < n_ && colour_sets_; ++i) {
+    uint32_t set = 0;
+    for (int p = 0; p < pairs_; ++p)
+      if ((masks_[i] >> p) & 1u) set |= (1u << pair_colours_[p].first) | (1u << pair_colours_[p].second);
+    sets_[i] = set;
+    sizes_[i] = static_cast<float>(std::popcount(set));
+    colour_sets_ = pairs_of(set, colours_) == masks_[i];
+  }
 }
 
 namespace {
@@ -427,8 +529,16 @@ void PoseIndex::match_k_leave_one_out(const PoseIdentifier& q, int k, double pen
                                       std::vector<PoseMatch>& out) const {
   out.clear();
   if (n_ == 0 || k <= 0) return;
+  if (penalty < 0) return select_k(distances(q), k, out);
+  uint32_t qset = 0;
+  for (int c = 0; c < q.num_colors && c < 32; ++c)
+    if (q.color_present[c]) qset |= 1u << c;
+  if (colour_sets_ && q.num_colors == colours_ && pairs_of(qset, colours_) == q.pair_mask) {
+    leave_one_out_one_pass(q, qset, static_cast<float>(penalty));
+    return select_k(best_.data(), k, out);
+  }
+  // The general case: one full pass per dropped colour.
   const float* d = distances(q);
-  if (penalty < 0) return select_k(d, k, out);
   best_.assign(d, d + n_);
   const int n = q.num_colors;
   const float pen = static_cast<float>(penalty);
@@ -441,6 +551,41 @@ void PoseIndex::match_k_leave_one_out(const PoseIdentifier& q, int k, double pen
     for (size_t i = 0; i < n_; ++i) best_[i] = std::min(best_[i], dd[i] + pen);
   }
   select_k(best_.data(), k, out);
+}
+
+void PoseIndex::leave_one_out_one_pass(const PoseIdentifier& q, uint32_t qset, float penalty) const {
+  constexpr size_t kLooBlock = 512;  // (colours + 1) partial sums of a block stay in L1
+  const size_t rows = static_cast<size_t>(colours_) + 1;
+  sums_.resize(rows * kLooBlock + 8);
+  common_.resize(kLooBlock);
+  best_.resize(stride_);
+  float* sums = align32(sums_);
+  std::array<const float*, kMaxGloveColors + 1> rows_of{};
+  for (size_t r = 0; r < rows; ++r) rows_of[r] = sums + r * kLooBlock;
+  LeaveOneOutQuery lq;
+  lq.colours = colours_, lq.set = qset, lq.m = std::popcount(qset), lq.penalty = penalty, lq.sums = rows_of.data();
+  const float* base = align32(angles_);
+  float* total = sums + static_cast<size_t>(colours_) * kLooBlock;
+  for (size_t b = 0; b < n_; b += kLooBlock) {
+    const size_t len = std::min(kLooBlock, stride_ - b);  // stride_ is a multiple of kLooBlock
+    std::fill(sums, sums + rows * kLooBlock, 0.f);
+    for (int p = 0; p < pairs_; ++p) {
+      if (!((q.pair_mask >> p) & 1u)) continue;
+      const float* a = base + static_cast<size_t>(p) * stride_ + b;
+      const float qa = static_cast<float>(q.angles[p]);
+      float* sa = sums + static_cast<size_t>(pair_colours_[p].first) * kLooBlock;
+      float* sb = sums + static_cast<size_t>(pair_colours_[p].second) * kLooBlock;
+      if (avx2_)
+        accumulate3_avx2(a, qa, total, sa, sb, len);
+      else
+        accumulate3_generic(a, qa, total, sa, sb, len);
+    }
+    const size_t end = std::min(n_, b + kLooBlock);
+    if (avx2_)
+      finish_leave_one_out_avx2(lq, sets_.data() + b, sizes_.data() + b, common_.data(), best_.data() + b, end - b);
+    else
+      finish_leave_one_out_generic(lq, sets_.data() + b, sizes_.data() + b, common_.data(), best_.data() + b, end - b);
+  }
 }
 
 void PoseIndex::select_k(const float* dist, int k, std::vector<PoseMatch>& out) const {
@@ -461,6 +606,27 @@ void PoseIndex::select_k(const float* dist, int k, std::vector<PoseMatch>& out) 
       if (static_cast<int>(out.size()) == k) worst = static_cast<float>(out.back().distance);
     }
     return;
+  }
+  const size_t step = n_ / (4 * static_cast<size_t>(k));
+  if (step >= 2) {
+    // A bound from every step-th entry: its rank about 1.5 k / step is, with high probability,
+    // above the k-th smallest of all. Every entry at or below the bound is a candidate; when
+    // there are at least k, the k best of all are among them (ties included), so by_distance
+    // on the candidates alone gives the same k. Otherwise fall through to the whole list.
+    kth_.clear();
+    for (size_t i = 0; i < n_; i += step) kth_.push_back(dist[i]);
+    const size_t rank = std::min(kth_.size() - 1, (static_cast<size_t>(k) + step - 1) / step * 3 / 2 + 2);
+    std::nth_element(kth_.begin(), kth_.begin() + static_cast<std::ptrdiff_t>(rank), kth_.end());
+    const float bound = kth_[rank];
+    for (size_t i = 0; i < n_; ++i)
+      if (dist[i] <= bound) out.push_back({static_cast<int>(i), dist[i]});
+    if (out.size() >= static_cast<size_t>(k)) {
+      std::nth_element(out.begin(), out.begin() + (k - 1), out.end(), by_distance);
+      out.resize(static_cast<size_t>(k));
+      std::sort(out.begin(), out.end(), by_distance);
+      return;
+    }
+    out.clear();
   }
   out.resize(n_);
   for (size_t i = 0; i < n_; ++i) out[i] = {static_cast<int>(i), dist[i]};

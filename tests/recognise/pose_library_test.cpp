@@ -565,6 +565,70 @@ TEST(PoseIndex, LeaveOneOutIsTheMinimumOverDroppedColoursWrittenDirectly) {
   }
 }
 
+TEST(PoseIndex, LeaveOneOutHoldsWhenAnEntryLacksAPairBetweenTwoOfItsColours) {
+  // A hand-edited file may drop one angle of two colours the entry shows; the one-pass query
+  // assumes every pair of an entry's colours and must give way to the per-colour passes.
+  std::mt19937 rng(43);
+  const int n = 5;
+  PoseLibrary lib = library_of(n);
+  for (int k = 0; k < 300; ++k) {
+    auto e =
+        PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, n)), "p" + std::to_string(k % 4), {0, 0, 0});
+    if (k % 3 == 0) {
+      e.angles[static_cast<size_t>(k) % e.angles.size()] = NAN;
+      e.update_mask();
+    }
+    lib.add(e);
+  }
+  PoseIndex index;
+  index.build(lib);
+  const double penalty = 0.05;
+  for (int t = 0; t < 4; ++t) {
+    const auto q = identifier_of(random_points(rng, n));
+    std::vector<double> oracle;
+    for (const auto& e : lib.entries) {
+      double d = symmetric_distance(q, e);
+      for (int c = 0; c < n; ++c) d = std::min(d, distance_without_color(q, e, c) + penalty);
+      oracle.push_back(d);
+    }
+    std::vector<PoseMatch> top;
+    index.match_k_leave_one_out(q, 300, penalty, top);
+    ASSERT_EQ(top.size(), 300u);
+    for (const auto& m : top) EXPECT_NEAR(m.distance, oracle[m.entry], 1e-4 * (1 + oracle[m.entry])) << t;
+  }
+}
+
+TEST(PoseIndex, TheKBestAmongManyTiesAreTheLowestEntriesOfTheTiedDistance) {
+  // 40 layouts, each 40 times: every distance is shared by 40 entries, so the 100th best falls
+  // inside a tie; the k best must be the ties' lowest entry numbers, as a full sort by
+  // (distance, entry) gives.
+  std::mt19937 rng(47);
+  const int n = 6;
+  PoseLibrary lib = library_of(n);
+  std::vector<PoseLibraryEntry> layouts;
+  for (int k = 0; k < 40; ++k)
+    layouts.push_back(
+        PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, n)), "p" + std::to_string(k), {0, 0, 0}));
+  for (int r = 0; r < 40; ++r)
+    for (int k = 0; k < 40; ++k) lib.add(layouts[static_cast<size_t>((k * 7 + r) % 40)]);
+  PoseIndex index;
+  index.build(lib);
+  for (int t = 0; t < 3; ++t) {
+    const auto q = identifier_of(random_points(rng, n));
+    std::vector<std::pair<double, int>> all;
+    for (size_t i = 0; i < lib.entries.size(); ++i)
+      all.push_back({symmetric_distance(q, lib.entries[i]), static_cast<int>(i)});
+    std::sort(all.begin(), all.end());
+    for (int k : {70, 100, 190}) {
+      std::vector<PoseMatch> top;
+      index.match_k(q, k, top);
+      ASSERT_EQ(static_cast<int>(top.size()), k);
+      for (int i = 0; i < k; ++i)
+        EXPECT_EQ(top[i].entry, all[static_cast<size_t>(i)].second) << t << " " << k << " " << i;
+    }
+  }
+}
+
 TEST(PoseLibraryRegression, TheFileThatHungOpenCVsParserIsAClearError) {
   // fuzz/known-hangs/pose_library-timeout-2528da83.yaml spun inside cv::FileStorage for minutes.
   const std::string path =

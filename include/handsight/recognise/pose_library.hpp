@@ -112,6 +112,17 @@ class PoseIndex {
   std::vector<int> pose_id_;         ///< per entry: index into distinct pose names
   mutable std::vector<float> dist_;  ///< scratch, one per entry
   mutable std::vector<float> best_;  ///< scratch: leave-one-out minimum per entry
+  /// match_k_leave_one_out's D* into best_ in one pass over the pairs (colour_sets_ holds and
+  /// the query's pairs are every pair of its colours `qset`).
+  void leave_one_out_one_pass(const PoseIdentifier& q, uint32_t qset, float penalty) const;
+  int colours_ = 0;
+  std::vector<std::pair<int, int>> pair_colours_;  ///< pair index -> its two colours
+  std::vector<uint32_t> sets_;                     ///< per entry: the colours its pairs name
+  std::vector<float> sizes_;                       ///< per entry: |sets_|
+  bool colour_sets_ = false;                       ///< every entry's pairs are all the pairs of its colour set
+  mutable std::vector<float> sums_;                ///< scratch: per-colour partial sums of one block
+  mutable std::vector<float> common_;              ///< scratch: |entry ∩ query| per entry of one block
+  mutable std::vector<float> kth_;                 ///< scratch: select_k's copy of the distances
   /// The k smallest of d[0..n_), best first, into out.
   void select_k(const float* d, int k, std::vector<PoseMatch>& out) const;
   bool avx2_ = false;
