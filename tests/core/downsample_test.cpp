@@ -41,6 +41,28 @@ TEST(BoxDownsample, EqualsOpenCvAreaResizeAndTheBlockMean) {
   }
 }
 
+TEST(BoxDownsample, EveryPixelOfFactorFourColourIsTheBlockMeanAtEveryWidth) {
+  // Factor 4 on colour has its own vector path (4 output pixels a step, a scalar tail): every
+  // output pixel at widths around its block size, on a view with a row stride of its own.
+  cv::RNG rng(11);
+  for (const int ow : {1, 2, 4, 5, 6, 7, 8, 9, 10, 13, 39, 160}) {
+    cv::Mat big(4 * 3 + 5, 4 * ow + 9, CV_8UC3);
+    rng.fill(big, cv::RNG::UNIFORM, 0, 256);
+    const cv::Mat src = big(cv::Rect(2, 1, 4 * ow + 3, 4 * 3 + 2));
+    cv::Mat ours;
+    box_downsample(src, 4, ours);
+    ASSERT_EQ(ours.size(), cv::Size(ow, 3));
+    for (int y = 0; y < ours.rows; ++y)
+      for (int x = 0; x < ours.cols; ++x)
+        for (int c = 0; c < 3; ++c) {
+          int sum = 0;
+          for (int dy = 0; dy < 4; ++dy)
+            for (int dx = 0; dx < 4; ++dx) sum += src.ptr<uint8_t>(4 * y + dy)[(4 * x + dx) * 3 + c];
+          ASSERT_EQ(ours.ptr<uint8_t>(y)[x * 3 + c], (sum + 8) / 16) << "width " << ow << " at " << x << "," << y;
+        }
+  }
+}
+
 TEST(BoxDownsample, BadInputIsAnInputError) {
   cv::Mat out;
   EXPECT_THROW(box_downsample(cv::Mat(), 4, out), InputError);
