@@ -118,10 +118,11 @@ inline bool five_pixels_background(const uint8_t* p, __m128i thr) {
 }
 
 // The 8-bit-LUT row scan: a pixel's table index is its 3 bytes read as one word (masked), and
-// runs of background are skipped 5 pixels at a time by the chroma pre-filter.
-template <bool kMasked, class Run>
+// runs of background are skipped 5 pixels at a time by the chroma pre-filter. kTables: the bytes
+// go through per-channel tables first (the pre-filter, which reads the raw bytes, is then off).
+template <bool kMasked, bool kTables, class Run>
 inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint8_t* table, int min_chroma,
-                          std::vector<Run>& out) {
+                          const ChannelTables* tables, std::vector<Run>& out) {
   out.clear();
   int cur = 0, start = 0, x = 0;
   auto step = [&](int xx, int c) {
@@ -135,11 +136,27 @@ inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint
     if constexpr (kMasked) {
       if (!m[xx]) return 0;  // masked: no table load at all
     }
+    if constexpr (kTables) {
+      const uint8_t* p = px + 3 * xx;
+      const auto& t = *tables;
+      return int(table[size_t(t[0][p[0]]) | (size_t(t[1][p[1]]) << 8) | (size_t(t[2][p[2]]) << 16)]);
+    }
     uint32_t v;
     std::memcpy(&v, px + 3 * xx, 4);  // reads one byte of the next pixel: only for xx < w - 1
     return int(table[v & 0xFFFFFFu]);
   };
-  if (min_chroma > 0) {
+  if constexpr (kTables && kMasked) {
+    // No pre-filter: the 16-at-a-time mask skip alone.
+    while (x + 16 <= w) {
+      if (_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(m + x)),
+                                           _mm_setzero_si128())) == 0xFFFF) {
+        step(x, 0);
+        x += 16;
+        continue;
+      }
+      for (const int end = x + 16; x < end; ++x) step(x, class_word(x));
+    }
+  } else if (!kTables && min_chroma > 0) {
     const __m128i thr = _mm_set1_epi8(char(uint8_t(std::min(min_chroma, 255))));
     while (x + 6 <= w) {
       if constexpr (kMasked) {
@@ -162,7 +179,8 @@ inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint
   for (; x < w - 1; ++x) step(x, class_word(x));
   for (; x < w; ++x) {
     const uint8_t* p = px + 3 * x;
-    int c = table[size_t(p[0]) | (size_t(p[1]) << 8) | (size_t(p[2]) << 16)];
+    int c = kTables ? class_word(x)  // reads only its own 3 bytes
+                    : table[size_t(p[0]) | (size_t(p[1]) << 8) | (size_t(p[2]) << 16)];
     if constexpr (kMasked) c = m[x] ? c : 0;
     step(x, c);
   }
@@ -171,7 +189,7 @@ inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint
 
 }  // namespace
 
-void ColorBlobExtractor::scan(const cv::Mat& bgr, const cv::Mat& mask) {
+void ColorBlobExtractor::scan(const cv::Mat& bgr, const cv::Mat& mask, const ChannelTables* tables) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("colour blobs: expected a non-empty 8-bit BGR frame");
   if (!mask.empty() && (mask.type() != CV_8U || mask.size() != bgr.size()))
     throw InputError("colour blobs: the mask must be CV_8U and the size of the frame");
@@ -187,15 +205,21 @@ void ColorBlobExtractor::scan(const cv::Mat& bgr, const cv::Mat& mask) {
     const uint8_t* px = bgr.ptr<uint8_t>(y);
     const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
     if (bits == 8) {
-      if (m)
-        scan_row_lut8<true>(px, m, w, table, min_chroma, cur_);
+      if (m && tables)
+        scan_row_lut8<true, true>(px, m, w, table, min_chroma, tables, cur_);
+      else if (tables)
+        scan_row_lut8<false, true>(px, m, w, table, min_chroma, tables, cur_);
+      else if (m)
+        scan_row_lut8<true, false>(px, m, w, table, min_chroma, tables, cur_);
       else
-        scan_row_lut8<false>(px, m, w, table, min_chroma, cur_);
+        scan_row_lut8<false, false>(px, m, w, table, min_chroma, tables, cur_);
     } else {
       const ColorLut& lut = *lut_;
       scan_runs(w, cur_, [&](int x) {
         const uint8_t* p = px + 3 * x;
-        return (m && !m[x]) ? 0 : int(lut.classify(p[0], p[1], p[2]));
+        if (m && !m[x]) return 0;
+        if (tables) return int(lut.classify((*tables)[0][p[0]], (*tables)[1][p[1]], (*tables)[2][p[2]]));
+        return int(lut.classify(p[0], p[1], p[2]));
       });
     }
     add_run_row(y, nullptr);
@@ -219,11 +243,11 @@ void ColorBlobExtractor::process(const cv::Mat& bgr, std::vector<ColorBlob>& lar
 }
 
 void ColorBlobExtractor::components(const cv::Mat& bgr, const cv::Rect& roi, const cv::Mat& roi_mask,
-                                    std::vector<ColorBlob>& out) {
+                                    std::vector<ColorBlob>& out, const ChannelTables* tables) {
   const cv::Rect r = roi & cv::Rect(0, 0, bgr.cols, bgr.rows);
   out.clear();
   if (r.empty()) return;
-  scan(bgr(r), roi_mask);
+  scan(bgr(r), roi_mask, tables);
   for (size_t i = 0; i < comps_.size(); ++i) {
     if (comps_[i].parent != int(i)) continue;
     ColorBlob b = blob_of(comps_[i], r.width, r.height);

@@ -297,3 +297,47 @@ TEST(ColorBlobs, ComponentsInABoxEqualOpenCvOnTheBoxsClassImage) {
     EXPECT_EQ(ours.size(), expected);
   }
 }
+
+TEST(ColorBlobs, ComponentsReadThroughChannelTablesEqualThoseOfTheCorrectedFrame) {
+  // tables: each pixel is read through per-channel byte tables (a white balance) before the LUT.
+  // Oracle: the frame corrected by OpenCV's cv::LUT (one table per channel), scanned as it is.
+  const Palette p = four_colors();
+  const ColorLut exact(p), quantised(p, 6);  // the byte-word scan and the generic one
+  cv::Mat frame(96, 160, CV_8UC3);
+  cv::RNG rng(13);
+  rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(frame, frame, {5, 5}, 1.5);  // patches, not only single pixels
+  ChannelTables tables;
+  cv::Mat lut3(1, 256, CV_8UC3);
+  const double gains[3] = {1.35, 0.8, 1.1};
+  for (int v = 0; v < 256; ++v)
+    for (int c = 0; c < 3; ++c) lut3.at<cv::Vec3b>(0, v)[c] = tables[c][v] = cv::saturate_cast<uint8_t>(v * gains[c]);
+  cv::Mat corrected;
+  cv::LUT(frame, lut3, corrected);
+  for (const ColorLut* lut : {&exact, &quantised}) {
+    ColorBlobExtractor ex(*lut, ColorBlobsConfig{1});
+    for (const cv::Rect roi : {cv::Rect(0, 0, 160, 96), cv::Rect(17, 9, 61, 40), cv::Rect(130, 60, 30, 36)}) {
+      for (const bool masked : {false, true}) {
+        SCOPED_TRACE(::testing::Message() << roi << (masked ? " masked" : "") << " bits " << lut->bits());
+        cv::Mat mask;
+        if (masked) {
+          mask.create(roi.size(), CV_8U);
+          rng.fill(mask, cv::RNG::UNIFORM, 0, 2);
+          mask *= 255;
+        }
+        std::vector<ColorBlob> through, oracle;
+        ex.components(frame, roi, mask, through, &tables);
+        ex.components(corrected, roi, mask, oracle);
+        ASSERT_GT(oracle.size(), 3u);
+        ASSERT_EQ(through.size(), oracle.size());
+        for (size_t i = 0; i < oracle.size(); ++i) {
+          EXPECT_EQ(through[i].color, oracle[i].color);
+          EXPECT_EQ(through[i].area, oracle[i].area);
+          EXPECT_EQ(through[i].bbox, oracle[i].bbox);
+          EXPECT_DOUBLE_EQ(through[i].centroid.x, oracle[i].centroid.x);
+          EXPECT_DOUBLE_EQ(through[i].centroid.y, oracle[i].centroid.y);
+        }
+      }
+    }
+  }
+}

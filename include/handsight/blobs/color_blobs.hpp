@@ -7,6 +7,7 @@
 // area and first moments (sum x, sum y) and the bounding box are accumulated per run and merged
 // at the root, so centroids need no second pass. The largest component per colour is the blob of
 // that colour; fewer than min_area pixels = missing (the seed's "count < 50").
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct ColorBlob {
   bool touches_edge = false;  ///< the blob reaches the first/last row or column
 };
 
+/// Per-channel byte tables (B, G, R) a pixel is read through before the colour LUT, e.g. a
+/// white balance's gains: the LUT sees (t[0][b], t[1][g], t[2][r]).
+using ChannelTables = std::array<std::array<uint8_t, 256>, 3>;
+
 struct ColorBlobsConfig {
   int min_area = 50; /* seed: < 50 px = missing */
 };
@@ -38,7 +43,9 @@ class ColorBlobExtractor {
   /// Every component of the frame inside `roi` in one pass (LUT + labelling as process()), in
   /// frame coordinates (touches_edge: the frame's border). `roi_mask` (optional, CV_8U, roi
   /// size): 0 = "no glove colour". Components are in raster order of their first pixel.
-  void components(const cv::Mat& bgr, const cv::Rect& roi, const cv::Mat& roi_mask, std::vector<ColorBlob>& out);
+  /// `tables` (optional): each pixel is read through them (no corrected copy of the box is made).
+  void components(const cv::Mat& bgr, const cv::Rect& roi, const cv::Mat& roi_mask, std::vector<ColorBlob>& out,
+                  const ChannelTables* tables = nullptr);
   /// All components (for tests against cv::connectedComponentsWithStats).
   /// class_image: CV_8U, 0 = background, k > 0 = colour k - 1. components are in raster order of
   /// their first pixel; labels (optional) gets CV_32S with 0 = background, i + 1 = components[i].
@@ -62,7 +69,7 @@ class ColorBlobExtractor {
     int parent;
     int cls;
   };
-  void scan(const cv::Mat& bgr, const cv::Mat& mask);  // classify + label into comps_
+  void scan(const cv::Mat& bgr, const cv::Mat& mask, const ChannelTables* tables = nullptr);  // classify + label
   void add_run_row(int y, std::vector<Run>* all_runs);
   int find(int a);
   void unite(int a, int b);

@@ -46,6 +46,9 @@ class WhiteBalance {
   const cv::Mat& apply(const cv::Mat& bgr, cv::Mat& out) const;
   /// The same in place (nothing when not active).
   void apply_in_place(cv::Mat& bgr) const;
+  /// The per-channel tables apply() reads pixels through (identity when not active): for a
+  /// reader that corrects only the pixels it looks at.
+  const std::array<std::array<uint8_t, 256>, 3>& tables() const { return table_; }
 
  private:
   WhiteBalanceConfig cfg_;

@@ -138,20 +138,11 @@ void DetectStage::detect_on_glove(const DetectInput& in, std::vector<ColorBlob>&
   } else {
     mask.setTo(255);
   }
-  // White balance: only the glove's box (and the ring the cloth test reads around its components)
-  // is read through the gains, into a frame-size buffer whose other pixels are not looked at.
-  const cv::Mat* pixels = &bgr;
-  if (in.balance && in.balance->active()) {
-    const int g = scale_.ring_grow + 1;
-    const cv::Rect read =
-        cv::Rect(roi.x - g, roi.y - g, roi.width + 2 * g, roi.height + 2 * g) & cv::Rect(0, 0, bgr.cols, bgr.rows);
-    balanced_storage_.create(bgr.size(), CV_8UC3);
-    cv::Mat view = balanced_storage_(read);
-    in.balance->apply(bgr(read), view);
-    pixels = &balanced_storage_;
-  }
-  extractor_->components(*pixels, roi, mask, components_);
-  select_glove_components(*pixels, glove_mask, in.background, out);
+  // White balance: the pixels the labeller classifies and the cloth ring samples are read
+  // through the gains' tables; no corrected copy of the box is made.
+  const ChannelTables* tables = in.balance && in.balance->active() ? &in.balance->tables() : nullptr;
+  extractor_->components(bgr, roi, mask, components_, tables);
+  select_glove_components(bgr, tables, glove_mask, in.background, out);
   previous_ = out;
 }
 
@@ -168,7 +159,7 @@ bool DetectStage::speckled(size_t ci, const cv::Rect& grown) const {
   return static_cast<double>(others) > opt_.speckle_ratio * static_cast<double>(comp.area);
 }
 
-void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* glove_mask,
+void DetectStage::select_glove_components(const cv::Mat& bgr, const ChannelTables* tables, const GloveMask* glove_mask,
                                           const BackgroundStage* background, std::vector<ColorBlob>& out) {
   const int n = static_cast<int>(palette_.colors.size());
   out.assign(n, ColorBlob{});
@@ -204,7 +195,13 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const GloveMask* g
         const int sy = std::min(y / cf, clutter_mask->rows - 1), sx = std::min(x / cf, clutter_mask->cols - 1);
         clutter += clutter_mask->at<uint8_t>(sy, sx) == 0 && small_classes_.at<uint8_t>(sy, sx) == own;
       }
-      if (!GloveMask::is_white(bgr.ptr<uint8_t>(y) + 3 * x, 110, 0.25)) return;  // bright, saturation < 0.25
+      const uint8_t* p = bgr.ptr<uint8_t>(y) + 3 * x;
+      uint8_t balanced[3];
+      if (tables) {
+        for (int c = 0; c < 3; ++c) balanced[c] = (*tables)[c][p[c]];
+        p = balanced;
+      }
+      if (!GloveMask::is_white(p, 110, 0.25)) return;  // bright, saturation < 0.25
       ++white;
       if (!glove_mask) return;
       const int label = glove_mask->label_at(x, y);

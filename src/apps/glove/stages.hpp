@@ -182,8 +182,9 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
 
  private:
   void detect_on_glove(const DetectInput& in, std::vector<ColorBlob>& out);
-  void select_glove_components(const cv::Mat& bgr, const GloveMask* cloth, const BackgroundStage* background,
-                               std::vector<ColorBlob>& out);
+  /// `tables`: the white balance's, through which bgr's pixels are read (null = as they are).
+  void select_glove_components(const cv::Mat& bgr, const ChannelTables* tables, const GloveMask* cloth,
+                               const BackgroundStage* background, std::vector<ColorBlob>& out);
   /// The white region with the most distinct colours beside it at 1/4 resolution, 0 when none
   /// has min_colors; fills candidates_ (blocks worth a full-resolution look).
   int find_glove_region(const GloveMask& cloth, const BackgroundStage* background);
@@ -212,7 +213,6 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
   cv::Rect roi_;
   int glove_label_ = 0;
   cv::Mat roi_mask_storage_;  ///< frame-size buffer; the scan mask is its view over the glove box
-  cv::Mat balanced_storage_;  ///< frame-size buffer; the white-balanced glove box is its view
   const cv::Mat* last_frame_ = nullptr;
 };
 
