@@ -50,7 +50,9 @@ class GloveMask {
 
  private:
   GloveMaskConfig cfg_;
-  cv::Mat small_, balanced_, raw_, white_, labels_, stats_, centroids_, kernel_;
+  cv::Mat small_, balanced_, raw_, white_, labels_, stats_, kernel_;
+  /// stats_ (OpenCV's layout: left, top, width, height, area per label) from labels_.
+  void region_stats();
   int regions_ = 0;
 };
 
