@@ -120,6 +120,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # exceptions). 0.136 -> 0.08 ms per match on sim:glove identifiers.
   set_source_files_properties(${CMAKE_SOURCE_DIR}/src/recognise/pose_library.cpp
     PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic;-fno-trapping-math")
+  # The glove's per-frame path at 1/4 resolution: short rows of unknown length (a cell of the
+  # background model, the pan search's grid).
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/segment/background.cpp ${CMAKE_SOURCE_DIR}/src/apps/glove/tracker.cpp
+    ${CMAKE_SOURCE_DIR}/src/apps/glove/detect.cpp ${CMAKE_SOURCE_DIR}/src/segment/palette.cpp
+    PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
 endif()
 
 # Faithful re-implementations of the seeds' algorithms: for tests and benchmarks only.

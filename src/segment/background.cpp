@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -26,6 +27,18 @@ void BackgroundConfig::validate() const {
 BackgroundModel::BackgroundModel(const ColorLut& lut, BackgroundConfig cfg) : lut_(&lut), cfg_(cfg) {
   cfg_.validate();
   if (lut.empty()) throw InputError("background model: the colour LUT is not built");
+  // The per-cell tests "mean of three differences > threshold" as one compare of their sum
+  // against a limit found once, so no cell divides: exactly the same decisions.
+  moved_limit_ = -1;  // the largest integer sum s with s / 3.0 <= motion_threshold (sums are 0..765)
+  for (int sum = 0; sum <= 3 * 255; ++sum)
+    if (sum / 3.0 <= cfg_.motion_threshold) moved_limit_ = sum;
+  // The largest float f with double(f) / 3.0 <= change_threshold (x / 3.0 is monotone in x).
+  float f = static_cast<float>(3.0 * cfg_.change_threshold);
+  const float inf = std::numeric_limits<float>::infinity();
+  while (std::isfinite(f) && static_cast<double>(f) / 3.0 > cfg_.change_threshold) f = std::nextafter(f, -inf);
+  while (std::isfinite(f) && static_cast<double>(std::nextafter(f, inf)) / 3.0 <= cfg_.change_threshold)
+    f = std::nextafter(f, inf);
+  changed_limit_ = f;
 }
 
 void BackgroundModel::reset() {
@@ -169,17 +182,15 @@ void BackgroundModel::update(const cv::Mat& bgr, const cv::Rect& keep_out) {
     cv::Vec3f* bg = learned_.ptr<cv::Vec3f>(cy);
     for (int cx = 0; cx < grid_.width; ++cx) {
       const int i = cy * grid_.width + cx;
-      const double moved = (std::abs(now[cx][0] - prev[cx][0]) + std::abs(now[cx][1] - prev[cx][1]) +
-                            std::abs(now[cx][2] - prev[cx][2])) /
-                           3.0;
-      if (moved > cfg_.motion_threshold)
+      const int moved = std::abs(now[cx][0] - prev[cx][0]) + std::abs(now[cx][1] - prev[cx][1]) +
+                        std::abs(now[cx][2] - prev[cx][2]);  // 3 x the mean difference
+      if (moved > moved_limit_)
         hold_[size_t(i)] = cfg_.motion_hold;
       else if (hold_[size_t(i)] > 0)
         --hold_[size_t(i)];
-      const double changed =
-          (std::abs(now[cx][0] - bg[cx][0]) + std::abs(now[cx][1] - bg[cx][1]) + std::abs(now[cx][2] - bg[cx][2])) /
-          3.0;
-      const bool covered = changed > cfg_.change_threshold;
+      const float changed =
+          std::abs(now[cx][0] - bg[cx][0]) + std::abs(now[cx][1] - bg[cx][1]) + std::abs(now[cx][2] - bg[cx][2]);
+      const bool covered = changed > changed_limit_;
       const bool moving = hold_[size_t(i)] > 0;
       if (!covered && !moving) {
         for (int k = 0; k < 3; ++k) bg[cx][k] += a * (float(now[cx][k]) - bg[cx][k]);

@@ -104,6 +104,8 @@ class BackgroundModel {
   cv::Mat late_ref_;              // CV_8UC3 the cell's look when that count began
   cv::Mat clutter_, suppressed_, mask_;
   int clutter_count_ = 0, suppressed_count_ = 0, per_pixel_count_ = 0;
+  int moved_limit_ = 0;      ///< a cell moved <=> its summed |BGR - previous| > this
+  float changed_limit_ = 0;  ///< a cell is covered <=> its summed |BGR - learned| > this
 };
 
 }  // namespace handsight
