@@ -123,7 +123,7 @@ class BackgroundStage final : public StageOf<BackgroundInput, bool> {
   std::array<cv::Mat, 4> ref_phase_;
   cv::Mat scaled_;
   cv::Point shift_{0, 0};
-  std::vector<float> ratios_;
+  std::vector<int> gain_counts_;  ///< the pan search's gain histogram, 1/256 steps
   void track_pan(const cv::Mat& small_bgr);
   void split_reference();
   /// `keep_out` in the model's pixels of this frame.

@@ -328,17 +328,33 @@ void BackgroundStage::track_pan(const cv::Mat& small_bgr) {
   // shifts within 1 px of the last one.
   // Pans up to 1/16 of the width (at least 10 model px; the sim pans by up to 1/20).
   const int W = gray_.cols, H = gray_.rows, m = std::max(10, W / 16);
-  ratios_.clear();
+  // gain = lround(256 clamp(median ratio, 1/4, 4)): the rounding and clamp are monotone, so it is
+  // the median of the per-sample gains, counted in a histogram (no sort) from a table of every
+  // (learned, current) grey pair.
+  static const std::vector<uint16_t> gain_of = [] {
+    std::vector<uint16_t> t(256 * 256);
+    for (int r = 0; r < 256; ++r)
+      for (int c = 1; c < 256; ++c)
+        t[static_cast<size_t>(r * 256 + c)] = static_cast<uint16_t>(
+            std::lround(256.0 * std::clamp(static_cast<float>(r) / static_cast<float>(c), 0.25f, 4.0f)));
+    return t;
+  }();
+  gain_counts_.assign(1025, 0);
+  int samples = 0;
   for (int y = m; y < H - m; y += 2) {
     const uint8_t* c = gray_.ptr<uint8_t>(y);
     const uint8_t* r = ref_gray_.ptr<uint8_t>(y + shift_.y) + shift_.x;
     for (int x = m; x < W - m; x += 2)
-      if (c[x] > 8) ratios_.push_back(static_cast<float>(r[x]) / c[x]);
+      if (c[x] > 8) ++gain_counts_[gain_of[static_cast<size_t>(r[x]) * 256 + c[x]]], ++samples;
   }
   int gain = 256;
-  if (!ratios_.empty()) {
-    std::nth_element(ratios_.begin(), ratios_.begin() + ratios_.size() / 2, ratios_.end());
-    gain = static_cast<int>(std::lround(256.0 * std::clamp(ratios_[ratios_.size() / 2], 0.25f, 4.0f)));
+  if (samples > 0) {
+    // The sample of rank samples / 2 (what nth_element at the middle picks).
+    for (int g = 0, below = 0; g <= 1024; ++g)
+      if ((below += gain_counts_[static_cast<size_t>(g)]) > samples / 2) {
+        gain = g;
+        break;
+      }
   }
   // The grid y = m + 2i, x = m + 2j, gain-scaled once (up to 4 x 255: 16 bits).
   const int ni = (H - 2 * m + 1) / 2, nj = (W - 2 * m + 1) / 2;
