@@ -121,8 +121,8 @@ inline bool five_pixels_background(const uint8_t* p, __m128i thr) {
 // runs of background are skipped 5 pixels at a time by the chroma pre-filter. kTables: the bytes
 // go through per-channel tables first (the pre-filter, which reads the raw bytes, is then off).
 template <bool kMasked, bool kTables, class Run>
-inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint8_t* table, int min_chroma,
-                          const ChannelTables* tables, std::vector<Run>& out) {
+inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint8_t* table, const uint64_t* coarse,
+                          int min_chroma, const ChannelTables* tables, std::vector<Run>& out) {
   out.clear();
   int cur = 0, start = 0, x = 0;
   auto step = [&](int xx, int c) {
@@ -136,14 +136,19 @@ inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint
     if constexpr (kMasked) {
       if (!m[xx]) return 0;  // masked: no table load at all
     }
+    uint32_t v;
     if constexpr (kTables) {
       const uint8_t* p = px + 3 * xx;
       const auto& t = *tables;
-      return int(table[size_t(t[0][p[0]]) | (size_t(t[1][p[1]]) << 8) | (size_t(t[2][p[2]]) << 16)]);
+      v = uint32_t(t[0][p[0]]) | (uint32_t(t[1][p[1]]) << 8) | (uint32_t(t[2][p[2]]) << 16);
+    } else {
+      std::memcpy(&v, px + 3 * xx, 4);  // reads one byte of the next pixel: only for xx < w - 1
+      v &= 0xFFFFFFu;
     }
-    uint32_t v;
-    std::memcpy(&v, px + 3 * xx, 4);  // reads one byte of the next pixel: only for xx < w - 1
-    return int(table[v & 0xFFFFFFu]);
+    // The 4 KiB bit set first: a pixel far from every glove colour never loads the 16 MiB table.
+    const size_t ci = ColorLut::coarse_index(v & 0xFFu, (v >> 8) & 0xFFu, v >> 16);
+    if (!((coarse[ci >> 6] >> (ci & 63)) & 1u)) return 0;
+    return int(table[v]);
   };
   if constexpr (kTables && kMasked) {
     // No pre-filter: the 16-at-a-time mask skip alone.
@@ -199,6 +204,7 @@ void ColorBlobExtractor::scan(const cv::Mat& bgr, const cv::Mat& mask, const Cha
   prev_.clear();
   run_count_ = 0;
   const uint8_t* table = lut_->data();
+  const uint64_t* coarse = lut_->coarse();
   const int bits = lut_->bits();
   const int min_chroma = lut_->min_chroma();
   for (int y = 0; y < h; ++y) {
@@ -206,13 +212,13 @@ void ColorBlobExtractor::scan(const cv::Mat& bgr, const cv::Mat& mask, const Cha
     const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
     if (bits == 8) {
       if (m && tables)
-        scan_row_lut8<true, true>(px, m, w, table, min_chroma, tables, cur_);
+        scan_row_lut8<true, true>(px, m, w, table, coarse, min_chroma, tables, cur_);
       else if (tables)
-        scan_row_lut8<false, true>(px, m, w, table, min_chroma, tables, cur_);
+        scan_row_lut8<false, true>(px, m, w, table, coarse, min_chroma, tables, cur_);
       else if (m)
-        scan_row_lut8<true, false>(px, m, w, table, min_chroma, tables, cur_);
+        scan_row_lut8<true, false>(px, m, w, table, coarse, min_chroma, tables, cur_);
       else
-        scan_row_lut8<false, false>(px, m, w, table, min_chroma, tables, cur_);
+        scan_row_lut8<false, false>(px, m, w, table, coarse, min_chroma, tables, cur_);
     } else {
       const ColorLut& lut = *lut_;
       scan_runs(w, cur_, [&](int x) {

@@ -10,34 +10,19 @@
 
 #include "handsight/core/downsample.hpp"
 #include "handsight/core/error.hpp"
+#include "pixel_max_min.hpp"
 
 namespace handsight {
 
 namespace {
 
-/// The white test on 16 pixels at p (reads 50 bytes) into 16 mask bytes at o, SSSE3: the
-/// per-pixel max and min are bytes 3k of max / min over (p, p+1, p+2) — three 16-byte chunks give
-/// pixels 0-5, 6-10 and 11-15 at positions 0,3,..,15 / 2,5,..,14 / 1,4,..,13, gathered by one
-/// shuffle each. white <=> max >= vmin and max - min < ceil(s256 max / 256), the scalar
-/// test's (max - min) 256 < s256 max for integers.
+/// The white test on 16 pixels at p (reads 50 bytes, simd::max_min16) into 16 mask bytes at o:
+/// white <=> max >= vmin and max - min < ceil(s256 max / 256), the scalar test's
+/// (max - min) 256 < s256 max for integers.
 __attribute__((target("ssse3"))) void white16(const uint8_t* p, uint8_t* o, __m128i s256, __m128i vmin) {
-  __m128i mx[3], mn[3];
-  for (int c = 0; c < 3; ++c) {
-    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * c));
-    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * c + 1));
-    const __m128i d = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * c + 2));
-    mx[c] = _mm_max_epu8(_mm_max_epu8(a, b), d);
-    mn[c] = _mm_min_epu8(_mm_min_epu8(a, b), d);
-  }
-  const __m128i g0 = _mm_setr_epi8(0, 3, 6, 9, 12, 15, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
-  const __m128i g1 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, 2, 5, 8, 11, 14, -1, -1, -1, -1, -1);
-  const __m128i g2 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 1, 4, 7, 10, 13);
-  const __m128i hi =
-      _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(mx[0], g0), _mm_shuffle_epi8(mx[1], g1)), _mm_shuffle_epi8(mx[2], g2));
-  const __m128i lo =
-      _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(mn[0], g0), _mm_shuffle_epi8(mn[1], g1)), _mm_shuffle_epi8(mn[2], g2));
-  const __m128i zero = _mm_setzero_si128();
-  const __m128i spread = _mm_subs_epu8(hi, lo);
+  const simd::MaxMin16 mm = simd::max_min16(p);
+  const __m128i hi = mm.max, zero = _mm_setzero_si128();
+  const __m128i spread = _mm_subs_epu8(hi, mm.min);
   // ceil(s256 max / 256) per pixel, 16 bits (at most 255 x 256 + 255), packed back to bytes.
   const __m128i round = _mm_set1_epi16(255);
   const __m128i t0 = _mm_srli_epi16(_mm_add_epi16(_mm_mullo_epi16(_mm_unpacklo_epi8(hi, zero), s256), round), 8);
@@ -46,11 +31,6 @@ __attribute__((target("ssse3"))) void white16(const uint8_t* p, uint8_t* o, __m1
   const __m128i below = _mm_xor_si128(_mm_cmpeq_epi8(_mm_subs_epu8(limit, spread), zero), _mm_set1_epi8(-1));
   const __m128i bright = _mm_cmpeq_epi8(_mm_max_epu8(hi, vmin), hi);
   _mm_storeu_si128(reinterpret_cast<__m128i*>(o), _mm_and_si128(below, bright));
-}
-
-bool has_ssse3() {
-  static const bool yes = __builtin_cpu_supports("ssse3");
-  return yes;
 }
 
 }  // namespace
@@ -77,7 +57,7 @@ void GloveMask::compute(const cv::Mat& bgr, const WhiteBalance* balance) {
   // max - min < s * max  <=>  (max - min) * 256 < round(s * 256) * max, integer arithmetic.
   const int s256 = static_cast<int>(cfg_.max_saturation * 256 + 0.5), vmin = cfg_.min_value;
   // The vector test needs s256 max + 255 in 16 bits and vmin in a byte (above 255 nothing is white).
-  const bool simd = has_ssse3() && s256 <= 256 && vmin <= 255;
+  const bool simd = simd::has_ssse3() && s256 <= 256 && vmin <= 255;
   const __m128i s256v = _mm_set1_epi16(static_cast<short>(s256));
   const __m128i vminv = _mm_set1_epi8(static_cast<char>(std::clamp(vmin, 0, 255)));
   for (int y = 0; y < sz.height; ++y) {

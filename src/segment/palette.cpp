@@ -338,8 +338,23 @@ void ColorLut::build(const Palette& p, int bits) {
   num_colors_ = int(p.colors.size());
   const int n = 1 << bits;
   table_.assign(size_t(1) << (3 * bits), 0);
+  coarse_.assign(size_t(1) << 15 >> 6, 0);
   min_chroma_ = 256;
   if (p.colors.empty()) return;
+  // Every block of 8 per channel holding a non-zero entry (a quantised cell of side 2^shift <= 8
+  // lies in one block; at 4 bits, side 16, it spans 2 per channel and marks them all).
+  struct MarkCoarse {
+    std::vector<uint64_t>& bits;
+    int side;
+    void operator()(int b0, int g0, int r0) const {
+      for (int r = r0; r < r0 + side; r += 8)
+        for (int g = g0; g < g0 + side; g += 8)
+          for (int b = b0; b < b0 + side; b += 8) {
+            const size_t i = ColorLut::coarse_index(uint32_t(b), uint32_t(g), uint32_t(r));
+            bits[i >> 6] |= uint64_t(1) << (i & 63);
+          }
+    }
+  } const mark{coarse_, std::max(1 << shift_, 8)};
   const int half = shift_ > 0 ? (1 << (shift_ - 1)) : 0;  // a quantised cell is classified by its centre
   uint8_t* out = table_.data();
   // Smallest chroma of any pixel whose entry is non-zero: a cell of side 2^shift holds pixels
@@ -354,7 +369,7 @@ void ColorLut::build(const Palette& p, int bits) {
         for (int qb = 0; qb < n; ++qb, ++out) {
           const int b = (qb << shift_) + half, g = (qg << shift_) + half, r = (qr << shift_) + half;
           *out = classify_direct(p, uint8_t(b), uint8_t(g), uint8_t(r));
-          if (*out) note_chroma(b, g, r);
+          if (*out) note_chroma(b, g, r), mark(qb << shift_, qg << shift_, qr << shift_);
         }
     return;
   }
@@ -414,7 +429,7 @@ void ColorLut::build(const Palette& p, int bits) {
           *out = uint8_t(1 + __builtin_ctzll(m));
         else
           *out = classify_direct(p, uint8_t(b), uint8_t(g), uint8_t(r));
-        if (*out) note_chroma(b, g, r);
+        if (*out) note_chroma(b, g, r), mark(qb << shift_, qg << shift_, qr << shift_);
       }
     }
   }

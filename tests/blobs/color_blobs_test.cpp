@@ -237,6 +237,33 @@ TEST(ColorBlobs, FastScanEqualsLabellingTheClassImage) {
   }
 }
 
+TEST(ColorLut, TheCoarseBitOfABlockIsSetExactlyWhenSomeColourOfItIsAGloveColour) {
+  // Every one of the 2^24 colours: its block's bit is set when it classifies non-zero; at 8 bits
+  // a set bit also has some non-zero colour in its block (exact both ways), and most are clear.
+  const Palette p = four_colors();
+  for (int bits : {8, 4}) {  // 4: a quantised cell spans 2 blocks per channel
+    SCOPED_TRACE(bits);
+    const ColorLut lut(p, bits);
+    std::vector<uint8_t> seen(size_t(1) << 15, 0);
+    for (int r = 0; r < 256; ++r)
+      for (int g = 0; g < 256; ++g)
+        for (int b = 0; b < 256; ++b) {
+          if (!lut.classify(uint8_t(b), uint8_t(g), uint8_t(r))) continue;
+          const size_t i = ColorLut::coarse_index(uint32_t(b), uint32_t(g), uint32_t(r));
+          seen[i] = 1;
+          ASSERT_TRUE((lut.coarse()[i >> 6] >> (i & 63)) & 1u) << b << "," << g << "," << r;
+        }
+    size_t set = 0, both = 0;
+    for (size_t i = 0; i < seen.size(); ++i) {
+      const bool bit = (lut.coarse()[i >> 6] >> (i & 63)) & 1u;
+      set += bit;
+      both += bit && seen[i];
+    }
+    EXPECT_EQ(set, both);  // no block marked without a glove colour in it
+    EXPECT_LT(set, seen.size() / 2);
+  }
+}
+
 TEST(ColorLut, MinChromaIsAnExactPrefilter) {
   Palette p = four_colors();
   p.colors[2].sat_min = 0.2;

@@ -103,9 +103,15 @@ class ColorLut {
   const uint8_t* data() const { return table_.data(); }
   /// Classifies a whole BGR image into a CV_8U class image (0 = none, 1 + colour index).
   void classify_image(const cv::Mat& bgr, cv::Mat& classes) const;
+  /// An exact pre-filter in 4 KiB: bit coarse_index(b, g, r) of this bit set is clear when every
+  /// colour of the 8x8x8 block of (b, g, r) maps to 0. At 8 bits most scanned pixels are not a
+  /// glove colour, and the bit set (in L1) spares their load from the 16 MiB table.
+  const uint64_t* coarse() const { return coarse_.data(); }
+  static size_t coarse_index(uint32_t b, uint32_t g, uint32_t r) { return (r >> 3) << 10 | (g >> 3) << 5 | (b >> 3); }
 
  private:
   std::vector<uint8_t> table_;
+  std::vector<uint64_t> coarse_;  ///< 32^3 bits, see coarse()
   int bits_ = 8, shift_ = 0, num_colors_ = 0, min_chroma_ = 256;
 };
 
