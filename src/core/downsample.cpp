@@ -4,6 +4,7 @@
 #include <immintrin.h>
 
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "handsight/core/error.hpp"
@@ -134,6 +135,28 @@ void box_downsample(const cv::Mat& src, int factor, cv::Mat& dst) {
       pick([shift](unsigned v) { return v >> shift; });  // a power-of-two block: no division per sample
     else
       pick([area](unsigned v) { return v / area; });
+  }
+}
+
+void nearest_upsample(const cv::Mat& src, int factor, cv::Mat& dst) {
+  if (src.empty() || src.type() != CV_8UC1)
+    throw InputError("nearest_upsample: expected a non-empty 8-bit 1-channel image");
+  if (factor < 1 || factor > 16)
+    throw InputError("nearest_upsample: factor must be 1..16, got " + std::to_string(factor));
+  dst.create(src.rows * factor, src.cols * factor, CV_8UC1);
+  const int w = src.cols, ow = w * factor;
+  for (int y = 0; y < src.rows; ++y) {
+    const uint8_t* s = src.ptr<uint8_t>(y);
+    uint8_t* o = dst.ptr<uint8_t>(y * factor);
+    if (factor == 4) {
+      for (int x = 0; x < w; ++x) {
+        const uint32_t v = s[x] * 0x01010101u;  // the byte four times
+        std::memcpy(o + 4 * x, &v, 4);
+      }
+    } else {
+      for (int x = 0; x < w; ++x) std::memset(o + x * factor, s[x], static_cast<size_t>(factor));
+    }
+    for (int k = 1; k < factor; ++k) std::memcpy(dst.ptr<uint8_t>(y * factor + k), o, static_cast<size_t>(ow));
   }
 }
 

@@ -72,3 +72,27 @@ TEST(BoxDownsample, BadInputIsAnInputError) {
   box_downsample(cv::Mat(8, 8, CV_8UC3, cv::Scalar(9, 8, 7)), 1, out);
   EXPECT_EQ(out.at<cv::Vec3b>(7, 7), cv::Vec3b(9, 8, 7));
 }
+
+TEST(NearestUpsample, EqualsOpenCvNearestResizeIntoAView) {
+  cv::RNG rng(3);
+  for (const int factor : {1, 2, 3, 4, 5, 16}) {
+    for (const cv::Size size : {cv::Size(1, 1), cv::Size(7, 3), cv::Size(75, 61)}) {
+      cv::Mat src(size, CV_8U);
+      rng.fill(src, cv::RNG::UNIFORM, 0, 256);
+      cv::Mat oracle;
+      cv::resize(src, oracle, size * factor, 0, 0, cv::INTER_NEAREST);
+      // Into a view of a larger buffer (the glove's scan mask), whose rest stays untouched.
+      cv::Mat buffer(size.height * factor + 6, size.width * factor + 9, CV_8U, cv::Scalar(77));
+      cv::Mat view = buffer(cv::Rect(4, 3, size.width * factor, size.height * factor));
+      const uint8_t* before = view.data;
+      nearest_upsample(src, factor, view);
+      EXPECT_EQ(view.data, before) << "the view was reallocated";
+      EXPECT_EQ(cv::norm(view, oracle, cv::NORM_INF), 0.0) << factor << " " << size;
+      EXPECT_EQ(cv::countNonZero(buffer != 77), cv::countNonZero(view != 77)) << "wrote outside the view";
+    }
+  }
+  cv::Mat out;
+  EXPECT_THROW(nearest_upsample(cv::Mat(), 4, out), InputError);
+  EXPECT_THROW(nearest_upsample(cv::Mat(4, 4, CV_8UC3, cv::Scalar(0)), 4, out), InputError);
+  EXPECT_THROW(nearest_upsample(cv::Mat(4, 4, CV_8U, cv::Scalar(0)), 17, out), InputError);
+}

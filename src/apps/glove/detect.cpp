@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "handsight/core/downsample.hpp"
 #include "stages.hpp"
 
 namespace handsight {
@@ -127,9 +128,9 @@ void DetectStage::detect_on_glove(const DetectInput& in, std::vector<ColorBlob>&
     const cv::Rect covered = roi & cv::Rect(0, 0, candidates_.cols * f, candidates_.rows * f);  // on the grid
     if (covered != roi) mask.setTo(255);
     if (!covered.empty()) {
-      cv::Mat dst = mask(covered - roi.tl());  // a view: resize writes into the mask
-      cv::resize(candidates_(cv::Rect(covered.x / f, covered.y / f, covered.width / f, covered.height / f)), dst,
-                 covered.size(), 0, 0, cv::INTER_NEAREST);
+      cv::Mat dst = mask(covered - roi.tl());  // a view: the upsampling writes into the mask
+      nearest_upsample(candidates_(cv::Rect(covered.x / f, covered.y / f, covered.width / f, covered.height / f)), f,
+                       dst);
     }
     if (in.background && in.background->mask_small().size() != candidates_.size())
       cv::bitwise_and(mask, in.background->mask_full()(roi), mask);
