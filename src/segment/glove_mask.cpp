@@ -88,16 +88,25 @@ void GloveMask::region_stats() {
     st[cv::CC_STAT_AREA] = 0;
   }
   const int w = labels_.cols;
+  // A run of white pixels in a row is one region (they touch): its label is its first pixel's,
+  // and its ends are found 16 bytes at a time.
+  const __m128i zero = _mm_setzero_si128();
+  auto next = [&](const uint8_t* on, int x, bool white) {  // the first x' >= x with (on[x'] != 0) == white
+    for (; x + 16 <= w; x += 16) {
+      const unsigned zeros = static_cast<unsigned>(
+          _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(on + x)), zero)));
+      const unsigned hits = white ? ~zeros & 0xFFFFu : zeros;
+      if (hits) return x + __builtin_ctz(hits);
+    }
+    while (x < w && (on[x] != 0) != white) ++x;
+    return x;
+  };
   for (int y = 0; y < labels_.rows; ++y) {
     const int* row = labels_.ptr<int>(y);
     const uint8_t* on = white_.ptr<uint8_t>(y);
-    for (int x = 0; x < w;) {
-      if (!on[x]) {
-        ++x;
-        continue;
-      }
+    for (int x = next(on, 0, true); x < w; x = next(on, x, true)) {
       const int l = row[x], start = x;
-      while (x < w && row[x] == l) ++x;
+      x = next(on, x, false);
       int* st = stats_.ptr<int>(l);
       st[cv::CC_STAT_AREA] += x - start;
       st[cv::CC_STAT_LEFT] = std::min(st[cv::CC_STAT_LEFT], start);
