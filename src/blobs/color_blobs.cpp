@@ -117,14 +117,28 @@ inline bool five_pixels_background(const uint8_t* p, __m128i thr) {
   return (_mm_movemask_epi8(ge) & 0x1249) == 0;                          // bits 0, 3, 6, 9, 12
 }
 
+// The first x' in [x, w) with (m[x'] != 0) == open (w when none), 16 bytes at a time.
+inline int next_in_mask(const uint8_t* m, int x, int w, bool open) {
+  const __m128i zero = _mm_setzero_si128();
+  for (; x + 16 <= w; x += 16) {
+    const unsigned shut = static_cast<unsigned>(
+        _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(m + x)), zero)));
+    const unsigned hits = open ? ~shut & 0xFFFFu : shut;
+    if (hits) return x + __builtin_ctz(hits);
+  }
+  while (x < w && (m[x] != 0) != open) ++x;
+  return x;
+}
+
 // The 8-bit-LUT row scan: a pixel's table index is its 3 bytes read as one word (masked), and
 // runs of background are skipped 5 pixels at a time by the chroma pre-filter. kTables: the bytes
 // go through per-channel tables first (the pre-filter, which reads the raw bytes, is then off).
+// kMasked: only the mask's open spans are looked at (found 16 bytes at a time), the rest is 0.
 template <bool kMasked, bool kTables, class Run>
 inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint8_t* table, const uint64_t* coarse,
                           int min_chroma, const ChannelTables* tables, std::vector<Run>& out) {
   out.clear();
-  int cur = 0, start = 0, x = 0;
+  int cur = 0, start = 0;
   auto step = [&](int xx, int c) {
     if (c != cur) {
       if (cur) out.push_back(Run{start, xx - 1, -1, cur});
@@ -132,17 +146,18 @@ inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint
       start = xx;
     }
   };
-  auto class_word = [&](int xx) {
-    if constexpr (kMasked) {
-      if (!m[xx]) return 0;  // masked: no table load at all
-    }
+  auto class_of = [&](int xx) {
     uint32_t v;
-    if constexpr (kTables) {
+    if (kTables || xx == w - 1) {  // the last pixel: only its own 3 bytes may be read
       const uint8_t* p = px + 3 * xx;
-      const auto& t = *tables;
-      v = uint32_t(t[0][p[0]]) | (uint32_t(t[1][p[1]]) << 8) | (uint32_t(t[2][p[2]]) << 16);
+      if constexpr (kTables) {
+        const auto& t = *tables;
+        v = uint32_t(t[0][p[0]]) | (uint32_t(t[1][p[1]]) << 8) | (uint32_t(t[2][p[2]]) << 16);
+      } else {
+        v = uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16);
+      }
     } else {
-      std::memcpy(&v, px + 3 * xx, 4);  // reads one byte of the next pixel: only for xx < w - 1
+      std::memcpy(&v, px + 3 * xx, 4);  // reads one byte of the next pixel
       v &= 0xFFFFFFu;
     }
     // The 4 KiB bit set first: a pixel far from every glove colour never loads the 16 MiB table.
@@ -150,44 +165,32 @@ inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint
     if (!((coarse[ci >> 6] >> (ci & 63)) & 1u)) return 0;
     return int(table[v]);
   };
-  if constexpr (kTables && kMasked) {
-    // No pre-filter: the 16-at-a-time mask skip alone.
-    while (x + 16 <= w) {
-      if (_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(m + x)),
-                                           _mm_setzero_si128())) == 0xFFFF) {
-        step(x, 0);
-        x += 16;
-        continue;
-      }
-      for (const int end = x + 16; x < end; ++x) step(x, class_word(x));
-    }
-  } else if (!kTables && min_chroma > 0) {
-    const __m128i thr = _mm_set1_epi8(char(uint8_t(std::min(min_chroma, 255))));
-    while (x + 6 <= w) {
-      if constexpr (kMasked) {
-        // 16 masked pixels at a time (a sparse mask, e.g. only around the glove's colours).
-        if (x + 16 <= w && _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(m + x)),
-                                                            _mm_setzero_si128())) == 0xFFFF) {
+  const bool prefilter = !kTables && min_chroma > 0;
+  const __m128i thr = _mm_set1_epi8(char(uint8_t(std::clamp(min_chroma, 1, 255))));
+  // Pixels [a, b), none masked: five at a time past the chroma pre-filter, which reads 18 bytes.
+  auto span = [&](int a, int b) {
+    int x = a;
+    if (prefilter)
+      while (x + 5 <= b && x + 6 <= w) {
+        if (five_pixels_background(px + 3 * x, thr)) {
           step(x, 0);
-          x += 16;
+          x += 5;
           continue;
         }
+        for (const int end = x + 5; x < end; ++x) step(x, class_of(x));
       }
-      if (five_pixels_background(px + 3 * x, thr)) {
-        step(x, 0);
-        x += 5;
-        continue;
-      }
-      for (const int end = x + 5; x < end; ++x) step(x, class_word(x));
+    for (; x < b; ++x) step(x, class_of(x));
+  };
+  if constexpr (kMasked) {
+    for (int x = 0; x < w;) {
+      const int open = next_in_mask(m, x, w, true);
+      if (open > x) step(x, 0);
+      if (open >= w) break;
+      x = next_in_mask(m, open, w, false);
+      span(open, x);
     }
-  }
-  for (; x < w - 1; ++x) step(x, class_word(x));
-  for (; x < w; ++x) {
-    const uint8_t* p = px + 3 * x;
-    int c = kTables ? class_word(x)  // reads only its own 3 bytes
-                    : table[size_t(p[0]) | (size_t(p[1]) << 8) | (size_t(p[2]) << 16)];
-    if constexpr (kMasked) c = m[x] ? c : 0;
-    step(x, c);
+  } else {
+    span(0, w);
   }
   if (cur) out.push_back(Run{start, w - 1, -1, cur});
 }
