@@ -53,14 +53,13 @@ PatchCluster median_cluster(const std::vector<cv::Point2d>& points, std::vector<
 namespace glove {
 
 DetectStage::DetectStage(const Palette& palette, const PoseLibrary& library, const GloveTrackerOptions& opt,
-                         const FrameScale& scale)
-    : StageOf("detect"), palette_(palette), opt_(opt), scale_(scale) {
+                         const FrameScale& scale, const HandProportions& proportions)
+    : StageOf("detect"), palette_(palette), opt_(opt), scale_(scale), proportions_(proportions) {
   lut_ = std::make_unique<ColorLut>(palette_, opt_.lut_bits);
   // The 1/4-resolution look (glove region, candidate blocks) is only a hint: a 6-bit table
   // (256 KiB, stays in cache; the block averages are as many distinct colours as pixels) does.
   small_lut_ = std::make_unique<ColorLut>(palette_, 6);
   extractor_ = std::make_unique<ColorBlobExtractor>(*lut_, ColorBlobsConfig{opt_.min_area});
-  proportions_ = hand_proportions(library);
   compact_reach_ = opt_.compact_reach_quantile > 0 ? compact_reach_for(library, opt_.compact_reach_quantile)
                                                    : std::vector<double>(palette_.colors.size(), 2.0);
   library_color_.assign(palette_.colors.size(), opt_.library_colors_only ? 0 : 1);

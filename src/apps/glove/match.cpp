@@ -54,7 +54,7 @@ void HoldStage::process(const GloveMatcher& matcher, GloveResult& r) {
 
 GloveMatcher::GloveMatcher(const PoseLibrary& library, const GloveTrackerOptions& opt) : library_(library), opt_(opt) {
   index_.build(library_);
-  reach_ = hand_proportions(library_).reach;
+  proportions_ = hand_proportions(library_);
 }
 
 void GloveMatcher::identify_and_match(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs,

@@ -145,8 +145,9 @@ struct DetectInput {
 /// component per colour (select=largest).
 class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
  public:
+  /// `proportions`: the library's (GloveMatcher::proportions(), computed once for both).
   DetectStage(const Palette& palette, const PoseLibrary& library, const GloveTrackerOptions& opt,
-              const FrameScale& scale);
+              const FrameScale& scale, const HandProportions& proportions);
   /// The options changed (a new frame size): follow min_area.
   void rescale();
   /// Every component of the last frame and its ring score (< 0 = not a candidate).
@@ -229,7 +230,9 @@ class GloveMatcher {
   const std::vector<double>& rerank_scores() const { return rerank_scores_; }
   const PoseIndex& index() const { return index_; }
   /// The library's farthest patch from its entry's centre, in hand scales (entry.scale).
-  double reach() const { return reach_; }
+  double reach() const { return proportions_.reach; }
+  /// The library's patch areas and reach per hand scale (hand_proportions).
+  const HandProportions& proportions() const { return proportions_; }
 
  private:
   const PoseLibrary& library_;
@@ -237,7 +240,7 @@ class GloveMatcher {
   PoseIndex index_;
   std::vector<PoseMatch> top_;
   std::vector<double> rerank_scores_;
-  double reach_ = 0;
+  HandProportions proportions_;
 };
 
 /// blobs -> identifier (pairwise angles), visibility, edge flag, and the library match.

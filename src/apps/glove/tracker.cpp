@@ -52,7 +52,7 @@ struct GloveTracker::Impl {
         match(matcher, eff),
         refine(matcher, library, eff, scale),
         hold(library, eff) {
-    detect = std::make_unique<DetectStage>(palette, library, eff, scale);
+    detect = std::make_unique<DetectStage>(palette, library, eff, scale, matcher.proportions());
     const bool with_cloth = opt.glove_mask && opt.select != GloveSelect::Largest;
     if (with_cloth && opt.white_balance) balance = std::make_unique<BalanceStage>(eff, scale);
     if (with_cloth) cloth = std::make_unique<ClothStage>(white_balance());
