@@ -57,7 +57,7 @@ struct GloveTrackerOptions {
   /// Late clutter: a glove-coloured cell still for this many frames in a row away from the
   /// glove is learned as clutter after the start (an object the hand hid while the model
   /// learned, or backdrop panned into view). 0 = only the first background_frames learn.
-  int background_late_frames = 30;
+  int background_late_frames = 15;
   /// The background model follows the backdrop's shift (a hand-held or slowly panning camera):
   /// the shift since learning is tracked each frame and the learned clutter moves with it.
   bool background_pan = true;
