@@ -1,4 +1,5 @@
 #include "handsight/blobs/color_blobs.hpp"
+#include "handsight/core/byte_scan.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -117,19 +118,6 @@ inline bool five_pixels_background(const uint8_t* p, __m128i thr) {
   return (_mm_movemask_epi8(ge) & 0x1249) == 0;                          // bits 0, 3, 6, 9, 12
 }
 
-// The first x' in [x, w) with (m[x'] != 0) == open (w when none), 16 bytes at a time.
-inline int next_in_mask(const uint8_t* m, int x, int w, bool open) {
-  const __m128i zero = _mm_setzero_si128();
-  for (; x + 16 <= w; x += 16) {
-    const unsigned shut = static_cast<unsigned>(
-        _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(m + x)), zero)));
-    const unsigned hits = open ? ~shut & 0xFFFFu : shut;
-    if (hits) return x + __builtin_ctz(hits);
-  }
-  while (x < w && (m[x] != 0) != open) ++x;
-  return x;
-}
-
 // The 8-bit-LUT row scan: a pixel's table index is its 3 bytes read as one word (masked), and
 // runs of background are skipped 5 pixels at a time by the chroma pre-filter. kTables: the bytes
 // go through per-channel tables first (the pre-filter, which reads the raw bytes, is then off).
@@ -183,10 +171,10 @@ inline void scan_row_lut8(const uint8_t* px, const uint8_t* m, int w, const uint
   };
   if constexpr (kMasked) {
     for (int x = 0; x < w;) {
-      const int open = next_in_mask(m, x, w, true);
+      const int open = next_byte_where(m, x, w, true);
       if (open > x) step(x, 0);
       if (open >= w) break;
-      x = next_in_mask(m, open, w, false);
+      x = next_byte_where(m, open, w, false);
       span(open, x);
     }
   } else {

@@ -8,6 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "handsight/core/byte_scan.hpp"
 #include "handsight/core/downsample.hpp"
 #include "handsight/core/error.hpp"
 #include "pixel_max_min.hpp"
@@ -89,24 +90,13 @@ void GloveMask::region_stats() {
   }
   const int w = labels_.cols;
   // A run of white pixels in a row is one region (they touch): its label is its first pixel's,
-  // and its ends are found 16 bytes at a time.
-  const __m128i zero = _mm_setzero_si128();
-  auto next = [&](const uint8_t* on, int x, bool white) {  // the first x' >= x with (on[x'] != 0) == white
-    for (; x + 16 <= w; x += 16) {
-      const unsigned zeros = static_cast<unsigned>(
-          _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(on + x)), zero)));
-      const unsigned hits = white ? ~zeros & 0xFFFFu : zeros;
-      if (hits) return x + __builtin_ctz(hits);
-    }
-    while (x < w && (on[x] != 0) != white) ++x;
-    return x;
-  };
+  // and its ends are found 16 bytes at a time (next_byte_where).
   for (int y = 0; y < labels_.rows; ++y) {
     const int* row = labels_.ptr<int>(y);
     const uint8_t* on = white_.ptr<uint8_t>(y);
-    for (int x = next(on, 0, true); x < w; x = next(on, x, true)) {
+    for (int x = next_byte_where(on, 0, w, true); x < w; x = next_byte_where(on, x, w, true)) {
       const int l = row[x], start = x;
-      x = next(on, x, false);
+      x = next_byte_where(on, x, w, false);
       int* st = stats_.ptr<int>(l);
       st[cv::CC_STAT_AREA] += x - start;
       st[cv::CC_STAT_LEFT] = std::min(st[cv::CC_STAT_LEFT], start);
