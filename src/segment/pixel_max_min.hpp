@@ -1,8 +1,9 @@
 #pragma once
 // The per-pixel max and min over B, G, R of 16 interleaved BGR pixels in one pass (SSSE3), for
-// the white-cloth test (glove_mask.cpp). Bytes 3k of max / min over (p, p+1, p+2) are the per-pixel max / min: three
-// 16-byte chunks give pixels 0-5, 6-10 and 11-15 at positions 0,3,..,15 / 2,5,..,14 /
-// 1,4,..,13, gathered by one shuffle each. Reads 50 bytes at p (16 pixels and 2 bytes).
+// the white-cloth test (glove_mask.cpp). Bytes 3k of max / min over (p, p+1, p+2) are the
+// per-pixel max / min: three 16-byte chunks give pixels 0-5, 6-10 and 11-15 at positions
+// 0,3,..,15 / 2,5,..,14 / 1,4,..,13, gathered by one shuffle each. Reads 50 bytes at p (16
+// pixels and 2 bytes).
 #include <immintrin.h>
 
 #include <cstdint>
