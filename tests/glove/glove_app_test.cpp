@@ -339,6 +339,7 @@ TEST(GloveTracker, CompactReachKeepsAFarWristBandAgainstANearerSmallerDecoy) {
     // The drawn discs hold half the library's 300 px: by their areas the hand is 0.7 of the
     // library's, and its reach too short for the band. This test is about the reach quantile.
     o.compact_hand_limit = 0;
+    o.rerank_drop = -1;  // nor the re-rank's colour drop, whose match lets refine take the band back
     GloveTracker tracker(pal, fist_library(pal, 20), o);
     GloveResult r;
     tracker.process(img, r);
@@ -376,6 +377,7 @@ TEST(GloveTracker, CompactMaxDistanceRejectsTheOnlyBlobOfAColourFarFromTheGlove)
     o.compact_max_distance = limit;
     o.compact_support = 0;  // the centre from every first choice, and no drop after the match:
     o.hand_reach = 0;       // this test is about the distance limit alone
+    o.rerank_drop = -1;     // (with hand_reach off, refine would take the decoy back by layout)
     GloveTracker tracker(pal, fist_library(pal, 20), o);
     GloveResult r;
     tracker.process(img, r);

@@ -76,7 +76,10 @@ struct GloveTrackerOptions {
   double rerank_missing = 2.0;
   int hold_frames = 0;
   double hold_margin = 0.1;
-  double rerank_drop = -1.0;
+  /// Re-rank: the layout residual may leave one colour out at this cost (< 0 = off): a blob of
+  /// clutter then costs the right entry 0.1, not its whole misfit (session 20: seeds 1-40 top-1
+  /// 0.949 -> 0.951, min 0.838 -> 0.875; held-out 41-60 0.933 -> 0.938; drift=2 0.897 -> 0.902).
+  double rerank_drop = 0.1;
   /// Re-rank weight of area_log_spread: a turned hand shows some patches smaller than others,
   /// which the centroid fit cannot see (docs/experiments/glove.md, session 14).
   double rerank_area_spread = 1.0;
