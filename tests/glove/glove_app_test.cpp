@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <thread>
 #include <tuple>
 
@@ -1100,4 +1101,71 @@ TEST(GloveCli, EvalRefusesAMisspeltKeyAndPassesTheStreamsOwn) {
   EXPECT_NE(json.find("\"top1_by_light\""), std::string::npos) << json.substr(0, 400);
   EXPECT_NE(json.find("\"ev 0\""), std::string::npos) << json.substr(0, 400);
   std::filesystem::remove_all(dir);
+}
+
+TEST(GloveMatcher, RerankDropForgivesOneClutterBlobAsTheScoreWrittenDirectlySays) {
+  // Entry A is the fist; the query is A with colour 3 replaced by a clutter blob far off. Entry
+  // B ("near") is the query's own layout, jittered: it explains the clutter blob but fits every
+  // patch a little worse. Oracle: the re-rank score written directly,
+  //   angle distance D* (the index's leave-one-out) + rerank_weight * residual,
+  // where with rerank_drop the residual may be min over c of the residual without c + drop.
+  // A jitter is chosen for which the formula puts B first without the drop and A with it; the
+  // matcher must agree both ways.
+  const Palette pal = palette_from_sim_glove();
+  GloveTrackerOptions base;
+  base.background_frames = 0;
+  base.rerank_area_spread = 0;  // equal areas anyway; keep the formula to the two terms
+  auto identifier_of = [](const std::vector<cv::Point2d>& pts) {
+    std::vector<ColorObservation> obs;
+    for (const auto& p : pts) obs.push_back({p, 300});
+    PoseIdentifier id;
+    compute_identifier(obs, 50, id);
+    return id;
+  };
+  const auto a_pts = fist_layout(0);
+  auto q_pts = a_pts;
+  q_pts[3] += cv::Point2d(130, -95);
+  const PoseIdentifier q = identifier_of(q_pts);
+  auto score = [&](const PoseLibraryEntry& e, double angle, double drop) {
+    double res = layout_residual(e, q).residual;
+    if (drop >= 0)
+      for (int c = 0; c < q.num_colors; ++c) res = std::min(res, layout_residual(e, q, c).residual + drop);
+    return base.rerank_angle_weight * angle + base.rerank_weight * res;
+  };
+  const cv::Point2d center(320, 240);
+  bool found = false;
+  for (int seed = 1; seed <= 40 && !found; ++seed)
+    for (const double jitter : {4.0, 6.0, 8.0, 10.0, 12.0, 16.0}) {
+      std::mt19937 rng(static_cast<unsigned>(seed));
+      std::normal_distribution<double> noise(0, jitter);
+      auto b_pts = q_pts;
+      for (auto& p : b_pts) p += cv::Point2d(noise(rng), noise(rng));
+      PoseLibrary lib;
+      for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
+      lib.add(PoseLibraryEntry::from_identifier(identifier_of(a_pts), "fist", {0, 0, 0}, &center));
+      lib.add(PoseLibraryEntry::from_identifier(identifier_of(b_pts), "near", {0, 0, 0}, &center));
+      PoseIndex index;
+      index.build(lib);
+      std::vector<PoseMatch> d;
+      index.match_k_leave_one_out(q, 2, base.outlier_penalty, d);
+      double angle[2];
+      for (const auto& m : d) angle[m.entry] = m.distance;
+      const bool b_without = score(lib.entries[1], angle[1], -1) < score(lib.entries[0], angle[0], -1);
+      const bool a_with = score(lib.entries[0], angle[0], 0.1) < score(lib.entries[1], angle[1], 0.1);
+      if (!b_without || !a_with) continue;
+      found = true;
+      SCOPED_TRACE(::testing::Message() << "seed " << seed << " jitter " << jitter);
+      for (const double drop : {-1.0, 0.1}) {
+        GloveTrackerOptions o = base;
+        o.rerank_drop = drop;
+        GloveTracker tracker(pal, lib, o);
+        GloveResult r;
+        tracker.match_identifier(q, r);
+        ASSERT_TRUE(r.match.valid());
+        EXPECT_EQ(tracker.library().entries[r.match.entry].pose, drop < 0 ? "near" : "fist") << drop;
+        EXPECT_NEAR(r.match.distance, score(lib.entries[r.match.entry], angle[r.match.entry], drop), 1e-4);
+      }
+      break;
+    }
+  ASSERT_TRUE(found) << "no jitter made the drop decide; the case needs another clutter offset";
 }
