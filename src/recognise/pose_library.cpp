@@ -704,6 +704,38 @@ LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, 
   return out;
 }
 
+double layout_residual_best_drop(const PoseLibraryEntry& e, const PoseIdentifier& q) {
+  // Raw moments over the common colours once; each colour's drop subtracts its own terms and
+  // centres with n - 1: ss = sum |s|^2 - |sum s|^2 / n, dd alike, cross = sum conj(s) d -
+  // conj(sum s) sum d / n. O(n) for all drops instead of two passes per drop.
+  const int n = std::min<int>(q.num_colors, static_cast<int>(e.centroids.size()));
+  double sx = 0, sy = 0, dx = 0, dy = 0, qs = 0, qd = 0, re = 0, im = 0;
+  int common = 0;
+  for (int c = 0; c < n; ++c) {
+    if (!e.color_present[c] || !q.color_present[c]) continue;
+    const cv::Point2d a = e.centroids[c], b = q.centroids[c];
+    ++common;
+    sx += a.x, sy += a.y, dx += b.x, dy += b.y;
+    qs += a.x * a.x + a.y * a.y, qd += b.x * b.x + b.y * b.y;
+    re += a.x * b.x + a.y * b.y, im += a.x * b.y - a.y * b.x;
+  }
+  double best = 1.0;
+  if (common - 1 < 3) return best;
+  const double inv = 1.0 / (common - 1);
+  for (int c = 0; c < n; ++c) {
+    if (!e.color_present[c] || !q.color_present[c]) continue;
+    const cv::Point2d a = e.centroids[c], b = q.centroids[c];
+    const double Sx = sx - a.x, Sy = sy - a.y, Dx = dx - b.x, Dy = dy - b.y;
+    const double ss = qs - (a.x * a.x + a.y * a.y) - (Sx * Sx + Sy * Sy) * inv;
+    const double dd = qd - (b.x * b.x + b.y * b.y) - (Dx * Dx + Dy * Dy) * inv;
+    const double cr = re - (a.x * b.x + a.y * b.y) - (Sx * Dx + Sy * Dy) * inv;
+    const double ci = im - (a.x * b.y - a.y * b.x) - (Sx * Dy - Sy * Dx) * inv;
+    if (ss <= 1e-12 || dd <= 1e-12) continue;
+    best = std::min(best, std::clamp(1.0 - (cr * cr + ci * ci) / (ss * dd), 0.0, 1.0));
+  }
+  return best;
+}
+
 AreaLogStats area_log_stats(const PoseLibraryEntry& e, const PoseIdentifier& q) {
   AreaLogStats out;
   if (e.areas.empty()) return out;

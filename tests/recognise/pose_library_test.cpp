@@ -640,3 +640,27 @@ TEST(PoseLibraryRegression, TheFileThatHungOpenCVsParserIsAClearError) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
 }
+
+TEST(LayoutResidual, TheBestDropIsTheMinimumOverEachColourLeftOut) {
+  // layout_residual_best_drop against layout_residual(e, q, c) for every c, on random layouts
+  // with colours missing on either side (fewer than 4 common: 1).
+  std::mt19937 rng(53);
+  std::bernoulli_distribution gone(0.2);
+  const int n = 8;
+  for (int t = 0; t < 300; ++t) {
+    std::vector<int64_t> ea(n, 100), qa(n, 100);
+    for (int c = 0; c < n; ++c) {
+      if (gone(rng)) ea[c] = 0;
+      if (gone(rng)) qa[c] = 0;
+    }
+    const auto e = PoseLibraryEntry::from_identifier(identifier_of(random_points(rng, n), ea), "p", {0, 0, 0});
+    const auto q = identifier_of(random_points(rng, n), qa);
+    double oracle = 1.0;
+    int common = 0;
+    for (int c = 0; c < n; ++c) common += e.color_present[c] && q.color_present[c];
+    if (common > 3)
+      for (int c = 0; c < n; ++c)
+        if (e.color_present[c] && q.color_present[c]) oracle = std::min(oracle, layout_residual(e, q, c).residual);
+    EXPECT_NEAR(layout_residual_best_drop(e, q), oracle, 1e-9) << t;
+  }
+}

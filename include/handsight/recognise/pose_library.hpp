@@ -156,6 +156,10 @@ struct LayoutScore {
   int missing = 0;  ///< colours on exactly one side (without skip_color)
 };
 LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, int skip_color = -1);
+/// min over the common colours c of layout_residual(e, q, c).residual (1 when fewer than 4
+/// colours are common): the same fits from raw moments in one pass, not two passes per colour
+/// (equal to rounding).
+double layout_residual_best_drop(const PoseLibraryEntry& e, const PoseIdentifier& q);
 
 /// How differently the patches' visible areas are proportioned (a folded finger shows less of
 /// its tip patch, a turned hand less of its palm), invariant to the overall scale: over the

@@ -99,7 +99,7 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
     // score = angle distance + w * Procrustes residual (best with at most one colour left
     // out, + drop cost) + missing-colour penalty * (colours on one side only / colours seen)
     // + w_area * the variance of the patches' log area ratios (their proportions).
-    const int seen = id.colors_present(), n = id.num_colors;
+    const int seen = id.colors_present();
     rerank_scores_.resize(top_.size());
     size_t best = 0;
     for (size_t i = 0; i < top_.size(); ++i) {
@@ -107,9 +107,7 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
       const LayoutScore ls = layout_residual(e, id);
       double res = ls.residual;
       if (opt_.rerank_drop >= 0 && ls.common > 3)
-        for (int c = 0; c < n; ++c)
-          if (id.color_present[c] && e.color_present[c])
-            res = std::min(res, layout_residual(e, id, c).residual + opt_.rerank_drop);
+        res = std::min(res, layout_residual_best_drop(e, id) + opt_.rerank_drop);
       rerank_scores_[i] = opt_.rerank_angle_weight * top_[i].distance + opt_.rerank_weight * res +
                           opt_.rerank_missing * ls.missing / std::max(1, seen);
       if (opt_.rerank_area_spread > 0) rerank_scores_[i] += opt_.rerank_area_spread * area_log_spread(e, id);
