@@ -7,6 +7,7 @@
 #include <cstring>
 #include <vector>
 
+#include "handsight/core/cpu.hpp"
 #include "handsight/core/error.hpp"
 
 namespace handsight {
@@ -77,11 +78,6 @@ __attribute__((target("avx2"))) void downsample4_bgr_avx2(const cv::Mat& src, cv
   }
 }
 
-bool has_avx2() {
-  static const bool yes = __builtin_cpu_supports("avx2");
-  return yes;
-}
-
 }  // namespace
 
 void box_downsample(const cv::Mat& src, int factor, cv::Mat& dst) {
@@ -96,7 +92,7 @@ void box_downsample(const cv::Mat& src, int factor, cv::Mat& dst) {
     src(cv::Rect(0, 0, ow, oh)).copyTo(dst);
     return;
   }
-  if (factor == 4 && ch == 3 && has_avx2()) {
+  if (factor == 4 && ch == 3 && cpu_has_avx2()) {
     thread_local std::vector<uint16_t> sums4;
     return downsample4_bgr_avx2(src, dst, sums4);
   }

@@ -13,6 +13,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "handsight/core/cpu.hpp"
 #include "handsight/core/error.hpp"
 #include "handsight/core/fs.hpp"
 
@@ -428,7 +429,7 @@ void PoseIndex::build(const PoseLibrary& lib) {
     pose_id_[i] = pose_ids.emplace(e.pose, static_cast<int>(pose_ids.size())).first->second;
   }
   dist_.assign(stride_ + 16, 0.f);
-  avx2_ = __builtin_cpu_supports("avx2");
+  avx2_ = cpu_has_avx2();
   // Colour sets for the one-pass leave-one-out: every entry's pairs must be every pair of the
   // colours its pairs name (true of entries made from images; a hand-edited file may differ).
   colours_ = lib.num_colors();

@@ -105,8 +105,7 @@ void BackgroundModel::learn(const cv::Mat& bgr) {
       // Static: no frame-to-frame change (the first frame counts as static).
       if (!prev_small_.empty()) {
         const cv::Vec3b a = small_.at<cv::Vec3b>(cy, cx), b = prev_small_.at<cv::Vec3b>(cy, cx);
-        const double d = (std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2])) / 3.0;
-        if (d > cfg_.motion_threshold) continue;
+        if (std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) > moved_limit_) continue;
       }
       std::fill(cell_counts.begin(), cell_counts.end(), 0);
       for (int y = r.y; y < r.y + r.height; ++y) {

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "handsight/core/byte_scan.hpp"
+#include "handsight/core/cpu.hpp"
 #include "handsight/core/downsample.hpp"
 #include "handsight/core/error.hpp"
 #include "pixel_max_min.hpp"
@@ -58,7 +59,7 @@ void GloveMask::compute(const cv::Mat& bgr, const WhiteBalance* balance) {
   // max - min < s * max  <=>  (max - min) * 256 < round(s * 256) * max, integer arithmetic.
   const int s256 = static_cast<int>(cfg_.max_saturation * 256 + 0.5), vmin = cfg_.min_value;
   // The vector test needs s256 max + 255 in 16 bits and vmin in a byte (above 255 nothing is white).
-  const bool simd = simd::has_ssse3() && s256 <= 256 && vmin <= 255;
+  const bool simd = cpu_has_ssse3() && s256 <= 256 && vmin <= 255;
   const __m128i s256v = _mm_set1_epi16(static_cast<short>(s256));
   const __m128i vminv = _mm_set1_epi8(static_cast<char>(std::clamp(vmin, 0, 255)));
   for (int y = 0; y < sz.height; ++y) {

@@ -32,9 +32,4 @@ __attribute__((target("ssse3"))) inline MaxMin16 max_min16(const uint8_t* p) {
                        _mm_shuffle_epi8(mn[2], g2))};
 }
 
-inline bool has_ssse3() {
-  static const bool yes = __builtin_cpu_supports("ssse3");
-  return yes;
-}
-
 }  // namespace handsight::simd
