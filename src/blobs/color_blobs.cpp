@@ -37,6 +37,9 @@ void ColorBlobExtractor::unite(int a, int b) {
   ca.area += cb.area;
   ca.sum_x += cb.sum_x;
   ca.sum_y += cb.sum_y;
+  ca.sum_xx += cb.sum_xx;
+  ca.sum_xy += cb.sum_xy;
+  ca.sum_yy += cb.sum_yy;
   ca.min_x = std::min(ca.min_x, cb.min_x);
   ca.max_x = std::max(ca.max_x, cb.max_x);
   ca.min_y = std::min(ca.min_y, cb.min_y);
@@ -61,14 +64,20 @@ void ColorBlobExtractor::add_run_row(int y, std::vector<Run>* all_runs) {
     }
     if (label < 0) {
       label = int(comps_.size());
-      comps_.push_back(Comp{0, 0, 0, r.x0, r.x1, y, y, label, r.cls});
+      comps_.push_back(Comp{0, 0, 0, 0, 0, 0, r.x0, r.x1, y, y, label, r.cls});
     }
     r.label = label;
     Comp& c = comps_[size_t(label)];
     const int64_t len = r.x1 - r.x0 + 1;
     c.area += len;
-    c.sum_x += (int64_t(r.x0) + r.x1) * len / 2;
+    const int64_t run_x = (int64_t(r.x0) + r.x1) * len / 2;
+    // sum of x^2 over x0..x1 = S(x1) - S(x0 - 1), S(n) = n (n + 1) (2n + 1) / 6.
+    const auto squares = [](int64_t m) { return m * (m + 1) * (2 * m + 1) / 6; };
+    c.sum_x += run_x;
     c.sum_y += int64_t(y) * len;
+    c.sum_xx += squares(r.x1) - squares(int64_t(r.x0) - 1);
+    c.sum_xy += int64_t(y) * run_x;
+    c.sum_yy += int64_t(y) * y * len;
     c.min_x = std::min(c.min_x, r.x0);
     c.max_x = std::max(c.max_x, r.x1);
     c.max_y = std::max(c.max_y, y);
@@ -82,7 +91,11 @@ ColorBlob ColorBlobExtractor::blob_of(const Comp& c, int width, int height) cons
   ColorBlob b;
   b.color = c.cls - 1;
   b.area = c.area;
+  const double inv = 1.0 / double(c.area);
   b.centroid = {double(c.sum_x) / double(c.area), double(c.sum_y) / double(c.area)};
+  b.covariance = {double(c.sum_xx) * inv - b.centroid.x * b.centroid.x,
+                  double(c.sum_xy) * inv - b.centroid.x * b.centroid.y,
+                  double(c.sum_yy) * inv - b.centroid.y * b.centroid.y};
   b.bbox = cv::Rect(c.min_x, c.min_y, c.max_x - c.min_x + 1, c.max_y - c.min_y + 1);
   b.touches_edge = c.min_x == 0 || c.min_y == 0 || c.max_x == width - 1 || c.max_y == height - 1;
   return b;

@@ -1,6 +1,7 @@
 // handsight glove library add|build|merge|show — the glove's pose library (seed 000 §3.4).
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "cli.hpp"
 #include "handsight/apps/glove/glove.hpp"
@@ -90,6 +91,7 @@ void register_glove_commands(Cli& cli) {
     std::string poses = "default", library = kDefaultGloveLibrary, palette = kDefaultGlovePalette, options;
     uint64_t seed = 1000;
     int frames = 3, samples = 1;
+    int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     std::string centroids = "truth";
   };
   auto build = std::make_shared<BuildArgs>();
@@ -102,6 +104,9 @@ void register_glove_commands(Cli& cli) {
   c_build
       ->add_option("--samples", build->samples,
                    "separate renders per pose x rotation (each its own seed: subject, place, tremor)")
+      ->capture_default_str();
+  c_build->add_option("--jobs,-j", build->jobs, "renders in parallel (the file does not depend on it)")
+      ->check(CLI::Range(1, 256))
       ->capture_default_str();
   c_build->add_option("--library,-l", build->library, "output library file (.yaml/.json)")->capture_default_str();
   c_build->add_option("--palette", build->palette, "palette file")->capture_default_str();
@@ -128,6 +133,7 @@ void register_glove_commands(Cli& cli) {
     o.extra_options = build->options;
     o.truth_centroids = build->centroids == "truth";
     o.progress = true;
+    o.jobs = build->jobs;
     PoseLibrary lib = build_sim_library(palette, o);
     lib.made_by = "handsight glove library build --poses " + build->poses + " --samples " +
                   std::to_string(build->samples) + " --frames " + std::to_string(build->frames) + " --seed " +

@@ -1,8 +1,11 @@
 // Glove pose library capture (seed 000 §3.4 "library entries ... capture button"): from any
 // source, and the whole simulator library (every preset x the 5 glove rotations).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
+#include <thread>
 
 #include "handsight/eval/glove_capture.hpp"
 
@@ -48,6 +51,7 @@ PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, c
   std::vector<int> pair_seen(pairs, 0), color_seen(n, 0);
   std::vector<cv::Point2d> centroid_sum(n, {0, 0});
   std::vector<double> area_sum(n, 0.0);
+  std::vector<cv::Vec3d> covariance_sum(n, cv::Vec3d(0, 0, 0));
   cv::Point2d center_sum{0, 0};
   double scale_sum = 0;
   int truth_frames = 0, used = 0;
@@ -67,6 +71,21 @@ PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, c
         else
           obs[c].area = 0;
       }
+      // The patches' areas and shapes as the tracker's colour blobs will see them (a blob loses
+      // the rim of its patch, 40 % of a small fingertip's but almost none of the palm's): each
+      // colour's component on its true patch (centroid within 8 px at 640 px width). Where
+      // none is, the patch's own pixel count stands and its shape is unknown (0).
+      extractor.components(f.color, cv::Rect(0, 0, f.color.cols, f.color.rows), cv::Mat(), blobs);
+      const double near = 8.0 * f.color.cols / 640.0;
+      for (int c = 0; c < n; ++c) {
+        if (obs[c].area <= 0) continue;
+        const ColorBlob* best = nullptr;
+        double best_d = near;
+        for (const auto& b : blobs)
+          if (b.color == c && cv::norm(b.centroid - obs[c].centroid) <= best_d)
+            best = &b, best_d = cv::norm(b.centroid - obs[c].centroid);
+        if (best) obs[c].area = best->area, obs[c].covariance = best->covariance;
+      }
     } else {
       extractor.process(f.color, blobs);
       blobs.resize(n);
@@ -79,7 +98,8 @@ PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, c
       if (id.has_pair(p)) sin_sum[p] += std::sin(id.angles[p]), cos_sum[p] += std::cos(id.angles[p]), ++pair_seen[p];
     for (int c = 0; c < n; ++c)
       if (id.color_present[c])
-        centroid_sum[c] += id.centroids[c], area_sum[c] += static_cast<double>(id.areas[c]), ++color_seen[c];
+        centroid_sum[c] += id.centroids[c], area_sum[c] += static_cast<double>(id.areas[c]),
+            covariance_sum[c] += id.covariances[c], ++color_seen[c];
     const auto& t = f.truth;
     if (t.is_object() && t.contains("hand") && t["hand"].contains("center")) {
       center_sum += cv::Point2d(t["hand"]["center"][0].get<double>(), t["hand"]["center"][1].get<double>());
@@ -98,11 +118,13 @@ PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, c
   e.centroids.assign(n, {0, 0});
   e.color_present.assign(n, 0);
   e.areas.assign(n, 0.0);
+  e.covariances.assign(n, cv::Vec3d(0, 0, 0));
   for (int c = 0; c < n; ++c)
     if (2 * color_seen[c] >= used) {
       e.color_present[c] = 1;
       e.centroids[c] = centroid_sum[c] * (1.0 / color_seen[c]);
       e.areas[c] = area_sum[c] / color_seen[c];
+      e.covariances[c] = covariance_sum[c] * (1.0 / color_seen[c]);
     }
   for (int i = 0, p = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j, ++p)
@@ -144,17 +166,47 @@ PoseLibrary build_sim_library(const Palette& palette, const SimLibraryOptions& o
   // by default) unless the options fix one: sim:glove's default subject is 1 + seed % 9, so
   // without this the library would hold the very hands of the eval stream (subjects 1..9).
   const bool fixed_subject = ("&" + opt.extra_options).find("&subject=") != std::string::npos;
+  struct Job {
+    const std::string* pose;
+    cv::Vec3d rotation;
+    uint64_t seed;
+  };
+  std::vector<Job> jobs;
   uint64_t seed = opt.seed;
   for (int sample = 0; sample < opt.samples; ++sample)
     for (const auto& pose : poses)
-      for (const auto& rot : rotations) {
-        std::string extra = opt.extra_options;
-        if (!fixed_subject) extra = "subject=" + std::to_string(seed % 1000000) + (extra.empty() ? "" : "&" + extra);
-        auto src = open_source(sim_glove_entry_source(pose, rot, seed++, opt.frames_per_entry, extra));
-        lib.add(capture_library_entry(palette, *src, pose, rot, opt.frames_per_entry, 50, opt.truth_centroids));
-        progress.tick();
+      for (const auto& rot : rotations) jobs.push_back({&pose, rot, seed++});
+  // Each render is independent: workers take the next job, the entries keep the jobs' order.
+  std::vector<PoseLibraryEntry> entries(jobs.size());
+  std::vector<std::string> errors(jobs.size());
+  std::atomic<size_t> next{0};
+  std::mutex progress_mutex;
+  auto worker = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < jobs.size();) {
+      const Job& j = jobs[i];
+      std::string extra = opt.extra_options;
+      if (!fixed_subject) extra = "subject=" + std::to_string(j.seed % 1000000) + (extra.empty() ? "" : "&" + extra);
+      try {
+        auto src = open_source(sim_glove_entry_source(*j.pose, j.rotation, j.seed, opt.frames_per_entry, extra));
+        entries[i] =
+            capture_library_entry(palette, *src, *j.pose, j.rotation, opt.frames_per_entry, 50, opt.truth_centroids);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
       }
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress.tick();
+    }
+  };
+  const int workers = std::clamp<int>(opt.jobs, 1, static_cast<int>(std::max<size_t>(1, jobs.size())));
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
   progress.finish();
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    if (!errors[i].empty()) throw InputError(errors[i]);
+    lib.add(std::move(entries[i]));
+  }
   return lib;
 }
 

@@ -119,13 +119,13 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
       if (ours == truth_pose) {
         ++correct;
         ++per_pose_correct[truth_pose];
-        const bool rot_ok = same_glove_rotation(t, e.rotation);
+        const bool rot_ok = same_glove_rotation(t, r.rotation);
         correct_rot += rot_ok;
         if (!rot_ok && t.contains("rotation")) {
           char key[96];
           std::snprintf(key, sizeof key, "%g,%g,%g -> %g,%g,%g", t["rotation"][0].get<double>(),
-                        t["rotation"][1].get<double>(), t["rotation"][2].get<double>(), e.rotation[0], e.rotation[1],
-                        e.rotation[2]);
+                        t["rotation"][1].get<double>(), t["rotation"][2].get<double>(), r.rotation[0], r.rotation[1],
+                        r.rotation[2]);
           ++rotation_confusion[key];
         }
       }
@@ -164,6 +164,9 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
         truth_obs[c].area = P[c].value("pixels", int64_t{0});
         if (truth_obs[c].area > 0 && P[c]["centroid"].is_array())
           truth_obs[c].centroid = {P[c]["centroid"][0].get<double>(), P[c]["centroid"][1].get<double>()};
+        if (truth_obs[c].area > 0 && P[c].contains("covariance") && P[c]["covariance"].is_array() &&
+            P[c]["covariance"].size() == 3)
+          for (int k = 0; k < 3; ++k) truth_obs[c].covariance[k] = P[c]["covariance"][k].get<double>();
       }
       // The library's rule on rendered pixels, at this frame size (the rule counts pixels at 640 px width).
       const double scale = f.color.cols / 640.0;
@@ -186,7 +189,7 @@ nlohmann::json run_glove_stream(const RunOptions& opt, std::vector<double>* pos_
         tracker.match_identifier(truth_id, truth_result);  // the whole matcher (with re-rank)
         const bool full_ok = truth_result.match.valid() && lib.entries[truth_result.match.entry].pose == truth_pose;
         truth_full_correct += full_ok;
-        truth_full_rot += full_ok && same_glove_rotation(t, lib.entries[truth_result.match.entry].rotation);
+        truth_full_rot += full_ok && same_glove_rotation(t, truth_result.rotation);
       }
     }
     // The seed's: appendix A's string from the same blobs, appendix B's scan.

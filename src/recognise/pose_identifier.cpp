@@ -24,6 +24,7 @@ void compute_identifier(const std::vector<ColorObservation>& colors, int64_t min
   out.num_colors = n;
   out.centroids.resize(n);
   out.areas.resize(n);
+  out.covariances.resize(n);
   out.color_present.resize(n);
   out.angles.resize(PoseIdentifier::pair_count(n));
   out.pair_mask = 0;
@@ -31,6 +32,7 @@ void compute_identifier(const std::vector<ColorObservation>& colors, int64_t min
   for (int i = 0; i < n; ++i) {
     out.centroids[i] = colors[i].centroid;
     out.areas[i] = colors[i].area;
+    out.covariances[i] = colors[i].covariance;
     out.color_present[i] = colors[i].area > 0 && colors[i].area >= min_area;
   }
   int p = 0;

@@ -1,5 +1,6 @@
 // Seed 000 §3.3.3 / appendix B: the pose library, its files, the matcher and the placement.
 #include "handsight/recognise/pose_library.hpp"
+
 #include "handsight/core/filestorage_guard.hpp"
 
 #include <immintrin.h>
@@ -47,11 +48,14 @@ PoseLibraryEntry PoseLibraryEntry::from_identifier(const PoseIdentifier& id, con
   e.centroids = id.centroids;
   e.color_present = id.color_present;
   e.areas.assign(id.num_colors, 0.0);
+  e.covariances.assign(id.num_colors, cv::Vec3d(0, 0, 0));
   for (int c = 0; c < id.num_colors; ++c) {
-    if (!e.color_present[c])
+    if (!e.color_present[c]) {
       e.centroids[c] = {0, 0};
-    else if (c < static_cast<int>(id.areas.size()))
-      e.areas[c] = static_cast<double>(id.areas[c]);
+      continue;
+    }
+    if (c < static_cast<int>(id.areas.size())) e.areas[c] = static_cast<double>(id.areas[c]);
+    if (c < static_cast<int>(id.covariances.size())) e.covariances[c] = id.covariances[c];
   }
   e.update_mask();
   if (center) {
@@ -72,12 +76,16 @@ PoseLibraryEntry PoseLibraryEntry::from_identifier(const PoseIdentifier& id, con
 void PoseLibrary::add(PoseLibraryEntry e) {
   const int n = num_colors();
   if (static_cast<int>(e.angles.size()) != num_pairs() || static_cast<int>(e.centroids.size()) != n ||
-      static_cast<int>(e.color_present.size()) != n || (!e.areas.empty() && static_cast<int>(e.areas.size()) != n))
+      static_cast<int>(e.color_present.size()) != n || (!e.areas.empty() && static_cast<int>(e.areas.size()) != n) ||
+      (!e.covariances.empty() && static_cast<int>(e.covariances.size()) != n))
     throw InputError(
         "pose library: entry '" + e.pose + "' has " + std::to_string(e.angles.size()) + " angles and " +
         std::to_string(e.centroids.size()) + " centroids; the library's " + std::to_string(n) + " colours need " +
         std::to_string(num_pairs()) + " and " + std::to_string(n) +
-        (e.areas.empty() ? "" : " (and " + std::to_string(n) + " areas, has " + std::to_string(e.areas.size()) + ")"));
+        (e.areas.empty() ? "" : " (and " + std::to_string(n) + " areas, has " + std::to_string(e.areas.size()) + ")") +
+        (e.covariances.empty()
+             ? ""
+             : " (and " + std::to_string(n) + " covariances, has " + std::to_string(e.covariances.size()) + ")"));
   e.update_mask();
   entries.push_back(std::move(e));
 }
@@ -152,6 +160,13 @@ void PoseLibrary::save(const std::string& path) const {
       fs << "areas"
          << "[:";
       for (double a : e.areas) fs << std::round(a * 10) / 10;
+      fs << "]";
+    }
+    if (!e.covariances.empty()) {
+      fs << "covariances"
+         << "[:";
+      for (const auto& v : e.covariances)
+        for (int k = 0; k < 3; ++k) fs << std::round(v[k] * 100) / 100;
       fs << "]";
     }
     fs << "}";
@@ -238,6 +253,16 @@ PoseLibrary PoseLibrary::load(const std::string& path) {
         if (static_cast<int>(e.areas.size()) != n) throw InputError(ew + ": 'areas' needs one pixel count per colour");
         for (double a : e.areas)
           if (!(a >= 0)) throw InputError(ew + ": 'areas' must be pixel counts >= 0");
+      }
+      if (!en["covariances"].empty()) {  // optional (files written before shapes were kept)
+        const auto cov = read_numbers(en["covariances"], "covariances", ew);
+        if (static_cast<int>(cov.size()) != 3 * n) throw InputError(ew + ": 'covariances' needs xx, xy, yy per colour");
+        for (int c = 0; c < n; ++c) {
+          const cv::Vec3d v(cov[3 * c], cov[3 * c + 1], cov[3 * c + 2]);
+          if (!(v[0] >= 0 && v[2] >= 0 && std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2])))
+            throw InputError(ew + ": 'covariances' needs xx >= 0 and yy >= 0 (colour " + std::to_string(c) + ")");
+          e.covariances.push_back(v);
+        }
       }
       lib.add(std::move(e));
     }
@@ -702,7 +727,31 @@ LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, 
   }
   if (ss <= 1e-12 || dd <= 1e-12) return out;
   out.residual = std::clamp(1.0 - (re * re + im * im) / (ss * dd), 0.0, 1.0);
+  const double norm = std::hypot(re, im);
+  if (norm > 1e-12) out.rotation_cos = re / norm, out.rotation_sin = im / norm;
   return out;
+}
+
+double shape_distance(const PoseLibraryEntry& e, const PoseIdentifier& q, double rotation_cos, double rotation_sin) {
+  if (e.covariances.empty()) return 0.0;
+  const int n = std::min({q.num_colors, static_cast<int>(e.covariances.size()), static_cast<int>(q.covariances.size()),
+                          static_cast<int>(e.color_present.size())});
+  // e^{2 i phi}
+  const double c2 = rotation_cos * rotation_cos - rotation_sin * rotation_sin, s2 = 2 * rotation_cos * rotation_sin;
+  double sum = 0;
+  int k = 0;
+  for (int c = 0; c < n; ++c) {
+    if (!e.color_present[c] || !q.color_present[c]) continue;
+    const cv::Vec3d& a = e.covariances[c];
+    const cv::Vec3d& b = q.covariances[c];
+    const double ta = a[0] + a[2], tb = b[0] + b[2];
+    if (!(ta > 0) || !(tb > 0)) continue;
+    const double ax = (a[0] - a[2]) / ta, ay = 2 * a[1] / ta;  // the entry's ellipticity
+    const double bx = (b[0] - b[2]) / tb, by = 2 * b[1] / tb;  // the observed one
+    const double dx = bx - (c2 * ax - s2 * ay), dy = by - (s2 * ax + c2 * ay);
+    sum += dx * dx + dy * dy, ++k;
+  }
+  return k ? sum / k : 0.0;
 }
 
 double layout_residual_best_drop(const PoseLibraryEntry& e, const PoseIdentifier& q) {

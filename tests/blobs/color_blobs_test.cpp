@@ -1,5 +1,6 @@
 // The one-pass run labeller against cv::connectedComponentsWithStats (4-connectivity, the seed's
-// top + left neighbours), and the per-colour largest blob on drawn frames.
+// top + left neighbours) and cv::moments (each component's covariance), and the per-colour
+// largest blob on drawn frames.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -72,6 +73,10 @@ void expect_equals_opencv(const cv::Mat& cls, int classes) {
                                     stats.at<int>(b, cv::CC_STAT_WIDTH), stats.at<int>(b, cv::CC_STAT_HEIGHT)));
       EXPECT_NEAR(blob.centroid.x, centroids.at<double>(b, 0), 1e-9);
       EXPECT_NEAR(blob.centroid.y, centroids.at<double>(b, 1), 1e-9);
+      // The shape: OpenCV's central moments of the component's pixels over its area.
+      const cv::Moments m = cv::moments(cv_labels(blob.bbox) == b, true);
+      const cv::Vec3d cov(m.mu20 / m.m00, m.mu11 / m.m00, m.mu02 / m.m00);
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(blob.covariance[k], cov[k], 1e-6 * (1 + std::abs(cov[k])));
     }
   }
   EXPECT_EQ(comps.size(), total_cv);

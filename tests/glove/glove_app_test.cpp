@@ -623,6 +623,7 @@ TEST(GloveTracker, PatchAreaProportionsChooseTheTurnedEntryOfTheSameLayout) {
   GloveTrackerOptions o;
   o.background_frames = 0;
   o.track_weight = 0;
+  o.rerank_shape = 0;  // the area term alone (every patch is a disc)
   PoseLibrary lib;
   for (const auto& c : pal.colors) lib.color_names.push_back(c.name);
   for (const bool turned : {false, true}) {

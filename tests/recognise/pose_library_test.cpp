@@ -664,3 +664,83 @@ TEST(LayoutResidual, TheBestDropIsTheMinimumOverEachColourLeftOut) {
     EXPECT_NEAR(layout_residual_best_drop(e, q), oracle, 1e-9) << t;
   }
 }
+
+namespace {
+// The identifier of `pts` whose colour c has the covariance cov[c] (area 400 each).
+PoseIdentifier shaped(const std::vector<cv::Point2d>& pts, const std::vector<cv::Vec3d>& cov) {
+  std::vector<ColorObservation> obs(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) obs[i] = {pts[i], 400, cov[i]};
+  PoseIdentifier id;
+  compute_identifier(obs, 50, id);
+  return id;
+}
+// A covariance of the ellipse with variances a (long axis) and b at angle phi (radians).
+cv::Vec3d ellipse(double a, double b, double phi) {
+  const double c = std::cos(phi), s = std::sin(phi);
+  return {a * c * c + b * s * s, (a - b) * c * s, a * s * s + b * c * c};
+}
+}  // namespace
+
+TEST(ShapeDistance, IsTheMeanSquaredEllipticityDifferenceWrittenDirectly) {
+  // The entry: a disc, an ellipse along x, an ellipse at 30 degrees, a disc; the query: a disc
+  // flattened to 0.82 of its width (a palm turned 35 degrees), the others as the entry.
+  const std::vector<cv::Point2d> pts = {{0, 0}, {100, 0}, {0, 100}, {100, 100}};
+  const std::vector<cv::Vec3d> e_cov = {ellipse(30, 30, 0), ellipse(40, 10, 0), ellipse(50, 20, CV_PI / 6),
+                                        ellipse(25, 25, 0)};
+  std::vector<cv::Vec3d> q_cov = e_cov;
+  q_cov[0] = {30 * 0.82 * 0.82, 0, 30};
+  const auto e = PoseLibraryEntry::from_identifier(shaped(pts, e_cov), "a", {0, 0, 0});
+  ASSERT_EQ(e.covariances.size(), 4u);
+  // Oracle: |eps| of the flattened disc is (1 - 0.82^2) / (1 + 0.82^2) along -x; the others 0.
+  const double eps = (30 * 0.82 * 0.82 - 30) / (30 * 0.82 * 0.82 + 30);
+  EXPECT_NEAR(shape_distance(e, shaped(pts, q_cov), 1, 0), eps * eps / 4, 1e-12);
+  EXPECT_NEAR(shape_distance(e, shaped(pts, e_cov), 1, 0), 0.0, 1e-12);
+  // Invariant to scale (the hand twice as near: every covariance x4) ...
+  std::vector<cv::Vec3d> near = e_cov;
+  for (auto& v : near) v *= 4;
+  EXPECT_NEAR(shape_distance(e, shaped(pts, near), 1, 0), 0.0, 1e-12);
+  // ... and to an in-plane turn by phi when the fit says so: every ellipse turned by phi.
+  const double phi = 0.4;
+  std::vector<cv::Vec3d> turned = {ellipse(30, 30, phi), ellipse(40, 10, phi), ellipse(50, 20, CV_PI / 6 + phi),
+                                   ellipse(25, 25, phi)};
+  EXPECT_NEAR(shape_distance(e, shaped(pts, turned), std::cos(phi), std::sin(phi)), 0.0, 1e-12);
+  EXPECT_GT(shape_distance(e, shaped(pts, turned), 1, 0), 0.05);  // unturned, the ellipses differ
+  // Unknown shapes (a zero covariance on either side, an older file without any) are left out.
+  std::vector<cv::Vec3d> unknown = q_cov;
+  unknown[0] = {0, 0, 0};
+  EXPECT_NEAR(shape_distance(e, shaped(pts, unknown), 1, 0), 0.0, 1e-12);
+  PoseLibraryEntry old = e;
+  old.covariances.clear();
+  EXPECT_EQ(shape_distance(old, shaped(pts, q_cov), 1, 0), 0.0);
+}
+
+TEST(PoseLibraryFile, CovariancesRoundTripAndBadOnesAreClearErrors) {
+  const std::vector<cv::Point2d> pts = {{0, 0}, {100, 0}, {0, 100}};
+  PoseLibrary lib = library_of(3);
+  lib.add(PoseLibraryEntry::from_identifier(shaped(pts, {{30.25, -4.5, 12}, {8, 0, 8}, {0, 0, 0}}), "p", {0, 0, 0}));
+  const auto dir = temp_dir();
+  const std::string path = (dir / "cov.yaml").string();
+  lib.save(path);
+  const PoseLibrary back = PoseLibrary::load(path);
+  ASSERT_EQ(back.entries.size(), 1u);
+  EXPECT_EQ(back.entries[0].covariances, (std::vector<cv::Vec3d>{{30.25, -4.5, 12}, {8, 0, 8}, {0, 0, 0}}));
+  auto write = [&](const std::string& name, const std::string& text) {
+    const std::string p = (dir / name).string();
+    std::ofstream(p) << text;
+    return p;
+  };
+  const std::string head = "%YAML:1.0\n---\nformat: handsight-glove-library\nversion: 1\ncolors: [a, b, c]\n";
+  const std::string entry =
+      "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
+      " present: [1,1,1], centroids: [0,0,1,1,2,2]";
+  EXPECT_TRUE(PoseLibrary::load(write("old.yaml", head + entry + " }\n")).entries[0].covariances.empty());
+  for (const auto& [name, cov, fragment] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"n.yaml", "[1, 0, 1, 2, 0]", "xx, xy, yy per colour"},
+           {"neg.yaml", "[1, 0, 1, -2, 0, 2, 1, 0, 1]", "xx >= 0 and yy >= 0 (colour 1)"}}) {
+    expect_load_error(write(name, head + entry + ", covariances: " + cov + " }\n"), fragment);
+  }
+  PoseLibraryEntry bad = lib.entries[0];
+  bad.covariances.resize(2);
+  EXPECT_THROW(lib.add(bad), InputError);
+  fs::remove_all(dir);
+}

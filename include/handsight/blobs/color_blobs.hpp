@@ -23,6 +23,9 @@ struct ColorBlob {
   cv::Point2d centroid;  ///< mean pixel position (pixel centres at integer coordinates, as OpenCV)
   cv::Rect bbox;
   bool touches_edge = false;  ///< the blob reaches the first/last row or column
+  /// The pixels' covariance about the centroid [xx, xy, yy], px^2 (second central moments /
+  /// area, as cv::moments' mu20, mu11, mu02 over m00): the blob's shape.
+  cv::Vec3d covariance{0, 0, 0};
 };
 
 /// Per-channel byte tables (B, G, R) a pixel is read through before the colour LUT, e.g. a
@@ -64,7 +67,7 @@ class ColorBlobExtractor {
     int cls;
   };
   struct Comp {
-    int64_t area, sum_x, sum_y;
+    int64_t area, sum_x, sum_y, sum_xx, sum_xy, sum_yy;
     int min_x, max_x, min_y, max_y;
     int parent;
     int cls;

@@ -23,9 +23,11 @@ Palette palette_from_sim_glove();
 /// the mean centroid. Hand centre and scale come from the frames' simulator truth when they
 /// carry it, otherwise the centroid mean and 1. Throws InputError when the glove (>= 2
 /// colours) is never seen, SourceError when the source fails.
-/// `truth_centroids`: take the per-colour centroids and pixel counts from the frames'
-/// simulator truth (the rendered patches, i.e. a perfect capture on a plain backdrop)
-/// instead of the colour blobs; frames without truth fall back to the blobs.
+/// `truth_centroids`: take the per-colour centroids from the frames' simulator truth (the
+/// rendered patches, i.e. a perfect capture) instead of the colour blobs, and the pixel
+/// counts and covariances from the colour blob on each true patch (what the tracker will
+/// measure; the patch's own count where no blob is); frames without truth fall back to the
+/// blobs.
 PoseLibraryEntry capture_library_entry(const Palette& palette, Source& source, const std::string& pose,
                                        cv::Vec3d rotation, int frames, int min_area = 50, bool truth_centroids = false);
 
@@ -38,6 +40,7 @@ struct SimLibraryOptions {
   bool truth_centroids = true;  ///< see capture_library_entry
   std::string extra_options;    ///< appended to each sim:glove string ("k=v&k=v")
   bool progress = false;
+  int jobs = 1;  ///< renders in parallel (the entries' order and values do not depend on it)
 };
 /// Renders every pose x rotation with sim:glove and captures one entry each.
 PoseLibrary build_sim_library(const Palette& palette, const SimLibraryOptions& opt);

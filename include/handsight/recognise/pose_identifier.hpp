@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/matx.hpp>
 #include <opencv2/core/types.hpp>
 
 namespace handsight {
@@ -27,12 +28,14 @@ inline constexpr double kSeedMissingAngle = -1000.0;
 struct ColorObservation {
   cv::Point2d centroid;
   int64_t area = 0;
+  cv::Vec3d covariance{0, 0, 0};  ///< the component's pixel covariance [xx, xy, yy], px^2 (0 = unknown)
 };
 
 struct PoseIdentifier {
   int num_colors = 0;
   std::vector<cv::Point2d> centroids;  ///< per colour (meaningful where color_present)
   std::vector<int64_t> areas;          ///< per colour, pixels of the largest component
+  std::vector<cv::Vec3d> covariances;  ///< per colour, the component's covariance [xx, xy, yy] (0 = unknown)
   std::vector<uint8_t> color_present;  ///< per colour: area >= min_area
   std::vector<double> angles;          ///< per pair (pair_index), radians; NaN when missing
   uint64_t pair_mask = 0;              ///< bit p set <=> pair p present (num pairs <= 64)

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/matx.hpp>
 #include <opencv2/core/types.hpp>
 
 #include "handsight/recognise/pose_identifier.hpp"
@@ -34,6 +35,9 @@ struct PoseLibraryEntry {
   /// Per colour: pixels of the patch at capture (mean over the frames; 0 where absent).
   /// Empty = not recorded (older library files): the area term of the re-rank is skipped.
   std::vector<double> areas;
+  /// Per colour: the patch's pixel covariance [xx, xy, yy] at capture, px^2 (its shape; mean
+  /// over the frames; 0 where absent). Empty = not recorded: the shape term is skipped.
+  std::vector<cv::Vec3d> covariances;
   cv::Point2d center{0, 0};  ///< hand centre in the capture image
   double scale = 1.0;        ///< hand scale at capture (1 when unknown)
   int samples = 1;           ///< frames averaged into this entry
@@ -154,6 +158,9 @@ struct LayoutScore {
   double residual = 1.0;
   int common = 0;   ///< colours on both sides (without skip_color)
   int missing = 0;  ///< colours on exactly one side (without skip_color)
+  /// The fit's in-plane rotation entry -> observed as a unit complex number (cos, sin);
+  /// (1, 0) when there is no fit.
+  double rotation_cos = 1, rotation_sin = 0;
 };
 LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, int skip_color = -1);
 /// min over the common colours c of layout_residual(e, q, c).residual (1 when fewer than 4
@@ -168,6 +175,17 @@ double layout_residual_best_drop(const PoseLibraryEntry& e, const PoseIdentifier
 /// (the variance of the log area ratios; 0 = the same proportions). 0 when fewer than 2 such
 /// colours or the entry has no areas (older library files). No allocation.
 double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q);
+
+/// How differently the patches are shaped (a palm turned 35 degrees shows its disc as an
+/// ellipse 0.82 as wide; the centroids barely move): per colour, the covariance's ellipticity
+///   eps = ((xx - yy) + 2i xy) / (xx + yy)
+/// (0 for a disc, modulus -> 1 for a line, argument twice the long axis's angle; invariant to
+/// scale), which an in-plane rotation by phi turns by 2 phi. Over the colours present on both
+/// sides whose covariances are known (trace > 0),
+///   distance = (1/k) sum |eps_q,c - e^{2 i phi} eps_e,c|^2      in [0, 4]
+/// with (cos phi, sin phi) the layout fit's rotation (LayoutScore). 0 when no such colour or
+/// the entry has no covariances (older library files). No allocation.
+double shape_distance(const PoseLibraryEntry& e, const PoseIdentifier& q, double rotation_cos, double rotation_sin);
 
 /// The log area ratios' mean and variance (the spread above) over the same colours; count < 2
 /// when they say nothing (spread and mean 0).

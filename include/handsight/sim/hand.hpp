@@ -21,6 +21,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "handsight/geometry/rotation.hpp"
+
 namespace handsight::sim {
 
 inline constexpr int kHandKeypoints = 21;
@@ -104,8 +106,8 @@ struct HandTransform {
   cv::Point3d apply(const cv::Point3d& p) const;
 };
 /// Rotation from Euler angles in degrees, applied about the camera axes in the order x, y, z:
-/// R = Rz(rz) * Ry(ry) * Rx(rx).
-cv::Matx33d rotation_xyz_deg(double rx, double ry, double rz);
+/// R = Rz(rz) * Ry(ry) * Rx(rx) (geometry/rotation.hpp: the glove reports in the same).
+using handsight::rotation_xyz_deg;
 
 /// One capsule (a phalanx, a metacarpal, the forearm) of a posed hand, camera frame.
 struct HandCapsule {

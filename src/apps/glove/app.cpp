@@ -41,7 +41,7 @@ void draw_glove_annotation(const cv::Mat& bgr, const GloveResult& r, const Glove
     const auto& e = t.library().entries[r.match.entry];
     char buf[200];
     std::snprintf(buf, sizeof buf, "%s  rot %.0f,%.0f,%.0f  d=%.3f  scale %.2f  angle %.1f", e.pose.c_str(),
-                  e.rotation[0], e.rotation[1], e.rotation[2], r.match.distance, r.placement.scale,
+                  r.rotation[0], r.rotation[1], r.rotation[2], r.match.distance, r.placement.scale,
                   r.placement.angle_deg);
     text = buf;
     if (r.placement.valid) {
@@ -157,7 +157,8 @@ class GloveApp final : public App {
                                 ? nlohmann::json{r_.identifier.centroids[c].x, r_.identifier.centroids[c].y}
                                 : nlohmann::json(nullptr));
       }
-      ev.data = {{"rotation", {e.rotation[0], e.rotation[1], e.rotation[2]}},
+      ev.data = {{"rotation", {r_.rotation[0], r_.rotation[1], r_.rotation[2]}},
+                 {"rotation_estimate", {r_.rotation_estimate[0], r_.rotation_estimate[1], r_.rotation_estimate[2]}},
                  {"scale", r_.placement.scale},
                  {"angle", r_.placement.angle_deg},
                  {"entry", r_.match.entry},

@@ -40,6 +40,12 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
                "re-rank: the residual may leave one colour out at this cost (< 0 = off)")
           .add("rerank_area_spread", &O::rerank_area_spread, 0.0, kHuge, "",
                "re-rank weight of the variance of the patches' log area ratios (0 = off)")
+          .add("rerank_shape", &O::rerank_shape, 0.0, kHuge, "",
+               "re-rank weight of the patches' shape difference (ellipticity of their pixel covariances; 0 = off)")
+          .add("rotation_from_view", &O::rotation_from_view,
+               "correct the matched entry's rotation for where the hand is in the view and for the fit's in-plane turn")
+          .add("camera_hfov", &O::camera_hfov, 1.0, 179.0, "deg",
+               "the camera's horizontal field of view (the viewing rays of rotation_from_view)")
           .add("hold_frames", &O::hold_frames, 0, kBig, "frames",
                "hysteresis: a new pose must win this many frames in a row (0 = off)")
           .live()

@@ -233,6 +233,10 @@ class GloveMatcher {
   double reach() const { return proportions_.reach; }
   /// The library's patch areas and reach per hand scale (hand_proportions).
   const HandProportions& proportions() const { return proportions_; }
+  /// The frame's size: the pinhole of its viewing rays (camera_hfov).
+  void set_frame_size(cv::Size size);
+  /// r.rotation and r.rotation_estimate from r.match and r.placement.
+  void estimate_rotation(GloveResult& r) const;
 
  private:
   const PoseLibrary& library_;
@@ -241,6 +245,10 @@ class GloveMatcher {
   std::vector<PoseMatch> top_;
   std::vector<double> rerank_scores_;
   HandProportions proportions_;
+  cv::Matx33d frame_K_ = cv::Matx33d::eye(), library_K_ = cv::Matx33d::eye();
+  std::vector<cv::Matx33d> rotation_matrices_;  ///< per rotation id
+  std::vector<cv::Vec3d> rotations_;            ///< per rotation id
+  std::vector<int> rotation_id_;                ///< per entry: index of its rotation among the library's
 };
 
 /// blobs -> identifier (pairwise angles), visibility, edge flag, and the library match.

@@ -64,6 +64,7 @@ struct GloveTracker::Impl {
   /// and the background model starts learning again.
   void rescale(cv::Size size) {
     frame_size = size;
+    matcher.set_frame_size(size);
     const double s = size.width / 640.0;
     scale.s = s;
     scale.ring_grow = std::max(1, static_cast<int>(std::lround(3 * s)));
@@ -162,7 +163,7 @@ std::vector<const Stage*> GloveTracker::stages() const {
 
 void GloveTracker::observations(const std::vector<ColorBlob>& blobs, std::vector<ColorObservation>& obs) {
   obs.resize(blobs.size());
-  for (size_t i = 0; i < blobs.size(); ++i) obs[i] = {blobs[i].centroid, blobs[i].area};
+  for (size_t i = 0; i < blobs.size(); ++i) obs[i] = {blobs[i].centroid, blobs[i].area, blobs[i].covariance};
 }
 
 void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) { impl_->matcher.match(id, r); }

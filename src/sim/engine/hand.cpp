@@ -128,8 +128,6 @@ cv::Point3d HandTransform::apply(const cv::Point3d& p) const {
   return {v[0], v[1], v[2]};
 }
 
-cv::Matx33d rotation_xyz_deg(double rx, double ry, double rz) { return rot_z(rz) * rot_y(ry) * rot_x(rx); }
-
 PosedHand HandModel::pose(const HandPose& pose_in, const HandTransform& where, bool with_forearm) const {
   const HandPose p = clamp_to_limits(pose_in);
   const HandSubject& s = subject_;

@@ -243,7 +243,7 @@ class GloveScene final : public Scene {
                             bool transition) {
     const int W = opt_.size.width, H = opt_.size.height;
     const int n = static_cast<int>(palette_.size());
-    std::vector<double> sx(n, 0), sy(n, 0);
+    std::vector<double> sx(n, 0), sy(n, 0), sxx(n, 0), sxy(n, 0), syy(n, 0);
     std::vector<int64_t> cnt(n, 0);
     int64_t hand_pixels = 0;
     bool edge = false;
@@ -256,7 +256,10 @@ class GloveScene final : public Scene {
         x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
         if (x == 0 || y == 0 || x == W - 1 || y == H - 1) edge = true;  // (the forearm may leave the image)
         const int p = l[x] - 1 - kLabelPatch;
-        if (p >= 0 && p < n) ++cnt[p], sx[p] += x, sy[p] += y;
+        if (p >= 0 && p < n) {
+          ++cnt[p], sx[p] += x, sy[p] += y;
+          sxx[p] += double(x) * x, sxy[p] += double(x) * y, syy[p] += double(y) * y;
+        }
       }
     }
     bool in_frame = true;
@@ -266,6 +269,13 @@ class GloveScene final : public Scene {
       nlohmann::json p = {
           {"color", i}, {"name", palette_[i].name}, {"site", glove_patch_sites()[i]}, {"pixels", cnt[i]}};
       p["centroid"] = cnt[i] ? nlohmann::json{sx[i] / cnt[i], sy[i] / cnt[i]} : nlohmann::json(nullptr);
+      // The patch's covariance [xx, xy, yy] (px^2): its shape, which a turned surface flattens.
+      if (cnt[i]) {
+        const double mx = sx[i] / cnt[i], my = sy[i] / cnt[i];
+        p["covariance"] = {sxx[i] / cnt[i] - mx * mx, sxy[i] / cnt[i] - mx * my, syy[i] / cnt[i] - my * my};
+      } else {
+        p["covariance"] = nullptr;
+      }
       patches.push_back(p);
     }
     const cv::Point2d up = cam_.project(hand.keypoints[9]) - cam_.project(hand.keypoints[0]);

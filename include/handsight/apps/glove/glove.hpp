@@ -83,6 +83,16 @@ struct GloveTrackerOptions {
   /// Re-rank weight of area_log_spread: a turned hand shows some patches smaller than others,
   /// which the centroid fit cannot see (docs/experiments/glove.md, session 14).
   double rerank_area_spread = 1.0;
+  /// Re-rank weight of shape_distance: a turned hand flattens its patches' discs (0 = off).
+  double rerank_shape = 3.0;
+  /// The reported rotation corrects the matched entry's for the viewing direction: a hand
+  /// near the image's edge is seen turned by the ray's angle (up to 27 degrees at 62 degrees of
+  /// field), so the entry captured elsewhere is carried over by the two rays' rotations and the
+  /// fit's in-plane turn, then snapped to the library's nearest rotation.
+  bool rotation_from_view = true;
+  /// The camera's horizontal field of view (degrees) for the viewing rays; the library's
+  /// capture is taken to have the same.
+  double camera_hfov = 62.0;
   double outlier_penalty = 0.05;
   bool compact = true;
   double track_weight = 2.0;
@@ -156,6 +166,12 @@ struct GloveResult {
   bool visible = false;   ///< >= min_colors colours seen
   bool at_edge = false;   ///< a glove blob touches the image border
   bool learning = false;  ///< still learning the background (no match this frame)
+  /// The hand's 3-D rotation (rx, ry, rz degrees, geometry/rotation.hpp): the library's
+  /// rotation nearest to rotation_estimate (with rotation_from_view off: the matched entry's).
+  cv::Vec3d rotation{0, 0, 0};
+  /// The matched entry's rotation carried to this view: corrected for where each was seen
+  /// (the viewing rays through the two hands differ) and for the in-plane turn of the fit.
+  cv::Vec3d rotation_estimate{0, 0, 0};
 };
 
 /// The whole per-frame path without events or drawing — shared by the app, `eval glove`
