@@ -109,3 +109,35 @@ TEST(GloveRotation, AtTheCentreTheEstimateIsTheEntrysRotationTurnedInThePlane) {
   EXPECT_LT(cv::norm(r.rotation_estimate - cv::Vec3d(0, 0, 20)), 1e-6);
   EXPECT_EQ(r.rotation, cv::Vec3d(0, 0, 0));  // the library's only rotation
 }
+
+TEST(GloveLibraryBuild, ParallelRendersGiveTheSameLibraryAndBlobMeasuredShapes) {
+  // The entries do not depend on how many renders run at once, and each keeps, per colour it
+  // shows, the covariance of the colour blob on its true patch (a covariance: xx yy >= xy^2).
+  const Palette pal = palette_from_sim_glove();
+  SimLibraryOptions o;
+  o.poses = {"fist", "open_palm"};
+  o.samples = 2;
+  o.frames_per_entry = 1;
+  o.jobs = 1;
+  const PoseLibrary one = build_sim_library(pal, o);
+  o.jobs = 3;
+  const PoseLibrary three = build_sim_library(pal, o);
+  ASSERT_EQ(one.entries.size(), 20u);  // 2 poses x 5 rotations x 2 samples
+  ASSERT_EQ(three.entries.size(), one.entries.size());
+  int shaped = 0;
+  for (size_t i = 0; i < one.entries.size(); ++i) {
+    const auto &a = one.entries[i], &b = three.entries[i];
+    EXPECT_EQ(a.pose, b.pose);
+    EXPECT_EQ(a.rotation, b.rotation);
+    EXPECT_EQ(a.centroids, b.centroids);
+    EXPECT_EQ(a.areas, b.areas);
+    EXPECT_EQ(a.covariances, b.covariances);
+    ASSERT_EQ(a.covariances.size(), a.areas.size());
+    for (size_t c = 0; c < a.covariances.size(); ++c)
+      if (a.color_present[c] && a.covariances[c][0] + a.covariances[c][2] > 0) {
+        ++shaped;
+        EXPECT_GE(a.covariances[c][0] * a.covariances[c][2], a.covariances[c][1] * a.covariances[c][1] - 1e-9);
+      }
+  }
+  EXPECT_GT(shaped, 60);  // most shown patches have a blob on them
+}

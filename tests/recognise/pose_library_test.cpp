@@ -433,6 +433,18 @@ TEST(AreaLogSpread, IsTheVarianceOfTheLogAreaRatiosWrittenDirectly) {
   EXPECT_EQ(area_log_spread(e, identifier_of(pts, {0, 0, 300, 0, 0})), 0.0);
 }
 
+namespace {
+// A three-colour library file of one entry, open at its end (append keys, then " }\n").
+const std::string kOneEntryFile =
+    "%YAML:1.0\n---\nformat: handsight-glove-library\nversion: 1\ncolors: [a, b, c]\n"
+    "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
+    " present: [1,1,1], centroids: [0,0,1,1,2,2]";
+std::string write_text(const fs::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path.string();
+}
+}  // namespace
+
 TEST(PoseLibraryFile, AreasRoundTripAndOlderFilesLoadWithout) {
   std::mt19937 rng(9);
   PoseLibrary lib = library_of(4);
@@ -443,19 +455,11 @@ TEST(PoseLibraryFile, AreasRoundTripAndOlderFilesLoadWithout) {
   const PoseLibrary back = PoseLibrary::load(path);
   ASSERT_EQ(back.entries.size(), 1u);
   EXPECT_EQ(back.entries[0].areas, (std::vector<double>{120, 0, 340, 75}));
-  auto write = [&](const std::string& name, const std::string& text) {
-    const std::string p = (dir / name).string();
-    std::ofstream(p) << text;
-    return p;
-  };
-  const std::string head = "%YAML:1.0\n---\nformat: handsight-glove-library\nversion: 1\ncolors: [a, b, c]\n";
-  const std::string entry =
-      "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
-      " present: [1,1,1], centroids: [0,0,1,1,2,2]";
-  EXPECT_TRUE(PoseLibrary::load(write("old.yaml", head + entry + " }\n")).entries[0].areas.empty());
+  const auto write = [&](const std::string& name, const std::string& text) { return write_text(dir / name, text); };
+  EXPECT_TRUE(PoseLibrary::load(write("old.yaml", kOneEntryFile + " }\n")).entries[0].areas.empty());
   for (const auto& [name, areas, fragment] : std::vector<std::tuple<std::string, std::string, std::string>>{
            {"n.yaml", "[1, 2]", "one pixel count per colour"}, {"neg.yaml", "[1, -2, 3]", ">= 0"}}) {
-    expect_load_error(write(name, head + entry + ", areas: " + areas + " }\n"), fragment);
+    expect_load_error(write(name, kOneEntryFile + ", areas: " + areas + " }\n"), fragment);
   }
   PoseLibraryEntry bad = lib.entries[0];
   bad.areas.resize(2);
@@ -724,20 +728,12 @@ TEST(PoseLibraryFile, CovariancesRoundTripAndBadOnesAreClearErrors) {
   const PoseLibrary back = PoseLibrary::load(path);
   ASSERT_EQ(back.entries.size(), 1u);
   EXPECT_EQ(back.entries[0].covariances, (std::vector<cv::Vec3d>{{30.25, -4.5, 12}, {8, 0, 8}, {0, 0, 0}}));
-  auto write = [&](const std::string& name, const std::string& text) {
-    const std::string p = (dir / name).string();
-    std::ofstream(p) << text;
-    return p;
-  };
-  const std::string head = "%YAML:1.0\n---\nformat: handsight-glove-library\nversion: 1\ncolors: [a, b, c]\n";
-  const std::string entry =
-      "entries:\n  - { pose: x, rotation: [0,0,0], center: [1,2], angles: [0.1, 0.2, 0.3],"
-      " present: [1,1,1], centroids: [0,0,1,1,2,2]";
-  EXPECT_TRUE(PoseLibrary::load(write("old.yaml", head + entry + " }\n")).entries[0].covariances.empty());
+  const auto write = [&](const std::string& name, const std::string& text) { return write_text(dir / name, text); };
+  EXPECT_TRUE(PoseLibrary::load(write("old.yaml", kOneEntryFile + " }\n")).entries[0].covariances.empty());
   for (const auto& [name, cov, fragment] : std::vector<std::tuple<std::string, std::string, std::string>>{
            {"n.yaml", "[1, 0, 1, 2, 0]", "xx, xy, yy per colour"},
            {"neg.yaml", "[1, 0, 1, -2, 0, 2, 1, 0, 1]", "xx >= 0 and yy >= 0 (colour 1)"}}) {
-    expect_load_error(write(name, head + entry + ", covariances: " + cov + " }\n"), fragment);
+    expect_load_error(write(name, kOneEntryFile + ", covariances: " + cov + " }\n"), fragment);
   }
   PoseLibraryEntry bad = lib.entries[0];
   bad.covariances.resize(2);
