@@ -182,7 +182,8 @@ nlohmann::json StudioTools::library_capture(const std::string& name, const std::
   for (size_t p = 0; p < angles.size(); ++p)
     if (angles[p].is_number()) id.angles[p] = angles[p].get<double>();
   PoseLibraryEntry e = PoseLibraryEntry::from_identifier(id, pose, rotation);
-  e.areas.clear();  // the event carries no patch areas: leave the area term out, as for older files
+  e.areas.clear();  // the event carries no patch areas or shapes: leave those terms out (older files)
+  e.covariances.clear();
   const fs::path path = out_ / (safe_file_name(name) + ".yaml");
   PoseLibrary lib;
   if (fs::exists(path)) {
