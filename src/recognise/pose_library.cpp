@@ -732,26 +732,60 @@ LayoutScore layout_residual(const PoseLibraryEntry& e, const PoseIdentifier& q, 
   return out;
 }
 
-double shape_distance(const PoseLibraryEntry& e, const PoseIdentifier& q, double rotation_cos, double rotation_sin) {
-  if (e.covariances.empty()) return 0.0;
-  const int n = std::min({q.num_colors, static_cast<int>(e.covariances.size()), static_cast<int>(q.covariances.size()),
-                          static_cast<int>(e.color_present.size())});
+namespace {
+
+constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+
+cv::Vec2d ellipticity_of(const cv::Vec3d& v) {
+  const double t = v[0] + v[2];
+  return t > 0 ? cv::Vec2d((v[0] - v[2]) / t, 2 * v[1] / t) : cv::Vec2d(kUnknown, kUnknown);
+}
+
+}  // namespace
+
+void patch_terms(const PoseLibraryEntry& e, PatchTerms& out) {
+  const size_t n = e.color_present.size();
+  out.log_area.assign(n, kUnknown);
+  out.ellipticity.assign(n, cv::Vec2d(kUnknown, kUnknown));
+  for (size_t c = 0; c < n; ++c) {
+    if (!e.color_present[c]) continue;
+    if (c < e.areas.size() && e.areas[c] > 0) out.log_area[c] = std::log(e.areas[c]);
+    if (c < e.covariances.size()) out.ellipticity[c] = ellipticity_of(e.covariances[c]);
+  }
+}
+
+void patch_terms(const PoseIdentifier& q, PatchTerms& out) {
+  const size_t n = q.color_present.size();
+  out.log_area.assign(n, kUnknown);
+  out.ellipticity.assign(n, cv::Vec2d(kUnknown, kUnknown));
+  for (size_t c = 0; c < n; ++c) {
+    if (!q.color_present[c]) continue;
+    if (c < q.areas.size() && q.areas[c] > 0) out.log_area[c] = std::log(static_cast<double>(q.areas[c]));
+    if (c < q.covariances.size()) out.ellipticity[c] = ellipticity_of(q.covariances[c]);
+  }
+}
+
+double shape_distance(const PatchTerms& e, const PatchTerms& q, double rotation_cos, double rotation_sin) {
+  const size_t n = std::min(e.ellipticity.size(), q.ellipticity.size());
   // e^{2 i phi}
   const double c2 = rotation_cos * rotation_cos - rotation_sin * rotation_sin, s2 = 2 * rotation_cos * rotation_sin;
   double sum = 0;
   int k = 0;
-  for (int c = 0; c < n; ++c) {
-    if (!e.color_present[c] || !q.color_present[c]) continue;
-    const cv::Vec3d& a = e.covariances[c];
-    const cv::Vec3d& b = q.covariances[c];
-    const double ta = a[0] + a[2], tb = b[0] + b[2];
-    if (!(ta > 0) || !(tb > 0)) continue;
-    const double ax = (a[0] - a[2]) / ta, ay = 2 * a[1] / ta;  // the entry's ellipticity
-    const double bx = (b[0] - b[2]) / tb, by = 2 * b[1] / tb;  // the observed one
-    const double dx = bx - (c2 * ax - s2 * ay), dy = by - (s2 * ax + c2 * ay);
+  for (size_t c = 0; c < n; ++c) {
+    const cv::Vec2d &a = e.ellipticity[c], &b = q.ellipticity[c];
+    if (std::isnan(a[0]) || std::isnan(b[0])) continue;  // absent on a side, or its shape unknown
+    const double dx = b[0] - (c2 * a[0] - s2 * a[1]), dy = b[1] - (s2 * a[0] + c2 * a[1]);
     sum += dx * dx + dy * dy, ++k;
   }
   return k ? sum / k : 0.0;
+}
+
+double shape_distance(const PoseLibraryEntry& e, const PoseIdentifier& q, double rotation_cos, double rotation_sin) {
+  if (e.covariances.empty()) return 0.0;
+  PatchTerms a, b;
+  patch_terms(e, a);
+  patch_terms(q, b);
+  return shape_distance(a, b, rotation_cos, rotation_sin);
 }
 
 double layout_residual_best_drop(const PoseLibraryEntry& e, const PoseIdentifier& q) {
@@ -786,15 +820,14 @@ double layout_residual_best_drop(const PoseLibraryEntry& e, const PoseIdentifier
   return best;
 }
 
-AreaLogStats area_log_stats(const PoseLibraryEntry& e, const PoseIdentifier& q) {
+AreaLogStats area_log_stats(const PatchTerms& e, const PatchTerms& q) {
   AreaLogStats out;
-  if (e.areas.empty()) return out;
-  const int n = std::min({q.num_colors, static_cast<int>(e.areas.size()), static_cast<int>(q.areas.size())});
+  const size_t n = std::min(e.log_area.size(), q.log_area.size());
   double sum = 0, sum2 = 0;
   int k = 0;
-  for (int c = 0; c < n; ++c) {
-    if (!e.color_present[c] || !q.color_present[c] || !(e.areas[c] > 0) || q.areas[c] <= 0) continue;
-    const double l = std::log(static_cast<double>(q.areas[c]) / e.areas[c]);
+  for (size_t c = 0; c < n; ++c) {
+    if (std::isnan(e.log_area[c]) || std::isnan(q.log_area[c])) continue;
+    const double l = q.log_area[c] - e.log_area[c];
     sum += l, sum2 += l * l, ++k;
   }
   out.count = k;
@@ -802,6 +835,14 @@ AreaLogStats area_log_stats(const PoseLibraryEntry& e, const PoseIdentifier& q) 
   out.mean = sum / k;
   out.spread = std::max(0.0, sum2 / k - out.mean * out.mean);
   return out;
+}
+
+AreaLogStats area_log_stats(const PoseLibraryEntry& e, const PoseIdentifier& q) {
+  if (e.areas.empty()) return {};
+  PatchTerms a, b;
+  patch_terms(e, a);
+  patch_terms(q, b);
+  return area_log_stats(a, b);
 }
 
 double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q) { return area_log_stats(e, q).spread; }

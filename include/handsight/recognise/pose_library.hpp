@@ -187,6 +187,18 @@ double area_log_spread(const PoseLibraryEntry& e, const PoseIdentifier& q);
 /// the entry has no covariances (older library files). No allocation.
 double shape_distance(const PoseLibraryEntry& e, const PoseIdentifier& q, double rotation_cos, double rotation_sin);
 
+/// What the area and shape terms read per colour, worked out once per entry or per query
+/// (the re-rank compares one query with a hundred entries: no logarithm or division per pair).
+struct PatchTerms {
+  std::vector<double> log_area;        ///< ln(pixels); NaN where absent or unknown
+  std::vector<cv::Vec2d> ellipticity;  ///< eps (shape_distance); NaN where absent or unknown
+};
+/// `out` is reused (no allocation once sized).
+void patch_terms(const PoseLibraryEntry& e, PatchTerms& out);
+void patch_terms(const PoseIdentifier& q, PatchTerms& out);
+/// shape_distance from the precomputed terms (the same value).
+double shape_distance(const PatchTerms& e, const PatchTerms& q, double rotation_cos, double rotation_sin);
+
 /// The log area ratios' mean and variance (the spread above) over the same colours; count < 2
 /// when they say nothing (spread and mean 0).
 struct AreaLogStats {
@@ -194,6 +206,8 @@ struct AreaLogStats {
   int count = 0;
 };
 AreaLogStats area_log_stats(const PoseLibraryEntry& e, const PoseIdentifier& q);
+/// The same from the precomputed terms (l_c = ln area_q,c - ln area_e,c: equal to rounding).
+AreaLogStats area_log_stats(const PatchTerms& e, const PatchTerms& q);
 
 /// Least-squares similarity transform entry -> observed over the common colours (>= 2;
 /// with 1 common colour a translation only). Colours whose residual is far above the

@@ -58,6 +58,8 @@ void HoldStage::process(const GloveMatcher& matcher, GloveResult& r) {
 GloveMatcher::GloveMatcher(const PoseLibrary& library, const GloveTrackerOptions& opt) : library_(library), opt_(opt) {
   index_.build(library_);
   proportions_ = hand_proportions(library_);
+  entry_terms_.resize(library_.entries.size());
+  for (size_t i = 0; i < library_.entries.size(); ++i) patch_terms(library_.entries[i], entry_terms_[i]);
   rotation_id_.reserve(library_.entries.size());
   for (const auto& e : library_.entries) {
     size_t k = 0;
@@ -141,6 +143,7 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
     // out, + drop cost) + missing-colour penalty * (colours on one side only / colours seen)
     // + w_area * the variance of the patches' log area ratios (their proportions).
     const int seen = id.colors_present();
+    patch_terms(id, query_terms_);
     rerank_scores_.resize(top_.size());
     size_t best = 0;
     for (size_t i = 0; i < top_.size(); ++i) {
@@ -151,9 +154,11 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
         res = std::min(res, layout_residual_best_drop(e, id) + opt_.rerank_drop);
       rerank_scores_[i] = opt_.rerank_angle_weight * top_[i].distance + opt_.rerank_weight * res +
                           opt_.rerank_missing * ls.missing / std::max(1, seen);
-      if (opt_.rerank_area_spread > 0) rerank_scores_[i] += opt_.rerank_area_spread * area_log_spread(e, id);
+      const PatchTerms& terms = entry_terms_[top_[i].entry];
+      if (opt_.rerank_area_spread > 0)
+        rerank_scores_[i] += opt_.rerank_area_spread * area_log_stats(terms, query_terms_).spread;
       if (opt_.rerank_shape > 0)
-        rerank_scores_[i] += opt_.rerank_shape * shape_distance(e, id, ls.rotation_cos, ls.rotation_sin);
+        rerank_scores_[i] += opt_.rerank_shape * shape_distance(terms, query_terms_, ls.rotation_cos, ls.rotation_sin);
       if (rerank_scores_[i] < rerank_scores_[best]) best = i;
     }
     r.match = {top_[best].entry, rerank_scores_[best]};

@@ -245,6 +245,8 @@ class GloveMatcher {
   std::vector<PoseMatch> top_;
   std::vector<double> rerank_scores_;
   HandProportions proportions_;
+  std::vector<PatchTerms> entry_terms_;  ///< per entry: its area and shape terms
+  PatchTerms query_terms_;               ///< the last query's
   cv::Matx33d frame_K_ = cv::Matx33d::eye(), library_K_ = cv::Matx33d::eye();
   std::vector<cv::Matx33d> rotation_matrices_;  ///< per rotation id
   std::vector<cv::Vec3d> rotations_;            ///< per rotation id
