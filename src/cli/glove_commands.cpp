@@ -47,6 +47,9 @@ void show(const std::string& path) {
   size_t full = 0;
   for (const auto& e : lib.entries) full += e.pairs_present() == lib.num_pairs();
   std::printf("entries with every pair present: %zu of %zu\n", full, lib.entries.size());
+  size_t areas = 0, shapes = 0;
+  for (const auto& e : lib.entries) areas += !e.areas.empty(), shapes += !e.covariances.empty();
+  std::printf("entries with patch areas: %zu, with patch shapes (covariances): %zu\n", areas, shapes);
 }
 
 }  // namespace
