@@ -341,6 +341,9 @@ TEST(GloveTracker, CompactReachKeepsAFarWristBandAgainstANearerSmallerDecoy) {
     // library's, and its reach too short for the band. This test is about the reach quantile.
     o.compact_hand_limit = 0;
     o.rerank_drop = -1;  // nor the re-rank's colour drop, whose match lets refine take the band back
+    // The band's lead is its size (3.2 x the decoy's pixels); at ring_area_power 0.75 it is 2.4 x,
+    // which this distance no longer outweighs: the area counts fully here.
+    o.ring_area_power = 1.0;
     GloveTracker tracker(pal, fist_library(pal, 20), o);
     GloveResult r;
     tracker.process(img, r);
@@ -1169,4 +1172,41 @@ TEST(GloveMatcher, RerankDropForgivesOneClutterBlobAsTheScoreWrittenDirectlySays
       break;
     }
   ASSERT_TRUE(found) << "no jitter made the drop decide; the case needs another clutter offset";
+}
+
+TEST(GloveTracker, ALargeClutterObjectTouchingTheClothDoesNotOutweighARingedPatch) {
+  // The glove (layout 1) and a red box of 100 x 60 px reaching 15 px into the glove's white
+  // cloth from the right: a quarter of its ring is white, against all of the red patch's. By
+  // area x (0.02 + ring)^2 the box (what of it lies in the glove's search box) outweighs the
+  // patch's 380 px; with the area to the power 0.75 the ring decides. (Compact re-choice, layout refine and the reach
+  // rule are off: this is the ring score alone.)
+  const Palette pal = palette_from_sim_glove();
+  const auto& paint = sim::default_glove_palette();
+  const auto pts = layout(1);
+  cv::Mat img = draw_glove(pts, std::vector<bool>(8, true));
+  cv::Point2d c{0, 0};
+  for (const auto& p : pts) c += p;
+  c *= 1.0 / pts.size();
+  const cv::Rect box(static_cast<int>(c.x) + 150 - 15, static_cast<int>(c.y) - 30, 100, 60);
+  cv::rectangle(img, box, cv::Scalar(paint[0].bgr[0], paint[0].bgr[1], paint[0].bgr[2]), cv::FILLED);
+  ASSERT_GT(cv::norm(pts[0] - cv::Point2d(box.x, c.y)), 20.0);  // the patch is clear of the box
+  for (const double power : {1.0, 0.75}) {
+    SCOPED_TRACE(power);
+    GloveTrackerOptions o;
+    o.background_frames = 0;
+    o.compact = false;
+    o.layout_refine = false;
+    o.hand_reach = 0;
+    o.ring_area_power = power;
+    GloveTracker tracker(pal, drawn_library(pal, o), o);
+    GloveResult r;
+    tracker.process(img, r);
+    ASSERT_GT(r.blobs[0].area, 0);
+    if (power == 1.0) {
+      EXPECT_GT(cv::norm(r.blobs[0].centroid - pts[0]), 20.0);  // the box (the part in the glove's box)
+    } else {
+      EXPECT_NEAR(r.blobs[0].centroid.x, pts[0].x, 1.0);  // the patch
+      EXPECT_NEAR(r.blobs[0].centroid.y, pts[0].y, 1.0);
+    }
+  }
 }

@@ -225,7 +225,7 @@ void DetectStage::select_glove_components(const cv::Mat& bgr, const ChannelTable
         !background->learned_clutter_at(
             {static_cast<int>(std::lround(comp.centroid.x)), static_cast<int>(std::lround(comp.centroid.y))}))
       continue;
-    ring_score_[ci] = static_cast<double>(comp.area) * (0.02 + frac) * (0.02 + frac);
+    ring_score_[ci] = area_weight(comp.area) * (0.02 + frac) * (0.02 + frac);
   }
   int glove_label = 0;
   if (glove_mask && glove_mask->regions() > 0) {

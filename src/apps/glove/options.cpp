@@ -70,6 +70,8 @@ const OptionSchema<GloveTrackerOptions>& glove_tracker_schema() {
                "a component among more than this many times its pixels of same-colour fragments is noise (0 = off)")
           .add("clutter_ring", &O::clutter_ring, 0.0, 1.0, "",
                "a component whose ring is more than this share masked clutter of its colour is clutter (0 = off)")
+          .add("ring_area_power", &O::ring_area_power, 0.0, 2.0, "",
+               "a component's score is area^this x (0.02 + white-ring fraction)^2 (1 = area counts fully)")
           .add("glove_mask", &O::glove_mask, "keep only components ringed by the glove's white region")
           .add("layout_refine", &O::layout_refine, "re-choose colours where the matched layout puts them")
           .add("layout_sigma", &O::layout_sigma, 1e-3, kHuge, "hand radii",

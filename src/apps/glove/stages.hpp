@@ -11,6 +11,7 @@
 //   balance    cloth + glove region + blobs -> the light's cast; the next frame's cloth,
 //              background and detect stages read their pixels through it (segment/white_balance)
 #include <array>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -156,6 +157,11 @@ class DetectStage final : public StageOf<DetectInput, std::vector<ColorBlob>> {
   /// Component ci lies among same-colour fragments holding more than speckle_ratio times its
   /// pixels within `grown` (its box grown by the ring's width).
   bool speckled(size_t ci, const cv::Rect& grown) const;
+  /// area^ring_area_power, the size part of a component's ring score.
+  double area_weight(int64_t area) const {
+    return opt_.ring_area_power == 1.0 ? static_cast<double>(area)
+                                       : std::pow(static_cast<double>(area), opt_.ring_area_power);
+  }
   /// Per colour: some library entry shows it (a colour no entry shows cannot tell poses apart).
   bool library_color(int c) const { return library_color_[c] != 0; }
   /// The temporal prior follows the blobs finally reported: the refine stage, which may change
