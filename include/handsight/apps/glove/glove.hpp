@@ -122,9 +122,9 @@ struct GloveTrackerOptions {
   double speckle_ratio = 0.3;
   /// A component's score is area^ring_area_power x (0.02 + its white-ring fraction)^2. Below 1
   /// the ring counts for more against size: a large glove-coloured object that touches the
-  /// glove's cloth on one side no longer outweighs a small patch ringed all round (session 21:
-  /// 0.75 against 1: seeds 1-40 top-1 0.964 -> 0.966, drift=2 0.907 -> 0.919).
-  double ring_area_power = 0.75;
+  /// glove's cloth on one side no longer outweighs a small patch ringed all round (session 21,
+  /// 1 / 0.75 / 0.6: seeds 1-40 top-1 0.964 / 0.966 / 0.966, drift=2 0.907 / 0.919 / 0.921).
+  double ring_area_power = 0.6;
   /// A component is no patch when more than this share of its white-ring samples are masked
   /// static clutter of its own colour: it is a piece of that clutter the background model could
   /// not mask where the glove hid it while learning (0 = off).
