@@ -741,28 +741,28 @@ cv::Vec2d ellipticity_of(const cv::Vec3d& v) {
   return t > 0 ? cv::Vec2d((v[0] - v[2]) / t, 2 * v[1] / t) : cv::Vec2d(kUnknown, kUnknown);
 }
 
-}  // namespace
-
-void patch_terms(const PoseLibraryEntry& e, PatchTerms& out) {
-  const size_t n = e.color_present.size();
+// Entries keep areas as double, identifiers as pixel counts: one fill for both.
+template <class Area>
+void fill_patch_terms(const std::vector<uint8_t>& present, const std::vector<Area>& areas,
+                      const std::vector<cv::Vec3d>& covariances, PatchTerms& out) {
+  const size_t n = present.size();
   out.log_area.assign(n, kUnknown);
   out.ellipticity.assign(n, cv::Vec2d(kUnknown, kUnknown));
   for (size_t c = 0; c < n; ++c) {
-    if (!e.color_present[c]) continue;
-    if (c < e.areas.size() && e.areas[c] > 0) out.log_area[c] = std::log(e.areas[c]);
-    if (c < e.covariances.size()) out.ellipticity[c] = ellipticity_of(e.covariances[c]);
+    if (!present[c]) continue;
+    if (c < areas.size() && areas[c] > 0) out.log_area[c] = std::log(static_cast<double>(areas[c]));
+    if (c < covariances.size()) out.ellipticity[c] = ellipticity_of(covariances[c]);
   }
 }
 
+}  // namespace
+
+void patch_terms(const PoseLibraryEntry& e, PatchTerms& out) {
+  fill_patch_terms(e.color_present, e.areas, e.covariances, out);
+}
+
 void patch_terms(const PoseIdentifier& q, PatchTerms& out) {
-  const size_t n = q.color_present.size();
-  out.log_area.assign(n, kUnknown);
-  out.ellipticity.assign(n, cv::Vec2d(kUnknown, kUnknown));
-  for (size_t c = 0; c < n; ++c) {
-    if (!q.color_present[c]) continue;
-    if (c < q.areas.size() && q.areas[c] > 0) out.log_area[c] = std::log(static_cast<double>(q.areas[c]));
-    if (c < q.covariances.size()) out.ellipticity[c] = ellipticity_of(q.covariances[c]);
-  }
+  fill_patch_terms(q.color_present, q.areas, q.covariances, out);
 }
 
 double shape_distance(const PatchTerms& e, const PatchTerms& q, double rotation_cos, double rotation_sin) {
