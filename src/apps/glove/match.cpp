@@ -52,7 +52,6 @@ void HoldStage::process(const GloveMatcher& matcher, GloveResult& r) {
   r.match = held;
   held_entry_ = held.entry;
   r.placement = place_hand(library_.entries[held.entry], r.identifier, opt_.robust_placement);
-  matcher.estimate_rotation(r);
 }
 
 GloveMatcher::GloveMatcher(const PoseLibrary& library, const GloveTrackerOptions& opt) : library_(library), opt_(opt) {
@@ -60,13 +59,11 @@ GloveMatcher::GloveMatcher(const PoseLibrary& library, const GloveTrackerOptions
   proportions_ = hand_proportions(library_);
   entry_terms_.resize(library_.entries.size());
   for (size_t i = 0; i < library_.entries.size(); ++i) patch_terms(library_.entries[i], entry_terms_[i]);
-  rotation_id_.reserve(library_.entries.size());
   for (const auto& e : library_.entries) {
     size_t k = 0;
     while (k < rotations_.size() && cv::norm(rotations_[k] - e.rotation) > 1e-6) ++k;
     if (k == rotations_.size())
       rotations_.push_back(e.rotation), rotation_matrices_.push_back(rotation_xyz_deg(e.rotation));
-    rotation_id_.push_back(static_cast<int>(k));
   }
   library_K_ = CameraModel::from_hfov({640, 480}, opt_.camera_hfov).K;
   set_frame_size({640, 480});
@@ -86,8 +83,7 @@ void GloveMatcher::estimate_rotation(GloveResult& r) const {
   // has rotation R^T M. The entry and this hand look alike up to the fit's in-plane turn
   // theta: R_q^T M_q = Rz(theta) R_e^T M_e, so M_q = R_q Rz(theta) R_e^T M_e.
   const cv::Matx33d R_q = ray_rotation(frame_K_, r.placement.center), R_e = ray_rotation(library_K_, e.center);
-  const cv::Matx33d M =
-      R_q * rotation_xyz_deg(0, 0, r.placement.angle_deg) * R_e.t() * rotation_matrices_[rotation_id_[r.match.entry]];
+  const cv::Matx33d M = R_q * rotation_xyz_deg(0, 0, r.placement.angle_deg) * R_e.t() * rotation_xyz_deg(e.rotation);
   r.rotation_estimate = xyz_deg_of(M);
   size_t best = 0;
   double best_angle = 1e9;
@@ -109,7 +105,6 @@ void GloveMatcher::identify_and_match(const std::vector<ColorBlob>& blobs, std::
   r.match = {};
   r.runner_up = {};
   r.placement = {};
-  r.rotation = r.rotation_estimate = {0, 0, 0};
   if (r.visible) match(r.identifier, r);
 }
 
@@ -121,7 +116,6 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
   r.match = {};
   r.runner_up = {};
   r.placement = {};
-  r.rotation = r.rotation_estimate = {0, 0, 0};
   if (id.colors_present() < 2) return;
   // The shortlist: the seed's distance (appendix B), each colour allowed to be left out once
   // (its pairs ignored on both sides, + outlier_penalty) when more than min_colors are seen.
@@ -169,7 +163,6 @@ void GloveMatcher::match(const PoseIdentifier& id, GloveResult& r) {
         r.runner_up = {top_[i].entry, rerank_scores_[i]};
   }
   if (r.match.valid()) r.placement = place_hand(library_.entries[r.match.entry], id, opt_.robust_placement);
-  estimate_rotation(r);
 }
 
 bool RefineStage::drop_out_of_reach(GloveResult& r) {
@@ -260,7 +253,6 @@ void RefineStage::process(const DetectStage& detect, GloveResult& r) {
     std::swap(r.blobs, trial_.blobs);
     std::swap(r.identifier, trial_.identifier);
     r.match = trial_.match, r.runner_up = trial_.runner_up, r.placement = trial_.placement;
-    r.rotation = trial_.rotation, r.rotation_estimate = trial_.rotation_estimate;
     improved = true;
   }
   if (improved) detect.remember(r.blobs), ++refinements_;

@@ -241,7 +241,8 @@ class GloveMatcher {
   const HandProportions& proportions() const { return proportions_; }
   /// The frame's size: the pinhole of its viewing rays (camera_hfov).
   void set_frame_size(cv::Size size);
-  /// r.rotation and r.rotation_estimate from r.match and r.placement.
+  /// r.rotation and r.rotation_estimate from r.match and r.placement: once per frame, after
+  /// the match, refine and hold have settled them (not for every trial match).
   void estimate_rotation(GloveResult& r) const;
 
  private:
@@ -254,9 +255,8 @@ class GloveMatcher {
   std::vector<PatchTerms> entry_terms_;  ///< per entry: its area and shape terms
   PatchTerms query_terms_;               ///< the last query's
   cv::Matx33d frame_K_ = cv::Matx33d::eye(), library_K_ = cv::Matx33d::eye();
-  std::vector<cv::Matx33d> rotation_matrices_;  ///< per rotation id
-  std::vector<cv::Vec3d> rotations_;            ///< per rotation id
-  std::vector<int> rotation_id_;                ///< per entry: index of its rotation among the library's
+  std::vector<cv::Vec3d> rotations_;            ///< the library's distinct rotations
+  std::vector<cv::Matx33d> rotation_matrices_;  ///< rotation_xyz_deg of each
 };
 
 /// blobs -> identifier (pairwise angles), visibility, edge flag, and the library match.

@@ -166,7 +166,10 @@ void GloveTracker::observations(const std::vector<ColorBlob>& blobs, std::vector
   for (size_t i = 0; i < blobs.size(); ++i) obs[i] = {blobs[i].centroid, blobs[i].area, blobs[i].covariance};
 }
 
-void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) { impl_->matcher.match(id, r); }
+void GloveTracker::match_identifier(const PoseIdentifier& id, GloveResult& r) {
+  impl_->matcher.match(id, r);
+  impl_->matcher.estimate_rotation(r);
+}
 
 void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("glove: needs 8-bit colour frames");
@@ -181,6 +184,7 @@ void GloveTracker::process(const cv::Mat& bgr, GloveResult& r) {
   m.match.run(r.blobs, r);
   if (r.visible && m.opt.layout_refine && m.opt.select == GloveSelect::Glove) m.refine.run(*m.detect, r);
   m.hold.run(m.matcher, r);
+  m.matcher.estimate_rotation(r);
   m.remember_glove(r);
   bool updated = false;
   if (m.balance) m.balance->run({&m.cloth_mask, m.detect->glove_label(), &r.blobs, r.visible}, updated);
